@@ -1,0 +1,1 @@
+"""Scenario files and the player node that plays their timed command events."""

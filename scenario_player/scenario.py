@@ -1,0 +1,274 @@
+"""Scenario files: duration, initial conditions, vehicle and timed command events (pure, no ROS).
+
+A scenario is YAML::
+
+    name: ex4_braking
+    description: ...
+    duration: 10.0            # [s] of sim time
+    dt: 0.001                 # [s] fixed step
+    vehicle: ex4_car          # preset name or params-file path (relative to the scenario file)
+    parameters: {chassis.brake_bias_front: 0.75}   # dotted overrides of the vehicle
+    initial: {u: 20.0, v: 0.0, r: 0.0}              # wheel speeds: zero longitudinal slip
+    events:
+      - {channel: steering_angle, type: step, time: 1.0, value: 0.02}
+      - {channel: brake_torque, type: ramp, start: 5.0, end: 6.0, value: 1500.0}
+      - {channel: steering_angle, type: sine, start: 1.0, end: 9.0, amplitude: 0.03,
+         frequency: 0.5}
+      - {channel: steering_angle, type: chirp, start: 1.0, end: 21.0, amplitude: 0.035,
+         f0: 0.1, f1: 2.0}
+
+Each channel's command is the sum of its events. Event times are rounded to whole steps, so a
+step at t = 1.000 s is in force exactly from step k = 1000 (dt = 1 ms) on.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from vehicle_sim.errors import ParameterError, ScenarioError
+from vehicle_sim.physics.chassis import Commands
+
+CHANNELS = ('steering_angle', 'drive_torque', 'brake_torque')
+EVENT_TYPES = ('step', 'ramp', 'sine', 'chirp')
+
+
+@dataclass(frozen=True)
+class Event:
+    """One command event; times [s], value/amplitude in the channel's unit (rad or N m)."""
+
+    channel: str
+    type: str
+    start_step: int
+    end_step: int  # exclusive end of sine/chirp, end of a ramp; unused for a step
+    value: float = 0.0
+    amplitude: float = 0.0
+    frequency: float = 0.0  # [Hz] sine
+    f0: float = 0.0  # [Hz] chirp start
+    f1: float = 0.0  # [Hz] chirp end
+
+    def at(self, k: int, dt: float) -> float:
+        """Contribution at step k."""
+        if k < self.start_step:
+            return 0.0
+        if self.type == 'step':
+            return self.value
+        if self.type == 'ramp':
+            if k >= self.end_step:
+                return self.value
+            return self.value * (k - self.start_step) / (self.end_step - self.start_step)
+        if k >= self.end_step:
+            return 0.0
+        tau = (k - self.start_step) * dt
+        if self.type == 'sine':
+            return self.amplitude * math.sin(2.0 * math.pi * self.frequency * tau)
+        span = (self.end_step - self.start_step) * dt
+        rate = (self.f1 - self.f0) / span
+        return self.amplitude * math.sin(2.0 * math.pi * (self.f0 * tau + 0.5 * rate * tau * tau))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    duration: float  # [s]
+    dt: float  # [s]
+    vehicle: str  # preset name or resolved file path
+    parameters: Mapping[str, Any]
+    initial_u: float  # [m/s]
+    initial_v: float  # [m/s]
+    initial_r: float  # [rad/s]
+    events: tuple[Event, ...]
+    source: str = ''
+
+    @property
+    def steps(self) -> int:
+        """Number of integration steps; the run has steps + 1 rows (t = 0 .. duration)."""
+        return round(self.duration / self.dt)
+
+    def commands(self, k: int) -> Commands:
+        """Commands in force at step k: per channel, the sum of its events."""
+        steer = drive = brake = 0.0
+        for ev in self.events:
+            if k >= ev.start_step:
+                value = ev.at(k, self.dt)
+                if ev.channel == 'steering_angle':
+                    steer += value
+                elif ev.channel == 'drive_torque':
+                    drive += value
+                else:
+                    brake += value
+        return Commands(steer, drive, brake)
+
+    def load_vehicle(self):  # -> VehicleParams (import cycle kept out of module import)
+        """The scenario's validated vehicle parameters (preset plus overrides)."""
+        from vehicle_sim.params import load_vehicle
+
+        try:
+            return load_vehicle(self.vehicle, self.parameters)
+        except ParameterError as err:
+            raise ScenarioError(f'{self.source}: vehicle: {err}') from err
+
+
+def scenario_names() -> list[str]:
+    folder = resources.files('scenario_player') / 'scenarios'
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith('.yaml'))
+
+
+def resolve_scenario(name_or_path: str | Path) -> Path:
+    """A shipped scenario name or a path -> the file path."""
+    path = Path(name_or_path)
+    if path.suffix in ('.yaml', '.yml') or path.exists():
+        if not path.is_file():
+            raise ScenarioError(f'{path}: no such scenario file')
+        return path
+    candidate = resources.files('scenario_player') / 'scenarios' / f'{name_or_path}.yaml'
+    if not candidate.is_file():
+        names = scenario_names()
+        raise ScenarioError(
+            f'scenario {str(name_or_path)!r} not found; give a path or one of: {", ".join(names)}'
+        )
+    return Path(str(candidate))
+
+
+class _Fields:
+    """Typed access to one mapping of a scenario file; errors name file, field and range."""
+
+    def __init__(self, data: Mapping[str, Any], where: str, allowed: tuple[str, ...]) -> None:
+        self.data, self.where = data, where
+        unknown = sorted(set(data) - set(allowed))
+        if unknown:
+            raise ScenarioError(
+                f'{where}: unknown field {unknown[0]!r}; allowed: {", ".join(allowed)}'
+            )
+
+    def number(
+        self,
+        key: str,
+        default: float | None = None,
+        low: float = -math.inf,
+        high: float = math.inf,
+        low_open: bool = False,
+    ) -> float:
+        if key not in self.data:
+            if default is None:
+                raise ScenarioError(f'{self.where}: missing field {key!r}')
+            return default
+        value = self.data[key]
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        ok = ok and math.isfinite(value) and value <= high
+        ok = ok and (value > low if low_open else value >= low)
+        if not ok:
+            lo = '(' if low_open else '['
+            raise ScenarioError(
+                f'{self.where}.{key} = {value!r}: must be a number in {lo}{low}, {high}]'
+            )
+        return float(value)
+
+    def text(self, key: str, default: str | None = None, choices: tuple[str, ...] = ()) -> str:
+        value = self.data.get(key, default)
+        if value is None:
+            raise ScenarioError(f'{self.where}: missing field {key!r}')
+        if not isinstance(value, str) or (choices and value not in choices):
+            allowed = f'one of {", ".join(choices)}' if choices else 'a string'
+            raise ScenarioError(f'{self.where}.{key} = {value!r}: must be {allowed}')
+        return value
+
+
+def _event(raw: Any, where: str, dt: float) -> Event:
+    if not isinstance(raw, Mapping):
+        raise ScenarioError(f'{where} = {raw!r}: must be a mapping with channel, type, ...')
+    kind = raw.get('type')
+    allowed = {
+        'step': ('channel', 'type', 'time', 'value'),
+        'ramp': ('channel', 'type', 'start', 'end', 'value'),
+        'sine': ('channel', 'type', 'start', 'end', 'amplitude', 'frequency'),
+        'chirp': ('channel', 'type', 'start', 'end', 'amplitude', 'f0', 'f1'),
+    }
+    if kind not in allowed:
+        raise ScenarioError(f'{where}.type = {kind!r}: must be one of {", ".join(EVENT_TYPES)}')
+    f = _Fields(raw, where, allowed[kind])
+    channel = f.text('channel', choices=CHANNELS)
+    if kind == 'step':
+        start = f.number('time', low=0.0)
+        return Event(channel, kind, round(start / dt), 0, value=f.number('value'))
+    start = f.number('start', low=0.0)
+    end = f.number('end', low=start, low_open=True)
+    s0, s1 = round(start / dt), round(end / dt)
+    if kind == 'ramp':
+        return Event(channel, kind, s0, s1, value=f.number('value'))
+    amp = f.number('amplitude')
+    if kind == 'sine':
+        return Event(channel, kind, s0, s1, amplitude=amp, frequency=f.number('frequency', low=0))
+    return Event(
+        channel,
+        kind,
+        s0,
+        s1,
+        amplitude=amp,
+        f0=f.number('f0', low=0.0),
+        f1=f.number('f1', low=0.0),
+    )
+
+
+def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario:
+    """Validate a scenario mapping; ``source`` names the file in error messages."""
+    if not isinstance(data, Mapping):
+        raise ScenarioError(f'{source}: a scenario must be a YAML mapping')
+    top = _Fields(
+        data,
+        source,
+        ('name', 'description', 'duration', 'dt', 'vehicle', 'parameters', 'initial', 'events'),
+    )
+    dt = top.number('dt', 0.001, low=1e-5, high=0.01)
+    if abs(round(dt * 1e9) - dt * 1e9) > 1e-3:
+        raise ScenarioError(f'{source}.dt = {dt!r}: must be a whole number of nanoseconds')
+    duration = top.number('duration', low=0.0, high=3600.0, low_open=True)
+    vehicle = top.text('vehicle', 'ex4_car')
+    if base is not None and vehicle.endswith(('.yaml', '.yml')):
+        candidate = base / vehicle
+        if candidate.is_file():
+            vehicle = str(candidate)
+    params = data.get('parameters') or {}
+    if not isinstance(params, Mapping):
+        raise ScenarioError(f'{source}.parameters = {params!r}: must be a mapping of dotted names')
+    initial = data.get('initial') or {}
+    if not isinstance(initial, Mapping):
+        raise ScenarioError(f'{source}.initial = {initial!r}: must be a mapping of u, v, r')
+    init = _Fields(initial, f'{source}.initial', ('u', 'v', 'r'))
+    raw_events = data.get('events') or []
+    if not isinstance(raw_events, list):
+        raise ScenarioError(f'{source}.events = {raw_events!r}: must be a list of events')
+    events = tuple(_event(e, f'{source}.events[{i}]', dt) for i, e in enumerate(raw_events))
+    name = top.text('name', Path(source).stem)
+    return Scenario(
+        name=name,
+        description=top.text('description', ''),
+        duration=duration,
+        dt=dt,
+        vehicle=vehicle,
+        parameters=dict(params),
+        initial_u=init.number('u', 20.0, low=-100.0, high=150.0),
+        initial_v=init.number('v', 0.0, low=-100.0, high=100.0),
+        initial_r=init.number('r', 0.0, low=-10.0, high=10.0),
+        events=events,
+        source=source,
+    )
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load and validate a scenario by shipped name or path; its vehicle is validated too."""
+    path = resolve_scenario(name_or_path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ScenarioError(f'{path}: cannot read scenario: {err}') from err
+    scenario = parse_scenario(data, str(path), path.parent)
+    scenario.load_vehicle()
+    return scenario

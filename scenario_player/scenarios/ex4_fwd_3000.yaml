@@ -1,0 +1,10 @@
+name: ex4_fwd_3000
+description: 'Exercise 4 e): 0.02 rad step at 1 s, FWD 3000 N m drive step at 5 s'
+duration: 10.0
+dt: 0.001
+vehicle: ex4_car
+parameters: {chassis.drive_split_front: 1.0}
+initial: {u: 20.0, v: 0.0, r: 0.0}
+events:
+  - {channel: steering_angle, type: step, time: 1.0, value: 0.02}
+  - {channel: drive_torque, type: step, time: 5.0, value: 3000.0}

@@ -1,0 +1,46 @@
+"""ament_python package definition for vehicle_sim (works with colcon and with pip)."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'vehicle_sim'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    package_data={
+        'vehicle_sim': ['presets/*.yaml', 'data/*.csv', 'analysis/*.html'],
+        'scenario_player': ['scenarios/*.yaml'],
+    },
+    data_files=[
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
+        (f'share/{PACKAGE}/config', glob('vehicle_sim/presets/*.yaml')),
+        (f'share/{PACKAGE}/scenarios', glob('scenario_player/scenarios/*.yaml')),
+    ],
+    install_requires=[
+        'numpy>=1.26,<3',
+        'mcap>=1.2,<2',
+        'PyYAML>=6,<7',
+        'scipy>=1.11,<2',
+        'matplotlib>=3.8,<4',
+    ],
+    zip_safe=True,
+    maintainer='vehicle_sim maintainers',
+    maintainer_email='maintainers@vehicle-sim.example.com',
+    description='Live ROS 2 vehicle-dynamics simulation with brush / Magic Formula tyres.',
+    license='Apache-2.0',
+    python_requires='>=3.10',
+    entry_points={
+        'console_scripts': [
+            'vehicle-sim = vehicle_sim.cli.main:main',
+            'chassis = vehicle_sim.nodes.chassis:main',
+            'tyre = vehicle_sim.nodes.tyre:main',
+            'player = scenario_player.player_node:main',
+            'recorder = vehicle_sim.nodes.recorder:main',
+        ],
+    },
+)

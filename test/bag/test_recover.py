@@ -1,0 +1,92 @@
+"""recover: truncated files and a missing metadata.yaml become a valid, readable bag."""
+
+from __future__ import annotations
+
+import os
+from argparse import ArgumentParser
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from vehicle_sim.bag import metadata
+from vehicle_sim.bag.reader import BagReader
+from vehicle_sim.bag.recover import recover
+from vehicle_sim.bag.writer import BagWriter
+from vehicle_sim.cli import bag as bag_cli
+
+from .conftest import SAMPLE_TOPICS
+
+
+def _rosbags_count(path: Path) -> int:
+    with AnyReader([path]) as reader:
+        count = 0
+        for connection, _, raw in reader.messages():
+            reader.deserialize(raw, connection.msgtype)
+            count += 1
+        assert count == reader.message_count
+        return count
+
+
+def _killed_bag(tmp_path: Path, fill_bag, cut: int) -> tuple[Path, int]:  # noqa: ANN001
+    """A bag as a SIGKILL leaves it: flushed chunks, no summary, tail cut ``cut`` bytes."""
+    path = tmp_path / 'killed'
+    writer = BagWriter(path, chunk_size=3_000)
+    fill_bag(writer, 200)
+    writer.flush()
+    mcap = path / 'killed_0.mcap'
+    size = mcap.stat().st_size
+    os.truncate(mcap, size - cut)
+    return path, size
+
+
+@pytest.mark.parametrize('cut', [0, 1, 100, 2_500])
+def test_recover_truncated_file(tmp_path: Path, fill_bag, cut: int) -> None:  # noqa: ANN001
+    path, _ = _killed_bag(tmp_path, fill_bag, cut)
+    before = sum(1 for _ in BagReader(path).messages())
+    report = recover(path)
+    assert report.files[0].rewritten
+    assert (path / 'killed_0.mcap.orig').exists()
+    assert report.message_count == before
+    if cut == 0:
+        assert before == 200 * len(SAMPLE_TOPICS)
+    else:
+        assert before >= (200 - 30) * len(SAMPLE_TOPICS)  # at most a few chunks lost
+    assert _rosbags_count(path) == before
+    assert metadata.read(path).message_count == before
+    # Idempotent: a second run finds finalized files and the same counts.
+    again = recover(path)
+    assert not again.files[0].rewritten
+    assert again.message_count == before
+
+
+def test_reader_and_recover_without_metadata_yaml(tmp_path: Path, fill_bag) -> None:  # noqa: ANN001
+    path = tmp_path / 'nometa'
+    with BagWriter(path, max_bag_size=12_000, chunk_size=3_000) as writer:
+        fill_bag(writer, 150)
+    (path / 'metadata.yaml').unlink()
+    reader = BagReader(path)
+    assert reader.metadata is None
+    counts = {n: t.message_count for n, t in reader.scan().items()}
+    assert counts == dict.fromkeys(SAMPLE_TOPICS, 150)
+    report = recover(path)
+    assert not any(f.rewritten for f in report.files)
+    assert _rosbags_count(path) == 150 * len(SAMPLE_TOPICS)
+
+
+def test_cli_recover_and_info(tmp_path: Path, fill_bag, capsys) -> None:  # noqa: ANN001
+    path, _ = _killed_bag(tmp_path, fill_bag, 50)
+    parser = ArgumentParser()
+    bag_cli.add_arguments(parser)
+    assert bag_cli.main(parser.parse_args(['recover', str(path)])) == 0
+    assert 'metadata.yaml rewritten' in capsys.readouterr().out
+    assert bag_cli.main(parser.parse_args(['info', str(path)])) == 0
+    out = capsys.readouterr().out
+    assert all(name in out for name in SAMPLE_TOPICS)
+
+
+def test_recover_rejects_non_bag(tmp_path: Path) -> None:
+    from vehicle_sim.errors import BagError
+
+    with pytest.raises(BagError, match='no .mcap'):
+        recover(tmp_path)

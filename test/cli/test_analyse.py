@@ -1,0 +1,88 @@
+"""``vehicle-sim analyse`` on synthetic bags and CSVs: figures, metrics, CSV, errors."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pytest
+
+from vehicle_sim.analysis import plots
+from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
+from vehicle_sim.cli import analyse
+
+N_FIGURES = len(plots.FIGURES) + 2  # time figures + body side slip + path
+EXERCISE_FIGURES = ('slip_angle', 'longitudinal_slip', 'acceleration', 'yaw_rate')
+
+
+def parse(*argv: str) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    analyse.add_arguments(parser)
+    return parser.parse_args(list(argv))
+
+
+@pytest.fixture(scope='module')
+def run() -> TimeSeries:
+    return synthetic(duration=3.0, steer=0.02)
+
+
+@pytest.fixture(scope='module')
+def bag(run: TimeSeries, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp('bags') / 'step_steer'
+    run.to_bag(path)
+    return path
+
+
+def test_analyse_bag(bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out, csv = tmp_path / 'figs', tmp_path / 'series.csv'
+    assert analyse.main(parse(str(bag), '--out', str(out), '--csv', str(csv))) == 0
+    pngs = sorted(out.glob('*.png'))
+    assert len(pngs) == N_FIGURES
+    assert all(p.stat().st_size > 1000 and p.read_bytes()[:4] == b'\x89PNG' for p in pngs)
+    assert {name + '.png' for name in EXERCISE_FIGURES} <= {p.name for p in pngs}
+    text = capsys.readouterr().out
+    for metric in ('yaw_rate_steady', 'rise_time', 'overshoot_pct', 'steer_verdict', 'spin'):
+        assert metric in text
+    assert 'understeer' in text  # synthetic gain 5 1/s < neutral u/L = 6.67 1/s
+    back = TimeSeries.from_csv(csv)
+    assert back.n_samples == 3001
+
+
+def test_default_out_dir_is_inside_the_bag(bag: Path) -> None:
+    assert analyse.main(parse(str(bag))) == 0
+    assert len(list((bag / 'analysis').glob('*.png'))) == N_FIGURES
+
+
+def test_analyse_runner_csv(run: TimeSeries, tmp_path: Path) -> None:
+    csv = run.to_csv(tmp_path / 'run.csv')
+    assert analyse.main(parse(str(csv), '--wheelbase', '2.5')) == 0
+    assert len(list((tmp_path / 'run_analysis').glob('*.png'))) == N_FIGURES
+
+
+@pytest.mark.parametrize('kind', ['truncated', 'garbage', 'missing', 'csv_columns'])
+def test_bad_input_exits_1_with_error_line(
+    bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], kind: str
+) -> None:
+    if kind == 'truncated':
+        target = tmp_path / 'cut.mcap'
+        data = (bag / 'step_steer_0.mcap').read_bytes()
+        target.write_bytes(data[: len(data) // 2])
+    elif kind == 'garbage':
+        target = tmp_path / 'junk'
+        target.mkdir()
+        (target / 'junk_0.mcap').write_bytes(b'\x00' * 100)
+    elif kind == 'missing':
+        target = tmp_path / 'absent'
+    else:
+        target = tmp_path / 'short.csv'
+        target.write_text('t,u\n0,20\n0.001,20\n')
+    assert analyse.main(parse(str(target), '--out', str(tmp_path / 'o'))) == 1
+    err = capsys.readouterr().err
+    assert err.startswith('error: ')
+    assert 'Traceback' not in err
+    assert target.name in err
+
+
+def test_bad_wheelbase_exits_1(bag: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert analyse.main(parse(str(bag), '--wheelbase', '0')) == 1
+    assert capsys.readouterr().err.startswith('error: --wheelbase')

@@ -1,0 +1,22 @@
+"""Session-wide test setup: keep any DDS traffic of the test session private and on loopback.
+
+Set at import time, before any test module imports rclpy.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_TEST_DOMAIN_ID') or str(
+    100 + os.getpid() % 100
+)
+
+
+@pytest.fixture(scope='session')
+def repo_root() -> Path:
+    """The repository root (the folder holding ``vsim``)."""
+    return Path(__file__).resolve().parents[1]

@@ -1,0 +1,254 @@
+"""Recorder node: config validation, stamp extraction, end to end in a subprocess.
+
+Every process that touches DDS here runs on loopback only with a test-private domain id.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.highlevel import AnyReader
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64
+
+from vehicle_sim import topics
+from vehicle_sim.bag import schema
+from vehicle_sim.bag.recover import recover
+from vehicle_sim.errors import ParameterError
+from vehicle_sim.nodes.recorder import message_class, parse_config, stamp_ns
+from vehicle_sim.qos import GRAPH_QOS
+
+DT_NS = 10_000_000
+WINDOW_STEPS = 20  # like the chassis: never more than this ahead of the recorder
+DEADLINE_S = 60.0
+RECORDED = {
+    topics.CLOCK: Clock,
+    topics.CMD_STEERING: Float64,
+    topics.ODOMETRY: Odometry,
+    topics.tyre_force('front'): WrenchStamped,
+}
+
+
+@pytest.fixture
+def ros_env(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
+    """Loopback-only discovery and a domain id private to this test process."""
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+    return dict(os.environ)
+
+
+# -- pure parts ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    'type_name',
+    sorted({t.type_name for t in topics.graph_topics() if schema.stamp_kind(t.type_name)}),
+)
+def test_stamp_offset_matches_deserialized_stamp(type_name: str) -> None:
+    cls = message_class(type_name)
+    msg = cls()
+    stamp = msg.clock if schema.stamp_kind(type_name) == 'clock' else msg.header.stamp
+    stamp.sec, stamp.nanosec = 1234, 567_890_123
+    if hasattr(msg, 'header'):
+        msg.header.frame_id = 'base_link'
+    data = serialize_message(msg)
+    back = deserialize_message(data, cls)
+    expected = back.clock if schema.stamp_kind(type_name) == 'clock' else back.header.stamp
+    assert stamp_ns(data) == expected.sec * 1_000_000_000 + expected.nanosec
+
+
+def test_unstamped_types_are_detected() -> None:
+    assert schema.stamp_kind('std_msgs/msg/Float64') is None
+    assert schema.stamp_kind('std_msgs/msg/Float64MultiArray') is None
+    assert schema.stamp_kind('rosgraph_msgs/msg/Clock') == 'clock'
+
+
+def test_config_defaults_take_every_graph_topic() -> None:
+    config = parse_config({'output': 'x'})
+    assert [t.name for t in config.topics] == [t.name for t in topics.graph_topics()]
+    assert config.compression == 'zstd' and not config.overwrite
+
+
+@pytest.mark.parametrize(
+    ('values', 'match'),
+    [
+        ({}, 'output: required'),
+        ({'output': 'x', 'compression': 'gzip'}, 'compression'),
+        ({'output': 'x', 'topics': ['/nope']}, 'unknown topic'),
+        ({'output': 'x', 'topic_regex': '('}, 'invalid regex'),
+        ({'output': 'x', 'exclude_regex': '.'}, 'select no topic'),
+        ({'output': 'x', 'max_bag_size': -1}, 'max_bag_size'),
+        ({'output': 'x', 'max_bag_duration': -1.0}, 'max_bag_duration'),
+    ],
+)
+def test_config_errors(values: dict, match: str) -> None:
+    with pytest.raises(ParameterError, match=match):
+        parse_config(values)
+
+
+def test_config_regex_filters() -> None:
+    config = parse_config({'output': 'x', 'topic_regex': r'_tyre/', 'exclude_regex': 'slip'})
+    assert {t.name for t in config.topics} == {topics.tyre_force(w) for w in topics.WHEELS}
+
+
+# -- end to end ------------------------------------------------------------------------------
+
+
+def _start_recorder(env: dict[str, str], output: Path, *extra: str) -> subprocess.Popen:
+    names = ','.join(f"'{n}'" for n in RECORDED)
+    return subprocess.Popen(
+        [
+            sys.executable, '-m', 'vehicle_sim.nodes.recorder', '--ros-args',
+            '-p', f'output:={output}', '-p', f'topics:=[{names}]', *extra,
+        ],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+
+
+class _Driver:
+    """Publishes lockstep-like steps with the chassis' flow control on recorder progress."""
+
+    def __init__(self) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('test_driver', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.pubs = {n: self.node.create_publisher(c, n, GRAPH_QOS) for n, c in RECORDED.items()}
+        self.progress_ns = -1
+        self.node.create_subscription(
+            Clock, topics.RECORDER_PROGRESS, self._on_progress, GRAPH_QOS
+        )
+        self.published = dict.fromkeys(RECORDED, 0)
+
+    def _on_progress(self, msg: Clock) -> None:
+        self.progress_ns = max(self.progress_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+
+    def spin_until(self, condition, proc: subprocess.Popen) -> None:  # noqa: ANN001
+        deadline = time.monotonic() + DEADLINE_S
+        while not condition():
+            assert proc.poll() is None, f'recorder exited: {proc.communicate()[0]}'
+            assert time.monotonic() < deadline, 'timed out waiting for the recorder'
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def wait_matched(self, proc: subprocess.Popen) -> None:
+        self.spin_until(
+            lambda: all(p.get_subscription_count() > 0 for p in self.pubs.values())
+            and self.node.count_publishers(topics.RECORDER_PROGRESS) > 0,
+            proc,
+        )
+
+    def publish_steps(self, first: int, count: int, proc: subprocess.Popen) -> int:
+        for step in range(first, first + count):
+            if step >= WINDOW_STEPS:
+                lag_ns = (step - WINDOW_STEPS) * DT_NS
+                self.spin_until(lambda lag_ns=lag_ns: self.progress_ns >= lag_ns, proc)
+            sec, nanosec = divmod(step * DT_NS, 1_000_000_000)
+            clock = Clock()
+            clock.clock.sec, clock.clock.nanosec = sec, nanosec
+            self.pubs[topics.CLOCK].publish(clock)
+            self.pubs[topics.CMD_STEERING].publish(Float64(data=0.001 * step))
+            for name in (topics.ODOMETRY, topics.tyre_force('front')):
+                msg = RECORDED[name]()
+                msg.header.stamp = clock.clock
+                self.pubs[name].publish(msg)
+            for name in RECORDED:
+                self.published[name] += 1
+        return (first + count - 1) * DT_NS
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def driver(ros_env: dict[str, str]) -> Iterator[_Driver]:
+    drv = _Driver()
+    try:
+        yield drv
+    finally:
+        drv.close()
+
+
+def _rosbags_counts(path: Path) -> dict[str, int]:
+    counts: dict[str, int] = {}
+    with AnyReader([path]) as reader:
+        for connection, _, raw in reader.messages():
+            reader.deserialize(raw, connection.msgtype)
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+    return counts
+
+
+def _stop(proc: subprocess.Popen, signum: int) -> tuple[int, str]:
+    proc.send_signal(signum)
+    try:
+        out, _ = proc.communicate(timeout=DEADLINE_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, _ = proc.communicate()
+    return proc.returncode, out
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_signal_finalizes_bag_with_every_message(
+    tmp_path: Path, ros_env: dict[str, str], driver: _Driver, signum: int
+) -> None:
+    output = tmp_path / 'bag'
+    proc = _start_recorder(ros_env, output)
+    try:
+        driver.wait_matched(proc)
+        last_ns = driver.publish_steps(0, 400, proc)
+        driver.spin_until(lambda: driver.progress_ns >= last_ns, proc)
+    finally:
+        code, out = _stop(proc, signum)
+    assert code == 0, out
+    assert _rosbags_counts(output) == driver.published
+    with AnyReader([output]) as reader:
+        assert reader.message_count == sum(driver.published.values())
+
+
+def test_refuses_existing_bag(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    output = tmp_path / 'bag'
+    output.mkdir()
+    (output / 'metadata.yaml').write_text('x')
+    proc = _start_recorder(ros_env, output)
+    out, _ = proc.communicate(timeout=DEADLINE_S)
+    assert proc.returncode != 0
+    assert 'refusing to overwrite' in out
+
+
+def test_sigkill_then_recover_keeps_all_but_the_last_second(
+    tmp_path: Path, ros_env: dict[str, str], driver: _Driver
+) -> None:
+    output = tmp_path / 'bag'
+    proc = _start_recorder(ros_env, output)
+    try:
+        driver.wait_matched(proc)
+        last_ns = driver.publish_steps(0, 450, proc)  # 4.5 s of sim time
+        driver.spin_until(lambda: driver.progress_ns >= last_ns, proc)
+    finally:
+        proc.kill()
+        proc.communicate(timeout=DEADLINE_S)
+    assert (output / 'metadata.yaml').exists()
+    report = recover(output)
+    counts = _rosbags_counts(output)
+    assert sum(counts.values()) == report.message_count
+    one_second = round(1e9 / DT_NS) + WINDOW_STEPS
+    for name, published in driver.published.items():
+        assert counts.get(name, 0) >= published - one_second, (name, counts, published)

@@ -1,0 +1,177 @@
+"""Vehicle parameters: presets, validation messages and the ROS params-file round trip."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from vehicle_sim.errors import ParameterError
+from vehicle_sim.params import (
+    VehicleParams,
+    load_vehicle,
+    param_specs,
+    preset_names,
+    read_params_file,
+    vehicle_params,
+)
+from vehicle_sim.physics.brush import BrushParams
+
+
+def nest(flat: dict[str, Any]) -> dict[str, Any]:
+    """Dotted names -> the nested mapping a ROS params file holds."""
+    tree: dict[str, Any] = {}
+    for name, value in flat.items():
+        *parents, leaf = name.split('.')
+        node = tree
+        for key in parents:
+            node = node.setdefault(key, {})
+        node[leaf] = value
+    return tree
+
+
+def write_params(path: Path, flat: dict[str, Any]) -> Path:
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': nest(flat)}}))
+    return path
+
+
+def test_ex4_car_is_the_exercise_car() -> None:
+    assert 'ex4_car' in preset_names()
+    p = load_vehicle('ex4_car')
+    c = p.chassis
+    assert (c.mass, c.izz, c.a, c.b, c.h) == (1500.0, 2700.0, 1.5, 1.5, 0.6)
+    assert (c.drive_split_front, c.brake_bias_front) == (0.0, 0.75)
+    for axle in (p.front_tyre, p.rear_tyre):
+        assert (axle.model, axle.tyres, axle.inertia) == ('brush', 1, 2.0)
+        b = axle.brush
+        assert (b.radius, b.c_z, b.c_p, b.mu) == (0.3, 250000.0, 9.0e6, 1.2)
+
+
+def test_param_specs_cover_every_leaf() -> None:
+    names = [spec.name for spec in param_specs()]
+    assert len(names) == len(set(names))
+    assert {'chassis.mass', 'front_tyre.brush.c_p', 'rear_tyre.magic_formula.mu'} <= set(names)
+
+
+def test_ros_params_file_round_trip(tmp_path: Path) -> None:
+    changed = {
+        'chassis.mass': 1234.5,
+        'chassis.drive_split_front': 0.4,
+        'chassis.lateral_load_transfer': True,
+        'front_tyre.tyres': 2,
+        'front_tyre.brush.mu': 0.9,
+        'rear_tyre.model': 'linear',
+    }
+    flat = {spec.name: spec.default for spec in param_specs()}
+    flat.update(changed)
+    path = write_params(tmp_path / 'car.yaml', flat)
+    assert path.read_text().startswith('/**:\n  ros__parameters:\n')
+    assert read_params_file(path) == flat
+    params = load_vehicle(path)
+    assert params == vehicle_params(flat)
+    assert params.chassis.mass == 1234.5
+    assert params.front_tyre.brush == BrushParams(mu=0.9)
+    assert params.rear_tyre.model == 'linear'
+    # And back: the loaded dataclasses give the same dotted values.
+    assert {spec.name: spec.default for spec in param_specs(params)} == flat
+
+
+def test_integers_are_accepted_for_floats(tmp_path: Path) -> None:
+    params = load_vehicle(write_params(tmp_path / 'car.yaml', {'chassis.mass': 1600}))
+    assert params.chassis.mass == 1600.0 and isinstance(params.chassis.mass, float)
+
+
+def test_overrides_replace_file_values() -> None:
+    assert load_vehicle('ex4_car', {'chassis.mass': 1000.0}).chassis.mass == 1000.0
+
+
+# dotted key, bad value, words the message must hold besides the key: the value and the range
+INVALID = [
+    ('chassis.mass', 0.0, ['0.0', '> 0']),
+    ('chassis.mass', -1500.0, ['-1500.0', '> 0']),
+    ('chassis.drive_split_front', 1.5, ['1.5', '[0, 1]']),
+    ('chassis.brake_bias_front', -0.1, ['-0.1', '[0, 1]']),
+    ('chassis.mass', 'heavy', ["'heavy'", 'number']),
+    ('chassis.mass', True, ['True', 'number']),
+    ('chassis.constant_speed', 'yes', ["'yes'", 'true or false']),
+    ('chassis.model', 'twin_track', ["'twin_track'", 'single_track, linear']),
+    ('front_tyre.tyres', 1.5, ['1.5', 'integer']),
+    ('chassis.grade', 2.0, ['2.0', 'pi/2']),
+]
+
+
+@pytest.mark.parametrize(('key', 'value', 'words'), INVALID)
+def test_invalid_parameter_names_key_value_and_range(key: str, value: Any, words: list[str]) -> None:
+    with pytest.raises(ParameterError) as info:
+        vehicle_params({key: value}, 'car.yaml')
+    message = str(info.value)
+    assert message.startswith('car.yaml: ')
+    for word in (key, *words):
+        assert word in message, f'{word!r} missing from {message!r}'
+
+
+@pytest.mark.parametrize(
+    ('key', 'value', 'words'),
+    [
+        ('front_tyre.inertia', 0.0, ['0.0', '> 0']),
+        ('rear_tyre.tyres', 3, ['3', '1 or 2']),
+        ('rear_tyre.brush.mu', -1.0, ['-1.0', '> 0']),
+        ('front_tyre.brush.c_p', 0.0, ['0.0', '> 0']),
+    ],
+)
+def test_nested_block_error_names_the_full_dotted_key(
+    key: str, value: Any, words: list[str]
+) -> None:
+    # params._build: 'Nested blocks validate with a short owner name; name the full dotted key.'
+    with pytest.raises(ParameterError) as info:
+        vehicle_params({key: value}, 'car.yaml')
+    message = str(info.value)
+    for word in (key, *words):
+        assert word in message, f'{word!r} missing from {message!r}'
+
+
+def test_unknown_key_is_named_with_the_allowed_ones() -> None:
+    with pytest.raises(ParameterError) as info:
+        vehicle_params({'chassis.weight': 1500.0}, 'car.yaml')
+    message = str(info.value)
+    assert "'chassis.weight'" in message
+    assert 'allowed' in message and 'chassis.mass' in message
+
+
+def test_invalid_value_in_a_file_names_the_file(tmp_path: Path) -> None:
+    path = write_params(tmp_path / 'car.yaml', {'chassis': {'mass': -1.0}})
+    with pytest.raises(ParameterError, match='chassis.mass') as info:
+        load_vehicle(path)
+    assert str(path) in str(info.value)
+
+
+def test_nested_dataclass_validation_chains_the_cause() -> None:
+    with pytest.raises(ParameterError) as info:
+        vehicle_params({'chassis.mass': -1.0})
+    assert isinstance(info.value.__cause__, ParameterError)
+
+
+@pytest.mark.parametrize(
+    'document',
+    ['[1, 2]', '', 'chassis: {mass: 1.0}', '/**: {parameters: {chassis: {mass: 1.0}}}'],
+)
+def test_params_file_must_be_in_ros_format(tmp_path: Path, document: str) -> None:
+    path = tmp_path / 'car.yaml'
+    path.write_text(document)
+    with pytest.raises(ParameterError) as info:
+        read_params_file(path)
+    assert str(path) in str(info.value)
+    assert 'ros__parameters' in str(info.value)
+
+
+def test_unknown_preset_lists_the_available_ones() -> None:
+    with pytest.raises(ParameterError, match='ex4_car'):
+        load_vehicle('no_such_car')
+
+
+def test_params_are_frozen() -> None:
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        VehicleParams().chassis.mass = 1.0  # type: ignore[misc]

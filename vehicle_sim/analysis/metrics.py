@@ -1,0 +1,312 @@
+"""Handling metrics of one run: step-steer response, peaks, steer balance, spin, saturation.
+
+Pure functions of a :class:`~vehicle_sim.analysis.timeseries.TimeSeries` (SI units, wheel-frame
+tyre forces). The step response is evaluated on the *response interval*: from the steer step to
+the first later change of drive or brake torque (or the end of the run), so a braking or drive
+step at t = 5 s does not pollute the step-steer figures. "Steady" values are means over the last
+``window`` seconds of that interval.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vehicle_sim.analysis.timeseries import TimeSeries
+from vehicle_sim.topics import WHEELS
+
+FloatArray = NDArray[np.float64]
+
+STEADY_WINDOW_S = 1.0
+# A steering change below this is no step [rad] (0.001 deg; the exercise uses 0.02 rad).
+STEER_STEP_MIN_RAD = 1e-5
+# Relative dead band of the steer verdict: |r/r_neutral - 1| <= 5 % is neutral. The kinematic
+# reference u*delta/L itself neglects tyre relaxation and speed change over the window, which
+# are of that order, so a tighter band would report noise as a verdict.
+NEUTRAL_BAND = 0.05
+# Body side-slip beyond 0.2 rad (11.5 deg) is a spin: steady cornering of a passenger car at
+# the friction limit stays below ~0.1 rad (this vehicle: beta = b/R - alpha_rear, |.| <~ 0.08
+# rad at ay = mu*g), and drivers lose control past ~10 deg (van Zanten, Bosch ESP, 2000).
+SPIN_BETA_RAD = 0.2
+# Below this speed [m/s] atan2(v, u) is ill-conditioned (standstill is no spin).
+SPIN_MIN_SPEED = 1.0
+# Saturation with a known mu: resultant force >= 98 % of mu*Fz (a brush tyre reaches it at
+# ~73 % of the full-sliding slip, i.e. on the flat top of the curve).
+SATURATION_FRACTION = 0.98
+# Without mu: slip grows >= 25 % past the slip at which the force stopped growing (reached 99 %
+# of its run maximum). A brush tyre reaches 99 % at 78 % of its sliding slip, so 25 % more
+# means sliding; on a run still on the rising part the two slips coincide.
+SATURATION_PEAK_FRACTION = 0.99
+SATURATION_SLIP_MARGIN = 0.25
+# Wheel loads below this [N] are a lifted wheel: no utilisation is defined.
+FZ_MIN_N = 50.0
+
+
+@dataclass(frozen=True)
+class StepResponse:
+    """10-90 % rise time [s] and overshoot [%] of ``y`` after ``t_step`` (None if undefined)."""
+
+    initial: float
+    steady: float
+    rise_time: float | None
+    overshoot_pct: float | None
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Scalar results of one run; ``None`` where a metric does not apply (e.g. no steer step)."""
+
+    duration: float  # [s]
+    steer_step_time: float | None  # [s]
+    response_end_time: float  # [s] end of the step-response interval
+    steering_angle: float  # [rad] steady steer angle
+    speed: float  # [m/s] steady u
+    yaw_rate_steady: float  # [rad/s]
+    yaw_gain: float | None  # [1/s] r/delta
+    yaw_rate_neutral: float | None  # [rad/s] u*delta/L
+    steer_verdict: str  # understeer | oversteer | neutral | n/a
+    rise_time: float | None  # [s]
+    overshoot_pct: float | None  # [%]
+    peak_abs_ay: float  # [m/s^2]
+    peak_abs_alpha_front: float  # [rad]
+    peak_abs_alpha_rear: float  # [rad]
+    peak_abs_kappa_front: float  # [-]
+    peak_abs_kappa_rear: float  # [-]
+    time_to_100m: float | None  # [s]
+    spin: bool
+    spin_time: float | None  # [s]
+    saturation_time_front: float | None  # [s]
+    saturation_time_rear: float | None  # [s]
+
+    def table(self) -> list[tuple[str, float | str | None, str]]:
+        """(name, value, unit) rows, in field order, for printing."""
+        return [(f.name, getattr(self, f.name), _UNITS.get(f.name, '')) for f in fields(self)]
+
+    def format_table(self) -> str:
+        """The table as aligned text; ``-`` for a metric that does not apply."""
+        rows = [(n, _format(v), u) for n, v, u in self.table()]
+        width = max(len(n) for n, _, _ in rows)
+        vwidth = max(len(v) for _, v, _ in rows)
+        return '\n'.join(f'{n:<{width}}  {v:>{vwidth}}  {u}'.rstrip() for n, v, u in rows)
+
+
+_UNITS = {
+    'duration': 's', 'steer_step_time': 's', 'response_end_time': 's', 'steering_angle': 'rad',
+    'speed': 'm/s', 'yaw_rate_steady': 'rad/s', 'yaw_gain': '1/s', 'yaw_rate_neutral': 'rad/s',
+    'rise_time': 's', 'overshoot_pct': '%', 'peak_abs_ay': 'm/s^2',
+    'peak_abs_alpha_front': 'rad', 'peak_abs_alpha_rear': 'rad', 'peak_abs_kappa_front': '-',
+    'peak_abs_kappa_rear': '-', 'time_to_100m': 's', 'spin_time': 's',
+    'saturation_time_front': 's', 'saturation_time_rear': 's',
+}  # fmt: skip
+
+
+def _format(value: float | str | bool | None) -> str:
+    if value is None:
+        return '-'
+    if isinstance(value, bool | str):
+        return str(value).lower() if isinstance(value, bool) else value
+    return f'{value:.6g}'
+
+
+def first_crossing(t: FloatArray, y: FloatArray, level: float, start: int = 0) -> float | None:
+    """First time [s] at or after index ``start`` where ``y`` reaches ``level`` (rising from
+    below), linearly interpolated between samples; None if never."""
+    above = np.nonzero(y[start:] >= level)[0]
+    if above.size == 0:
+        return None
+    i = start + int(above[0])
+    if i == start or y[i - 1] >= level:
+        return float(t[i])
+    frac = (level - y[i - 1]) / (y[i] - y[i - 1])
+    return float(t[i - 1] + frac * (t[i] - t[i - 1]))
+
+
+def steady_mean(
+    t: FloatArray, y: FloatArray, t_end: float, window: float = STEADY_WINDOW_S
+) -> float:
+    """Mean of ``y`` over ``(t_end - window, t_end]`` (at least the last sample before t_end)."""
+    mask = (t > t_end - window) & (t <= t_end)
+    if not np.any(mask):
+        mask = t == t[t <= t_end][-1]
+    return float(np.mean(y[mask]))
+
+
+def steer_step_time(ts: TimeSeries, min_step: float = STEER_STEP_MIN_RAD) -> float | None:
+    """Onset [s] of the steer step: first sample where the steering angle has left its initial
+    value by 5 % of its total change (initial -> final sample); None below ``min_step`` [rad]."""
+    delta = ts['steering_angle']
+    change = float(delta[-1] - delta[0])
+    if abs(change) < min_step:
+        return None
+    moved = np.nonzero(np.abs(delta - delta[0]) >= 0.05 * abs(change))[0]
+    return float(ts.t[int(moved[0])])
+
+
+def response_end_time(ts: TimeSeries, t_step: float | None) -> float:
+    """End [s] of the step-response interval: the sample before the first change of drive or
+    brake torque after ``t_step`` (end of run if none)."""
+    t = ts.t
+    start = 0 if t_step is None else int(np.searchsorted(t, t_step))
+    end = float(t[-1])
+    for name in ('drive_torque', 'brake_torque'):
+        if name in ts:
+            torque = ts[name]
+            changed = np.nonzero(np.abs(torque[start:] - torque[start]) > 1e-9)[0]
+            if changed.size:
+                end = min(end, float(t[max(start + int(changed[0]) - 1, 0)]))
+    return end
+
+
+def step_response(
+    t: FloatArray, y: FloatArray, t_step: float, t_end: float | None = None,
+    window: float = STEADY_WINDOW_S,
+) -> StepResponse:  # fmt: skip
+    """10-90 % rise time and overshoot of the response ``y(t)`` to a step at ``t_step`` [s].
+
+    Initial value: the last sample before the step; steady value: mean over the final
+    ``window`` [s] up to ``t_end``. Overshoot = max excursion beyond the steady value as a
+    percentage of the step change (0 if none). None for a change below 1e-12 in ``y`` units.
+    """
+    end = float(t[-1]) if t_end is None else t_end
+    i0 = int(np.searchsorted(t, t_step))
+    initial = float(y[max(i0 - 1, 0)])
+    steady = steady_mean(t, y, end, window)
+    change = steady - initial
+    if abs(change) < 1e-12:
+        return StepResponse(initial, steady, None, None)
+    inside = t <= end
+    normalised = (y[inside] - initial) / change
+    t_in = t[inside]
+    t10 = first_crossing(t_in, normalised, 0.1, i0)
+    t90 = first_crossing(t_in, normalised, 0.9, i0)
+    rise = None if t10 is None or t90 is None else t90 - t10
+    overshoot = max(float(np.max(normalised[i0:])) - 1.0, 0.0) * 100.0
+    return StepResponse(initial, steady, rise, overshoot)
+
+
+def neutral_yaw_rate(speed: float, steer: float, wheelbase: float) -> float:
+    """Kinematic (neutral-steer) yaw rate u*delta/L [rad/s] for speed [m/s], steer [rad], L [m]."""
+    return speed * steer / wheelbase
+
+
+def steer_verdict(
+    yaw_rate: float, yaw_rate_neutral: float | None, band: float = NEUTRAL_BAND
+) -> str:
+    """'understeer' if r/r_neutral < 1 - band, 'oversteer' if > 1 + band, else 'neutral';
+    'n/a' without a (non-zero) reference."""
+    if yaw_rate_neutral is None or abs(yaw_rate_neutral) < 1e-9:
+        return 'n/a'
+    ratio = yaw_rate / yaw_rate_neutral
+    if ratio < 1.0 - band:
+        return 'understeer'
+    if ratio > 1.0 + band:
+        return 'oversteer'
+    return 'neutral'
+
+
+def time_to_distance(ts: TimeSeries, distance: float = 100.0) -> float | None:
+    """First time [s] the forward displacement ``x - x[0]`` reaches ``distance`` [m]
+    (interpolated); None if never. x is the odom-frame position, i.e. the initial heading."""
+    return first_crossing(ts.t, ts['x'] - ts['x'][0], distance)
+
+
+def side_slip(ts: TimeSeries) -> FloatArray:
+    """Body side-slip angle beta = atan2(v, u) [rad]."""
+    return np.arctan2(ts['v'], ts['u'])
+
+
+def spin_time(
+    ts: TimeSeries, threshold: float = SPIN_BETA_RAD, min_speed: float = SPIN_MIN_SPEED
+) -> float | None:
+    """First time [s] |beta| exceeds ``threshold`` [rad] while moving faster than
+    ``min_speed`` [m/s]; None if the car never spins."""
+    beta = side_slip(ts)
+    moving = np.hypot(ts['u'], ts['v']) > min_speed
+    hits = np.nonzero(moving & (np.abs(beta) > threshold))[0]
+    return float(ts.t[int(hits[0])]) if hits.size else None
+
+
+def saturation_time(ts: TimeSeries, wheel: str, mu: float | None = None) -> float | None:
+    """First time [s] the ``wheel`` axle saturates; None if it never does.
+
+    With ``mu``: the resultant force sqrt(Fx^2 + Fy^2) reaches SATURATION_FRACTION * mu * Fz.
+    Without: the combined slip sqrt(kappa^2 + tan(alpha)^2) later grows more than
+    SATURATION_SLIP_MARGIN beyond the slip at which the utilisation F/Fz first reached
+    SATURATION_PEAK_FRACTION of its run maximum (slip beyond the force peak); the time
+    reported is that first near-peak instant.
+    """
+    fz = ts[f'fz_{wheel}']
+    loaded = fz > FZ_MIN_N
+    force = np.hypot(ts[f'fx_{wheel}'], ts[f'fy_{wheel}'])
+    utilisation = np.where(loaded, force / np.where(loaded, fz, 1.0), 0.0)
+    if mu is not None:
+        hits = np.nonzero(utilisation >= SATURATION_FRACTION * mu)[0]
+        return float(ts.t[int(hits[0])]) if hits.size else None
+    peak = float(np.max(utilisation))
+    if peak <= 0.0:
+        return None
+    slip = np.hypot(ts[f'kappa_{wheel}'], np.tan(ts[f'alpha_{wheel}']))
+    i_peak = int(np.nonzero(utilisation >= SATURATION_PEAK_FRACTION * peak)[0][0])
+    slip_peak = float(slip[i_peak])
+    beyond = slip[i_peak:] > (1.0 + SATURATION_SLIP_MARGIN) * slip_peak
+    return float(ts.t[i_peak]) if slip_peak > 0.0 and np.any(beyond & loaded[i_peak:]) else None
+
+
+def compute(
+    ts: TimeSeries,
+    wheelbase: float = 3.0,
+    mu: float | None = None,
+    window: float = STEADY_WINDOW_S,
+    spin_threshold: float = SPIN_BETA_RAD,
+    band: float = NEUTRAL_BAND,
+) -> Metrics:
+    """All metrics of a run; ``wheelbase`` L [m], ``mu`` [-] (None: detect saturation from the
+    force peak), steady ``window`` [s], spin threshold on |beta| [rad], verdict dead band [-]."""
+    t = ts.t
+    t_step = steer_step_time(ts)
+    t_end = response_end_time(ts, t_step)
+    delta = steady_mean(t, ts['steering_angle'], t_end, window)
+    speed = steady_mean(t, ts['u'], t_end, window)
+    rise = overshoot = None
+    if t_step is not None:
+        response = step_response(t, ts['r'], t_step, t_end, window)
+        r_ss, rise, overshoot = response.steady, response.rise_time, response.overshoot_pct
+    else:
+        r_ss = steady_mean(t, ts['r'], t_end, window)
+    has_steer = abs(delta) >= STEER_STEP_MIN_RAD
+    r_neutral = neutral_yaw_rate(speed, delta, wheelbase) if has_steer else None
+    t_spin = spin_time(ts, spin_threshold)
+    verdict = steer_verdict(r_ss, r_neutral, band)
+    if t_spin is not None and t_spin <= t_end and r_neutral is not None:
+        verdict = 'oversteer'  # a spin is divergent oversteer; its 'steady' r means nothing
+    return Metrics(
+        duration=float(t[-1] - t[0]),
+        steer_step_time=t_step,
+        response_end_time=t_end,
+        steering_angle=delta,
+        speed=speed,
+        yaw_rate_steady=r_ss,
+        yaw_gain=r_ss / delta if has_steer else None,
+        yaw_rate_neutral=r_neutral,
+        steer_verdict=verdict,
+        rise_time=rise,
+        overshoot_pct=overshoot,
+        peak_abs_ay=_peak(ts['ay']),
+        peak_abs_alpha_front=_peak(ts['alpha_front']),
+        peak_abs_alpha_rear=_peak(ts['alpha_rear']),
+        peak_abs_kappa_front=_peak(ts['kappa_front']),
+        peak_abs_kappa_rear=_peak(ts['kappa_rear']),
+        time_to_100m=time_to_distance(ts, 100.0),
+        spin=t_spin is not None,
+        spin_time=t_spin,
+        saturation_time_front=saturation_time(ts, WHEELS[0], mu),
+        saturation_time_rear=saturation_time(ts, WHEELS[1], mu),
+    )
+
+
+def _peak(y: FloatArray) -> float:
+    finite = y[np.isfinite(y)]
+    return float(np.max(np.abs(finite))) if finite.size else math.nan

@@ -1,0 +1,187 @@
+"""PNG figures of a run (matplotlib Agg, no pyplot state): the exercise's four groups plus the
+signals that explain them. SI units on every axis, sim time [s] on the x axis.
+
+Series longer than :data:`MAX_POINTS` are decimated for drawing only, keeping each bucket's
+minimum and maximum so peaks survive.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
+
+from vehicle_sim.analysis.timeseries import TimeSeries
+from vehicle_sim.errors import BagError
+
+MAX_POINTS = 4000
+DPI = 100
+SIZE_IN = (8.0, 4.5)
+
+
+class Panel(NamedTuple):
+    ylabel: str
+    lines: tuple[tuple[str, str], ...]  # (column, legend label)
+
+
+class FigureSpec(NamedTuple):
+    name: str  # file stem
+    title: str
+    panels: tuple[Panel, ...]
+
+
+def _axles(quantity: str, ylabel: str) -> Panel:
+    return Panel(ylabel, ((f'{quantity}_front', 'front'), (f'{quantity}_rear', 'rear')))
+
+
+FIGURES: tuple[FigureSpec, ...] = (
+    FigureSpec('slip_angle', 'Side slip angle', (_axles('alpha', 'alpha [rad]'),)),
+    FigureSpec('longitudinal_slip', 'Longitudinal slip', (_axles('kappa', 'kappa [-]'),)),
+    FigureSpec(
+        'acceleration',
+        'Acceleration (base_link)',
+        (Panel('ax [m/s^2]', (('ax', 'ax'),)), Panel('ay [m/s^2]', (('ay', 'ay'),))),
+    ),
+    FigureSpec('yaw_rate', 'Yaw rate', (Panel('r [rad/s]', (('r', 'r'),)),)),
+    FigureSpec('lateral_velocity', 'Lateral velocity', (Panel('v [m/s]', (('v', 'v'),)),)),
+    FigureSpec(
+        'longitudinal_velocity', 'Longitudinal velocity', (Panel('u [m/s]', (('u', 'u'),)),)
+    ),
+    FigureSpec('wheel_speed', 'Wheel speed', (_axles('omega', 'omega [rad/s]'),)),
+    FigureSpec('normal_load', 'Normal load', (_axles('fz', 'Fz [N]'),)),
+    FigureSpec(
+        'tyre_forces',
+        'Tyre forces (wheel frame)',
+        (_axles('fx', 'Fx [N]'), _axles('fy', 'Fy [N]'), _axles('mz', 'Mz [N m]')),
+    ),
+    FigureSpec(
+        'commands',
+        'Applied commands',
+        (
+            Panel('steering [rad]', (('steering_angle', 'steering angle'),)),
+            Panel('torque [N m]', (('drive_torque', 'drive'), ('brake_torque', 'brake'))),
+        ),
+    ),
+)
+PATH_FIGURE = 'path'
+SIDE_SLIP_FIGURE = 'body_side_slip'
+
+
+def decimate(
+    x: NDArray[np.float64], y: NDArray[np.float64], max_points: int = MAX_POINTS
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """At most ~``max_points`` samples of (x, y): per bucket the min and max of y, in order."""
+    n = y.size
+    if n <= max_points:
+        return x, y
+    bucket = int(np.ceil(2 * n / max_points))
+    m = n // bucket * bucket
+    blocks = y[:m].reshape(-1, bucket)
+    base = np.arange(blocks.shape[0]) * bucket
+    picks = np.sort(
+        np.concatenate((base + np.argmin(blocks, axis=1), base + np.argmax(blocks, axis=1)))
+    )
+    picks = np.unique(np.concatenate((picks, np.arange(m, n), [0, n - 1])))
+    return x[picks], y[picks]
+
+
+def _new_figure(rows: int, title: str) -> Figure:
+    height = SIZE_IN[1] if rows == 1 else 2.4 * rows + 0.6
+    fig = Figure(figsize=(SIZE_IN[0], height), dpi=DPI, layout='constrained')
+    FigureCanvasAgg(fig)
+    fig.suptitle(title)
+    return fig
+
+
+def _save(fig: Figure, out_dir: Path, name: str) -> Path:
+    path = out_dir / f'{name}.png'
+    try:
+        fig.savefig(path)
+    except OSError as err:
+        raise BagError(f'{path}: cannot write figure: {err}') from err
+    return path
+
+
+def _time_figures(runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec, out_dir: Path) -> Path:
+    fig = _new_figure(len(spec.panels), spec.title)
+    axes = fig.subplots(len(spec.panels), 1, sharex=True, squeeze=False)[:, 0]
+    styles = ('-', '--', ':', '-.')
+    for ax, panel in zip(axes, spec.panels, strict=True):
+        for k, (ts, run_label) in enumerate(runs):
+            for j, (column, label) in enumerate(panel.lines):
+                if column not in ts:
+                    continue
+                x, y = decimate(ts.t, ts[column])
+                name = label if not run_label else f'{label} ({run_label})'
+                ax.plot(x, y, styles[k % len(styles)], color=f'C{j}', lw=1.2, label=name)
+        ax.set_ylabel(panel.ylabel)
+        ax.grid(True, alpha=0.3)
+        if len(panel.lines) > 1 or len(runs) > 1:
+            ax.legend(loc='best', fontsize='small')
+    axes[-1].set_xlabel('t [s]')
+    return _save(fig, out_dir, spec.name)
+
+
+def _side_slip_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
+    fig = _new_figure(1, 'Body side-slip angle beta = atan2(v, u)')
+    ax = fig.subplots()
+    for k, (ts, run_label) in enumerate(runs):
+        x, y = decimate(ts.t, np.arctan2(ts['v'], ts['u']))
+        ax.plot(x, y, ('-', '--')[k % 2], lw=1.2, label=run_label or 'beta')
+    ax.set_xlabel('t [s]')
+    ax.set_ylabel('beta [rad]')
+    ax.grid(True, alpha=0.3)
+    if len(runs) > 1:
+        ax.legend(loc='best', fontsize='small')
+    return _save(fig, out_dir, SIDE_SLIP_FIGURE)
+
+
+def _path_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
+    fig = _new_figure(1, 'Path (odom frame)')
+    ax = fig.subplots()
+    for k, (ts, run_label) in enumerate(runs):
+        step = max(1, ts.n_samples // MAX_POINTS)
+        ax.plot(
+            ts['x'][::step], ts['y'][::step], ('-', '--')[k % 2], lw=1.2, label=run_label or None
+        )
+        ax.plot(ts['x'][0], ts['y'][0], 'o', color=f'C{k}', ms=4)
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_aspect('equal', adjustable='datalim')
+    ax.grid(True, alpha=0.3)
+    if len(runs) > 1:
+        ax.legend(loc='best', fontsize='small')
+    return _save(fig, out_dir, PATH_FIGURE)
+
+
+def _plot_runs(runs: Sequence[tuple[TimeSeries, str]], out_dir: str | Path) -> list[Path]:
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise BagError(f'{out}: cannot create output directory: {err}') from err
+    paths = [_time_figures(runs, spec, out) for spec in FIGURES]
+    if all('u' in ts and 'v' in ts for ts, _ in runs):
+        paths.append(_side_slip_figure(runs, out))
+    if all('x' in ts and 'y' in ts for ts, _ in runs):
+        paths.append(_path_figure(runs, out))
+    return paths
+
+
+def plot_all(ts: TimeSeries, out_dir: str | Path) -> list[Path]:
+    """Write every figure of one run as ``<out_dir>/<name>.png``; returns the paths."""
+    return _plot_runs([(ts, '')], out_dir)
+
+
+def plot_compare(
+    ts_a: TimeSeries, ts_b: TimeSeries, labels: Sequence[str], out_dir: str | Path
+) -> list[Path]:
+    """Write every figure with both runs overlaid (A solid, B dashed); ``labels`` names them."""
+    if len(labels) != 2:
+        raise ValueError(f'labels must name the two runs, got {list(labels)!r}')
+    return _plot_runs([(ts_a, labels[0]), (ts_b, labels[1])], out_dir)

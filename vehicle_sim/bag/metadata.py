@@ -1,0 +1,248 @@
+"""rosbag2 ``metadata.yaml`` (version 9, as ROS 2 Jazzy writes it): build, write, read.
+
+The offered QoS profiles are one list of dicts per topic; :func:`qos_dicts` is the single source
+of both the ``metadata.yaml`` entry and the MCAP channel's ``offered_qos_profiles`` string
+(:func:`qos_yaml`), because readers (rosbags) drop a channel whose two copies disagree.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+from rclpy.qos import QoSProfile
+
+from vehicle_sim.errors import BagError
+
+METADATA_FILE = 'metadata.yaml'
+VERSION = 9
+STORAGE_IDENTIFIER = 'mcap'
+SERIALIZATION_FORMAT = 'cdr'
+ROS_DISTRO = 'jazzy'
+
+# rmw's RMW_DURATION_INFINITE, which Fast DDS reports for an unset (zero) QoS duration.
+_INFINITE = {'sec': 9223372036, 'nsec': 854775807}
+
+
+def _policy(value: Any) -> str:
+    name = getattr(value, 'name', str(value))
+    return name.lower()
+
+
+def _duration(value: Any) -> dict[str, int]:
+    nanoseconds = int(getattr(value, 'nanoseconds', 0))
+    if nanoseconds <= 0:
+        return dict(_INFINITE)
+    return {'sec': nanoseconds // 1_000_000_000, 'nsec': nanoseconds % 1_000_000_000}
+
+
+def qos_dicts(profiles: Iterable[QoSProfile]) -> list[dict[str, Any]]:
+    """Offered QoS profiles in rosbag2 v9 form (policy names, durations as sec/nsec)."""
+    return [
+        {
+            'history': _policy(p.history),
+            'depth': int(p.depth),
+            'reliability': _policy(p.reliability),
+            'durability': _policy(p.durability),
+            'deadline': _duration(p.deadline),
+            'lifespan': _duration(p.lifespan),
+            'liveliness': _policy(p.liveliness),
+            'liveliness_lease_duration': _duration(p.liveliness_lease_duration),
+            'avoid_ros_namespace_conventions': bool(p.avoid_ros_namespace_conventions),
+        }
+        for p in profiles
+    ]
+
+
+def qos_yaml(dicts: Sequence[Mapping[str, Any]]) -> str:
+    """The MCAP channel metadata string of a QoS list (what rosbag2 stores per channel)."""
+    if not dicts:
+        return ''
+    return yaml.safe_dump(list(dicts), sort_keys=False, default_flow_style=False).strip()
+
+
+def parse_qos_yaml(text: str) -> list[dict[str, Any]]:
+    """Inverse of :func:`qos_yaml` (empty string: no profiles)."""
+    if not text:
+        return []
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise BagError(f'offered_qos_profiles is not YAML: {err}') from err
+    if not isinstance(value, list):
+        raise BagError(f'offered_qos_profiles is {type(value).__name__}, expected a list')
+    return value
+
+
+@dataclass
+class TopicRecord:
+    """One topic of a bag: what metadata.yaml lists for it."""
+
+    name: str
+    type_name: str
+    qos: list[dict[str, Any]]
+    type_hash: str
+    message_count: int = 0
+
+
+@dataclass
+class FileRecord:
+    """One storage file: relative path, time span of its messages [ns], count."""
+
+    path: str
+    starting_time_ns: int = 0
+    duration_ns: int = 0
+    message_count: int = 0
+
+
+@dataclass
+class BagInfo:
+    """Everything metadata.yaml states about a bag."""
+
+    topics: list[TopicRecord] = field(default_factory=list)
+    files: list[FileRecord] = field(default_factory=list)
+    custom_data: dict[str, str] | None = None
+    ros_distro: str = ROS_DISTRO
+
+    @property
+    def message_count(self) -> int:
+        return sum(t.message_count for t in self.topics)
+
+    @property
+    def starting_time_ns(self) -> int:
+        started = [f.starting_time_ns for f in self.files if f.message_count]
+        return min(started) if started else 0
+
+    @property
+    def duration_ns(self) -> int:
+        ends = [f.starting_time_ns + f.duration_ns for f in self.files if f.message_count]
+        return max(ends) - self.starting_time_ns if ends else 0
+
+
+def build(info: BagInfo) -> dict[str, Any]:
+    """The ``rosbag2_bagfile_information`` mapping, keys in the order rosbag2 writes them."""
+    return {
+        'version': VERSION,
+        'storage_identifier': STORAGE_IDENTIFIER,
+        'duration': {'nanoseconds': info.duration_ns},
+        'starting_time': {'nanoseconds_since_epoch': info.starting_time_ns},
+        'message_count': info.message_count,
+        'topics_with_message_count': [
+            {
+                'topic_metadata': {
+                    'name': t.name,
+                    'type': t.type_name,
+                    'serialization_format': SERIALIZATION_FORMAT,
+                    'offered_qos_profiles': [dict(q) for q in t.qos],
+                    'type_description_hash': t.type_hash,
+                },
+                'message_count': t.message_count,
+            }
+            for t in info.topics
+        ],
+        # MCAP chunk compression is internal to the storage; rosbag2 then leaves these empty.
+        'compression_format': '',
+        'compression_mode': '',
+        'relative_file_paths': [f.path for f in info.files],
+        'files': [
+            {
+                'path': f.path,
+                'starting_time': {'nanoseconds_since_epoch': f.starting_time_ns},
+                'duration': {'nanoseconds': f.duration_ns},
+                'message_count': f.message_count,
+            }
+            for f in info.files
+        ],
+        'custom_data': dict(info.custom_data) if info.custom_data else None,
+        'ros_distro': info.ros_distro,
+    }
+
+
+def dumps(info: BagInfo, *, wrapped: bool = True) -> str:
+    """YAML text of the metadata; ``wrapped=False`` gives the MCAP ``serialized_metadata``."""
+    body = build(info)
+    doc = {'rosbag2_bagfile_information': body} if wrapped else body
+    return yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
+
+
+def write(directory: Path, info: BagInfo) -> Path:
+    """Write ``directory/metadata.yaml`` atomically (temp file, fsync, rename)."""
+    path = Path(directory) / METADATA_FILE
+    tmp = path.with_name(f'.{METADATA_FILE}.tmp')
+    try:
+        with open(tmp, 'w', encoding='utf-8') as stream:
+            stream.write(dumps(info))
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(tmp, path)
+    except OSError as err:
+        raise BagError(f'cannot write {path}: {err}') from err
+    return path
+
+
+def _require(mapping: Any, key: str, where: str) -> Any:
+    if not isinstance(mapping, Mapping) or key not in mapping:
+        raise BagError(f'{where}: missing key {key!r}')
+    return mapping[key]
+
+
+def parse(doc: Any, where: str = METADATA_FILE) -> BagInfo:
+    """A :class:`BagInfo` from a loaded metadata document (BagError if it is not rosbag2's)."""
+    body = _require(doc, 'rosbag2_bagfile_information', where)
+    version = _require(body, 'version', where)
+    if not isinstance(version, int) or version < 4 or version > VERSION:
+        raise BagError(f'{where}: version {version!r} not supported (4..{VERSION})')
+    storage = _require(body, 'storage_identifier', where)
+    if storage != STORAGE_IDENTIFIER:
+        raise BagError(f'{where}: storage_identifier {storage!r}, only {STORAGE_IDENTIFIER!r}')
+    try:
+        topics = []
+        for entry in _require(body, 'topics_with_message_count', where) or []:
+            meta = entry['topic_metadata']
+            qos = meta.get('offered_qos_profiles', [])
+            if isinstance(qos, str):
+                qos = parse_qos_yaml(qos)
+            topics.append(
+                TopicRecord(
+                    name=meta['name'],
+                    type_name=meta['type'],
+                    qos=list(qos or []),
+                    type_hash=meta.get('type_description_hash', ''),
+                    message_count=int(entry['message_count']),
+                )
+            )
+        files = [
+            FileRecord(
+                path=f['path'],
+                starting_time_ns=int(f['starting_time']['nanoseconds_since_epoch']),
+                duration_ns=int(f['duration']['nanoseconds']),
+                message_count=int(f['message_count']),
+            )
+            for f in body.get('files') or []
+        ]
+        if not files:
+            files = [FileRecord(path=p) for p in _require(body, 'relative_file_paths', where)]
+    except (KeyError, TypeError, ValueError) as err:
+        raise BagError(f'{where}: malformed entry: {err!r}') from err
+    return BagInfo(
+        topics=topics,
+        files=files,
+        custom_data=body.get('custom_data') or None,
+        ros_distro=body.get('ros_distro', ''),
+    )
+
+
+def read(directory: Path) -> BagInfo:
+    """Parse ``directory/metadata.yaml``."""
+    path = Path(directory) / METADATA_FILE
+    try:
+        doc = yaml.safe_load(path.read_text(encoding='utf-8'))
+    except OSError as err:
+        raise BagError(f'cannot read {path}: {err}') from err
+    except yaml.YAMLError as err:
+        raise BagError(f'{path} is not YAML: {err}') from err
+    return parse(doc, str(path))

@@ -1,0 +1,159 @@
+"""Recover a bag whose recorder died (SIGKILL, power loss): finalize files, rebuild metadata.
+
+Every ``.mcap`` file of the bag is read as far as it is readable (:class:`McapScan` stops
+cleanly at the truncation). A file without its footer is rewritten as a valid finalized MCAP
+(same schemas, channels, messages and chunk compression, plus summary and the ``rosbag2``
+metadata record) into a temporary file that atomically replaces it; the original is kept as
+``<file>.orig``. Then ``metadata.yaml`` is written with the real per-file and per-topic counts.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mcap.records import Channel, Message, Metadata, Schema
+from mcap.writer import Writer
+
+from vehicle_sim.bag import metadata
+from vehicle_sim.bag.reader import McapScan, storage_files
+from vehicle_sim.bag.writer import COMPRESSIONS, LIBRARY, PROFILE
+from vehicle_sim.errors import BagError
+
+
+@dataclass
+class FileReport:
+    """One storage file: readable messages, whether it was cut short and rewritten."""
+
+    path: Path
+    message_count: int
+    truncated: bool
+    rewritten: bool
+    note: str = ''
+
+
+@dataclass
+class RecoverReport:
+    directory: Path
+    files: list[FileReport] = field(default_factory=list)
+    info: metadata.BagInfo = field(default_factory=metadata.BagInfo)
+
+    @property
+    def message_count(self) -> int:
+        return sum(f.message_count for f in self.files)
+
+
+def _topic_record(scan: McapScan, channel: Channel) -> metadata.TopicRecord:
+    schema = scan.schemas.get(channel.schema_id)
+    return metadata.TopicRecord(
+        name=channel.topic,
+        type_name=schema.name if schema else '',
+        qos=metadata.parse_qos_yaml(channel.metadata.get('offered_qos_profiles', '')),
+        type_hash=channel.metadata.get('topic_type_hash', ''),
+    )
+
+
+def _survey(path: Path, info: metadata.BagInfo, topics: dict[str, metadata.TopicRecord]) -> (
+    tuple[McapScan, metadata.FileRecord]
+):
+    """Count what is readable of one file into ``info`` / ``topics``."""
+    scan = McapScan(path)
+    file = metadata.FileRecord(path=path.name)
+    first = last = 0
+    for channel, _, message in scan.messages():
+        record = topics.get(channel.topic)
+        if record is None:
+            record = topics[channel.topic] = _topic_record(scan, channel)
+            info.topics.append(record)
+        record.message_count += 1
+        if file.message_count == 0:
+            first = last = message.log_time
+        first = min(first, message.log_time)
+        last = max(last, message.log_time)
+        file.message_count += 1
+    for channel in scan.channels.values():
+        if channel.topic not in topics:
+            record = topics[channel.topic] = _topic_record(scan, channel)
+            info.topics.append(record)
+    file.starting_time_ns = first
+    file.duration_ns = last - first
+    info.files.append(file)
+    return scan, file
+
+
+def _rewrite(path: Path, tmp: Path, compression: str, serialized_metadata: str) -> None:
+    """Copy what is readable of ``path`` to a finalized MCAP at ``tmp``."""
+    scan = McapScan(path)
+    with open(tmp, 'wb') as stream:
+        writer = Writer(stream, compression=COMPRESSIONS[compression])
+        started = False
+        schema_ids: dict[int, int] = {}
+        channel_ids: dict[int, int] = {}
+        for record in scan.records():
+            if not started:
+                library = scan.header.library if scan.header is not None else ''
+                writer.start(profile=PROFILE, library=library or LIBRARY)
+                started = True
+            if isinstance(record, Schema) and record.id not in schema_ids:
+                schema_ids[record.id] = writer.register_schema(
+                    record.name, record.encoding, record.data
+                )
+            elif isinstance(record, Channel) and record.id not in channel_ids:
+                channel_ids[record.id] = writer.register_channel(
+                    record.topic,
+                    record.message_encoding,
+                    schema_ids.get(record.schema_id, 0),
+                    dict(record.metadata),
+                )
+            elif isinstance(record, Message):
+                channel_id = channel_ids.get(record.channel_id)
+                if channel_id is None:
+                    raise BagError(
+                        f'{path}: message on channel {record.channel_id} before its channel'
+                    )
+                writer.add_message(
+                    channel_id, record.log_time, record.data, record.publish_time, record.sequence
+                )
+            elif isinstance(record, Metadata) and record.name != 'rosbag2':
+                writer.add_metadata(record.name, dict(record.metadata))
+        if not started:
+            writer.start(profile=PROFILE, library=LIBRARY)
+        writer.add_metadata('rosbag2', {'serialized_metadata': serialized_metadata})
+        writer.finish()
+        stream.flush()
+        os.fsync(stream.fileno())
+
+
+def recover(directory: str | Path) -> RecoverReport:
+    """Make the bag at ``directory`` readable and its metadata.yaml true; returns a report."""
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise BagError(f'bag directory {directory} does not exist')
+    # What is on disk is the truth: metadata.yaml may predate the last split.
+    files = storage_files(directory, use_metadata=False)
+    if not files:
+        raise BagError(f'{directory}: no .mcap files to recover')
+    report = RecoverReport(directory)
+    topics: dict[str, metadata.TopicRecord] = {}
+    scans: list[McapScan] = []
+    for path in files:
+        scan, file = _survey(path, report.info, topics)
+        scans.append(scan)
+        report.files.append(
+            FileReport(path, file.message_count, scan.truncated, not scan.finalized, scan.error)
+        )
+    serialized = metadata.dumps(report.info, wrapped=False)
+    for path, scan in zip(files, scans, strict=True):
+        if scan.finalized:
+            continue
+        compression = scan.compression if scan.compression in COMPRESSIONS else 'zstd'
+        tmp = path.with_name(f'.{path.name}.recover.tmp')
+        try:
+            _rewrite(path, tmp, compression, serialized)
+            os.replace(path, path.with_name(path.name + '.orig'))
+            os.replace(tmp, path)
+        except OSError as err:
+            raise BagError(f'cannot rewrite {path} (via {tmp}): {err}') from err
+    metadata.write(directory, report.info)
+    return report

@@ -1,0 +1,331 @@
+"""BagWriter: a rosbag2 (Jazzy, MCAP storage) bag directory written from serialized CDR.
+
+Layout: ``<dir>/metadata.yaml`` plus ``<dir>/<name>_<i>.mcap`` (``name`` defaults to the
+directory's name; ``i`` counts splits from 0). Each MCAP file has profile ``ros2``, one schema
+per type (``ros2msg``), one channel per topic (encoding ``cdr``, metadata
+``offered_qos_profiles`` and ``topic_type_hash``), a ``rosbag2`` metadata record with
+``serialized_metadata`` and the summary (statistics, chunk and message indexes).
+
+Crash safety: metadata.yaml is written at open, at every split and at close; the current chunk
+is written out and the file flushed whenever ``flush_interval_s`` of message time (sim time)
+or of wall time has passed, or the chunk reached ``chunk_size`` bytes, so a SIGKILL loses at
+most about that much (``vehicle-sim bag recover`` rebuilds the rest).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import IO
+
+from mcap import __version__ as mcap_version
+from mcap.writer import CompressionType, Writer
+from rclpy.qos import QoSProfile
+
+from vehicle_sim.bag import metadata, schema
+from vehicle_sim.errors import BagError
+from vehicle_sim.qos import GRAPH_QOS
+
+PROFILE = 'ros2'
+LIBRARY = f'vehicle_sim bag writer (python mcap {mcap_version})'
+COMPRESSIONS = {
+    'zstd': CompressionType.ZSTD,
+    'lz4': CompressionType.LZ4,
+    'none': CompressionType.NONE,
+}
+# Chunks are cut by this class (size and time), never by the mcap Writer itself.
+_NEVER = 2**62
+
+
+@dataclass
+class _Topic:
+    record: metadata.TopicRecord
+    channel_id: int = 0
+
+
+def _remove_bag_files(directory: Path) -> None:
+    for path in directory.iterdir():
+        if path.name == metadata.METADATA_FILE or '.mcap' in path.name:
+            path.unlink()
+
+
+class BagWriter:
+    """Write a rosbag2 MCAP bag directory; a context manager, ``close()`` is idempotent.
+
+    :param path: bag directory (created; an existing non-empty one needs ``overwrite``).
+    :param compression: MCAP chunk compression, ``zstd`` | ``lz4`` | ``none``.
+    :param max_bag_size: split to a new file once the current one reaches this many bytes
+        (0: never).
+    :param max_bag_duration_ns: split once a file spans this much message time [ns]
+        (0: never).
+    :param chunk_size: write the current chunk once it holds this many bytes.
+    :param flush_interval_s: write the chunk and flush the file at least this often, in
+        message time and in wall time [s].
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        compression: str = 'zstd',
+        max_bag_size: int = 0,
+        max_bag_duration_ns: int = 0,
+        overwrite: bool = False,
+        name: str | None = None,
+        chunk_size: int = 1024 * 1024,
+        flush_interval_s: float = 1.0,
+        custom_data: Mapping[str, str] | None = None,
+    ) -> None:
+        if compression not in COMPRESSIONS:
+            raise BagError(
+                f'compression {compression!r} not supported; allowed: {", ".join(COMPRESSIONS)}'
+            )
+        if max_bag_size < 0 or max_bag_duration_ns < 0:
+            raise BagError(
+                f'max_bag_size={max_bag_size}, max_bag_duration_ns={max_bag_duration_ns}: '
+                'must be >= 0 (0: no split)'
+            )
+        if chunk_size <= 0 or flush_interval_s <= 0:
+            raise BagError(
+                f'chunk_size={chunk_size}, flush_interval_s={flush_interval_s}: must be > 0'
+            )
+        self.path = Path(path)
+        if self.path.exists():
+            if not self.path.is_dir():
+                raise BagError(f'bag path {self.path} exists and is not a directory')
+            if any(self.path.iterdir()):
+                if not overwrite:
+                    raise BagError(
+                        f'bag directory {self.path} already exists and is not empty; '
+                        'refusing to overwrite it (set overwrite to replace it)'
+                    )
+                _remove_bag_files(self.path)
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise BagError(f'cannot create bag directory {self.path}: {err}') from err
+        self.name = name or self.path.resolve().name
+        self._compression = COMPRESSIONS[compression]
+        self._max_size = max_bag_size
+        self._max_duration_ns = max_bag_duration_ns
+        self._chunk_size = chunk_size
+        self._flush_interval_ns = int(flush_interval_s * 1e9)
+        self._info = metadata.BagInfo(custom_data=dict(custom_data) if custom_data else None)
+        self._topics: dict[str, _Topic] = {}
+        self._schema_ids: dict[str, int] = {}  # per MCAP file
+        self._stream: IO[bytes] | None = None
+        self._mcap: Writer | None = None
+        self._file: metadata.FileRecord | None = None
+        self._file_end_ns = 0
+        self._pending = 0
+        self._last_flush_log_ns = 0
+        self._last_flush_wall_ns = 0
+        self._closed = False
+        self._open_file()
+        metadata.write(self.path, self._info)
+
+    # -- topics --------------------------------------------------------------------------
+
+    def add_topic(
+        self,
+        name: str,
+        type_name: str,
+        qos: Iterable[QoSProfile] | None = None,
+    ) -> None:
+        """Register a topic (before its first message); ``qos`` defaults to GRAPH_QOS."""
+        self._check_open()
+        if name in self._topics:
+            existing = self._topics[name].record.type_name
+            if existing != type_name:
+                raise BagError(f'topic {name!r} already added with type {existing!r}')
+            return
+        record = metadata.TopicRecord(
+            name=name,
+            type_name=type_name,
+            qos=metadata.qos_dicts([GRAPH_QOS] if qos is None else qos),
+            type_hash=schema.type_hash(type_name),
+        )
+        topic = _Topic(record)
+        self._topics[name] = topic
+        self._info.topics.append(record)
+        self._register(topic)
+        metadata.write(self.path, self._info)
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Registered topics: name -> type name."""
+        return {n: t.record.type_name for n, t in self._topics.items()}
+
+    @property
+    def message_counts(self) -> dict[str, int]:
+        """Messages written so far per topic."""
+        return {n: t.record.message_count for n, t in self._topics.items()}
+
+    @property
+    def files(self) -> list[Path]:
+        """Storage files written so far (the last one is still open)."""
+        return [self.path / f.path for f in self._info.files]
+
+    # -- writing -------------------------------------------------------------------------
+
+    def write(self, topic: str, log_time_ns: int, data: bytes) -> None:
+        """Append one serialized CDR message; ``log_time_ns`` is also its publish time."""
+        entry = self._topics.get(topic)
+        if entry is None:
+            self._check_open()
+            raise BagError(f'topic {topic!r} was not added to bag {self.path}')
+        if self._mcap is None:
+            self._check_open()
+        log_time_ns = max(int(log_time_ns), 0)
+        file = self._file
+        assert file is not None and self._mcap is not None
+        if file.message_count and self._should_split(file, log_time_ns):
+            self._split()
+            file = self._file
+            assert file is not None and self._mcap is not None
+        if file.message_count == 0:
+            file.starting_time_ns = log_time_ns
+            self._file_end_ns = log_time_ns
+            self._last_flush_log_ns = log_time_ns
+        elif log_time_ns < file.starting_time_ns:
+            file.starting_time_ns = log_time_ns
+        if log_time_ns > self._file_end_ns:
+            self._file_end_ns = log_time_ns
+        file.duration_ns = self._file_end_ns - file.starting_time_ns
+        file.message_count += 1
+        entry.record.message_count += 1
+        self._mcap.add_message(entry.channel_id, log_time_ns, data, log_time_ns, 0)
+        self._pending += len(data) + 31
+        if (
+            self._pending >= self._chunk_size
+            or log_time_ns - self._last_flush_log_ns >= self._flush_interval_ns
+        ):
+            self.flush()
+
+    def flush_if_due(self) -> None:
+        """Flush when ``flush_interval_s`` of wall time passed since the last flush."""
+        if (
+            self._pending
+            and self._mcap is not None
+            and time.monotonic_ns() - self._last_flush_wall_ns >= self._flush_interval_ns
+        ):
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the current chunk and flush the file to the OS."""
+        if self._mcap is None or self._stream is None:
+            return
+        try:
+            self._mcap.flush()
+        except OSError as err:
+            raise BagError(f'cannot write {self.files[-1]}: {err}') from err
+        self._pending = 0
+        self._last_flush_log_ns = self._file_end_ns
+        self._last_flush_wall_ns = time.monotonic_ns()
+
+    # -- files ---------------------------------------------------------------------------
+
+    def _should_split(self, file: metadata.FileRecord, log_time_ns: int) -> bool:
+        if self._max_size and self._stream is not None:
+            if self._stream.tell() + self._pending >= self._max_size:
+                return True
+        if self._max_duration_ns:
+            if log_time_ns - file.starting_time_ns >= self._max_duration_ns:
+                return True
+        return False
+
+    def _open_file(self) -> None:
+        index = len(self._info.files)
+        relative = f'{self.name}_{index}.mcap'
+        try:
+            self._stream = open(self.path / relative, 'wb')
+        except OSError as err:
+            raise BagError(f'cannot create {self.path / relative}: {err}') from err
+        self._mcap = Writer(
+            self._stream,
+            chunk_size=_NEVER,
+            compression=self._compression,
+            enable_crcs=True,
+        )
+        self._mcap.start(profile=PROFILE, library=LIBRARY)
+        self._schema_ids = {}
+        self._file = metadata.FileRecord(path=relative)
+        self._info.files.append(self._file)
+        self._file_end_ns = 0
+        self._pending = 0
+        self._last_flush_wall_ns = time.monotonic_ns()
+        for topic in self._topics.values():
+            self._register(topic)
+
+    def _register(self, topic: _Topic) -> None:
+        assert self._mcap is not None
+        record = topic.record
+        schema_id = self._schema_ids.get(record.type_name)
+        if schema_id is None:
+            schema_id = self._mcap.register_schema(
+                name=record.type_name,
+                encoding=schema.SCHEMA_ENCODING,
+                data=schema.message_definition(record.type_name).encode('utf-8'),
+            )
+            self._schema_ids[record.type_name] = schema_id
+        topic.channel_id = self._mcap.register_channel(
+            topic=record.name,
+            message_encoding=metadata.SERIALIZATION_FORMAT,
+            schema_id=schema_id,
+            metadata={
+                'offered_qos_profiles': metadata.qos_yaml(record.qos),
+                'topic_type_hash': record.type_hash,
+            },
+        )
+
+    def _finish_file(self) -> None:
+        mcap, stream = self._mcap, self._stream
+        self._mcap = None
+        self._stream = None
+        if mcap is None or stream is None:
+            return
+        try:
+            mcap.add_metadata(
+                'rosbag2', {'serialized_metadata': metadata.dumps(self._info, wrapped=False)}
+            )
+            mcap.finish()
+            stream.flush()
+        except OSError as err:
+            raise BagError(f'cannot finalize {self.files[-1]}: {err}') from err
+        finally:
+            stream.close()
+
+    def _split(self) -> None:
+        self._finish_file()
+        self._open_file()
+        metadata.write(self.path, self._info)
+
+    # -- lifecycle -----------------------------------------------------------------------
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise BagError(f'bag {self.path} is closed')
+
+    def close(self) -> None:
+        """Finalize the MCAP file (summary, indexes) and write metadata.yaml; idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._finish_file()
+        finally:
+            metadata.write(self.path, self._info)
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()

@@ -1,0 +1,74 @@
+"""``vehicle-sim analyse``: figures, metrics and an optional CSV from a recorded bag (or CSV)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from vehicle_sim.analysis import metrics, plots
+from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
+from vehicle_sim.errors import VehicleSimError
+
+DEFAULT_WHEELBASE_M = 3.0  # the exercise vehicle
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the analyse options to ``parser``."""
+    parser.add_argument(
+        'bag', type=Path, metavar='BAG', help='rosbag2 directory (or a runner CSV file *.csv)'
+    )
+    parser.add_argument(
+        '--out', type=Path, default=None,
+        help='directory for the PNG figures (default: BAG/analysis; for a CSV, '
+        '<name>_analysis next to it)',
+    )  # fmt: skip
+    parser.add_argument(
+        '--csv', type=Path, default=None, help='also write the uniformly resampled series here'
+    )
+    parser.add_argument(
+        '--wheelbase', type=float, default=DEFAULT_WHEELBASE_M, metavar='L',
+        help=f'wheelbase L [m] of the neutral-steer reference (default {DEFAULT_WHEELBASE_M})',
+    )  # fmt: skip
+    parser.add_argument(
+        '--mu', type=float, default=None,
+        help='friction coefficient for axle saturation (|F| near mu*Fz); default: detect '
+        'slip beyond the force peak',
+    )  # fmt: skip
+
+
+def load_run(path: Path) -> TimeSeries:
+    """The run at ``path``: a runner CSV (``*.csv``) or a bag, with every analysis column."""
+    if path.suffix.lower() == '.csv':
+        ts = TimeSeries.from_csv(path)
+        ts.require(COLUMNS)
+        return ts
+    return TimeSeries.from_bag(path, progress=sys.stderr)
+
+
+def default_out_dir(path: Path, suffix: str) -> Path:
+    """``path/<suffix>`` for a bag directory, ``<stem>_<suffix>`` next to a file."""
+    return path / suffix if path.is_dir() else path.with_name(f'{path.stem}_{suffix}')
+
+
+def main(args: argparse.Namespace) -> int:
+    """Analyse one run; 0 on success, 1 (with an ``error:`` line on stderr) on a bad input."""
+    try:
+        if args.wheelbase <= 0.0:
+            print(f'error: --wheelbase must be > 0 m, got {args.wheelbase}', file=sys.stderr)
+            return 1
+        ts = load_run(args.bag).resample()
+        out = args.out if args.out is not None else default_out_dir(args.bag, 'analysis')
+        figures = plots.plot_all(ts, out)
+        if args.csv is not None:
+            ts.to_csv(args.csv)
+        result = metrics.compute(ts, wheelbase=args.wheelbase, mu=args.mu)
+    except VehicleSimError as err:
+        print(f'error: {err}', file=sys.stderr)
+        return 1
+    print(f'{args.bag}: {ts.n_samples} samples, t = {ts.t[0]:g} .. {ts.t[-1]:g} s')
+    print(result.format_table())
+    print(f'{len(figures)} figures in {out}')
+    if args.csv is not None:
+        print(f'resampled series in {args.csv}')
+    return 0

@@ -1,0 +1,61 @@
+"""Bag utilities: ``info`` (topics, counts, time span) and ``recover`` (after a crash).
+
+Examples: vehicle-sim bag info bags/run1 ; vehicle-sim bag recover bags/run1
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ..bag.reader import BagReader
+from ..bag.recover import recover
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest='bag_command', metavar='ACTION', required=True)
+    info = sub.add_parser('info', help='topics, types, message counts and time span of a bag')
+    info.add_argument('dir', help='bag directory (or one .mcap file)')
+    rec = sub.add_parser(
+        'recover',
+        help='finalize the .mcap files of a bag whose recorder was killed and rewrite '
+        'metadata.yaml with the real counts (originals kept as <file>.orig)',
+    )
+    rec.add_argument('dir', help='bag directory')
+
+
+def _info(args: argparse.Namespace) -> int:
+    reader = BagReader(args.dir)
+    topics = reader.scan()
+    first, last = reader.time_span
+    total = sum(t.message_count for t in topics.values())
+    print(f'bag:       {reader.path}')
+    print(f'files:     {", ".join(p.name for p in reader.files)}')
+    if reader.metadata is None:
+        print('metadata:  metadata.yaml missing (run `vehicle-sim bag recover`)')
+    if reader.truncated:
+        print(f'truncated: {", ".join(p.name for p in reader.truncated)}')
+    if first is not None and last is not None:
+        print(f'start:     {first / 1e9:.9f} s')
+        print(f'duration:  {(last - first) / 1e9:.9f} s')
+    print(f'messages:  {total}')
+    width = max((len(n) for n in topics), default=0)
+    for name, topic in sorted(topics.items()):
+        print(f'  {name:<{width}}  {topic.message_count:>8}  {topic.type_name}')
+    return 0
+
+
+def _recover(args: argparse.Namespace) -> int:
+    report = recover(args.dir)
+    for file in report.files:
+        state = 'truncated, rewritten' if file.truncated else (
+            'rewritten' if file.rewritten else 'intact'
+        )
+        print(f'{file.path.name}: {file.message_count} messages ({state})')
+    print(f'{report.directory}: {report.message_count} messages, metadata.yaml rewritten')
+    return 0
+
+
+def main(args: argparse.Namespace) -> int:
+    if args.bag_command == 'info':
+        return _info(args)
+    return _recover(args)

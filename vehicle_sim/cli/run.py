@@ -1,0 +1,149 @@
+"""Run a scenario through the live ROS 2 node graph (one process per node) and record a bag.
+
+Examples:
+  vehicle-sim run ex4_step_steer_small                  # as fast as possible, bag in bags/
+  vehicle-sim run ex4_braking --rate 1.0 --no-bag       # real time, no recording
+  vehicle-sim run my_scenario.yaml --vehicle my_car.yaml --bag /tmp/run1
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+import time
+from pathlib import Path
+
+from ..errors import ScenarioError
+from ..launcher import Graph, graph_nodes, ros_environment, temp_dir, write_params_file
+from ..params import load_vehicle
+from scenario_player.scenario import load_scenario
+
+RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('scenario', help='scenario name (see `vehicle-sim scenarios`) or YAML path')
+    parser.add_argument('--vehicle', metavar='PRESET|FILE',
+                        help="vehicle preset or params file instead of the scenario's own")
+    parser.add_argument('--rate', type=float, default=0.0,
+                        help='pacing: 0 = as fast as possible (default), 1 = real time, or any '
+                        'positive factor')
+    parser.add_argument('--bag', metavar='DIR',
+                        help='bag directory (default: bags/<scenario>-<timestamp>)')
+    parser.add_argument('--no-bag', action='store_true', help='do not record')
+    parser.add_argument('--overwrite', action='store_true', help='replace an existing bag DIR')
+    parser.add_argument('--timeout', type=float, default=5.0,
+                        help='seconds a node may take to answer one step before the run fails')
+    parser.add_argument('--network', action='store_true',
+                        help='opt in to network-wide DDS discovery (default: this machine only)')
+    parser.add_argument('--quiet', action='store_true', help='no progress bar')
+
+
+def default_bag_dir(name: str) -> Path:
+    stamp = datetime.datetime.now().strftime('%Y%m%d-%H%M%S')
+    return Path('bags') / f'{name}-{stamp}'
+
+
+class Progress:
+    """A one-line progress bar on stderr for runs longer than a couple of seconds."""
+
+    def __init__(self, total_s: float, enabled: bool) -> None:
+        self.total_s, self.enabled = total_s, enabled and sys.stderr.isatty() or False
+        self.start = time.monotonic()
+        self.force = enabled
+        self.shown = False
+
+    def update(self, sim_s: float) -> None:
+        wall = time.monotonic() - self.start
+        if not self.force or wall < 2.0:
+            return
+        frac = min(max(sim_s / self.total_s, 0.0), 1.0) if self.total_s else 0.0
+        bar = '#' * int(30 * frac)
+        print(f'\r[{bar:<30s}] {sim_s:7.2f}/{self.total_s:g} s sim, {wall:6.1f} s wall',
+              end='', file=sys.stderr, flush=True)
+        self.shown = True
+
+    def done(self) -> None:
+        if self.shown:
+            print(file=sys.stderr)
+
+
+def sim_progress(log: Path) -> float:
+    """Latest sim time the chassis reported on stdout (``progress <t>`` lines)."""
+    try:
+        with log.open('rb') as fh:
+            fh.seek(0, 2)
+            size = fh.tell()
+            fh.seek(max(size - 200, 0))
+            lines = fh.read().decode(errors='replace').splitlines()
+    except OSError:
+        return 0.0
+    for line in reversed(lines):
+        if line.startswith('progress '):
+            try:
+                return float(line.split()[1])
+            except (IndexError, ValueError):
+                return 0.0
+    return 0.0
+
+
+def run_graph(
+    scenario_ref: str,
+    vehicle_ref: str | None = None,
+    rate: float = 0.0,
+    bag: Path | None = None,
+    overwrite: bool = False,
+    timeout: float = 5.0,
+    network: bool = False,
+    progress: bool = False,
+) -> tuple[float, float]:
+    """Run a scenario through the graph; returns (sim seconds, wall seconds)."""
+    scenario = load_scenario(scenario_ref)
+    vehicle = (load_vehicle(vehicle_ref, scenario.parameters) if vehicle_ref
+               else scenario.load_vehicle())
+    if bag is not None and bag.exists() and not overwrite:
+        raise ScenarioError(f'{bag}: bag directory exists; choose another --bag or --overwrite')
+    with temp_dir() as tmp:
+        tmp_path = Path(tmp)
+        params = write_params_file(vehicle, tmp_path / 'vehicle.yaml')
+        chassis = {
+            'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
+            'use_player': True, 'timeout': float(timeout),
+            'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,
+            'initial_r': scenario.initial_r, 'report_progress': True,
+            'recorder_window': RECORDER_WINDOW if bag is not None else 0,
+        }  # fmt: skip
+        recorder = None
+        if bag is not None:
+            bag.parent.mkdir(parents=True, exist_ok=True)
+            recorder = {'output': str(bag.resolve()), 'overwrite': overwrite}
+        nodes = graph_nodes(params, chassis, str(Path(scenario.source).resolve()),
+                            recorder=recorder)
+        env = ros_environment(network)
+        bar = Progress(scenario.duration, progress)
+        start = time.monotonic()
+        with Graph(nodes, env, tmp_path) as graph:
+            graph.start()
+            try:
+                graph.wait('chassis', on_tick=lambda: bar.update(
+                    sim_progress(tmp_path / 'chassis.stdout')))
+            finally:
+                bar.done()
+            wall = time.monotonic() - start
+            codes = graph.stop()
+            for name, code in codes.items():
+                if code not in (0, None) and name != 'chassis':
+                    raise graph.failure(name, code)
+    return scenario.duration, wall
+
+
+def main(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    bag = None if args.no_bag else Path(args.bag) if args.bag else default_bag_dir(scenario.name)
+    sim, wall = run_graph(args.scenario, args.vehicle, args.rate, bag, args.overwrite,
+                          args.timeout, args.network, progress=not args.quiet)
+    where = f', bag {bag}' if bag is not None else ''
+    print(f'{scenario.name}: {sim:g} s sim in {wall:.2f} s wall, real-time factor '
+          f'{sim / wall:.2f}{where}')
+    return 0

@@ -1,0 +1,45 @@
+"""Run a scenario in-process (pure Python, no ROS) and write the full time series as CSV.
+
+Example: vehicle-sim simulate ex4_braking --csv out/ex4_braking.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from ..runner import run
+from scenario_player.scenario import load_scenario
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('scenario', help='shipped scenario name (see `vehicle-sim scenarios`) '
+                        'or path to a scenario YAML file')
+    parser.add_argument('--csv', metavar='OUT', help='write one row per step to this CSV file')
+    parser.add_argument('--vehicle', metavar='PRESET|FILE',
+                        help='vehicle preset or params file instead of the scenario\'s own')
+
+
+def main(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    vehicle = None
+    if args.vehicle:
+        from ..params import load_vehicle
+
+        vehicle = load_vehicle(args.vehicle, scenario.parameters)
+    start = time.perf_counter()
+    result = run(scenario, vehicle)
+    wall = time.perf_counter() - start
+    if args.csv:
+        result.to_csv(args.csv)
+    final = result.data[-1]
+    cols = result.columns
+    print(
+        f'{scenario.name}: {scenario.duration:g} s sim in {wall:.3f} s wall '
+        f'(real-time factor {scenario.duration / wall:.0f}); final u = {cols["u"][-1]:.3f} m/s, '
+        f'r = {cols["r"][-1]:.4f} rad/s' + (f'; wrote {args.csv}' if args.csv else ''),
+        file=sys.stdout,
+    )
+    del final
+    return 0

@@ -1,0 +1,17 @@
+"""One exception type per boundary; the CLI turns each into an ``error: ...`` line."""
+
+
+class VehicleSimError(Exception):
+    """Base of every error this package reports to a user."""
+
+
+class ParameterError(VehicleSimError):
+    """A vehicle, tyre or node parameter is missing, of the wrong type or out of range."""
+
+
+class ScenarioError(VehicleSimError):
+    """A scenario file (or name) cannot be found, parsed or validated."""
+
+
+class BagError(VehicleSimError):
+    """A bag cannot be written, read, recovered or is missing what the analysis needs."""

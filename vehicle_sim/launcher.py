@@ -1,0 +1,224 @@
+"""Process launcher of the node graph: one OS process per node, clean shutdown, failure report.
+
+Mirrors ``launch/vehicle_sim.launch.py`` (which needs ``ros2 launch``, not installable here).
+Every child gets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a fresh ``ROS_DOMAIN_ID``
+unless the user set them; ``network=True`` opts into network-wide discovery explicitly.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .errors import VehicleSimError
+from .params import VehicleParams, param_specs
+
+NODE_MODULES = {
+    'chassis': 'vehicle_sim.nodes.chassis',
+    'tyre': 'vehicle_sim.nodes.tyre',
+    'player': 'scenario_player.player_node',
+    'recorder': 'vehicle_sim.nodes.recorder',
+}
+
+
+class LaunchError(VehicleSimError):
+    """A node of the graph failed; the message names it, its exit code and its stderr tail."""
+
+
+@dataclass
+class NodeSpec:
+    name: str  # ROS node name (and the label in reports)
+    executable: str  # key of NODE_MODULES
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+
+def ros_environment(network: bool = False, base: Mapping[str, str] | None = None) -> dict[str, str]:
+    """Environment for the children: loopback discovery and a private domain unless set."""
+    env = dict(os.environ if base is None else base)
+    if network:
+        env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET'
+    else:
+        env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.setdefault('ROS_DOMAIN_ID', str(1 + (os.getpid() * 7919 + int(time.time())) % 100))
+    prefix = sys.prefix
+    paths = env.get('AMENT_PREFIX_PATH', '')
+    if prefix not in paths.split(os.pathsep):
+        env['AMENT_PREFIX_PATH'] = os.pathsep.join(p for p in (prefix, paths) if p)
+    return env
+
+
+def write_params_file(vehicle: VehicleParams, path: Path) -> Path:
+    """The vehicle as a ROS params file (``/**: ros__parameters:``) every node loads."""
+    tree: dict[str, Any] = {}
+    for spec in param_specs(vehicle):
+        node = tree
+        *parents, leaf = spec.name.split('.')
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = spec.default
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': tree}}, sort_keys=False))
+    return path
+
+
+def graph_nodes(
+    vehicle_file: Path,
+    chassis: Mapping[str, Any],
+    scenario: str | None,
+    tyre_models: Mapping[str, str] | None = None,
+    recorder: Mapping[str, Any] | None = None,
+) -> list[NodeSpec]:
+    """The node list of one graph (the launch file mirrors this)."""
+    nodes = []
+    if recorder is not None:
+        nodes.append(NodeSpec('recorder', 'recorder', dict(recorder)))
+    for wheel in ('front', 'rear'):
+        params: dict[str, Any] = {'wheel': wheel}
+        if tyre_models and tyre_models.get(wheel):
+            params['model'] = tyre_models[wheel]
+        nodes.append(NodeSpec(f'{wheel}_tyre', 'tyre', params))
+    if scenario is not None:
+        nodes.append(NodeSpec('player', 'player', {'scenario': scenario}))
+    nodes.append(NodeSpec('chassis', 'chassis', dict(chassis)))
+    for node in nodes:
+        node.parameters['use_sim_time'] = True
+        node.parameters.setdefault('__params_file', str(vehicle_file))
+    return nodes
+
+
+def _ros_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return '[' + ','.join(_ros_value(v) for v in value) + ']'
+    if isinstance(value, str):
+        return "'" + value + "'" if value == '' or value[0].isdigit() else value
+    return str(value)
+
+
+def command_line(node: NodeSpec) -> list[str]:
+    """argv of one node: ``python -m <module> --ros-args ...``."""
+    argv = [sys.executable, '-m', NODE_MODULES[node.executable], '--ros-args', '-r',
+            f'__node:={node.name}']
+    for key, value in node.parameters.items():
+        if key == '__params_file':
+            argv += ['--params-file', str(value)]
+        else:
+            argv += ['-p', f'{key}:={_ros_value(value)}']
+    return argv
+
+
+class Graph:
+    """The running processes; a context manager that always leaves no process behind."""
+
+    def __init__(self, nodes: Sequence[NodeSpec], env: Mapping[str, str], log_dir: Path) -> None:
+        self.nodes = list(nodes)
+        self.env = dict(env)
+        self.log_dir = log_dir
+        self.procs: dict[str, subprocess.Popen[bytes]] = {}
+        self._logs: dict[str, Any] = {}
+        self.progress_step = -1
+        self._closed = False
+
+    def __enter__(self) -> Graph:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def start(self) -> None:
+        for node in self.nodes:
+            err = (self.log_dir / f'{node.name}.stderr').open('wb')
+            out = (self.log_dir / f'{node.name}.stdout').open('wb')
+            self._logs[node.name] = (out, err)
+            self.procs[node.name] = subprocess.Popen(
+                command_line(node), env=self.env, stdout=out, stderr=err,
+                stdin=subprocess.DEVNULL, start_new_session=True,
+            )  # fmt: skip
+
+    def stderr_tail(self, name: str, lines: int = 15) -> str:
+        path = self.log_dir / f'{name}.stderr'
+        try:
+            text = path.read_text(errors='replace').strip().splitlines()
+        except OSError:
+            return ''
+        return '\n'.join(text[-lines:])
+
+    def failure(self, name: str, code: int) -> LaunchError:
+        tail = self.stderr_tail(name)
+        indented = '\n'.join('    ' + line for line in tail.splitlines())
+        return LaunchError(f'node {name!r} exited with code {code}' + (
+            f'; last lines of its stderr:\n{indented}' if tail else ' (no stderr output)'))
+
+    def wait(
+        self,
+        main: str = 'chassis',
+        poll_s: float = 0.1,
+        on_tick: Callable[[], None] | None = None,
+        stop: Callable[[], bool] | None = None,
+    ) -> None:
+        """Wait for ``main`` to exit 0; any node exiting non-zero first is a LaunchError."""
+        while True:
+            for name, proc in self.procs.items():
+                code = proc.poll()
+                if code is None:
+                    continue
+                if code != 0:
+                    raise self.failure(name, code)
+                if name == main:
+                    return
+            if stop is not None and stop():
+                return
+            if on_tick is not None:
+                on_tick()
+            # Child exits are rare events; waiting on the main process bounds the latency.
+            try:
+                self.procs[main].wait(poll_s)
+            except subprocess.TimeoutExpired:
+                pass
+
+    def stop(self, names: Sequence[str] | None = None, grace_s: float = 10.0) -> dict[str, int]:
+        """SIGINT, wait, then SIGTERM, then SIGKILL; returns the exit codes."""
+        targets = [n for n in (names or list(self.procs)) if n in self.procs]
+        for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 3.0),
+                            (signal.SIGKILL, 3.0)):
+            alive = [n for n in targets if self.procs[n].poll() is None]
+            if not alive:
+                break
+            for n in alive:
+                try:
+                    os.killpg(self.procs[n].pid, sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + wait_s
+            for n in alive:
+                try:
+                    self.procs[n].wait(max(deadline - time.monotonic(), 0.01))
+                except subprocess.TimeoutExpired:
+                    pass
+        return {n: self.procs[n].returncode for n in targets}
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self.stop()
+        for out, err in self._logs.values():
+            out.close()
+            err.close()
+
+
+def temp_dir(prefix: str = 'vehicle_sim-') -> tempfile.TemporaryDirectory[str]:
+    return tempfile.TemporaryDirectory(prefix=prefix)

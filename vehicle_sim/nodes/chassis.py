@@ -1,0 +1,256 @@
+"""Chassis node: owns the body state, the integration step and the sim clock.
+
+Step k: publish the axle inputs of step k (``/vehicle/tyre_inputs``) and ``/clock`` = t_k,
+wait for both tyres' step-k forces (and, in scenario mode, the player's command for step k+1),
+integrate with :func:`vehicle_sim.physics.chassis.chassis_step`, publish the step-k outputs.
+With ``recorder_window`` > 0 it also never runs more than that many steps ahead of the
+recorder's progress, so a recording loses nothing.
+
+Run: ``ros2 run vehicle_sim chassis --ros-args --params-file <preset.yaml> -p duration:=10.0``
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import rclpy
+from geometry_msgs.msg import AccelStamped, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64, Float64MultiArray
+
+from .. import topics
+from ..errors import ParameterError
+from ..physics.chassis import ChassisState, Commands, axle_inputs, chassis_step
+from ..physics.tyre_types import TyreForces
+from ..qos import COMMAND_QOS, GRAPH_QOS
+from . import messages
+from .lockstep import RawInbox, Shutdown, Throttle, stamp_of_step, step_of_stamp
+from .ros_params import check, declare, declare_vehicle
+
+NODE_PARAMS = {
+    'dt': (0.001, 'integration step [s]'),
+    'duration': (0.0, 'sim time to run [s]; 0 runs until shut down (live mode)'),
+    'rate': (1.0, 'pacing: 0 = as fast as possible, 1.0 = real time, any positive factor'),
+    'use_player': (False, 'wait each step for the scenario player\'s command (scenario mode)'),
+    'timeout': (5.0, 'seconds to wait for a tyre/player/recorder answer before failing'),
+    'startup_timeout': (60.0, 'seconds to wait for the first answers at start-up'),
+    'recorder_window': (0, 'max steps ahead of the recorder\'s progress; 0 = no recorder'),
+    'initial_u': (20.0, 'initial longitudinal velocity u [m/s]'),
+    'initial_v': (0.0, 'initial lateral velocity v [m/s]'),
+    'initial_r': (0.0, 'initial yaw rate r [rad/s]'),
+    'max_drive_torque': (20000.0, 'largest accepted |drive torque| command [N m]'),
+    'max_brake_torque': (20000.0, 'largest accepted brake torque command [N m]'),
+    'report_progress': (False, 'print "progress <sim time>" lines on stdout (for launchers)'),
+}
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
+
+
+class ChassisNode(Node):
+    def __init__(self) -> None:
+        super().__init__('chassis')
+        values = declare(self, NODE_PARAMS)
+        self.vehicle = declare_vehicle(self, ('chassis.',))
+        self.p = self.vehicle.chassis
+        dt = values['dt']
+        check('dt', dt, isinstance(dt, float) and 1e-5 <= dt <= 0.01, 'in [1e-5, 0.01] s')
+        check('dt', dt, abs(dt * 1e9 - round(dt * 1e9)) < 1e-3, 'a whole number of ns')
+        for name in ('duration', 'rate', 'initial_v', 'initial_r'):
+            v = values[name]
+            check(name, v, isinstance(v, float) and math.isfinite(v), 'a finite number')
+        check('duration', values['duration'], values['duration'] >= 0.0, '>= 0 s')
+        check('rate', values['rate'], values['rate'] >= 0.0, '>= 0 (0 = as fast as possible)')
+        for name in ('timeout', 'startup_timeout', 'max_drive_torque', 'max_brake_torque'):
+            v = values[name]
+            check(name, v, isinstance(v, float) and v > 0.0 and math.isfinite(v), '> 0')
+        check('recorder_window', values['recorder_window'],
+              0 <= values['recorder_window'] < 900, 'an integer in [0, 900)')
+        u0 = values['initial_u']
+        check('initial_u', u0, isinstance(u0, float) and abs(u0) <= 150.0, 'in [-150, 150] m/s')
+        self.dt = dt
+        self.dt_ns = round(dt * 1e9)
+        self.steps = round(values['duration'] / dt) if values['duration'] > 0 else None
+        self.rate = values['rate']
+        self.use_player = values['use_player']
+        self.timeout = values['timeout']
+        self.startup_timeout = values['startup_timeout']
+        self.window = values['recorder_window']
+        self.max_drive = values['max_drive_torque']
+        self.max_brake = values['max_brake_torque']
+        self.report_progress = values['report_progress']
+        self.state = ChassisState(u0, values['initial_v'], values['initial_r'])
+
+        q = GRAPH_QOS
+        self.pub_inputs = self.create_publisher(Float64MultiArray, topics.TYRE_INPUTS, q)
+        self.pub_clock = self.create_publisher(Clock, topics.CLOCK, q)
+        self.pub_odom = self.create_publisher(Odometry, topics.ODOMETRY, q)
+        self.pub_accel = self.create_publisher(AccelStamped, topics.ACCELERATION, q)
+        self.pub_applied = self.create_publisher(Vector3Stamped, topics.CMD_APPLIED, q)
+        self.c_inputs = messages.tyre_inputs_codec()
+        self.c_clock = messages.clock_codec()
+        self.c_odom = messages.odometry_codec()
+        self.c_accel = messages.accel_codec()
+        self.c_applied = messages.vector3_codec('base_link')
+        self.c_force = messages.wrench_codec('front_wheel')
+        self.c_cmd = messages.vector3_codec('')
+        self.c_float = messages.float64_codec()
+
+        self.inbox = RawInbox(self)
+        self.forces: dict[str, tuple[int, TyreForces]] = {}
+        for wheel in topics.WHEELS:
+            self.inbox.subscribe(
+                WrenchStamped, topics.tyre_force(wheel), q, self._force_handler(wheel)
+            )
+        self.player_cmds: dict[int, Commands] = {}
+        if self.use_player:
+            self.inbox.subscribe(Vector3Stamped, topics.PLAYER_COMMAND, q, self._on_player)
+        self.progress = -1
+        if self.window:
+            self.inbox.subscribe(Clock, topics.RECORDER_PROGRESS, q, self._on_progress)
+        self.live = Commands()
+        self.throttle = Throttle(1.0)
+        for topic, field in (
+            (topics.CMD_STEERING, 'steering_angle'),
+            (topics.CMD_DRIVE, 'drive_torque'),
+            (topics.CMD_BRAKE, 'brake_torque'),
+        ):
+            self.inbox.subscribe(Float64, topic, COMMAND_QOS, self._command_handler(topic, field))
+
+    # -- inbound ------------------------------------------------------------------------------
+    def _force_handler(self, wheel: str):
+        def handle(data: bytes) -> None:
+            sec, nsec, fx, fy, fz, mz = self.c_force.decode(data)
+            k = step_of_stamp(sec, nsec, self.dt_ns)
+            self.forces[wheel] = (k, TyreForces(fx, fy, mz, 0.0, 0.0, 0.0))
+
+        return handle
+
+    def _on_player(self, data: bytes) -> None:
+        sec, nsec, steer, drive, brake = self.c_cmd.decode(data)
+        self.player_cmds[step_of_stamp(sec, nsec, self.dt_ns)] = Commands(steer, drive, brake)
+
+    def _on_progress(self, data: bytes) -> None:
+        sec, nsec = self.c_clock.decode(data)
+        self.progress = max(self.progress, step_of_stamp(sec, nsec, self.dt_ns))
+
+    def _command_handler(self, topic: str, field: str):
+        def handle(data: bytes) -> None:
+            (value,) = self.c_float.decode(data)
+            problem = self._check_command(field, value)
+            if problem:
+                if self.throttle.ready(topic):
+                    self.get_logger().warning(
+                        f'{topic}: rejected {value!r} ({problem}); keeping '
+                        f'{getattr(self.live, field)!r}'
+                    )
+                return
+            self.live = self.live._replace(**{field: float(value)})
+
+        return handle
+
+    def _check_command(self, field: str, value: float) -> str:
+        if not math.isfinite(value):
+            return 'not a finite number'
+        if field == 'steering_angle' and abs(value) > self.p.max_steering_angle:
+            return f'|steer| must be <= max_steering_angle = {self.p.max_steering_angle} rad'
+        if field == 'drive_torque' and abs(value) > self.max_drive:
+            return f'|drive torque| must be <= max_drive_torque = {self.max_drive} N m'
+        if field == 'brake_torque' and not 0.0 <= value <= self.max_brake:
+            return f'brake torque must be in [0, max_brake_torque = {self.max_brake}] N m'
+        return ''
+
+    # -- the loop -----------------------------------------------------------------------------
+    def _wait(self, done, what: str, topic: str, node_name: str, first: bool) -> None:
+        limit = self.startup_timeout if first else self.timeout
+        if not self.inbox.poll_until(done, limit):
+            alive = [i.node_name for i in self.get_publishers_info_by_topic(topic)]
+            state = f'publisher(s) alive: {", ".join(alive)}' if alive else 'no publisher alive'
+            raise TimeoutError(
+                f'no {what} from node {node_name!r} on {topic} within {limit:g} s ({state})'
+            )
+
+    def run(self) -> int:
+        dt, dt_ns, p = self.dt, self.dt_ns, self.p
+        state = self.state
+        k = 0
+        wall0 = time.monotonic()
+        forces = self.forces
+        inputs_pub, clock_pub = self.pub_inputs.publish, self.pub_clock.publish
+        while self.steps is None or k <= self.steps:
+            sec, nsec = stamp_of_step(k, dt_ns)
+            first = k == 0
+            clock_pub(self.c_clock.encode((sec, nsec)))
+            if self.use_player:
+                self._wait(lambda k=k: k in self.player_cmds, f'command for step {k}',
+                           topics.PLAYER_COMMAND, 'player', first)
+                cmd = self.player_cmds.pop(k)
+            else:
+                cmd = self.live
+            fin, rin = axle_inputs(state, cmd, p)
+            inputs_pub(self.c_inputs.encode((k, dt, *fin, *rin)))
+            for wheel in topics.WHEELS:
+                self._wait(lambda w=wheel, k=k: forces.get(w, (-1,))[0] >= k,
+                           f'step-{k} force', topics.tyre_force(wheel), f'{wheel}_tyre', first)
+            kf, ff = forces['front']
+            kr, rf = forces['rear']
+            if kf != k or kr != k:
+                raise RuntimeError(f'tyre answered step {kf}/{kr} while at step {k}')
+            nxt = chassis_step(state, cmd, ff, rf, p, dt)
+            half = 0.5 * state.yaw
+            self.pub_odom.publish(self.c_odom.encode((
+                sec, nsec, state.x, state.y, math.sin(half), math.cos(half),
+                state.u, state.v, state.r,
+            )))  # fmt: skip
+            self.pub_accel.publish(self.c_accel.encode((sec, nsec, nxt.ax, nxt.ay)))
+            self.pub_applied.publish(self.c_applied.encode((sec, nsec, *cmd)))
+            if self.window:
+                self._wait(lambda k=k: self.progress >= k - self.window,
+                           f'progress to step {k - self.window}', topics.RECORDER_PROGRESS,
+                           'recorder', first)
+            state = nxt
+            k += 1
+            if self.report_progress and k % 250 == 0:
+                print(f'progress {k * dt:.3f}', flush=True)
+            if self.rate > 0.0:
+                target = wall0 + k * dt / self.rate
+                while (left := target - time.monotonic()) > 0.0:
+                    self.inbox.poll(left)
+        if self.window:
+            final = self.steps
+            self._wait(lambda: self.progress >= final, f'progress to the last step {final}',
+                       topics.RECORDER_PROGRESS, 'recorder', False)
+        self.get_logger().info(
+            f'done: {k} steps, {k * dt:.3f} s sim in {time.monotonic() - wall0:.3f} s wall'
+        )
+        return EXIT_OK
+
+
+def main(args: list[str] | None = None) -> int:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ChassisNode()
+        return node.run()
+    except ParameterError as err:
+        print(f'error: chassis: invalid parameters: {err}', file=sys.stderr)
+        return EXIT_BAD_PARAMS
+    except TimeoutError as err:
+        if node is not None:
+            node.get_logger().error(str(err))
+        print(f'error: chassis: {err}', file=sys.stderr)
+        return EXIT_FAILED
+    except (Shutdown, KeyboardInterrupt):
+        return EXIT_OK
+    finally:
+        if node is not None:
+            node.inbox.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,105 @@
+"""Fast CDR for fixed-layout messages: rclpy serializes a template once, steps patch numbers.
+
+Converting a Python message object to CDR costs 8-25 us in rclpy, most of a 1 ms lockstep
+budget when a step publishes a dozen messages. For messages whose serialized layout is fixed
+(fixed frame_id, fixed array lengths) the bytes differ between steps only in the numeric fields.
+:class:`FixedCodec` finds where each field lives by serializing probe messages with
+``rclpy.serialization`` and patches/reads those places with :mod:`struct`. Bytes that do not
+match the template (another publisher with another frame_id, say) fall back to
+``deserialize_message``. The test suite checks both directions against rclpy.
+"""
+
+from __future__ import annotations
+
+import copy
+import struct
+from collections.abc import Sequence
+from typing import Any
+
+from rclpy.serialization import deserialize_message, serialize_message
+
+_FORMATS = {float: '<d', int: '<i'}
+
+
+def _get(msg: Any, path: str) -> Any:
+    obj = msg
+    for part in path.split('.'):
+        if part.endswith(']'):
+            name, index = part[:-1].split('[')
+            obj = getattr(obj, name)[int(index)]
+        else:
+            obj = getattr(obj, part)
+    return obj
+
+
+def _set(msg: Any, path: str, value: Any) -> None:
+    head, _, last = path.rpartition('.')
+    obj = _get(msg, head) if head else msg
+    if last.endswith(']'):
+        name, index = last[:-1].split('[')
+        seq = getattr(obj, name)
+        seq[int(index)] = value
+    else:
+        setattr(obj, last, value)
+
+
+class FixedCodec:
+    """Encode/decode ``fields`` (dotted paths, ``data[3]`` for array items) of one message type.
+
+    ``template`` fixes everything else (frame_id, array lengths, constant fields). Fields named
+    ``*.sec`` are int32, ``*.nanosec`` uint32, every other field float64.
+    """
+
+    def __init__(self, template: Any, fields: Sequence[str]) -> None:
+        self.msg_type = type(template)
+        self.fields = tuple(fields)
+        self._template_msg = copy.deepcopy(template)
+        self._template = serialize_message(template)
+        self._formats: list[str] = []
+        self._offsets: list[int] = []
+        for path in self.fields:
+            fmt = '<i' if path.endswith('.sec') else '<I' if path.endswith('.nanosec') else '<d'
+            self._formats.append(fmt)
+            self._offsets.append(self._locate(path, fmt))
+        self._size = len(self._template)
+        self._structs = [struct.Struct(f) for f in self._formats]
+        # Bytes outside the fields must equal the template's for the fast path to apply.
+        covered = sorted((off, off + st.size) for off, st in zip(self._offsets, self._structs))
+        self._constant: list[tuple[int, int]] = []
+        pos = 0
+        for start, end in covered + [(self._size, self._size)]:
+            if start > pos:
+                self._constant.append((pos, start))
+            pos = max(pos, end)
+
+    def _locate(self, path: str, fmt: str) -> int:
+        probe = 0x1234567 if fmt != '<d' else 1.234567890123e-7
+        msg = copy.deepcopy(self._template_msg)
+        _set(msg, path, probe)
+        data = serialize_message(msg)
+        if len(data) != len(self._template):
+            raise ValueError(f'{self.msg_type.__name__}.{path}: layout is not fixed')
+        needle = struct.pack(fmt, probe)
+        offset = data.find(needle)
+        if offset < 0 or data.find(needle, offset + 1) >= 0:
+            raise ValueError(f'{self.msg_type.__name__}.{path}: cannot locate field')
+        return offset
+
+    def encode(self, values: Sequence[float]) -> bytes:
+        """CDR bytes of the template with ``values`` in ``fields`` order."""
+        buf = bytearray(self._template)
+        for st, off, value in zip(self._structs, self._offsets, values):
+            st.pack_into(buf, off, value)
+        return bytes(buf)
+
+    def decode(self, data: bytes) -> tuple[Any, ...]:
+        """Field values from CDR bytes (any layout; non-template bytes via rclpy)."""
+        template = self._template
+        if len(data) == self._size and all(
+            data[a:b] == template[a:b] for a, b in self._constant
+        ):
+            return tuple(
+                st.unpack_from(data, off)[0] for st, off in zip(self._structs, self._offsets)
+            )
+        msg = deserialize_message(data, self.msg_type)
+        return tuple(_get(msg, path) for path in self.fields)

@@ -1,0 +1,128 @@
+"""Lockstep plumbing shared by the nodes: a WaitSet loop over raw subscriptions, stamps, QoS.
+
+An executor costs about twice the round trip of a bare WaitSet + ``take_message`` loop here
+(650 vs 320 us), and the round trip is the floor of every simulation step, so the nodes wait on
+an rclpy WaitSet directly and take serialized messages. SIGINT/SIGTERM wake the wait through
+rclpy's signal guard condition.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from collections.abc import Callable
+from typing import Any
+
+from rclpy._rclpy_pybind11 import WaitSet
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerGuardCondition
+
+
+class Shutdown(Exception):
+    """The context was shut down (SIGINT, SIGTERM or rclpy.shutdown)."""
+
+
+def stamp_of_step(k: int, dt_ns: int) -> tuple[int, int]:
+    """(sec, nanosec) of step k on a clock of dt_ns [ns] steps; exact integer arithmetic."""
+    return divmod(k * dt_ns, 1_000_000_000)
+
+
+def step_of_stamp(sec: int, nanosec: int, dt_ns: int) -> int:
+    """Step index of a stamp (nearest step)."""
+    total = sec * 1_000_000_000 + nanosec
+    return (total + dt_ns // 2) // dt_ns
+
+
+class RawInbox:
+    """Raw subscriptions of one node behind one WaitSet; ``poll`` dispatches bytes to handlers."""
+
+    def __init__(self, node: Node) -> None:
+        self._node = node
+        self._subs: list[tuple[Any, Callable[[bytes], None]]] = []
+        self._guard = SignalHandlerGuardCondition(context=node.context)
+        self._wait_set: WaitSet | None = None
+        self._stack = contextlib.ExitStack()
+
+    def subscribe(
+        self, msg_type: type, topic: str, qos: QoSProfile, handler: Callable[[bytes], None]
+    ) -> Any:
+        sub = self._node.create_subscription(msg_type, topic, _ignore, qos, raw=True)
+        self._subs.append((sub, handler))
+        self._wait_set = None
+        return sub
+
+    def _build(self) -> WaitSet:
+        self._stack.close()
+        self._stack = contextlib.ExitStack()
+        for sub, _ in self._subs:
+            self._stack.enter_context(sub.handle)
+        self._stack.enter_context(self._guard.handle)
+        self._stack.enter_context(self._node.context.handle)
+        self._handles = [(sub.handle, sub.msg_type, handler) for sub, handler in self._subs]
+        return WaitSet(len(self._subs), 1, 0, 0, 0, 0, self._node.context.handle)
+
+    def poll(self, timeout_s: float | None) -> int:
+        """Wait up to timeout_s (None = forever) and handle what arrived; returns the count."""
+        ws = self._wait_set
+        if ws is None:
+            ws = self._wait_set = self._build()
+        if not self._node.context.ok():
+            raise Shutdown
+        ws.clear_entities()
+        for handle, _, _ in self._handles:
+            ws.add_subscription(handle)
+        ws.add_guard_condition(self._guard.handle)
+        ws.wait(-1 if timeout_s is None else max(int(timeout_s * 1e9), 0))
+        if not self._node.context.ok():
+            raise Shutdown
+        ready = ws.get_ready_entities('subscription')
+        count = 0
+        if ready:
+            for handle, msg_type, handler in self._handles:
+                if handle.pointer in ready:
+                    while True:
+                        taken = handle.take_message(msg_type, True)
+                        if taken is None:
+                            break
+                        handler(taken[0])
+                        count += 1
+        return count
+
+    def poll_until(self, done: Callable[[], bool], timeout_s: float) -> bool:
+        """Handle messages until ``done()`` or the timeout [s] runs out; returns ``done()``."""
+        if done():
+            return True
+        deadline = time.monotonic() + timeout_s
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0.0:
+                return done()
+            self.poll(left)
+            if done():
+                return True
+
+    def close(self) -> None:
+        self._stack.close()
+        self._wait_set = None
+        with contextlib.suppress(Exception):
+            self._guard.destroy()
+
+
+def _ignore(_msg: Any) -> None:
+    """Callback of the raw subscriptions; never called, the inbox takes the messages."""
+
+
+class Throttle:
+    """At most one event per ``period_s`` of wall time per key (for warnings)."""
+
+    def __init__(self, period_s: float = 1.0) -> None:
+        self.period_s = period_s
+        self._last: dict[str, float] = {}
+
+    def ready(self, key: str) -> bool:
+        now = time.monotonic()
+        if now - self._last.get(key, -1e300) >= self.period_s:
+            self._last[key] = now
+            return True
+        return False

@@ -1,0 +1,388 @@
+"""Recorder node: writes graph topics to a rosbag2 (Jazzy, MCAP) bag, losing nothing.
+
+Messages are taken serialized (``raw=True``) from a ``WaitSet`` loop and written as they are;
+the log time of a message is its *sim* time: the header stamp for stamped types, the clock
+value for ``/clock``, and the latest ``/clock`` seen for unstamped types (the std_msgs/Float64
+commands, Float64MultiArray). Every stamped type starts with its stamp, so the stamp is read
+with one ``struct.unpack_from`` after the 4-byte CDR encapsulation header.
+
+Flow control: after writing, the recorder publishes on ``RECORDER_PROGRESS`` a
+``rosgraph_msgs/Clock`` with the sim time up to which every *per-step* topic is written: the
+minimum, over the recorded self-stamped topics (stamped types and ``/clock``) that currently
+have a publisher, of the latest stamp written. It is published whenever it advances (checked
+at least every ``PROGRESS_EVERY`` messages) and every ``HEARTBEAT_S`` of wall time; nothing is
+published until each such topic delivered a first message. The chassis does not step more than
+its window ahead of that time, so no history (``qos.DEPTH``) can overflow.
+
+Crash safety: SIGINT / SIGTERM drain what is queued, finalize the bag (MCAP summary and
+metadata.yaml) and exit 0. Against SIGKILL, metadata.yaml exists from the start and the MCAP
+file is flushed at least once per second of sim or wall time; ``vehicle-sim bag recover DIR``
+rebuilds the rest.
+
+Parameters: ``output`` (bag dir, required), ``topics`` (names, default every graph topic),
+``topic_regex`` / ``exclude_regex`` (``re.search`` filters on those), ``compression``
+(zstd | lz4 | none), ``max_bag_size`` [bytes, 0 = no split], ``max_bag_duration`` [s of sim
+time, 0 = no split], ``overwrite`` (default false), ``use_sim_time`` (default true).
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+import signal
+import struct
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from types import FrameType
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.context import Context
+from rclpy.exceptions import ParameterException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+
+from vehicle_sim import topics as graph
+from vehicle_sim.bag import schema
+from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
+from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
+from vehicle_sim.qos import GRAPH_QOS, subscription_qos
+
+NODE_NAME = 'recorder'
+PROGRESS_EVERY = 256  # messages between progress checks while draining
+HEARTBEAT_S = 0.5
+WAIT_TIMEOUT_S = 0.1
+_STAMP = struct.Struct('<iI')
+_STAMP_BE = struct.Struct('>iI')
+
+
+@dataclass(frozen=True)
+class RecorderConfig:
+    """Validated recorder parameters; sizes in bytes, durations in seconds of sim time."""
+
+    output: str
+    topics: tuple[graph.TopicSpec, ...]
+    compression: str = 'zstd'
+    max_bag_size: int = 0
+    max_bag_duration_s: float = 0.0
+    overwrite: bool = False
+
+
+def _defaults() -> dict[str, Any]:
+    return {
+        'output': '',
+        'topics': [t.name for t in graph.graph_topics()],
+        'topic_regex': '',
+        'exclude_regex': '',
+        'compression': 'zstd',
+        'max_bag_size': 0,
+        'max_bag_duration': 0.0,
+        'overwrite': False,
+    }
+
+
+_DESCRIPTIONS = {
+    'output': 'bag directory to create (required)',
+    'topics': 'topic names to record (default: every graph topic)',
+    'topic_regex': 'keep only topics matching this regex (re.search); empty: keep all',
+    'exclude_regex': 'drop topics matching this regex (re.search); empty: drop none',
+    'compression': 'MCAP chunk compression: zstd | lz4 | none',
+    'max_bag_size': 'split to a new .mcap file at this size [bytes]; 0: never',
+    'max_bag_duration': 'split to a new .mcap file after this much sim time [s]; 0: never',
+    'overwrite': 'replace an existing bag directory instead of refusing',
+}
+
+
+def _regex(name: str, pattern: str) -> re.Pattern[str] | None:
+    if not pattern:
+        return None
+    try:
+        return re.compile(pattern)
+    except re.error as err:
+        raise ParameterError(f'parameter {name}: invalid regex {pattern!r}: {err}') from err
+
+
+def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
+    """Validate raw parameter values (all in one place); raises ParameterError."""
+    merged = {**_defaults(), **values}
+    output = merged['output']
+    if not isinstance(output, str) or not output:
+        raise ParameterError('parameter output: required (the bag directory to create)')
+    known = {t.name: t for t in graph.graph_topics()}
+    names = list(merged['topics'])
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ParameterError(
+            f'parameter topics: unknown topic(s) {unknown}; allowed: {sorted(known)}'
+        )
+    include = _regex('topic_regex', merged['topic_regex'])
+    exclude = _regex('exclude_regex', merged['exclude_regex'])
+    selected = tuple(
+        known[n]
+        for n in dict.fromkeys(names)
+        if (include is None or include.search(n)) and (exclude is None or not exclude.search(n))
+    )
+    if not selected:
+        raise ParameterError(
+            f'parameters topics={names}, topic_regex={merged["topic_regex"]!r}, '
+            f'exclude_regex={merged["exclude_regex"]!r} select no topic'
+        )
+    compression = merged['compression']
+    if compression not in COMPRESSIONS:
+        raise ParameterError(
+            f'parameter compression: {compression!r} not allowed; use one of '
+            f'{", ".join(COMPRESSIONS)}'
+        )
+    size = merged['max_bag_size']
+    if not isinstance(size, int) or isinstance(size, bool) or size < 0:
+        raise ParameterError(f'parameter max_bag_size: {size!r}, must be an integer >= 0 [bytes]')
+    duration = merged['max_bag_duration']
+    if isinstance(duration, bool) or not isinstance(duration, (int, float)) or duration < 0:
+        raise ParameterError(
+            f'parameter max_bag_duration: {duration!r}, must be a number >= 0 [s of sim time]'
+        )
+    overwrite = merged['overwrite']
+    if not isinstance(overwrite, bool):
+        raise ParameterError(f'parameter overwrite: {overwrite!r}, must be true or false')
+    return RecorderConfig(
+        output=output,
+        topics=selected,
+        compression=compression,
+        max_bag_size=size,
+        max_bag_duration_s=float(duration),
+        overwrite=overwrite,
+    )
+
+
+def message_class(type_name: str) -> type:
+    """The Python message class of 'pkg/msg/Type'."""
+    package, kind, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{package}.{kind}'), name)
+
+
+def stamp_ns(data: bytes) -> int:
+    """Sim time [ns] of a CDR message that starts with builtin_interfaces/Time."""
+    sec, nanosec = (_STAMP if data[1] else _STAMP_BE).unpack_from(data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+class _Channel:
+    __slots__ = ('spec', 'subscription', 'msg_type', 'kind', 'latest_ns', 'has_publisher')
+
+    def __init__(self, spec: graph.TopicSpec, subscription: Any, kind: str | None) -> None:
+        self.spec = spec
+        self.subscription = subscription
+        self.msg_type = subscription.msg_type
+        self.kind = kind
+        self.latest_ns: int | None = None
+        self.has_publisher = False
+
+
+class Recorder(Node):
+    """The recorder node; call :meth:`spin_once` in a loop (or :meth:`run`), then close()."""
+
+    def __init__(
+        self,
+        *,
+        context: Context | None = None,
+        parameter_overrides: Sequence[Parameter] | None = None,
+        cli_args: Sequence[str] | None = None,
+    ) -> None:
+        super().__init__(
+            NODE_NAME,
+            context=context,
+            cli_args=list(cli_args) if cli_args is not None else None,
+            parameter_overrides=list(parameter_overrides or []),
+        )
+        self.config = parse_config(self._declare_parameters())
+        self.bag = BagWriter(
+            self.config.output,
+            compression=self.config.compression,
+            max_bag_size=self.config.max_bag_size,
+            max_bag_duration_ns=int(self.config.max_bag_duration_s * 1e9),
+            overwrite=self.config.overwrite,
+        )
+        self._channels: list[_Channel] = []
+        try:
+            for spec in self.config.topics:
+                qos = subscription_qos(spec.name)
+                self.bag.add_topic(spec.name, spec.type_name, [qos])
+                sub = self.create_subscription(
+                    message_class(spec.type_name), spec.name, _ignore, qos, raw=True
+                )
+                self._channels.append(_Channel(spec, sub, schema.stamp_kind(spec.type_name)))
+        except BaseException:
+            self.bag.close()
+            raise
+        self._by_pointer = {c.subscription.handle.pointer: c for c in self._channels}
+        self._tracked = [c for c in self._channels if c.kind is not None]
+        self._clock_ns = 0
+        self._progress_ns: int | None = None
+        self._last_progress_wall = 0.0
+        self._last_graph_check = -1.0
+        self._since_progress = 0
+        self.messages_written = 0
+        self._progress_pub = self.create_publisher(Clock, graph.RECORDER_PROGRESS, GRAPH_QOS)
+        self._wait_set = _rclpy.WaitSet(len(self._channels), 0, 0, 0, 0, 0, self.context.handle)
+        self._closed = False
+        self.get_logger().info(
+            f'recording {len(self._channels)} topics to {self.bag.path} '
+            f'({self.config.compression})'
+        )
+
+    def _declare_parameters(self) -> dict[str, Any]:
+        values: dict[str, Any] = {}
+        for name, default in _defaults().items():
+            kind = {
+                str: ParameterType.PARAMETER_STRING,
+                list: ParameterType.PARAMETER_STRING_ARRAY,
+                int: ParameterType.PARAMETER_INTEGER,
+                float: ParameterType.PARAMETER_DOUBLE,
+                bool: ParameterType.PARAMETER_BOOL,
+            }[type(default)]
+            descriptor = ParameterDescriptor(
+                name=name, type=kind, description=_DESCRIPTIONS[name], read_only=True
+            )
+            try:
+                values[name] = self.declare_parameter(name, default, descriptor).value
+            except (ParameterException, TypeError, ValueError) as err:
+                raise ParameterError(
+                    f'parameter {name}: {err} (expected {Parameter.Type(kind).name.lower()})'
+                ) from err
+        return values
+
+    # -- loop ----------------------------------------------------------------------------
+
+    def spin_once(self, timeout_s: float = WAIT_TIMEOUT_S) -> int:
+        """Wait up to ``timeout_s`` for messages, write every queued one; returns the count."""
+        ws = self._wait_set
+        ws.clear_entities()
+        for channel in self._channels:
+            ws.add_subscription(channel.subscription.handle)
+        ws.wait(int(timeout_s * 1e9))
+        written = 0
+        for pointer in ws.get_ready_entities('subscription'):
+            written += self._drain(self._by_pointer[pointer])
+        self._housekeeping(written)
+        return written
+
+    def _drain(self, channel: _Channel) -> int:
+        take = channel.subscription.handle.take_message
+        msg_type = channel.msg_type
+        write = self.bag.write
+        name = channel.spec.name
+        kind = channel.kind
+        count = 0
+        while True:
+            taken = take(msg_type, True)
+            if taken is None:
+                break
+            data = taken[0]
+            if kind is None:
+                log_ns = self._clock_ns
+            else:
+                log_ns = stamp_ns(data)
+                if kind == 'clock' and log_ns > self._clock_ns:
+                    self._clock_ns = log_ns
+                if channel.latest_ns is None or log_ns > channel.latest_ns:
+                    channel.latest_ns = log_ns
+            write(name, log_ns, data)
+            count += 1
+            self._since_progress += 1
+            if self._since_progress >= PROGRESS_EVERY:
+                self._publish_progress(force=False)
+        self.messages_written += count
+        return count
+
+    def _housekeeping(self, written: int) -> None:
+        now = time.monotonic()
+        if now - self._last_graph_check >= HEARTBEAT_S:
+            self._last_graph_check = now
+            for channel in self._tracked:
+                channel.has_publisher = self.count_publishers(channel.spec.name) > 0
+        self._publish_progress(force=now - self._last_progress_wall >= HEARTBEAT_S)
+        self.bag.flush_if_due()
+
+    def progress_ns(self) -> int | None:
+        """Sim time [ns] up to which every live per-step topic is written (None: not yet)."""
+        live = [c for c in self._tracked if c.has_publisher or c.latest_ns is not None]
+        if not live or any(c.latest_ns is None for c in live):
+            return None
+        return min(c.latest_ns for c in live if c.latest_ns is not None)
+
+    def _publish_progress(self, *, force: bool) -> None:
+        self._since_progress = 0
+        progress = self.progress_ns()
+        if progress is None:
+            return
+        if not force and self._progress_ns is not None and progress <= self._progress_ns:
+            return
+        self._progress_ns = progress
+        self._last_progress_wall = time.monotonic()
+        msg = Clock()
+        msg.clock.sec, msg.clock.nanosec = divmod(progress, 1_000_000_000)
+        self._progress_pub.publish(msg)
+
+    def run(self, should_stop: Callable[[], bool]) -> None:
+        """Record until ``should_stop()``; then drain what is already queued."""
+        while not should_stop():
+            self.spin_once(WAIT_TIMEOUT_S)
+        while self.spin_once(0.0):
+            pass
+
+    def close(self) -> None:
+        """Finalize the bag; idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        self.bag.close()
+        self.get_logger().info(
+            f'wrote {self.messages_written} messages to {self.bag.path}: '
+            + ', '.join(f'{n} {c}' for n, c in self.bag.message_counts.items())
+        )
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
+
+
+def _ignore(_msg: object) -> None:
+    """Callback of the raw subscriptions; never called, messages are taken by spin_once."""
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point ``recorder``: ``recorder --ros-args -p output:=bags/run1 ...``."""
+    args = list(sys.argv if argv is None else argv)
+    # use_sim_time defaults to true; a later -p on the command line still overrides it.
+    args = args[:1] + ['--ros-args', '-p', 'use_sim_time:=true'] + args[1:]
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = False
+
+    def on_signal(signum: int, _frame: FrameType | None) -> None:
+        nonlocal stop
+        stop = True
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    node: Recorder | None = None
+    try:
+        try:
+            node = Recorder()
+        except (VehicleSimError, BagError) as err:
+            print(f'error: recorder not started: {err}', file=sys.stderr)
+            sys.exit(2)
+        node.run(lambda: stop)
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,111 @@
+"""Tyre node: one axle's tyre model and wheel spin (``wheel:=front|rear``).
+
+For every ``/vehicle/tyre_inputs`` message of step k it runs
+:meth:`vehicle_sim.physics.wheel.Axle.step` on its axle's inputs and the wheel speed omega_k,
+publishes the step-k force (the chassis waits for it), slip and joint state, and keeps
+omega_{k+1}. The wheel starts at zero longitudinal slip (omega_0 = vx_0 / r_e).
+
+Run: ``ros2 run vehicle_sim tyre --ros-args -p wheel:=front -p model:=brush``
+"""
+
+from __future__ import annotations
+
+import sys
+
+import rclpy
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from .. import topics
+from ..errors import ParameterError
+from ..params import TYRE_MODELS
+from ..physics.wheel import AxleInput
+from ..qos import GRAPH_QOS
+from . import messages
+from .lockstep import RawInbox, Shutdown, stamp_of_step
+from .ros_params import check, declare, declare_vehicle
+
+NODE_PARAMS = {
+    'wheel': ('front', 'which axle this node simulates: front or rear'),
+    'model': ('', 'tyre model override: brush, magic_formula or linear ("" = preset)'),
+}
+
+
+class TyreNode(Node):
+    def __init__(self) -> None:
+        super().__init__('tyre')
+        values = declare(self, NODE_PARAMS)
+        wheel, model = values['wheel'], values['model']
+        check('wheel', wheel, wheel in topics.WHEELS, 'front or rear')
+        check('model', model, model in ('', *TYRE_MODELS), f'"" or one of {", ".join(TYRE_MODELS)}')
+        prefix = f'{wheel}_tyre.'
+        vehicle = declare_vehicle(self, (prefix,), {f'{prefix}model': model} if model else {})
+        self.wheel = wheel
+        self.axle = getattr(vehicle, f'{wheel}_tyre').build()
+        self.offset = 2 if wheel == 'front' else 8
+        frame = f'{wheel}_wheel'
+        q = GRAPH_QOS
+        self.pub_force = self.create_publisher(WrenchStamped, topics.tyre_force(wheel), q)
+        self.pub_slip = self.create_publisher(Vector3Stamped, topics.tyre_slip(wheel), q)
+        self.pub_joint = self.create_publisher(JointState, topics.wheel_joint_state(wheel), q)
+        self.c_inputs = messages.tyre_inputs_codec()
+        self.c_force = messages.wrench_codec(frame)
+        self.c_slip = messages.vector3_codec(frame)
+        self.c_joint = messages.joint_state_codec(f'{wheel}_wheel_joint')
+        self.inbox = RawInbox(self)
+        self.inbox.subscribe(Float64MultiArray, topics.TYRE_INPUTS, q, self._on_inputs)
+        self.next_k = 0
+        self.omega = 0.0
+        self.angle = 0.0
+        self.get_logger().info(f'{wheel} axle: {type(self.axle.tyre).__name__}')
+
+    def _on_inputs(self, data: bytes) -> None:
+        values = self.c_inputs.decode(data)
+        k = int(values[0])
+        if k != self.next_k:
+            if k > self.next_k:
+                raise RuntimeError(f'{self.wheel} tyre: got step {k}, expected {self.next_k}')
+            return
+        dt = values[1]
+        o = self.offset
+        inp = AxleInput(*values[o:o + 6])
+        if k == 0:
+            self.omega = inp.vx / self.axle.radius
+        f, upd = self.axle.step(inp, self.omega, dt)
+        sec, nsec = stamp_of_step(k, round(dt * 1e9))
+        self.pub_force.publish(self.c_force.encode((sec, nsec, f.fx, f.fy, inp.fz, f.mz)))
+        self.pub_slip.publish(self.c_slip.encode((sec, nsec, f.kappa, f.alpha, 0.0)))
+        self.pub_joint.publish(self.c_joint.encode(
+            (sec, nsec, self.angle, self.omega, self.axle.inertia * upd.omega_dot)
+        ))  # fmt: skip
+        self.angle += dt * self.omega
+        self.omega = upd.omega_next
+        self.next_k = k + 1
+
+    def run(self) -> int:
+        while True:
+            self.inbox.poll(None)
+
+
+def main(args: list[str] | None = None) -> int:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = TyreNode()
+        return node.run()
+    except ParameterError as err:
+        print(f'error: tyre: invalid parameters: {err}', file=sys.stderr)
+        return 2
+    except (Shutdown, KeyboardInterrupt):
+        return 0
+    finally:
+        if node is not None:
+            node.inbox.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,193 @@
+"""Chassis models: nonlinear single track with load transfer, and the linear 2-DOF bicycle.
+
+Body frame base_link at the CG (x forward, y left, z up); u, v [m/s] velocity of the CG in the
+body frame, r [rad/s] yaw rate; x, y [m], yaw [rad] in the odom frame. Tyre forces come in the
+wheel frame and are rotated by the steer angle delta into the body frame (document 000):
+
+    m (u_dot - v r) = Fx1 cos(delta) - Fy1 sin(delta) + Fx2 - F_air - m g sin(grade)
+    m (v_dot + u r) = Fx1 sin(delta) + Fy1 cos(delta) + Fy2
+    Izz r_dot       = a (Fx1 sin(delta) + Fy1 cos(delta)) - b Fy2 + Mz1 + Mz2
+
+ax = u_dot - v r, ay = v_dot + u r are the CG accelerations in the body frame. The vertical loads
+use ax of the previous step (the exercise's memory block, which breaks the algebraic loop):
+
+    Fz1 = (m g b cos(grade) - h (m ax + m g sin(grade)) - F_air h_air) / L,   Fz2 = m g cos - Fz1
+
+Lateral load transfer (document 001 model 3, rigid body, no roll): the left tyre of an axle
+carries Fz/2 + dfz with dfz_front = -m ay h (b/L) / track and dfz_rear = -m ay h (a/L) / track.
+
+The ``linear`` model is the constant-speed 2-DOF bicycle: Vx = u, Vsy1 = v + a r - u delta,
+Vsy2 = v - b r, forces not rotated, u_dot = 0.
+
+Integration: explicit (forward) Euler at the fixed step dt for u, v, r, x, y, yaw; the wheel
+spin is advanced semi-implicitly by the tyre side (see :mod:`vehicle_sim.physics.wheel`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from ..errors import ParameterError
+from .tyre_types import TyreForces
+from .wheel import AxleInput
+
+CHASSIS_MODELS = ('single_track', 'linear')
+
+
+@dataclass(frozen=True)
+class ChassisParams:
+    """Chassis parameters (exercise 4 car as defaults)."""
+
+    model: str = 'single_track'
+    mass: float = 1500.0  # m [kg]
+    izz: float = 2700.0  # yaw moment of inertia [kg m^2]
+    a: float = 1.5  # CG to front axle [m]
+    b: float = 1.5  # CG to rear axle [m]
+    h: float = 0.6  # CG height [m]
+    track: float = 1.6  # track width, for lateral load transfer [m]
+    g: float = 9.81  # gravity [m/s^2]
+    constant_speed: bool = False  # hold u (handling studies)
+    longitudinal_load_transfer: bool = True
+    lateral_load_transfer: bool = False
+    drive_split_front: float = 0.0  # share of the drive torque on the front axle, 0 = RWD
+    brake_bias_front: float = 0.75  # share of the brake torque on the front axle
+    drag_coefficient: float = 0.0  # 0.5 rho Cd A [kg/m]: F_air = c u |u|
+    h_air: float = 0.6  # height of the aerodynamic drag force [m]
+    grade: float = 0.0  # road grade, uphill positive [rad]
+    max_steering_angle: float = 0.6  # largest accepted |steer| command [rad]
+
+    def __post_init__(self) -> None:
+        if self.model not in CHASSIS_MODELS:
+            raise ParameterError(
+                f'chassis.model = {self.model!r}: must be one of {", ".join(CHASSIS_MODELS)}'
+            )
+        positive = ('mass', 'izz', 'a', 'b', 'h', 'track', 'g', 'max_steering_angle')
+        for name in positive:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                raise ParameterError(f'chassis.{name} = {value!r}: must be a finite number > 0')
+        for name in ('drive_split_front', 'brake_bias_front'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):
+                raise ParameterError(f'chassis.{name} = {value!r}: must be within [0, 1]')
+        if not (math.isfinite(self.drag_coefficient) and self.drag_coefficient >= 0.0):
+            raise ParameterError(
+                f'chassis.drag_coefficient = {self.drag_coefficient!r}: must be finite and >= 0'
+            )
+        if not (math.isfinite(self.h_air) and self.h_air >= 0.0):
+            raise ParameterError(f'chassis.h_air = {self.h_air!r}: must be finite and >= 0')
+        if not (math.isfinite(self.grade) and abs(self.grade) < math.pi / 2):
+            raise ParameterError(f'chassis.grade = {self.grade!r}: must be within (-pi/2, pi/2)')
+
+    @property
+    def wheelbase(self) -> float:
+        """L = a + b [m]."""
+        return self.a + self.b
+
+
+class ChassisState(NamedTuple):
+    """Body state at one step; ax, ay [m/s^2] are the previous step's accelerations (memory)."""
+
+    u: float
+    v: float
+    r: float
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+    ax: float = 0.0
+    ay: float = 0.0
+
+
+class Commands(NamedTuple):
+    """Driver commands valid for one step."""
+
+    steering_angle: float = 0.0  # front wheel steer [rad], positive turns left
+    drive_torque: float = 0.0  # total drive torque at the wheels [N m]
+    brake_torque: float = 0.0  # total brake torque [N m], >= 0
+
+
+def axle_loads(state: ChassisState, p: ChassisParams) -> tuple[float, float]:
+    """Normal loads (front, rear) [N] from the memorised ax and the drag force."""
+    cos_g = math.cos(p.grade)
+    weight = p.mass * p.g
+    static_front = weight * p.b * cos_g / p.wheelbase
+    if not p.longitudinal_load_transfer:
+        return static_front, weight * cos_g - static_front
+    drag = p.drag_coefficient * state.u * abs(state.u)
+    transfer = (p.h * (p.mass * state.ax + weight * math.sin(p.grade)) + drag * p.h_air)
+    front = static_front - transfer / p.wheelbase
+    return front, weight * cos_g - front
+
+
+def axle_inputs(
+    state: ChassisState, cmd: Commands, p: ChassisParams
+) -> tuple[AxleInput, AxleInput]:
+    """Front and rear axle inputs for this step (wheel-frame velocities, loads, torques)."""
+    delta = cmd.steering_angle
+    fz1, fz2 = axle_loads(state, p)
+    if p.lateral_load_transfer:
+        roll = p.mass * state.ay * p.h / (p.track * p.wheelbase)
+        dfz1, dfz2 = -roll * p.b, -roll * p.a
+    else:
+        dfz1 = dfz2 = 0.0
+    vy1 = state.v + p.a * state.r
+    if p.model == 'linear':
+        vx1, vsy1 = state.u, vy1 - state.u * delta
+    else:
+        c, s = math.cos(delta), math.sin(delta)
+        vx1, vsy1 = state.u * c + vy1 * s, -state.u * s + vy1 * c
+    drive, brake = cmd.drive_torque, cmd.brake_torque
+    front = AxleInput(
+        vx1, vsy1, fz1, dfz1, drive * p.drive_split_front, brake * p.brake_bias_front
+    )
+    rear = AxleInput(
+        state.u,
+        state.v - p.b * state.r,
+        fz2,
+        dfz2,
+        drive * (1.0 - p.drive_split_front),
+        brake * (1.0 - p.brake_bias_front),
+    )
+    return front, rear
+
+
+def chassis_step(
+    state: ChassisState,
+    cmd: Commands,
+    front: TyreForces,
+    rear: TyreForces,
+    p: ChassisParams,
+    dt: float,
+) -> ChassisState:
+    """State one step dt [s] later under the wheel-frame tyre forces; carries the new ax, ay."""
+    delta = cmd.steering_angle
+    if p.model == 'linear':
+        fx1, fy1 = front.fx, front.fy
+    else:
+        c, s = math.cos(delta), math.sin(delta)
+        fx1 = front.fx * c - front.fy * s
+        fy1 = front.fx * s + front.fy * c
+    m = p.mass
+    ay = (fy1 + rear.fy) / m
+    if p.constant_speed or p.model == 'linear':
+        u_dot = 0.0
+        ax = -state.v * state.r
+    else:
+        drag = p.drag_coefficient * state.u * abs(state.u)
+        ax = (fx1 + rear.fx - drag) / m - p.g * math.sin(p.grade)
+        u_dot = ax + state.v * state.r
+    v_dot = ay - state.u * state.r
+    r_dot = (p.a * fy1 - p.b * rear.fy + front.mz + rear.mz) / p.izz
+    cos_y, sin_y = math.cos(state.yaw), math.sin(state.yaw)
+    return ChassisState(
+        state.u + dt * u_dot,
+        state.v + dt * v_dot,
+        state.r + dt * r_dot,
+        state.x + dt * (state.u * cos_y - state.v * sin_y),
+        state.y + dt * (state.u * sin_y + state.v * cos_y),
+        state.yaw + dt * state.r,
+        ax,
+        ay,
+    )

@@ -1,0 +1,267 @@
+"""Simplified Magic Formula tyre (Chalmers MMF062 form, seed document 002) with combined slip.
+
+Pure longitudinal curve, normalised by the normal load (document 002, Task 1A)::
+
+    Fx/Fz = D sin(C atan(B s - E (B s - atan(B s)))),   B = 100 atan(K) / (C D),  K = 3 pi/180
+
+with the slip s a fraction (0 < s < 1, *not* percent). The extracted text of document 002 has a
+misplaced bracket (``sin(C atan(B s) - E (B s) - atan(B s))``); that literal reading peaks at
+s = 0.10 on dry asphalt and misses the document's measured table by an RMS of 1.0, whereas the
+standard form above peaks at s = 0.280 on dry asphalt (the document quotes an optimum slip of
+0.281) and fits the table to an RMS of 0.008, so the standard form is implemented.
+
+Slope at zero slip: d(Fx/Fz)/ds = B C D = 100 atan(K) = 5.231 per unit slip (0.0523 per percent
+of slip, i.e. a 3 degree line when the slip axis is in percent), independent of the surface.
+This matches the measured table (0.25 at s = 0.05).
+
+Axes: ISO 8855 wheel frame (x along the wheel heading, y left, z up), SI units.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from vehicle_sim.errors import ParameterError
+from vehicle_sim.physics.tyre_types import TyreForces
+
+K_DEFAULT = 3.0 * math.pi / 180.0
+"""Document 002's K [rad]: B C D = 100 atan(K) is the zero-slip slope of Fx/Fz per unit slip."""
+
+V_LIMIT = 1.0e6
+"""[m/s] Speeds (vx, vsy, omega*radius) are clamped to +-V_LIMIT so no input can overflow."""
+
+FZ_LIMIT = 1.0e9
+"""[N] Normal loads are clamped to FZ_LIMIT for the same reason (far above any real tyre)."""
+
+_S_SMALL = 1.0e-9
+
+
+def check_range(
+    owner: str, name: str, value: float, low: float, high: float, *, low_open: bool = False
+) -> None:
+    """Raise ParameterError naming ``owner.name``, its value and the allowed range."""
+    bracket = '(' if low_open else '['
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(
+            f'{owner}.{name} = {value!r} is not a number; allowed {bracket}{low}, {high}]'
+        )
+    ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+    if not ok:
+        raise ParameterError(
+            f'{owner}.{name} = {value!r} is out of range; allowed {bracket}{low}, {high}]'
+        )
+
+
+def mf_stiffness_factor(d: float, c: float, k: float = K_DEFAULT) -> float:
+    """Document 002's B = 100 atan(K) / (C D) [-] (per unit slip)."""
+    return 100.0 * math.atan(k) / (c * d)
+
+
+def mf_curve(
+    s: npt.ArrayLike, d: float, c: float, e: float, b: float
+) -> npt.NDArray[np.float64] | float:
+    """Magic Formula y = D sin(C atan(B s - E (B s - atan(B s)))) for slip ``s`` (odd in s)."""
+    x = b * np.asarray(s, dtype=float)
+    y = d * np.sin(c * np.arctan(x - e * (x - np.arctan(x))))
+    return float(y) if y.ndim == 0 else y
+
+
+def mf_curve_slope(s: float, d: float, c: float, e: float, b: float) -> float:
+    """Analytic derivative dy/ds of :func:`mf_curve` (even in s); equals B C D at s = 0."""
+    x = b * s
+    phi = x - e * (x - math.atan(x))
+    dphi_ds = b * (1.0 - e + e / (1.0 + x * x))
+    return d * math.cos(c * math.atan(phi)) * c / (1.0 + phi * phi) * dphi_ds
+
+
+def normalised_fx(
+    s: npt.ArrayLike, d: float, c: float, e: float, k: float = K_DEFAULT
+) -> npt.NDArray[np.float64] | float:
+    """Fx/Fz [-] of document 002 at longitudinal slip ``s`` [-], with B derived from D and C."""
+    return mf_curve(s, d, c, e, mf_stiffness_factor(d, c, k))
+
+
+@dataclass(frozen=True)
+class MagicFormulaSurface:
+    """Longitudinal Magic Formula coefficients of one road surface (document 002's table).
+
+    d [-] peak friction Fx/Fz, in (0, 3]; c [-] shape factor, in (0, 2]; e [-] curvature, in
+    [-20, 1] (E > 1 makes the curve non-monotonic before its peak).
+    """
+
+    name: str
+    d: float
+    c: float
+    e: float
+
+    def __post_init__(self) -> None:
+        owner = f'MagicFormulaSurface({self.name!r})'
+        check_range(owner, 'd', self.d, 0.0, 3.0, low_open=True)
+        check_range(owner, 'c', self.c, 0.0, 2.0, low_open=True)
+        check_range(owner, 'e', self.e, -20.0, 1.0)
+
+
+SURFACES: dict[str, MagicFormulaSurface] = {
+    'dry_asphalt': MagicFormulaSurface('dry_asphalt', d=1.0, c=1.45, e=-4.0),
+    'wet_asphalt': MagicFormulaSurface('wet_asphalt', d=0.6, c=1.35, e=-0.20),
+    'ice': MagicFormulaSurface('ice', d=0.10, c=1.50, e=0.80),
+}
+"""Document 002, Task 1A table (D, C, E) per surface."""
+
+
+@dataclass(frozen=True)
+class MagicFormulaParams:
+    """Parameters of :class:`MagicFormulaTyre`.
+
+    radius [m] effective rolling radius, in (0, 5];
+    surface: longitudinal D, C, E (:data:`SURFACES`); B follows from k [rad] (document 002's K,
+    in (0, 1]) as B = 100 atan(K) / (C D);
+    Lateral curve (document 002 gives none; chosen here): D_y = D (one friction coefficient per
+    surface, so the pure-slip peaks agree and the combined force stays inside D*Fz);
+    c_y [-] = 1.3, Pacejka's usual lateral shape factor, in (0, 2];
+    cornering_stiffness_per_load [1/rad] = C_alpha/Fz, in (0, 100]; default 15/rad, mid-range
+    for passenger-car tyres (10-20/rad); B_y = cornering_stiffness_per_load / (C_y D_y), so the
+    lateral slope at zero, like the longitudinal one, does not depend on the surface;
+    e_y [-] = -1.0, in [-20, 1], puts the dry-asphalt lateral peak at about 9 deg;
+    v_eps [m/s] speed floor of the slip denominator, in (0, 10];
+    trail [m] pneumatic trail for mz = -trail * fy, in [0, 1].
+    """
+
+    radius: float = 0.3
+    surface: MagicFormulaSurface = field(default_factory=lambda: SURFACES['dry_asphalt'])
+    k: float = K_DEFAULT
+    c_y: float = 1.3
+    cornering_stiffness_per_load: float = 15.0
+    e_y: float = -1.0
+    v_eps: float = 0.1
+    trail: float = 0.0
+
+    def __post_init__(self) -> None:
+        owner = 'MagicFormulaParams'
+        if not isinstance(self.surface, MagicFormulaSurface):
+            raise ParameterError(
+                f'{owner}.surface = {self.surface!r} is not a MagicFormulaSurface; '
+                f'use one of SURFACES ({", ".join(SURFACES)})'
+            )
+        check_range(owner, 'radius', self.radius, 0.0, 5.0, low_open=True)
+        check_range(owner, 'k', self.k, 0.0, 1.0, low_open=True)
+        check_range(owner, 'c_y', self.c_y, 0.0, 2.0, low_open=True)
+        check_range(
+            owner,
+            'cornering_stiffness_per_load',
+            self.cornering_stiffness_per_load,
+            0.0,
+            100.0,
+            low_open=True,
+        )
+        check_range(owner, 'e_y', self.e_y, -20.0, 1.0)
+        check_range(owner, 'v_eps', self.v_eps, 0.0, 10.0, low_open=True)
+        check_range(owner, 'trail', self.trail, 0.0, 1.0)
+
+
+def practical_slip(vx: float, omega_r: float, v_eps: float) -> tuple[float, float]:
+    """Longitudinal slip kappa [-] and d(kappa)/d(omega_r) [s/m].
+
+    kappa = (Vr - Vx) / max(|Vr|, |Vx|, v_eps) with Vr = omega * radius: document 002's
+    (w R - v) / |w R| in traction, the usual (w R - v) / |v| in braking; v_eps keeps it finite
+    at standstill. |kappa| <= 1 when Vr and Vx share a sign, <= 2 otherwise. At the kinks of
+    the max() the one-sided derivative of the branch selected below is returned.
+    """
+    den = max(abs(omega_r), abs(vx), v_eps)
+    kappa = omega_r / den - vx / den
+    if abs(omega_r) >= abs(vx) and abs(omega_r) >= v_eps:
+        dkappa = vx * math.copysign(1.0, omega_r) / (omega_r * omega_r)
+    else:
+        dkappa = 1.0 / den
+    return kappa, dkappa
+
+
+def force_slip_angle(vx: float, vsy: float) -> float:
+    """Slip angle [rad] used for the force, atan2(-Vsy, |Vx|), in [-pi/2, pi/2].
+
+    Equals the reported alpha = atan2(-Vsy, Vx) when rolling forward; when reversing it keeps the
+    side force opposing the lateral sliding instead of reading alpha near +-pi.
+    """
+    return math.atan2(-vsy, abs(vx))
+
+
+def clamp_inputs(
+    vx: float, vsy: float, fz: float, omega: float, radius: float
+) -> tuple[float, float, float, float]:
+    """Clamp vx, vsy, omega*radius to +-V_LIMIT and fz to FZ_LIMIT; returns vx, vsy, fz, Vr."""
+    omega_max = V_LIMIT / radius
+    omega_r = max(-omega_max, min(omega_max, omega)) * radius
+    return (
+        max(-V_LIMIT, min(V_LIMIT, vx)),
+        max(-V_LIMIT, min(V_LIMIT, vsy)),
+        min(FZ_LIMIT, fz),
+        omega_r,
+    )
+
+
+class MagicFormulaTyre:
+    """Magic Formula tyre (:class:`~vehicle_sim.physics.tyre_types.TyreModel`).
+
+    Combined slip (similarity rule on the resultant slip): with kappa [-] and alpha [rad]
+    (alpha from :func:`force_slip_angle`), the resultant slip is s = sqrt(kappa^2 + alpha^2);
+    both pure curves are evaluated at s and the force is split along the slip direction::
+
+        fx = Fz * fx0(s) * kappa / s,   fy = Fz * fy0(s) * alpha / s
+
+    Pure slip reduces to the pure curves; |F| <= max(fx0, fy0) * Fz <= D Fz (friction limited);
+    s -> 0 uses the limit fx0(s)/s -> B C D, so the result is finite everywhere.
+    The lateral curve takes alpha in rad as its slip. mz = -trail * fy. dfx_domega [N s/rad] is
+    the analytic partial derivative with its true sign: positive on the rising part of the
+    curve, negative past its peak (wheel.wheel_step drops the destabilising negative part).
+    """
+
+    def __init__(self, params: MagicFormulaParams | None = None) -> None:
+        self.params = params if params is not None else MagicFormulaParams()
+        self.radius: float = self.params.radius
+        srf = self.params.surface
+        self._bx = mf_stiffness_factor(srf.d, srf.c, self.params.k)
+        self._by = self.params.cornering_stiffness_per_load / (self.params.c_y * srf.d)
+
+    def _x_curve(self, s: float) -> tuple[float, float]:
+        """fx0(s)/s and dfx0/ds of the pure longitudinal curve at s >= 0."""
+        srf = self.params.surface
+        slope = mf_curve_slope(s, srf.d, srf.c, srf.e, self._bx)
+        if s < _S_SMALL:
+            return srf.d * srf.c * self._bx, slope
+        return mf_curve(s, srf.d, srf.c, srf.e, self._bx) / s, slope
+
+    def _y_ratio(self, s: float) -> float:
+        """fy0(s)/s of the pure lateral curve at s >= 0."""
+        p = self.params
+        d = p.surface.d
+        if s < _S_SMALL:
+            return d * p.c_y * self._by
+        return mf_curve(s, d, p.c_y, p.e_y, self._by) / s
+
+    def evaluate(self, vx: float, vsy: float, fz: float, omega: float) -> TyreForces:
+        """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s]."""
+        p = self.params
+        vx, vsy, fz, omega_r = clamp_inputs(vx, vsy, fz, omega, self.radius)
+        kappa, dkappa_dvr = practical_slip(vx, omega_r, p.v_eps)
+        alpha_report = math.atan2(-vsy, vx)
+        if not fz > 0.0:
+            return TyreForces(0.0, 0.0, 0.0, kappa, alpha_report, 0.0)
+        alpha = force_slip_angle(vx, vsy)
+        s = math.hypot(kappa, alpha)
+        gx, dfx0 = self._x_curve(s)
+        gy = self._y_ratio(s)
+        fx = fz * gx * kappa
+        fy = fz * gy * alpha
+        if s < _S_SMALL:
+            dfx_dkappa = fz * dfx0
+        else:
+            # d(fx0(s) kappa / s)/d kappa = fx0/s * (alpha/s)^2 + fx0'(s) * (kappa/s)^2
+            wk = (kappa / s) ** 2
+            dfx_dkappa = fz * (gx * (1.0 - wk) + dfx0 * wk)
+        dfx_domega = dfx_dkappa * dkappa_dvr * self.radius
+        return TyreForces(fx, fy, -p.trail * fy, kappa, alpha_report, dfx_domega)

@@ -1,0 +1,36 @@
+"""QoS of the graph's topics: reliable, deep, and kept for late joiners.
+
+Every graph publisher is RELIABLE + TRANSIENT_LOCAL with a history of ``DEPTH`` samples: a tyre
+node or recorder that matches a few milliseconds after the first step still receives it, and
+nothing is dropped because the chassis never runs more than ``recorder_window`` (< DEPTH) steps
+ahead of the recorder. Command topics are subscribed VOLATILE, so that any publisher (for
+example `ros2 topic pub`, reliable + volatile by default) matches.
+"""
+
+from __future__ import annotations
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+DEPTH = 1000
+
+GRAPH_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+COMMAND_TOPICS = ('/vehicle/cmd/steering_angle', '/vehicle/cmd/drive_torque',
+                  '/vehicle/cmd/brake_torque')
+
+
+def subscription_qos(topic: str) -> QoSProfile:
+    """QoS to subscribe ``topic`` with: volatile for the public command topics."""
+    return COMMAND_QOS if topic in COMMAND_TOPICS else GRAPH_QOS

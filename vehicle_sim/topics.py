@@ -1,0 +1,69 @@
+"""Topic names and types of the node graph: the public interface and the lockstep exchange.
+
+Frames: ``odom`` (world, z up), ``base_link`` (body at the CG, x forward, y left),
+``front_wheel`` / ``rear_wheel`` (wheel frame: x along the wheel heading, y left, z up).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+CLOCK = '/clock'
+
+CMD_STEERING = '/vehicle/cmd/steering_angle'
+CMD_DRIVE = '/vehicle/cmd/drive_torque'
+CMD_BRAKE = '/vehicle/cmd/brake_torque'
+
+ODOMETRY = '/vehicle/odometry'
+ACCELERATION = '/vehicle/acceleration'
+CMD_APPLIED = '/vehicle/cmd_applied'
+
+# Lockstep exchange: one message from the chassis per step with both axles' inputs, one force
+# message back from each tyre node, one command message from the player (scenario mode).
+TYRE_INPUTS = '/vehicle/tyre_inputs'
+PLAYER_COMMAND = '/vehicle/player/command'
+RECORDER_PROGRESS = '/vehicle/recorder/progress'
+
+WHEELS = ('front', 'rear')
+
+
+def tyre_force(wheel: str) -> str:
+    """Wrench of the tyre on the wheel, wheel frame: Fx, Fy, Fz [N], Mz [N m] in torque.z."""
+    return f'/vehicle/{wheel}_tyre/force'
+
+
+def tyre_slip(wheel: str) -> str:
+    """Slip of the tyre: x = kappa [-], y = alpha [rad]."""
+    return f'/vehicle/{wheel}_tyre/slip'
+
+
+def wheel_joint_state(wheel: str) -> str:
+    """Wheel spin: velocity = omega [rad/s], position = integrated angle [rad]."""
+    return f'/vehicle/{wheel}_wheel/joint_state'
+
+
+class TopicSpec(NamedTuple):
+    name: str
+    type_name: str  # ROS 2 type name, 'pkg/msg/Type'
+
+
+def graph_topics() -> list[TopicSpec]:
+    """Every topic the graph publishes (what the recorder takes by default)."""
+    specs = [
+        TopicSpec(CLOCK, 'rosgraph_msgs/msg/Clock'),
+        TopicSpec(CMD_STEERING, 'std_msgs/msg/Float64'),
+        TopicSpec(CMD_DRIVE, 'std_msgs/msg/Float64'),
+        TopicSpec(CMD_BRAKE, 'std_msgs/msg/Float64'),
+        TopicSpec(ODOMETRY, 'nav_msgs/msg/Odometry'),
+        TopicSpec(ACCELERATION, 'geometry_msgs/msg/AccelStamped'),
+        TopicSpec(CMD_APPLIED, 'geometry_msgs/msg/Vector3Stamped'),
+        TopicSpec(TYRE_INPUTS, 'std_msgs/msg/Float64MultiArray'),
+        TopicSpec(PLAYER_COMMAND, 'geometry_msgs/msg/Vector3Stamped'),
+    ]
+    for wheel in WHEELS:
+        specs += [
+            TopicSpec(tyre_force(wheel), 'geometry_msgs/msg/WrenchStamped'),
+            TopicSpec(tyre_slip(wheel), 'geometry_msgs/msg/Vector3Stamped'),
+            TopicSpec(wheel_joint_state(wheel), 'sensor_msgs/msg/JointState'),
+        ]
+    return specs
