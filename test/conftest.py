@@ -12,7 +12,7 @@ import pytest
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_TEST_DOMAIN_ID') or str(
-    100 + os.getpid() % 100
+    1 + os.getpid() % 101
 )
 
 

@@ -53,7 +53,7 @@ def test_ex4_car_is_the_exercise_car() -> None:
 def test_param_specs_cover_every_leaf() -> None:
     names = [spec.name for spec in param_specs()]
     assert len(names) == len(set(names))
-    assert {'chassis.mass', 'front_tyre.brush.c_p', 'rear_tyre.magic_formula.mu'} <= set(names)
+    assert {'chassis.mass', 'front_tyre.brush.c_p', 'rear_tyre.brush.v_eps'} <= set(names)
 
 
 def test_ros_params_file_round_trip(tmp_path: Path) -> None:
@@ -104,7 +104,9 @@ INVALID = [
 
 
 @pytest.mark.parametrize(('key', 'value', 'words'), INVALID)
-def test_invalid_parameter_names_key_value_and_range(key: str, value: Any, words: list[str]) -> None:
+def test_invalid_parameter_names_key_value_and_range(
+    key: str, value: Any, words: list[str]
+) -> None:
     with pytest.raises(ParameterError) as info:
         vehicle_params({key: value}, 'car.yaml')
     message = str(info.value)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import typing
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -28,6 +29,7 @@ from .physics.step import VehicleModel
 from .physics.wheel import Axle
 
 TYRE_MODELS = ('brush', 'magic_formula', 'linear')
+_OWNER = re.compile(r"^[A-Za-z_]\w*(?:\('[^']*'\))?\.(\w+) = ")
 
 
 @dataclass(frozen=True)
@@ -135,10 +137,9 @@ def _build(default: Any, flat: Mapping[str, Any], prefix: str, source: str) -> A
     try:
         return dataclasses.replace(default, **kwargs)
     except ParameterError as err:
-        detail = str(err)
-        if prefix and not detail.startswith(prefix):
-            # Nested blocks validate with a short owner name; name the full dotted key.
-            detail = f'{prefix.rstrip(".")}: {detail}'
+        # The dataclasses name a field by their own short owner ('brush.mu'); name the dotted
+        # parameter instead ('rear_tyre.brush.mu').
+        detail = _OWNER.sub(lambda m: f'{prefix}{m.group(1)} = ', str(err), count=1)
         raise ParameterError(f'{source}: {detail}' if source else detail) from err
 
 

@@ -59,7 +59,9 @@ def test_cornering_stiffness_is_2_cp_a2(tyre: BrushTyre, fz: float) -> None:
 
 @pytest.mark.parametrize('fz', FZ_LOADS)
 @pytest.mark.parametrize('lam', [0.25, 0.5, 0.9])
-def test_lateral_force_follows_the_brush_polynomial(tyre: BrushTyre, fz: float, lam: float) -> None:
+def test_lateral_force_follows_the_brush_polynomial(
+    tyre: BrushTyre, fz: float, lam: float
+) -> None:
     alpha = math.atan(lam * sliding_limit(fz))
     expected = 3.0 * MU * fz * lam * (1.0 - lam + lam * lam / 3.0)
     # Only rounding separates the two evaluations.
@@ -144,9 +146,7 @@ def test_force_is_not_odd_in_practical_slip(tyre: BrushTyre) -> None:
 
 @pytest.mark.parametrize('sigma', [-0.5, -0.05, 0.02, 0.3])
 @pytest.mark.parametrize('vr', [1.0, 5.0, 40.0])
-def test_force_depends_on_theoretical_slip_only(
-    tyre: BrushTyre, sigma: float, vr: float
-) -> None:
+def test_force_depends_on_theoretical_slip_only(tyre: BrushTyre, sigma: float, vr: float) -> None:
     assert longitudinal(tyre, sigma, 4000.0, vr).fx == pytest.approx(
         longitudinal(tyre, sigma, 4000.0, 20.0).fx, rel=1e-9
     )
@@ -181,7 +181,9 @@ def test_standstill_is_finite(tyre: BrushTyre, vsy: float) -> None:
         (1e4, 1e4, -1e4),
     ],
 )
-def test_huge_slip_saturates_at_mu_fz(tyre: BrushTyre, vx: float, vsy: float, omega: float) -> None:
+def test_huge_slip_saturates_at_mu_fz(
+    tyre: BrushTyre, vx: float, vsy: float, omega: float
+) -> None:
     f = tyre.evaluate(vx, vsy, 4000.0, omega)
     assert math.hypot(f.fx, f.fy) == pytest.approx(MU * 4000.0, rel=1e-12)
     assert f.mz == 0.0
@@ -213,7 +215,9 @@ def test_dfx_domega_matches_central_difference(
     fd = (
         tyre.evaluate(vx, vsy, 4000.0, omega + h).fx - tyre.evaluate(vx, vsy, 4000.0, omega - h).fx
     ) / (2.0 * h)
-    assert tyre.evaluate(vx, vsy, 4000.0, omega).dfx_domega == pytest.approx(fd, rel=1e-6, abs=1e-6)
+    assert tyre.evaluate(vx, vsy, 4000.0, omega).dfx_domega == pytest.approx(
+        fd, rel=1e-6, abs=1e-6
+    )
 
 
 def test_free_rolling_longitudinal_stiffness(tyre: BrushTyre) -> None:

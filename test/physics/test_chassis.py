@@ -169,6 +169,7 @@ def test_1000_drive_keeps_grip(name: str) -> None:
 
 @pytest.mark.parametrize('name', scenario_names())
 def test_every_column_is_finite(name: str) -> None:
-    data = result(name).data
-    assert data.shape == (10001, len(COLUMNS))
+    res = result(name)
+    data = res.data
+    assert data.shape == (res.scenario.steps + 1, len(COLUMNS))
     assert np.all(np.isfinite(data))

@@ -11,6 +11,7 @@ import math
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from vehicle_sim.params import AxleParams, VehicleParams
 from vehicle_sim.physics.brush import BrushParams, BrushTyre
 from vehicle_sim.physics.chassis import (
     ChassisParams,
@@ -22,7 +23,6 @@ from vehicle_sim.physics.chassis import (
 from vehicle_sim.physics.step import SimState, step
 from vehicle_sim.physics.tyre_types import TyreForces
 from vehicle_sim.physics.wheel import Axle, AxleInput, wheel_step
-from vehicle_sim.params import AxleParams, VehicleParams
 
 
 def finite(lo: float, hi: float) -> st.SearchStrategy[float]:
@@ -70,7 +70,8 @@ commands = st.builds(Commands, steer, torque, resist)
 def test_brush_is_finite(vx: float, vsy: float, fz: float, omega: float) -> None:
     f = TYRE.evaluate(vx, vsy, fz, omega)
     assert all_finite(f)
-    assert math.hypot(f.fx, f.fy) <= 1.2 * max(fz, 0.0) * (1.0 + 1e-12)
+    # |F| <= mu Fz up to rounding; the absolute slack covers subnormal loads.
+    assert math.hypot(f.fx, f.fy) <= 1.2 * max(fz, 0.0) * (1.0 + 1e-12) + 1e-300
 
 
 @settings(max_examples=300, deadline=None)
@@ -85,7 +86,13 @@ def test_wheel_step_is_finite(
 @settings(max_examples=300, deadline=None)
 @given(speed, speed, load, finite(-2e4, 2e4), torque, resist, wheel_speed, step_size)
 def test_axle_step_is_finite(
-    vx: float, vsy: float, fz: float, dfz: float, drive: float, brake: float, omega: float,
+    vx: float,
+    vsy: float,
+    fz: float,
+    dfz: float,
+    drive: float,
+    brake: float,
+    omega: float,
     dt: float,
 ) -> None:
     inp = AxleInput(vx, vsy, fz, dfz, drive, brake)

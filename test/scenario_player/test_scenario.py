@@ -40,12 +40,27 @@ def write(tmp_path: Path, data: Any) -> Path:
 
 def test_shipped_scenarios_exist() -> None:
     names = scenario_names()
-    assert 'ex4_step_steer_small' in names and 'ex4_braking' in names
-    assert len(names) == 7
+    exercise = [n for n in names if n.startswith('ex4_')]
+    assert sorted(exercise) == sorted(EX4_CASES)
+    assert len([n for n in names if n.startswith('handling_')]) == 28
+    assert len([n for n in names if n.startswith('drag_')]) == 6
+
+
+EX4_CASES = ['ex4_step_steer_small', 'ex4_step_steer_large', 'ex4_braking', 'ex4_rwd_1000',
+             'ex4_rwd_3000', 'ex4_fwd_1000', 'ex4_fwd_3000']
 
 
 @pytest.mark.parametrize('name', scenario_names())
 def test_every_shipped_scenario_loads(name: str) -> None:
+    scenario = load_scenario(name)
+    assert scenario.name == name
+    assert scenario.source.endswith(f'{name}.yaml')
+    assert scenario.steps == round(scenario.duration / scenario.dt)
+    scenario.load_vehicle()
+
+
+@pytest.mark.parametrize('name', EX4_CASES)
+def test_exercise_scenarios_use_the_exercise_setup(name: str) -> None:
     scenario = load_scenario(name)
     assert scenario.name == name
     assert scenario.source.endswith(f'{name}.yaml')

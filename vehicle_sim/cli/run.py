@@ -46,23 +46,30 @@ def default_bag_dir(name: str) -> Path:
 
 
 class Progress:
-    """A one-line progress bar on stderr for runs longer than a couple of seconds."""
+    """A progress line on stderr for runs longer than a couple of seconds.
+
+    On a terminal it redraws one bar; otherwise it prints a line every 10 % of the run.
+    """
 
     def __init__(self, total_s: float, enabled: bool) -> None:
-        self.total_s, self.enabled = total_s, enabled and sys.stderr.isatty() or False
+        self.total_s, self.enabled = total_s, enabled
+        self.tty = sys.stderr.isatty()
         self.start = time.monotonic()
-        self.force = enabled
         self.shown = False
+        self.last_decile = -1
 
     def update(self, sim_s: float) -> None:
         wall = time.monotonic() - self.start
-        if not self.force or wall < 2.0:
+        if not self.enabled or wall < 2.0 or self.total_s <= 0:
             return
-        frac = min(max(sim_s / self.total_s, 0.0), 1.0) if self.total_s else 0.0
-        bar = '#' * int(30 * frac)
-        print(f'\r[{bar:<30s}] {sim_s:7.2f}/{self.total_s:g} s sim, {wall:6.1f} s wall',
-              end='', file=sys.stderr, flush=True)
-        self.shown = True
+        frac = min(max(sim_s / self.total_s, 0.0), 1.0)
+        text = f'{sim_s:7.2f}/{self.total_s:g} s sim, {wall:6.1f} s wall'
+        if self.tty:
+            print(f'\r[{"#" * int(30 * frac):<30s}] {text}', end='', file=sys.stderr, flush=True)
+            self.shown = True
+        elif int(frac * 10) > self.last_decile:
+            self.last_decile = int(frac * 10)
+            print(f'progress {100 * frac:3.0f} %: {text}', file=sys.stderr, flush=True)
 
     def done(self) -> None:
         if self.shown:

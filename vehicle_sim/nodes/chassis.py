@@ -95,7 +95,7 @@ class ChassisNode(Node):
         self.c_odom = messages.odometry_codec()
         self.c_accel = messages.accel_codec()
         self.c_applied = messages.vector3_codec('base_link')
-        self.c_force = messages.wrench_codec('front_wheel')
+        self.c_force = {w: messages.wrench_codec(f'{w}_wheel') for w in topics.WHEELS}
         self.c_cmd = messages.vector3_codec('')
         self.c_float = messages.float64_codec()
 
@@ -122,8 +122,10 @@ class ChassisNode(Node):
 
     # -- inbound ------------------------------------------------------------------------------
     def _force_handler(self, wheel: str):
+        codec = self.c_force[wheel]
+
         def handle(data: bytes) -> None:
-            sec, nsec, fx, fy, fz, mz = self.c_force.decode(data)
+            sec, nsec, fx, fy, fz, mz = codec.decode(data)
             k = step_of_stamp(sec, nsec, self.dt_ns)
             self.forces[wheel] = (k, TyreForces(fx, fy, mz, 0.0, 0.0, 0.0))
 
@@ -173,33 +175,48 @@ class ChassisNode(Node):
                 f'no {what} from node {node_name!r} on {topic} within {limit:g} s ({state})'
             )
 
+    def _command(self, k: int) -> Commands:
+        """Commands for step k: the player's (scenario mode) or the latest valid live ones."""
+        if not self.use_player:
+            return self.live
+        self._wait(lambda: k in self.player_cmds, f'command for step {k}',
+                   topics.PLAYER_COMMAND, 'player', k == 0)
+        return self.player_cmds.pop(k)
+
+    def _begin(self, k: int, state: ChassisState) -> Commands:
+        """Start step k: publish /clock = t_k and the step's axle inputs; returns its commands."""
+        sec, nsec = stamp_of_step(k, self.dt_ns)
+        self.pub_clock.publish(self.c_clock.encode((sec, nsec)))
+        cmd = self._command(k)
+        fin, rin = axle_inputs(state, cmd, self.p)
+        self.pub_inputs.publish(self.c_inputs.encode((k, self.dt, *fin, *rin)))
+        return cmd
+
     def run(self) -> int:
         dt, dt_ns, p = self.dt, self.dt_ns, self.p
-        state = self.state
-        k = 0
-        wall0 = time.monotonic()
         forces = self.forces
-        inputs_pub, clock_pub = self.pub_inputs.publish, self.pub_clock.publish
-        while self.steps is None or k <= self.steps:
-            sec, nsec = stamp_of_step(k, dt_ns)
-            first = k == 0
-            clock_pub(self.c_clock.encode((sec, nsec)))
-            if self.use_player:
-                self._wait(lambda k=k: k in self.player_cmds, f'command for step {k}',
-                           topics.PLAYER_COMMAND, 'player', first)
-                cmd = self.player_cmds.pop(k)
-            else:
-                cmd = self.live
-            fin, rin = axle_inputs(state, cmd, p)
-            inputs_pub(self.c_inputs.encode((k, dt, *fin, *rin)))
+        last = self.steps
+        state = self.state
+        wall0 = time.monotonic()
+        k = 0
+        cmd = self._begin(0, state)
+        while True:
             for wheel in topics.WHEELS:
                 self._wait(lambda w=wheel, k=k: forces.get(w, (-1,))[0] >= k,
-                           f'step-{k} force', topics.tyre_force(wheel), f'{wheel}_tyre', first)
+                           f'step-{k} force', topics.tyre_force(wheel), f'{wheel}_tyre', k == 0)
             kf, ff = forces['front']
             kr, rf = forces['rear']
             if kf != k or kr != k:
                 raise RuntimeError(f'tyre answered step {kf}/{kr} while at step {k}')
             nxt = chassis_step(state, cmd, ff, rf, p, dt)
+            more = last is None or k < last
+            if more and self.rate > 0.0:
+                target = wall0 + (k + 1) * dt / self.rate
+                while (left := target - time.monotonic()) > 0.0:
+                    self.inbox.poll(left)
+            # Start step k+1 before publishing step k's outputs: the tyres compute meanwhile.
+            next_cmd = self._begin(k + 1, nxt) if more else cmd
+            sec, nsec = stamp_of_step(k, dt_ns)
             half = 0.5 * state.yaw
             self.pub_odom.publish(self.c_odom.encode((
                 sec, nsec, state.x, state.y, math.sin(half), math.cos(half),
@@ -210,22 +227,20 @@ class ChassisNode(Node):
             if self.window:
                 self._wait(lambda k=k: self.progress >= k - self.window,
                            f'progress to step {k - self.window}', topics.RECORDER_PROGRESS,
-                           'recorder', first)
-            state = nxt
-            k += 1
+                           'recorder', k == 0)
             if self.report_progress and k % 250 == 0:
                 print(f'progress {k * dt:.3f}', flush=True)
-            if self.rate > 0.0:
-                target = wall0 + k * dt / self.rate
-                while (left := target - time.monotonic()) > 0.0:
-                    self.inbox.poll(left)
+            if not more:
+                break
+            state, cmd = nxt, next_cmd
+            k += 1
         if self.window:
-            final = self.steps
-            self._wait(lambda: self.progress >= final, f'progress to the last step {final}',
+            self._wait(lambda: self.progress >= last, f'progress to the last step {last}',
                        topics.RECORDER_PROGRESS, 'recorder', False)
-        self.get_logger().info(
-            f'done: {k} steps, {k * dt:.3f} s sim in {time.monotonic() - wall0:.3f} s wall'
-        )
+        wall = time.monotonic() - wall0
+        self.get_logger().info(f'done: {k + 1} steps, {k * dt:.3f} s sim in {wall:.3f} s wall')
+        if self.report_progress:
+            print(f'summary steps={k + 1} sim={k * dt:.6f} wall={wall:.6f}', flush=True)
         return EXIT_OK
 
 

@@ -54,7 +54,14 @@ class FixedCodec:
         self.msg_type = type(template)
         self.fields = tuple(fields)
         self._template_msg = copy.deepcopy(template)
-        self._template = serialize_message(template)
+        raw = serialize_message(template)
+        # rclpy leaves alignment padding uninitialised: find the bytes whose content the
+        # message does not depend on, zero them (deterministic output) and never compare them.
+        self._padding = [i for i in range(4, len(raw)) if self._is_padding(raw, i)]
+        buf = bytearray(raw)
+        for i in self._padding:
+            buf[i] = 0
+        self._template = bytes(buf)
         self._formats: list[str] = []
         self._offsets: list[int] = []
         for path in self.fields:
@@ -65,12 +72,22 @@ class FixedCodec:
         self._structs = [struct.Struct(f) for f in self._formats]
         # Bytes outside the fields must equal the template's for the fast path to apply.
         covered = sorted((off, off + st.size) for off, st in zip(self._offsets, self._structs))
+        covered += [(i, i + 1) for i in self._padding]
+        covered.sort()
         self._constant: list[tuple[int, int]] = []
         pos = 0
         for start, end in covered + [(self._size, self._size)]:
             if start > pos:
                 self._constant.append((pos, start))
             pos = max(pos, end)
+
+    def _is_padding(self, raw: bytes, index: int) -> bool:
+        flipped = bytearray(raw)
+        flipped[index] ^= 0xFF
+        try:
+            return deserialize_message(bytes(flipped), self.msg_type) == self._template_msg
+        except Exception:  # a length or string byte: corrupt, so it is content
+            return False
 
     def _locate(self, path: str, fmt: str) -> int:
         probe = 0x1234567 if fmt != '<d' else 1.234567890123e-7

@@ -129,7 +129,11 @@ class MagicFormulaParams:
     lateral slope at zero, like the longitudinal one, does not depend on the surface;
     e_y [-] = -1.0, in [-20, 1], puts the dry-asphalt lateral peak at about 9 deg;
     v_eps [m/s] speed floor of the slip denominator, in (0, 10];
-    trail [m] pneumatic trail for mz = -trail * fy, in [0, 1].
+    trail [m] pneumatic trail for mz = -trail * fy, in [0, 1];
+    fz_nominal [N] and load_sensitivity [-]: degressive load dependence, both force curves
+    scaled by 1 - load_sensitivity * (Fz - fz_nominal) / fz_nominal (floored at 0.1), as
+    Pacejka's p_Dy2 term; fz_nominal = 0 (default) turns it off. Without it a pair of tyres
+    at Fz/2 +- dFz sums to the single-tyre force and lateral load transfer has no effect.
     """
 
     radius: float = 0.3
@@ -140,9 +144,13 @@ class MagicFormulaParams:
     e_y: float = -1.0
     v_eps: float = 0.1
     trail: float = 0.0
+    fz_nominal: float = 0.0
+    load_sensitivity: float = 0.0
 
     def __post_init__(self) -> None:
         owner = 'MagicFormulaParams'
+        check_range(owner, 'fz_nominal', self.fz_nominal, 0.0, 1e6)
+        check_range(owner, 'load_sensitivity', self.load_sensitivity, 0.0, 1.0)
         if not isinstance(self.surface, MagicFormulaSurface):
             raise ParameterError(
                 f'{owner}.surface = {self.surface!r} is not a MagicFormulaSurface; '
@@ -255,13 +263,17 @@ class MagicFormulaTyre:
         s = math.hypot(kappa, alpha)
         gx, dfx0 = self._x_curve(s)
         gy = self._y_ratio(s)
-        fx = fz * gx * kappa
-        fy = fz * gy * alpha
+        if p.fz_nominal > 0.0:
+            fz_eff = fz * max(1.0 - p.load_sensitivity * (fz - p.fz_nominal) / p.fz_nominal, 0.1)
+        else:
+            fz_eff = fz
+        fx = fz_eff * gx * kappa
+        fy = fz_eff * gy * alpha
         if s < _S_SMALL:
-            dfx_dkappa = fz * dfx0
+            dfx_dkappa = fz_eff * dfx0
         else:
             # d(fx0(s) kappa / s)/d kappa = fx0/s * (alpha/s)^2 + fx0'(s) * (kappa/s)^2
             wk = (kappa / s) ** 2
-            dfx_dkappa = fz * (gx * (1.0 - wk) + dfx0 * wk)
+            dfx_dkappa = fz_eff * (gx * (1.0 - wk) + dfx0 * wk)
         dfx_domega = dfx_dkappa * dkappa_dvr * self.radius
         return TyreForces(fx, fy, -p.trail * fy, kappa, alpha_report, dfx_domega)

@@ -18,6 +18,11 @@ from typing import NamedTuple
 from .tyre_types import TyreForces, TyreModel
 
 
+# Share of the load above which the linearised force change of one step is checked against
+# the exact end-of-step force (below it the tangent error is negligible).
+LINEARISATION_CHECK = 0.05
+
+
 class WheelUpdate(NamedTuple):
     omega_next: float  # wheel speed at the next step [rad/s]
     omega_dot: float  # mean angular acceleration over the step [rad/s^2]
@@ -96,7 +101,8 @@ class Axle:
         """Forces over the step from omega, and the wheel speed dt [s] later (a tyre node's step).
 
         fx is the linearised force at the end of the step, fx(omega) + dfx/domega * d_omega,
-        consistent with the backward-Euler wheel update; fy, mz, kappa, alpha are at omega.
+        consistent with the backward-Euler wheel update (bounded by the exact end-of-step force
+        when the change is large); fy, mz, kappa, alpha are at omega.
         """
         f = self.forces(inp, omega)
         resist = inp.brake_torque + max(inp.fz, 0.0) * self.rolling_resistance_offset
@@ -105,5 +111,17 @@ class Axle:
         )
         # The wheel was advanced with the linearised end-of-step force; hand the chassis the
         # same force so the tyre-road impulse on wheel and body is equal and opposite.
-        fx = f.fx + f.dfx_domega * (upd.omega_next - omega)
+        change = f.dfx_domega * (upd.omega_next - omega)
+        fx = f.fx + change
+        if abs(change) > LINEARISATION_CHECK * max(inp.fz, 0.0):
+            # A large wheel-speed change (launch, lock-up) can carry the tangent past the
+            # curve's saturation: keep the force between its start and true end values.
+            end = self.forces(inp, upd.omega_next).fx
+            bounded = min(max(fx, min(f.fx, end)), max(f.fx, end))
+            if bounded != fx:
+                # Re-advance the wheel with the bounded force so both impulses stay equal.
+                fx = bounded
+                upd = wheel_step(
+                    omega, fx, 0.0, inp.drive_torque, resist, self.inertia, self.radius, dt
+                )
         return TyreForces(fx, f.fy, f.mz, f.kappa, f.alpha, f.dfx_domega), upd

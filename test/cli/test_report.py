@@ -1,0 +1,89 @@
+"""``vehicle-sim report``: in-process and graph runs write report.html with existing figures."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vehicle_sim.analysis.timeseries import TimeSeries
+from vehicle_sim.cli import report
+from vehicle_sim.errors import ScenarioError
+
+
+def parse(*argv: str) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    report.add_arguments(parser)
+    return parser.parse_args(list(argv))
+
+
+def _images(page: str) -> list[str]:
+    return re.findall(r'<img src="([^"]+)"', page)
+
+
+def test_defaults() -> None:
+    args = parse()
+    assert args.engine == 'graph' and args.out == Path('out') / 'report'
+
+
+def test_inprocess_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / 'tmp'
+    args = parse('--engine', 'inprocess', '--cases', 'ex4_step_steer_small,ex4_braking',
+                 '--out', str(out))  # fmt: skip
+    assert report.main(args) == 0
+    page = (out / 'report.html').read_text()
+    assert 'ex4_step_steer_small' in page and 'ex4_braking' in page
+    images = _images(page)
+    assert images
+    assert all((out / src).is_file() for src in images)
+    assert {Path(src).parts[0] for src in images} == {'ex4_step_steer_small', 'ex4_braking'}
+    captured = capsys.readouterr()
+    assert re.search(r'\[1/2\] ex4_step_steer_small: [\d.]+ s wall', captured.err)
+    assert re.search(r'\[2/2\] ex4_braking: [\d.]+ s wall', captured.err)
+    assert str(out / 'report.html') in captured.out
+    assert not (out / 'bags').exists()  # in-process: no recording
+
+
+@pytest.mark.parametrize(
+    ('argv', 'match'),
+    [(('--only', 'exercise,bogus'), 'unknown group; allowed: exercise, handling, drag'),
+     (('--cases', 'no_such_case'), "scenario 'no_such_case' not found")],
+)  # fmt: skip
+def test_bad_selection_raises(argv: tuple[str, ...], match: str, tmp_path: Path) -> None:
+    args = parse('--engine', 'inprocess', '--out', str(tmp_path), *argv)
+    with pytest.raises(ScenarioError, match=match):
+        report.main(args)
+
+
+def test_only_filters_default_lists() -> None:
+    names, skipped = report.select_cases('exercise', None)
+    assert set(names) | set(skipped) == set(report.CASES['exercise'])
+    assert 'ex4_rwd_3000' in names
+
+
+def test_graph_report_from_bag(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A domain of our own (conftest's session domain is 100..199): no cross-talk with other
+    # graph tests running at the same time.
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    out = tmp_path / 'graph'
+    args = parse('--engine', 'graph', '--cases', 'ex4_step_steer_small', '--out', str(out))
+    assert report.main(args) == 0
+    bag = out / 'bags' / 'ex4_step_steer_small'
+    assert list(bag.glob('*.mcap'))
+    page = (out / 'report.html').read_text()
+    assert 'ex4_step_steer_small' in page
+    images = _images(page)
+    assert images and all((out / src).is_file() for src in images)
+    assert '[1/1] ex4_step_steer_small' in capsys.readouterr().err
+    # The graph runs the same step function: the recorded yaw rate is the in-process one.
+    _, inprocess = report.run_case('ex4_step_steer_small', 'inprocess', out)
+    recorded = TimeSeries.from_bag(bag).resample()
+    assert recorded.n_samples == inprocess.n_samples
+    np.testing.assert_allclose(recorded['r'], inprocess['r'], rtol=0, atol=1e-12)

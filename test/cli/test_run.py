@@ -1,0 +1,83 @@
+"""``vehicle-sim run``: a scenario through the node graph, its summary line and its errors."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from vehicle_sim.cli.main import main
+
+
+@dataclass(frozen=True)
+class Run:
+    code: int
+    out: str
+    err: str
+    bag: Path
+
+
+def _private_dds(mp: pytest.MonkeyPatch, salt: int) -> None:
+    """Loopback discovery and a domain id (1..101) of this test process for the graph."""
+    mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    mp.setenv('ROS_DOMAIN_ID', str(1 + (os.getpid() * 13 + salt) % 101))
+
+
+@pytest.fixture(scope='module')
+def first_run(tmp_path_factory: pytest.TempPathFactory) -> Run:
+    """One graph run of ex4_step_steer_small into a fresh bag directory."""
+    bag = tmp_path_factory.mktemp('run') / 'b'
+    # capsys is function-scoped: capture the module-scoped run by hand
+    out, err = io.StringIO(), io.StringIO()
+    with pytest.MonkeyPatch.context() as mp:
+        _private_dds(mp, 53)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = main(['run', 'ex4_step_steer_small', '--bag', str(bag), '--quiet'])
+    return Run(code, out.getvalue(), err.getvalue(), bag)
+
+
+def test_run_succeeds_with_a_one_line_summary(first_run: Run) -> None:
+    assert first_run.code == 0, first_run.err
+    lines = first_run.out.strip().splitlines()
+    assert len(lines) == 1, first_run.out
+    match = re.fullmatch(
+        r'ex4_step_steer_small: (?P<sim>[\d.]+) s sim in (?P<wall>[\d.]+) s wall, '
+        r'real-time factor (?P<rtf>[\d.]+), bag (?P<bag>.+)',
+        lines[0],
+    )
+    assert match, lines[0]
+    assert float(match['sim']) == 10.0
+    wall, rtf = float(match['wall']), float(match['rtf'])
+    assert wall > 0.0 and rtf == pytest.approx(10.0 / wall, rel=0.01, abs=0.01)
+    assert Path(match['bag']) == first_run.bag
+    assert (first_run.bag / 'metadata.yaml').is_file()
+    assert list(first_run.bag.glob('*.mcap'))
+
+
+def test_run_into_an_existing_bag_fails(
+    first_run: Run, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _private_dds(monkeypatch, 54)
+    before = sorted((p.name, p.stat().st_mtime_ns) for p in first_run.bag.iterdir())
+    code = main(['run', 'ex4_step_steer_small', '--bag', str(first_run.bag), '--quiet'])
+    out, err = capsys.readouterr()
+    assert code == 1
+    assert re.search(r'^error: .*bag directory exists.*--overwrite', err, re.M), err
+    assert out == ''
+    assert sorted((p.name, p.stat().st_mtime_ns) for p in first_run.bag.iterdir()) == before
+
+
+def test_unknown_scenario_fails(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _private_dds(monkeypatch, 55)
+    code = main(['run', 'no_such_scenario', '--bag', str(tmp_path / 'b'), '--quiet'])
+    out, err = capsys.readouterr()
+    assert code == 1
+    assert re.search(r"^error: scenario 'no_such_scenario' not found", err, re.M), err
+    assert out == '' and not (tmp_path / 'b').exists()

@@ -1,0 +1,162 @@
+"""Helpers of the node-graph tests: private DDS domains, a probe node, process checks.
+
+Every process that touches DDS here runs with loopback discovery and a domain id private to
+one test (see :func:`fresh_domain_id`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import subprocess
+import time
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile
+
+from vehicle_sim.launcher import ros_environment
+from vehicle_sim.nodes.codec import FixedCodec
+from vehicle_sim.qos import GRAPH_QOS
+
+DEADLINE_S = 60.0  # generous: a loaded machine may take seconds to discover or start a node
+_DOMAINS = itertools.count()
+
+
+def fresh_domain_id() -> int:
+    """A domain id in 1..101 that differs for each call of this process (37 is prime to 101)."""
+    return 1 + (os.getpid() * 13 + next(_DOMAINS) * 37) % 101
+
+
+def ros_env(domain: int, base: Mapping[str, str] | None = None) -> dict[str, str]:
+    """Environment for child processes: loopback discovery, ``domain``, the venv's ament prefix."""
+    env = dict(os.environ if base is None else base)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['ROS_DOMAIN_ID'] = str(domain)
+    return ros_environment(base=env)
+
+
+class Probe:
+    """A test node in a private rclpy Context; raw subscriptions decoded by the graph's codecs."""
+
+    def __init__(self, name: str, domain: int) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def subscribe(
+        self, msg_type: type, topic: str, codec: FixedCodec, qos: QoSProfile = GRAPH_QOS
+    ) -> list[tuple[Any, ...]]:
+        """Decoded field tuples of every message on ``topic``, appended as they arrive."""
+        received: list[tuple[Any, ...]] = []
+        self.node.create_subscription(
+            msg_type, topic, lambda data: received.append(codec.decode(data)), qos, raw=True
+        )
+        return received
+
+    def spin_until(
+        self,
+        done: Callable[[], bool],
+        what: str,
+        alive: Mapping[str, subprocess.Popen[Any]] | None = None,
+        timeout_s: float = DEADLINE_S,
+    ) -> None:
+        """Handle messages until ``done()``; fail if a process of ``alive`` exits or on timeout."""
+        deadline = time.monotonic() + timeout_s
+        while not done():
+            for name, proc in (alive or {}).items():
+                code = proc.poll()
+                assert code is None, f'{name} exited with code {code} while waiting for {what}'
+            assert time.monotonic() < deadline, f'no {what} within {timeout_s:g} s'
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def file_contains(path: Path, *texts: str) -> bool:
+    try:
+        content = path.read_text(errors='replace')
+    except OSError:
+        return False
+    return all(text in content for text in texts)
+
+
+# -- processes --------------------------------------------------------------------------------
+
+
+def _stat(pid: int) -> tuple[str, int, int] | None:
+    """(state, ppid, start time in clock ticks) of a process, None if it is gone."""
+    try:
+        text = Path(f'/proc/{pid}/stat').read_text()
+    except OSError:
+        return None
+    fields = text.rpartition(')')[2].split()
+    return fields[0], int(fields[1]), int(fields[19])
+
+
+def children_of(pid: int) -> dict[int, int]:
+    """pid -> start time of the live direct children of ``pid`` (from /proc)."""
+    found = {}
+    for entry in Path('/proc').iterdir():
+        if entry.name.isdigit():
+            st = _stat(int(entry.name))
+            if st is not None and st[1] == pid and st[0] != 'Z':
+                found[int(entry.name)] = st[2]
+    return found
+
+
+def still_running(processes: Mapping[int, int]) -> list[int]:
+    """Those of ``processes`` (pid -> start time) that still run (same pid and start time)."""
+    alive = []
+    for pid, start in processes.items():
+        st = _stat(pid)
+        if st is not None and st[2] == start and st[0] != 'Z':
+            alive.append(pid)
+    return alive
+
+
+def kill_leftovers(pids: Iterable[int]) -> None:
+    """SIGKILL the given pids (children this test started) if they still exist."""
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+# A separate process that publishes one steering command like `ros2 topic pub --once`:
+# reliable + volatile, after a subscription matched, and waits until it was acknowledged.
+PUBLISH_ONCE = """
+import sys, time
+import rclpy
+from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64
+
+topic, value = sys.argv[1], float(sys.argv[2])
+rclpy.init()
+node = rclpy.create_node('test_command_publisher')
+qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                 durability=DurabilityPolicy.VOLATILE)
+pub = node.create_publisher(Float64, topic, qos)
+deadline = time.monotonic() + float(sys.argv[3])
+while pub.get_subscription_count() == 0:
+    if time.monotonic() > deadline:
+        print(f'no subscription on {topic}', file=sys.stderr)
+        sys.exit(3)
+    rclpy.spin_once(node, timeout_sec=0.05)
+pub.publish(Float64(data=value))
+acked = pub.wait_for_all_acked(Duration(seconds=float(sys.argv[3])))
+node.destroy_node()
+rclpy.shutdown()
+sys.exit(0 if acked else 4)
+"""
