@@ -7,6 +7,7 @@ The echo side runs as a child process of this script. Discovery stays on loopbac
 from __future__ import annotations
 
 import os
+import signal
 import statistics
 import subprocess
 import sys
@@ -66,8 +67,12 @@ def round_trips(n: int) -> list[float]:
     finally:
         inbox.close()
         rclpy.try_shutdown()
-        child.terminate()
-        child.wait(10)
+        child.send_signal(signal.SIGINT)
+        try:
+            child.wait(10)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.wait()
 
 
 def main() -> None:

@@ -1,9 +1,10 @@
 """Scenario player node: supplies the commands of every step of a scenario, in lockstep.
 
-On ``/clock`` = t_k it publishes the command for step k+1 on ``/vehicle/player/command``
-(geometry_msgs/Vector3Stamped: x steer [rad], y drive [N m], z brake [N m], stamped t_{k+1});
-on t_0 it first publishes step 0's. It runs until shut down (the chassis may still be
-waiting for the last command when the last clock arrives).
+The chassis asks on ``/vehicle/player/request`` (rosgraph_msgs/Clock = the first step it needs);
+the player answers on ``/vehicle/player/command`` with the commands of the next
+``COMMAND_BATCH`` steps from there (layout in :mod:`vehicle_sim.nodes.messages`). The chassis
+asks well before it runs out, so the player is off the step's critical path; it never steps
+without the player's commands. The player runs until shut down.
 
 Run: ``ros2 run vehicle_sim player --ros-args -p scenario:=ex4_braking``
 """
@@ -13,14 +14,14 @@ from __future__ import annotations
 import sys
 
 import rclpy
-from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
 
 from vehicle_sim import topics
 from vehicle_sim.errors import ParameterError, ScenarioError
 from vehicle_sim.nodes import messages
-from vehicle_sim.nodes.lockstep import RawInbox, Shutdown, stamp_of_step, step_of_stamp
+from vehicle_sim.nodes.lockstep import RawInbox, Shutdown, step_of_stamp
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.qos import GRAPH_QOS
 
@@ -39,28 +40,25 @@ class PlayerNode(Node):
             raise ParameterError('parameter scenario = \'\': must name a scenario or a file')
         self.scenario = load_scenario(values['scenario'])
         self.dt_ns = round(self.scenario.dt * 1e9)
-        self.pub = self.create_publisher(Vector3Stamped, topics.PLAYER_COMMAND, GRAPH_QOS)
-        self.codec = messages.vector3_codec('')
+        self.pub = self.create_publisher(Float64MultiArray, topics.PLAYER_COMMAND, GRAPH_QOS)
+        self.codec = messages.command_batch_codec()
         self.clock_codec = messages.clock_codec()
+        self.commands = self.scenario.command_list()
         self.inbox = RawInbox(self)
-        self.inbox.subscribe(Clock, topics.CLOCK, GRAPH_QOS, self._on_clock)
-        self.sent = -1
+        self.inbox.subscribe(Clock, topics.PLAYER_REQUEST, GRAPH_QOS, self._on_request)
         self.get_logger().info(
             f'scenario {self.scenario.name}: {self.scenario.duration:g} s, '
             f'{len(self.scenario.events)} events'
         )
 
-    def _send(self, k: int) -> None:
-        if k <= self.sent or k > self.scenario.steps:
-            return
-        sec, nsec = stamp_of_step(k, self.dt_ns)
-        self.pub.publish(self.codec.encode((sec, nsec, *self.scenario.commands(k))))
-        self.sent = k
-
-    def _on_clock(self, data: bytes) -> None:
-        k = step_of_stamp(*self.clock_codec.decode(data), self.dt_ns)
-        self._send(k)
-        self._send(k + 1)
+    def _on_request(self, data: bytes) -> None:
+        k0 = step_of_stamp(*self.clock_codec.decode(data), self.dt_ns)
+        batch = self.commands[k0:k0 + messages.COMMAND_BATCH]
+        values = [float(k0), float(len(batch))]
+        for cmd in batch:
+            values.extend(cmd)
+        values.extend([0.0] * (3 * (messages.COMMAND_BATCH - len(batch))))
+        self.pub.publish(self.codec.encode(values))
 
     def run(self) -> int:
         while True:

@@ -106,6 +106,22 @@ class Scenario:
                     brake += value
         return Commands(steer, drive, brake)
 
+    def command_list(self) -> list[Commands]:
+        """``commands(k)`` for every step k = 0..steps (computed only where an event changes)."""
+        changes = set()
+        for ev in self.events:
+            if ev.type == 'step':
+                changes.add(ev.start_step)
+            else:
+                changes.update(range(ev.start_step, ev.end_step + 1))
+        out: list[Commands] = []
+        current = self.commands(0)
+        for k in range(self.steps + 1):
+            if k in changes:
+                current = self.commands(k)
+            out.append(current)
+        return out
+
     def load_vehicle(self):  # -> VehicleParams (import cycle kept out of module import)
         """The scenario's validated vehicle parameters (preset plus overrides)."""
         from vehicle_sim.params import load_vehicle

@@ -62,9 +62,8 @@ def run(
     )
     rows = []
     append = rows.append
-    commands = scenario.commands
-    for k in range(steps + 1):
-        state, out = step(model, state, commands(k), k * dt, dt)
+    for k, cmd in enumerate(scenario.command_list()):
+        state, out = step(model, state, cmd, k * dt, dt)
         append(out)
         if progress is not None and k % 1000 == 0:
             progress(k, steps)

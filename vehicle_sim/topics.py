@@ -19,8 +19,10 @@ ACCELERATION = '/vehicle/acceleration'
 CMD_APPLIED = '/vehicle/cmd_applied'
 
 # Lockstep exchange: one message from the chassis per step with both axles' inputs, one force
-# message back from each tyre node, one command message from the player (scenario mode).
+# message back from each tyre node; in scenario mode the chassis asks the player for the
+# commands of the coming steps and the player answers with a batch of them.
 TYRE_INPUTS = '/vehicle/tyre_inputs'
+PLAYER_REQUEST = '/vehicle/player/request'
 PLAYER_COMMAND = '/vehicle/player/command'
 RECORDER_PROGRESS = '/vehicle/recorder/progress'
 
@@ -58,7 +60,8 @@ def graph_topics() -> list[TopicSpec]:
         TopicSpec(ACCELERATION, 'geometry_msgs/msg/AccelStamped'),
         TopicSpec(CMD_APPLIED, 'geometry_msgs/msg/Vector3Stamped'),
         TopicSpec(TYRE_INPUTS, 'std_msgs/msg/Float64MultiArray'),
-        TopicSpec(PLAYER_COMMAND, 'geometry_msgs/msg/Vector3Stamped'),
+        TopicSpec(PLAYER_REQUEST, 'rosgraph_msgs/msg/Clock'),
+        TopicSpec(PLAYER_COMMAND, 'std_msgs/msg/Float64MultiArray'),
     ]
     for wheel in WHEELS:
         specs += [

@@ -46,14 +46,15 @@ def test_run_succeeds_with_a_one_line_summary(first_run: Run) -> None:
     lines = first_run.out.strip().splitlines()
     assert len(lines) == 1, first_run.out
     match = re.fullmatch(
-        r'ex4_step_steer_small: (?P<sim>[\d.]+) s sim in (?P<wall>[\d.]+) s wall, '
-        r'real-time factor (?P<rtf>[\d.]+), bag (?P<bag>.+)',
+        r'ex4_step_steer_small: (?P<sim>[\d.]+) s sim in (?P<wall>[\d.]+) s wall '
+        r'\((?P<loop>[\d.]+) s stepping\), real-time factor (?P<rtf>[\d.]+), bag (?P<bag>.+)',
         lines[0],
     )
     assert match, lines[0]
     assert float(match['sim']) == 10.0
     wall, rtf = float(match['wall']), float(match['rtf'])
     assert wall > 0.0 and rtf == pytest.approx(10.0 / wall, rel=0.01, abs=0.01)
+    assert 0.0 < float(match['loop']) <= wall
     assert Path(match['bag']) == first_run.bag
     assert (first_run.bag / 'metadata.yaml').is_file()
     assert list(first_run.bag.glob('*.mcap'))

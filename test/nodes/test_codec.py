@@ -51,6 +51,7 @@ def _longer_data(msg: Any, text: str) -> None:
 # name -> (factory in messages, its arguments, ways to change the layout of such a message)
 CODECS: dict[str, tuple[str, tuple[str, ...], tuple[Callable[[Any, str], None], ...]]] = {
     'tyre_inputs': ('tyre_inputs_codec', (), (_relabel, _longer_data)),
+    'command_batch': ('command_batch_codec', (), (_relabel, _longer_data)),
     'wrench': ('wrench_codec', ('front_wheel',), (_set_text('header.frame_id'),)),
     'vector3': ('vector3_codec', ('base_link',), (_set_text('header.frame_id'),)),
     'vector3_no_frame': ('vector3_codec', ('',), (_set_text('header.frame_id'),)),

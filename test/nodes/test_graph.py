@@ -138,11 +138,16 @@ def test_yaw_quaternion_is_exact(graph_run: GraphRun) -> None:
 
 
 def test_bag_holds_every_published_message(graph_run: GraphRun) -> None:
-    """Each per-step topic has exactly steps + 1 messages; nobody published commands."""
+    """Each per-step topic has exactly steps + 1 messages, the player exchange one request and
+    one batch per COMMAND_BATCH steps; nobody published commands."""
     reader = BagReader(graph_run.bag)
     summary = reader.scan()
     assert reader.truncated == []
-    per_step = [t.name for t in topics.graph_topics() if t.name not in COMMAND_TOPICS]
+    batches = -(-(graph_run.scenario.steps + 1) // messages.COMMAND_BATCH)
+    for name in (topics.PLAYER_REQUEST, topics.PLAYER_COMMAND):
+        assert summary[name].message_count == batches
+    player = (*COMMAND_TOPICS, topics.PLAYER_REQUEST, topics.PLAYER_COMMAND)
+    per_step = [t.name for t in topics.graph_topics() if t.name not in player]
     counts = {name: summary[name].message_count for name in per_step if name in summary}
     assert counts == dict.fromkeys(per_step, graph_run.scenario.steps + 1)
     assert [summary[name].message_count for name in COMMAND_TOPICS if name in summary] == [

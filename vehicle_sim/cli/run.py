@@ -12,6 +12,7 @@ import argparse
 import datetime
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ScenarioError
@@ -95,6 +96,25 @@ def sim_progress(log: Path) -> float:
     return 0.0
 
 
+@dataclass(frozen=True)
+class GraphRun:
+    """Timing of one graph run: sim seconds, wall seconds (with start-up) and of the loop."""
+
+    sim_s: float
+    wall_s: float
+    loop_wall_s: float
+    steps: int
+
+
+def loop_summary(log: Path) -> tuple[int, float]:
+    """(steps, loop wall seconds) from the chassis' final ``summary`` stdout line."""
+    for line in reversed(log.read_text(errors='replace').splitlines()):
+        if line.startswith('summary '):
+            fields = dict(part.split('=', 1) for part in line.split()[1:])
+            return int(fields['steps']), float(fields['wall'])
+    return 0, float('nan')
+
+
 def run_graph(
     scenario_ref: str,
     vehicle_ref: str | None = None,
@@ -104,8 +124,8 @@ def run_graph(
     timeout: float = 5.0,
     network: bool = False,
     progress: bool = False,
-) -> tuple[float, float]:
-    """Run a scenario through the graph; returns (sim seconds, wall seconds)."""
+) -> GraphRun:
+    """Run a scenario through the graph (recording into ``bag`` unless None)."""
     scenario = load_scenario(scenario_ref)
     vehicle = (load_vehicle(vehicle_ref, scenario.parameters) if vehicle_ref
                else scenario.load_vehicle())
@@ -142,15 +162,17 @@ def run_graph(
             for name, code in codes.items():
                 if code not in (0, None) and name != 'chassis':
                     raise graph.failure(name, code)
-    return scenario.duration, wall
+            steps, loop = loop_summary(tmp_path / 'chassis.stdout')
+    return GraphRun(scenario.duration, wall, loop, steps)
 
 
 def main(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     bag = None if args.no_bag else Path(args.bag) if args.bag else default_bag_dir(scenario.name)
-    sim, wall = run_graph(args.scenario, args.vehicle, args.rate, bag, args.overwrite,
-                          args.timeout, args.network, progress=not args.quiet)
+    res = run_graph(args.scenario, args.vehicle, args.rate, bag, args.overwrite,
+                    args.timeout, args.network, progress=not args.quiet)
     where = f', bag {bag}' if bag is not None else ''
-    print(f'{scenario.name}: {sim:g} s sim in {wall:.2f} s wall, real-time factor '
-          f'{sim / wall:.2f}{where}')
+    print(f'{scenario.name}: {res.sim_s:g} s sim in {res.wall_s:.2f} s wall '
+          f'({res.loop_wall_s:.2f} s stepping), real-time factor {res.sim_s / res.wall_s:.2f}'
+          f'{where}')
     return 0

@@ -96,7 +96,7 @@ class ChassisNode(Node):
         self.c_accel = messages.accel_codec()
         self.c_applied = messages.vector3_codec('base_link')
         self.c_force = {w: messages.wrench_codec(f'{w}_wheel') for w in topics.WHEELS}
-        self.c_cmd = messages.vector3_codec('')
+        self.c_batch = messages.command_batch_codec()
         self.c_float = messages.float64_codec()
 
         self.inbox = RawInbox(self)
@@ -106,8 +106,13 @@ class ChassisNode(Node):
                 WrenchStamped, topics.tyre_force(wheel), q, self._force_handler(wheel)
             )
         self.player_cmds: dict[int, Commands] = {}
+        self.requested = -1  # first step of the last batch asked for
+        self.known_until = -1  # last step whose commands arrived
         if self.use_player:
-            self.inbox.subscribe(Vector3Stamped, topics.PLAYER_COMMAND, q, self._on_player)
+            self.pub_request = self.create_publisher(Clock, topics.PLAYER_REQUEST, q)
+            self.inbox.subscribe(
+                Float64MultiArray, topics.PLAYER_COMMAND, q, self._on_player
+            )
         self.progress = -1
         if self.window:
             self.inbox.subscribe(Clock, topics.RECORDER_PROGRESS, q, self._on_progress)
@@ -132,8 +137,12 @@ class ChassisNode(Node):
         return handle
 
     def _on_player(self, data: bytes) -> None:
-        sec, nsec, steer, drive, brake = self.c_cmd.decode(data)
-        self.player_cmds[step_of_stamp(sec, nsec, self.dt_ns)] = Commands(steer, drive, brake)
+        values = self.c_batch.decode(data)
+        k0, n = int(values[0]), int(values[1])
+        for i in range(n):
+            j = 2 + 3 * i
+            self.player_cmds[k0 + i] = Commands(values[j], values[j + 1], values[j + 2])
+        self.known_until = max(self.known_until, k0 + n - 1)
 
     def _on_progress(self, data: bytes) -> None:
         sec, nsec = self.c_clock.decode(data)
@@ -179,9 +188,16 @@ class ChassisNode(Node):
         """Commands for step k: the player's (scenario mode) or the latest valid live ones."""
         if not self.use_player:
             return self.live
-        self._wait(lambda: k in self.player_cmds, f'command for step {k}',
-                   topics.PLAYER_COMMAND, 'player', k == 0)
-        return self.player_cmds.pop(k)
+        cmds = self.player_cmds
+        # Ask for the next batch half a batch ahead, so it arrives while this one is used.
+        start = self.known_until + 1
+        if (start - k < messages.COMMAND_BATCH // 2 and start > self.requested
+                and (self.steps is None or start <= self.steps)):
+            self.pub_request.publish(self.c_clock.encode(stamp_of_step(start, self.dt_ns)))
+            self.requested = start
+        self._wait(lambda: k in cmds, f'command for step {k}', topics.PLAYER_COMMAND,
+                   'player', k == 0)
+        return cmds.pop(k)
 
     def _begin(self, k: int, state: ChassisState) -> Commands:
         """Start step k: publish /clock = t_k and the step's axle inputs; returns its commands."""

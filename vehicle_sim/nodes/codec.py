@@ -11,14 +11,30 @@ match the template (another publisher with another frame_id, say) fall back to
 
 from __future__ import annotations
 
+import contextlib
 import copy
+import os
 import struct
-from collections.abc import Sequence
+import sys
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 from rclpy.serialization import deserialize_message, serialize_message
 
-_FORMATS = {float: '<d', int: '<i'}
+
+
+@contextlib.contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """Silence the C layer's complaints about the deliberately corrupted probe bytes."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, 'wb') as null:
+            os.dup2(null.fileno(), 2)
+            yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def _get(msg: Any, path: str) -> Any:
@@ -57,7 +73,8 @@ class FixedCodec:
         raw = serialize_message(template)
         # rclpy leaves alignment padding uninitialised: find the bytes whose content the
         # message does not depend on, zero them (deterministic output) and never compare them.
-        self._padding = [i for i in range(4, len(raw)) if self._is_padding(raw, i)]
+        with _quiet_stderr():
+            self._padding = [i for i in range(4, len(raw)) if self._is_padding(raw, i)]
         buf = bytearray(raw)
         for i in self._padding:
             buf[i] = 0

@@ -8,8 +8,11 @@ Lockstep exchange (documented in the README):
   [N], drive and brake torque [N m]); the layout's dimension label spells this order.
 * ``/vehicle/<wheel>_tyre/force`` geometry_msgs/WrenchStamped, one per tyre per step: Fx, Fy,
   Fz [N] and Mz [N m] (torque.z) in the wheel frame, stamped with the step's sim time.
-* ``/vehicle/player/command`` geometry_msgs/Vector3Stamped from the player: x steer [rad],
-  y drive [N m], z brake [N m], stamped with the sim time of the step they are valid for.
+* ``/vehicle/player/request`` rosgraph_msgs/Clock from the chassis: the sim time of the first
+  step whose commands it needs next (it asks ahead, so the player is off the critical path).
+* ``/vehicle/player/command`` std_msgs/Float64MultiArray from the player, a batch of
+  ``2 + 3 * COMMAND_BATCH`` values: ``k0, n`` and then for each of the n steps k0, k0+1, ...
+  ``steering_angle [rad], drive_torque [N m], brake_torque [N m]`` (unused tail zero).
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ from .codec import FixedCodec
 STAMP = ('header.stamp.sec', 'header.stamp.nanosec')
 TYRE_INPUT_FIELDS = 'k,dt,front:vx,vsy,fz,dfz,drive,brake,rear:vx,vsy,fz,dfz,drive,brake'
 TYRE_INPUT_SIZE = 14
+COMMAND_BATCH = 100
+COMMAND_FIELDS = 'k0,n,per step: steering_angle,drive_torque,brake_torque'
 
 
 def tyre_inputs_codec() -> FixedCodec:
@@ -35,6 +40,14 @@ def tyre_inputs_codec() -> FixedCodec:
     ]
     msg.data = [0.0] * TYRE_INPUT_SIZE
     return FixedCodec(msg, [f'data[{i}]' for i in range(TYRE_INPUT_SIZE)])
+
+
+def command_batch_codec() -> FixedCodec:
+    size = 2 + 3 * COMMAND_BATCH
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=COMMAND_FIELDS, size=size, stride=size)]
+    msg.data = [0.0] * size
+    return FixedCodec(msg, [f'data[{i}]' for i in range(size)])
 
 
 def wrench_codec(frame_id: str) -> FixedCodec:

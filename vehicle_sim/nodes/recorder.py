@@ -57,6 +57,9 @@ from vehicle_sim.qos import GRAPH_QOS, subscription_qos
 NODE_NAME = 'recorder'
 PROGRESS_EVERY = 256  # messages between progress checks while draining
 HEARTBEAT_S = 0.5
+# Publishing costs the graph CPU: while busy, report progress only every 25 ms of sim time
+# (the chassis' window is 200 steps = 200 ms); when the queues run dry, report at once.
+PROGRESS_MIN_ADVANCE_NS = 25_000_000
 WAIT_TIMEOUT_S = 0.1
 _STAMP = struct.Struct('<iI')
 _STAMP_BE = struct.Struct('>iI')
@@ -306,7 +309,9 @@ class Recorder(Node):
             self._last_graph_check = now
             for channel in self._tracked:
                 channel.has_publisher = self.count_publishers(channel.spec.name) > 0
-        self._publish_progress(force=now - self._last_progress_wall >= HEARTBEAT_S)
+        self._publish_progress(
+            force=now - self._last_progress_wall >= HEARTBEAT_S, idle=written == 0
+        )
         self.bag.flush_if_due()
 
     def progress_ns(self) -> int | None:
@@ -316,13 +321,17 @@ class Recorder(Node):
             return None
         return min(c.latest_ns for c in live if c.latest_ns is not None)
 
-    def _publish_progress(self, *, force: bool) -> None:
+    def _publish_progress(self, *, force: bool, idle: bool = False) -> None:
         self._since_progress = 0
         progress = self.progress_ns()
         if progress is None:
             return
-        if not force and self._progress_ns is not None and progress <= self._progress_ns:
-            return
+        last = self._progress_ns
+        if not force and last is not None:
+            if progress <= last:
+                return
+            if not idle and progress - last < PROGRESS_MIN_ADVANCE_NS:
+                return
         self._progress_ns = progress
         self._last_progress_wall = time.monotonic()
         msg = Clock()

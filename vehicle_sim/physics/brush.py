@@ -58,6 +58,7 @@ class BrushTyre:
     def __init__(self, params: BrushParams) -> None:
         self.params = params
         self.radius = params.radius
+        self._c_z, self._c_p, self._mu, self._v_eps = params.c_z, params.c_p, params.mu, params.v_eps
 
     def contact_half_length(self, fz: float) -> float:
         """Half-length a [m] of the contact patch at normal load fz [N]."""
@@ -72,8 +73,7 @@ class BrushTyre:
 
     def evaluate(self, vx: float, vsy: float, fz: float, omega: float) -> TyreForces:
         """Forces for wheel-centre velocity (vx, vsy) [m/s], load fz [N], wheel speed omega [rad/s]."""
-        p = self.params
-        radius, v_eps = self.radius, p.v_eps
+        radius, v_eps = self.radius, self._v_eps
         vr = radius * omega
         vsx = vx - vr
         alpha = math.atan2(-vsy, vx)
@@ -87,10 +87,10 @@ class BrushTyre:
         sx = -vsx / vr_n
         sy = -vsy / vr_n
         s = math.hypot(sx, sy)
-        rho = min(fz / p.c_z, radius)
+        rho = min(fz / self._c_z, radius)
         a2 = rho * (2.0 * radius - rho)
-        mu_fz = p.mu * fz
-        theta = 2.0 * p.c_p * a2 / (3.0 * mu_fz)
+        mu_fz = self._mu * fz
+        theta = 2.0 * self._c_p * a2 / (3.0 * mu_fz)
         lam = theta * s
         if lam < 1.0:
             # G = |F| / |sigma|; F = G * sigma componentwise.

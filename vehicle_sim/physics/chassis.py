@@ -25,6 +25,7 @@ spin is advanced semi-implicitly by the tyre side (see :mod:`vehicle_sim.physics
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -86,6 +87,13 @@ class ChassisParams:
         """L = a + b [m]."""
         return self.a + self.b
 
+    @functools.cached_property
+    def statics(self) -> tuple[float, float, float, float]:
+        """(cos grade, sin grade, weight m g [N], static front load [N]), computed once."""
+        cos_g = math.cos(self.grade)
+        weight = self.mass * self.g
+        return cos_g, math.sin(self.grade), weight, weight * self.b * cos_g / self.wheelbase
+
 
 class ChassisState(NamedTuple):
     """Body state at one step; ax, ay [m/s^2] are the previous step's accelerations (memory)."""
@@ -110,13 +118,11 @@ class Commands(NamedTuple):
 
 def axle_loads(state: ChassisState, p: ChassisParams) -> tuple[float, float]:
     """Normal loads (front, rear) [N] from the memorised ax and the drag force."""
-    cos_g = math.cos(p.grade)
-    weight = p.mass * p.g
-    static_front = weight * p.b * cos_g / p.wheelbase
+    cos_g, sin_g, weight, static_front = p.statics
     if not p.longitudinal_load_transfer:
         return static_front, weight * cos_g - static_front
     drag = p.drag_coefficient * state.u * abs(state.u)
-    transfer = (p.h * (p.mass * state.ax + weight * math.sin(p.grade)) + drag * p.h_air)
+    transfer = p.h * (p.mass * state.ax + weight * sin_g) + drag * p.h_air
     front = static_front - transfer / p.wheelbase
     return front, weight * cos_g - front
 
@@ -176,7 +182,7 @@ def chassis_step(
         ax = -state.v * state.r
     else:
         drag = p.drag_coefficient * state.u * abs(state.u)
-        ax = (fx1 + rear.fx - drag) / m - p.g * math.sin(p.grade)
+        ax = (fx1 + rear.fx - drag) / m - p.g * p.statics[1]
         u_dot = ax + state.v * state.r
     v_dot = ay - state.u * state.r
     r_dot = (p.a * fy1 - p.b * rear.fy + front.mz + rear.mz) / p.izz

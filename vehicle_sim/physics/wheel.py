@@ -81,11 +81,12 @@ class Axle:
         self.inertia = inertia * tyres  # per-wheel inertia I_p [kg m^2] times the wheel count
         self.rolling_resistance_offset = rolling_resistance_offset  # e [m]
         self.radius = tyre.radius
+        self._evaluate = tyre.evaluate
 
     def forces(self, inp: AxleInput, omega: float) -> TyreForces:
         """Total axle forces in the wheel frame at wheel speed omega [rad/s]."""
         if self.tyres == 1:
-            return self.tyre.evaluate(inp.vx, inp.vsy, inp.fz, omega)
+            return self._evaluate(inp.vx, inp.vsy, inp.fz, omega)
         left = self.tyre.evaluate(inp.vx, inp.vsy, 0.5 * inp.fz + inp.dfz, omega)
         right = self.tyre.evaluate(inp.vx, inp.vsy, 0.5 * inp.fz - inp.dfz, omega)
         return TyreForces(
