@@ -31,7 +31,9 @@ def main() -> None:
     os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
 
     out = subprocess.run(
-        [sys.executable, str(HERE / 'pingpong.py'), '3000'], check=True, capture_output=True,
+        [sys.executable, str(HERE / 'pingpong.py'), '3000'],
+        check=True,
+        capture_output=True,
         text=True,
     ).stdout
     print(out.strip())
@@ -47,11 +49,13 @@ def main() -> None:
             steps = res.steps
         best, med = min(loops), statistics.median(loops)
         step_us = 1e6 * best / steps
-        print(f'{label}: {steps} steps; stepping best {best:.2f} s / median {med:.2f} s -> '
-              f'{steps / best:.0f} steps/s, real-time factor {res.sim_s / best:.2f} '
-              f'(median {res.sim_s / med:.2f}); whole run incl. start-up median '
-              f'{statistics.median(walls):.2f} s; step / round trip = {step_us:.0f} / '
-              f'{median_rt_us:.0f} us = {step_us / median_rt_us:.2f}')
+        print(
+            f'{label}: {steps} steps; stepping best {best:.2f} s / median {med:.2f} s -> '
+            f'{steps / best:.0f} steps/s, real-time factor {res.sim_s / best:.2f} '
+            f'(median {res.sim_s / med:.2f}); whole run incl. start-up median '
+            f'{statistics.median(walls):.2f} s; step / round trip = {step_us:.0f} / '
+            f'{median_rt_us:.0f} us = {step_us / median_rt_us:.2f}'
+        )
 
 
 if __name__ == '__main__':

@@ -57,8 +57,16 @@ def main() -> int:
     specs = topics.graph_topics()
     out = Path(tempfile.mkdtemp(prefix='bench_recorder_')) / 'bag'
     proc = subprocess.Popen(
-        [sys.executable, '-m', 'vehicle_sim.nodes.recorder', '--ros-args',
-         '-p', f'output:={out}', '-p', f'compression:={args.compression}'],
+        [
+            sys.executable,
+            '-m',
+            'vehicle_sim.nodes.recorder',
+            '--ros-args',
+            '-p',
+            f'output:={out}',
+            '-p',
+            f'compression:={args.compression}',
+        ],
         env=dict(os.environ),
     )
     ctx = rclpy.Context()
@@ -103,11 +111,15 @@ def main() -> int:
         rclpy.try_shutdown(context=ctx)
     published = args.steps * len(pubs)
     recorded = sum(1 for _ in BagReader(out).messages())
-    print(f'topics={len(pubs)} steps={args.steps} window={args.window} '
-          f'compression={args.compression}')
+    print(
+        f'topics={len(pubs)} steps={args.steps} window={args.window} '
+        f'compression={args.compression}'
+    )
     print(f'published={published} recorded={recorded} lost={published - recorded}')
-    print(f'wall={wall:.3f} s  throughput={published / wall:.0f} msgs/s  '
-          f'({args.steps / wall:.0f} steps/s)')
+    print(
+        f'wall={wall:.3f} s  throughput={published / wall:.0f} msgs/s  '
+        f'({args.steps / wall:.0f} steps/s)'
+    )
     return 0 if recorded == published else 1
 
 

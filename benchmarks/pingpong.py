@@ -81,8 +81,10 @@ def main() -> None:
         return
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 3000
     t = round_trips(n)
-    print(f'round trip over {n}: mean {1e6 * statistics.mean(t):.0f} us, '
-          f'median {1e6 * statistics.median(t):.0f} us')
+    print(
+        f'round trip over {n}: mean {1e6 * statistics.mean(t):.0f} us, '
+        f'median {1e6 * statistics.median(t):.0f} us'
+    )
 
 
 if __name__ == '__main__':

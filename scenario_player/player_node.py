@@ -37,7 +37,7 @@ class PlayerNode(Node):
         super().__init__('player')
         values = declare(self, NODE_PARAMS)
         if not values['scenario']:
-            raise ParameterError('parameter scenario = \'\': must name a scenario or a file')
+            raise ParameterError("parameter scenario = '': must name a scenario or a file")
         self.scenario = load_scenario(values['scenario'])
         self.dt_ns = round(self.scenario.dt * 1e9)
         self.pub = self.create_publisher(Float64MultiArray, topics.PLAYER_COMMAND, GRAPH_QOS)
@@ -53,7 +53,7 @@ class PlayerNode(Node):
 
     def _on_request(self, data: bytes) -> None:
         k0 = step_of_stamp(*self.clock_codec.decode(data), self.dt_ns)
-        batch = self.commands[k0:k0 + messages.COMMAND_BATCH]
+        batch = self.commands[k0 : k0 + messages.COMMAND_BATCH]
         values = [float(k0), float(len(batch))]
         for cmd in batch:
             values.extend(cmd)

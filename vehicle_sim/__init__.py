@@ -1,3 +1,3 @@
-"""vehicle_sim: live ROS 2 vehicle-dynamics simulation (physics core, nodes, recorder, analysis)."""
+"""Live ROS 2 vehicle-dynamics simulation (physics core, nodes, recorder, analysis)."""
 
 __version__ = '0.1.0'

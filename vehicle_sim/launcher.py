@@ -12,7 +12,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -43,7 +42,9 @@ class NodeSpec:
     parameters: dict[str, Any] = field(default_factory=dict)
 
 
-def ros_environment(network: bool = False, base: Mapping[str, str] | None = None) -> dict[str, str]:
+def ros_environment(
+    network: bool = False, base: Mapping[str, str] | None = None
+) -> dict[str, str]:
     """Environment for the children: loopback discovery and a private domain unless set."""
     env = dict(os.environ if base is None else base)
     if network:
@@ -110,8 +111,14 @@ def _ros_value(value: Any) -> str:
 
 def command_line(node: NodeSpec) -> list[str]:
     """argv of one node: ``python -m <module> --ros-args ...``."""
-    argv = [sys.executable, '-m', NODE_MODULES[node.executable], '--ros-args', '-r',
-            f'__node:={node.name}']
+    argv = [
+        sys.executable,
+        '-m',
+        NODE_MODULES[node.executable],
+        '--ros-args',
+        '-r',
+        f'__node:={node.name}',
+    ]
     for key, value in node.parameters.items():
         if key == '__params_file':
             argv += ['--params-file', str(value)]
@@ -159,8 +166,10 @@ class Graph:
     def failure(self, name: str, code: int) -> LaunchError:
         tail = self.stderr_tail(name)
         indented = '\n'.join('    ' + line for line in tail.splitlines())
-        return LaunchError(f'node {name!r} exited with code {code}' + (
-            f'; last lines of its stderr:\n{indented}' if tail else ' (no stderr output)'))
+        return LaunchError(
+            f'node {name!r} exited with code {code}'
+            + (f'; last lines of its stderr:\n{indented}' if tail else ' (no stderr output)')
+        )
 
     def wait(
         self,
@@ -192,8 +201,11 @@ class Graph:
     def stop(self, names: Sequence[str] | None = None, grace_s: float = 10.0) -> dict[str, int]:
         """SIGINT, wait, then SIGTERM, then SIGKILL; returns the exit codes."""
         targets = [n for n in (names or list(self.procs)) if n in self.procs]
-        for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 3.0),
-                            (signal.SIGKILL, 3.0)):
+        for sig, wait_s in (
+            (signal.SIGINT, grace_s),
+            (signal.SIGTERM, 3.0),
+            (signal.SIGKILL, 3.0),
+        ):
             alive = [n for n in targets if self.procs[n].poll() is None]
             if not alive:
                 break

@@ -27,8 +27,11 @@ COMMAND_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
-COMMAND_TOPICS = ('/vehicle/cmd/steering_angle', '/vehicle/cmd/drive_torque',
-                  '/vehicle/cmd/brake_torque')
+COMMAND_TOPICS = (
+    '/vehicle/cmd/steering_angle',
+    '/vehicle/cmd/drive_torque',
+    '/vehicle/cmd/brake_torque',
+)
 
 
 def subscription_qos(topic: str) -> QoSProfile:

@@ -100,9 +100,7 @@ def test_braking_moves_load_forward(cases: dict[str, report.CaseResult]) -> None
     assert shift.fz_rear_during < shift.fz_rear_before
     # Rigid chassis: the transfer is m |ax| h / L and the total load stays m g.
     transfer = shift.fz_front_during - shift.fz_front_before
-    assert transfer == pytest.approx(
-        -(shift.fz_rear_during - shift.fz_rear_before), abs=1.0
-    )
+    assert transfer == pytest.approx(-(shift.fz_rear_during - shift.fz_rear_before), abs=1.0)
     assert transfer == pytest.approx(-1500.0 * shift.ax_during * 0.6 / 3.0, rel=0.02)
     text = _text(res)
     assert f'front load {shift.fz_front_before:.0f} N -> {shift.fz_front_during:.0f} N' in text

@@ -79,19 +79,25 @@ def test_schema_text_structure(type_name: str) -> None:
     assert len(names) == len(set(names))  # each dependency once
     for part in parts[1:]:
         header, body = part.split('\n', 1)
-        assert body == schema.msg_text(header[len('MSG: '):])
+        assert body == schema.msg_text(header[len('MSG: ') :])
 
 
 def test_odometry_schema_lists_nested_types() -> None:
     names = [
-        line[len('MSG: '):]
+        line[len('MSG: ') :]
         for line in schema.message_definition('nav_msgs/msg/Odometry').splitlines()
         if line.startswith('MSG: ')
     ]
     assert set(names) == {
-        'std_msgs/Header', 'builtin_interfaces/Time', 'geometry_msgs/PoseWithCovariance',
-        'geometry_msgs/Pose', 'geometry_msgs/Point', 'geometry_msgs/Quaternion',
-        'geometry_msgs/TwistWithCovariance', 'geometry_msgs/Twist', 'geometry_msgs/Vector3',
+        'std_msgs/Header',
+        'builtin_interfaces/Time',
+        'geometry_msgs/PoseWithCovariance',
+        'geometry_msgs/Pose',
+        'geometry_msgs/Point',
+        'geometry_msgs/Quaternion',
+        'geometry_msgs/TwistWithCovariance',
+        'geometry_msgs/Twist',
+        'geometry_msgs/Vector3',
     }
 
 
@@ -100,9 +106,18 @@ def test_metadata_yaml_keys_and_counts(written_bag) -> None:  # noqa: ANN001
     doc = yaml.safe_load((path / 'metadata.yaml').read_text())
     info = doc['rosbag2_bagfile_information']
     assert list(info) == [
-        'version', 'storage_identifier', 'duration', 'starting_time', 'message_count',
-        'topics_with_message_count', 'compression_format', 'compression_mode',
-        'relative_file_paths', 'files', 'custom_data', 'ros_distro',
+        'version',
+        'storage_identifier',
+        'duration',
+        'starting_time',
+        'message_count',
+        'topics_with_message_count',
+        'compression_format',
+        'compression_mode',
+        'relative_file_paths',
+        'files',
+        'custom_data',
+        'ros_distro',
     ]
     assert info['version'] == 9
     assert info['storage_identifier'] == 'mcap'
@@ -123,7 +138,10 @@ def test_metadata_yaml_keys_and_counts(written_bag) -> None:  # noqa: ANN001
     for entry in info['topics_with_message_count']:
         meta = entry['topic_metadata']
         assert set(meta) == {
-            'name', 'type', 'serialization_format', 'offered_qos_profiles',
+            'name',
+            'type',
+            'serialization_format',
+            'offered_qos_profiles',
             'type_description_hash',
         }
         assert meta['serialization_format'] == 'cdr'
@@ -137,7 +155,8 @@ def test_metadata_yaml_keys_and_counts(written_bag) -> None:  # noqa: ANN001
 
 
 def test_split_by_size_files_listed_and_readable_together(
-    tmp_path: Path, fill_bag  # noqa: ANN001
+    tmp_path: Path,
+    fill_bag,  # noqa: ANN001
 ) -> None:
     path = tmp_path / 'split'
     with BagWriter(path, max_bag_size=16_000, chunk_size=4_000) as writer:

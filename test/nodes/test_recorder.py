@@ -110,8 +110,15 @@ def _start_recorder(env: dict[str, str], output: Path, *extra: str) -> subproces
     names = ','.join(f"'{n}'" for n in RECORDED)
     return subprocess.Popen(
         [
-            sys.executable, '-m', 'vehicle_sim.nodes.recorder', '--ros-args',
-            '-p', f'output:={output}', '-p', f'topics:=[{names}]', *extra,
+            sys.executable,
+            '-m',
+            'vehicle_sim.nodes.recorder',
+            '--ros-args',
+            '-p',
+            f'output:={output}',
+            '-p',
+            f'topics:=[{names}]',
+            *extra,
         ],
         env=env,
         stdout=subprocess.PIPE,
@@ -148,8 +155,10 @@ class _Driver:
 
     def wait_matched(self, proc: subprocess.Popen) -> None:
         self.spin_until(
-            lambda: all(p.get_subscription_count() > 0 for p in self.pubs.values())
-            and self.node.count_publishers(topics.RECORDER_PROGRESS) > 0,
+            lambda: (
+                all(p.get_subscription_count() > 0 for p in self.pubs.values())
+                and self.node.count_publishers(topics.RECORDER_PROGRESS) > 0
+            ),
             proc,
         )
 

@@ -46,8 +46,15 @@ def test_shipped_scenarios_exist() -> None:
     assert len([n for n in names if n.startswith('drag_')]) == 6
 
 
-EX4_CASES = ['ex4_step_steer_small', 'ex4_step_steer_large', 'ex4_braking', 'ex4_rwd_1000',
-             'ex4_rwd_3000', 'ex4_fwd_1000', 'ex4_fwd_3000']
+EX4_CASES = [
+    'ex4_step_steer_small',
+    'ex4_step_steer_large',
+    'ex4_braking',
+    'ex4_rwd_1000',
+    'ex4_rwd_3000',
+    'ex4_fwd_1000',
+    'ex4_fwd_3000',
+]
 
 
 @pytest.mark.parametrize('name', scenario_names())

@@ -349,8 +349,10 @@ def braking_text(ts: TimeSeries, event: TorqueEvent, wheelbase: float) -> str:
                      'slip angle than before: braking in a bend makes the car more willing to '
                      'turn in (lift-off/brake oversteer).')  # fmt: skip
         else:
-            text += (' The front, although more loaded, spends grip on the braking force '
-                     '(75 % of the torque) and the balance moves toward understeer.')
+            text += (
+                ' The front, although more loaded, spends grip on the braking force '
+                '(75 % of the torque) and the balance moves toward understeer.'
+            )
     return text
 
 
@@ -616,6 +618,7 @@ def chirp_rows(results: Sequence[CaseResult]) -> list[ChirpRow]:
         key = handling_key(res.name)
         if key is not None and key[1] == 'chirp':
             table.setdefault((key[0], key[2]), {})[key[3]] = res
+
     def peak(res: CaseResult | None, column: str) -> float | None:
         return None if res is None else float(np.max(np.abs(res.ts[column])))
 
@@ -794,16 +797,24 @@ def drag_text(results: Sequence[CaseResult]) -> list[str]:
         )  # fmt: skip
         limited = [d.grip_limited_share for d in (fwd, rwd) if d.grip_limited_share is not None]
         if row.faster == 'tie':
-            text += (' Both transmit the same force: the torque, not the grip, limits the '
-                     'acceleration for most of the run')
-            text += (f' (grip-limited FWD {100 * limited[0]:.0f} %, RWD '
-                     f'{100 * limited[1]:.0f} % of the time).' if len(limited) == 2 else '.')
+            text += (
+                ' Both transmit the same force: the torque, not the grip, limits the '
+                'acceleration for most of the run'
+            )
+            text += (
+                f' (grip-limited FWD {100 * limited[0]:.0f} %, RWD '
+                f'{100 * limited[1]:.0f} % of the time).'
+                if len(limited) == 2
+                else '.'
+            )
         else:
             win, lose = (fwd, rwd) if row.faster == 'FWD' else (rwd, fwd)
             if win.fz_driven > lose.fz_driven:
-                text += (f' Traction decides: the {row.faster} driven axle carries more load '
-                         f'({win.fz_driven:.0f} N against {lose.fz_driven:.0f} N), so it '
-                         'transmits more force at the same friction coefficient.')
+                text += (
+                    f' Traction decides: the {row.faster} driven axle carries more load '
+                    f'({win.fz_driven:.0f} N against {lose.fz_driven:.0f} N), so it '
+                    'transmits more force at the same friction coefficient.'
+                )
                 if row.faster == 'RWD':
                     text += (' Load transfer to the rear under acceleration is what gives the '
                              'RWD car that extra load.')  # fmt: skip
@@ -811,8 +822,10 @@ def drag_text(results: Sequence[CaseResult]) -> list[str]:
                     text += (' Load transfer to the rear under acceleration helps RWD, but the '
                              'front-heavy static split outweighs it here.')  # fmt: skip
             else:
-                text += (f' {row.faster} is faster although its driven axle carries less load; '
-                         'the difference comes from elsewhere (wheel spin-up, slip).')
+                text += (
+                    f' {row.faster} is faster although its driven axle carries less load; '
+                    'the difference comes from elsewhere (wheel spin-up, slip).'
+                )
         paragraphs.append(text)
     return paragraphs
 
@@ -968,7 +981,7 @@ def _table(caption: str, header: Sequence[str], rows: Sequence[Sequence[str]]) -
     body = ''.join(
         '<tr>' + ''.join(f'<td>{html.escape(c)}</td>' for c in row) + '</tr>' for row in rows
     )
-    return (f'<table><caption>{html.escape(caption)}</caption><tr>{head}</tr>{body}</table>')
+    return f'<table><caption>{html.escape(caption)}</caption><tr>{head}</tr>{body}</table>'
 
 
 def _img(path: Path, out_dir: Path) -> str:

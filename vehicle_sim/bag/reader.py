@@ -150,9 +150,7 @@ class McapScan:
             if isinstance(record, Message):
                 channel = self.channels.get(record.channel_id)
                 if channel is None:
-                    raise BagError(
-                        f'{self.path}: message on unknown channel {record.channel_id}'
-                    )
+                    raise BagError(f'{self.path}: message on unknown channel {record.channel_id}')
                 schema = self.schemas.get(channel.schema_id)
                 type_name = schema.name if schema is not None else ''
                 yield channel, type_name, record

@@ -54,9 +54,9 @@ def _topic_record(scan: McapScan, channel: Channel) -> metadata.TopicRecord:
     )
 
 
-def _survey(path: Path, info: metadata.BagInfo, topics: dict[str, metadata.TopicRecord]) -> (
-    tuple[McapScan, metadata.FileRecord]
-):
+def _survey(
+    path: Path, info: metadata.BagInfo, topics: dict[str, metadata.TopicRecord]
+) -> tuple[McapScan, metadata.FileRecord]:
     """Count what is readable of one file into ``info`` / ``topics``."""
     scan = McapScan(path)
     file = metadata.FileRecord(path=path.name)

@@ -27,8 +27,21 @@ _TYPE_NAME = re.compile(r'^([a-zA-Z0-9_]+)/(?:msg/)?([a-zA-Z0-9_]+)$')
 _FIELD_TYPE = re.compile(r'(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+')
 _PRIMITIVES = frozenset(
     {
-        'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
-        'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring',
+        'bool',
+        'byte',
+        'char',
+        'float32',
+        'float64',
+        'int8',
+        'uint8',
+        'int16',
+        'uint16',
+        'int32',
+        'uint32',
+        'int64',
+        'uint64',
+        'string',
+        'wstring',
     }
 )
 
@@ -38,9 +51,7 @@ StampKind = Literal['header', 'clock']
 def _split(type_name: str) -> tuple[str, str]:
     match = _TYPE_NAME.match(type_name)
     if match is None:
-        raise BagError(
-            f'message type {type_name!r} is not of the form pkg/msg/Type or pkg/Type'
-        )
+        raise BagError(f'message type {type_name!r} is not of the form pkg/msg/Type or pkg/Type')
     return match[1], match[2]
 
 

@@ -47,8 +47,10 @@ def _info(args: argparse.Namespace) -> int:
 def _recover(args: argparse.Namespace) -> int:
     report = recover(args.dir)
     for file in report.files:
-        state = 'truncated, rewritten' if file.truncated else (
-            'rewritten' if file.rewritten else 'intact'
+        state = (
+            'truncated, rewritten'
+            if file.truncated
+            else ('rewritten' if file.rewritten else 'intact')
         )
         print(f'{file.path.name}: {file.message_count} messages ({state})')
     print(f'{report.directory}: {report.message_count} messages, metadata.yaml rewritten')

@@ -21,19 +21,38 @@ from .run import RECORDER_WINDOW
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('--vehicle', metavar='PRESET|FILE', default='ex4_car',
-                        help='vehicle preset or params file (default: ex4_car)')
-    parser.add_argument('--rate', type=float, default=1.0,
-                        help='pacing: 1 = real time (default), 0 = as fast as possible')
+    parser.add_argument(
+        '--vehicle',
+        metavar='PRESET|FILE',
+        default='ex4_car',
+        help='vehicle preset or params file (default: ex4_car)',
+    )
+    parser.add_argument(
+        '--rate',
+        type=float,
+        default=1.0,
+        help='pacing: 1 = real time (default), 0 = as fast as possible',
+    )
     parser.add_argument('--speed', type=float, default=20.0, help='initial speed u [m/s]')
-    parser.add_argument('--duration', type=float, default=0.0,
-                        help='stop after this much sim time [s] (default: run until Ctrl-C)')
+    parser.add_argument(
+        '--duration',
+        type=float,
+        default=0.0,
+        help='stop after this much sim time [s] (default: run until Ctrl-C)',
+    )
     parser.add_argument('--bag', metavar='DIR', help='record into this bag directory')
     parser.add_argument('--overwrite', action='store_true', help='replace an existing bag DIR')
-    parser.add_argument('--timeout', type=float, default=5.0,
-                        help='seconds a node may take to answer one step before the run fails')
-    parser.add_argument('--network', action='store_true',
-                        help='opt in to network-wide DDS discovery (default: this machine only)')
+    parser.add_argument(
+        '--timeout',
+        type=float,
+        default=5.0,
+        help='seconds a node may take to answer one step before the run fails',
+    )
+    parser.add_argument(
+        '--network',
+        action='store_true',
+        help='opt in to network-wide DDS discovery (default: this machine only)',
+    )
 
 
 def main(args: argparse.Namespace) -> int:
@@ -63,17 +82,23 @@ def main(args: argparse.Namespace) -> int:
                 bag.parent.mkdir(parents=True, exist_ok=True)
                 recorder = {'output': str(bag.resolve()), 'overwrite': args.overwrite}
             nodes = graph_nodes(params, chassis, None, recorder=recorder)
-            print(f'live: ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]} '
-                  f'ROS_AUTOMATIC_DISCOVERY_RANGE={env["ROS_AUTOMATIC_DISCOVERY_RANGE"]} '
-                  f'(pid {os.getpid()}); Ctrl-C to stop', file=sys.stderr, flush=True)
+            print(
+                f'live: ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]} '
+                f'ROS_AUTOMATIC_DISCOVERY_RANGE={env["ROS_AUTOMATIC_DISCOVERY_RANGE"]} '
+                f'(pid {os.getpid()}); Ctrl-C to stop',
+                file=sys.stderr,
+                flush=True,
+            )
             start = time.monotonic()
             with Graph(nodes, env, tmp_path) as graph:
                 graph.start()
                 graph.wait('chassis', stop=lambda: stop['now'])
                 graph.stop(['chassis'])
                 graph.stop()
-            print(f'live: stopped after {time.monotonic() - start:.1f} s wall'
-                  + (f', bag {bag}' if bag else ''))
+            print(
+                f'live: stopped after {time.monotonic() - start:.1f} s wall'
+                + (f', bag {bag}' if bag else '')
+            )
     finally:
         signal.signal(signal.SIGINT, old)
         signal.signal(signal.SIGTERM, old_term)

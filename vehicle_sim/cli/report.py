@@ -52,8 +52,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--only', metavar='GROUP,...',
                         help=f'comma-separated groups among {", ".join(report.GROUPS)} '
                         '(default: all)')  # fmt: skip
-    parser.add_argument('--cases', metavar='NAME,...',
-                        help='comma-separated scenario names instead of the default lists')
+    parser.add_argument(
+        '--cases',
+        metavar='NAME,...',
+        help='comma-separated scenario names instead of the default lists',
+    )
 
 
 def _split(text: str | None) -> list[str]:

@@ -15,29 +15,46 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from scenario_player.scenario import load_scenario
+
 from ..errors import ScenarioError
 from ..launcher import Graph, graph_nodes, ros_environment, temp_dir, write_params_file
 from ..params import load_vehicle
-from scenario_player.scenario import load_scenario
 
 RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('scenario', help='scenario name (see `vehicle-sim scenarios`) or YAML path')
-    parser.add_argument('--vehicle', metavar='PRESET|FILE',
-                        help="vehicle preset or params file instead of the scenario's own")
-    parser.add_argument('--rate', type=float, default=0.0,
-                        help='pacing: 0 = as fast as possible (default), 1 = real time, or any '
-                        'positive factor')
-    parser.add_argument('--bag', metavar='DIR',
-                        help='bag directory (default: bags/<scenario>-<timestamp>)')
+    parser.add_argument(
+        'scenario', help='scenario name (see `vehicle-sim scenarios`) or YAML path'
+    )
+    parser.add_argument(
+        '--vehicle',
+        metavar='PRESET|FILE',
+        help="vehicle preset or params file instead of the scenario's own",
+    )
+    parser.add_argument(
+        '--rate',
+        type=float,
+        default=0.0,
+        help='pacing: 0 = as fast as possible (default), 1 = real time, or any positive factor',
+    )
+    parser.add_argument(
+        '--bag', metavar='DIR', help='bag directory (default: bags/<scenario>-<timestamp>)'
+    )
     parser.add_argument('--no-bag', action='store_true', help='do not record')
     parser.add_argument('--overwrite', action='store_true', help='replace an existing bag DIR')
-    parser.add_argument('--timeout', type=float, default=5.0,
-                        help='seconds a node may take to answer one step before the run fails')
-    parser.add_argument('--network', action='store_true',
-                        help='opt in to network-wide DDS discovery (default: this machine only)')
+    parser.add_argument(
+        '--timeout',
+        type=float,
+        default=5.0,
+        help='seconds a node may take to answer one step before the run fails',
+    )
+    parser.add_argument(
+        '--network',
+        action='store_true',
+        help='opt in to network-wide DDS discovery (default: this machine only)',
+    )
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
 
 
@@ -127,8 +144,9 @@ def run_graph(
 ) -> GraphRun:
     """Run a scenario through the graph (recording into ``bag`` unless None)."""
     scenario = load_scenario(scenario_ref)
-    vehicle = (load_vehicle(vehicle_ref, scenario.parameters) if vehicle_ref
-               else scenario.load_vehicle())
+    vehicle = (
+        load_vehicle(vehicle_ref, scenario.parameters) if vehicle_ref else scenario.load_vehicle()
+    )
     if bag is not None and bag.exists() and not overwrite:
         raise ScenarioError(f'{bag}: bag directory exists; choose another --bag or --overwrite')
     with temp_dir() as tmp:
@@ -145,16 +163,19 @@ def run_graph(
         if bag is not None:
             bag.parent.mkdir(parents=True, exist_ok=True)
             recorder = {'output': str(bag.resolve()), 'overwrite': overwrite}
-        nodes = graph_nodes(params, chassis, str(Path(scenario.source).resolve()),
-                            recorder=recorder)
+        nodes = graph_nodes(
+            params, chassis, str(Path(scenario.source).resolve()), recorder=recorder
+        )
         env = ros_environment(network)
         bar = Progress(scenario.duration, progress)
         start = time.monotonic()
         with Graph(nodes, env, tmp_path) as graph:
             graph.start()
             try:
-                graph.wait('chassis', on_tick=lambda: bar.update(
-                    sim_progress(tmp_path / 'chassis.stdout')))
+                graph.wait(
+                    'chassis',
+                    on_tick=lambda: bar.update(sim_progress(tmp_path / 'chassis.stdout')),
+                )
             finally:
                 bar.done()
             wall = time.monotonic() - start
@@ -169,10 +190,20 @@ def run_graph(
 def main(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     bag = None if args.no_bag else Path(args.bag) if args.bag else default_bag_dir(scenario.name)
-    res = run_graph(args.scenario, args.vehicle, args.rate, bag, args.overwrite,
-                    args.timeout, args.network, progress=not args.quiet)
+    res = run_graph(
+        args.scenario,
+        args.vehicle,
+        args.rate,
+        bag,
+        args.overwrite,
+        args.timeout,
+        args.network,
+        progress=not args.quiet,
+    )
     where = f', bag {bag}' if bag is not None else ''
-    print(f'{scenario.name}: {res.sim_s:g} s sim in {res.wall_s:.2f} s wall '
-          f'({res.loop_wall_s:.2f} s stepping), real-time factor {res.sim_s / res.wall_s:.2f}'
-          f'{where}')
+    print(
+        f'{scenario.name}: {res.sim_s:g} s sim in {res.wall_s:.2f} s wall '
+        f'({res.loop_wall_s:.2f} s stepping), real-time factor {res.sim_s / res.wall_s:.2f}'
+        f'{where}'
+    )
     return 0

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..params import preset_names
 from scenario_player.scenario import load_scenario, scenario_names
+
+from ..params import preset_names
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

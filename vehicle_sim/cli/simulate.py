@@ -9,16 +9,22 @@ import argparse
 import sys
 import time
 
-from ..runner import run
 from scenario_player.scenario import load_scenario
+
+from ..runner import run
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('scenario', help='shipped scenario name (see `vehicle-sim scenarios`) '
-                        'or path to a scenario YAML file')
+    parser.add_argument(
+        'scenario',
+        help='shipped scenario name (see `vehicle-sim scenarios`) or path to a scenario YAML file',
+    )
     parser.add_argument('--csv', metavar='OUT', help='write one row per step to this CSV file')
-    parser.add_argument('--vehicle', metavar='PRESET|FILE',
-                        help='vehicle preset or params file instead of the scenario\'s own')
+    parser.add_argument(
+        '--vehicle',
+        metavar='PRESET|FILE',
+        help="vehicle preset or params file instead of the scenario's own",
+    )
 
 
 def main(args: argparse.Namespace) -> int:

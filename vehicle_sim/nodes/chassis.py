@@ -35,10 +35,10 @@ NODE_PARAMS = {
     'dt': (0.001, 'integration step [s]'),
     'duration': (0.0, 'sim time to run [s]; 0 runs until shut down (live mode)'),
     'rate': (1.0, 'pacing: 0 = as fast as possible, 1.0 = real time, any positive factor'),
-    'use_player': (False, 'wait each step for the scenario player\'s command (scenario mode)'),
+    'use_player': (False, "wait each step for the scenario player's command (scenario mode)"),
     'timeout': (5.0, 'seconds to wait for a tyre/player/recorder answer before failing'),
     'startup_timeout': (60.0, 'seconds to wait for the first answers at start-up'),
-    'recorder_window': (0, 'max steps ahead of the recorder\'s progress; 0 = no recorder'),
+    'recorder_window': (0, "max steps ahead of the recorder's progress; 0 = no recorder"),
     'initial_u': (20.0, 'initial longitudinal velocity u [m/s]'),
     'initial_v': (0.0, 'initial lateral velocity v [m/s]'),
     'initial_r': (0.0, 'initial yaw rate r [rad/s]'),
@@ -67,8 +67,12 @@ class ChassisNode(Node):
         for name in ('timeout', 'startup_timeout', 'max_drive_torque', 'max_brake_torque'):
             v = values[name]
             check(name, v, isinstance(v, float) and v > 0.0 and math.isfinite(v), '> 0')
-        check('recorder_window', values['recorder_window'],
-              0 <= values['recorder_window'] < 900, 'an integer in [0, 900)')
+        check(
+            'recorder_window',
+            values['recorder_window'],
+            0 <= values['recorder_window'] < 900,
+            'an integer in [0, 900)',
+        )
         u0 = values['initial_u']
         check('initial_u', u0, isinstance(u0, float) and abs(u0) <= 150.0, 'in [-150, 150] m/s')
         self.dt = dt
@@ -110,9 +114,7 @@ class ChassisNode(Node):
         self.known_until = -1  # last step whose commands arrived
         if self.use_player:
             self.pub_request = self.create_publisher(Clock, topics.PLAYER_REQUEST, q)
-            self.inbox.subscribe(
-                Float64MultiArray, topics.PLAYER_COMMAND, q, self._on_player
-            )
+            self.inbox.subscribe(Float64MultiArray, topics.PLAYER_COMMAND, q, self._on_player)
         self.progress = -1
         if self.window:
             self.inbox.subscribe(Clock, topics.RECORDER_PROGRESS, q, self._on_progress)
@@ -191,12 +193,16 @@ class ChassisNode(Node):
         cmds = self.player_cmds
         # Ask for the next batch half a batch ahead, so it arrives while this one is used.
         start = self.known_until + 1
-        if (start - k < messages.COMMAND_BATCH // 2 and start > self.requested
-                and (self.steps is None or start <= self.steps)):
+        if (
+            start - k < messages.COMMAND_BATCH // 2
+            and start > self.requested
+            and (self.steps is None or start <= self.steps)
+        ):
             self.pub_request.publish(self.c_clock.encode(stamp_of_step(start, self.dt_ns)))
             self.requested = start
-        self._wait(lambda: k in cmds, f'command for step {k}', topics.PLAYER_COMMAND,
-                   'player', k == 0)
+        self._wait(
+            lambda: k in cmds, f'command for step {k}', topics.PLAYER_COMMAND, 'player', k == 0
+        )
         return cmds.pop(k)
 
     def _begin(self, k: int, state: ChassisState) -> Commands:
@@ -218,8 +224,13 @@ class ChassisNode(Node):
         cmd = self._begin(0, state)
         while True:
             for wheel in topics.WHEELS:
-                self._wait(lambda w=wheel, k=k: forces.get(w, (-1,))[0] >= k,
-                           f'step-{k} force', topics.tyre_force(wheel), f'{wheel}_tyre', k == 0)
+                self._wait(
+                    lambda w=wheel, k=k: forces.get(w, (-1,))[0] >= k,
+                    f'step-{k} force',
+                    topics.tyre_force(wheel),
+                    f'{wheel}_tyre',
+                    k == 0,
+                )
             kf, ff = forces['front']
             kr, rf = forces['rear']
             if kf != k or kr != k:
@@ -241,9 +252,13 @@ class ChassisNode(Node):
             self.pub_accel.publish(self.c_accel.encode((sec, nsec, nxt.ax, nxt.ay)))
             self.pub_applied.publish(self.c_applied.encode((sec, nsec, *cmd)))
             if self.window:
-                self._wait(lambda k=k: self.progress >= k - self.window,
-                           f'progress to step {k - self.window}', topics.RECORDER_PROGRESS,
-                           'recorder', k == 0)
+                self._wait(
+                    lambda k=k: self.progress >= k - self.window,
+                    f'progress to step {k - self.window}',
+                    topics.RECORDER_PROGRESS,
+                    'recorder',
+                    k == 0,
+                )
             if self.report_progress and k % 250 == 0:
                 print(f'progress {k * dt:.3f}', flush=True)
             if not more:
@@ -251,8 +266,13 @@ class ChassisNode(Node):
             state, cmd = nxt, next_cmd
             k += 1
         if self.window:
-            self._wait(lambda: self.progress >= last, f'progress to the last step {last}',
-                       topics.RECORDER_PROGRESS, 'recorder', False)
+            self._wait(
+                lambda: self.progress >= last,
+                f'progress to the last step {last}',
+                topics.RECORDER_PROGRESS,
+                'recorder',
+                False,
+            )
         wall = time.monotonic() - wall0
         self.get_logger().info(f'done: {k + 1} steps, {k * dt:.3f} s sim in {wall:.3f} s wall')
         if self.report_progress:

@@ -22,7 +22,6 @@ from typing import Any
 from rclpy.serialization import deserialize_message, serialize_message
 
 
-
 @contextlib.contextmanager
 def _quiet_stderr() -> Iterator[None]:
     """Silence the C layer's complaints about the deliberately corrupted probe bytes."""
@@ -88,7 +87,9 @@ class FixedCodec:
         self._size = len(self._template)
         self._structs = [struct.Struct(f) for f in self._formats]
         # Bytes outside the fields must equal the template's for the fast path to apply.
-        covered = sorted((off, off + st.size) for off, st in zip(self._offsets, self._structs))
+        covered = sorted(
+            (off, off + st.size) for off, st in zip(self._offsets, self._structs, strict=True)
+        )
         covered += [(i, i + 1) for i in self._padding]
         covered.sort()
         self._constant: list[tuple[int, int]] = []
@@ -122,18 +123,17 @@ class FixedCodec:
     def encode(self, values: Sequence[float]) -> bytes:
         """CDR bytes of the template with ``values`` in ``fields`` order."""
         buf = bytearray(self._template)
-        for st, off, value in zip(self._structs, self._offsets, values):
+        for st, off, value in zip(self._structs, self._offsets, values, strict=True):
             st.pack_into(buf, off, value)
         return bytes(buf)
 
     def decode(self, data: bytes) -> tuple[Any, ...]:
         """Field values from CDR bytes (any layout; non-template bytes via rclpy)."""
         template = self._template
-        if len(data) == self._size and all(
-            data[a:b] == template[a:b] for a, b in self._constant
-        ):
+        if len(data) == self._size and all(data[a:b] == template[a:b] for a, b in self._constant):
             return tuple(
-                st.unpack_from(data, off)[0] for st, off in zip(self._structs, self._offsets)
+                st.unpack_from(data, off)[0]
+                for st, off in zip(self._structs, self._offsets, strict=True)
             )
         msg = deserialize_message(data, self.msg_type)
         return tuple(_get(msg, path) for path in self.fields)

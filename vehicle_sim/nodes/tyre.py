@@ -39,7 +39,9 @@ class TyreNode(Node):
         values = declare(self, NODE_PARAMS)
         wheel, model = values['wheel'], values['model']
         check('wheel', wheel, wheel in topics.WHEELS, 'front or rear')
-        check('model', model, model in ('', *TYRE_MODELS), f'"" or one of {", ".join(TYRE_MODELS)}')
+        check(
+            'model', model, model in ('', *TYRE_MODELS), f'"" or one of {", ".join(TYRE_MODELS)}'
+        )
         prefix = f'{wheel}_tyre.'
         vehicle = declare_vehicle(self, (prefix,), {f'{prefix}model': model} if model else {})
         self.wheel = wheel
@@ -70,7 +72,7 @@ class TyreNode(Node):
             return
         dt = values[1]
         o = self.offset
-        inp = AxleInput(*values[o:o + 6])
+        inp = AxleInput(*values[o : o + 6])
         if k == 0:
             self.omega = inp.vx / self.axle.radius
         f, upd = self.axle.step(inp, self.omega, dt)

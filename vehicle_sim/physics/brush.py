@@ -58,7 +58,8 @@ class BrushTyre:
     def __init__(self, params: BrushParams) -> None:
         self.params = params
         self.radius = params.radius
-        self._c_z, self._c_p, self._mu, self._v_eps = params.c_z, params.c_p, params.mu, params.v_eps
+        self._c_z, self._c_p = params.c_z, params.c_p
+        self._mu, self._v_eps = params.mu, params.v_eps
 
     def contact_half_length(self, fz: float) -> float:
         """Half-length a [m] of the contact patch at normal load fz [N]."""
@@ -72,7 +73,7 @@ class BrushTyre:
         return 2.0 * self.params.c_p * a * a
 
     def evaluate(self, vx: float, vsy: float, fz: float, omega: float) -> TyreForces:
-        """Forces for wheel-centre velocity (vx, vsy) [m/s], load fz [N], wheel speed omega [rad/s]."""
+        """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s]."""
         radius, v_eps = self.radius, self._v_eps
         vr = radius * omega
         vsx = vx - vr

@@ -17,7 +17,6 @@ from typing import NamedTuple
 
 from .tyre_types import TyreForces, TyreModel
 
-
 # Share of the load above which the linearised force change of one step is checked against
 # the exact end-of-step force (below it the tangent error is negligible).
 LINEARISATION_CHECK = 0.05

@@ -1,0 +1,85 @@
+"""ROS 2 launch file: the same graph as `vehicle-sim run` / `vehicle-sim live`.
+
+A plain mirror of :func:`vehicle_sim.launcher.graph_nodes` for users who have `ros2 launch`
+(`launch` is not installable on the development machines, so this file is not exercised by the
+tests; keep its node list and parameters in step with launcher.py).
+
+    ros2 launch vehicle_sim vehicle_sim.launch.py scenario:=ex4_step_steer_small
+    ros2 launch vehicle_sim vehicle_sim.launch.py          # live mode, real time
+
+Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (and a ROS_DOMAIN_ID of your own) in the shell first
+unless you mean to share the graph with other machines.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.conditions import IfCondition, UnlessCondition
+from launch.substitutions import LaunchConfiguration, PythonExpression
+from launch_ros.actions import Node
+
+
+def generate_launch_description() -> LaunchDescription:
+    share = get_package_share_directory('vehicle_sim')
+    scenario = LaunchConfiguration('scenario')
+    vehicle = LaunchConfiguration('vehicle')
+    rate = LaunchConfiguration('rate')
+    bag = LaunchConfiguration('bag')
+    duration = LaunchConfiguration('duration')
+    speed = LaunchConfiguration('initial_u')
+    scenario_mode = PythonExpression(["'", scenario, "' != ''"])
+    recording = PythonExpression(["'", bag, "' != ''"])
+    common = [vehicle, {'use_sim_time': True}]
+
+    nodes = [
+        Node(
+            package='vehicle_sim', executable='recorder', name='recorder',
+            parameters=[{'use_sim_time': True, 'output': bag}], condition=IfCondition(recording),
+        ),
+        Node(
+            package='vehicle_sim', executable='tyre', name='front_tyre',
+            parameters=[*common, {'wheel': 'front'}],
+        ),
+        Node(
+            package='vehicle_sim', executable='tyre', name='rear_tyre',
+            parameters=[*common, {'wheel': 'rear'}],
+        ),
+        Node(
+            package='vehicle_sim', executable='player', name='player',
+            parameters=[{'use_sim_time': True, 'scenario': scenario}],
+            condition=IfCondition(scenario_mode),
+        ),
+        Node(
+            package='vehicle_sim', executable='chassis', name='chassis',
+            parameters=[*common, {
+                'use_player': True, 'duration': duration, 'rate': rate, 'initial_u': speed,
+                'recorder_window': PythonExpression(['200 if ', recording, ' else 0']),
+            }],
+            condition=IfCondition(scenario_mode),
+        ),
+        Node(
+            package='vehicle_sim', executable='chassis', name='chassis',
+            parameters=[*common, {
+                'use_player': False, 'duration': 0.0, 'rate': rate, 'initial_u': speed,
+                'recorder_window': PythonExpression(['200 if ', recording, ' else 0']),
+            }],
+            condition=UnlessCondition(scenario_mode),
+        ),
+    ]  # fmt: skip
+    return LaunchDescription([
+        DeclareLaunchArgument('scenario', default_value='',
+                              description='scenario name or path; empty = live mode'),
+        DeclareLaunchArgument('vehicle', default_value=os.path.join(share, 'config',
+                                                                     'ex4_car.yaml'),
+                              description='vehicle params file (--params-file format)'),
+        DeclareLaunchArgument('rate', default_value='1.0',
+                              description='pacing: 0 = as fast as possible, 1 = real time'),
+        DeclareLaunchArgument('duration', default_value='10.0',
+                              description='scenario duration [s] (match the scenario file)'),
+        DeclareLaunchArgument('initial_u', default_value='20.0',
+                              description='initial speed [m/s] (match the scenario file)'),
+        DeclareLaunchArgument('bag', default_value='', description='record into this bag dir'),
+        *nodes,
+    ])  # fmt: skip
