@@ -76,6 +76,10 @@ class RawInbox:
         ws.wait(-1 if timeout_s is None else max(int(timeout_s * 1e9), 0))
         if not self._node.context.ok():
             raise Shutdown
+        if ws.get_ready_entities('guard_condition'):
+            # rclpy's SIGINT/SIGTERM handler fired. Where SIGINT was ignored at start-up (a
+            # background job of a script) no KeyboardInterrupt follows, so stop here.
+            raise Shutdown
         ready = ws.get_ready_entities('subscription')
         count = 0
         if ready:

@@ -31,6 +31,9 @@ from dataclasses import dataclass
 from ..errors import ParameterError
 from .tyre_types import TyreForces
 
+# The NamedTuple's generated __new__ costs twice tuple.__new__; this is the hot path.
+_new = tuple.__new__
+
 
 def _check_positive(owner: str, name: str, value: float) -> None:
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
@@ -115,4 +118,4 @@ class BrushTyre:
             dsx, dsy = vx * inv, vsy * inv
         ds = (sx * dsx + sy * dsy) / s if s > 0.0 else 0.0
         dfx_dvr = g * dsx + sx * dg_ds * ds
-        return TyreForces(fx, fy, mz, kappa, alpha, dfx_dvr * radius)
+        return _new(TyreForces, (fx, fy, mz, kappa, alpha, dfx_dvr * radius))

@@ -35,6 +35,8 @@ from .tyre_types import TyreForces
 from .wheel import AxleInput
 
 CHASSIS_MODELS = ('single_track', 'linear')
+# The NamedTuples' generated __new__ costs twice tuple.__new__; this is the hot path.
+_new = tuple.__new__
 
 
 @dataclass(frozen=True)
@@ -145,16 +147,20 @@ def axle_inputs(
         c, s = math.cos(delta), math.sin(delta)
         vx1, vsy1 = state.u * c + vy1 * s, -state.u * s + vy1 * c
     drive, brake = cmd.drive_torque, cmd.brake_torque
-    front = AxleInput(
-        vx1, vsy1, fz1, dfz1, drive * p.drive_split_front, brake * p.brake_bias_front
+    front = _new(
+        AxleInput,
+        (vx1, vsy1, fz1, dfz1, drive * p.drive_split_front, brake * p.brake_bias_front),
     )
-    rear = AxleInput(
-        state.u,
-        state.v - p.b * state.r,
-        fz2,
-        dfz2,
-        drive * (1.0 - p.drive_split_front),
-        brake * (1.0 - p.brake_bias_front),
+    rear = _new(
+        AxleInput,
+        (
+            state.u,
+            state.v - p.b * state.r,
+            fz2,
+            dfz2,
+            drive * (1.0 - p.drive_split_front),
+            brake * (1.0 - p.brake_bias_front),
+        ),
     )
     return front, rear
 
@@ -169,31 +175,34 @@ def chassis_step(
 ) -> ChassisState:
     """State one step dt [s] later under the wheel-frame tyre forces; carries the new ax, ay."""
     delta = cmd.steering_angle
+    ffx, ffy = front.fx, front.fy
     if p.model == 'linear':
-        fx1, fy1 = front.fx, front.fy
+        fx1, fy1 = ffx, ffy
     else:
         c, s = math.cos(delta), math.sin(delta)
-        fx1 = front.fx * c - front.fy * s
-        fy1 = front.fx * s + front.fy * c
+        fx1 = ffx * c - ffy * s
+        fy1 = ffx * s + ffy * c
+    u, v, r, yaw = state.u, state.v, state.r, state.yaw
     m = p.mass
-    ay = (fy1 + rear.fy) / m
+    rfy = rear.fy
+    ay = (fy1 + rfy) / m
     if p.constant_speed or p.model == 'linear':
         u_dot = 0.0
-        ax = -state.v * state.r
+        ax = -v * r
     else:
-        drag = p.drag_coefficient * state.u * abs(state.u)
+        drag = p.drag_coefficient * u * abs(u)
         ax = (fx1 + rear.fx - drag) / m - p.g * p.statics[1]
-        u_dot = ax + state.v * state.r
-    v_dot = ay - state.u * state.r
-    r_dot = (p.a * fy1 - p.b * rear.fy + front.mz + rear.mz) / p.izz
-    cos_y, sin_y = math.cos(state.yaw), math.sin(state.yaw)
-    return ChassisState(
-        state.u + dt * u_dot,
-        state.v + dt * v_dot,
-        state.r + dt * r_dot,
-        state.x + dt * (state.u * cos_y - state.v * sin_y),
-        state.y + dt * (state.u * sin_y + state.v * cos_y),
-        state.yaw + dt * state.r,
+        u_dot = ax + v * r
+    v_dot = ay - u * r
+    r_dot = (p.a * fy1 - p.b * rfy + front.mz + rear.mz) / p.izz
+    cos_y, sin_y = math.cos(yaw), math.sin(yaw)
+    return _new(ChassisState, (
+        u + dt * u_dot,
+        v + dt * v_dot,
+        r + dt * r_dot,
+        state.x + dt * (u * cos_y - v * sin_y),
+        state.y + dt * (u * sin_y + v * cos_y),
+        yaw + dt * r,
         ax,
         ay,
-    )
+    ))  # fmt: skip

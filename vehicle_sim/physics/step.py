@@ -26,6 +26,10 @@ COLUMNS = (
 )  # fmt: skip
 
 
+# The NamedTuples' generated __new__ costs twice tuple.__new__; this is the hot path.
+_new = tuple.__new__
+
+
 class VehicleModel(NamedTuple):
     """A built vehicle: chassis parameters and the two axles (tyre model + wheel spin)."""
 
@@ -79,6 +83,38 @@ def step(
     fin, rin = axle_inputs(state.chassis, cmd, vehicle.chassis)
     ff, fu = vehicle.front.step(fin, state.omega_front, dt)
     rf, ru = vehicle.rear.step(rin, state.omega_rear, dt)
-    nxt = chassis_step(state.chassis, cmd, ff, rf, vehicle.chassis, dt)
-    out = row(t, state, nxt, cmd, fin, rin, ff, rf, fu.omega_dot, ru.omega_dot)
-    return SimState(nxt, fu.omega_next, ru.omega_next), out
+    c = state.chassis
+    nxt = chassis_step(c, cmd, ff, rf, vehicle.chassis, dt)
+    out = (
+        t,
+        c.u,
+        c.v,
+        c.r,
+        nxt.ax,
+        nxt.ay,
+        c.x,
+        c.y,
+        c.yaw,
+        ff.alpha,
+        rf.alpha,
+        ff.kappa,
+        rf.kappa,
+        state.omega_front,
+        state.omega_rear,
+        ff.fx,
+        ff.fy,
+        fin.fz,
+        ff.mz,
+        rf.fx,
+        rf.fy,
+        rin.fz,
+        rf.mz,
+        cmd.steering_angle,
+        cmd.drive_torque,
+        cmd.brake_torque,
+        fu.omega_dot,
+        ru.omega_dot,
+        fin.dfz,
+        rin.dfz,
+    )  # fmt: skip  (the order of COLUMNS; the same as row(), inlined for speed)
+    return _new(SimState, (nxt, fu.omega_next, ru.omega_next)), out

@@ -20,6 +20,8 @@ from .tyre_types import TyreForces, TyreModel
 # Share of the load above which the linearised force change of one step is checked against
 # the exact end-of-step force (below it the tangent error is negligible).
 LINEARISATION_CHECK = 0.05
+# The NamedTuples' generated __new__ costs twice tuple.__new__; this is the hot path.
+_new = tuple.__new__
 
 
 class WheelUpdate(NamedTuple):
@@ -48,7 +50,7 @@ def wheel_step(
         omega_next = 0.0
     else:
         omega_next = free - math.copysign(hold, free)
-    return WheelUpdate(omega_next, (omega_next - omega) / dt)
+    return _new(WheelUpdate, (omega_next, (omega_next - omega) / dt))
 
 
 class AxleInput(NamedTuple):
@@ -104,7 +106,11 @@ class Axle:
         consistent with the backward-Euler wheel update (bounded by the exact end-of-step force
         when the change is large); fy, mz, kappa, alpha are at omega.
         """
-        f = self.forces(inp, omega)
+        f = (
+            self._evaluate(inp.vx, inp.vsy, inp.fz, omega)
+            if self.tyres == 1
+            else (self.forces(inp, omega))
+        )
         resist = inp.brake_torque + max(inp.fz, 0.0) * self.rolling_resistance_offset
         upd = wheel_step(
             omega, f.fx, f.dfx_domega, inp.drive_torque, resist, self.inertia, self.radius, dt
@@ -124,4 +130,4 @@ class Axle:
                 upd = wheel_step(
                     omega, fx, 0.0, inp.drive_torque, resist, self.inertia, self.radius, dt
                 )
-        return TyreForces(fx, f.fy, f.mz, f.kappa, f.alpha, f.dfx_domega), upd
+        return _new(TyreForces, (fx, f.fy, f.mz, f.kappa, f.alpha, f.dfx_domega)), upd

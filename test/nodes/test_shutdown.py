@@ -1,0 +1,52 @@
+"""Nodes stop on SIGINT/SIGTERM even when started with SIGINT ignored (a script's background job).
+
+A non-interactive shell starts background jobs with SIGINT ignored; rclpy's handler then wakes
+the WaitSet but no KeyboardInterrupt follows. The nodes must still exit cleanly (code 0).
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+
+import pytest
+from std_msgs.msg import Float64MultiArray
+
+from vehicle_sim import topics
+from vehicle_sim.qos import GRAPH_QOS
+
+from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, ros_env
+
+PRESET = 'vehicle_sim/presets/ex4_car.yaml'
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_tyre_exits_on_signal_with_sigint_ignored(repo_root, sig: signal.Signals) -> None:
+    domain = fresh_domain_id()
+    probe = Probe('shutdown_probe', domain)
+    pub = probe.node.create_publisher(Float64MultiArray, topics.TYRE_INPUTS, GRAPH_QOS)
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'vehicle_sim.nodes.tyre', '--ros-args', '-p', 'wheel:=front',
+         '--params-file', str(repo_root / PRESET)],
+        env=ros_env(domain), cwd=repo_root, preexec_fn=_ignore_sigint,
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    try:
+        # The tyre is up and waiting once its subscription matches our publisher.
+        probe.spin_until(lambda: pub.get_subscription_count() > 0, 'the tyre node',
+                         alive={'tyre': proc})  # fmt: skip
+        proc.send_signal(sig)
+        code = proc.wait(DEADLINE_S)
+        assert code == 0, proc.stderr.read().decode(errors='replace') if proc.stderr else ''
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        if proc.stderr:
+            proc.stderr.close()
+        probe.close()
