@@ -14,8 +14,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .chassis import ChassisParams, ChassisState, Commands, axle_inputs, chassis_step
-from .tyre_types import TyreForces
-from .wheel import Axle, AxleInput
+from .wheel import Axle
 
 COLUMNS = (
     't', 'u', 'v', 'r', 'ax', 'ay', 'x', 'y', 'yaw',
@@ -53,68 +52,29 @@ def initial_state(
     return SimState(body, front.vx / vehicle.front.radius, rear.vx / vehicle.rear.radius)
 
 
-def row(
-    t: float,
-    state: SimState,
-    nxt: ChassisState,
-    cmd: Commands,
-    fin: AxleInput,
-    rin: AxleInput,
-    ff: TyreForces,
-    rf: TyreForces,
-    od_front: float,
-    od_rear: float,
-) -> tuple[float, ...]:
-    """One output row in :data:`COLUMNS` order; accelerations are those computed at step k."""
-    c = state.chassis
-    return (
-        t, c.u, c.v, c.r, nxt.ax, nxt.ay, c.x, c.y, c.yaw,
-        ff.alpha, rf.alpha, ff.kappa, rf.kappa, state.omega_front, state.omega_rear,
-        ff.fx, ff.fy, fin.fz, ff.mz, rf.fx, rf.fy, rin.fz, rf.mz,
-        cmd.steering_angle, cmd.drive_torque, cmd.brake_torque,
-        od_front, od_rear, fin.dfz, rin.dfz,
-    )  # fmt: skip
-
-
 def step(
     vehicle: VehicleModel, state: SimState, cmd: Commands, t: float, dt: float
 ) -> tuple[SimState, tuple[float, ...]]:
     """Advance the whole vehicle one step dt [s]; returns the next state and the row of step k."""
-    fin, rin = axle_inputs(state.chassis, cmd, vehicle.chassis)
-    ff, fu = vehicle.front.step(fin, state.omega_front, dt)
-    rf, ru = vehicle.rear.step(rin, state.omega_rear, dt)
-    c = state.chassis
-    nxt = chassis_step(c, cmd, ff, rf, vehicle.chassis, dt)
-    out = (
-        t,
-        c.u,
-        c.v,
-        c.r,
-        nxt.ax,
-        nxt.ay,
-        c.x,
-        c.y,
-        c.yaw,
-        ff.alpha,
-        rf.alpha,
-        ff.kappa,
-        rf.kappa,
-        state.omega_front,
-        state.omega_rear,
-        ff.fx,
-        ff.fy,
-        fin.fz,
-        ff.mz,
-        rf.fx,
-        rf.fy,
-        rin.fz,
-        rf.mz,
-        cmd.steering_angle,
-        cmd.drive_torque,
-        cmd.brake_torque,
-        fu.omega_dot,
-        ru.omega_dot,
-        fin.dfz,
-        rin.dfz,
-    )  # fmt: skip  (the order of COLUMNS; the same as row(), inlined for speed)
-    return _new(SimState, (nxt, fu.omega_next, ru.omega_next)), out
+    c, omega_f, omega_r = state
+    p = vehicle.chassis
+    fin, rin = axle_inputs(c, cmd, p)
+    ff, fu = vehicle.front.step(fin, omega_f, dt)
+    rf, ru = vehicle.rear.step(rin, omega_r, dt)
+    nxt = chassis_step(c, cmd, ff, rf, p, dt)
+    omega_f_next, od_f = fu
+    omega_r_next, od_r = ru
+    u, v, r, x, y, yaw, _, _ = c
+    fxf, fyf, mzf, kappa_f, alpha_f, _ = ff
+    fxr, fyr, mzr, kappa_r, alpha_r, _ = rf
+    steer, drive, brake = cmd
+    # fmt: off
+    out = (  # the order of COLUMNS; accelerations are those computed at step k
+        t, u, v, r, nxt.ax, nxt.ay, x, y, yaw,
+        alpha_f, alpha_r, kappa_f, kappa_r, omega_f, omega_r,
+        fxf, fyf, fin.fz, mzf, fxr, fyr, rin.fz, mzr,
+        steer, drive, brake,
+        od_f, od_r, fin.dfz, rin.dfz,
+    )
+    # fmt: on
+    return _new(SimState, (nxt, omega_f_next, omega_r_next)), out

@@ -106,28 +106,26 @@ class Axle:
         consistent with the backward-Euler wheel update (bounded by the exact end-of-step force
         when the change is large); fy, mz, kappa, alpha are at omega.
         """
-        f = (
-            self._evaluate(inp.vx, inp.vsy, inp.fz, omega)
-            if self.tyres == 1
-            else (self.forces(inp, omega))
-        )
-        resist = inp.brake_torque + max(inp.fz, 0.0) * self.rolling_resistance_offset
-        upd = wheel_step(
-            omega, f.fx, f.dfx_domega, inp.drive_torque, resist, self.inertia, self.radius, dt
-        )
+        vx, vsy, fz, _, drive, brake = inp
+        if self.tyres == 1:
+            fx0, fy, mz, kappa, alpha, dfx = self._evaluate(vx, vsy, fz, omega)
+        else:
+            fx0, fy, mz, kappa, alpha, dfx = self.forces(inp, omega)
+        load = fz if fz > 0.0 else 0.0
+        resist = brake + load * self.rolling_resistance_offset
+        inertia, radius = self.inertia, self.radius
+        upd = wheel_step(omega, fx0, dfx, drive, resist, inertia, radius, dt)
         # The wheel was advanced with the linearised end-of-step force; hand the chassis the
         # same force so the tyre-road impulse on wheel and body is equal and opposite.
-        change = f.dfx_domega * (upd.omega_next - omega)
-        fx = f.fx + change
-        if abs(change) > LINEARISATION_CHECK * max(inp.fz, 0.0):
+        change = dfx * (upd[0] - omega)
+        fx = fx0 + change
+        if abs(change) > LINEARISATION_CHECK * load:
             # A large wheel-speed change (launch, lock-up) can carry the tangent past the
             # curve's saturation: keep the force between its start and true end values.
             end = self.forces(inp, upd.omega_next).fx
-            bounded = min(max(fx, min(f.fx, end)), max(f.fx, end))
+            bounded = min(max(fx, min(fx0, end)), max(fx0, end))
             if bounded != fx:
                 # Re-advance the wheel with the bounded force so both impulses stay equal.
                 fx = bounded
-                upd = wheel_step(
-                    omega, fx, 0.0, inp.drive_torque, resist, self.inertia, self.radius, dt
-                )
-        return _new(TyreForces, (fx, f.fy, f.mz, f.kappa, f.alpha, f.dfx_domega)), upd
+                upd = wheel_step(omega, fx, 0.0, drive, resist, inertia, radius, dt)
+        return _new(TyreForces, (fx, fy, mz, kappa, alpha, dfx)), upd
