@@ -82,7 +82,8 @@ def graph_nodes(
     """The node list of one graph (the launch file mirrors this)."""
     nodes = []
     if recorder is not None:
-        nodes.append(NodeSpec('recorder', 'recorder', dict(recorder)))
+        params = {'expect_per_step_topics': True, **recorder}
+        nodes.append(NodeSpec('recorder', 'recorder', params))
     for wheel in ('front', 'rear'):
         params: dict[str, Any] = {'wheel': wheel}
         if tyre_models and tyre_models.get(wheel):

@@ -44,6 +44,19 @@ def wheel_joint_state(wheel: str) -> str:
     return f'/vehicle/{wheel}_wheel/joint_state'
 
 
+# Published once per step by the graph (the recorder's flow control waits for all of them).
+PER_STEP_TOPICS = (
+    CLOCK,
+    ODOMETRY,
+    ACCELERATION,
+    CMD_APPLIED,
+    TYRE_INPUTS,
+    *(f'/vehicle/{w}_tyre/force' for w in WHEELS),
+    *(f'/vehicle/{w}_tyre/slip' for w in WHEELS),
+    *(f'/vehicle/{w}_wheel/joint_state' for w in WHEELS),
+)
+
+
 class TopicSpec(NamedTuple):
     name: str
     type_name: str  # ROS 2 type name, 'pkg/msg/Type'

@@ -21,6 +21,7 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
@@ -65,18 +66,41 @@ class GraphRun:
     expected: SimResult
 
 
-@pytest.fixture(scope='module', params=['ex4_step_steer_small', 'ex4_braking'])
+@pytest.fixture(
+    scope='module',
+    params=[('ex4_step_steer_small', 0), ('ex4_braking', 2)],
+    ids=['ex4_step_steer_small', 'ex4_braking-under-cpu-load'],
+)
 def graph_run(
     request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
 ) -> GraphRun:
-    """One graph run of the scenario recorded into a bag, with the runner's result."""
-    name = request.param
+    """One graph run of the scenario recorded into a bag, with the runner's result; the second
+    runs while ``burners`` busy-loop processes compete for the machine's two cores."""
+    name, burners = request.param
     bag = tmp_path_factory.mktemp(name) / 'bag'
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-        mp.setenv('ROS_DOMAIN_ID', str(fresh_domain_id()))
-        run_graph(name, bag=bag)
+    hogs = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(burners)]
+    try:
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+            mp.setenv('ROS_DOMAIN_ID', str(fresh_domain_id()))
+            run_graph(name, bag=bag)
+    finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
     return GraphRun(load_scenario(name), bag, TimeSeries.from_bag(bag), simulate(name))
+
+
+def test_rosbags_reads_every_message(graph_run: GraphRun) -> None:
+    """The rosbags library opens our bag and deserializes every message of every topic."""
+    counts: dict[str, int] = {}
+    with AnyReader([graph_run.bag]) as reader:
+        assert reader.connections
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    assert counts[topics.ODOMETRY] == graph_run.scenario.steps + 1
+    assert counts[topics.wheel_joint_state('rear')] == graph_run.scenario.steps + 1
 
 
 def _odometry_quaternions(bag: Path) -> tuple[np.ndarray, np.ndarray]:

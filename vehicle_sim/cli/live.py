@@ -17,7 +17,7 @@ from pathlib import Path
 
 from ..launcher import Graph, graph_nodes, ros_environment, temp_dir, write_params_file
 from ..params import load_vehicle
-from .run import RECORDER_WINDOW
+from .run import RECORDER_WINDOW, add_recording_arguments, recorder_parameters
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -53,6 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action='store_true',
         help='opt in to network-wide DDS discovery (default: this machine only)',
     )
+    add_recording_arguments(parser)
 
 
 def main(args: argparse.Namespace) -> int:
@@ -80,7 +81,7 @@ def main(args: argparse.Namespace) -> int:
             recorder = None
             if bag is not None:
                 bag.parent.mkdir(parents=True, exist_ok=True)
-                recorder = {'output': str(bag.resolve()), 'overwrite': args.overwrite}
+                recorder = recorder_parameters(bag, args)
             nodes = graph_nodes(params, chassis, None, recorder=recorder)
             print(
                 f'live: ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]} '

@@ -43,6 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         '--bag', metavar='DIR', help='bag directory (default: bags/<scenario>-<timestamp>)'
     )
     parser.add_argument('--no-bag', action='store_true', help='do not record')
+    add_recording_arguments(parser)
     parser.add_argument('--overwrite', action='store_true', help='replace an existing bag DIR')
     parser.add_argument(
         '--timeout',
@@ -56,6 +57,50 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help='opt in to network-wide DDS discovery (default: this machine only)',
     )
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
+
+
+def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
+    """Recorder options shared by `run` and `live`."""
+    group = parser.add_argument_group('recording')
+    group.add_argument(
+        '--compression',
+        choices=('zstd', 'lz4', 'none'),
+        default='zstd',
+        help='MCAP chunk compression (default zstd)',
+    )
+    group.add_argument(
+        '--topic-regex',
+        default='',
+        metavar='RE',
+        help='record only topics matching RE (default: every graph topic)',
+    )
+    group.add_argument(
+        '--exclude-regex', default='', metavar='RE', help='do not record topics matching RE'
+    )
+    group.add_argument(
+        '--max-bag-size',
+        type=int,
+        default=0,
+        metavar='BYTES',
+        help='split into <bag>_0.mcap, _1, ... at this size (0: never)',
+    )
+    group.add_argument(
+        '--max-bag-duration',
+        type=float,
+        default=0.0,
+        metavar='S',
+        help='split after this much sim time [s] (0: never)',
+    )
+
+
+def recorder_parameters(bag: Path, args: argparse.Namespace) -> dict[str, object]:
+    """Recorder node parameters for ``bag`` from the recording options."""
+    return {
+        'output': str(bag.resolve()), 'overwrite': bool(getattr(args, 'overwrite', False)),
+        'compression': args.compression, 'topic_regex': args.topic_regex,
+        'exclude_regex': args.exclude_regex, 'max_bag_size': int(args.max_bag_size),
+        'max_bag_duration': float(args.max_bag_duration),
+    }  # fmt: skip
 
 
 def default_bag_dir(name: str) -> Path:
@@ -141,6 +186,7 @@ def run_graph(
     timeout: float = 5.0,
     network: bool = False,
     progress: bool = False,
+    recording: dict[str, object] | None = None,
 ) -> GraphRun:
     """Run a scenario through the graph (recording into ``bag`` unless None)."""
     scenario = load_scenario(scenario_ref)
@@ -162,7 +208,7 @@ def run_graph(
         recorder = None
         if bag is not None:
             bag.parent.mkdir(parents=True, exist_ok=True)
-            recorder = {'output': str(bag.resolve()), 'overwrite': overwrite}
+            recorder = {'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {})}
         nodes = graph_nodes(
             params, chassis, str(Path(scenario.source).resolve()), recorder=recorder
         )
@@ -199,6 +245,7 @@ def main(args: argparse.Namespace) -> int:
         args.timeout,
         args.network,
         progress=not args.quiet,
+        recording=recorder_parameters(bag, args) if bag is not None else None,
     )
     where = f', bag {bag}' if bag is not None else ''
     print(

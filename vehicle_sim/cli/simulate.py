@@ -6,12 +6,12 @@ Example: vehicle-sim simulate ex4_braking --csv out/ex4_braking.csv
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 
 from scenario_player.scenario import load_scenario
 
 from ..runner import run
+from ..studies import time_to_distance
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,13 +39,12 @@ def main(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - start
     if args.csv:
         result.to_csv(args.csv)
-    final = result.data[-1]
     cols = result.columns
+    t100 = time_to_distance(result)
+    reach = f'; 100 m after {t100:.3f} s' if t100 is not None else ''
     print(
         f'{scenario.name}: {scenario.duration:g} s sim in {wall:.3f} s wall '
         f'(real-time factor {scenario.duration / wall:.0f}); final u = {cols["u"][-1]:.3f} m/s, '
-        f'r = {cols["r"][-1]:.4f} rad/s' + (f'; wrote {args.csv}' if args.csv else ''),
-        file=sys.stdout,
+        f'r = {cols["r"][-1]:.4f} rad/s{reach}' + (f'; wrote {args.csv}' if args.csv else '')
     )
-    del final
     return 0

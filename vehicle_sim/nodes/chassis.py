@@ -180,8 +180,12 @@ class ChassisNode(Node):
     def _wait(self, done, what: str, topic: str, node_name: str, first: bool) -> None:
         limit = self.startup_timeout if first else self.timeout
         if not self.inbox.poll_until(done, limit):
-            alive = [i.node_name for i in self.get_publishers_info_by_topic(topic)]
-            state = f'publisher(s) alive: {", ".join(alive)}' if alive else 'no publisher alive'
+            matched = [i.node_name for i in self.get_publishers_info_by_topic(topic)]
+            state = (
+                f'still matched to {", ".join(matched)}: hung, or died before DDS noticed'
+                if matched
+                else 'no publisher left on the topic'
+            )
             raise TimeoutError(
                 f'no {what} from node {node_name!r} on {topic} within {limit:g} s ({state})'
             )
@@ -257,7 +261,7 @@ class ChassisNode(Node):
                     f'progress to step {k - self.window}',
                     topics.RECORDER_PROGRESS,
                     'recorder',
-                    k == 0,
+                    self.progress < 0,  # until the first report: the recorder may be starting
                 )
             if self.report_progress and k % 250 == 0:
                 print(f'progress {k * dt:.3f}', flush=True)

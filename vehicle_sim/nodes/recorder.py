@@ -75,6 +75,7 @@ class RecorderConfig:
     max_bag_size: int = 0
     max_bag_duration_s: float = 0.0
     overwrite: bool = False
+    expect_per_step_topics: bool = False
 
 
 def _defaults() -> dict[str, Any]:
@@ -87,6 +88,7 @@ def _defaults() -> dict[str, Any]:
         'max_bag_size': 0,
         'max_bag_duration': 0.0,
         'overwrite': False,
+        'expect_per_step_topics': False,
     }
 
 
@@ -99,6 +101,8 @@ _DESCRIPTIONS = {
     'max_bag_size': 'split to a new .mcap file at this size [bytes]; 0: never',
     'max_bag_duration': 'split to a new .mcap file after this much sim time [s]; 0: never',
     'overwrite': 'replace an existing bag directory instead of refusing',
+    'expect_per_step_topics': 'report no progress before every recorded per-step topic of the '
+    'graph (topics.PER_STEP_TOPICS) delivered its first message (set by the launcher)',
 }
 
 
@@ -153,6 +157,11 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
     overwrite = merged['overwrite']
     if not isinstance(overwrite, bool):
         raise ParameterError(f'parameter overwrite: {overwrite!r}, must be true or false')
+    expect = merged['expect_per_step_topics']
+    if not isinstance(expect, bool):
+        raise ParameterError(
+            f'parameter expect_per_step_topics: {expect!r}, must be true or false'
+        )
     return RecorderConfig(
         output=output,
         topics=selected,
@@ -160,6 +169,7 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
         max_bag_size=size,
         max_bag_duration_s=float(duration),
         overwrite=overwrite,
+        expect_per_step_topics=expect,
     )
 
 
@@ -176,7 +186,7 @@ def stamp_ns(data: bytes) -> int:
 
 
 class _Channel:
-    __slots__ = ('spec', 'subscription', 'msg_type', 'kind', 'latest_ns', 'has_publisher')
+    __slots__ = ('spec', 'subscription', 'msg_type', 'kind', 'latest_ns', 'has_publisher', 'seen')
 
     def __init__(self, spec: graph.TopicSpec, subscription: Any, kind: str | None) -> None:
         self.spec = spec
@@ -185,6 +195,7 @@ class _Channel:
         self.kind = kind
         self.latest_ns: int | None = None
         self.has_publisher = False
+        self.seen = False
 
 
 class Recorder(Node):
@@ -225,6 +236,13 @@ class Recorder(Node):
             raise
         self._by_pointer = {c.subscription.handle.pointer: c for c in self._channels}
         self._tracked = [c for c in self._channels if c.kind is not None]
+        # In a graph run the per-step topics must all be matched before the chassis may rely on
+        # the progress: a topic discovered late would otherwise miss its first messages.
+        self._required = (
+            [c for c in self._channels if c.spec.name in graph.PER_STEP_TOPICS]
+            if self.config.expect_per_step_topics
+            else []
+        )
         self._clock_ns = 0
         self._progress_ns: int | None = None
         self._last_progress_wall = 0.0
@@ -300,6 +318,8 @@ class Recorder(Node):
             self._since_progress += 1
             if self._since_progress >= PROGRESS_EVERY:
                 self._publish_progress(force=False)
+        if count:
+            channel.seen = True
         self.messages_written += count
         return count
 
@@ -316,6 +336,8 @@ class Recorder(Node):
 
     def progress_ns(self) -> int | None:
         """Sim time [ns] up to which every live per-step topic is written (None: not yet)."""
+        if not all(c.seen for c in self._required):
+            return None
         live = [c for c in self._tracked if c.has_publisher or c.latest_ns is not None]
         if not live or any(c.latest_ns is None for c in live):
             return None
