@@ -2,7 +2,8 @@
 
 ``./vsim python benchmarks/bench_graph.py [--runs N]`` runs, in one go: the two-process
 rclpy ping-pong (benchmarks/pingpong.py), then ex4_step_steer_small (10 s at 1 ms, rate 0)
-through the full graph without and with the recorder. It prints steps per second, the
+through the full graph without and with the recorder, and `vehicle-sim analyse` on each
+recorded 10 s bag. It prints steps per second, the
 real-time factor of the stepping loop (the chassis' own clock, start-up excluded) and of the
 whole run, and the ratio of one lockstep step to one round trip. Discovery stays on loopback.
 """
@@ -10,11 +11,14 @@ whole run, and the ratio of one lockstep step to one round trip. Discovery stays
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import os
 import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from vehicle_sim.cli.run import run_graph
@@ -39,11 +43,15 @@ def main() -> None:
     print(out.strip())
     median_rt_us = float(out.split('median')[1].split()[0])
 
+    analysis: list[float] = []
     for label, record in (('graph, no recorder', False), ('graph + recorder', True)):
         loops, walls, steps = [], [], 0
         for _ in range(args.runs):
             with tempfile.TemporaryDirectory() as tmp:
-                res = run_graph(args.scenario, bag=Path(tmp) / 'bag' if record else None)
+                bag = Path(tmp) / 'bag' if record else None
+                res = run_graph(args.scenario, bag=bag)
+                if bag is not None:
+                    analysis.append(analyse(bag, Path(tmp) / 'analysis'))
             loops.append(res.loop_wall_s)
             walls.append(res.wall_s)
             steps = res.steps
@@ -56,6 +64,22 @@ def main() -> None:
             f'{statistics.median(walls):.2f} s; step / round trip = {step_us:.0f} / '
             f'{median_rt_us:.0f} us = {step_us / median_rt_us:.2f}'
         )
+    print(
+        f'analysis of the 10 s bag (read + resample + metrics + 12 PNGs): best '
+        f'{min(analysis):.2f} s, median {statistics.median(analysis):.2f} s'
+    )
+
+
+def analyse(bag: Path, out: Path) -> float:
+    """Wall seconds `vehicle-sim analyse BAG --out OUT` takes, in-process."""
+    from vehicle_sim.cli.main import main as cli
+
+    start = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()):
+        code = cli(['analyse', str(bag), '--out', str(out)])
+    if code != 0:
+        raise SystemExit(f'analyse failed with exit code {code}')
+    return time.perf_counter() - start
 
 
 if __name__ == '__main__':

@@ -13,8 +13,12 @@ import subprocess
 import sys
 import time
 
-import rclpy
-from rclpy.node import Node
+# Network rule: loopback discovery and a private domain, set before rclpy reads them.
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
+
+import rclpy  # noqa: E402
+from rclpy.node import Node  # noqa: E402
 from std_msgs.msg import Float64
 
 from vehicle_sim.nodes.lockstep import RawInbox
@@ -39,7 +43,6 @@ def echo() -> None:
 
 def round_trips(n: int) -> list[float]:
     env = dict(os.environ)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     child = subprocess.Popen([sys.executable, __file__, '--echo'], env=env)
     rclpy.init()
     node = Node('ping')

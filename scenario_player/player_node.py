@@ -13,15 +13,14 @@ from __future__ import annotations
 
 import sys
 
-import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
 from vehicle_sim import topics
-from vehicle_sim.errors import ParameterError, ScenarioError
+from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes import messages
-from vehicle_sim.nodes.lockstep import RawInbox, Shutdown, step_of_stamp
+from vehicle_sim.nodes.lockstep import RawInbox, run_node, step_of_stamp
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.qos import GRAPH_QOS
 
@@ -66,21 +65,7 @@ class PlayerNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlayerNode()
-        return node.run()
-    except (ParameterError, ScenarioError) as err:
-        print(f'error: player: {err}', file=sys.stderr)
-        return 2
-    except (Shutdown, KeyboardInterrupt):
-        return 0
-    finally:
-        if node is not None:
-            node.inbox.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node('player', PlayerNode, args)
 
 
 if __name__ == '__main__':

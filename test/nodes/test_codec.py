@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 
 from vehicle_sim.nodes import messages
-from vehicle_sim.nodes.codec import FixedCodec
+from vehicle_sim.nodes.codec import FixedCodec, _get, _set
 
 FLOATS = st.floats(allow_nan=False, allow_infinity=False)
 SECONDS = st.integers(0, 2**31 - 1)
@@ -71,27 +71,6 @@ CODECS: dict[str, tuple[str, tuple[str, ...], tuple[Callable[[Any, str], None], 
 def _codec(name: str) -> FixedCodec:
     factory, args, _ = CODECS[name]
     return getattr(messages, factory)(*args)
-
-
-def _get(msg: Any, path: str) -> Any:
-    obj = msg
-    for part in path.split('.'):
-        if part.endswith(']'):
-            name, index = part[:-1].split('[')
-            obj = getattr(obj, name)[int(index)]
-        else:
-            obj = getattr(obj, part)
-    return obj
-
-
-def _set(msg: Any, path: str, value: Any) -> None:
-    head, _, last = path.rpartition('.')
-    obj = _get(msg, head) if head else msg
-    if last.endswith(']'):
-        name, index = last[:-1].split('[')
-        getattr(obj, name)[int(index)] = value
-    else:
-        setattr(obj, last, value)
 
 
 def _strategy(field: str) -> st.SearchStrategy[Any]:

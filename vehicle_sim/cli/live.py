@@ -41,18 +41,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help='stop after this much sim time [s] (default: run until Ctrl-C)',
     )
     parser.add_argument('--bag', metavar='DIR', help='record into this bag directory')
-    parser.add_argument('--overwrite', action='store_true', help='replace an existing bag DIR')
-    parser.add_argument(
-        '--timeout',
-        type=float,
-        default=5.0,
-        help='seconds a node may take to answer one step before the run fails',
-    )
-    parser.add_argument(
-        '--network',
-        action='store_true',
-        help='opt in to network-wide DDS discovery (default: this machine only)',
-    )
     add_recording_arguments(parser)
 
 

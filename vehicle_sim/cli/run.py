@@ -44,7 +44,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)
-    parser.add_argument('--overwrite', action='store_true', help='replace an existing bag DIR')
+    parser.add_argument('--quiet', action='store_true', help='no progress bar')
+
+
+def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
+    """Graph and recorder options shared by `run` and `live`."""
     parser.add_argument(
         '--timeout',
         type=float,
@@ -56,12 +60,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action='store_true',
         help='opt in to network-wide DDS discovery (default: this machine only)',
     )
-    parser.add_argument('--quiet', action='store_true', help='no progress bar')
-
-
-def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
-    """Recorder options shared by `run` and `live`."""
     group = parser.add_argument_group('recording')
+    group.add_argument('--overwrite', action='store_true', help='replace an existing bag DIR')
     group.add_argument(
         '--compression',
         choices=('zstd', 'lz4', 'none'),

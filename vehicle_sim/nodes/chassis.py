@@ -15,7 +15,6 @@ import math
 import sys
 import time
 
-import rclpy
 from geometry_msgs.msg import AccelStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -23,12 +22,11 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
-from ..errors import ParameterError
 from ..physics.chassis import ChassisState, Commands, axle_inputs, chassis_step
 from ..physics.tyre_types import TyreForces
 from ..qos import COMMAND_QOS, GRAPH_QOS
 from . import messages
-from .lockstep import RawInbox, Shutdown, Throttle, stamp_of_step, step_of_stamp
+from .lockstep import EXIT_OK, RawInbox, Throttle, run_node, stamp_of_step, step_of_stamp
 from .ros_params import check, declare, declare_vehicle
 
 NODE_PARAMS = {
@@ -46,8 +44,6 @@ NODE_PARAMS = {
     'max_brake_torque': (20000.0, 'largest accepted brake torque command [N m]'),
     'report_progress': (False, 'print "progress <sim time>" lines on stdout (for launchers)'),
 }
-
-EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
 
 
 class ChassisNode(Node):
@@ -285,26 +281,7 @@ class ChassisNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ChassisNode()
-        return node.run()
-    except ParameterError as err:
-        print(f'error: chassis: invalid parameters: {err}', file=sys.stderr)
-        return EXIT_BAD_PARAMS
-    except TimeoutError as err:
-        if node is not None:
-            node.get_logger().error(str(err))
-        print(f'error: chassis: {err}', file=sys.stderr)
-        return EXIT_FAILED
-    except (Shutdown, KeyboardInterrupt):
-        return EXIT_OK
-    finally:
-        if node is not None:
-            node.inbox.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node('chassis', ChassisNode, args)
 
 
 if __name__ == '__main__':

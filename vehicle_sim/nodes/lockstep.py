@@ -9,18 +9,53 @@ rclpy's signal guard condition.
 from __future__ import annotations
 
 import contextlib
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
 
+import rclpy
 from rclpy._rclpy_pybind11 import WaitSet
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerGuardCondition
 
+from ..errors import VehicleSimError
+
 
 class Shutdown(Exception):
     """The context was shut down (SIGINT, SIGTERM or rclpy.shutdown)."""
+
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
+
+
+def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> int:
+    """The Jazzy ``main()`` pattern for a node with an ``inbox`` and a ``run() -> int``.
+
+    Exit codes: 0 after a finished run or a shutdown signal, 1 when a peer did not answer
+    (TimeoutError, logged by the node), 2 for invalid parameters or scenario files.
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = factory()
+        return node.run()
+    except VehicleSimError as err:
+        print(f'error: {label}: {err}', file=sys.stderr)
+        return EXIT_BAD_PARAMS
+    except TimeoutError as err:
+        if node is not None:
+            node.get_logger().error(str(err))
+        print(f'error: {label}: {err}', file=sys.stderr)
+        return EXIT_FAILED
+    except (Shutdown, KeyboardInterrupt):
+        return EXIT_OK
+    finally:
+        if node is not None:
+            node.inbox.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
 
 
 def stamp_of_step(k: int, dt_ns: int) -> tuple[int, int]:

@@ -12,19 +12,17 @@ from __future__ import annotations
 
 import sys
 
-import rclpy
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from .. import topics
-from ..errors import ParameterError
 from ..params import TYRE_MODELS
 from ..physics.wheel import AxleInput
 from ..qos import GRAPH_QOS
 from . import messages
-from .lockstep import RawInbox, Shutdown, stamp_of_step
+from .lockstep import RawInbox, run_node, stamp_of_step
 from .ros_params import check, declare, declare_vehicle
 
 NODE_PARAMS = {
@@ -92,21 +90,7 @@ class TyreNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = TyreNode()
-        return node.run()
-    except ParameterError as err:
-        print(f'error: tyre: invalid parameters: {err}', file=sys.stderr)
-        return 2
-    except (Shutdown, KeyboardInterrupt):
-        return 0
-    finally:
-        if node is not None:
-            node.inbox.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node('tyre', TyreNode, args)
 
 
 if __name__ == '__main__':

@@ -10,12 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from vehicle_sim.physics.magic_formula import (
-    check_range,
-    clamp_inputs,
-    force_slip_angle,
-    practical_slip,
-)
+from vehicle_sim.physics.magic_formula import check_range, slip_state
 from vehicle_sim.physics.tyre_types import TyreForces
 
 
@@ -62,12 +57,11 @@ class LinearTyre:
     def evaluate(self, vx: float, vsy: float, fz: float, omega: float) -> TyreForces:
         """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s]."""
         p = self.params
-        vx, vsy, fz, omega_r = clamp_inputs(vx, vsy, fz, omega, self.radius)
-        kappa, dkappa_dvr = practical_slip(vx, omega_r, p.v_eps)
-        alpha_report = math.atan2(-vsy, vx)
+        fz, kappa, dkappa_dvr, alpha_report, alpha = slip_state(
+            vx, vsy, fz, omega, self.radius, p.v_eps
+        )
         if not fz > 0.0:
             return TyreForces(0.0, 0.0, 0.0, kappa, alpha_report, 0.0)
-        alpha = force_slip_angle(vx, vsy)
         fx = p.c_kappa * kappa
         fy = p.c_alpha * alpha
         dfx_domega = p.c_kappa * dkappa_dvr * self.radius

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -212,6 +213,25 @@ def clamp_inputs(
     )
 
 
+class SlipState(NamedTuple):
+    """Slip quantities shared by the slip-based tyres (Magic Formula, linear)."""
+
+    fz: float  # clamped load [N]
+    kappa: float  # practical slip [-]
+    dkappa_dvr: float  # d kappa / d V_r [s/m]
+    alpha_report: float  # atan2(-Vsy, Vx) [rad], what the tyre reports
+    alpha: float  # slip angle for the force, atan2(-Vsy, |Vx|) [rad]
+
+
+def slip_state(
+    vx: float, vsy: float, fz: float, omega: float, radius: float, v_eps: float
+) -> SlipState:
+    """Clamp the inputs and compute both slips from wheel-frame velocity and wheel speed."""
+    vx, vsy, fz, omega_r = clamp_inputs(vx, vsy, fz, omega, radius)
+    kappa, dkappa_dvr = practical_slip(vx, omega_r, v_eps)
+    return SlipState(fz, kappa, dkappa_dvr, math.atan2(-vsy, vx), force_slip_angle(vx, vsy))
+
+
 class MagicFormulaTyre:
     """Magic Formula tyre (:class:`~vehicle_sim.physics.tyre_types.TyreModel`).
 
@@ -254,12 +274,11 @@ class MagicFormulaTyre:
     def evaluate(self, vx: float, vsy: float, fz: float, omega: float) -> TyreForces:
         """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s]."""
         p = self.params
-        vx, vsy, fz, omega_r = clamp_inputs(vx, vsy, fz, omega, self.radius)
-        kappa, dkappa_dvr = practical_slip(vx, omega_r, p.v_eps)
-        alpha_report = math.atan2(-vsy, vx)
+        fz, kappa, dkappa_dvr, alpha_report, alpha = slip_state(
+            vx, vsy, fz, omega, self.radius, p.v_eps
+        )
         if not fz > 0.0:
             return TyreForces(0.0, 0.0, 0.0, kappa, alpha_report, 0.0)
-        alpha = force_slip_angle(vx, vsy)
         s = math.hypot(kappa, alpha)
         gx, dfx0 = self._x_curve(s)
         gy = self._y_ratio(s)
