@@ -10,20 +10,17 @@ from __future__ import annotations
 
 import csv
 import importlib
-import json
 import math
-import re
-import struct
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
-import yaml
 from numpy.typing import ArrayLike, NDArray
 
 from vehicle_sim import topics
+from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.errors import BagError
 
 FloatArray = NDArray[np.float64]
@@ -45,26 +42,9 @@ UNITS: dict[str, str] = {
         ('fz', 'N'), ('mz', 'N m'))},
 }  # fmt: skip
 
-# The seeking reader copes with a missing summary by a linear scan; what is left to go wrong in
-# a damaged file surfaces as one of these.
-_MCAP_READ_ERRORS: tuple[type[BaseException], ...] = (
-    OSError,
-    EOFError,
-    ValueError,
-    KeyError,
-    IndexError,
-    struct.error,
-    UnicodeDecodeError,
-)
 _PROGRESS_AFTER_S = 2.0
 _PROGRESS_MANY_MESSAGES = 200_000
 _PROGRESS_EVERY_S = 0.5
-
-
-def _mcap_errors() -> tuple[type[BaseException], ...]:
-    from mcap.exceptions import McapError
-
-    return (McapError, *_MCAP_READ_ERRORS)
 
 
 class TimeSeries(Mapping[str, FloatArray]):
@@ -213,94 +193,66 @@ class TimeSeries(Mapping[str, FloatArray]):
         """Read the graph topics of a rosbag2 MCAP bag into the runner's columns.
 
         ``bag_dir`` is the bag directory (every ``*.mcap`` in it, in split order, with or
-        without ``metadata.yaml``) or one ``.mcap`` file. Sample time = header stamp [s]. Topics
-        are aligned on the odometry stamps; topics stamped differently are interpolated onto
-        them over the span all topics cover. ``progress`` receives a status line when the read
-        takes longer than ~2 s or the bag is large.
+        without ``metadata.yaml``) or one ``.mcap`` file, read by
+        :class:`vehicle_sim.bag.reader.BagReader`. Sample time = header stamp [s]. Topics are
+        aligned on the odometry stamps; topics stamped differently are interpolated onto them
+        over the span all topics cover. ``progress`` receives a status line when the read takes
+        longer than ~2 s or the bag is large.
         """
         bag_path = Path(bag_dir)
-        files = _mcap_files(bag_path)
-        streams = _read_topics(files, bag_path, progress)
+        streams = _read_topics(_open_bag(bag_path), progress)
         missing = [topic for topic in _EXTRACTORS if topic not in streams]
         if missing:
             raise BagError(
                 f'{bag_path}: missing required topics {missing} '
                 f'(found {sorted(streams) or "none"})'
             )
-        decoded: dict[str, tuple[FloatArray, dict[str, FloatArray]]] = {}
-        for topic, (type_name, stamps, payloads, file) in streams.items():
-            if topic in _EXTRACTORS:
-                decoded[topic] = _decode(topic, type_name, stamps, payloads, file)
+        decoded = {
+            topic: _decode(topic, type_name, payloads, file)
+            for topic, (type_name, payloads, file) in streams.items()
+        }
         return cls(_align(decoded, bag_path), str(bag_path))
 
     def to_bag(self, bag_dir: str | Path) -> Path:
         """Write the runner columns as the graph's topics to a new rosbag2 MCAP directory.
 
-        One message per topic and row, header stamp = log time = ``t``. Requires rclpy's
-        serialization (no Context needed). Returns the ``.mcap`` path.
+        One message per topic and row, header stamp = log time = ``t``, written uncompressed by
+        :class:`vehicle_sim.bag.writer.BagWriter`. Requires rclpy's serialization (no Context
+        needed). Returns the ``.mcap`` path.
         """
-        from mcap.writer import CompressionType, Writer
         from rclpy.serialization import serialize_message
 
+        from vehicle_sim.bag.writer import BagWriter
+
         self.require(COLUMNS)
-        bag_path = Path(bag_dir)
-        try:
-            bag_path.mkdir(parents=True, exist_ok=False)
-        except OSError as err:
-            raise BagError(f'{bag_path}: cannot create bag directory: {err}') from err
-        mcap_path = bag_path / f'{bag_path.name}_0.mcap'
         stamps_ns = np.rint(self.t * 1e9).astype(np.int64)
         builders = _message_builders(self)
-        counts = dict.fromkeys(builders, 0)
-        try:
-            with mcap_path.open('wb') as handle:
-                writer = Writer(handle, compression=CompressionType.NONE)
-                writer.start(profile='ros2', library='vehicle_sim')
-                channels: dict[str, int] = {}
-                for topic, (type_name, _msg, _fill) in builders.items():
-                    schema = writer.register_schema(
-                        type_name, 'ros2msg', _message_definition(type_name).encode()
-                    )
-                    channels[topic] = writer.register_channel(
-                        topic, 'cdr', schema,
-                        {'offered_qos_profiles': '', 'topic_type_hash': _type_hash(type_name)},
-                    )  # fmt: skip
-                for row, stamp in enumerate(stamps_ns.tolist()):
-                    for topic, (_type_name, msg, fill) in builders.items():
-                        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10**9)
-                        fill(msg, row)
-                        writer.add_message(
-                            channels[topic], stamp, serialize_message(msg), stamp, counts[topic]
-                        )
-                        counts[topic] += 1
-                writer.finish()
-        except OSError as err:
-            raise BagError(f'{mcap_path}: cannot write bag: {err}') from err
-        _write_metadata(bag_path, mcap_path, builders, counts, stamps_ns)
-        return mcap_path
+        with BagWriter(bag_dir, compression='none') as writer:
+            for topic, (type_name, _msg, _fill) in builders.items():
+                writer.add_topic(topic, type_name)
+            for row, stamp in enumerate(stamps_ns.tolist()):
+                for topic, (_type_name, msg, fill) in builders.items():
+                    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10**9)
+                    fill(msg, row)
+                    writer.write(topic, stamp, serialize_message(msg))
+        return writer.files[0]
 
 
 # ------------------------------------------------------------------------- reading
 
 
-def _split_index(path: Path) -> tuple[int, str]:
-    match = re.search(r'_(\d+)\.mcap$', path.name)
-    return (int(match.group(1)) if match else -1, path.name)
-
-
-def _mcap_files(bag_path: Path) -> list[Path]:
-    if bag_path.is_file():
-        if bag_path.suffix != '.mcap':
-            raise BagError(f'{bag_path}: not a bag; expected a rosbag2 directory or a .mcap file')
-        return [bag_path]
-    if not bag_path.is_dir():
+def _open_bag(bag_path: Path) -> BagReader:
+    """A reader of ``bag_path``, checked to be a ``.mcap`` file or a directory holding some."""
+    if bag_path.is_file() and bag_path.suffix != '.mcap':
+        raise BagError(f'{bag_path}: not a bag; expected a rosbag2 directory or a .mcap file')
+    if not bag_path.exists():
         raise BagError(f'{bag_path}: no such bag directory')
-    files = sorted(bag_path.glob('*.mcap'), key=_split_index)
-    if not files:
+    # checked before BagReader parses metadata.yaml, so a stray one is not the reported error
+    if bag_path.is_dir() and not any(bag_path.glob('*.mcap')):
         has_metadata = (bag_path / 'metadata.yaml').exists()
         hint = ' (metadata.yaml without .mcap files)' if has_metadata else ''
         raise BagError(f'{bag_path}: not a rosbag2 MCAP bag: no .mcap files{hint}')
-    return files
+    return BagReader(bag_path)
 
 
 class _Progress:
@@ -332,69 +284,36 @@ class _Progress:
             self.stream.flush()
 
 
-_Stream = tuple[str, list[int], list[bytes], Path]
+_Stream = tuple[str, list[bytes], Path]
 
 
-def _read_topics(files: list[Path], bag_path: Path, progress: TextIO | None) -> dict[str, _Stream]:
-    """Raw (type, log times [ns], CDR payloads, first file) per topic over all split files."""
-    from mcap.reader import make_reader
+def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Stream]:
+    """Raw (type, CDR payloads, first file) per required topic over all split files.
 
-    errors = _mcap_errors()
+    A file that ends early (crash while recording) is an error: its last chunks are lost.
+    """
+    info = reader.metadata
+    total = sum(t.message_count for t in info.topics if t.name in _EXTRACTORS) if info else 0
+    meter = _Progress(progress, total)
     streams: dict[str, _Stream] = {}
-    readers = []
-    total = 0
-    try:
-        handles = [file.open('rb') for file in files]
-    except OSError as err:
-        raise BagError(f'{bag_path}: cannot open bag file: {err}') from err
-    try:
-        for file, handle in zip(files, handles, strict=True):
-            try:
-                reader = make_reader(handle)
-                summary = reader.get_summary()
-            except errors as err:
-                raise BagError(
-                    f'{file}: not a readable MCAP file, truncated or corrupt '
-                    f'({_describe(err)}); a recording that was interrupted may need recovery'
-                ) from err
-            if summary is not None and summary.statistics is not None:
-                total += summary.statistics.message_count
-            readers.append((file, reader))
-        meter = _Progress(progress, total)
-        done = 0
-        for file, reader in readers:
-            try:
-                for schema, channel, message in reader.iter_messages(log_time_order=False):
-                    if channel.topic not in _EXTRACTORS:
-                        continue
-                    if channel.message_encoding != 'cdr':
-                        raise BagError(
-                            f'{file}: topic {channel.topic} has message encoding '
-                            f'{channel.message_encoding!r}; expected cdr'
-                        )
-                    entry = streams.get(channel.topic)
-                    if entry is None:
-                        type_name = schema.name if schema is not None else ''
-                        entry = streams[channel.topic] = (type_name, [], [], file)
-                    entry[1].append(message.log_time)
-                    entry[2].append(message.data)
-                    done += 1
-                    meter.update(done)
-            except errors as err:
-                raise BagError(
-                    f'{file}: truncated or corrupt MCAP file ({_describe(err)}); '
-                    'a recording that was interrupted may need recovery'
-                ) from err
-        meter.close(done)
-    finally:
-        for handle in handles:
-            handle.close()
+    done = 0
+    with reader:
+        for topic, type_name, _log_time, data in reader.messages(_EXTRACTORS):
+            entry = streams.get(topic)
+            if entry is None:
+                entry = streams[topic] = (type_name, [], reader.scans[-1].path)
+            entry[1].append(data)
+            done += 1
+            meter.update(done)
+    meter.close(done)
+    if reader.truncated:
+        scan = next(s for s in reader.scans if s.path == reader.truncated[0])
+        bag_dir = reader.path if reader.path.is_dir() else reader.path.parent
+        raise BagError(
+            f'{scan.path}: truncated MCAP file ({scan.error}); the recording was interrupted; '
+            f'run `vehicle-sim bag recover {bag_dir}` to make the bag readable'
+        )
     return streams
-
-
-def _describe(err: BaseException) -> str:
-    text = str(err)
-    return f'{type(err).__name__}: {text}' if text else type(err).__name__
 
 
 def _get_message(type_name: str) -> Any:
@@ -459,7 +378,7 @@ _EXTRACTORS: dict[str, _Extractor] = {
 
 
 def _decode(
-    topic: str, type_name: str, log_times: list[int], payloads: list[bytes], file: Path
+    topic: str, type_name: str, payloads: list[bytes], file: Path
 ) -> tuple[FloatArray, dict[str, FloatArray]]:
     """Header stamps [s] and columns of one topic, sorted by stamp, duplicates keep the last."""
     from rclpy.serialization import deserialize_message
@@ -480,7 +399,6 @@ def _decode(
         stamp = msg.header.stamp
         stamps[i] = stamp.sec + stamp.nanosec * 1e-9
         rows[i] = extract(msg)
-    del log_times  # header stamps are authoritative; log time only orders the file
     order = np.argsort(stamps, kind='stable')
     stamps, rows = stamps[order], rows[order]
     # keep the last of equal stamps: a republished step supersedes the first
@@ -567,116 +485,6 @@ def _message_builders(ts: TimeSeries) -> dict[str, tuple[str, Any, Callable[[Any
             msg.header.frame_id = 'odom' if topic == topics.ODOMETRY else ''
         builders[topic] = (type_name, msg, fill)
     return builders
-
-
-def _share_file(type_name: str, suffix: str) -> Path:
-    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-
-    package, _, name = type_name.partition('/msg/')
-    try:
-        return Path(get_package_share_directory(package)) / 'msg' / f'{name}{suffix}'
-    except PackageNotFoundError as err:
-        raise BagError(f'message package {package} not found for {type_name}: {err}') from err
-
-
-_PRIMITIVES = frozenset(
-    'bool byte char float32 float64 int8 uint8 int16 uint16 int32 uint32 int64 uint64 '
-    'string wstring'.split()
-)
-
-
-def _message_definition(type_name: str) -> str:
-    """rosbag2's ``ros2msg`` schema text: the .msg, then each nested type after a separator."""
-    seen: list[str] = []
-    texts: dict[str, str] = {}
-    pending = [type_name]
-    while pending:
-        current = pending.pop(0)
-        if current in texts:
-            continue
-        path = _share_file(current, '.msg')
-        try:
-            text = path.read_text()
-        except OSError as err:
-            raise BagError(f'{path}: cannot read message definition of {current}: {err}') from err
-        texts[current] = text
-        seen.append(current)
-        package = current.partition('/')[0]
-        for line in text.splitlines():
-            field = line.split('#', 1)[0].split()
-            if len(field) < 2 or '=' in field[1] or '=' in field[0]:
-                continue
-            base = re.sub(r'(<=\d+)|\[.*\]$', '', field[0])
-            if base in _PRIMITIVES or not base:
-                continue
-            pkg, _, name = base.rpartition('/')
-            pending.append(f'{pkg or package}/msg/{name}')
-    parts = [texts[type_name].rstrip('\n')]
-    for current in seen[1:]:
-        short = current.replace('/msg/', '/')
-        parts.append(f'{"=" * 80}\nMSG: {short}\n{texts[current].rstrip(chr(10))}')
-    return '\n'.join(parts) + '\n'
-
-
-def _type_hash(type_name: str) -> str:
-    try:
-        data = json.loads(_share_file(type_name, '.json').read_text())
-    except (OSError, ValueError):
-        return ''  # the hash is informational for other tools; the reader does not need it
-    for entry in data.get('type_hashes', []):
-        if entry.get('type_name') == type_name:
-            return str(entry.get('hash_string', ''))
-    return ''
-
-
-def _write_metadata(
-    bag_path: Path,
-    mcap_path: Path,
-    builders: Mapping[str, tuple[str, Any, Any]],
-    counts: Mapping[str, int],
-    stamps_ns: NDArray[np.int64],
-) -> None:
-    start, duration = int(stamps_ns[0]), int(stamps_ns[-1] - stamps_ns[0])
-    total = sum(counts.values())
-    info = {
-        'rosbag2_bagfile_information': {
-            'version': 9,
-            'storage_identifier': 'mcap',
-            'duration': {'nanoseconds': duration},
-            'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': total,
-            'topics_with_message_count': [
-                {
-                    'topic_metadata': {
-                        'name': topic,
-                        'type': type_name,
-                        'serialization_format': 'cdr',
-                        'offered_qos_profiles': '',
-                        'type_description_hash': _type_hash(type_name),
-                    },
-                    'message_count': counts[topic],
-                }
-                for topic, (type_name, _m, _f) in builders.items()
-            ],
-            'compression_format': '',
-            'compression_mode': '',
-            'relative_file_paths': [mcap_path.name],
-            'files': [
-                {
-                    'path': mcap_path.name,
-                    'starting_time': {'nanoseconds_since_epoch': start},
-                    'duration': {'nanoseconds': duration},
-                    'message_count': total,
-                }
-            ],
-            'custom_data': {},
-            'ros_distro': 'jazzy',
-        }
-    }
-    try:
-        (bag_path / 'metadata.yaml').write_text(yaml.safe_dump(info, sort_keys=False))
-    except OSError as err:
-        raise BagError(f'{bag_path}: cannot write metadata.yaml: {err}') from err
 
 
 def synthetic(
