@@ -33,6 +33,7 @@ from typing import Any
 import yaml
 
 from vehicle_sim.errors import ParameterError, ScenarioError
+from vehicle_sim.params import VehicleParams, load_vehicle
 from vehicle_sim.physics.chassis import Commands
 
 CHANNELS = ('steering_angle', 'drive_torque', 'brake_torque')
@@ -122,10 +123,8 @@ class Scenario:
             out.append(current)
         return out
 
-    def load_vehicle(self):  # -> VehicleParams (import cycle kept out of module import)
+    def load_vehicle(self) -> VehicleParams:
         """The scenario's validated vehicle parameters (preset plus overrides)."""
-        from vehicle_sim.params import load_vehicle
-
         try:
             return load_vehicle(self.vehicle, self.parameters)
         except ParameterError as err:
