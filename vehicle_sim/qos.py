@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from . import topics
+
 DEPTH = 1000
 
 GRAPH_QOS = QoSProfile(
@@ -27,11 +29,8 @@ COMMAND_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
-COMMAND_TOPICS = (
-    '/vehicle/cmd/steering_angle',
-    '/vehicle/cmd/drive_torque',
-    '/vehicle/cmd/brake_torque',
-)
+# Re-exported: the command topics are defined with the other names in topics.py.
+COMMAND_TOPICS = topics.COMMAND_TOPICS
 
 
 def subscription_qos(topic: str) -> QoSProfile:

@@ -13,6 +13,7 @@ CLOCK = '/clock'
 CMD_STEERING = '/vehicle/cmd/steering_angle'
 CMD_DRIVE = '/vehicle/cmd/drive_torque'
 CMD_BRAKE = '/vehicle/cmd/brake_torque'
+COMMAND_TOPICS = (CMD_STEERING, CMD_DRIVE, CMD_BRAKE)
 
 ODOMETRY = '/vehicle/odometry'
 ACCELERATION = '/vehicle/acceleration'
@@ -51,9 +52,9 @@ PER_STEP_TOPICS = (
     ACCELERATION,
     CMD_APPLIED,
     TYRE_INPUTS,
-    *(f'/vehicle/{w}_tyre/force' for w in WHEELS),
-    *(f'/vehicle/{w}_tyre/slip' for w in WHEELS),
-    *(f'/vehicle/{w}_wheel/joint_state' for w in WHEELS),
+    *(tyre_force(w) for w in WHEELS),
+    *(tyre_slip(w) for w in WHEELS),
+    *(wheel_joint_state(w) for w in WHEELS),
 )
 
 

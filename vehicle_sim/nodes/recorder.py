@@ -9,9 +9,11 @@ with one ``struct.unpack_from`` after the 4-byte CDR encapsulation header.
 Flow control: after writing, the recorder publishes on ``RECORDER_PROGRESS`` a
 ``rosgraph_msgs/Clock`` with the sim time up to which every *per-step* topic is written: the
 minimum, over the recorded self-stamped topics (stamped types and ``/clock``) that currently
-have a publisher, of the latest stamp written. It is published whenever it advances (checked
-at least every ``PROGRESS_EVERY`` messages) and every ``HEARTBEAT_S`` of wall time; nothing is
-published until each such topic delivered a first message. The chassis does not step more than
+have a publisher, of the latest stamp written. While messages keep arriving it is published
+when it has advanced by ``PROGRESS_MIN_ADVANCE_NS`` (checked at least every ``PROGRESS_EVERY``
+messages), as soon as the queues run dry, and every ``HEARTBEAT_S`` of wall time; nothing is
+published until each such topic delivered a first message, and with
+``expect_per_step_topics`` until every recorded topic of ``topics.PER_STEP_TOPICS`` did. The chassis does not step more than
 its window ahead of that time, so no history (``qos.DEPTH``) can overflow.
 
 Crash safety: SIGINT / SIGTERM drain what is queued, finalize the bag (MCAP summary and
