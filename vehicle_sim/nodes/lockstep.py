@@ -15,7 +15,7 @@ from collections.abc import Callable
 from typing import Any
 
 import rclpy
-from rclpy._rclpy_pybind11 import WaitSet
+from rclpy._rclpy_pybind11 import InvalidHandle, RCLError, WaitSet
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerGuardCondition
@@ -50,6 +50,12 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
         print(f'error: {label}: {err}', file=sys.stderr)
         return EXIT_FAILED
     except (Shutdown, KeyboardInterrupt):
+        return EXIT_OK
+    except (RCLError, InvalidHandle):
+        # rclpy's signal handler shuts the context down asynchronously, so a signal during
+        # start-up can make any rcl call fail; that is a shutdown, anything else is a fault.
+        if rclpy.ok():
+            raise
         return EXIT_OK
     finally:
         if node is not None:
@@ -99,16 +105,22 @@ class RawInbox:
 
     def poll(self, timeout_s: float | None) -> int:
         """Wait up to timeout_s (None = forever) and handle what arrived; returns the count."""
-        ws = self._wait_set
-        if ws is None:
-            ws = self._wait_set = self._build()
         if not self._node.context.ok():
             raise Shutdown
-        ws.clear_entities()
-        for handle, _, _ in self._handles:
-            ws.add_subscription(handle)
-        ws.add_guard_condition(self._guard.handle)
-        ws.wait(-1 if timeout_s is None else max(int(timeout_s * 1e9), 0))
+        try:
+            ws = self._wait_set
+            if ws is None:
+                ws = self._wait_set = self._build()
+            ws.clear_entities()
+            for handle, _, _ in self._handles:
+                ws.add_subscription(handle)
+            ws.add_guard_condition(self._guard.handle)
+            ws.wait(-1 if timeout_s is None else max(int(timeout_s * 1e9), 0))
+        except (RCLError, InvalidHandle) as err:
+            # A signal shut the context down between the check above and the wait.
+            if self._node.context.ok():
+                raise
+            raise Shutdown from err
         if not self._node.context.ok():
             raise Shutdown
         if ws.get_ready_entities('guard_condition'):

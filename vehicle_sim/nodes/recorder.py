@@ -13,8 +13,9 @@ have a publisher, of the latest stamp written. While messages keep arriving it i
 when it has advanced by ``PROGRESS_MIN_ADVANCE_NS`` (checked at least every ``PROGRESS_EVERY``
 messages), as soon as the queues run dry, and every ``HEARTBEAT_S`` of wall time; nothing is
 published until each such topic delivered a first message, and with
-``expect_per_step_topics`` until every recorded topic of ``topics.PER_STEP_TOPICS`` did. The chassis does not step more than
-its window ahead of that time, so no history (``qos.DEPTH``) can overflow.
+``expect_per_step_topics`` until every recorded topic of ``topics.PER_STEP_TOPICS`` did. The
+chassis does not step more than its window ahead of that time, so no history (``qos.DEPTH``)
+can overflow.
 
 Crash safety: SIGINT / SIGTERM drain what is queued, finalize the bag (MCAP summary and
 metadata.yaml) and exit 0. Against SIGKILL, metadata.yaml exists from the start and the MCAP

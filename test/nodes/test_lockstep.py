@@ -1,0 +1,72 @@
+"""RawInbox and run_node when a signal shuts the context down at an awkward moment."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.context import Context
+from rclpy.node import Node
+from std_msgs.msg import Float64
+
+from vehicle_sim.nodes import lockstep
+from vehicle_sim.nodes.lockstep import EXIT_OK, RawInbox, Shutdown, run_node
+
+
+@pytest.fixture
+def context() -> Iterator[Context]:
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        yield ctx
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+def test_poll_after_shutdown_raises_shutdown(context: Context) -> None:
+    node = Node('inbox_probe', context=context)
+    inbox = RawInbox(node)
+    inbox.subscribe(Float64, 'inbox_probe_topic', 10, lambda _data: None)
+    rclpy.shutdown(context=context)
+    # The wait set is built lazily on the first poll; building it on a dead context must
+    # report a shutdown, not an RCLError.
+    with pytest.raises(Shutdown):
+        inbox.poll(0.0)
+    inbox.close()
+    inbox.close()
+    node.destroy_node()
+
+
+class _FailsAfterShutdown:
+    """A node factory hit by a signal half-way: the context is gone, the next rcl call fails."""
+
+    def __init__(self) -> None:
+        rclpy.shutdown()
+        self.error = RCLError('the given context is not valid')
+        raise self.error
+
+
+class _FailsWhileRunning:
+    inbox = None
+
+    def __init__(self) -> None:
+        raise RCLError('a genuine rcl failure')
+
+
+def test_run_node_treats_rcl_error_after_shutdown_as_shutdown() -> None:
+    assert run_node('probe', _FailsAfterShutdown, []) == EXIT_OK
+    assert not rclpy.ok()
+
+
+def test_run_node_reraises_rcl_error_while_context_is_ok() -> None:
+    with pytest.raises(RCLError, match='genuine'):
+        run_node('probe', _FailsWhileRunning, [])
+    assert not rclpy.ok()
+
+
+@pytest.mark.parametrize('k', [0, 1, 999, 1000, 123_456_789])
+def test_stamp_round_trip(k: int) -> None:
+    dt_ns = 1_000_000
+    assert lockstep.step_of_stamp(*lockstep.stamp_of_step(k, dt_ns), dt_ns) == k
