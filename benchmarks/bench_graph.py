@@ -1,11 +1,13 @@
 """Full-graph benchmark: steps/s and real-time factor against the bare round trip.
 
 ``./vsim python benchmarks/bench_graph.py [--runs N]`` runs, in one go: the two-process
-rclpy ping-pong (benchmarks/pingpong.py), then ex4_step_steer_small (10 s at 1 ms, rate 0)
-through the full graph without and with the recorder, and `vehicle-sim analyse` on each
-recorded 10 s bag. It prints steps per second, the
-real-time factor of the stepping loop (the chassis' own clock, start-up excluded) and of the
-whole run, and the ratio of one lockstep step to one round trip. Discovery stays on loopback.
+rclpy ping-pong (benchmarks/pingpong.py); the lockstep floor (benchmarks/lockstep_floor.py:
+the bare exchange a step needs, one message to two processes and two answers, nothing else);
+then ex4_step_steer_small (10 s at 1 ms, rate 0) through the full graph without and with the
+recorder, and `vehicle-sim analyse` on each recorded 10 s bag. It prints steps per second,
+the real-time factor of the stepping loop (the chassis' own clock, start-up excluded) and of
+the whole run, and the ratio of one lockstep step to one round trip and to the floor.
+Discovery stays on loopback.
 """
 
 from __future__ import annotations
@@ -42,6 +44,14 @@ def main() -> None:
     ).stdout
     print(out.strip())
     median_rt_us = float(out.split('median')[1].split()[0])
+    out = subprocess.run(
+        [sys.executable, str(HERE / 'lockstep_floor.py'), '--echoes', '2'],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    floor_us = float(out.split('median')[1].split()[0])
+    print(f'{out.strip()} = {floor_us / median_rt_us:.2f} round trips')
 
     analysis: list[float] = []
     for label, record in (('graph, no recorder', False), ('graph + recorder', True)):
@@ -62,7 +72,8 @@ def main() -> None:
             f'{steps / best:.0f} steps/s, real-time factor {res.sim_s / best:.2f} '
             f'(median {res.sim_s / med:.2f}); whole run incl. start-up median '
             f'{statistics.median(walls):.2f} s; step / round trip = {step_us:.0f} / '
-            f'{median_rt_us:.0f} us = {step_us / median_rt_us:.2f}'
+            f'{median_rt_us:.0f} us = {step_us / median_rt_us:.2f}; step / lockstep floor = '
+            f'{step_us / floor_us:.2f}'
         )
     print(
         f'analysis of the 10 s bag (read + resample + metrics + 12 PNGs): best '
