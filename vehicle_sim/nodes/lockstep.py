@@ -3,7 +3,8 @@
 An executor costs about twice the round trip of a bare WaitSet + ``take_message`` loop here
 (650 vs 320 us), and the round trip is the floor of every simulation step, so the nodes wait on
 an rclpy WaitSet directly and take serialized messages. SIGINT/SIGTERM wake the wait through
-rclpy's signal guard condition.
+rclpy's signal guard condition. The node's own services (rclpy's parameter services, which
+``ros2 param`` uses) are answered by a :class:`ServiceDesk` at most ``SERVICE_PERIOD_S`` apart.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import rclpy
 from rclpy._rclpy_pybind11 import InvalidHandle, RCLError, WaitSet
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from rclpy.service import Service
 from rclpy.signals import SignalHandlerGuardCondition
 
 from ..errors import VehicleSimError
@@ -28,6 +30,10 @@ class Shutdown(Exception):
 
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
+
+# How often [s of wall time] a node answers its services. Keeping them out of the stepping
+# WaitSet saves about 10 % of a lockstep step; ``ros2 param get`` waits at most this long.
+SERVICE_PERIOD_S = 0.05
 
 
 def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> int:
@@ -75,14 +81,54 @@ def step_of_stamp(sec: int, nanosec: int, dt_ns: int) -> int:
     return (total + dt_ns // 2) // dt_ns
 
 
+class ServiceDesk:
+    """Answers the pending requests of a node's services (what an executor would do for them).
+
+    The services sit in a WaitSet of their own that ``serve_due`` polls without blocking at
+    most every ``SERVICE_PERIOD_S``; the node's own services have plain, quick callbacks.
+    """
+
+    def __init__(self, node: Node) -> None:
+        self._services: list[Service] = list(node.services)
+        self._wait_set = WaitSet(0, 0, 0, 0, len(self._services), 0, node.context.handle)
+        self._due = 0.0
+
+    def serve_due(self, now: float) -> None:
+        """Answer what is pending if ``SERVICE_PERIOD_S`` passed since the last call that did."""
+        if now < self._due or not self._services:
+            return
+        self._due = now + SERVICE_PERIOD_S
+        ws = self._wait_set
+        ws.clear_entities()
+        for srv in self._services:
+            ws.add_service(srv.handle)
+        ws.wait(0)
+        ready = ws.get_ready_entities('service')
+        for srv in self._services:
+            if srv.handle.pointer not in ready:
+                continue
+            try:
+                with srv.handle:
+                    request, header = srv.handle.service_take_request(srv.srv_type.Request)
+            except InvalidHandle:
+                continue
+            if header is not None:
+                srv.send_response(srv.callback(request, srv.srv_type.Response()), header)
+
+
 class RawInbox:
-    """Raw subscriptions of one node behind one WaitSet; ``poll`` dispatches bytes to handlers."""
+    """Raw subscriptions of one node behind one WaitSet; ``poll`` dispatches bytes to handlers.
+
+    ``poll`` also answers the node's services (see :class:`ServiceDesk`), so it never blocks
+    longer than ``SERVICE_PERIOD_S``.
+    """
 
     def __init__(self, node: Node) -> None:
         self._node = node
         self._subs: list[tuple[Any, Callable[[bytes], None]]] = []
         self._guard = SignalHandlerGuardCondition(context=node.context)
         self._wait_set: WaitSet | None = None
+        self._desk: ServiceDesk | None = None
         self._stack = contextlib.ExitStack()
 
     def subscribe(
@@ -101,21 +147,28 @@ class RawInbox:
         self._stack.enter_context(self._guard.handle)
         self._stack.enter_context(self._node.context.handle)
         self._handles = [(sub.handle, sub.msg_type, handler) for sub, handler in self._subs]
+        self._desk = ServiceDesk(self._node)
         return WaitSet(len(self._subs), 1, 0, 0, 0, 0, self._node.context.handle)
 
     def poll(self, timeout_s: float | None) -> int:
-        """Wait up to timeout_s (None = forever) and handle what arrived; returns the count."""
+        """Wait up to timeout_s and handle what arrived; returns the count of messages.
+
+        Never blocks longer than ``SERVICE_PERIOD_S`` (then returns 0 having served the node's
+        services), so callers loop; ``None`` means no limit of their own.
+        """
         if not self._node.context.ok():
             raise Shutdown
         try:
             ws = self._wait_set
             if ws is None:
                 ws = self._wait_set = self._build()
+            self._desk.serve_due(time.monotonic())
             ws.clear_entities()
             for handle, _, _ in self._handles:
                 ws.add_subscription(handle)
             ws.add_guard_condition(self._guard.handle)
-            ws.wait(-1 if timeout_s is None else max(int(timeout_s * 1e9), 0))
+            wait_s = SERVICE_PERIOD_S if timeout_s is None else min(timeout_s, SERVICE_PERIOD_S)
+            ws.wait(max(int(wait_s * 1e9), 0))
         except (RCLError, InvalidHandle) as err:
             # A signal shut the context down between the check above and the wait.
             if self._node.context.ok():
@@ -156,6 +209,7 @@ class RawInbox:
     def close(self) -> None:
         self._stack.close()
         self._wait_set = None
+        self._desk = None
         with contextlib.suppress(Exception):
             self._guard.destroy()
 
