@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 
 import pytest
@@ -9,6 +10,9 @@ import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.context import Context
 from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 from vehicle_sim.nodes import lockstep
@@ -70,3 +74,26 @@ def test_run_node_reraises_rcl_error_while_context_is_ok() -> None:
 def test_stamp_round_trip(k: int) -> None:
     dt_ns = 1_000_000
     assert lockstep.step_of_stamp(*lockstep.stamp_of_step(k, dt_ns), dt_ns) == k
+
+
+def test_poll_serves_the_time_source_so_the_node_clock_follows_clock(context: Context) -> None:
+    node = Node(
+        'clock_probe', context=context, parameter_overrides=[Parameter('use_sim_time', value=True)]
+    )
+    source = Node('clock_source', context=context)
+    pub = source.create_publisher(Clock, '/clock', 10)
+    inbox = RawInbox(node)
+    inbox.subscribe(Float64, 'clock_probe_topic', 10, lambda _data: None)
+    target_ns = 12_345_000_000
+    deadline = time.monotonic() + 30.0
+    try:
+        # The TimeSource's /clock subscription is served by the inbox's Housekeeper, not by an
+        # executor; the node's clock reads sim time once it has taken a message.
+        while node.get_clock().now().nanoseconds != target_ns:
+            assert time.monotonic() < deadline, f'node clock stuck at {node.get_clock().now()}'
+            pub.publish(Clock(clock=Time(nanoseconds=target_ns).to_msg()))
+            inbox.poll(0.2)
+    finally:
+        inbox.close()
+        source.destroy_node()
+        node.destroy_node()

@@ -3,8 +3,9 @@
 An executor costs about twice the round trip of a bare WaitSet + ``take_message`` loop here
 (650 vs 320 us), and the round trip is the floor of every simulation step, so the nodes wait on
 an rclpy WaitSet directly and take serialized messages. SIGINT/SIGTERM wake the wait through
-rclpy's signal guard condition. The node's own services (rclpy's parameter services, which
-``ros2 param`` uses) are answered by a :class:`ServiceDesk` at most ``SERVICE_PERIOD_S`` apart.
+rclpy's signal guard condition. The node's services (rclpy's parameter services, which
+``ros2 param`` uses) and ordinary subscriptions (rclpy's /clock TimeSource) are served by a
+:class:`Housekeeper` at most ``SERVICE_PERIOD_S`` apart.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.service import Service
 from rclpy.signals import SignalHandlerGuardCondition
+from rclpy.subscription import Subscription
 
 from ..errors import VehicleSimError
 
@@ -81,45 +83,76 @@ def step_of_stamp(sec: int, nanosec: int, dt_ns: int) -> int:
     return (total + dt_ns // 2) // dt_ns
 
 
-class ServiceDesk:
-    """Answers the pending requests of a node's services (what an executor would do for them).
+class Housekeeper:
+    """Does for a node what an executor would, for what is off the lockstep path.
 
-    The services sit in a WaitSet of their own that ``serve_due`` polls without blocking at
-    most every ``SERVICE_PERIOD_S``; the node's own services have plain, quick callbacks.
+    That is the node's services (rclpy's parameter services, which ``ros2 param`` uses) and its
+    ordinary, non-raw subscriptions (rclpy's TimeSource on /clock, so that the node's clock
+    follows sim time). They sit in a WaitSet of their own that ``run_due`` polls without
+    blocking at most every ``SERVICE_PERIOD_S``; their callbacks are plain and quick.
     """
 
     def __init__(self, node: Node) -> None:
         self._services: list[Service] = list(node.services)
-        self._wait_set = WaitSet(0, 0, 0, 0, len(self._services), 0, node.context.handle)
+        self._subs: list[Subscription] = [s for s in node.subscriptions if not s.raw]
+        self._wait_set = WaitSet(
+            len(self._subs), 0, 0, 0, len(self._services), 0, node.context.handle
+        )
         self._due = 0.0
 
-    def serve_due(self, now: float) -> None:
-        """Answer what is pending if ``SERVICE_PERIOD_S`` passed since the last call that did."""
-        if now < self._due or not self._services:
+    def run_due(self, now: float) -> None:
+        """Serve what is pending if ``SERVICE_PERIOD_S`` passed since the last call that did."""
+        if now < self._due or not (self._services or self._subs):
             return
         self._due = now + SERVICE_PERIOD_S
         ws = self._wait_set
         ws.clear_entities()
+        for sub in self._subs:
+            ws.add_subscription(sub.handle)
         for srv in self._services:
             ws.add_service(srv.handle)
         ws.wait(0)
+        ready = ws.get_ready_entities('subscription')
+        for sub in self._subs:
+            if sub.handle.pointer in ready:
+                _deliver(sub)
         ready = ws.get_ready_entities('service')
         for srv in self._services:
-            if srv.handle.pointer not in ready:
-                continue
-            try:
-                with srv.handle:
-                    request, header = srv.handle.service_take_request(srv.srv_type.Request)
-            except InvalidHandle:
-                continue
-            if header is not None:
-                srv.send_response(srv.callback(request, srv.srv_type.Response()), header)
+            if srv.handle.pointer in ready:
+                _answer(srv)
+
+
+def _deliver(sub: Subscription) -> None:
+    """Take every queued message of ``sub`` and call its callback (as an executor does)."""
+    while True:
+        try:
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+        except InvalidHandle:
+            return
+        if taken is None:
+            return
+        if sub._callback_type is Subscription.CallbackType.MessageOnly:
+            sub.callback(taken[0])
+        else:
+            sub.callback(*taken)
+
+
+def _answer(srv: Service) -> None:
+    """Take the pending request of ``srv`` and send the callback's response."""
+    try:
+        with srv.handle:
+            request, header = srv.handle.service_take_request(srv.srv_type.Request)
+    except InvalidHandle:
+        return
+    if header is not None:
+        srv.send_response(srv.callback(request, srv.srv_type.Response()), header)
 
 
 class RawInbox:
     """Raw subscriptions of one node behind one WaitSet; ``poll`` dispatches bytes to handlers.
 
-    ``poll`` also answers the node's services (see :class:`ServiceDesk`), so it never blocks
+    ``poll`` also serves the node's services (see :class:`Housekeeper`), so it never blocks
     longer than ``SERVICE_PERIOD_S``.
     """
 
@@ -128,7 +161,7 @@ class RawInbox:
         self._subs: list[tuple[Any, Callable[[bytes], None]]] = []
         self._guard = SignalHandlerGuardCondition(context=node.context)
         self._wait_set: WaitSet | None = None
-        self._desk: ServiceDesk | None = None
+        self._house: Housekeeper | None = None
         self._stack = contextlib.ExitStack()
 
     def subscribe(
@@ -147,7 +180,7 @@ class RawInbox:
         self._stack.enter_context(self._guard.handle)
         self._stack.enter_context(self._node.context.handle)
         self._handles = [(sub.handle, sub.msg_type, handler) for sub, handler in self._subs]
-        self._desk = ServiceDesk(self._node)
+        self._house = Housekeeper(self._node)
         return WaitSet(len(self._subs), 1, 0, 0, 0, 0, self._node.context.handle)
 
     def poll(self, timeout_s: float | None) -> int:
@@ -162,7 +195,7 @@ class RawInbox:
             ws = self._wait_set
             if ws is None:
                 ws = self._wait_set = self._build()
-            self._desk.serve_due(time.monotonic())
+            self._house.run_due(time.monotonic())
             ws.clear_entities()
             for handle, _, _ in self._handles:
                 ws.add_subscription(handle)
@@ -209,7 +242,7 @@ class RawInbox:
     def close(self) -> None:
         self._stack.close()
         self._wait_set = None
-        self._desk = None
+        self._house = None
         with contextlib.suppress(Exception):
             self._guard.destroy()
 

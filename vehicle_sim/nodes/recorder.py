@@ -55,7 +55,7 @@ from vehicle_sim import topics as graph
 from vehicle_sim.bag import schema
 from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
-from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, ServiceDesk
+from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, Housekeeper
 from vehicle_sim.qos import GRAPH_QOS, subscription_qos
 
 NODE_NAME = 'recorder'
@@ -255,7 +255,7 @@ class Recorder(Node):
         self.messages_written = 0
         self._progress_pub = self.create_publisher(Clock, graph.RECORDER_PROGRESS, GRAPH_QOS)
         self._wait_set = _rclpy.WaitSet(len(self._channels), 0, 0, 0, 0, 0, self.context.handle)
-        self._desk = ServiceDesk(self)
+        self._house = Housekeeper(self)
         self._closed = False
         self.get_logger().info(
             f'recording {len(self._channels)} topics to {self.bag.path} '
@@ -292,7 +292,7 @@ class Recorder(Node):
         for channel in self._channels:
             ws.add_subscription(channel.subscription.handle)
         ws.wait(int(min(timeout_s, SERVICE_PERIOD_S) * 1e9))
-        self._desk.serve_due(time.monotonic())
+        self._house.run_due(time.monotonic())
         written = 0
         for pointer in ws.get_ready_entities('subscription'):
             written += self._drain(self._by_pointer[pointer])
