@@ -124,6 +124,15 @@ def still_running(processes: Mapping[int, int]) -> list[int]:
     return alive
 
 
+def reap(proc: subprocess.Popen[Any]) -> None:
+    """Make sure a started node is gone: SIGKILL if it still runs, wait, close its stderr."""
+    if proc.poll() is None:
+        proc.kill()
+        proc.wait()
+    if proc.stderr:
+        proc.stderr.close()
+
+
 def kill_leftovers(pids: Iterable[int]) -> None:
     """SIGKILL the given pids (children this test started) if they still exist."""
     for pid in pids:

@@ -15,7 +15,7 @@ import pytest
 from rcl_interfaces.msg import ParameterType
 from rclpy.parameter_client import AsyncParameterClient
 
-from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, ros_env
+from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, reap, ros_env
 
 PRESET = 'vehicle_sim/presets/ex4_car.yaml'
 
@@ -68,9 +68,5 @@ def test_parameter_services_answer(repo_root: Path, tmp_path: Path, name: str) -
         try:
             proc.wait(DEADLINE_S)
         finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
-            if proc.stderr:
-                proc.stderr.close()
+            reap(proc)
             probe.close()

@@ -16,7 +16,7 @@ from std_msgs.msg import Float64MultiArray
 from vehicle_sim import topics
 from vehicle_sim.qos import GRAPH_QOS
 
-from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, ros_env
+from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, reap, ros_env
 
 PRESET = 'vehicle_sim/presets/ex4_car.yaml'
 
@@ -44,9 +44,5 @@ def test_tyre_exits_on_signal_with_sigint_ignored(repo_root, sig: signal.Signals
         code = proc.wait(DEADLINE_S)
         assert code == 0, proc.stderr.read().decode(errors='replace') if proc.stderr else ''
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        if proc.stderr:
-            proc.stderr.close()
+        reap(proc)
         probe.close()
