@@ -11,14 +11,17 @@ setup(
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
     package_data={
-        'vehicle_sim': ['presets/*.yaml', 'data/*.csv', 'analysis/*.html'],
+        'vehicle_sim': ['presets/*.yaml', 'data/*.csv', 'analysis/*.html', 'fastdds.xml'],
         'scenario_player': ['scenarios/*.yaml'],
     },
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
-        (f'share/{PACKAGE}/config', glob('vehicle_sim/presets/*.yaml')),
+        (
+            f'share/{PACKAGE}/config',
+            [*glob('vehicle_sim/presets/*.yaml'), 'vehicle_sim/fastdds.xml'],
+        ),
         (f'share/{PACKAGE}/scenarios', glob('scenario_player/scenarios/*.yaml')),
     ],
     install_requires=[

@@ -17,8 +17,11 @@ import subprocess
 import sys
 import time
 
+from vehicle_sim.dds import use_profile
+
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
+use_profile()  # as every node does
 
 import rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402

@@ -10,7 +10,11 @@ from pathlib import Path
 
 import pytest
 
+from vehicle_sim.dds import use_profile
+
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+# The test's own publishers and probes use the graph's Fast DDS profile, as the nodes do.
+use_profile()
 os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_TEST_DOMAIN_ID') or str(
     1 + os.getpid() % 101
 )

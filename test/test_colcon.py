@@ -105,3 +105,11 @@ def test_installed_tyre_runs_the_real_node(workspace: Path) -> None:
     )  # fmt: skip
     assert result.returncode == 2, result.stdout + result.stderr
     assert 'parameter wheel' in result.stderr and "'middle'" in result.stderr, result.stderr
+
+
+def test_fastdds_profile_is_installed(workspace: Path) -> None:
+    """The nodes find the profile beside vehicle_sim/dds.py; users find it in share/config."""
+    assert (_site_packages(workspace) / PACKAGE / 'fastdds.xml').is_file()
+    assert (
+        workspace / 'install' / PACKAGE / 'share' / PACKAGE / 'config' / 'fastdds.xml'
+    ).is_file()

@@ -20,6 +20,7 @@ from typing import Any
 
 import yaml
 
+from .dds import use_profile
 from .errors import VehicleSimError
 from .params import VehicleParams, param_specs
 
@@ -45,13 +46,15 @@ class NodeSpec:
 def ros_environment(
     network: bool = False, base: Mapping[str, str] | None = None
 ) -> dict[str, str]:
-    """Environment for the children: loopback discovery and a private domain unless set."""
+    """Environment for the children: loopback discovery, a private domain and the graph's Fast
+    DDS profile (vehicle_sim.dds), each unless set."""
     env = dict(os.environ if base is None else base)
     if network:
         env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET'
     else:
         env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env.setdefault('ROS_DOMAIN_ID', str(1 + (os.getpid() * 7919 + int(time.time())) % 100))
+    use_profile(env)
     prefix = sys.prefix
     paths = env.get('AMENT_PREFIX_PATH', '')
     if prefix not in paths.split(os.pathsep):

@@ -24,6 +24,7 @@ from rclpy.service import Service
 from rclpy.signals import SignalHandlerGuardCondition
 from rclpy.subscription import Subscription
 
+from ..dds import use_profile
 from ..errors import VehicleSimError
 
 
@@ -44,6 +45,7 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
     Exit codes: 0 after a finished run or a shutdown signal, 1 when a peer did not answer
     (TimeoutError, logged by the node), 2 for invalid parameters or scenario files.
     """
+    use_profile()
     rclpy.init(args=args)
     node = None
     try:

@@ -54,6 +54,7 @@ from rosgraph_msgs.msg import Clock
 from vehicle_sim import topics as graph
 from vehicle_sim.bag import schema
 from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
+from vehicle_sim.dds import use_profile
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
 from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, Housekeeper
 from vehicle_sim.qos import GRAPH_QOS, subscription_qos
@@ -398,6 +399,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = list(sys.argv if argv is None else argv)
     # use_sim_time defaults to true; a later -p on the command line still overrides it.
     args = args[:1] + ['--ros-args', '-p', 'use_sim_time:=true'] + args[1:]
+    use_profile()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = False
 

@@ -1,0 +1,67 @@
+"""The graph's Fast DDS profile: where it comes from, and that rmw_fastrtps reads it cleanly."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from vehicle_sim import dds
+from vehicle_sim.launcher import ros_environment
+
+NS = {'p': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+NODE = 'import rclpy; rclpy.init(); rclpy.create_node("profile_probe"); print("node up")'
+
+
+def test_profile_sets_a_50_ms_writer_heartbeat() -> None:
+    root = ET.parse(dds.PROFILE).getroot()
+    writer = root.find('p:data_writer', NS)
+    assert writer is not None and writer.get('is_default_profile') == 'true'
+    period = writer.find('p:times/p:heartbeatPeriod', NS)
+    assert period is not None
+    seconds = int(period.findtext('p:sec', namespaces=NS)) + 1e-9 * int(
+        period.findtext('p:nanosec', namespaces=NS)
+    )
+    assert seconds == pytest.approx(0.05)
+
+
+def test_use_profile_names_ours_when_none_is_named() -> None:
+    env: dict[str, str] = {}
+    dds.use_profile(env)
+    assert env == {'FASTRTPS_DEFAULT_PROFILES_FILE': str(dds.PROFILE)}
+    assert dds.PROFILE.is_file()
+
+
+@pytest.mark.parametrize('name', dds.PROFILE_VARIABLES)
+def test_use_profile_keeps_the_users_file(name: str) -> None:
+    env = {name: '/etc/my_profiles.xml'}
+    dds.use_profile(env)
+    assert env == {name: '/etc/my_profiles.xml'}
+
+
+def test_launcher_passes_the_profile_to_the_nodes() -> None:
+    env = ros_environment(base={})
+    assert env['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(dds.PROFILE)
+
+
+def _start_node(profile: Path) -> subprocess.CompletedProcess[str]:
+    env = ros_environment(base={**os.environ, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(profile)})
+    return subprocess.run(
+        [sys.executable, '-c', NODE], env=env, capture_output=True, text=True, timeout=60
+    )
+
+
+def test_rmw_reads_the_profile_without_errors(tmp_path: Path) -> None:
+    # The same check must see a broken profile, or a clean run would prove nothing.
+    broken = tmp_path / 'broken.xml'
+    broken.write_text(dds.PROFILE.read_text().replace('<sec>0</sec>', '<sec>soon</sec>'))
+    bad = _start_node(broken)
+    assert 'XMLPARSER' in bad.stdout + bad.stderr  # Fast DDS logs to stdout
+    good = _start_node(dds.PROFILE)
+    output = good.stdout + good.stderr
+    assert good.returncode == 0 and 'node up' in good.stdout, output
+    assert 'XMLPARSER' not in output and 'Error' not in output, output
