@@ -33,8 +33,8 @@ def main() -> None:
     parser.add_argument('--runs', type=int, default=3)
     parser.add_argument('--scenario', default='ex4_step_steer_small')
     args = parser.parse_args()
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ['ROS_DOMAIN_ID'] = str(1 + os.getpid() % 100)
 
     out = subprocess.run(
         [sys.executable, str(HERE / 'pingpong.py'), '3000'],

@@ -22,7 +22,7 @@ from pathlib import Path
 from vehicle_sim.dds import use_profile
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
+os.environ['ROS_DOMAIN_ID'] = str(1 + os.getpid() % 100)
 use_profile()  # as every node does
 
 import rclpy  # noqa: E402

@@ -4,7 +4,8 @@
 step in which the hub publishes one message that every echo receives and each echo answers on
 its own topic; the hub waits for all answers before the next step. With one echo this is the
 ping-pong round trip; with two it is the chassis + two tyres exchange of the graph, stripped of
-everything else. Same RawInbox, QoS and pre-serialized bytes as the nodes; loopback discovery.
+everything else. Same RawInbox, QoS and pre-serialized bytes as the nodes; loopback discovery
+and a private domain.
 """
 
 from __future__ import annotations
@@ -19,8 +20,7 @@ import time
 
 from vehicle_sim.dds import use_profile
 
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 use_profile()  # as every node does
 
 import rclpy  # noqa: E402
@@ -65,6 +65,8 @@ def step_times(
     echoes: int, steps: int, extra_hub: int, extra_echo: int, clock: bool
 ) -> list[float]:
     """Wall seconds of each of ``steps`` lockstep steps (after 200 warm-up steps)."""
+    # A private domain of the hub's own; the echo processes inherit it.
+    os.environ['ROS_DOMAIN_ID'] = str(1 + os.getpid() % 100)
     flags = ['--extra-echo', str(extra_echo)] + (['--clock'] if clock else [])
     children = [
         subprocess.Popen([sys.executable, __file__, '--echo', str(i), *flags])
