@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from nodes.graph_helpers import fresh_domain_id
 
 PACKAGE = 'vehicle_sim'
 SOURCES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'vehicle_sim', 'scenario_player',
@@ -92,7 +93,7 @@ def test_installed_tyre_runs_the_real_node(workspace: Path) -> None:
     env = _venv_env(workspace)
     env['PYTHONPATH'] = str(site)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['ROS_DOMAIN_ID'] = str(1 + (os.getpid() * 13 + 71) % 101)
+    env['ROS_DOMAIN_ID'] = str(fresh_domain_id())
     where = subprocess.run(
         [sys.executable, '-c', 'import vehicle_sim.nodes.tyre as m; print(m.__file__)'],
         cwd=workspace, env=env, capture_output=True, text=True, timeout=120,

@@ -9,6 +9,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from nodes.graph_helpers import fresh_domain_id, ros_env
 
 from vehicle_sim import dds
 from vehicle_sim.launcher import ros_environment
@@ -49,7 +50,8 @@ def test_launcher_passes_the_profile_to_the_nodes() -> None:
 
 
 def _start_node(profile: Path) -> subprocess.CompletedProcess[str]:
-    env = ros_environment(base={**os.environ, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(profile)})
+    base = {**os.environ, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(profile)}
+    env = ros_env(fresh_domain_id(), base=base)
     return subprocess.run(
         [sys.executable, '-c', NODE], env=env, capture_output=True, text=True, timeout=60
     )

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import os
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+from nodes.graph_helpers import fresh_domain_id
 
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.cli import report
@@ -68,9 +68,8 @@ def test_only_filters_default_lists() -> None:
 def test_graph_report_from_bag(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    # A domain of our own (conftest's session domain is 100..199): no cross-talk with other
-    # graph tests running at the same time.
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
+    # A domain of our own: no cross-talk with other graph tests running at the same time.
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(fresh_domain_id()))
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     out = tmp_path / 'graph'
     args = parse('--engine', 'graph', '--cases', 'ex4_step_steer_small', '--out', str(out))

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import contextlib
 import io
-import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from nodes.graph_helpers import fresh_domain_id
 
 from vehicle_sim.cli.main import main
 
@@ -22,10 +22,10 @@ class Run:
     bag: Path
 
 
-def _private_dds(mp: pytest.MonkeyPatch, salt: int) -> None:
-    """Loopback discovery and a domain id (1..101) of this test process for the graph."""
+def _private_dds(mp: pytest.MonkeyPatch) -> None:
+    """Loopback discovery and a domain id of this test's own for the graph."""
     mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    mp.setenv('ROS_DOMAIN_ID', str(1 + (os.getpid() * 13 + salt) % 101))
+    mp.setenv('ROS_DOMAIN_ID', str(fresh_domain_id()))
 
 
 @pytest.fixture(scope='module')
@@ -35,7 +35,7 @@ def first_run(tmp_path_factory: pytest.TempPathFactory) -> Run:
     # capsys is function-scoped: capture the module-scoped run by hand
     out, err = io.StringIO(), io.StringIO()
     with pytest.MonkeyPatch.context() as mp:
-        _private_dds(mp, 53)
+        _private_dds(mp)
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             code = main(['run', 'ex4_step_steer_small', '--bag', str(bag), '--quiet'])
     return Run(code, out.getvalue(), err.getvalue(), bag)
@@ -63,7 +63,7 @@ def test_run_succeeds_with_a_one_line_summary(first_run: Run) -> None:
 def test_run_into_an_existing_bag_fails(
     first_run: Run, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    _private_dds(monkeypatch, 54)
+    _private_dds(monkeypatch)
     before = sorted((p.name, p.stat().st_mtime_ns) for p in first_run.bag.iterdir())
     code = main(['run', 'ex4_step_steer_small', '--bag', str(first_run.bag), '--quiet'])
     out, err = capsys.readouterr()
@@ -76,7 +76,7 @@ def test_run_into_an_existing_bag_fails(
 def test_unknown_scenario_fails(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    _private_dds(monkeypatch, 55)
+    _private_dds(monkeypatch)
     code = main(['run', 'no_such_scenario', '--bag', str(tmp_path / 'b'), '--quiet'])
     out, err = capsys.readouterr()
     assert code == 1

@@ -18,6 +18,7 @@ from typing import Any
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
+from rosbags.highlevel import AnyReader
 
 from vehicle_sim.launcher import ros_environment
 from vehicle_sim.nodes.codec import FixedCodec
@@ -80,6 +81,16 @@ class Probe:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
+
+
+def rosbags_counts(path: Path) -> dict[str, int]:
+    """Messages per topic of a bag as the rosbags library reads and deserializes them."""
+    counts: dict[str, int] = {}
+    with AnyReader([path]) as reader:
+        for connection, _, raw in reader.messages():
+            reader.deserialize(raw, connection.msgtype)
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+    return counts
 
 
 def file_contains(path: Path, *texts: str) -> bool:

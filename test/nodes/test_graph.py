@@ -21,7 +21,6 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
@@ -45,6 +44,7 @@ from .graph_helpers import (
     fresh_domain_id,
     kill_leftovers,
     ros_env,
+    rosbags_counts,
     still_running,
 )
 
@@ -93,12 +93,8 @@ def graph_run(
 
 def test_rosbags_reads_every_message(graph_run: GraphRun) -> None:
     """The rosbags library opens our bag and deserializes every message of every topic."""
-    counts: dict[str, int] = {}
-    with AnyReader([graph_run.bag]) as reader:
-        assert reader.connections
-        for conn, _, raw in reader.messages():
-            reader.deserialize(raw, conn.msgtype)
-            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    counts = rosbags_counts(graph_run.bag)
+    assert counts
     assert counts[topics.ODOMETRY] == graph_run.scenario.steps + 1
     assert counts[topics.wheel_joint_state('rear')] == graph_run.scenario.steps + 1
 

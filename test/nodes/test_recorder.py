@@ -30,6 +30,8 @@ from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes.recorder import message_class, parse_config, stamp_ns
 from vehicle_sim.qos import GRAPH_QOS
 
+from .graph_helpers import fresh_domain_id, rosbags_counts
+
 DT_NS = 10_000_000
 WINDOW_STEPS = 20  # like the chassis: never more than this ahead of the recorder
 DEADLINE_S = 60.0
@@ -45,7 +47,7 @@ RECORDED = {
 def ros_env(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
     """Loopback-only discovery and a domain id private to this test process."""
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(fresh_domain_id()))
     return dict(os.environ)
 
 
@@ -195,15 +197,6 @@ def driver(ros_env: dict[str, str]) -> Iterator[_Driver]:
         drv.close()
 
 
-def _rosbags_counts(path: Path) -> dict[str, int]:
-    counts: dict[str, int] = {}
-    with AnyReader([path]) as reader:
-        for connection, _, raw in reader.messages():
-            reader.deserialize(raw, connection.msgtype)
-            counts[connection.topic] = counts.get(connection.topic, 0) + 1
-    return counts
-
-
 def _stop(proc: subprocess.Popen, signum: int) -> tuple[int, str]:
     proc.send_signal(signum)
     try:
@@ -227,7 +220,7 @@ def test_signal_finalizes_bag_with_every_message(
     finally:
         code, out = _stop(proc, signum)
     assert code == 0, out
-    assert _rosbags_counts(output) == driver.published
+    assert rosbags_counts(output) == driver.published
     with AnyReader([output]) as reader:
         assert reader.message_count == sum(driver.published.values())
 
@@ -256,7 +249,7 @@ def test_sigkill_then_recover_keeps_all_but_the_last_second(
         proc.communicate(timeout=DEADLINE_S)
     assert (output / 'metadata.yaml').exists()
     report = recover(output)
-    counts = _rosbags_counts(output)
+    counts = rosbags_counts(output)
     assert sum(counts.values()) == report.message_count
     one_second = round(1e9 / DT_NS) + WINDOW_STEPS
     for name, published in driver.published.items():
