@@ -29,10 +29,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
-from .tyre_types import TyreForces
-
-# The NamedTuple's generated __new__ costs twice tuple.__new__; this is the hot path.
-_new = tuple.__new__
+from .tyre_types import TyreForces, new_tuple
 
 
 def _check_positive(owner: str, name: str, value: float) -> None:
@@ -118,4 +115,4 @@ class BrushTyre:
             dsx, dsy = vx * inv, vsy * inv
         ds = (sx * dsx + sy * dsy) / s if s > 0.0 else 0.0
         dfx_dvr = g * dsx + sx * dg_ds * ds
-        return _new(TyreForces, (fx, fy, mz, kappa, alpha, dfx_dvr * radius))
+        return new_tuple(TyreForces, (fx, fy, mz, kappa, alpha, dfx_dvr * radius))

@@ -31,12 +31,10 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from ..errors import ParameterError
-from .tyre_types import TyreForces
+from .tyre_types import TyreForces, new_tuple
 from .wheel import AxleInput
 
 CHASSIS_MODELS = ('single_track', 'linear')
-# The NamedTuples' generated __new__ costs twice tuple.__new__; this is the hot path.
-_new = tuple.__new__
 
 
 @dataclass(frozen=True)
@@ -147,11 +145,11 @@ def axle_inputs(
         c, s = math.cos(delta), math.sin(delta)
         vx1, vsy1 = state.u * c + vy1 * s, -state.u * s + vy1 * c
     drive, brake = cmd.drive_torque, cmd.brake_torque
-    front = _new(
+    front = new_tuple(
         AxleInput,
         (vx1, vsy1, fz1, dfz1, drive * p.drive_split_front, brake * p.brake_bias_front),
     )
-    rear = _new(
+    rear = new_tuple(
         AxleInput,
         (
             state.u,
@@ -196,7 +194,7 @@ def chassis_step(
     v_dot = ay - u * r
     r_dot = (p.a * fy1 - p.b * rfy + front.mz + rear.mz) / p.izz
     cos_y, sin_y = math.cos(yaw), math.sin(yaw)
-    return _new(ChassisState, (
+    return new_tuple(ChassisState, (
         u + dt * u_dot,
         v + dt * v_dot,
         r + dt * r_dot,

@@ -22,7 +22,6 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -213,23 +212,18 @@ def clamp_inputs(
     )
 
 
-class SlipState(NamedTuple):
-    """Slip quantities shared by the slip-based tyres (Magic Formula, linear)."""
-
-    fz: float  # clamped load [N]
-    kappa: float  # practical slip [-]
-    dkappa_dvr: float  # d kappa / d V_r [s/m]
-    alpha_report: float  # atan2(-Vsy, Vx) [rad], what the tyre reports
-    alpha: float  # slip angle for the force, atan2(-Vsy, |Vx|) [rad]
-
-
 def slip_state(
     vx: float, vsy: float, fz: float, omega: float, radius: float, v_eps: float
-) -> SlipState:
-    """Clamp the inputs and compute both slips from wheel-frame velocity and wheel speed."""
+) -> tuple[float, float, float, float, float]:
+    """Clamp the inputs and compute both slips from wheel-frame velocity and wheel speed.
+
+    Returns (fz clamped [N], kappa [-], d kappa / d V_r [s/m], alpha reported = atan2(-Vsy, Vx)
+    [rad], alpha for the force = atan2(-Vsy, |Vx|) [rad]), shared by the Magic Formula and the
+    linear tyre (a plain tuple: both unpack it at once, on the hot path).
+    """
     vx, vsy, fz, omega_r = clamp_inputs(vx, vsy, fz, omega, radius)
     kappa, dkappa_dvr = practical_slip(vx, omega_r, v_eps)
-    return SlipState(fz, kappa, dkappa_dvr, math.atan2(-vsy, vx), force_slip_angle(vx, vsy))
+    return fz, kappa, dkappa_dvr, math.atan2(-vsy, vx), force_slip_angle(vx, vsy)
 
 
 class MagicFormulaTyre:

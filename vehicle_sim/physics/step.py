@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .chassis import ChassisParams, ChassisState, Commands, axle_inputs, chassis_step
+from .tyre_types import new_tuple
 from .wheel import Axle
 
 COLUMNS = (
@@ -23,10 +24,6 @@ COLUMNS = (
     'steering_angle', 'drive_torque', 'brake_torque',
     'omega_dot_front', 'omega_dot_rear', 'dfz_front', 'dfz_rear',
 )  # fmt: skip
-
-
-# The NamedTuples' generated __new__ costs twice tuple.__new__; this is the hot path.
-_new = tuple.__new__
 
 
 class VehicleModel(NamedTuple):
@@ -77,4 +74,4 @@ def step(
         od_f, od_r, fin.dfz, rin.dfz,
     )
     # fmt: on
-    return _new(SimState, (nxt, omega_f_next, omega_r_next)), out
+    return new_tuple(SimState, (nxt, omega_f_next, omega_r_next)), out

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from typing import NamedTuple, Protocol
 
+# Builds a NamedTuple from a tuple of its fields, ``new_tuple(TyreForces, (...))``: the
+# NamedTuples' generated __new__ costs twice tuple.__new__, and the physics step is a hot path.
+new_tuple = tuple.__new__
+
 
 class TyreForces(NamedTuple):
     """Forces of one tyre (or one axle) in the wheel frame, and its slip state.

@@ -15,13 +15,11 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from .tyre_types import TyreForces, TyreModel
+from .tyre_types import TyreForces, TyreModel, new_tuple
 
 # Share of the load above which the linearised force change of one step is checked against
 # the exact end-of-step force (below it the tangent error is negligible).
 LINEARISATION_CHECK = 0.05
-# The NamedTuples' generated __new__ costs twice tuple.__new__; this is the hot path.
-_new = tuple.__new__
 
 
 class WheelUpdate(NamedTuple):
@@ -50,7 +48,7 @@ def wheel_step(
         omega_next = 0.0
     else:
         omega_next = free - math.copysign(hold, free)
-    return _new(WheelUpdate, (omega_next, (omega_next - omega) / dt))
+    return new_tuple(WheelUpdate, (omega_next, (omega_next - omega) / dt))
 
 
 class AxleInput(NamedTuple):
@@ -106,11 +104,8 @@ class Axle:
         consistent with the backward-Euler wheel update (bounded by the exact end-of-step force
         when the change is large); fy, mz, kappa, alpha are at omega.
         """
-        vx, vsy, fz, _, drive, brake = inp
-        if self.tyres == 1:
-            fx0, fy, mz, kappa, alpha, dfx = self._evaluate(vx, vsy, fz, omega)
-        else:
-            fx0, fy, mz, kappa, alpha, dfx = self.forces(inp, omega)
+        _, _, fz, _, drive, brake = inp
+        fx0, fy, mz, kappa, alpha, dfx = self.forces(inp, omega)
         load = fz if fz > 0.0 else 0.0
         resist = brake + load * self.rolling_resistance_offset
         inertia, radius = self.inertia, self.radius
@@ -128,4 +123,4 @@ class Axle:
                 # Re-advance the wheel with the bounded force so both impulses stay equal.
                 fx = bounded
                 upd = wheel_step(omega, fx, 0.0, drive, resist, inertia, radius, dt)
-        return _new(TyreForces, (fx, fy, mz, kappa, alpha, dfx)), upd
+        return new_tuple(TyreForces, (fx, fy, mz, kappa, alpha, dfx)), upd
