@@ -32,11 +32,13 @@ def generate_launch_description() -> LaunchDescription:
     scenario_mode = PythonExpression(["'", scenario, "' != ''"])
     recording = PythonExpression(["'", bag, "' != ''"])
     common = [vehicle, {'use_sim_time': True}]
+    window = PythonExpression(['200 if ', recording, ' else 0'])
 
     nodes = [
         Node(
             package='vehicle_sim', executable='recorder', name='recorder',
-            parameters=[{'use_sim_time': True, 'output': bag}], condition=IfCondition(recording),
+            parameters=[{'use_sim_time': True, 'output': bag, 'expect_per_step_topics': True}],
+            condition=IfCondition(recording),
         ),
         Node(
             package='vehicle_sim', executable='tyre', name='front_tyre',
@@ -55,7 +57,7 @@ def generate_launch_description() -> LaunchDescription:
             package='vehicle_sim', executable='chassis', name='chassis',
             parameters=[*common, {
                 'use_player': True, 'duration': duration, 'rate': rate, 'initial_u': speed,
-                'recorder_window': PythonExpression(['200 if ', recording, ' else 0']),
+                'recorder_window': window,
             }],
             condition=IfCondition(scenario_mode),
         ),
@@ -63,7 +65,7 @@ def generate_launch_description() -> LaunchDescription:
             package='vehicle_sim', executable='chassis', name='chassis',
             parameters=[*common, {
                 'use_player': False, 'duration': 0.0, 'rate': rate, 'initial_u': speed,
-                'recorder_window': PythonExpression(['200 if ', recording, ' else 0']),
+                'recorder_window': window,
             }],
             condition=UnlessCondition(scenario_mode),
         ),

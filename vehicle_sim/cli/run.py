@@ -96,7 +96,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
 def recorder_parameters(bag: Path, args: argparse.Namespace) -> dict[str, object]:
     """Recorder node parameters for ``bag`` from the recording options."""
     return {
-        'output': str(bag.resolve()), 'overwrite': bool(getattr(args, 'overwrite', False)),
+        'output': str(bag.resolve()), 'overwrite': bool(args.overwrite),
         'compression': args.compression, 'topic_regex': args.topic_regex,
         'exclude_regex': args.exclude_regex, 'max_bag_size': int(args.max_bag_size),
         'max_bag_duration': float(args.max_bag_duration),

@@ -1,10 +1,12 @@
 """Chassis node: owns the body state, the integration step and the sim clock.
 
-Step k: publish the axle inputs of step k (``/vehicle/tyre_inputs``) and ``/clock`` = t_k,
-wait for both tyres' step-k forces (and, in scenario mode, the player's command for step k+1),
-integrate with :func:`vehicle_sim.physics.chassis.chassis_step`, publish the step-k outputs.
-With ``recorder_window`` > 0 it also never runs more than that many steps ahead of the
-recorder's progress, so a recording loses nothing.
+Step k: wait for both tyres' step-k forces and integrate to k+1 with
+:func:`vehicle_sim.physics.chassis.chassis_step`; then start step k+1 (publish ``/clock`` =
+t_{k+1}, take step k+1's commands, publish its axle inputs on ``/vehicle/tyre_inputs``) and only
+then publish step k's odometry, acceleration and applied commands, so the tyres compute
+meanwhile. In scenario mode the commands come from the player in batches, requested half a batch
+ahead on ``/vehicle/player/request``. With ``recorder_window`` > 0 the chassis also never runs
+more than that many steps ahead of the recorder's progress, so a recording loses nothing.
 
 Run: ``ros2 run vehicle_sim chassis --ros-args --params-file <preset.yaml> -p duration:=10.0``
 """
@@ -33,7 +35,7 @@ NODE_PARAMS = {
     'dt': (0.001, 'integration step [s]'),
     'duration': (0.0, 'sim time to run [s]; 0 runs until shut down (live mode)'),
     'rate': (1.0, 'pacing: 0 = as fast as possible, 1.0 = real time, any positive factor'),
-    'use_player': (False, "wait each step for the scenario player's command (scenario mode)"),
+    'use_player': (False, "take the commands from the scenario player's batches (scenario mode)"),
     'timeout': (5.0, 'seconds to wait for a tyre/player/recorder answer before failing'),
     'startup_timeout': (60.0, 'seconds to wait for the first answers at start-up'),
     'recorder_window': (0, "max steps ahead of the recorder's progress; 0 = no recorder"),
@@ -200,6 +202,9 @@ class ChassisNode(Node):
         ):
             self.pub_request.publish(self.c_clock.encode(stamp_of_step(start, self.dt_ns)))
             self.requested = start
+        cmd = cmds.pop(k, None)
+        if cmd is not None:  # the usual case: the batch arrived ahead of time
+            return cmd
         self._wait(
             lambda: k in cmds, f'command for step {k}', topics.PLAYER_COMMAND, 'player', k == 0
         )

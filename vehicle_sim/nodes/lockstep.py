@@ -11,6 +11,7 @@ rclpy's signal guard condition. The node's services (rclpy's parameter services,
 from __future__ import annotations
 
 import contextlib
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -100,11 +101,12 @@ class Housekeeper:
         self._wait_set = WaitSet(
             len(self._subs), 0, 0, 0, len(self._services), 0, node.context.handle
         )
-        self._due = 0.0
+        # With nothing to serve, never due.
+        self._due = 0.0 if self._services or self._subs else math.inf
 
     def run_due(self, now: float) -> None:
         """Serve what is pending if ``SERVICE_PERIOD_S`` passed since the last call that did."""
-        if now < self._due or not (self._services or self._subs):
+        if now < self._due:
             return
         self._due = now + SERVICE_PERIOD_S
         ws = self._wait_set
@@ -154,8 +156,8 @@ def _answer(srv: Service) -> None:
 class RawInbox:
     """Raw subscriptions of one node behind one WaitSet; ``poll`` dispatches bytes to handlers.
 
-    ``poll`` also serves the node's services (see :class:`Housekeeper`), so it never blocks
-    longer than ``SERVICE_PERIOD_S``.
+    ``poll`` also lets a :class:`Housekeeper` serve the node's services and ordinary
+    subscriptions when they are due, so it never blocks longer than ``SERVICE_PERIOD_S``.
     """
 
     def __init__(self, node: Node) -> None:
@@ -188,8 +190,9 @@ class RawInbox:
     def poll(self, timeout_s: float | None) -> int:
         """Wait up to timeout_s and handle what arrived; returns the count of messages.
 
-        Never blocks longer than ``SERVICE_PERIOD_S`` (then returns 0 having served the node's
-        services), so callers loop; ``None`` means no limit of their own.
+        First serves the node's services and ordinary subscriptions if they are due. Never
+        blocks longer than ``SERVICE_PERIOD_S`` (then returns 0), so callers loop; ``None``
+        means no limit of their own.
         """
         if not self._node.context.ok():
             raise Shutdown

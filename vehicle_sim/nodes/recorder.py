@@ -65,7 +65,7 @@ HEARTBEAT_S = 0.5
 # Publishing costs the graph CPU: while busy, report progress only every 25 ms of sim time
 # (the chassis' window is 200 steps = 200 ms); when the queues run dry, report at once.
 PROGRESS_MIN_ADVANCE_NS = 25_000_000
-WAIT_TIMEOUT_S = 0.1
+WAIT_TIMEOUT_S = SERVICE_PERIOD_S  # the Housekeeper's period bounds every wait
 _STAMP = struct.Struct('<iI')
 _STAMP_BE = struct.Struct('>iI')
 
@@ -293,7 +293,6 @@ class Recorder(Node):
         for channel in self._channels:
             ws.add_subscription(channel.subscription.handle)
         ws.wait(int(min(timeout_s, SERVICE_PERIOD_S) * 1e9))
-        self._house.run_due(time.monotonic())
         written = 0
         for pointer in ws.get_ready_entities('subscription'):
             written += self._drain(self._by_pointer[pointer])
@@ -332,6 +331,7 @@ class Recorder(Node):
 
     def _housekeeping(self, written: int) -> None:
         now = time.monotonic()
+        self._house.run_due(now)
         if now - self._last_graph_check >= HEARTBEAT_S:
             self._last_graph_check = now
             for channel in self._tracked:
