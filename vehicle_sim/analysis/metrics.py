@@ -87,7 +87,7 @@ class Metrics:
 
     def format_table(self) -> str:
         """The table as aligned text; ``-`` for a metric that does not apply."""
-        rows = [(n, _format(v), u) for n, v, u in self.table()]
+        rows = [(n, format_value(v), u) for n, v, u in self.table()]
         width = max(len(n) for n, _, _ in rows)
         vwidth = max(len(v) for _, v, _ in rows)
         return '\n'.join(f'{n:<{width}}  {v:>{vwidth}}  {u}'.rstrip() for n, v, u in rows)
@@ -103,7 +103,8 @@ _UNITS = {
 }  # fmt: skip
 
 
-def _format(value: float | str | bool | None) -> str:
+def format_value(value: float | str | bool | None) -> str:
+    """A metric as text: '-' for None, true/false, strings as they are, numbers to 6 digits."""
     if value is None:
         return '-'
     if isinstance(value, bool | str):

@@ -154,8 +154,9 @@ def side_slip_peak(ts: TimeSeries) -> float:
 def neutral_ratio(ts: TimeSeries, t0: float, t1: float, wheelbase: float) -> float | None:
     """Mean yaw rate over (t0, t1] divided by the kinematic u delta / L over it [-]."""
     r = window_mean(ts, 'r', t0, t1)
-    reference = window_mean(ts, 'u', t0, t1) * window_mean(ts, 'steering_angle', t0, t1)
-    reference /= wheelbase
+    reference = metrics_mod.neutral_yaw_rate(
+        window_mean(ts, 'u', t0, t1), window_mean(ts, 'steering_angle', t0, t1), wheelbase
+    )
     return r / reference if abs(reference) > 1e-9 else None
 
 
@@ -182,14 +183,6 @@ def _s(value: float | None, fmt: str = '.2f') -> str:
 
 def _cap(text: str) -> str:
     return text[:1].upper() + text[1:]
-
-
-def _value(value: float | str | bool | None) -> str:
-    if value is None:
-        return '-'
-    if isinstance(value, bool):
-        return str(value).lower()
-    return value if isinstance(value, str) else f'{value:.6g}'
 
 
 # ------------------------------------------------------------------------- exercise 4
@@ -832,12 +825,12 @@ def drag_text(results: Sequence[CaseResult]) -> list[str]:
 
 def drag_saturation_text(res: CaseResult) -> str:
     """Traction limit of the driven axle (a drag race has no lateral balance to speak of)."""
-    d = drag_run(res)
+    driven = _driven(res.name)
     m = res.metrics
-    t_sat = m.saturation_time_front if d.driven == 'front' else m.saturation_time_rear
+    t_sat = m.saturation_time_front if driven == 'front' else m.saturation_time_rear
     if t_sat is None:
-        return f'The driven ({d.driven}) axle never reaches its friction limit.'
-    return (f'The driven ({d.driven}) axle first reaches its friction limit at t = {t_sat:.2f} s '
+        return f'The driven ({driven}) axle never reaches its friction limit.'
+    return (f'The driven ({driven}) axle first reaches its friction limit at t = {t_sat:.2f} s '
             '(driven wheels spinning up).')  # fmt: skip
 
 
@@ -1000,7 +993,7 @@ def _case_html(res: CaseResult, out_dir: Path) -> str:
     if res.info.description:
         parts.append(f'<p class="desc">{html.escape(res.info.description)}</p>')
     parts += [f'<p>{html.escape(p)}</p>' for p in res.discussion]
-    rows = [[n, _value(v), u] for n, v, u in res.metrics.table()]
+    rows = [[n, metrics_mod.format_value(v), u] for n, v, u in res.metrics.table()]
     parts.append('<details><summary>metrics</summary>'
                  + _table('', ['metric', 'value', 'unit'], rows) + '</details>')  # fmt: skip
     parts.append('<div class="figs">' + ''.join(_img(p, out_dir) for p in shown) + '</div>')

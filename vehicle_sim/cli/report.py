@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from scenario_player.scenario import Scenario, load_scenario, scenario_names
-from vehicle_sim import runner
+from vehicle_sim import runner, studies
 from vehicle_sim.analysis import plots, report
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
 from vehicle_sim.cli.run import run_graph
@@ -35,10 +35,12 @@ CASES: dict[str, tuple[str, ...]] = {
         'ex4_rwd_1000', 'ex4_rwd_3000', 'ex4_fwd_1000', 'ex4_fwd_3000',
     ),
     'handling': (
-        *(f'handling_v{v}_step_u{u:02d}' for v in (1, 2) for u in range(5, 55, 5)),
+        *(studies.step_scenario_name(v, u) for v in (1, 2) for u in studies.HANDLING_SPEEDS),
         *(f'handling_v{v}_chirp_u{u}{lt}' for v in (1, 2) for u in (20, 50) for lt in ('', '_lt')),
     ),
-    'drag': tuple(f'drag_{d}_{s}' for d in ('fwd', 'rwd') for s in ('dry', 'wet', 'ice')),
+    'drag': tuple(
+        studies.drag_scenario_name(d, s) for d in studies.DRIVES for s in studies.SURFACES
+    ),
 }  # fmt: skip
 
 
