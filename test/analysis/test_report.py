@@ -16,26 +16,15 @@ from scenario_player.scenario import load_scenario, scenario_names
 from vehicle_sim import runner
 from vehicle_sim.analysis import report
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, synthetic
+from vehicle_sim.cli import report as cli_report
 from vehicle_sim.physics import linear_bicycle
-
-
-def _info(name: str) -> report.CaseInfo:
-    scenario = load_scenario(name)
-    vehicle = scenario.load_vehicle()
-    return report.CaseInfo(
-        name=name,
-        description=scenario.description,
-        wheelbase=vehicle.chassis.a + vehicle.chassis.b,
-        mu=vehicle.front_tyre.brush.mu,
-        radius_front=vehicle.front_tyre.brush.radius,
-        radius_rear=vehicle.rear_tyre.brush.radius,
-    )
 
 
 def _case(name: str) -> report.CaseResult:
     result = runner.simulate(name)
     ts = TimeSeries({c: result.column(c) for c in COLUMNS}, name)
-    return report.analyse_case(_info(name), ts)
+    # The CLI's own vehicle summary (wheelbase, mu, radii), as `vehicle-sim report` uses it.
+    return report.analyse_case(cli_report.case_info(load_scenario(name)), ts)
 
 
 @pytest.fixture(scope='module')
