@@ -104,7 +104,8 @@ def test_every_codec_of_messages_is_covered() -> None:
 
 
 @pytest.mark.parametrize('name', sorted(CODECS))
-def test_encode_deserializes_to_the_values(name: str) -> None:
+def test_encode_writes_the_values_into_the_template(name: str) -> None:
+    """The fields carry the values bit for bit; frame ids, labels and other constants stay."""
     codec = _codec(name)
 
     @settings(max_examples=150, deadline=None)
@@ -112,55 +113,31 @@ def test_encode_deserializes_to_the_values(name: str) -> None:
     def check(values: tuple[Any, ...]) -> None:
         msg = deserialize_message(codec.encode(values), codec.msg_type)
         assert _bits(tuple(_get(msg, f) for f in codec.fields)) == _bits(values)
-
-    check()
-
-
-@pytest.mark.parametrize('name', sorted(CODECS))
-def test_encode_keeps_the_template(name: str) -> None:
-    """Only the fields change: frame ids, labels and other constants stay the template's."""
-    codec = _codec(name)
-
-    @settings(max_examples=50, deadline=None)
-    @given(values=_values(codec))
-    def check(values: tuple[Any, ...]) -> None:
         expected = _template(codec)
         for field, value in zip(codec.fields, values, strict=True):
             _set(expected, field, value)
-        assert deserialize_message(codec.encode(values), codec.msg_type) == expected
-
-    check()
-
-
-@pytest.mark.parametrize('name', sorted(CODECS))
-def test_decode_reads_the_values(name: str) -> None:
-    codec = _codec(name)
-
-    @settings(max_examples=150, deadline=None)
-    @given(values=_values(codec))
-    def check(values: tuple[Any, ...]) -> None:
-        msg = _template(codec)
-        for field, value in zip(codec.fields, values, strict=True):
-            _set(msg, field, value)
-        assert _bits(codec.decode(serialize_message(msg))) == _bits(values)
+        assert msg == expected
 
     check()
 
 
 @pytest.mark.parametrize(
     ('name', 'variant'),
-    [(name, i) for name in sorted(CODECS) for i in range(len(CODECS[name][2]))],
+    [(name, None) for name in sorted(CODECS)]
+    + [(name, i) for name in sorted(CODECS) for i in range(len(CODECS[name][2]))],
 )
-def test_decode_falls_back_for_another_layout(name: str, variant: int) -> None:
-    """Another frame_id (length or content), label or array length: decoded via rclpy."""
+def test_decode_reads_the_values(name: str, variant: int | None) -> None:
+    """The template's layout decodes on the fast path; another frame_id (length or content),
+    label or array length (``variant``) falls back to rclpy: both give the values exactly."""
     codec = _codec(name)
-    change = CODECS[name][2][variant]
+    change = None if variant is None else CODECS[name][2][variant]
 
     @settings(max_examples=150, deadline=None)
     @given(values=_values(codec), text=TEXTS)
     def check(values: tuple[Any, ...], text: str) -> None:
         msg = _template(codec)
-        change(msg, text)
+        if change is not None:
+            change(msg, text)
         for field, value in zip(codec.fields, values, strict=True):
             _set(msg, field, value)
         assert _bits(codec.decode(serialize_message(msg))) == _bits(values)
