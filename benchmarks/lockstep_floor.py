@@ -28,7 +28,7 @@ from rclpy.node import Node  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
-from vehicle_sim.nodes.lockstep import RawInbox  # noqa: E402
+from vehicle_sim.nodes.lockstep import RawInbox, try_shutdown  # noqa: E402
 from vehicle_sim.qos import GRAPH_QOS  # noqa: E402
 
 
@@ -58,7 +58,7 @@ def echo(index: int, extra: int, clock: bool) -> None:
         pass
     finally:
         inbox.close()
-        rclpy.try_shutdown()
+        try_shutdown()
 
 
 def step_times(
@@ -102,7 +102,7 @@ def step_times(
         return times[200:]
     finally:
         inbox.close()
-        rclpy.try_shutdown()
+        try_shutdown()
         for child in children:
             child.send_signal(signal.SIGINT)
         for child in children:

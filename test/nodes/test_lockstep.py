@@ -70,6 +70,38 @@ def test_run_node_reraises_rcl_error_while_context_is_ok() -> None:
     assert not rclpy.ok()
 
 
+class _RacedContext:
+    """A context whose shutdown call loses the race with rclpy's signal handler thread."""
+
+    def __init__(self, ok_after: bool) -> None:
+        self.ok_after = ok_after
+        self.calls = 0
+
+    def try_shutdown(self) -> None:
+        self.calls += 1
+        raise RCLError('failed to shutdown: rcl_shutdown already called on the given context')
+
+    def ok(self) -> bool:
+        return self.ok_after
+
+
+def test_try_shutdown_tolerates_the_signal_handler_shutting_down_first() -> None:
+    ctx = _RacedContext(ok_after=False)
+    lockstep.try_shutdown(ctx)  # type: ignore[arg-type]
+    assert ctx.calls == 1
+
+
+def test_try_shutdown_reraises_an_rcl_error_while_the_context_is_ok() -> None:
+    with pytest.raises(RCLError, match='already called'):
+        lockstep.try_shutdown(_RacedContext(ok_after=True))  # type: ignore[arg-type]
+
+
+def test_try_shutdown_shuts_a_live_context_down_and_is_safe_twice(context: Context) -> None:
+    lockstep.try_shutdown(context)
+    assert not context.ok()
+    lockstep.try_shutdown(context)
+
+
 @pytest.mark.parametrize('k', [0, 1, 999, 1000, 123_456_789])
 def test_stamp_round_trip(k: int) -> None:
     dt_ns = 1_000_000

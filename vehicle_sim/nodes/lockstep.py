@@ -19,11 +19,13 @@ from typing import Any
 
 import rclpy
 from rclpy._rclpy_pybind11 import InvalidHandle, RCLError, WaitSet
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.service import Service
 from rclpy.signals import SignalHandlerGuardCondition
 from rclpy.subscription import Subscription
+from rclpy.utilities import get_default_context
 
 from ..dds import use_profile
 from ..errors import VehicleSimError
@@ -72,7 +74,21 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
         if node is not None:
             node.inbox.close()
             node.destroy_node()
-        rclpy.try_shutdown()
+        try_shutdown()
+
+
+def try_shutdown(context: Context | None = None) -> None:
+    """``rclpy.try_shutdown`` that loses the race with rclpy's signal handler gracefully.
+
+    The handler shuts the context down from its own thread, so it can do so between
+    ``try_shutdown``'s check and its ``shutdown`` call, which then raises RCLError.
+    """
+    ctx = context if context is not None else get_default_context()
+    try:
+        ctx.try_shutdown()
+    except RCLError:
+        if ctx.ok():
+            raise
 
 
 def stamp_of_step(k: int, dt_ns: int) -> tuple[int, int]:
