@@ -30,6 +30,12 @@ def test_profile_sets_a_50_ms_writer_heartbeat() -> None:
     assert seconds == pytest.approx(0.05)
 
 
+def test_profile_disables_heartbeat_piggyback() -> None:
+    root = ET.parse(dds.PROFILE).getroot()
+    flag = root.findtext('p:data_writer/p:qos/p:disable_heartbeat_piggyback', namespaces=NS)
+    assert flag == 'true'
+
+
 def test_use_profile_names_ours_when_none_is_named() -> None:
     env: dict[str, str] = {}
     dds.use_profile(env)
@@ -57,12 +63,19 @@ def _start_node(profile: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
-def test_rmw_reads_the_profile_without_errors(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ('good', 'bad'),
+    [('<sec>0</sec>', '<sec>soon</sec>'), ('heartbeat_piggyback>', 'heartbeat_piggybak>')],
+    ids=['bad value', 'unknown element'],
+)
+def test_rmw_reads_the_profile_without_errors(tmp_path: Path, good: str, bad: str) -> None:
     # The same check must see a broken profile, or a clean run would prove nothing.
     broken = tmp_path / 'broken.xml'
-    broken.write_text(dds.PROFILE.read_text().replace('<sec>0</sec>', '<sec>soon</sec>'))
-    bad = _start_node(broken)
-    assert 'XMLPARSER' in bad.stdout + bad.stderr  # Fast DDS logs to stdout
+    text = dds.PROFILE.read_text()
+    assert good in text
+    broken.write_text(text.replace(good, bad))
+    bad_run = _start_node(broken)
+    assert 'XMLPARSER' in bad_run.stdout + bad_run.stderr  # Fast DDS logs to stdout
     good = _start_node(dds.PROFILE)
     output = good.stdout + good.stderr
     assert good.returncode == 0 and 'node up' in good.stdout, output

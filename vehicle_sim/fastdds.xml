@@ -3,10 +3,18 @@
   Fast DDS profile of the vehicle_sim graph (loaded through FASTRTPS_DEFAULT_PROFILES_FILE
   unless the user points that variable elsewhere; see vehicle_sim/dds.py).
 
-  A reliable sample that a reader's shared-memory port drops under a burst (a recorder that is
-  briefly starved of CPU) is only resent after the writer's next heartbeat. Fast DDS's default
-  heartbeat period is 3 s, which stalled flow-controlled recordings for 3 or 6 s; at 50 ms the
-  stall is at most 50 ms. Nothing else is changed: the QoS comes from the nodes (vehicle_sim.qos).
+  heartbeatPeriod: a reliable sample that a reader's shared-memory port drops under a burst (a
+  recorder that is briefly starved of CPU) is only resent after the writer's next heartbeat.
+  Fast DDS's default heartbeat period is 3 s, which stalled flow-controlled recordings for 3 or
+  6 s; at 50 ms the stall is at most 50 ms.
+
+  disable_heartbeat_piggyback: a writer whose history is full (every graph writer after DEPTH
+  samples: KEEP_LAST 1000) otherwise appends a heartbeat to every sample, and every matched
+  reader answers each one with an ACKNACK: one extra message and wake-up per sample and
+  reader, about 10 % of a lockstep step and 20 % of one with the recorder. The 50 ms periodic
+  heartbeat still drives acknowledgement and repair.
+
+  Nothing else is changed: the QoS comes from the nodes (vehicle_sim.qos).
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <data_writer profile_name="vehicle_sim_writer" is_default_profile="true">
@@ -16,5 +24,8 @@
         <nanosec>50000000</nanosec>
       </heartbeatPeriod>
     </times>
+    <qos>
+      <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
+    </qos>
   </data_writer>
 </profiles>
