@@ -62,6 +62,8 @@ def main() -> None:
                 res = run_graph(args.scenario, bag=bag)
                 if bag is not None:
                     analysis.append(analyse(bag, Path(tmp) / 'analysis'))
+            for warning in res.teardown:
+                print(f'warning: {warning}')
             loops.append(res.loop_wall_s)
             walls.append(res.wall_s)
             steps = res.steps

@@ -32,6 +32,10 @@ NODE_MODULES = {
 }
 
 
+# Seconds a node that ignored SIGINT gets to print its stacks (SIGUSR1) before SIGTERM.
+STACK_DUMP_WAIT_S = 1.0
+
+
 class LaunchError(VehicleSimError):
     """A node of the graph failed; the message names it, its exit code and its stderr tail."""
 
@@ -141,6 +145,7 @@ class Graph:
         self.procs: dict[str, subprocess.Popen[bytes]] = {}
         self._logs: dict[str, Any] = {}
         self.progress_step = -1
+        self.escalated: set[str] = set()
         self._closed = False
 
     def __enter__(self) -> Graph:
@@ -168,10 +173,12 @@ class Graph:
         return '\n'.join(text[-lines:])
 
     def failure(self, name: str, code: int) -> LaunchError:
-        tail = self.stderr_tail(name)
+        # A node that hung has its stack dump (SIGUSR1) at the end of its stderr.
+        tail = self.stderr_tail(name, 60 if name in self.escalated else 15)
         indented = '\n'.join('    ' + line for line in tail.splitlines())
         return LaunchError(
             f'node {name!r} exited with code {code}'
+            + (' after ignoring SIGINT' if name in self.escalated else '')
             + (f'; last lines of its stderr:\n{indented}' if tail else ' (no stderr output)')
         )
 
@@ -203,16 +210,24 @@ class Graph:
                 pass
 
     def stop(self, names: Sequence[str] | None = None, grace_s: float = 10.0) -> dict[str, int]:
-        """SIGINT, wait, then SIGTERM, then SIGKILL; returns the exit codes."""
+        """SIGINT, wait, then SIGTERM, then SIGKILL; returns the exit codes.
+
+        A node still running after the SIGINT grace first gets SIGUSR1, on which every node
+        prints its threads' stacks to stderr, so that its stderr tail shows where it hung; the
+        names of such nodes are kept in ``escalated``.
+        """
         targets = [n for n in (names or list(self.procs)) if n in self.procs]
         for sig, wait_s in (
             (signal.SIGINT, grace_s),
+            (signal.SIGUSR1, STACK_DUMP_WAIT_S),
             (signal.SIGTERM, 3.0),
             (signal.SIGKILL, 3.0),
         ):
             alive = [n for n in targets if self.procs[n].poll() is None]
             if not alive:
                 break
+            if sig == signal.SIGUSR1:
+                self.escalated.update(alive)
             for n in alive:
                 try:
                     os.killpg(self.procs[n].pid, sig)

@@ -6,9 +6,11 @@ the WaitSet but no KeyboardInterrupt follows. The nodes must still exit cleanly 
 
 from __future__ import annotations
 
+import queue
 import signal
 import subprocess
 import sys
+import threading
 
 import pytest
 from std_msgs.msg import Float64MultiArray
@@ -44,5 +46,42 @@ def test_tyre_exits_on_signal_with_sigint_ignored(repo_root, sig: signal.Signals
         code = proc.wait(DEADLINE_S)
         assert code == 0, proc.stderr.read().decode(errors='replace') if proc.stderr else ''
     finally:
+        reap(proc)
+        probe.close()
+
+
+def test_sigusr1_prints_the_node_stacks_and_the_node_runs_on(repo_root) -> None:
+    domain = fresh_domain_id()
+    probe = Probe('stack_probe', domain)
+    pub = probe.node.create_publisher(Float64MultiArray, topics.TYRE_INPUTS, GRAPH_QOS)
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'vehicle_sim.nodes.tyre', '--ros-args', '-p', 'wheel:=front',
+         '--params-file', str(repo_root / PRESET)],
+        env=ros_env(domain), cwd=repo_root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    lines: queue.Queue[str] = queue.Queue()
+
+    def read_stderr() -> None:
+        for raw in proc.stderr:
+            lines.put(raw.decode(errors='replace'))
+
+    reader = threading.Thread(target=read_stderr, daemon=True)
+    reader.start()
+    try:
+        probe.spin_until(lambda: pub.get_subscription_count() > 0, 'the tyre node',
+                         alive={'tyre': proc})  # fmt: skip
+        proc.send_signal(signal.SIGUSR1)
+        dump = []
+        while not any('lockstep.py' in line for line in dump):
+            dump.append(lines.get(timeout=DEADLINE_S))
+        assert any('most recent call first' in line for line in dump), dump
+        assert proc.poll() is None, 'SIGUSR1 must not stop the node'
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(DEADLINE_S) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait()
+        reader.join(DEADLINE_S)  # the pipe is at its end once the node is gone
         reap(proc)
         probe.close()

@@ -160,12 +160,17 @@ def sim_progress(log: Path) -> float:
 
 @dataclass(frozen=True)
 class GraphRun:
-    """Timing of one graph run: sim seconds, wall seconds (with start-up) and of the loop."""
+    """Timing of one graph run: sim seconds, wall seconds (with start-up) and of the loop.
+
+    ``teardown``: what went wrong when a tyre or the player was stopped after the chassis had
+    finished the run (the results are complete; the CLI prints these as warnings).
+    """
 
     sim_s: float
     wall_s: float
     loop_wall_s: float
     steps: int
+    teardown: tuple[str, ...] = ()
 
 
 def loop_summary(log: Path) -> tuple[int, float]:
@@ -225,12 +230,25 @@ def run_graph(
             finally:
                 bar.done()
             wall = time.monotonic() - start
-            codes = graph.stop()
-            for name, code in codes.items():
-                if code not in (0, None) and name != 'chassis':
-                    raise graph.failure(name, code)
+            teardown = teardown_problems(graph, graph.stop())
             steps, loop = loop_summary(tmp_path / 'chassis.stdout')
-    return GraphRun(scenario.duration, wall, loop, steps)
+    return GraphRun(scenario.duration, wall, loop, steps, teardown)
+
+
+def teardown_problems(graph: Graph, codes: dict[str, int | None]) -> tuple[str, ...]:
+    """What went wrong stopping the nodes after the chassis finished a run.
+
+    The recorder failing then is a LaunchError (its bag may be incomplete); a tyre or the
+    player failing is only reported, as the run's results are complete.
+    """
+    problems = []
+    for name, code in codes.items():
+        if code in (0, None) or name == 'chassis':
+            continue
+        if name == 'recorder':
+            raise graph.failure(name, code)
+        problems.append(f'{graph.failure(name, code)} (after the run was complete)')
+    return tuple(problems)
 
 
 def main(args: argparse.Namespace) -> int:
@@ -247,6 +265,8 @@ def main(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         recording=recorder_parameters(bag, args) if bag is not None else None,
     )
+    for warning in res.teardown:
+        print(f'warning: {warning}', file=sys.stderr)
     where = f', bag {bag}' if bag is not None else ''
     print(
         f'{scenario.name}: {res.sim_s:g} s sim in {res.wall_s:.2f} s wall '

@@ -11,7 +11,9 @@ rclpy's signal guard condition. The node's services (rclpy's parameter services,
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import math
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -49,6 +51,7 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
     (TimeoutError, logged by the node), 2 for invalid parameters or scenario files.
     """
     use_profile()
+    enable_stack_dumps()
     rclpy.init(args=args)
     node = None
     try:
@@ -75,6 +78,15 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
             node.inbox.close()
             node.destroy_node()
         try_shutdown()
+
+
+def enable_stack_dumps() -> None:
+    """SIGUSR1 prints every thread's Python stack to stderr, even while one is stuck in C.
+
+    The launcher sends it to a node that ignores the shutdown signals, before it escalates, so
+    that the node's stderr tail says where it hung.
+    """
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
 
 
 def try_shutdown(context: Context | None = None) -> None:

@@ -56,7 +56,7 @@ from vehicle_sim.bag import schema
 from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
 from vehicle_sim.dds import use_profile
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
-from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, Housekeeper
+from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, Housekeeper, enable_stack_dumps
 from vehicle_sim.qos import GRAPH_QOS, subscription_qos
 
 NODE_NAME = 'recorder'
@@ -400,6 +400,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     # use_sim_time defaults to true; a later -p on the command line still overrides it.
     args = args[:1] + ['--ros-args', '-p', 'use_sim_time:=true'] + args[1:]
     use_profile()
+    enable_stack_dumps()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = False
 
