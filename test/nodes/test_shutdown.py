@@ -11,6 +11,8 @@ import signal
 import subprocess
 import sys
 import threading
+from pathlib import Path
+from typing import Any
 
 import pytest
 from std_msgs.msg import Float64MultiArray
@@ -27,21 +29,34 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
-def test_tyre_exits_on_signal_with_sigint_ignored(repo_root, sig: signal.Signals) -> None:
+def _start_waiting_tyre(
+    repo_root: Path, probe_name: str, **popen: Any
+) -> tuple[Probe, subprocess.Popen[bytes]]:
+    """A front tyre node, returned once it is up and waiting for inputs, and a probe node."""
     domain = fresh_domain_id()
-    probe = Probe('shutdown_probe', domain)
+    probe = Probe(probe_name, domain)
     pub = probe.node.create_publisher(Float64MultiArray, topics.TYRE_INPUTS, GRAPH_QOS)
     proc = subprocess.Popen(
         [sys.executable, '-m', 'vehicle_sim.nodes.tyre', '--ros-args', '-p', 'wheel:=front',
          '--params-file', str(repo_root / PRESET)],
-        env=ros_env(domain), cwd=repo_root, preexec_fn=_ignore_sigint,
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        env=ros_env(domain), cwd=repo_root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        **popen,
     )  # fmt: skip
     try:
         # The tyre is up and waiting once its subscription matches our publisher.
         probe.spin_until(lambda: pub.get_subscription_count() > 0, 'the tyre node',
                          alive={'tyre': proc})  # fmt: skip
+    except BaseException:
+        reap(proc)
+        probe.close()
+        raise
+    return probe, proc
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_tyre_exits_on_signal_with_sigint_ignored(repo_root, sig: signal.Signals) -> None:
+    probe, proc = _start_waiting_tyre(repo_root, 'shutdown_probe', preexec_fn=_ignore_sigint)
+    try:
         proc.send_signal(sig)
         code = proc.wait(DEADLINE_S)
         assert code == 0, proc.stderr.read().decode(errors='replace') if proc.stderr else ''
@@ -51,14 +66,7 @@ def test_tyre_exits_on_signal_with_sigint_ignored(repo_root, sig: signal.Signals
 
 
 def test_sigusr1_prints_the_node_stacks_and_the_node_runs_on(repo_root) -> None:
-    domain = fresh_domain_id()
-    probe = Probe('stack_probe', domain)
-    pub = probe.node.create_publisher(Float64MultiArray, topics.TYRE_INPUTS, GRAPH_QOS)
-    proc = subprocess.Popen(
-        [sys.executable, '-m', 'vehicle_sim.nodes.tyre', '--ros-args', '-p', 'wheel:=front',
-         '--params-file', str(repo_root / PRESET)],
-        env=ros_env(domain), cwd=repo_root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-    )  # fmt: skip
+    probe, proc = _start_waiting_tyre(repo_root, 'stack_probe')
     lines: queue.Queue[str] = queue.Queue()
 
     def read_stderr() -> None:
@@ -68,8 +76,6 @@ def test_sigusr1_prints_the_node_stacks_and_the_node_runs_on(repo_root) -> None:
     reader = threading.Thread(target=read_stderr, daemon=True)
     reader.start()
     try:
-        probe.spin_until(lambda: pub.get_subscription_count() > 0, 'the tyre node',
-                         alive={'tyre': proc})  # fmt: skip
         proc.send_signal(signal.SIGUSR1)
         dump = []
         while not any('lockstep.py' in line for line in dump):
