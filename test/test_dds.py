@@ -68,15 +68,18 @@ def _start_node(profile: Path) -> subprocess.CompletedProcess[str]:
     [('<sec>0</sec>', '<sec>soon</sec>'), ('heartbeat_piggyback>', 'heartbeat_piggybak>')],
     ids=['bad value', 'unknown element'],
 )
-def test_rmw_reads_the_profile_without_errors(tmp_path: Path, good: str, bad: str) -> None:
-    # The same check must see a broken profile, or a clean run would prove nothing.
+def test_rmw_reports_a_broken_profile(tmp_path: Path, good: str, bad: str) -> None:
+    # The check of the clean run below must see a broken profile, or it would prove nothing.
     broken = tmp_path / 'broken.xml'
     text = dds.PROFILE.read_text()
     assert good in text
     broken.write_text(text.replace(good, bad))
-    bad_run = _start_node(broken)
-    assert 'XMLPARSER' in bad_run.stdout + bad_run.stderr  # Fast DDS logs to stdout
-    good = _start_node(dds.PROFILE)
-    output = good.stdout + good.stderr
-    assert good.returncode == 0 and 'node up' in good.stdout, output
+    run = _start_node(broken)
+    assert 'XMLPARSER' in run.stdout + run.stderr  # Fast DDS logs to stdout
+
+
+def test_rmw_reads_the_profile_without_errors() -> None:
+    run = _start_node(dds.PROFILE)
+    output = run.stdout + run.stderr
+    assert run.returncode == 0 and 'node up' in run.stdout, output
     assert 'XMLPARSER' not in output and 'Error' not in output, output
