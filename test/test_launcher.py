@@ -5,6 +5,7 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -26,26 +27,36 @@ def stuck_in_teardown():
 
 stuck_in_teardown()
 """
+# A node that stops on SIGINT (Python's default KeyboardInterrupt).
+QUICK = "import time; print('ready', flush=True); time.sleep(120)"
 
 
-def test_stop_dumps_the_stacks_of_a_node_that_ignores_sigint_then_kills_it(
-    tmp_path: Path,
-) -> None:
-    graph = Graph([], {}, tmp_path)
-    with (tmp_path / 'stuck.stderr').open('wb') as err:
-        proc = subprocess.Popen(
-            [sys.executable, '-c', STUCK], stdout=subprocess.PIPE, stderr=err,
-            start_new_session=True,
-        )  # fmt: skip
-    graph.procs['stuck'] = proc
-    try:
-        assert proc.stdout is not None and proc.stdout.readline() == b'ready\n'
-        codes = graph.stop(grace_s=0.5)
-    finally:
+@pytest.fixture
+def graph(tmp_path: Path) -> Iterator[Graph]:
+    """A Graph without nodes; ``start_child(graph, name, code)`` adds Python processes."""
+    g = Graph([], {}, tmp_path)
+    yield g
+    for proc in g.procs.values():
         if proc.poll() is None:
             proc.kill()
         proc.wait()
         proc.stdout.close()
+
+
+def start_child(graph: Graph, name: str, code: str) -> None:
+    """Start ``code`` in its own session, stderr in ``name``'s log; return once it is ready."""
+    with (graph.log_dir / f'{name}.stderr').open('wb') as err:
+        proc = subprocess.Popen(
+            [sys.executable, '-c', code], stdout=subprocess.PIPE, stderr=err,
+            start_new_session=True,
+        )  # fmt: skip
+    graph.procs[name] = proc
+    assert proc.stdout.readline() == b'ready\n'
+
+
+def test_stop_dumps_the_stacks_of_a_node_that_ignores_sigint_then_kills_it(graph: Graph) -> None:
+    start_child(graph, 'stuck', STUCK)
+    codes = graph.stop(grace_s=0.5)
     assert codes == {'stuck': -signal.SIGKILL}
     assert graph.escalated == {'stuck'}
     message = str(graph.failure('stuck', codes['stuck']))
@@ -53,22 +64,9 @@ def test_stop_dumps_the_stacks_of_a_node_that_ignores_sigint_then_kills_it(
     assert 'most recent call first' in message and 'stuck_in_teardown' in message
 
 
-def test_stop_leaves_a_node_that_exits_on_sigint_unescalated(tmp_path: Path) -> None:
-    graph = Graph([], {}, tmp_path)
-    proc = subprocess.Popen(
-        [sys.executable, '-c', "print('ready', flush=True); input()"],
-        stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True,
-    )  # fmt: skip
-    graph.procs['quick'] = proc
-    try:
-        assert proc.stdout is not None and proc.stdout.readline() == b'ready\n'
-        codes = graph.stop()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        proc.wait()
-        proc.stdout.close()
-        proc.stdin.close()
+def test_stop_leaves_a_node_that_exits_on_sigint_unescalated(graph: Graph) -> None:
+    start_child(graph, 'quick', QUICK)
+    codes = graph.stop()
     assert codes == {'quick': -signal.SIGINT}  # Python re-raises an unhandled SIGINT
     assert graph.escalated == set()
 
