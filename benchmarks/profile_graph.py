@@ -33,6 +33,8 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+from vehicle_sim import topics
+
 HERE = Path(__file__).resolve()
 TRACE_DIR_ENV = 'VSIM_PROFILE_DIR'
 WARMUP = 500
@@ -110,14 +112,15 @@ def med_us(values: list[int]) -> float:
 def timeline(traces: dict[str, Events]) -> list[tuple[str, float]]:
     """Medians [us] of the parts of one step's critical path."""
     ch = traces['chassis']
-    inputs = [e for e in ch if e[0] == 'pub' and e[1] == '/vehicle/tyre_inputs']
+    inputs = [e for e in ch if e[0] == 'pub' and e[1] == topics.TYRE_INPUTS]
     rows: list[tuple[str, float]] = []
     rows.append(
         ('chassis: publish tyre inputs (2 subscribers)', med_us([e[3] - e[2] for e in inputs]))
     )
     tyre_done: list[list[int]] = []
-    for wheel in ('front', 'rear'):
+    for wheel in topics.WHEELS:
         ev = traces[f'{wheel}_tyre']
+        force = topics.tyre_force(wheel)
         takes = [i for i, e in enumerate(ev) if e[0] == 'take']
         n = min(len(takes), len(inputs))
         # The wait that returned just before each inputs handler ran.
@@ -127,11 +130,11 @@ def timeline(traces: dict[str, Events]) -> list[tuple[str, float]]:
             while j >= 0 and ev[j][0] != 'wait':
                 j -= 1
             woke.append(ev[j][3])
-        forces = [e for e in ev if e[0] == 'pub' and e[1].endswith('/force')][:n]
+        forces = [e for e in ev if e[0] == 'pub' and e[1] == force][:n]
         others = defaultdict(list)
         for i in takes[:n]:
             for e in ev[i + 1 : i + 4]:
-                if e[0] == 'pub' and not e[1].endswith('/force'):
+                if e[0] == 'pub' and e[1] != force:
                     others[e[1]].append(e[3] - e[2])
         take_start = [ev[i][2] for i in takes[:n]]
         rows += [
@@ -149,16 +152,16 @@ def timeline(traces: dict[str, Events]) -> list[tuple[str, float]]:
         tyre_done.append([f[2] for f in forces])
     n = min(len(d) for d in tyre_done)
     last_pub = [max(a, b) for a, b in zip(tyre_done[0][:n], tyre_done[1][:n], strict=True)]
-    force_takes = defaultdict(list)
-    for e in ch:
-        if e[0] == 'take' and e[1].endswith('/force'):
-            force_takes[e[1]].append(e)
-    got = [max(a[2], b[2]) for a, b in zip(*force_takes.values(), strict=False)][:n]
+    force_takes = [
+        [e[2] for e in ch if e[0] == 'take' and e[1] == topics.tyre_force(wheel)]
+        for wheel in topics.WHEELS
+    ]
+    got = [max(a, b) for a, b in zip(*force_takes, strict=False)][:n]
     rows.append(('chassis: later force published -> its handler runs (hop + poll)',
                  med_us([g - p for g, p in zip(got, last_pub, strict=False)])))  # fmt: skip
     rows.append(('chassis: later force -> next inputs published (integrate, /clock, command)',
                  med_us([i[2] - g for i, g in zip(inputs[1:], got, strict=False)])))  # fmt: skip
-    for topic in sorted({e[1] for e in ch if e[0] == 'pub'} - {'/vehicle/tyre_inputs'}):
+    for topic in sorted({e[1] for e in ch if e[0] == 'pub'} - {topics.TYRE_INPUTS}):
         costs = [e[3] - e[2] for e in ch if e[0] == 'pub' and e[1] == topic]
         if len(costs) > 2 * WARMUP:
             rows.append((f'chassis: publish {topic}', med_us(costs)))
@@ -291,7 +294,7 @@ def main() -> None:
     print('\nCritical path of one step, medians [us]:')
     for label, us in timeline(traces):
         print(f'  {label:78} {us:6.1f}')
-    inputs = [e for e in traces['chassis'] if e[1] == '/vehicle/tyre_inputs']
+    inputs = [e for e in traces['chassis'] if e[1] == topics.TYRE_INPUTS]
     cpu_table(sampler, inputs[0][2] / 1e9, inputs[-1][2] / 1e9, len(inputs) - 1)
 
 
