@@ -15,8 +15,9 @@ from vehicle_sim.dds import use_profile
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 # The test's own publishers and probes use the graph's Fast DDS profile, as the nodes do.
 use_profile()
+_first, _, _count = os.environ.get('VEHICLE_SIM_TEST_DOMAINS', '1:101').partition(':')
 os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_TEST_DOMAIN_ID') or str(
-    1 + os.getpid() % 101
+    int(_first) + os.getpid() % int(_count)
 )
 
 

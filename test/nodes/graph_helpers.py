@@ -28,9 +28,18 @@ DEADLINE_S = 60.0  # generous: a loaded machine may take seconds to discover or 
 _DOMAINS = itertools.count()
 
 
+def domain_range() -> tuple[int, int]:
+    """(first, count) of the domain ids tests may use: ``VEHICLE_SIM_TEST_DOMAINS=FIRST:COUNT``
+    (so that test sessions running side by side never share a domain), else 1..101."""
+    first, _, count = os.environ.get('VEHICLE_SIM_TEST_DOMAINS', '1:101').partition(':')
+    return int(first), int(count)
+
+
 def fresh_domain_id() -> int:
-    """A domain id in 1..101 that differs for each call of this process (37 is prime to 101)."""
-    return 1 + (os.getpid() * 13 + next(_DOMAINS) * 37) % 101
+    """A domain id of :func:`domain_range` that differs for each call of this process (37 is
+    prime to 101 and to every count it is given here)."""
+    first, count = domain_range()
+    return first + (os.getpid() * 13 + next(_DOMAINS) * 37) % count
 
 
 def ros_env(domain: int, base: Mapping[str, str] | None = None) -> dict[str, str]:
