@@ -9,13 +9,16 @@ from typing import Any
 import pytest
 import yaml
 
+from vehicle_sim.cli.main import main
 from vehicle_sim.errors import ParameterError
+from vehicle_sim.launcher import write_params_file
 from vehicle_sim.params import (
     VehicleParams,
     load_vehicle,
     param_specs,
     preset_names,
     read_params_file,
+    resolve_preset,
     vehicle_params,
 )
 from vehicle_sim.physics.brush import BrushParams
@@ -80,7 +83,8 @@ def test_ros_params_file_round_trip(tmp_path: Path) -> None:
 
 
 def test_integers_are_accepted_for_floats(tmp_path: Path) -> None:
-    params = load_vehicle(write_params(tmp_path / 'car.yaml', {'chassis.mass': 1600}))
+    path = write_params(tmp_path / 'car.yaml', {'extends': 'ex4_car', 'chassis.mass': 1600})
+    params = load_vehicle(path)
     assert params.chassis.mass == 1600.0 and isinstance(params.chassis.mass, float)
 
 
@@ -144,7 +148,7 @@ def test_unknown_key_is_named_with_the_allowed_ones() -> None:
 
 
 def test_invalid_value_in_a_file_names_the_file(tmp_path: Path) -> None:
-    path = write_params(tmp_path / 'car.yaml', {'chassis': {'mass': -1.0}})
+    path = write_params(tmp_path / 'car.yaml', {'extends': 'ex4_car', 'chassis.mass': -1.0})
     with pytest.raises(ParameterError, match='chassis.mass') as info:
         load_vehicle(path)
     assert str(path) in str(info.value)
@@ -177,3 +181,92 @@ def test_unknown_preset_lists_the_available_ones() -> None:
 def test_params_are_frozen() -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         VehicleParams().chassis.mass = 1.0  # type: ignore[misc]
+
+
+# -- a user's file is complete or names the preset it extends; no key twice; UTF-8 --------
+
+
+@pytest.mark.parametrize('name', preset_names())
+def test_every_preset_loads_by_name_and_as_its_file(name: str) -> None:
+    assert load_vehicle(resolve_preset(name)) == load_vehicle(name)
+
+
+def test_complete_file_loads(tmp_path: Path) -> None:
+    vehicle = load_vehicle('handling_vehicle2', {'chassis.mass': 1234.0})
+    path = write_params_file(vehicle, tmp_path / 'car.yaml')
+    assert load_vehicle(path) == vehicle
+
+
+def test_extends_takes_the_preset_for_what_the_file_leaves_out(tmp_path: Path) -> None:
+    path = write_params(
+        tmp_path / 'car.yaml', {'extends': 'handling_vehicle1', 'chassis.mass': 1200}
+    )
+    assert load_vehicle(path) == load_vehicle('handling_vehicle1', {'chassis.mass': 1200.0})
+    assert load_vehicle(path, {'chassis.mass': 900.0}).chassis.mass == 900.0
+
+
+def run_cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    code = main(argv)
+    return code, capsys.readouterr().err
+
+
+def test_incomplete_file_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = write_params(tmp_path / 'car.yaml', {'chassis.mass': 1200})
+    code, err = run_cli(['simulate', 'ex4_braking', '--vehicle', str(path)], capsys)
+    assert code == 1 and 'Traceback' not in err
+    assert err.startswith(f'error: {path}: ')
+    n_params = len(list(param_specs()))
+    for word in (f'{n_params - 1} vehicle parameters missing', 'chassis.izz', 'extends: ex4_car'):
+        assert word in err, f'{word!r} missing from {err!r}'
+
+
+@pytest.mark.parametrize('value', ['no_such_car', 5, ''])
+def test_extends_must_name_a_preset(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], value: Any
+) -> None:
+    path = write_params(tmp_path / 'car.yaml', {'extends': value, 'chassis.mass': 1200})
+    code, err = run_cli(['simulate', 'ex4_braking', '--vehicle', str(path)], capsys)
+    assert code == 1 and 'Traceback' not in err
+    assert err.startswith(f'error: {path}: extends = {value!r}: must name a shipped preset')
+    assert 'ex4_car' in err
+
+
+DUPLICATES = {
+    'yaml key': (
+        '/**:\n  ros__parameters:\n    extends: ex4_car\n    chassis:\n'
+        '      mass: 1200.0\n      mass: 1300.0\n',
+        ["duplicate key 'mass'", 'line 6', 'first on line 5'],
+    ),
+    'nested and dotted': (
+        '/**:\n  ros__parameters:\n    extends: ex4_car\n    chassis: {mass: 1200.0}\n'
+        '    chassis.mass: 1300.0\n',
+        ['chassis.mass given twice', '1200.0', '1300.0'],
+    ),
+    'two sections': (
+        '/**:\n  ros__parameters: {extends: ex4_car, chassis.mass: 1200.0}\n'
+        '/chassis:\n  ros__parameters: {chassis.mass: 1300.0}\n',
+        ['chassis.mass given twice'],
+    ),
+}
+
+
+@pytest.mark.parametrize('case', DUPLICATES)
+def test_a_parameter_given_twice_is_an_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str
+) -> None:
+    text, words = DUPLICATES[case]
+    path = tmp_path / 'car.yaml'
+    path.write_text(text)
+    code, err = run_cli(['simulate', 'ex4_braking', '--vehicle', str(path)], capsys)
+    assert code == 1 and 'Traceback' not in err
+    assert err.startswith(f'error: {path}: ')
+    for word in words:
+        assert word in err, f'{word!r} missing from {err!r}'
+
+
+def test_non_utf8_file_is_an_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / 'car.yaml'
+    path.write_bytes(b'/**:\n  ros__parameters:\n    extends: ex4_c\xe4r\n')
+    code, err = run_cli(['simulate', 'ex4_braking', '--vehicle', str(path)], capsys)
+    assert code == 1 and 'Traceback' not in err
+    assert err.startswith(f'error: {path}: cannot read parameter file: not UTF-8')

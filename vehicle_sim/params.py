@@ -4,6 +4,11 @@ A preset is a YAML file ``/**: ros__parameters: {...}`` whose nested keys are th
 parameter names every node declares (``chassis.mass``, ``front_tyre.model``,
 ``front_tyre.brush.c_p``, ...). :func:`vehicle_params` turns such a flat mapping into frozen
 dataclasses, and every node and the in-process runner go through it.
+
+A user's params file either names every parameter or names the shipped preset it extends with
+``extends: <preset>`` under ``ros__parameters`` (a string parameter the nodes also read, so the
+file works with ``ros2 run ... --params-file`` as well); its values replace the preset's. The
+shipped presets take the dataclass defaults below for what they do not name.
 """
 
 from __future__ import annotations
@@ -18,8 +23,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .errors import ParameterError
 from .physics.brush import BrushParams, BrushTyre
 from .physics.chassis import ChassisParams
@@ -27,8 +30,10 @@ from .physics.linear_tyre import LinearTyre, LinearTyreParams
 from .physics.magic_formula import MagicFormulaParams, MagicFormulaTyre
 from .physics.step import VehicleModel
 from .physics.wheel import Axle
+from .yaml_file import read_yaml
 
 TYRE_MODELS = ('brush', 'magic_formula', 'linear')
+EXTENDS = 'extends'  # params-file key: the preset a vehicle file extends
 _OWNER = re.compile(r"^[A-Za-z_]\w*(?:\('[^']*'\))?\.(\w+) = ")
 
 
@@ -155,22 +160,30 @@ def vehicle_params(flat: Mapping[str, Any], source: str = '') -> VehicleParams:
     return _build(VehicleParams(), flat, '', source)
 
 
-def flatten(tree: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
-    """Nested mapping -> dotted names (how ROS reads nested keys of a params file)."""
-    out: dict[str, Any] = {}
+def flatten(
+    tree: Mapping[str, Any], prefix: str = '', out: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """Nested mapping -> dotted names (how ROS reads nested keys of a params file), added to
+    ``out``; a name given twice (``chassis: {mass: ..}`` and ``chassis.mass``) is an error."""
+    out = {} if out is None else out
     for key, value in tree.items():
         name = f'{prefix}{key}'
         if isinstance(value, Mapping):
-            out.update(flatten(value, f'{name}.'))
+            flatten(value, f'{name}.', out)
+        elif name in out:
+            raise ParameterError(f'parameter {name} given twice ({out[name]!r} and {value!r})')
         else:
             out[name] = value
     return out
 
 
+def _preset_folder() -> Path:
+    return Path(str(resources.files('vehicle_sim') / 'presets'))
+
+
 def preset_names() -> list[str]:
     """Names of the shipped vehicle presets."""
-    folder = resources.files('vehicle_sim') / 'presets'
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith('.yaml'))
+    return sorted(p.name[:-5] for p in _preset_folder().iterdir() if p.name.endswith('.yaml'))
 
 
 def resolve_preset(name_or_path: str | Path) -> Path:
@@ -180,22 +193,19 @@ def resolve_preset(name_or_path: str | Path) -> Path:
         if not path.is_file():
             raise ParameterError(f'{path}: no such vehicle parameter file')
         return path
-    candidate = resources.files('vehicle_sim') / 'presets' / f'{name_or_path}.yaml'
+    candidate = _preset_folder() / f'{name_or_path}.yaml'
     if not candidate.is_file():
         raise ParameterError(
             f'vehicle preset {str(name_or_path)!r} not found; available: '
             f'{", ".join(preset_names())} (or give a path to a params file)'
         )
-    return Path(str(candidate))
+    return candidate
 
 
 def read_params_file(path: str | Path) -> dict[str, Any]:
     """The dotted parameters of a ROS params file (``/**`` and node sections merged)."""
     path = Path(path)
-    try:
-        tree = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ParameterError(f'{path}: cannot read parameter file: {err}') from err
+    tree = read_yaml(path, ParameterError, 'parameter file')
     if not isinstance(tree, dict) or not tree:
         raise ParameterError(f'{path}: expected a mapping "/**: ros__parameters: {{...}}"')
     flat: dict[str, Any] = {}
@@ -204,16 +214,65 @@ def read_params_file(path: str | Path) -> dict[str, Any]:
             raise ParameterError(
                 f'{path}: section {node!r} must contain a "ros__parameters" mapping'
             )
-        flat.update(flatten(section['ros__parameters']))
+        try:
+            flatten(section['ros__parameters'], out=flat)
+        except ParameterError as err:
+            raise ParameterError(f'{path}: {err}') from err
     return flat
+
+
+def _extended_preset(name: Any, source: str) -> Path:
+    """The file of the preset ``extends: name`` names in ``source``."""
+    if not isinstance(name, str) or name not in preset_names():
+        where = f'{source}: ' if source else ''
+        raise ParameterError(
+            f'{where}{EXTENDS} = {name!r}: must name a shipped preset, one of '
+            f'{", ".join(preset_names())}'
+        )
+    return resolve_preset(name)
+
+
+def preset_values(name: Any, source: str = '') -> dict[str, Any]:
+    """The dotted values a shipped preset names (over those of the preset it extends)."""
+    return _file_values(_extended_preset(name, source), ())[0]
+
+
+def _file_values(path: Path, seen: tuple[Path, ...]) -> tuple[dict[str, Any], bool]:
+    """The dotted values of a params file over those of the preset it extends, if any; and
+    whether it extends one."""
+    flat = read_params_file(path)
+    if EXTENDS not in flat:
+        return flat, False
+    name = flat.pop(EXTENDS)
+    if path.resolve() in seen:
+        raise ParameterError(f'{seen[0]}: {EXTENDS} = {name!r}: the presets extend in a circle')
+    base, _ = _file_values(_extended_preset(name, str(path)), (*seen, path.resolve()))
+    return {**base, **flat}, True
 
 
 def load_vehicle(
     name_or_path: str | Path, overrides: Mapping[str, Any] | None = None
 ) -> VehicleParams:
-    """Validated vehicle parameters from a preset name or params file, plus dotted overrides."""
+    """Validated vehicle parameters from a preset name or params file, plus dotted overrides.
+
+    A file outside the shipped presets must name every parameter or the preset it extends.
+    """
     path = resolve_preset(name_or_path)
-    flat = read_params_file(path)
+    flat, extends = _file_values(path, ())
+    known = [spec.name for spec in param_specs()]
+    missing = [name for name in known if name not in flat]
+    # An unknown name is most likely a misspelt one: vehicle_params names it, more helpfully.
+    if missing and not extends and not set(flat) - set(known) and not _is_preset(path):
+        raise ParameterError(
+            f'{path}: {len(missing)} vehicle parameters missing ({", ".join(missing[:4])}'
+            f'{", ..." if len(missing) > 4 else ""}); a vehicle file names every parameter '
+            f'or the preset it extends, e.g. "{EXTENDS}: ex4_car" under ros__parameters '
+            f'(presets: {", ".join(preset_names())})'
+        )
     if overrides:
         flat.update(overrides)
     return vehicle_params(flat, str(path))
+
+
+def _is_preset(path: Path) -> bool:
+    return path.resolve().parent == _preset_folder().resolve()
