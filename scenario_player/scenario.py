@@ -18,26 +18,30 @@ A scenario is YAML::
          f0: 0.1, f1: 2.0}
 
 Each channel's command is the sum of its events. Event times are rounded to whole steps, so a
-step at t = 1.000 s is in force exactly from step k = 1000 (dt = 1 ms) on.
+step at t = 1.000 s is in force exactly from step k = 1000 (dt = 1 ms) on. An event may end after
+the duration (its shape is kept, the run stops at the duration). Every step's sum must lie within
+the limits live commands get (:mod:`vehicle_sim.command_limits`); that is checked at load time.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from vehicle_sim.command_limits import CommandLimits
 from vehicle_sim.errors import ParameterError, ScenarioError
 from vehicle_sim.params import VehicleParams, load_vehicle
 from vehicle_sim.physics.chassis import Commands
+from vehicle_sim.yaml_file import read_yaml
 
 CHANNELS = ('steering_angle', 'drive_torque', 'brake_torque')
 EVENT_TYPES = ('step', 'ramp', 'sine', 'chirp')
+# Latest event time [s]: far past any duration (3600 s at most), yet t / dt stays a finite float.
+MAX_EVENT_TIME_S = 1e15
 
 
 @dataclass(frozen=True)
@@ -53,6 +57,22 @@ class Event:
     frequency: float = 0.0  # [Hz] sine
     f0: float = 0.0  # [Hz] chirp start
     f1: float = 0.0  # [Hz] chirp end
+    index: int = 0  # position in the scenario's event list (for messages)
+
+    @property
+    def label(self) -> str:
+        """``events[i] (type, field = value)`` for error messages."""
+        field, value = (
+            ('value', self.value)
+            if self.type in ('step', 'ramp')
+            else ('amplitude', self.amplitude)
+        )
+        return f'events[{self.index}] ({self.type}, {field} = {value!r})'
+
+    @property
+    def last_change(self) -> int:
+        """Last step at which the contribution changes (from then on it is constant)."""
+        return self.start_step if self.type == 'step' else self.end_step
 
     def at(self, k: int, dt: float) -> float:
         """Contribution at step k."""
@@ -107,28 +127,72 @@ class Scenario:
                     brake += value
         return Commands(steer, drive, brake)
 
+    def _changing(self) -> list[tuple[int, int]]:
+        """Disjoint sorted step ranges [first, last] (within 0..steps) where a command changes.
+
+        Outside them every command equals its value at the previous step. Events are clipped to
+        the run, so an event ending long after the duration costs nothing.
+        """
+        spans = sorted(
+            (ev.start_step, min(ev.last_change, self.steps))
+            for ev in self.events
+            if ev.start_step <= self.steps
+        )
+        merged: list[tuple[int, int]] = []
+        for first, last in spans:
+            if merged and first <= merged[-1][1] + 1:
+                merged[-1] = (merged[-1][0], max(merged[-1][1], last))
+            else:
+                merged.append((first, last))
+        return merged
+
+    def iter_commands(self) -> Iterator[tuple[int, Commands]]:
+        """(k, commands(k)) for k = 0 and every step where a command may change, in order."""
+        yield 0, self.commands(0)
+        for first, last in self._changing():
+            for k in range(max(first, 1), last + 1):
+                yield k, self.commands(k)
+
     def command_list(self) -> list[Commands]:
         """``commands(k)`` for every step k = 0..steps (computed only where an event changes)."""
-        changes = set()
-        for ev in self.events:
-            if ev.type == 'step':
-                changes.add(ev.start_step)
-            else:
-                changes.update(range(ev.start_step, ev.end_step + 1))
         out: list[Commands] = []
-        current = self.commands(0)
-        for k in range(self.steps + 1):
-            if k in changes:
-                current = self.commands(k)
-            out.append(current)
+        for k, cmd in self.iter_commands():
+            if k > len(out):  # the steps since the last change repeat its commands
+                out.extend([out[-1]] * (k - len(out)))
+            out.append(cmd)
+        out.extend([out[-1]] * (self.steps + 1 - len(out)))
         return out
 
-    def load_vehicle(self) -> VehicleParams:
-        """The scenario's validated vehicle parameters (preset plus overrides)."""
-        try:
-            return load_vehicle(self.vehicle, self.parameters)
-        except ParameterError as err:
-            raise ScenarioError(f'{self.source}: vehicle: {err}') from err
+    def check_commands(self, limits: CommandLimits) -> None:
+        """Raise ScenarioError unless every step's commands lie within ``limits``."""
+        for k, cmd in self.iter_commands():
+            for channel, value in zip(CHANNELS, cmd, strict=True):
+                problem = limits.problem(channel, value)
+                if problem:
+                    active = [
+                        ev.label
+                        for ev in self.events
+                        if ev.channel == channel and ev.at(k, self.dt) != 0.0
+                    ]
+                    verb = 'gives' if len(active) == 1 else 'give'
+                    raise ScenarioError(
+                        f'{self.source}: {" + ".join(active)} {verb} {channel} = {value!r} '
+                        f'at t = {k * self.dt:g} s: {problem}'
+                    )
+
+    def load_vehicle(self, vehicle: str | Path | None = None) -> VehicleParams:
+        """The validated vehicle: the scenario's own (or ``vehicle``, a preset or params file)
+        with the scenario's overrides; the scenario's commands are checked against its limits.
+        """
+        if vehicle is None:
+            try:
+                params = load_vehicle(self.vehicle, self.parameters)
+            except ParameterError as err:
+                raise ScenarioError(f'{self.source}: vehicle: {err}') from err
+        else:
+            params = load_vehicle(vehicle, self.parameters)
+        self.check_commands(CommandLimits.of(params.chassis))
+        return params
 
 
 def scenario_names() -> list[str]:
@@ -196,7 +260,7 @@ class _Fields:
         return value
 
 
-def _event(raw: Any, where: str, dt: float) -> Event:
+def _event(raw: Any, where: str, dt: float, index: int) -> Event:
     if not isinstance(raw, Mapping):
         raise ScenarioError(f'{where} = {raw!r}: must be a mapping with channel, type, ...')
     kind = raw.get('type')
@@ -211,24 +275,27 @@ def _event(raw: Any, where: str, dt: float) -> Event:
     f = _Fields(raw, where, allowed[kind])
     channel = f.text('channel', choices=CHANNELS)
     if kind == 'step':
-        start = f.number('time', low=0.0)
-        return Event(channel, kind, round(start / dt), 0, value=f.number('value'))
-    start = f.number('start', low=0.0)
-    end = f.number('end', low=start, low_open=True)
+        start = f.number('time', low=0.0, high=MAX_EVENT_TIME_S)
+        return Event(channel, kind, round(start / dt), 0, value=f.number('value'), index=index)
+    start = f.number('start', low=0.0, high=MAX_EVENT_TIME_S)
+    end = f.number('end', low=start, low_open=True, high=MAX_EVENT_TIME_S)
     s0, s1 = round(start / dt), round(end / dt)
     if kind == 'ramp':
-        return Event(channel, kind, s0, s1, value=f.number('value'))
+        return Event(channel, kind, s0, s1, value=f.number('value'), index=index)
     amp = f.number('amplitude')
+    nyquist = 0.5 / dt  # [Hz] the highest frequency a step of dt can carry
     if kind == 'sine':
-        return Event(channel, kind, s0, s1, amplitude=amp, frequency=f.number('frequency', low=0))
+        frequency = f.number('frequency', low=0.0, high=nyquist)
+        return Event(channel, kind, s0, s1, amplitude=amp, frequency=frequency, index=index)
     return Event(
         channel,
         kind,
         s0,
         s1,
         amplitude=amp,
-        f0=f.number('f0', low=0.0),
-        f1=f.number('f1', low=0.0),
+        f0=f.number('f0', low=0.0, high=nyquist),
+        f1=f.number('f1', low=0.0, high=nyquist),
+        index=index,
     )
 
 
@@ -260,7 +327,7 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
     raw_events = data.get('events') or []
     if not isinstance(raw_events, list):
         raise ScenarioError(f'{source}.events = {raw_events!r}: must be a list of events')
-    events = tuple(_event(e, f'{source}.events[{i}]', dt) for i, e in enumerate(raw_events))
+    events = tuple(_event(e, f'{source}.events[{i}]', dt, i) for i, e in enumerate(raw_events))
     name = top.text('name', Path(source).stem)
     return Scenario(
         name=name,
@@ -278,12 +345,10 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load and validate a scenario by shipped name or path; its vehicle is validated too."""
+    """Load and validate a scenario by shipped name or path; its vehicle and its commands (against
+    that vehicle's limits) are validated too."""
     path = resolve_scenario(name_or_path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ScenarioError(f'{path}: cannot read scenario: {err}') from err
+    data = read_yaml(path, ScenarioError, 'scenario')
     scenario = parse_scenario(data, str(path), path.parent)
     scenario.load_vehicle()
     return scenario

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import tracemalloc
 from pathlib import Path
 from typing import Any
 
@@ -11,11 +12,13 @@ import yaml
 
 from scenario_player.scenario import (
     CHANNELS,
+    MAX_EVENT_TIME_S,
     load_scenario,
     parse_scenario,
     resolve_scenario,
     scenario_names,
 )
+from vehicle_sim.cli.main import main
 from vehicle_sim.errors import ScenarioError
 
 DT = 1e-3
@@ -119,6 +122,26 @@ INVALID = {
         ['events[0]', "'start'", 'allowed', 'time'],
     ),
     'negative event time': (mutate('events.0.time', -1.0), ['events[0].time', '-1.0', '[0.0']),
+    'event time overflowing the step count': (
+        mutate('events.0.time', 1.0e308),
+        ['events[0].time', '1e+308', '[0.0, 1000000000000000.0]'],
+    ),
+    'frequency above the step rate': (
+        {
+            **base(),
+            'events': [
+                {
+                    'channel': 'steering_angle',
+                    'type': 'sine',
+                    'start': 0.0,
+                    'end': 1.0,
+                    'amplitude': 0.01,
+                    'frequency': 1.0e308,
+                }
+            ],
+        },
+        ['events[0].frequency', '1e+308', '[0.0, 500.0]'],
+    ),  # fmt: skip
     'ramp ends before it starts': (
         {
             **base(),
@@ -214,8 +237,167 @@ def test_sine_and_chirp_events() -> None:
 
 def test_relative_vehicle_file_is_resolved_next_to_the_scenario(tmp_path: Path) -> None:
     (tmp_path / 'car.yaml').write_text(
-        yaml.safe_dump({'/**': {'ros__parameters': {'chassis': {'mass': 1234.0}}}})
+        yaml.safe_dump(
+            {'/**': {'ros__parameters': {'extends': 'ex4_car', 'chassis': {'mass': 1234.0}}}}
+        )
     )
     path = write(tmp_path, {**base(), 'vehicle': 'car.yaml'})
     scenario = load_scenario(path)
     assert scenario.load_vehicle().chassis.mass == 1234.0
+
+
+# -- commands within the limits live commands get (vehicle_sim.command_limits) --------------
+
+
+def step(channel: str, time: float, value: float) -> dict[str, Any]:
+    return {'channel': channel, 'type': 'step', 'time': time, 'value': value}
+
+
+def sine(channel: str, amplitude: float, start: float = 1.0, end: float = 2.0) -> dict[str, Any]:
+    return {'channel': channel, 'type': 'sine', 'start': start, 'end': end,
+            'amplitude': amplitude, 'frequency': 1.0}  # fmt: skip
+
+
+def simulate(path: Path, capsys: pytest.CaptureFixture[str], *extra: str) -> tuple[int, str]:
+    code = main(['simulate', str(path), *extra])
+    return code, capsys.readouterr().err
+
+
+# events, words of the message besides the file: the event(s), channel, value, limit
+OUT_OF_LIMITS = {
+    'steer step of 5 rad': (
+        [step('steering_angle', 1.0, 5.0)],
+        ['events[0] (step, value = 5.0) gives steering_angle = 5.0 at t = 1 s',
+         'max_steering_angle = 0.6 rad'],
+    ),
+    'negative brake step': (
+        [step('brake_torque', 1.0, -3000.0)],
+        ['events[0] (step, value = -3000.0) gives brake_torque = -3000.0',
+         '[0, max_brake_torque = 20000.0] N m'],
+    ),
+    'drive step of 1e9 N m': (
+        [step('drive_torque', 0.5, 1e9)],
+        ['events[0] (step, value = 1000000000.0) gives drive_torque = 1000000000.0 at t = 0.5 s',
+         'max_drive_torque = 20000.0 N m'],
+    ),
+    'drive ramp past the limit': (
+        [{'channel': 'drive_torque', 'type': 'ramp', 'start': 0.0, 'end': 1.0,
+          'value': 40000.0}],
+        ['events[0] (ramp, value = 40000.0) gives drive_torque = 20040.0 at t = 0.501 s',
+         'max_drive_torque = 20000.0'],
+    ),
+    'overlapping steer events': (
+        [step('steering_angle', 0.5, 0.35), step('drive_torque', 0.5, 100.0),
+         sine('steering_angle', 0.3)],
+        ['events[0] (step, value = 0.35) + events[2] (sine, amplitude = 0.3) give '
+         'steering_angle = 0.6', 'max_steering_angle = 0.6 rad'],
+    ),
+    'brake sine dipping below zero': (
+        [step('brake_torque', 0.0, 50.0), sine('brake_torque', 100.0)],
+        ['events[0] (step, value = 50.0) + events[1] (sine, amplitude = 100.0) give '
+         'brake_torque = -', '[0, max_brake_torque'],
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize('case', OUT_OF_LIMITS)
+def test_commands_beyond_the_limits_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str
+) -> None:
+    raw, words = OUT_OF_LIMITS[case]
+    path = write(tmp_path, {**base(), 'events': raw})
+    code, err = simulate(path, capsys)
+    assert code == 1 and 'Traceback' not in err
+    assert err.startswith(f'error: {path}: events[')
+    for word in words:
+        assert word in err, f'{word!r} missing from {err!r}'
+
+
+def test_commands_within_the_limits_load() -> None:
+    s = events(
+        step('steering_angle', 0.5, 0.35),
+        sine('steering_angle', 0.25),
+        step('brake_torque', 0.0, 500.0),
+        sine('brake_torque', 500.0),
+        step('drive_torque', 0.0, -20000.0),
+    )
+    s.load_vehicle()  # checks the commands against the vehicle's limits
+    assert min(c.brake_torque for c in s.command_list()) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_steer_limit_is_the_vehicle_s(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = write(tmp_path, {**base(), 'events': [step('steering_angle', 1.0, 0.5)]})
+    car = tmp_path / 'car.yaml'
+    car.write_text(
+        yaml.safe_dump(
+            {'/**': {'ros__parameters': {'extends': 'ex4_car',
+                                         'chassis': {'max_steering_angle': 0.4}}}}
+        )
+    )  # fmt: skip
+    code, err = simulate(path, capsys, '--vehicle', str(car))
+    assert code == 1 and 'Traceback' not in err
+    assert 'gives steering_angle = 0.5 at t = 1 s' in err
+    assert 'max_steering_angle = 0.4 rad' in err
+    assert simulate(path, capsys) == (0, '')
+
+
+BAD_FILES = {
+    'not UTF-8': (b'name: br\xfcke\nduration: 2.0\n', ['cannot read scenario', 'not UTF-8']),
+    'duplicate key': (
+        b'duration: 2.0\nevents: []\nduration: 20.0\n',
+        ["duplicate key 'duration'", 'line 3', 'first on line 1'],
+    ),
+    'event time 1e308': (
+        b'duration: 2.0\nevents:\n'
+        b'  - {channel: drive_torque, type: step, time: 1.0e+308, value: 1.0}\n',
+        ['events[0].time = 1e+308', 'must be a number in [0.0, 1000000000000000.0]'],
+    ),
+}
+
+
+@pytest.mark.parametrize('case', BAD_FILES)
+def test_bad_scenario_file_through_the_cli(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str
+) -> None:
+    data, words = BAD_FILES[case]
+    path = tmp_path / 'bad.yaml'
+    path.write_bytes(data)
+    code, err = simulate(path, capsys)
+    assert code == 1 and 'Traceback' not in err
+    assert err.startswith(f'error: {path}')
+    for word in words:
+        assert word in err, f'{word!r} missing from {err!r}'
+
+
+# -- events ending after the duration are clipped to it -----------------------------------
+
+
+@pytest.mark.parametrize('kind', ['ramp', 'sine', 'chirp'])
+@pytest.mark.parametrize('end', [20000.0, 1e12, MAX_EVENT_TIME_S])
+def test_events_ending_long_after_the_duration_cost_nothing(kind: str, end: float) -> None:
+    raw = {'channel': 'drive_torque', 'type': kind, 'start': 1.0, 'end': end}
+    raw.update(
+        {'value': 1000.0}
+        if kind == 'ramp'
+        else {'amplitude': 100.0, **({'frequency': 1.0} if kind == 'sine' else {'f0': 1, 'f1': 2})}
+    )
+    s = events(raw)
+    s.load_vehicle()
+    tracemalloc.start()
+    try:
+        commands = s.command_list()
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    # The list of 2001 entries, not a set of every step up to the end (1.3 GB for 20000 s).
+    assert peak < 1_000_000
+    assert len(commands) == s.steps + 1 == 2001
+    assert commands == [s.commands(k) for k in range(s.steps + 1)]
+    if kind == 'ramp':  # the slope is that of the whole ramp
+        assert commands[2000].drive_torque == 1000.0 * 1000 / (round(end / DT) - 1000)
+
+
+@pytest.mark.parametrize('name', scenario_names())
+def test_command_list_is_the_commands_of_every_step(name: str) -> None:
+    s = load_scenario(name)
+    assert s.command_list() == [s.commands(k) for k in range(s.steps + 1)]

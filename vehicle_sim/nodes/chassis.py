@@ -24,6 +24,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
+from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM, CommandLimits
 from ..physics.chassis import ChassisState, Commands, axle_inputs, chassis_step
 from ..physics.tyre_types import TyreForces
 from ..qos import COMMAND_QOS, GRAPH_QOS
@@ -42,8 +43,8 @@ NODE_PARAMS = {
     'initial_u': (20.0, 'initial longitudinal velocity u [m/s]'),
     'initial_v': (0.0, 'initial lateral velocity v [m/s]'),
     'initial_r': (0.0, 'initial yaw rate r [rad/s]'),
-    'max_drive_torque': (20000.0, 'largest accepted |drive torque| command [N m]'),
-    'max_brake_torque': (20000.0, 'largest accepted brake torque command [N m]'),
+    'max_drive_torque': (MAX_DRIVE_TORQUE_NM, 'largest accepted |drive torque| command [N m]'),
+    'max_brake_torque': (MAX_BRAKE_TORQUE_NM, 'largest accepted brake torque command [N m]'),
     'report_progress': (False, 'print "progress <sim time>" lines on stdout (for launchers)'),
 }
 
@@ -81,8 +82,9 @@ class ChassisNode(Node):
         self.timeout = values['timeout']
         self.startup_timeout = values['startup_timeout']
         self.window = values['recorder_window']
-        self.max_drive = values['max_drive_torque']
-        self.max_brake = values['max_brake_torque']
+        self.limits = CommandLimits(
+            self.p.max_steering_angle, values['max_drive_torque'], values['max_brake_torque']
+        )
         self.report_progress = values['report_progress']
         self.state = ChassisState(u0, values['initial_v'], values['initial_r'])
 
@@ -151,7 +153,7 @@ class ChassisNode(Node):
     def _command_handler(self, topic: str, field: str):
         def handle(data: bytes) -> None:
             (value,) = self.c_float.decode(data)
-            problem = self._check_command(field, value)
+            problem = self.limits.problem(field, value)
             if problem:
                 if self.throttle.ready(topic):
                     self.get_logger().warning(
@@ -162,17 +164,6 @@ class ChassisNode(Node):
             self.live = self.live._replace(**{field: float(value)})
 
         return handle
-
-    def _check_command(self, field: str, value: float) -> str:
-        if not math.isfinite(value):
-            return 'not a finite number'
-        if field == 'steering_angle' and abs(value) > self.p.max_steering_angle:
-            return f'|steer| must be <= max_steering_angle = {self.p.max_steering_angle} rad'
-        if field == 'drive_torque' and abs(value) > self.max_drive:
-            return f'|drive torque| must be <= max_drive_torque = {self.max_drive} N m'
-        if field == 'brake_torque' and not 0.0 <= value <= self.max_brake:
-            return f'brake torque must be in [0, max_brake_torque = {self.max_brake}] N m'
-        return ''
 
     # -- the loop -----------------------------------------------------------------------------
     def _wait(self, done, what: str, topic: str, node_name: str, first: bool) -> None:
