@@ -6,6 +6,8 @@ Set at import time, before any test module imports rclpy.
 from __future__ import annotations
 
 import os
+import subprocess
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -25,3 +27,19 @@ os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_TEST_DOMAIN_ID') or st
 def repo_root() -> Path:
     """The repository root (the folder holding ``vsim``)."""
     return Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def read_only_dir(tmp_path: Path) -> Iterator[Path]:
+    """An empty read-only mount (a tmpfs mounted ro): root ignores permission bits, not this."""
+    path = tmp_path / 'ro'
+    path.mkdir()
+    mounted = subprocess.run(
+        ['mount', '-t', 'tmpfs', '-o', 'ro,size=64k', 'tmpfs', str(path)], capture_output=True
+    )
+    if mounted.returncode != 0:
+        pytest.skip(f'cannot mount a read-only tmpfs: {mounted.stderr.decode().strip()}')
+    try:
+        yield path
+    finally:
+        subprocess.run(['umount', str(path)], check=True)

@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..bag.output import prepare_bag_parent
 from ..launcher import Graph, graph_nodes, ros_environment, temp_dir, write_params_file
 from ..params import load_vehicle
 from .run import RECORDER_WINDOW, add_recording_arguments, recorder_parameters
@@ -68,7 +69,7 @@ def main(args: argparse.Namespace) -> int:
             }  # fmt: skip
             recorder = None
             if bag is not None:
-                bag.parent.mkdir(parents=True, exist_ok=True)
+                prepare_bag_parent(bag)
                 recorder = recorder_parameters(bag, args)
             nodes = graph_nodes(params, chassis, None, recorder=recorder)
             print(

@@ -17,9 +17,10 @@ from pathlib import Path
 
 from scenario_player.scenario import load_scenario
 
+from ..bag.output import MIN_SPLIT_BYTES, prepare_bag_parent
 from ..errors import ScenarioError
 from ..launcher import Graph, graph_nodes, ros_environment, temp_dir, write_params_file
-from ..params import load_vehicle
+from .checks import split_size
 
 RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
 
@@ -79,10 +80,11 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         '--max-bag-size',
-        type=int,
+        type=split_size,
         default=0,
         metavar='BYTES',
-        help='split into <bag>_0.mcap, _1, ... at this size (0: never)',
+        help=f'split into <bag>_0.mcap, _1, ... at this size, at least {MIN_SPLIT_BYTES} '
+        '(0: never)',
     )
     group.add_argument(
         '--max-bag-duration',
@@ -195,9 +197,7 @@ def run_graph(
 ) -> GraphRun:
     """Run a scenario through the graph (recording into ``bag`` unless None)."""
     scenario = load_scenario(scenario_ref)
-    vehicle = (
-        load_vehicle(vehicle_ref, scenario.parameters) if vehicle_ref else scenario.load_vehicle()
-    )
+    vehicle = scenario.load_vehicle(vehicle_ref)
     if bag is not None and bag.exists() and not overwrite:
         raise ScenarioError(f'{bag}: bag directory exists; choose another --bag or --overwrite')
     with temp_dir() as tmp:
@@ -212,7 +212,7 @@ def run_graph(
         }  # fmt: skip
         recorder = None
         if bag is not None:
-            bag.parent.mkdir(parents=True, exist_ok=True)
+            prepare_bag_parent(bag)
             recorder = {'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {})}
         nodes = graph_nodes(
             params, chassis, str(Path(scenario.source).resolve()), recorder=recorder

@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 from scenario_player.scenario import load_scenario
 
 from ..runner import run
 from ..studies import time_to_distance
+from .checks import UsageError, writable_file
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -19,7 +21,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         'scenario',
         help='shipped scenario name (see `vehicle-sim scenarios`) or path to a scenario YAML file',
     )
-    parser.add_argument('--csv', metavar='OUT', help='write one row per step to this CSV file')
+    parser.add_argument(
+        '--csv', metavar='OUT', type=Path, help='write one row per step to this CSV file'
+    )
     parser.add_argument(
         '--vehicle',
         metavar='PRESET|FILE',
@@ -28,17 +32,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    if args.csv:
+        writable_file(args.csv, '--csv')  # before the run, not after it
     scenario = load_scenario(args.scenario)
-    vehicle = None
-    if args.vehicle:
-        from ..params import load_vehicle
-
-        vehicle = load_vehicle(args.vehicle, scenario.parameters)
+    vehicle = scenario.load_vehicle(args.vehicle) if args.vehicle else None
     start = time.perf_counter()
     result = run(scenario, vehicle)
     wall = time.perf_counter() - start
     if args.csv:
-        result.to_csv(args.csv)
+        try:
+            result.to_csv(args.csv)
+        except OSError as err:
+            raise UsageError(f'--csv {args.csv}: cannot write: {err.strerror}') from err
     cols = result.columns
     t100 = time_to_distance(result)
     reach = f'; 100 m after {t100:.3f} s' if t100 is not None else ''

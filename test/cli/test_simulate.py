@@ -1,0 +1,49 @@
+"""``vehicle-sim simulate``: the CSV it writes, and --csv paths it cannot write."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from vehicle_sim.analysis.timeseries import TimeSeries
+from vehicle_sim.cli.main import main
+
+SCENARIO = 'ex4_step_steer_small'
+
+
+def test_csv_has_a_row_per_step(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / 'new' / 'run.csv'
+    assert main(['simulate', SCENARIO, '--csv', str(out)]) == 0
+    assert f'wrote {out}' in capsys.readouterr().out
+    assert TimeSeries.from_csv(out).n_samples == 10001
+
+
+@pytest.mark.parametrize(
+    ('where', 'reason'),
+    [
+        ('a directory', 'is a directory; give a file name'),
+        ('in a read-only folder', 'not writable (read-only or no permission)'),
+        ('below a read-only folder', 'Read-only file system'),
+        ('under a regular file', 'a file is in the way'),
+    ],
+)
+def test_unwritable_csv_is_refused_before_the_run(
+    tmp_path: Path,
+    read_only_dir: Path,
+    capsys: pytest.CaptureFixture[str],
+    where: str,
+    reason: str,
+) -> None:
+    (tmp_path / 'notes.txt').write_text('a regular file')
+    csv = {
+        'a directory': tmp_path,
+        'in a read-only folder': read_only_dir / 'run.csv',
+        'below a read-only folder': read_only_dir / 'out' / 'run.csv',
+        'under a regular file': tmp_path / 'notes.txt' / 'run.csv',
+    }[where]
+    assert main(['simulate', SCENARIO, '--csv', str(csv)]) == 1
+    captured = capsys.readouterr()
+    assert captured.err.startswith(f'error: --csv {csv}: ')
+    assert reason in captured.err and 'Traceback' not in captured.err
+    assert captured.out == ''  # refused before the run

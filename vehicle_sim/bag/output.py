@@ -1,0 +1,34 @@
+"""Where a recording goes: the checks made before any node starts (pure, no ROS)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ..errors import BagError
+
+# Smallest split size [bytes] (--max-bag-size, recorder max_bag_size): one default MCAP chunk.
+# Below it every few messages start a file and rewrite metadata.yaml, quadratic in the files.
+MIN_SPLIT_BYTES = 1024 * 1024
+
+
+def prepare_bag_parent(bag: Path) -> Path:
+    """Create the folder that will hold bag directory ``bag`` and check it is writable.
+
+    The recorder creates ``bag`` itself; refusing here gives an ``error:`` line before the graph
+    starts. Returns the folder. Raises BagError naming the path and the reason.
+    """
+    if bag.exists() and not bag.is_dir():
+        raise BagError(f'bag directory {bag}: exists and is not a directory')
+    parent = bag.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        reason = 'a file is in the way' if isinstance(err, FileExistsError) else err.strerror
+        raise BagError(f'bag directory {bag}: cannot create folder {parent}: {reason}') from err
+    # os.access reports a read-only mount even for root, which ignores the permission bits.
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise BagError(
+            f'bag directory {bag}: cannot write in folder {parent} (read-only or no permission)'
+        )
+    return parent

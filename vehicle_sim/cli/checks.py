@@ -1,0 +1,43 @@
+"""Checks of command-line options made before a command does any work."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from ..bag.output import MIN_SPLIT_BYTES
+from ..errors import VehicleSimError
+
+
+class UsageError(VehicleSimError):
+    """An option names something the command cannot use (an output path it cannot write)."""
+
+
+def split_size(text: str) -> int:
+    """argparse type of --max-bag-size: 0 (no split) or at least MIN_SPLIT_BYTES bytes."""
+    try:
+        size = int(text)
+    except ValueError:
+        size = -1
+    if size != 0 and size < MIN_SPLIT_BYTES:
+        raise argparse.ArgumentTypeError(
+            f'{text!r}: must be 0 (no split) or an integer >= {MIN_SPLIT_BYTES} bytes'
+        )
+    return size
+
+
+def writable_file(path: Path, option: str) -> Path:
+    """``path`` if a file can be written there (its folder is created); UsageError otherwise."""
+    if path.is_dir():
+        raise UsageError(f'{option} {path}: is a directory; give a file name')
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        reason = 'a file is in the way' if isinstance(err, FileExistsError) else err.strerror
+        raise UsageError(f'{option} {path}: cannot create folder {path.parent}: {reason}') from err
+    # os.access reports a read-only mount even for root, which ignores the permission bits.
+    target = path if path.exists() else path.parent
+    if not os.access(target, os.W_OK):
+        raise UsageError(f'{option} {path}: not writable (read-only or no permission)')
+    return path
