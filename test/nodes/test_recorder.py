@@ -5,6 +5,7 @@ Every process that touches DDS here runs on loopback only with a test-private do
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import subprocess
@@ -25,6 +26,7 @@ from std_msgs.msg import Float64
 
 from vehicle_sim import topics
 from vehicle_sim.bag import schema
+from vehicle_sim.bag.output import MIN_SPLIT_BYTES
 from vehicle_sim.bag.recover import recover
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes.recorder import message_class, parse_config, stamp_ns
@@ -92,12 +94,25 @@ def test_config_defaults_take_every_graph_topic() -> None:
         ({'output': 'x', 'topic_regex': '('}, 'invalid regex'),
         ({'output': 'x', 'exclude_regex': '.'}, 'select no topic'),
         ({'output': 'x', 'max_bag_size': -1}, 'max_bag_size'),
+        (
+            {'output': 'x', 'max_bag_size': 1},
+            r'max_bag_size: 1, must be 0 \(no split\) or .* >= 1048576',
+        ),
+        ({'output': 'x', 'max_bag_size': 1048575}, 'max_bag_size: 1048575'),
         ({'output': 'x', 'max_bag_duration': -1.0}, 'max_bag_duration'),
+        ({'output': 'x', 'max_bag_duration': math.nan}, 'max_bag_duration: nan, must be a finite'),
+        ({'output': 'x', 'max_bag_duration': math.inf}, 'max_bag_duration: inf, must be a finite'),
     ],
 )
 def test_config_errors(values: dict, match: str) -> None:
     with pytest.raises(ParameterError, match=match):
         parse_config(values)
+
+
+def test_config_takes_the_smallest_split_and_an_integer_duration() -> None:
+    config = parse_config({'output': 'x', 'max_bag_size': MIN_SPLIT_BYTES, 'max_bag_duration': 5})
+    assert config.max_bag_size == MIN_SPLIT_BYTES
+    assert config.max_bag_duration_s == 5.0
 
 
 def test_config_regex_filters() -> None:

@@ -31,6 +31,7 @@ time, 0 = no split], ``overwrite`` (default false), ``use_sim_time`` (default tr
 from __future__ import annotations
 
 import importlib
+import math
 import re
 import signal
 import struct
@@ -42,9 +43,7 @@ from types import FrameType
 from typing import Any
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.context import Context
-from rclpy.exceptions import ParameterException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -53,10 +52,12 @@ from rosgraph_msgs.msg import Clock
 
 from vehicle_sim import topics as graph
 from vehicle_sim.bag import schema
+from vehicle_sim.bag.output import MIN_SPLIT_BYTES
 from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
 from vehicle_sim.dds import use_profile
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
 from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, Housekeeper, enable_stack_dumps
+from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.qos import GRAPH_QOS, subscription_qos
 
 NODE_NAME = 'recorder'
@@ -103,7 +104,8 @@ _DESCRIPTIONS = {
     'topic_regex': 'keep only topics matching this regex (re.search); empty: keep all',
     'exclude_regex': 'drop topics matching this regex (re.search); empty: drop none',
     'compression': 'MCAP chunk compression: zstd | lz4 | none',
-    'max_bag_size': 'split to a new .mcap file at this size [bytes]; 0: never',
+    'max_bag_size': f'split to a new .mcap file at this size [bytes], >= {MIN_SPLIT_BYTES}; '
+    '0: never',
     'max_bag_duration': 'split to a new .mcap file after this much sim time [s]; 0: never',
     'overwrite': 'replace an existing bag directory instead of refusing',
     'expect_per_step_topics': 'report no progress before every recorded per-step topic of the '
@@ -152,12 +154,18 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
             f'{", ".join(COMPRESSIONS)}'
         )
     size = merged['max_bag_size']
-    if not isinstance(size, int) or isinstance(size, bool) or size < 0:
-        raise ParameterError(f'parameter max_bag_size: {size!r}, must be an integer >= 0 [bytes]')
-    duration = merged['max_bag_duration']
-    if isinstance(duration, bool) or not isinstance(duration, (int, float)) or duration < 0:
+    ok = isinstance(size, int) and not isinstance(size, bool)
+    if not ok or not (size == 0 or size >= MIN_SPLIT_BYTES):
         raise ParameterError(
-            f'parameter max_bag_duration: {duration!r}, must be a number >= 0 [s of sim time]'
+            f'parameter max_bag_size: {size!r}, must be 0 (no split) or an integer >= '
+            f'{MIN_SPLIT_BYTES} [bytes]'
+        )
+    duration = merged['max_bag_duration']
+    number = isinstance(duration, (int, float)) and not isinstance(duration, bool)
+    if not number or not 0 <= duration < math.inf:
+        raise ParameterError(
+            f'parameter max_bag_duration: {duration!r}, must be a finite number >= 0 '
+            '[s of sim time]'
         )
     overwrite = merged['overwrite']
     if not isinstance(overwrite, bool):
@@ -264,25 +272,8 @@ class Recorder(Node):
         )
 
     def _declare_parameters(self) -> dict[str, Any]:
-        values: dict[str, Any] = {}
-        for name, default in _defaults().items():
-            kind = {
-                str: ParameterType.PARAMETER_STRING,
-                list: ParameterType.PARAMETER_STRING_ARRAY,
-                int: ParameterType.PARAMETER_INTEGER,
-                float: ParameterType.PARAMETER_DOUBLE,
-                bool: ParameterType.PARAMETER_BOOL,
-            }[type(default)]
-            descriptor = ParameterDescriptor(
-                name=name, type=kind, description=_DESCRIPTIONS[name], read_only=True
-            )
-            try:
-                values[name] = self.declare_parameter(name, default, descriptor).value
-            except (ParameterException, TypeError, ValueError) as err:
-                raise ParameterError(
-                    f'parameter {name}: {err} (expected {Parameter.Type(kind).name.lower()})'
-                ) from err
-        return values
+        specs = {name: (default, _DESCRIPTIONS[name]) for name, default in _defaults().items()}
+        return declare(self, specs)
 
     # -- loop ----------------------------------------------------------------------------
 

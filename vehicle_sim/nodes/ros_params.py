@@ -6,34 +6,72 @@ from collections.abc import Mapping
 from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 
 from ..errors import ParameterError
-from ..params import VehicleParams, param_specs, vehicle_params
+from ..params import EXTENDS, VehicleParams, param_specs, preset_values, vehicle_params
+
+_KINDS = {bool: 'true or false', int: 'an integer', float: 'a number', str: 'a string'}
+
+
+def typed(name: str, value: Any, default: Any) -> Any:
+    """``value`` of parameter ``name`` as the type of its ``default``; an integer given for a
+    float becomes that float (``-p rate:=0``, or ``rate:=0`` through ``ros2 launch``)."""
+    kind = type(default)
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if kind is list:
+        if isinstance(value, list) and all(isinstance(v, str) for v in value):
+            return value
+        raise ParameterError(f'parameter {name} = {value!r}: must be a list of strings')
+    if type(value) is not kind:
+        raise ParameterError(f'parameter {name} = {value!r}: must be {_KINDS[kind]}')
+    return value
 
 
 def declare(node: Node, specs: Mapping[str, tuple[Any, str]]) -> dict[str, Any]:
-    """Declare node parameters ``name -> (default, description)``; return their values."""
+    """Declare read-only node parameters ``name -> (default, description)``; return their
+    values, each of its default's type (see :func:`typed`)."""
     values = {}
     for name, (default, description) in specs.items():
-        node.declare_parameter(
-            name, default, ParameterDescriptor(description=description, read_only=True)
+        # Dynamic typing, or rclpy itself refuses an integer for a float with a traceback.
+        descriptor = ParameterDescriptor(
+            description=description, read_only=True, dynamic_typing=True
         )
-        values[name] = node.get_parameter(name).value
+        try:
+            node.declare_parameter(name, default, descriptor)
+        except (ParameterException, TypeError, ValueError) as err:
+            raise ParameterError(f'parameter {name}: {err}') from err
+        values[name] = typed(name, node.get_parameter(name).value, default)
     return values
 
 
 def declare_vehicle(
     node: Node, prefixes: tuple[str, ...], overrides: Mapping[str, Any] | None = None
 ) -> VehicleParams:
-    """Declare the vehicle parameters under ``prefixes``, apply ``overrides``, validate."""
+    """Declare the vehicle parameters under ``prefixes``, apply ``overrides``, validate.
+
+    A params file with ``extends: <preset>`` gives the preset's values to what it leaves out.
+    """
+    node.declare_parameter(
+        EXTENDS,
+        '',
+        ParameterDescriptor(
+            description='shipped vehicle preset whose values the unset vehicle parameters take',
+            read_only=True,
+            dynamic_typing=True,
+        ),
+    )
+    extends = node.get_parameter(EXTENDS).value
+    base = preset_values(extends, f'node {node.get_name()}') if extends else {}
     flat: dict[str, Any] = {}
     for spec in param_specs():
         if not spec.name.startswith(prefixes):
             continue
         node.declare_parameter(
             spec.name,
-            spec.default,
+            base.get(spec.name, spec.default),
             ParameterDescriptor(
                 description=f'vehicle parameter ({spec.type.__name__}); see the presets',
                 read_only=True,
