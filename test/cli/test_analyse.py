@@ -10,6 +10,7 @@ import pytest
 from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.cli import analyse
+from vehicle_sim.cli.main import main
 
 N_FIGURES = len(plots.FIGURES) + 2  # time figures + body side slip + path
 EXERCISE_FIGURES = ('slip_angle', 'longitudinal_slip', 'acceleration', 'yaw_rate')
@@ -86,3 +87,30 @@ def test_bad_input_exits_1_with_error_line(
 def test_bad_wheelbase_exits_1(bag: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert analyse.main(parse(str(bag), '--wheelbase', '0')) == 1
     assert capsys.readouterr().err.startswith('error: --wheelbase')
+
+
+@pytest.mark.parametrize(
+    ('option', 'value', 'allowed'),
+    [
+        ('--wheelbase', 'nan', 'a finite number > 0 m'),
+        ('--wheelbase', 'inf', 'a finite number > 0 m'),
+        ('--wheelbase', '-2', 'a finite number > 0 m'),
+        ('--mu', '-1', 'a finite number > 0'),
+        ('--mu', '0', 'a finite number > 0'),
+        ('--mu', 'nan', 'a finite number > 0'),
+        ('--mu', 'inf', 'a finite number > 0'),
+    ],
+)
+def test_bad_wheelbase_or_mu_is_refused(
+    bag: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    option: str,
+    value: str,
+    allowed: str,
+) -> None:
+    out = tmp_path / 'figs'
+    assert main(['analyse', str(bag), '--out', str(out), option, value]) == 1
+    err = capsys.readouterr().err
+    assert err == f'error: {option} must be {allowed}, got {float(value)}\n'
+    assert not out.exists()  # refused before any work

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -54,8 +55,14 @@ def default_out_dir(path: Path, suffix: str) -> Path:
 def main(args: argparse.Namespace) -> int:
     """Analyse one run; 0 on success, 1 (with an ``error:`` line on stderr) on a bad input."""
     try:
-        if args.wheelbase <= 0.0:
-            print(f'error: --wheelbase must be > 0 m, got {args.wheelbase}', file=sys.stderr)
+        if not 0.0 < args.wheelbase < math.inf:
+            print(
+                f'error: --wheelbase must be a finite number > 0 m, got {args.wheelbase}',
+                file=sys.stderr,
+            )
+            return 1
+        if args.mu is not None and not 0.0 < args.mu < math.inf:
+            print(f'error: --mu must be a finite number > 0, got {args.mu}', file=sys.stderr)
             return 1
         ts = load_run(args.bag).resample()
         out = args.out if args.out is not None else default_out_dir(args.bag, 'analysis')
