@@ -29,12 +29,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         '--wheelbase', type=float, default=DEFAULT_WHEELBASE_M, metavar='L',
-        help=f'wheelbase L [m] of the neutral-steer reference (default {DEFAULT_WHEELBASE_M})',
+        help=f'wheelbase L [m] of the neutral-steer reference, finite and > 0 '
+        f'(default {DEFAULT_WHEELBASE_M})',
     )  # fmt: skip
     parser.add_argument(
         '--mu', type=float, default=None,
-        help='friction coefficient for axle saturation (|F| near mu*Fz); default: detect '
-        'slip beyond the force peak',
+        help='friction coefficient for axle saturation (|F| near mu*Fz), finite and > 0; '
+        'default: detect slip beyond the force peak',
     )  # fmt: skip
 
 
