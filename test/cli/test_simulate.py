@@ -1,4 +1,4 @@
-"""``vehicle-sim simulate``: the CSV it writes, and --csv paths it cannot write."""
+"""``vehicle-sim simulate --csv`` paths it cannot write (the CSV itself: test/test_runner.py)."""
 
 from __future__ import annotations
 
@@ -6,17 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.cli.main import main
 
 SCENARIO = 'ex4_step_steer_small'
-
-
-def test_csv_has_a_row_per_step(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    out = tmp_path / 'new' / 'run.csv'
-    assert main(['simulate', SCENARIO, '--csv', str(out)]) == 0
-    assert f'wrote {out}' in capsys.readouterr().out
-    assert TimeSeries.from_csv(out).n_samples == 10001
 
 
 @pytest.mark.parametrize(
