@@ -3,11 +3,18 @@
 Mirrors ``launch/vehicle_sim.launch.py`` (which needs ``ros2 launch``, not installable here).
 Every child gets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a fresh ``ROS_DOMAIN_ID``
 unless the user set them; ``network=True`` opts into network-wide discovery explicitly.
+
+Each node's stdout and stderr go to ``<log_dir>/<node>.stdout|.stderr``, kept after the run;
+its warnings and errors are also echoed to the launcher's stderr, prefixed with its name. The
+children learn the launcher's pid (``LAUNCHER_PID_ENV``) and stop when it dies, even by SIGKILL
+(``vehicle_sim.nodes.lockstep.die_with_launcher``).
 """
 
 from __future__ import annotations
 
+import datetime
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -16,10 +23,12 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from types import FrameType
+from typing import Any, TextIO
 
 import yaml
 
+from .bag import NODE_LOG_DIR
 from .dds import use_profile
 from .errors import VehicleSimError
 from .params import VehicleParams, param_specs
@@ -34,10 +43,59 @@ NODE_MODULES = {
 
 # Seconds a node that ignored SIGINT gets to print its stacks (SIGUSR1) before SIGTERM.
 STACK_DUMP_WAIT_S = 1.0
+# The launcher's pid in each child's environment; a child stops when that process dies.
+LAUNCHER_PID_ENV = 'VEHICLE_SIM_LAUNCHER_PID'
+# Signals on which `run` and `live` stop the graph cleanly (a closed terminal sends SIGHUP).
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+# Node stderr lines echoed to the launcher's stderr: rcutils' warning and worse, `error:` lines
+# and Python tracebacks (from their first line to the exception line).
+_ECHOED = re.compile(r'\[(WARN|ERROR|FATAL)\]|(error|warning): |Traceback \(most recent call')
 
 
 class LaunchError(VehicleSimError):
     """A node of the graph failed; the message names it, its exit code and its stderr tail."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """The launcher got a stop signal; the graph was stopped cleanly. Exit code 128 + signum."""
+
+    def __init__(self, signum: int, log_dir: Path | None = None) -> None:
+        self.signum = signum
+        self.log_dir = log_dir  # the nodes' logs
+        super().__init__(f'interrupted by {signal.Signals(signum).name}')
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum
+
+
+class StopSignals:
+    """While entered, SIGINT, SIGTERM and SIGHUP only note the first one (``signum``).
+
+    The launcher polls it (``Graph.wait(stop=...)``) instead of being interrupted at an
+    arbitrary point, so any number of signals still lets the teardown run to its end.
+    """
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def _note(self, signum: int, frame: FrameType | None) -> None:
+        del frame
+        if self.signum is None:
+            self.signum = signum
+
+    def __call__(self) -> bool:
+        return self.signum is not None
+
+    def __enter__(self) -> StopSignals:
+        for sig in STOP_SIGNALS:
+            self._old[sig] = signal.signal(sig, self._note)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
 
 
 @dataclass
@@ -136,14 +194,25 @@ def command_line(node: NodeSpec) -> list[str]:
 
 
 class Graph:
-    """The running processes; a context manager that always leaves no process behind."""
+    """The running processes; a context manager that always leaves no process behind.
 
-    def __init__(self, nodes: Sequence[NodeSpec], env: Mapping[str, str], log_dir: Path) -> None:
+    ``echo``: where the nodes' warnings and errors are echoed (None: nowhere).
+    """
+
+    def __init__(
+        self,
+        nodes: Sequence[NodeSpec],
+        env: Mapping[str, str],
+        log_dir: Path,
+        echo: TextIO | None = None,
+    ) -> None:
         self.nodes = list(nodes)
         self.env = dict(env)
         self.log_dir = log_dir
+        self.echo = echo
         self.procs: dict[str, subprocess.Popen[bytes]] = {}
         self._logs: dict[str, Any] = {}
+        self._echoed: dict[str, tuple[int, bool]] = {}  # name -> (offset, in a traceback)
         self.progress_step = -1
         self.escalated: set[str] = set()
         self._closed = False
@@ -155,14 +224,41 @@ class Graph:
         self.close()
 
     def start(self) -> None:
+        env = {**self.env, LAUNCHER_PID_ENV: str(os.getpid())}
         for node in self.nodes:
             err = (self.log_dir / f'{node.name}.stderr').open('wb')
             out = (self.log_dir / f'{node.name}.stdout').open('wb')
             self._logs[node.name] = (out, err)
             self.procs[node.name] = subprocess.Popen(
-                command_line(node), env=self.env, stdout=out, stderr=err,
+                command_line(node), env=env, stdout=out, stderr=err,
                 stdin=subprocess.DEVNULL, start_new_session=True,
             )  # fmt: skip
+
+    def echo_logs(self) -> None:
+        """Echo the nodes' new warning and error lines to ``echo``, as ``<node>: <line>``."""
+        if self.echo is None:
+            return
+        for name in self.procs:
+            offset, in_traceback = self._echoed.get(name, (0, False))
+            try:
+                with (self.log_dir / f'{name}.stderr').open('rb') as fh:
+                    fh.seek(offset)
+                    data = fh.read()
+            except OSError:
+                continue
+            end = data.rfind(b'\n') + 1  # whole lines only; the rest comes with the next call
+            lines = []
+            for raw in data[:end].decode(errors='replace').splitlines():
+                if in_traceback or _ECHOED.match(raw):
+                    lines.append(f'{name}: {raw}')
+                    in_traceback = raw.startswith(('Traceback', ' ')) and bool(raw.strip())
+            self._echoed[name] = (offset + end, in_traceback)
+            if lines:
+                try:
+                    print('\n'.join(lines), file=self.echo, flush=True)
+                except OSError:  # the terminal went away (SIGHUP): the log files keep it all
+                    self.echo = None
+                    return
 
     def stderr_tail(self, name: str, lines: int = 15) -> str:
         path = self.log_dir / f'{name}.stderr'
@@ -201,6 +297,7 @@ class Graph:
                     return
             if stop is not None and stop():
                 return
+            self.echo_logs()
             if on_tick is not None:
                 on_tick()
             # Child exits are rare events; waiting on the main process bounds the latency.
@@ -239,6 +336,7 @@ class Graph:
                     self.procs[n].wait(max(deadline - time.monotonic(), 0.01))
                 except subprocess.TimeoutExpired:
                     pass
+        self.echo_logs()
         return {n: self.procs[n].returncode for n in targets}
 
     def close(self) -> None:
@@ -251,5 +349,26 @@ class Graph:
             err.close()
 
 
-def temp_dir(prefix: str = 'vehicle_sim-') -> tempfile.TemporaryDirectory[str]:
-    return tempfile.TemporaryDirectory(prefix=prefix)
+def ros_log_root(env: Mapping[str, str] | None = None) -> Path:
+    """ROS 2's log directory: ``ROS_LOG_DIR``, else ``ROS_HOME/log``, else ``~/.ros/log``."""
+    env = os.environ if env is None else env
+    if env.get('ROS_LOG_DIR'):
+        return Path(env['ROS_LOG_DIR']).expanduser()
+    home = Path(env['ROS_HOME']).expanduser() if env.get('ROS_HOME') else Path.home() / '.ros'
+    return home / 'log'
+
+
+def log_dir_for(name: str, bag: Path | None) -> Path:
+    """Where a run keeps its node logs: ``<bag>/log`` when recording, else a new directory
+    ``<ROS log dir>/vehicle_sim/<name>-<stamp>-<random>``."""
+    if bag is not None:
+        path = bag / NODE_LOG_DIR
+        path.mkdir(parents=True, exist_ok=True)
+        for old in path.iterdir():  # --overwrite: the logs of the run replaced
+            if old.is_file():
+                old.unlink()
+        return path
+    root = ros_log_root() / 'vehicle_sim'
+    root.mkdir(parents=True, exist_ok=True)
+    stamp = datetime.datetime.now().strftime('%Y%m%d-%H%M%S')
+    return Path(tempfile.mkdtemp(prefix=f'{name}-{stamp}-', dir=root))

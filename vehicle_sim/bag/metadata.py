@@ -180,6 +180,7 @@ def write(directory: Path, info: BagInfo) -> Path:
             os.fsync(stream.fileno())
         os.replace(tmp, path)
     except OSError as err:
+        tmp.unlink(missing_ok=True)  # a full disk leaves it empty or cut short
         raise BagError(f'cannot write {path}: {err}') from err
     return path
 

@@ -14,6 +14,7 @@ most about that much (``vehicle-sim bag recover`` rebuilds the rest).
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -25,7 +26,7 @@ from mcap import __version__ as mcap_version
 from mcap.writer import CompressionType, Writer
 from rclpy.qos import QoSProfile
 
-from vehicle_sim.bag import metadata, schema
+from vehicle_sim.bag import NODE_LOG_DIR, metadata, schema
 from vehicle_sim.errors import BagError
 from vehicle_sim.qos import GRAPH_QOS
 
@@ -96,7 +97,7 @@ class BagWriter:
         if self.path.exists():
             if not self.path.is_dir():
                 raise BagError(f'bag path {self.path} exists and is not a directory')
-            if any(self.path.iterdir()):
+            if any(p.name != NODE_LOG_DIR for p in self.path.iterdir()):
                 if not overwrite:
                     raise BagError(
                         f'bag directory {self.path} already exists and is not empty; '
@@ -124,6 +125,7 @@ class BagWriter:
         self._last_flush_log_ns = 0
         self._last_flush_wall_ns = 0
         self._closed = False
+        self._failed = False
         self._open_file()
         metadata.write(self.path, self._info)
 
@@ -221,6 +223,7 @@ class BagWriter:
         try:
             self._mcap.flush()
         except OSError as err:
+            self._abandon()
             raise BagError(f'cannot write {self.files[-1]}: {err}') from err
         self._pending = 0
         self._last_flush_log_ns = self._file_end_ns
@@ -294,9 +297,26 @@ class BagWriter:
             mcap.finish()
             stream.flush()
         except OSError as err:
+            self._stream = stream
+            self._abandon()
             raise BagError(f'cannot finalize {self.files[-1]}: {err}') from err
-        finally:
-            stream.close()
+        stream.close()
+
+    def _abandon(self) -> None:
+        """After a failed write (a full disk): close the file as it is, write nothing more.
+
+        What was flushed before stays readable (``vehicle-sim bag recover`` finalizes it); a
+        finalize or metadata.yaml attempted now would only fail again.
+        """
+        self._failed = True
+        self._mcap = None
+        stream, self._stream = self._stream, None
+        if stream is not None:
+            with contextlib.suppress(OSError):  # the buffered rest cannot be written either
+                stream.close()
+        current = self.files[-1] if self._info.files else None
+        if current is not None and current.exists() and current.stat().st_size == 0:
+            current.unlink()  # a split file whose header never reached the disk
 
     def _split(self) -> None:
         self._finish_file()
@@ -308,15 +328,16 @@ class BagWriter:
     def _check_open(self) -> None:
         if self._closed:
             raise BagError(f'bag {self.path} is closed')
+        if self._failed:
+            raise BagError(f'bag {self.path}: an earlier write failed; nothing more is written')
 
     def close(self) -> None:
         """Finalize the MCAP file (summary, indexes) and write metadata.yaml; idempotent."""
         if self._closed:
             return
         self._closed = True
-        try:
+        if not self._failed:
             self._finish_file()
-        finally:
             metadata.write(self.path, self._info)
 
     def __enter__(self) -> BagWriter:

@@ -3,19 +3,29 @@
   vehicle-sim live &
   ros2 topic pub --once /vehicle/cmd/steering_angle std_msgs/msg/Float64 "{data: 0.05}"
 
-Runs in real time (--rate 1) until Ctrl-C; records only with --bag DIR.
+Runs in real time (--rate 1) until Ctrl-C (or SIGTERM, SIGHUP); records only with --bag DIR.
+The nodes' warnings and errors appear here; their full logs stay in DIR/log, or without --bag
+in the directory the last line names.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
-import signal
 import sys
 import time
 from pathlib import Path
 
-from ..launcher import Graph, graph_nodes, ros_environment, temp_dir, write_params_file
+from ..errors import ParameterError
+from ..launcher import (
+    Graph,
+    StopSignals,
+    graph_nodes,
+    log_dir_for,
+    ros_environment,
+    write_params_file,
+)
 from ..params import load_vehicle
 from .run import RECORDER_WINDOW, add_recording_arguments, recorder_parameters
 
@@ -45,50 +55,36 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Run until ``--duration`` or a stop signal (SIGINT, SIGTERM, SIGHUP): exit code 0."""
     vehicle = load_vehicle(args.vehicle)
     bag = Path(args.bag) if args.bag else None
+    if bag is not None and bag.exists() and not args.overwrite:
+        raise ParameterError(f'{bag}: bag directory exists; choose another --bag or --overwrite')
     env = ros_environment(args.network)
-    stop = {'now': False}
-
-    def request_stop(signum: int, frame: object) -> None:
-        del signum, frame
-        stop['now'] = True
-
-    old = signal.signal(signal.SIGINT, request_stop)
-    old_term = signal.signal(signal.SIGTERM, request_stop)
-    try:
-        with temp_dir() as tmp:
-            tmp_path = Path(tmp)
-            params = write_params_file(vehicle, tmp_path / 'vehicle.yaml')
-            chassis = {
-                'duration': float(args.duration), 'rate': float(args.rate),
-                'use_player': False, 'timeout': float(args.timeout),
-                'initial_u': float(args.speed),
-                'recorder_window': RECORDER_WINDOW if bag is not None else 0,
-            }  # fmt: skip
-            recorder = None
-            if bag is not None:
-                bag.parent.mkdir(parents=True, exist_ok=True)
-                recorder = recorder_parameters(bag, args)
-            nodes = graph_nodes(params, chassis, None, recorder=recorder)
-            print(
-                f'live: ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]} '
-                f'ROS_AUTOMATIC_DISCOVERY_RANGE={env["ROS_AUTOMATIC_DISCOVERY_RANGE"]} '
-                f'(pid {os.getpid()}); Ctrl-C to stop',
-                file=sys.stderr,
-                flush=True,
-            )
-            start = time.monotonic()
-            with Graph(nodes, env, tmp_path) as graph:
-                graph.start()
-                graph.wait('chassis', stop=lambda: stop['now'])
-                graph.stop(['chassis'])
-                graph.stop()
-            print(
-                f'live: stopped after {time.monotonic() - start:.1f} s wall'
-                + (f', bag {bag}' if bag else '')
-            )
-    finally:
-        signal.signal(signal.SIGINT, old)
-        signal.signal(signal.SIGTERM, old_term)
+    log_dir = log_dir_for('live', bag)
+    params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
+    chassis = {
+        'duration': float(args.duration), 'rate': float(args.rate),
+        'use_player': False, 'timeout': float(args.timeout),
+        'initial_u': float(args.speed),
+        'recorder_window': RECORDER_WINDOW if bag is not None else 0,
+    }  # fmt: skip
+    recorder = recorder_parameters(bag, args) if bag is not None else None
+    nodes = graph_nodes(params, chassis, None, recorder=recorder)
+    print(
+        f'live: ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]} '
+        f'ROS_AUTOMATIC_DISCOVERY_RANGE={env["ROS_AUTOMATIC_DISCOVERY_RANGE"]} '
+        f'(pid {os.getpid()}); Ctrl-C to stop',
+        file=sys.stderr,
+        flush=True,
+    )
+    start = time.monotonic()
+    with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
+        graph.start()
+        graph.wait('chassis', stop=signals)
+        graph.stop(['chassis'])
+        graph.stop()
+    where = f', bag {bag}' if bag is not None else f', logs {log_dir}'
+    with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone
+        print(f'live: stopped after {time.monotonic() - start:.1f} s wall{where}', flush=True)
     return 0

@@ -9,6 +9,7 @@ Examples:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
 import sys
 import time
@@ -18,7 +19,15 @@ from pathlib import Path
 from scenario_player.scenario import load_scenario
 
 from ..errors import ScenarioError
-from ..launcher import Graph, graph_nodes, ros_environment, temp_dir, write_params_file
+from ..launcher import (
+    Graph,
+    Interrupted,
+    StopSignals,
+    graph_nodes,
+    log_dir_for,
+    ros_environment,
+    write_params_file,
+)
 from ..params import load_vehicle
 
 RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
@@ -163,7 +172,8 @@ class GraphRun:
     """Timing of one graph run: sim seconds, wall seconds (with start-up) and of the loop.
 
     ``teardown``: what went wrong when a tyre or the player was stopped after the chassis had
-    finished the run (the results are complete; the CLI prints these as warnings).
+    finished the run (the results are complete; the CLI prints these as warnings). ``log_dir``:
+    the nodes' logs (``<bag>/log`` when recording).
     """
 
     sim_s: float
@@ -171,6 +181,7 @@ class GraphRun:
     loop_wall_s: float
     steps: int
     teardown: tuple[str, ...] = ()
+    log_dir: Path | None = None
 
 
 def loop_summary(log: Path) -> tuple[int, float]:
@@ -193,59 +204,69 @@ def run_graph(
     progress: bool = False,
     recording: dict[str, object] | None = None,
 ) -> GraphRun:
-    """Run a scenario through the graph (recording into ``bag`` unless None)."""
+    """Run a scenario through the graph (recording into ``bag`` unless None).
+
+    SIGINT, SIGTERM and SIGHUP stop the graph cleanly (the recorder finalizes the bag), then
+    raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
+    """
     scenario = load_scenario(scenario_ref)
     vehicle = (
         load_vehicle(vehicle_ref, scenario.parameters) if vehicle_ref else scenario.load_vehicle()
     )
     if bag is not None and bag.exists() and not overwrite:
         raise ScenarioError(f'{bag}: bag directory exists; choose another --bag or --overwrite')
-    with temp_dir() as tmp:
-        tmp_path = Path(tmp)
-        params = write_params_file(vehicle, tmp_path / 'vehicle.yaml')
-        chassis = {
-            'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
-            'use_player': True, 'timeout': float(timeout),
-            'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,
-            'initial_r': scenario.initial_r, 'report_progress': True,
-            'recorder_window': RECORDER_WINDOW if bag is not None else 0,
-        }  # fmt: skip
-        recorder = None
-        if bag is not None:
-            bag.parent.mkdir(parents=True, exist_ok=True)
-            recorder = {'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {})}
-        nodes = graph_nodes(
-            params, chassis, str(Path(scenario.source).resolve()), recorder=recorder
-        )
-        env = ros_environment(network)
-        bar = Progress(scenario.duration, progress)
-        start = time.monotonic()
-        with Graph(nodes, env, tmp_path) as graph:
-            graph.start()
-            try:
-                graph.wait(
-                    'chassis',
-                    on_tick=lambda: bar.update(sim_progress(tmp_path / 'chassis.stdout')),
-                )
-            finally:
-                bar.done()
-            wall = time.monotonic() - start
-            teardown = teardown_problems(graph, graph.stop())
-            steps, loop = loop_summary(tmp_path / 'chassis.stdout')
-    return GraphRun(scenario.duration, wall, loop, steps, teardown)
+    log_dir = log_dir_for(scenario.name, bag)
+    params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
+    chassis = {
+        'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
+        'use_player': True, 'timeout': float(timeout),
+        'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,
+        'initial_r': scenario.initial_r, 'report_progress': True,
+        'recorder_window': RECORDER_WINDOW if bag is not None else 0,
+    }  # fmt: skip
+    recorder = None
+    if bag is not None:
+        recorder = {'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {})}
+    nodes = graph_nodes(params, chassis, str(Path(scenario.source).resolve()), recorder=recorder)
+    env = ros_environment(network)
+    bar = Progress(scenario.duration, progress)
+    start = time.monotonic()
+    with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
+        graph.start()
+        try:
+            graph.wait(
+                'chassis',
+                on_tick=lambda: bar.update(sim_progress(log_dir / 'chassis.stdout')),
+                stop=signals,
+            )
+        finally:
+            bar.done()
+        wall = time.monotonic() - start
+        codes = graph.stop()
+        if signals():
+            # Stopped early: what the nodes reported on the way out is secondary.
+            for problem in teardown_problems(graph, codes, raise_recorder=False):
+                print(f'warning: {problem}', file=sys.stderr)
+            raise Interrupted(signals.signum, log_dir)
+        teardown = teardown_problems(graph, codes)
+        steps, loop = loop_summary(log_dir / 'chassis.stdout')
+    return GraphRun(scenario.duration, wall, loop, steps, teardown, log_dir)
 
 
-def teardown_problems(graph: Graph, codes: dict[str, int | None]) -> tuple[str, ...]:
+def teardown_problems(
+    graph: Graph, codes: dict[str, int | None], raise_recorder: bool = True
+) -> tuple[str, ...]:
     """What went wrong stopping the nodes after the chassis finished a run.
 
-    The recorder failing then is a LaunchError (its bag may be incomplete); a tyre or the
-    player failing is only reported, as the run's results are complete.
+    The recorder failing then is a LaunchError (its bag may be incomplete) unless not
+    ``raise_recorder``; a tyre or the player failing is only reported, as the run's results are
+    complete.
     """
     problems = []
     for name, code in codes.items():
         if code in (0, None) or name == 'chassis':
             continue
-        if name == 'recorder':
+        if name == 'recorder' and raise_recorder:
             raise graph.failure(name, code)
         problems.append(f'{graph.failure(name, code)} (after the run was complete)')
     return tuple(problems)
@@ -254,20 +275,26 @@ def teardown_problems(graph: Graph, codes: dict[str, int | None]) -> tuple[str, 
 def main(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     bag = None if args.no_bag else Path(args.bag) if args.bag else default_bag_dir(scenario.name)
-    res = run_graph(
-        args.scenario,
-        args.vehicle,
-        args.rate,
-        bag,
-        args.overwrite,
-        args.timeout,
-        args.network,
-        progress=not args.quiet,
-        recording=recorder_parameters(bag, args) if bag is not None else None,
-    )
+    try:
+        res = run_graph(
+            args.scenario,
+            args.vehicle,
+            args.rate,
+            bag,
+            args.overwrite,
+            args.timeout,
+            args.network,
+            progress=not args.quiet,
+            recording=recorder_parameters(bag, args) if bag is not None else None,
+        )
+    except Interrupted as stop:
+        kept = f'bag {bag}' if bag is not None else f'logs {stop.log_dir}'
+        with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone
+            print(f'{scenario.name}: {stop}; {kept} kept', file=sys.stderr)
+        return stop.exit_code
     for warning in res.teardown:
         print(f'warning: {warning}', file=sys.stderr)
-    where = f', bag {bag}' if bag is not None else ''
+    where = f', bag {bag}' if bag is not None else f', logs {res.log_dir}'
     print(
         f'{scenario.name}: {res.sim_s:g} s sim in {res.wall_s:.2f} s wall '
         f'({res.loop_wall_s:.2f} s stepping), real-time factor {res.sim_s / res.wall_s:.2f}'

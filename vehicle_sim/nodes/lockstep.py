@@ -11,8 +11,10 @@ rclpy's signal guard condition. The node's services (rclpy's parameter services,
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import faulthandler
 import math
+import os
 import signal
 import sys
 import time
@@ -31,6 +33,7 @@ from rclpy.utilities import get_default_context
 
 from ..dds import use_profile
 from ..errors import VehicleSimError
+from ..launcher import LAUNCHER_PID_ENV
 
 
 class Shutdown(Exception):
@@ -49,12 +52,18 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
 
     Exit codes: 0 after a finished run or a shutdown signal, 1 when a peer did not answer
     (TimeoutError, logged by the node), 2 for invalid parameters or scenario files.
+
+    SIGINT and SIGTERM, any number of them, only shut the context down (rclpy's handler, which
+    wakes the WaitSet, then chains to ours): no KeyboardInterrupt can hit the teardown.
     """
     use_profile()
     enable_stack_dumps()
+    install_shutdown_signals()
     rclpy.init(args=args)
     node = None
     try:
+        if signalled():
+            return EXIT_OK
         node = factory()
         return node.run()
     except VehicleSimError as err:
@@ -78,6 +87,47 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
             node.inbox.close()
             node.destroy_node()
         try_shutdown()
+
+
+SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+_signalled: list[int] = []
+
+
+def _note_signal(signum: int, frame: object) -> None:
+    """Python's part of a shutdown signal: note it (one before ``rclpy.init`` stops the node
+    after it); rclpy's own handler, once installed, shuts the context down."""
+    del frame
+    _signalled.append(signum)
+
+
+def die_with_launcher(sig: int = signal.SIGTERM) -> None:
+    """Get ``sig`` when the launcher that started this process dies, even by SIGKILL.
+
+    Only for children of ``vehicle-sim`` (``LAUNCHER_PID_ENV`` names it). The kernel sends
+    ``sig`` when the launcher's thread that forked this process exits; if the launcher died
+    before ``prctl`` (this process was reparented already), the signal is sent here.
+    """
+    launcher = os.environ.get(LAUNCHER_PID_ENV)
+    if not launcher or not sys.platform.startswith('linux'):
+        return
+    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(sig), 0, 0, 0)
+    if os.getppid() != int(launcher):
+        os.kill(os.getpid(), sig)
+
+
+def install_shutdown_signals() -> None:
+    """Before ``rclpy.init``: shutdown signals never raise, and the launcher's death is one."""
+    for sig in SHUTDOWN_SIGNALS:
+        signal.signal(sig, _note_signal)
+    die_with_launcher()
+
+
+def signalled() -> bool:
+    """A shutdown signal arrived (it may have come before rclpy's handler was installed)."""
+    return bool(_signalled)
 
 
 def enable_stack_dumps() -> None:

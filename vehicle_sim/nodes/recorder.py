@@ -32,13 +32,11 @@ from __future__ import annotations
 
 import importlib
 import re
-import signal
 import struct
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from types import FrameType
 from typing import Any
 
 import rclpy
@@ -56,7 +54,13 @@ from vehicle_sim.bag import schema
 from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
 from vehicle_sim.dds import use_profile
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
-from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, Housekeeper, enable_stack_dumps
+from vehicle_sim.nodes.lockstep import (
+    SERVICE_PERIOD_S,
+    Housekeeper,
+    enable_stack_dumps,
+    install_shutdown_signals,
+    signalled,
+)
 from vehicle_sim.qos import GRAPH_QOS, subscription_qos
 
 NODE_NAME = 'recorder'
@@ -395,33 +399,42 @@ def _ignore(_msg: object) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """Entry point ``recorder``: ``recorder --ros-args -p output:=bags/run1 ...``."""
+    """Entry point ``recorder``: ``recorder --ros-args -p output:=bags/run1 ...``.
+
+    Exit codes: 0 after SIGINT / SIGTERM (any number of them) with the bag finalized, 1 when
+    writing failed (one ``error:`` line, the first failure), 2 when it could not start.
+    """
     args = list(sys.argv if argv is None else argv)
     # use_sim_time defaults to true; a later -p on the command line still overrides it.
     args = args[:1] + ['--ros-args', '-p', 'use_sim_time:=true'] + args[1:]
     use_profile()
     enable_stack_dumps()
+    # Our own flag, no rclpy handler: the recorder drains its queues before it stops.
+    install_shutdown_signals()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = False
-
-    def on_signal(signum: int, _frame: FrameType | None) -> None:
-        nonlocal stop
-        stop = True
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
     node: Recorder | None = None
+    code = 0
     try:
         try:
             node = Recorder()
         except (VehicleSimError, BagError) as err:
             print(f'error: recorder not started: {err}', file=sys.stderr)
-            sys.exit(2)
-        node.run(lambda: stop)
+            code = 2
+        else:
+            node.run(signalled)
+    except BagError as err:
+        print(f'error: recorder: {err}', file=sys.stderr, flush=True)
+        code = 1
     finally:
         if node is not None:
-            node.destroy_node()
+            try:
+                node.destroy_node()
+            except BagError as err:
+                if not code:  # after a failed write, closing fails too: the first one counts
+                    print(f'error: recorder: {err}', file=sys.stderr, flush=True)
+                    code = 1
         rclpy.try_shutdown()
+    sys.exit(code)
 
 
 if __name__ == '__main__':
