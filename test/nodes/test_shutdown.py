@@ -1,7 +1,9 @@
-"""Nodes stop on SIGINT/SIGTERM even when started with SIGINT ignored (a script's background job).
+"""Nodes stop on SIGINT/SIGTERM even when started with SIGINT ignored (a script's background job),
+and however many of them arrive while they stop.
 
 A non-interactive shell starts background jobs with SIGINT ignored; rclpy's handler then wakes
 the WaitSet but no KeyboardInterrupt follows. The nodes must still exit cleanly (code 0).
+`timeout -s INT ... ros2 launch` forwards one more SIGINT while the nodes stop.
 """
 
 from __future__ import annotations
@@ -11,10 +13,12 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
 import pytest
+from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
 from vehicle_sim import topics
@@ -29,23 +33,33 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+# node -> (its arguments, the topic it waits on, that topic's type)
+NODES = {
+    'tyre': (['vehicle_sim.nodes.tyre', '--ros-args', '-p', 'wheel:=front', '--params-file',
+              PRESET], topics.TYRE_INPUTS, Float64MultiArray),
+    'player': (['scenario_player.player_node', '--ros-args', '-p', 'scenario:=ex4_braking'],
+               topics.PLAYER_REQUEST, Clock),
+}  # fmt: skip
+
+
 def _start_waiting_tyre(
-    repo_root: Path, probe_name: str, **popen: Any
+    repo_root: Path, probe_name: str, node: str = 'tyre', **popen: Any
 ) -> tuple[Probe, subprocess.Popen[bytes]]:
-    """A front tyre node, returned once it is up and waiting for inputs, and a probe node."""
+    """A node (default: a front tyre), returned once it is up and waiting for its input, and a
+    probe node."""
     domain = fresh_domain_id()
     probe = Probe(probe_name, domain)
-    pub = probe.node.create_publisher(Float64MultiArray, topics.TYRE_INPUTS, GRAPH_QOS)
+    argv, topic, msg_type = NODES[node]
+    pub = probe.node.create_publisher(msg_type, topic, GRAPH_QOS)
     proc = subprocess.Popen(
-        [sys.executable, '-m', 'vehicle_sim.nodes.tyre', '--ros-args', '-p', 'wheel:=front',
-         '--params-file', str(repo_root / PRESET)],
+        [sys.executable, '-m', *argv],
         env=ros_env(domain), cwd=repo_root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
         **popen,
     )  # fmt: skip
     try:
-        # The tyre is up and waiting once its subscription matches our publisher.
-        probe.spin_until(lambda: pub.get_subscription_count() > 0, 'the tyre node',
-                         alive={'tyre': proc})  # fmt: skip
+        # The node is up and waiting once its subscription matches our publisher.
+        probe.spin_until(lambda: pub.get_subscription_count() > 0, f'the {node} node',
+                         alive={node: proc})  # fmt: skip
     except BaseException:
         reap(proc)
         probe.close()
@@ -63,6 +77,37 @@ def test_tyre_exits_on_signal_with_sigint_ignored(repo_root, sig: signal.Signals
     finally:
         reap(proc)
         probe.close()
+
+
+@pytest.mark.parametrize('node', list(NODES))
+@pytest.mark.parametrize(
+    'signals',
+    [(signal.SIGINT, signal.SIGINT), (signal.SIGINT, signal.SIGTERM), (signal.SIGTERM,)],
+    ids=lambda sigs: '-'.join(s.name for s in sigs),
+)
+def test_signals_during_shutdown_still_exit_cleanly(
+    repo_root, node: str, signals: tuple[signal.Signals, ...]
+) -> None:
+    """Signals sent one after another until the node is gone: every one of them may hit its
+    teardown, and it still exits with code 0 and no traceback."""
+    probe, proc = _start_waiting_tyre(repo_root, 'burst_probe', node)
+    sent = 0
+    deadline = time.monotonic() + DEADLINE_S
+    try:
+        while proc.poll() is None:
+            assert time.monotonic() < deadline, f'still running after {sent} signals'
+            proc.send_signal(signals[min(sent, len(signals) - 1)])
+            sent += 1
+            try:
+                proc.wait(0.001)
+            except subprocess.TimeoutExpired:
+                pass
+        stderr = proc.stderr.read().decode(errors='replace') if proc.stderr else ''
+    finally:
+        reap(proc)
+        probe.close()
+    assert proc.returncode == 0, f'after {sent} signals: {stderr}'
+    assert 'Traceback' not in stderr and 'KeyboardInterrupt' not in stderr, stderr
 
 
 def test_sigusr1_prints_the_node_stacks_and_the_node_runs_on(repo_root) -> None:

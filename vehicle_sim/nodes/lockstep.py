@@ -87,6 +87,7 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
             node.inbox.close()
             node.destroy_node()
         try_shutdown()
+        ignore_shutdown_signals()
 
 
 SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -123,6 +124,13 @@ def install_shutdown_signals() -> None:
     for sig in SHUTDOWN_SIGNALS:
         signal.signal(sig, _note_signal)
     die_with_launcher()
+
+
+def ignore_shutdown_signals() -> None:
+    """After the teardown: later shutdown signals are ignored. Python resets the dispositions of
+    signals with a Python handler to the default at exit, so one arriving then would kill."""
+    for sig in SHUTDOWN_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
 
 
 def signalled() -> bool:

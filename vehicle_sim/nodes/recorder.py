@@ -58,6 +58,7 @@ from vehicle_sim.nodes.lockstep import (
     SERVICE_PERIOD_S,
     Housekeeper,
     enable_stack_dumps,
+    ignore_shutdown_signals,
     install_shutdown_signals,
     signalled,
 )
@@ -434,6 +435,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                     print(f'error: recorder: {err}', file=sys.stderr, flush=True)
                     code = 1
         rclpy.try_shutdown()
+        ignore_shutdown_signals()
     sys.exit(code)
 
 
