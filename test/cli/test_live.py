@@ -1,0 +1,71 @@
+"""``vehicle-sim live`` in its own process: the nodes' warnings in its terminal, logs kept after.
+
+Every process that touches DDS runs on loopback with a domain id of its own test.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+from nodes.graph_helpers import (
+    DEADLINE_S,
+    PUBLISH_ONCE,
+    Probe,
+    children_of,
+    file_contains,
+    fresh_domain_id,
+    kill_leftovers,
+    ros_env,
+    still_running,
+)
+
+from vehicle_sim import topics
+
+
+def test_node_warnings_reach_the_terminal_and_the_logs_stay(tmp_path: Path) -> None:
+    domain = fresh_domain_id()
+    env = {**ros_env(domain), 'ROS_LOG_DIR': str(tmp_path / 'ros_log')}
+    out_path, err_path = tmp_path / 'live.stdout', tmp_path / 'live.stderr'
+    with out_path.open('wb') as out, err_path.open('wb') as err:
+        live = subprocess.Popen(
+            [sys.executable, '-m', 'vehicle_sim.cli.main', 'live'],
+            env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
+        )  # fmt: skip
+    probe = Probe('test_live_log_probe', domain)
+    nodes: dict[int, int] = {}
+    try:
+        pub = subprocess.run(
+            [sys.executable, '-c', PUBLISH_ONCE, topics.CMD_STEERING, 'nan', str(DEADLINE_S)],
+            env=env, capture_output=True, text=True, timeout=3 * DEADLINE_S,
+        )  # fmt: skip
+        assert pub.returncode == 0, pub.stderr
+        probe.spin_until(
+            lambda: file_contains(
+                err_path, 'chassis: [WARN]', topics.CMD_STEERING, 'rejected nan'
+            ),
+            "the chassis' warning on the terminal of vehicle-sim live",
+            alive={'vehicle-sim live': live},
+        )
+        nodes = children_of(live.pid)
+        live.send_signal(signal.SIGINT)
+        code = live.wait(DEADLINE_S)
+    finally:
+        if live.poll() is None:
+            live.kill()
+            live.wait()
+        kill_leftovers(still_running(nodes))
+        probe.close()
+    assert code == 0, err_path.read_text()
+    last = out_path.read_text().strip().splitlines()[-1]
+    assert last.startswith('live: stopped after') and ', logs ' in last, last
+    log_dir = Path(last.split(', logs ', 1)[1])
+    assert log_dir.parent == tmp_path / 'ros_log' / 'vehicle_sim'
+    assert file_contains(log_dir / 'chassis.stderr', 'rejected nan')
+    assert {p.name for p in log_dir.glob('*.stderr')} == {
+        'chassis.stderr',
+        'front_tyre.stderr',
+        'rear_tyre.stderr',
+    }
