@@ -37,7 +37,8 @@ def generate_launch_description() -> LaunchDescription:
     nodes = [
         Node(
             package='vehicle_sim', executable='recorder', name='recorder',
-            parameters=[{'use_sim_time': True, 'output': bag, 'expect_per_step_topics': True}],
+            parameters=[{'use_sim_time': True, 'output': bag, 'expect_per_step_topics': True,
+                         'commands_from_chassis': True}],
             condition=IfCondition(recording),
         ),
         Node(

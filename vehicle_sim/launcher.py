@@ -147,7 +147,7 @@ def graph_nodes(
     """The node list of one graph (the launch file mirrors this)."""
     nodes = []
     if recorder is not None:
-        params = {'expect_per_step_topics': True, **recorder}
+        params = {'expect_per_step_topics': True, 'commands_from_chassis': True, **recorder}
         nodes.append(NodeSpec('recorder', 'recorder', params))
     for wheel in ('front', 'rear'):
         params: dict[str, Any] = {'wheel': wheel}

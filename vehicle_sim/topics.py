@@ -15,6 +15,17 @@ CMD_DRIVE = '/vehicle/cmd/drive_torque'
 CMD_BRAKE = '/vehicle/cmd/brake_torque'
 COMMAND_TOPICS = (CMD_STEERING, CMD_DRIVE, CMD_BRAKE)
 
+
+def received_command(topic: str) -> str:
+    """The chassis' echo of every message it received on command ``topic`` (same bytes).
+
+    The recorder of a graph records the command topics from these echoes: a reader of its own
+    on a command topic could be matched first by a publisher that sends once as soon as one
+    reader matched (``ros2 topic pub --once``), and the chassis would miss that message.
+    """
+    return '/vehicle/chassis/received' + topic.removeprefix('/vehicle')
+
+
 ODOMETRY = '/vehicle/odometry'
 ACCELERATION = '/vehicle/acceleration'
 CMD_APPLIED = '/vehicle/cmd_applied'

@@ -1,4 +1,5 @@
-"""``vehicle-sim live`` in its own process: the nodes' warnings in its terminal, logs kept after.
+"""``vehicle-sim live`` in its own process: the nodes' warnings in its terminal, logs kept after,
+commands from `ros2 topic pub --once` applied.
 
 Every process that touches DDS runs on loopback with a domain id of its own test.
 """
@@ -10,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+from geometry_msgs.msg import Vector3Stamped
 from nodes.graph_helpers import (
     DEADLINE_S,
     PUBLISH_ONCE,
@@ -21,8 +24,13 @@ from nodes.graph_helpers import (
     ros_env,
     still_running,
 )
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64
 
 from vehicle_sim import topics
+from vehicle_sim.bag.reader import read_messages
+from vehicle_sim.nodes import messages
 
 
 def test_node_warnings_reach_the_terminal_and_the_logs_stay(tmp_path: Path) -> None:
@@ -69,3 +77,59 @@ def test_node_warnings_reach_the_terminal_and_the_logs_stay(tmp_path: Path) -> N
         'front_tyre.stderr',
         'rear_tyre.stderr',
     }
+
+
+# Steering commands sent one after another, each by a new `ros2 topic pub --once`-like process.
+STEERS = (0.05, -0.04, 0.03, -0.02)
+
+
+@pytest.mark.parametrize('record', [False, True], ids=['no-bag', 'bag'])
+def test_every_publish_once_command_is_applied(tmp_path: Path, record: bool) -> None:
+    """`ros2 topic pub --once` publishes as soon as its first reader matched: that reader must
+    be the chassis' (and with --bag, the bag still holds every command)."""
+    domain = fresh_domain_id()
+    env = {**ros_env(domain), 'ROS_LOG_DIR': str(tmp_path / 'ros_log')}
+    bag = tmp_path / 'bag'
+    err_path = tmp_path / 'live.stderr'
+    with err_path.open('wb') as err:
+        live = subprocess.Popen(
+            [sys.executable, '-m', 'vehicle_sim.cli.main', 'live',
+             *(['--bag', str(bag)] if record else [])],
+            env=env, stdout=subprocess.DEVNULL, stderr=err, stdin=subprocess.DEVNULL,
+        )  # fmt: skip
+    probe = Probe('test_live_once_probe', domain)
+    nodes: dict[int, int] = {}
+    alive = {'vehicle-sim live': live}
+    try:
+        applied = probe.subscribe(
+            Vector3Stamped, topics.CMD_APPLIED, messages.vector3_codec('base_link')
+        )
+        progress = probe.subscribe(Clock, topics.RECORDER_PROGRESS, messages.clock_codec())
+        # Every node up: the chassis steps and, with --bag, the recorder reports progress.
+        probe.spin_until(lambda: bool(applied) and (bool(progress) or not record),
+                         'the live graph running', alive=alive)  # fmt: skip
+        nodes = children_of(live.pid)
+        for steer in STEERS:
+            pub = subprocess.run(
+                [sys.executable, '-c', PUBLISH_ONCE, topics.CMD_STEERING, str(steer),
+                 str(DEADLINE_S)],
+                env=env, capture_output=True, text=True, timeout=3 * DEADLINE_S,
+            )  # fmt: skip
+            assert pub.returncode == 0, pub.stderr
+            probe.spin_until(lambda s=steer: applied[-1][2] == s, f'steer {steer} applied',
+                             alive=alive, timeout_s=10.0)  # fmt: skip
+        live.send_signal(signal.SIGINT)
+        code = live.wait(DEADLINE_S)
+    finally:
+        if live.poll() is None:
+            live.kill()
+            live.wait()
+        kill_leftovers(still_running(nodes))
+        probe.close()
+    assert code == 0, err_path.read_text()
+    if record:
+        steers = [
+            deserialize_message(data, Float64).data
+            for _, _, _, data in read_messages(bag, {topics.CMD_STEERING})
+        ]
+        assert steers == list(STEERS)

@@ -118,6 +118,10 @@ class ChassisNode(Node):
             self.inbox.subscribe(Clock, topics.RECORDER_PROGRESS, q, self._on_progress)
         self.live = Commands()
         self.throttle = Throttle(1.0)
+        self.pub_received = {
+            t: self.create_publisher(Float64, topics.received_command(t), q)
+            for t in topics.COMMAND_TOPICS
+        }
         for topic, field in (
             (topics.CMD_STEERING, 'steering_angle'),
             (topics.CMD_DRIVE, 'drive_torque'),
@@ -149,7 +153,10 @@ class ChassisNode(Node):
         self.progress = max(self.progress, step_of_stamp(sec, nsec, self.dt_ns))
 
     def _command_handler(self, topic: str, field: str):
+        received = self.pub_received[topic]
+
         def handle(data: bytes) -> None:
+            received.publish(data)  # for the recorder, valid or not
             (value,) = self.c_float.decode(data)
             problem = self._check_command(field, value)
             if problem:

@@ -86,6 +86,7 @@ class RecorderConfig:
     max_bag_duration_s: float = 0.0
     overwrite: bool = False
     expect_per_step_topics: bool = False
+    commands_from_chassis: bool = False
 
 
 def _defaults() -> dict[str, Any]:
@@ -99,6 +100,7 @@ def _defaults() -> dict[str, Any]:
         'max_bag_duration': 0.0,
         'overwrite': False,
         'expect_per_step_topics': False,
+        'commands_from_chassis': False,
     }
 
 
@@ -113,6 +115,8 @@ _DESCRIPTIONS = {
     'overwrite': 'replace an existing bag directory instead of refusing',
     'expect_per_step_topics': 'report no progress before every recorded per-step topic of the '
     'graph (topics.PER_STEP_TOPICS) delivered its first message (set by the launcher)',
+    'commands_from_chassis': "record the command topics from the chassis' echo of what it "
+    'received (topics.received_command), not from readers of its own (set by the launcher)',
 }
 
 
@@ -172,6 +176,11 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
         raise ParameterError(
             f'parameter expect_per_step_topics: {expect!r}, must be true or false'
         )
+    via_chassis = merged['commands_from_chassis']
+    if not isinstance(via_chassis, bool):
+        raise ParameterError(
+            f'parameter commands_from_chassis: {via_chassis!r}, must be true or false'
+        )
     return RecorderConfig(
         output=output,
         topics=selected,
@@ -180,6 +189,7 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
         max_bag_duration_s=float(duration),
         overwrite=overwrite,
         expect_per_step_topics=expect,
+        commands_from_chassis=via_chassis,
     )
 
 
@@ -237,8 +247,11 @@ class Recorder(Node):
             for spec in self.config.topics:
                 qos = subscription_qos(spec.name)
                 self.bag.add_topic(spec.name, spec.type_name, [qos])
+                source = spec.name
+                if self.config.commands_from_chassis and spec.name in graph.COMMAND_TOPICS:
+                    source, qos = graph.received_command(spec.name), GRAPH_QOS
                 sub = self.create_subscription(
-                    message_class(spec.type_name), spec.name, _ignore, qos, raw=True
+                    message_class(spec.type_name), source, _ignore, qos, raw=True
                 )
                 self._channels.append(_Channel(spec, sub, schema.stamp_kind(spec.type_name)))
         except BaseException:
