@@ -72,7 +72,7 @@ LAUNCHERS = {
 
 
 @pytest.mark.parametrize(
-    'sig', [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL], ids=lambda s: s.name
+    'sig', [signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGKILL], ids=lambda s: s.name
 )
 @pytest.mark.parametrize('command', list(LAUNCHERS))
 def test_killed_launcher_leaves_no_node_and_a_finalized_bag(

@@ -1,7 +1,9 @@
-"""Graph.stop's escalation and the teardown report of a finished run."""
+"""Graph.stop's escalation, the teardown report of a finished run, stop signals, node logs."""
 
 from __future__ import annotations
 
+import io
+import os
 import signal
 import subprocess
 import sys
@@ -10,9 +12,11 @@ from pathlib import Path
 
 import pytest
 
+from vehicle_sim.bag import NODE_LOG_DIR
+from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.cli.run import teardown_problems
 from vehicle_sim.errors import VehicleSimError
-from vehicle_sim.launcher import Graph
+from vehicle_sim.launcher import Graph, Interrupted, StopSignals, log_dir_for
 
 # A node stuck somewhere that swallows SIGINT and SIGTERM, with the nodes' SIGUSR1 stack dump.
 STUCK = """
@@ -89,3 +93,52 @@ def test_the_recorder_failing_after_the_run_is_an_error(tmp_path: Path) -> None:
 def test_clean_exits_report_nothing(tmp_path: Path) -> None:
     codes = {'chassis': 0, 'front_tyre': 0, 'rear_tyre': 0, 'player': 0, 'recorder': 0}
     assert teardown_problems(Graph([], {}, tmp_path), codes) == ()
+
+
+def test_stop_signals_note_the_first_of_any_number(tmp_path: Path) -> None:
+    with StopSignals() as signals:
+        assert not signals()
+        for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP, signal.SIGINT):
+            os.kill(os.getpid(), sig)  # handled before kill returns (main thread)
+        assert signals() and signals.signum == signal.SIGTERM
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    error = Interrupted(signal.SIGHUP, tmp_path)
+    assert (str(error), error.exit_code, error.log_dir) == ('interrupted by SIGHUP', 129, tmp_path)
+
+
+def test_echo_logs_prefixes_warnings_errors_and_tracebacks_with_the_node(tmp_path: Path) -> None:
+    echo = io.StringIO()
+    graph = Graph([], {}, tmp_path, echo=echo)
+    graph.procs['chassis'] = None  # type: ignore[assignment]  # only its name is used here
+    log = tmp_path / 'chassis.stderr'
+    log.write_text(
+        '[INFO] [1.0] [chassis]: quiet\n'
+        '[WARN] [2.0] [chassis]: /vehicle/cmd/steering_angle: rejected nan\n'
+        'Traceback (most recent call last):\n  File "x.py", line 1, in <module>\n'
+        'RuntimeError: boom\nafter the traceback\nerror: chassis: half a li'
+    )
+    graph.echo_logs()
+    assert echo.getvalue().splitlines() == [
+        'chassis: [WARN] [2.0] [chassis]: /vehicle/cmd/steering_angle: rejected nan',
+        'chassis: Traceback (most recent call last):',
+        'chassis:   File "x.py", line 1, in <module>',
+        'chassis: RuntimeError: boom',
+    ]
+    with log.open('a') as fh:
+        fh.write('ne\n')
+    graph.echo_logs()
+    assert echo.getvalue().splitlines()[-1] == 'chassis: error: chassis: half a line'
+
+
+def test_log_dir_is_in_the_bag_or_under_ros_log_dir(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv('ROS_LOG_DIR', str(tmp_path / 'ros'))
+    first, second = log_dir_for('ex4_braking', None), log_dir_for('ex4_braking', None)
+    assert first != second and first.parent == second.parent == tmp_path / 'ros' / 'vehicle_sim'
+    assert first.name.startswith('ex4_braking-')
+    bag = tmp_path / 'bag'
+    assert log_dir_for('x', bag) == bag / NODE_LOG_DIR
+    (bag / NODE_LOG_DIR / 'chassis.stderr').write_text('old run')
+    assert list(log_dir_for('x', bag).iterdir()) == []  # --overwrite: the old logs go
+    BagWriter(bag).close()  # the recorder takes a bag directory holding only the logs
