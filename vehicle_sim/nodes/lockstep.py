@@ -46,6 +46,10 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
 # WaitSet saves about 10 % of a lockstep step; ``ros2 param get`` waits at most this long.
 SERVICE_PERIOD_S = 0.05
 
+SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+_signalled: list[int] = []  # shutdown signals received (see install_shutdown_signals)
+
 
 def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> int:
     """The Jazzy ``main()`` pattern for a node with an ``inbox`` and a ``run() -> int``.
@@ -88,13 +92,6 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
             node.destroy_node()
         try_shutdown()
         ignore_shutdown_signals()
-
-
-SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
-
-
-_signalled: list[int] = []
 
 
 def _note_signal(signum: int, frame: object) -> None:
