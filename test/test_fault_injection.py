@@ -101,6 +101,7 @@ def test_killed_launcher_leaves_no_node_and_a_finalized_bag(
         left = wait_gone(nodes, ORPHAN_DEADLINE_S)
     finally:
         if run.poll() is None:
+            nodes.update(children_of(run.pid))  # a failed wait: stop them too
             run.kill()
             run.wait()
         kill_leftovers(still_running(nodes))

@@ -62,11 +62,13 @@ def test_node_warnings_reach_the_terminal_and_the_logs_stay(tmp_path: Path) -> N
         code = live.wait(DEADLINE_S)
     finally:
         if live.poll() is None:
+            nodes.update(children_of(live.pid))  # a failed wait: stop them too
             live.kill()
             live.wait()
         kill_leftovers(still_running(nodes))
         probe.close()
-    assert code == 0, err_path.read_text()
+        print(f'\nvehicle-sim live stderr:\n{err_path.read_text()}')
+    assert code == 0
     last = out_path.read_text().strip().splitlines()[-1]
     assert last.startswith('live: stopped after') and ', logs ' in last, last
     log_dir = Path(last.split(', logs ', 1)[1])
@@ -122,11 +124,13 @@ def test_every_publish_once_command_is_applied(tmp_path: Path, record: bool) -> 
         code = live.wait(DEADLINE_S)
     finally:
         if live.poll() is None:
+            nodes.update(children_of(live.pid))  # a failed wait: stop them too
             live.kill()
             live.wait()
         kill_leftovers(still_running(nodes))
         probe.close()
-    assert code == 0, err_path.read_text()
+        print(f'\nvehicle-sim live stderr:\n{err_path.read_text()}')
+    assert code == 0
     if record:
         steers = [
             deserialize_message(data, Float64).data
