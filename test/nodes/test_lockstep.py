@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import time
 from collections.abc import Iterator
 
@@ -27,6 +28,18 @@ def context() -> Iterator[Context]:
         yield ctx
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture
+def entry_point_signals() -> Iterator[None]:
+    """run_node is a process entry point: it leaves SIGINT and SIGTERM ignored for the exit;
+    this test process gets its own handlers back."""
+    saved = {sig: signal.getsignal(sig) for sig in lockstep.SHUTDOWN_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
 
 
 def test_poll_after_shutdown_raises_shutdown(context: Context) -> None:
@@ -59,11 +72,13 @@ class _FailsWhileRunning:
         raise RCLError('a genuine rcl failure')
 
 
+@pytest.mark.usefixtures('entry_point_signals')
 def test_run_node_treats_rcl_error_after_shutdown_as_shutdown() -> None:
     assert run_node('probe', _FailsAfterShutdown, []) == EXIT_OK
     assert not rclpy.ok()
 
 
+@pytest.mark.usefixtures('entry_point_signals')
 def test_run_node_reraises_rcl_error_while_context_is_ok() -> None:
     with pytest.raises(RCLError, match='genuine'):
         run_node('probe', _FailsWhileRunning, [])

@@ -58,7 +58,8 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
     (TimeoutError, logged by the node), 2 for invalid parameters or scenario files.
 
     SIGINT and SIGTERM, any number of them, only shut the context down (rclpy's handler, which
-    wakes the WaitSet, then chains to ours): no KeyboardInterrupt can hit the teardown.
+    wakes the WaitSet, then chains to ours): no KeyboardInterrupt can hit the teardown. A process
+    entry point: it returns with both signals ignored, so that none can kill the exit.
     """
     use_profile()
     enable_stack_dumps()
@@ -118,6 +119,7 @@ def die_with_launcher(sig: int = signal.SIGTERM) -> None:
 
 def install_shutdown_signals() -> None:
     """Before ``rclpy.init``: shutdown signals never raise, and the launcher's death is one."""
+    _signalled.clear()
     for sig in SHUTDOWN_SIGNALS:
         signal.signal(sig, _note_signal)
     die_with_launcher()
