@@ -33,13 +33,11 @@ from __future__ import annotations
 import importlib
 import math
 import re
-import signal
 import struct
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from types import FrameType
 from typing import Any
 
 import rclpy
@@ -56,7 +54,14 @@ from vehicle_sim.bag.output import MIN_SPLIT_BYTES
 from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
 from vehicle_sim.dds import use_profile
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
-from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, Housekeeper, enable_stack_dumps
+from vehicle_sim.nodes.lockstep import (
+    SERVICE_PERIOD_S,
+    Housekeeper,
+    enable_stack_dumps,
+    ignore_shutdown_signals,
+    install_shutdown_signals,
+    signalled,
+)
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.qos import GRAPH_QOS, subscription_qos
 
@@ -82,6 +87,7 @@ class RecorderConfig:
     max_bag_duration_s: float = 0.0
     overwrite: bool = False
     expect_per_step_topics: bool = False
+    commands_from_chassis: bool = False
 
 
 def _defaults() -> dict[str, Any]:
@@ -95,6 +101,7 @@ def _defaults() -> dict[str, Any]:
         'max_bag_duration': 0.0,
         'overwrite': False,
         'expect_per_step_topics': False,
+        'commands_from_chassis': False,
     }
 
 
@@ -110,6 +117,8 @@ _DESCRIPTIONS = {
     'overwrite': 'replace an existing bag directory instead of refusing',
     'expect_per_step_topics': 'report no progress before every recorded per-step topic of the '
     'graph (topics.PER_STEP_TOPICS) delivered its first message (set by the launcher)',
+    'commands_from_chassis': "record the command topics from the chassis' echo of what it "
+    'received (topics.received_command), not from readers of its own (set by the launcher)',
 }
 
 
@@ -175,6 +184,11 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
         raise ParameterError(
             f'parameter expect_per_step_topics: {expect!r}, must be true or false'
         )
+    via_chassis = merged['commands_from_chassis']
+    if not isinstance(via_chassis, bool):
+        raise ParameterError(
+            f'parameter commands_from_chassis: {via_chassis!r}, must be true or false'
+        )
     return RecorderConfig(
         output=output,
         topics=selected,
@@ -183,6 +197,7 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
         max_bag_duration_s=float(duration),
         overwrite=overwrite,
         expect_per_step_topics=expect,
+        commands_from_chassis=via_chassis,
     )
 
 
@@ -240,8 +255,11 @@ class Recorder(Node):
             for spec in self.config.topics:
                 qos = subscription_qos(spec.name)
                 self.bag.add_topic(spec.name, spec.type_name, [qos])
+                source = spec.name
+                if self.config.commands_from_chassis and spec.name in graph.COMMAND_TOPICS:
+                    source, qos = graph.received_command(spec.name), GRAPH_QOS
                 sub = self.create_subscription(
-                    message_class(spec.type_name), spec.name, _ignore, qos, raw=True
+                    message_class(spec.type_name), source, _ignore, qos, raw=True
                 )
                 self._channels.append(_Channel(spec, sub, schema.stamp_kind(spec.type_name)))
         except BaseException:
@@ -386,33 +404,43 @@ def _ignore(_msg: object) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """Entry point ``recorder``: ``recorder --ros-args -p output:=bags/run1 ...``."""
+    """Entry point ``recorder``: ``recorder --ros-args -p output:=bags/run1 ...``.
+
+    Exit codes: 0 after SIGINT / SIGTERM (any number of them) with the bag finalized, 1 when
+    writing failed (one ``error:`` line, the first failure), 2 when it could not start.
+    """
     args = list(sys.argv if argv is None else argv)
     # use_sim_time defaults to true; a later -p on the command line still overrides it.
     args = args[:1] + ['--ros-args', '-p', 'use_sim_time:=true'] + args[1:]
     use_profile()
     enable_stack_dumps()
+    # Our own flag, no rclpy handler: the recorder drains its queues before it stops.
+    install_shutdown_signals()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = False
-
-    def on_signal(signum: int, _frame: FrameType | None) -> None:
-        nonlocal stop
-        stop = True
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
     node: Recorder | None = None
+    code = 0
     try:
         try:
             node = Recorder()
         except (VehicleSimError, BagError) as err:
             print(f'error: recorder not started: {err}', file=sys.stderr)
-            sys.exit(2)
-        node.run(lambda: stop)
+            code = 2
+        else:
+            node.run(signalled)
+    except BagError as err:
+        print(f'error: recorder: {err}', file=sys.stderr, flush=True)
+        code = 1
     finally:
         if node is not None:
-            node.destroy_node()
+            try:
+                node.destroy_node()
+            except BagError as err:
+                if not code:  # after a failed write, closing fails too: the first one counts
+                    print(f'error: recorder: {err}', file=sys.stderr, flush=True)
+                    code = 1
         rclpy.try_shutdown()
+        ignore_shutdown_signals()
+    sys.exit(code)
 
 
 if __name__ == '__main__':
