@@ -3,13 +3,20 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
+import math
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
+from scenario_player.scenario import load_scenario, resolve_scenario
+from vehicle_sim import runner
 from vehicle_sim.cli.main import main
-from vehicle_sim.runner import simulate
+from vehicle_sim.physics.step import COLUMNS, initial_state, step
+from vehicle_sim.runner import DivergedRun, run, simulate, write_csv
 
 REQUIRED = (
     't', 'u', 'v', 'r', 'ax', 'ay', 'x', 'y', 'yaw',
@@ -69,3 +76,84 @@ def test_result_columns() -> None:
     assert result.data.shape == (10001, len(result.columns))
     assert np.array_equal(result.column('brake_torque'), result.columns['brake_torque'])
     assert result.scenario.name == 'ex4_braking'
+
+
+# -- a diverging run, memory ---------------------------------------------------------------------
+
+DIVERGE_STEP = 1034  # izz = 1e-6 kg m^2: the yaw equation explodes soon after the 1 s steer step
+
+
+def diverging_scenario(folder: Path, duration: float = 2.0) -> Path:
+    """ex4_step_steer_small with an absurdly small yaw inertia, which diverges at step 1034."""
+    data = yaml.safe_load(resolve_scenario('ex4_step_steer_small').read_text())
+    data.update(name='diverging', duration=duration, parameters={'chassis.izz': 1.0e-6})
+    path = folder / 'diverging.yaml'
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_diverging_run_stops_at_the_first_non_finite_row(tmp_path: Path) -> None:
+    scenario = load_scenario(diverging_scenario(tmp_path))
+    with pytest.raises(DivergedRun) as info:
+        run(scenario)
+    assert str(info.value).startswith(
+        f'the simulation diverged at step {DIVERGE_STEP} (t = 1.034 s): ax = nan, the first '
+        'non-finite quantity (also '
+    )
+    kept = info.value.result.data
+    assert kept.shape == (DIVERGE_STEP, len(COLUMNS))
+    assert np.isfinite(kept).all()
+    # the same rows as the unchecked step function produces
+    model = scenario.load_vehicle().build()
+    state = initial_state(model, scenario.initial_u)
+    dt, commands = scenario.dt, scenario.command_list()
+    for k in range(DIVERGE_STEP + 1):
+        state, out = step(model, state, commands[k], k * dt, dt)
+        if k < DIVERGE_STEP:
+            assert kept[k].tolist() == list(out)
+    assert not all(math.isfinite(x) for x in out)
+
+
+def test_a_sum_that_only_overflows_is_no_divergence(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two finite rows' values summing past the largest float do not stop the run."""
+
+    def huge(*args: object) -> tuple[object, tuple[float, ...]]:
+        state, out = step(*args)
+        return state, (out[0], 1e308, 1e308, *out[3:])
+
+    monkeypatch.setattr(runner, 'step', huge)
+    result = simulate('ex4_step_steer_small')
+    assert result.data.shape == (10001, len(COLUMNS))
+    assert (result.column('u') == 1e308).all()
+
+
+def test_run_keeps_bytes_per_step_only() -> None:
+    """Peak allocation of a 30 s run stays near BYTES_PER_STEP (240 B) per step: the rows live
+    in one preallocated float64 array, not as Python tuples (about 1 kB each)."""
+    scenario = load_scenario('ex4_step_steer_small')
+    scenario = dataclasses.replace(scenario, duration=30.0)
+    vehicle = scenario.load_vehicle()
+    tracemalloc.start()
+    try:
+        result = run(scenario, vehicle)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert result.data.dtype == np.float64 and result.data.shape == (30001, len(COLUMNS))
+    assert runner.BYTES_PER_STEP == result.data.itemsize * len(COLUMNS) == 240
+    # slack: one chunk of Python rows (CHUNK_ROWS of ~1 kB) and the command list
+    assert peak < runner.BYTES_PER_STEP * 30001 + 2_000_000
+
+
+def test_csv_writing_is_chunked(tmp_path: Path) -> None:
+    """Writing the CSV never converts every row to Python floats at once."""
+    data = np.random.default_rng(1).standard_normal((30001, len(COLUMNS)))
+    tracemalloc.start()
+    try:
+        write_csv(tmp_path / 'big.csv', data)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 3_000_000  # all rows as lists of floats: about 30 MB
+    back = np.loadtxt(tmp_path / 'big.csv', delimiter=',', skiprows=1)
+    assert np.array_equal(back, data)

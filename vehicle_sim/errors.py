@@ -15,3 +15,8 @@ class ScenarioError(VehicleSimError):
 
 class BagError(VehicleSimError):
     """A bag cannot be written, read, recovered or is missing what the analysis needs."""
+
+
+class SimulationError(VehicleSimError):
+    """A run produced a NaN or infinite value (the physics diverged): the message names the
+    step, the sim time and the first non-finite quantity."""

@@ -5,14 +5,29 @@ from __future__ import annotations
 import csv
 from collections.abc import Callable
 from dataclasses import dataclass
+from math import isfinite
 from pathlib import Path
 
 import numpy as np
 
 from scenario_player.scenario import Scenario, load_scenario
 
+from .errors import SimulationError
 from .params import VehicleParams
-from .physics.step import COLUMNS, VehicleModel, initial_state, step
+from .physics.step import (
+    COLUMNS,
+    VehicleModel,
+    divergence_message,
+    initial_state,
+    non_finite,
+    step,
+)
+
+# Rows converted from Python tuples to the preallocated array at a time: bounds the Python
+# objects alive (about 1 kB per row) to one chunk, whatever the run's length.
+CHUNK_ROWS = 1000
+# Memory a run keeps per step: one float64 per column.
+BYTES_PER_STEP = 8 * len(COLUMNS)
 
 
 @dataclass(frozen=True)
@@ -21,7 +36,7 @@ class SimResult:
 
     scenario: Scenario
     vehicle: VehicleParams
-    data: np.ndarray  # shape (steps + 1, len(COLUMNS))
+    data: np.ndarray  # shape (steps + 1, len(COLUMNS)); fewer rows for a diverged run
 
     def column(self, name: str) -> np.ndarray:
         return self.data[:, COLUMNS.index(name)]
@@ -34,6 +49,14 @@ class SimResult:
         write_csv(path, self.data)
 
 
+class DivergedRun(SimulationError):
+    """A run stopped at its first non-finite row; ``result`` holds every row before it."""
+
+    def __init__(self, message: str, result: SimResult) -> None:
+        super().__init__(message)
+        self.result = result
+
+
 def write_csv(path: str | Path, data: np.ndarray) -> None:
     """Rows as CSV with the :data:`COLUMNS` header; floats written round-trip exact (repr)."""
     path = Path(path)
@@ -41,7 +64,8 @@ def write_csv(path: str | Path, data: np.ndarray) -> None:
     with path.open('w', newline='') as fh:
         writer = csv.writer(fh)
         writer.writerow(COLUMNS)
-        writer.writerows(data.tolist())
+        for start in range(0, len(data), CHUNK_ROWS):  # never all rows as Python floats at once
+            writer.writerows(data[start : start + CHUNK_ROWS].tolist())
 
 
 def run(
@@ -49,7 +73,11 @@ def run(
     vehicle: VehicleParams | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> SimResult:
-    """Run ``scenario`` (with its own vehicle unless one is given) and return every step."""
+    """Run ``scenario`` (with its own vehicle unless one is given) and return every step.
+
+    Memory: :data:`BYTES_PER_STEP` (240 bytes) per step. A row with a NaN or infinite value
+    raises :class:`DivergedRun` naming the step, sim time and quantity, with the rows before.
+    """
     params = vehicle if vehicle is not None else scenario.load_vehicle()
     model: VehicleModel = params.build()
     dt, steps = scenario.dt, scenario.steps
@@ -60,14 +88,24 @@ def run(
         scenario.initial_r,
         scenario.commands(0).steering_angle,
     )
-    rows = []
-    append = rows.append
-    for k, cmd in enumerate(scenario.command_list()):
-        state, out = step(model, state, cmd, k * dt, dt)
-        append(out)
-        if progress is not None and k % 1000 == 0:
-            progress(k, steps)
-    return SimResult(scenario, params, np.array(rows, dtype=float))
+    commands = scenario.command_list()
+    data = np.empty((len(commands), len(COLUMNS)))
+    for start in range(0, len(commands), CHUNK_ROWS):
+        if progress is not None:
+            progress(start, steps)
+        rows: list[tuple[float, ...]] = []
+        append = rows.append
+        for k in range(start, min(start + CHUNK_ROWS, len(commands))):
+            state, out = step(model, state, commands[k], k * dt, dt)
+            # NaN or inf anywhere in the row makes the sum non-finite (a finite sum can only
+            # overflow, which the exact check below tells apart).
+            if not isfinite(sum(out)) and (bad := non_finite(zip(COLUMNS, out, strict=True))):
+                data[start:k] = rows
+                partial = SimResult(scenario, params, data[:k])
+                raise DivergedRun(divergence_message(k, k * dt, bad), partial)
+            append(out)
+        data[start : start + len(rows)] = rows
+    return SimResult(scenario, params, data)
 
 
 def simulate(name_or_path: str | Path) -> SimResult:

@@ -1,6 +1,10 @@
 """Run a scenario in-process (pure Python, no ROS) and write the full time series as CSV.
 
 Example: vehicle-sim simulate ex4_braking --csv out/ex4_braking.csv
+
+Memory: 240 bytes per step (30 float64 columns), e.g. 0.86 GB for 3600 s at 1 ms. A step that
+produces a NaN or infinite value stops the run with an error naming the step, the sim time and
+the quantity; the CSV then holds every step before it.
 """
 
 from __future__ import annotations
@@ -10,7 +14,8 @@ import time
 
 from scenario_player.scenario import load_scenario
 
-from ..runner import run
+from ..errors import SimulationError
+from ..runner import DivergedRun, run
 from ..studies import time_to_distance
 
 
@@ -35,7 +40,15 @@ def main(args: argparse.Namespace) -> int:
 
         vehicle = load_vehicle(args.vehicle, scenario.parameters)
     start = time.perf_counter()
-    result = run(scenario, vehicle)
+    try:
+        result = run(scenario, vehicle)
+    except DivergedRun as err:
+        if not args.csv:
+            raise SimulationError(f'{scenario.name}: {err}') from err
+        err.result.to_csv(args.csv)
+        kept = len(err.result.data)
+        rows = f'steps 0 to {kept - 1}' if kept else 'the header only'
+        raise SimulationError(f'{scenario.name}: {err}; wrote {rows} to {args.csv}') from err
     wall = time.perf_counter() - start
     if args.csv:
         result.to_csv(args.csv)

@@ -11,6 +11,8 @@ in-process numbers bit for bit.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterable
 from typing import NamedTuple
 
 from .chassis import ChassisParams, ChassisState, Commands, axle_inputs, chassis_step
@@ -75,3 +77,18 @@ def step(
     )
     # fmt: on
     return new_tuple(SimState, (nxt, omega_f_next, omega_r_next)), out
+
+
+def non_finite(named: Iterable[tuple[str, float]]) -> list[tuple[str, float]]:
+    """The (name, value) pairs of ``named`` whose value is NaN or infinite, in order."""
+    return [(name, value) for name, value in named if not math.isfinite(value)]
+
+
+def divergence_message(k: int, t: float, bad: list[tuple[str, float]]) -> str:
+    """What a runner reports when step k at sim time t [s] produced the non-finite ``bad``."""
+    name, value = bad[0]
+    others = ', '.join(n for n, _ in bad[1:])
+    return (
+        f'the simulation diverged at step {k} (t = {t:.9g} s): {name} = {value!r}, the first '
+        f'non-finite quantity' + (f' (also {others})' if others else '')
+    )

@@ -1,0 +1,54 @@
+"""``vehicle-sim simulate`` of a diverging run: an error naming step, time and quantity, exit 1,
+and the CSV keeps every step before the first non-finite one."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from scenario_player.scenario import resolve_scenario
+from vehicle_sim.analysis.timeseries import TimeSeries
+from vehicle_sim.cli.main import build_parser, main
+
+DIVERGE_STEP = 1034  # izz = 1e-6 kg m^2: the yaw equation explodes soon after the 1 s steer step
+MESSAGE = (
+    'error: diverging: the simulation diverged at step 1034 (t = 1.034 s): ax = nan, the first '
+    'non-finite quantity (also ay, fx_front, fx_rear)'
+)
+
+
+@pytest.fixture
+def diverging(tmp_path: Path) -> Path:
+    data = yaml.safe_load(resolve_scenario('ex4_step_steer_small').read_text())
+    data.update(name='diverging', duration=2.0, parameters={'chassis.izz': 1.0e-6})
+    path = tmp_path / 'diverging.yaml'
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_diverging_run_exits_1_and_keeps_the_finite_rows(
+    diverging: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / 'run.csv'
+    assert main(['simulate', str(diverging), '--csv', str(out)]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == ''
+    assert captured.err == f'{MESSAGE}; wrote steps 0 to {DIVERGE_STEP - 1} to {out}\n'
+    ts = TimeSeries.from_csv(out)
+    assert ts.n_samples == DIVERGE_STEP
+    assert ts.t[-1] == pytest.approx(1.033)
+    assert all(np.isfinite(values).all() for values in ts.values())
+
+
+def test_diverging_run_without_csv(diverging: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(['simulate', str(diverging)]) == 1
+    assert capsys.readouterr().err == MESSAGE + '\n'
+
+
+def test_help_states_the_memory_per_step(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(['simulate', '--help'])
+    assert '240 bytes per step' in capsys.readouterr().out
