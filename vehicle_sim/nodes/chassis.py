@@ -19,16 +19,26 @@ import time
 
 from geometry_msgs.msg import AccelStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
 from ..physics.chassis import ChassisState, Commands, axle_inputs, chassis_step
+from ..physics.step import divergence_message, non_finite
 from ..physics.tyre_types import TyreForces
 from ..qos import COMMAND_QOS, GRAPH_QOS
 from . import messages
-from .lockstep import EXIT_OK, RawInbox, Throttle, run_node, stamp_of_step, step_of_stamp
+from .lockstep import (
+    EXIT_FAILED,
+    EXIT_OK,
+    RawInbox,
+    Throttle,
+    run_node,
+    stamp_of_step,
+    step_of_stamp,
+)
 from .ros_params import check, declare, declare_vehicle
 
 NODE_PARAMS = {
@@ -241,6 +251,10 @@ class ChassisNode(Node):
             if kf != k or kr != k:
                 raise RuntimeError(f'tyre answered step {kf}/{kr} while at step {k}')
             nxt = chassis_step(state, cmd, ff, rf, p, dt)
+            # One sum carries any NaN or inf of step k's row; a finite one only overflowed.
+            if not math.isfinite(sum(state) + nxt.ax + nxt.ay + sum(ff) + sum(rf)):
+                if bad := _non_finite(state, nxt, ff, rf):
+                    return self._diverged(k, bad)
             more = last is None or k < last
             if more and self.rate > 0.0:
                 target = wall0 + (k + 1) * dt / self.rate
@@ -283,6 +297,36 @@ class ChassisNode(Node):
         if self.report_progress:
             print(f'summary steps={k + 1} sim={k * dt:.6f} wall={wall:.6f}', flush=True)
         return EXIT_OK
+
+    def _diverged(self, k: int, bad: list[tuple[str, float]]) -> int:
+        """Stop at step k, whose outputs went non-finite; steps < k stay published.
+
+        Waits until every reader (the recorder) has acknowledged them, as a recorder drains
+        what it has received when stopped. Not the recorder's progress: that also counts the
+        player's requests, which may lag the step here.
+        """
+        limit = Duration(seconds=self.timeout)
+        pubs = (self.pub_clock, self.pub_inputs, self.pub_odom, self.pub_accel, self.pub_applied)
+        acked = [pub.wait_for_all_acked(limit) for pub in pubs]
+        kept = f'steps 0 to {k - 1}' if k else 'no step'
+        message = f'{divergence_message(k, k * self.dt, bad)}; published {kept}'
+        if not all(acked):
+            message += f' (not all acknowledged by their readers within {self.timeout:g} s)'
+        self.get_logger().error(message)
+        print(f'error: chassis: {message}', file=sys.stderr, flush=True)
+        return EXIT_FAILED
+
+
+def _non_finite(
+    state: ChassisState, nxt: ChassisState, ff: TyreForces, rf: TyreForces
+) -> list[tuple[str, float]]:
+    """The non-finite quantities of a step the chassis sees, in the runner's column order."""
+    return non_finite((
+        ('u', state.u), ('v', state.v), ('r', state.r), ('ax', nxt.ax), ('ay', nxt.ay),
+        ('x', state.x), ('y', state.y), ('yaw', state.yaw),
+        ('fx_front', ff.fx), ('fy_front', ff.fy), ('mz_front', ff.mz),
+        ('fx_rear', rf.fx), ('fy_rear', rf.fy), ('mz_rear', rf.mz),
+    ))  # fmt: skip
 
 
 def main(args: list[str] | None = None) -> int:
