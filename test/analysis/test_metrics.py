@@ -9,6 +9,7 @@ import pytest
 
 from vehicle_sim.analysis import metrics
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, synthetic
+from vehicle_sim.errors import BagError
 
 DT = 1e-3
 T_STEP = 1.0
@@ -181,3 +182,13 @@ def test_table_rows() -> None:
     text = result.format_table()
     assert 'steer_verdict' in text
     assert 'understeer' in text
+
+
+@pytest.mark.parametrize('name', ['fx_front', 'steering_angle', 'u'])
+def test_compute_refuses_non_finite_samples_naming_the_first(name: str) -> None:
+    """A diverged run (NaN from some step on) is an error naming signal and time, not an
+    IndexError from deep inside a metric."""
+    data = {n: np.array(v) for n, v in synthetic(duration=3.0).items()}
+    data[name][2500:] = math.nan
+    with pytest.raises(BagError, match=rf'^bad: metrics need finite samples; {name} = nan at '):
+        metrics.compute(TimeSeries(data, 'bad'))

@@ -311,3 +311,48 @@ def test_yaw_is_unwrapped(tmp_path: Path) -> None:
     ts = TimeSeries({**base, 'yaw': 4.0 * t})  # 12 rad: crosses +pi and 3 pi
     ts.to_bag(tmp_path / 'spin')
     np.testing.assert_allclose(TimeSeries.from_bag(tmp_path / 'spin')['yaw'], 4.0 * t, atol=1e-9)
+
+
+# -- non-finite samples (a diverged run) ---------------------------------------------------------
+
+
+def with_bad(cells: dict[str, tuple[int, float]]) -> TimeSeries:
+    """The 2 s synthetic run with ``column: (row, value)`` set from that row on."""
+    data = {name: np.array(values) for name, values in synthetic(duration=2.0).items()}
+    for name, (row, value) in cells.items():
+        data[name][row:] = value
+    return TimeSeries(data, 'bad')
+
+
+@pytest.mark.parametrize(
+    ('cells', 'expected'),
+    [
+        ({}, None),
+        ({'mz_rear': (700, math.nan), 'u': (900, math.inf)}, (700, 'mz_rear')),
+        ({'mz_rear': (700, math.nan), 'v': (700, -math.inf)}, (700, 'v')),  # column order
+    ],
+    ids=['finite', 'earliest-row', 'same-row-first-column'],
+)
+def test_first_non_finite(
+    cells: dict[str, tuple[int, float]], expected: tuple[int, str] | None
+) -> None:
+    assert with_bad(cells).first_non_finite() == expected
+
+
+def test_until_non_finite_cuts_before_the_first_bad_row() -> None:
+    ts = with_bad({'ay': (700, math.nan), 'x': (701, math.inf)})
+    head, note = timeseries.until_non_finite(ts)
+    assert head.n_samples == 700 and head.first_non_finite() is None
+    for name in ts:
+        np.testing.assert_array_equal(head[name], ts[name][:700])
+    assert note == 'bad: non-finite from t = 0.7 s on (ay = nan); using t = 0 .. 0.699 s only'
+
+
+def test_until_non_finite_keeps_a_finite_series() -> None:
+    ts = synthetic(duration=1.0)
+    assert timeseries.until_non_finite(ts) == (ts, None)
+
+
+def test_until_non_finite_refuses_a_bad_first_sample() -> None:
+    with pytest.raises(BagError, match=r'^bad: non-finite from t = 0 s on \(fy_front = inf\)'):
+        timeseries.until_non_finite(with_bad({'fy_front': (0, math.inf)}))

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vehicle_sim.analysis.timeseries import TimeSeries
+from vehicle_sim.errors import BagError
 from vehicle_sim.topics import WHEELS
 
 FloatArray = NDArray[np.float64]
@@ -266,6 +267,13 @@ def compute(
 ) -> Metrics:
     """All metrics of a run; ``wheelbase`` L [m], ``mu`` [-] (None: detect saturation from the
     force peak), steady ``window`` [s], spin threshold on |beta| [rad], verdict dead band [-]."""
+    bad = ts.first_non_finite()
+    if bad is not None:
+        row, name = bad
+        raise BagError(
+            f'{ts.source}: metrics need finite samples; {name} = {float(ts[name][row])!r} at '
+            f't = {ts.t[row]:.9g} s (cut the run there: timeseries.until_non_finite)'
+        )
     t = ts.t
     t_step = steer_step_time(ts)
     t_end = response_end_time(ts, t_step)

@@ -120,6 +120,20 @@ class TimeSeries(Mapping[str, FloatArray]):
         if missing:
             raise BagError(f'{self.source}: missing columns {missing}')
 
+    def first_non_finite(self) -> tuple[int, str] | None:
+        """(row, column) of the first NaN or infinite sample: the earliest row holding one and
+        its first such column in column order; None if every value is finite."""
+        first: tuple[int, str] | None = None
+        for name, values in self._data.items():
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size and (first is None or bad[0] < first[0]):
+                first = (int(bad[0]), name)
+        return first
+
+    def head(self, n: int) -> TimeSeries:
+        """The first ``n`` samples (at least one)."""
+        return TimeSeries({name: values[:n] for name, values in self._data.items()}, self.source)
+
     def select(self, names: Sequence[str]) -> TimeSeries:
         """The series restricted to ``t`` and ``names`` (in that order)."""
         self.require(names)
@@ -236,6 +250,20 @@ class TimeSeries(Mapping[str, FloatArray]):
                     fill(msg, row)
                     writer.write(topic, stamp, serialize_message(msg))
         return writer.files[0]
+
+
+def until_non_finite(ts: TimeSeries) -> tuple[TimeSeries, str | None]:
+    """``ts`` cut before its first NaN or infinite sample (a diverged run), with a note naming
+    that sample's time and signal (None if all are finite); BagError if it is the first."""
+    bad = ts.first_non_finite()
+    if bad is None:
+        return ts, None
+    row, name = bad
+    value = float(ts[name][row])
+    where = f'{ts.source}: non-finite from t = {ts.t[row]:.9g} s on ({name} = {value!r})'
+    if row == 0:
+        raise BagError(f'{where}: no finite sample to analyse')
+    return ts.head(row), f'{where}; using t = {ts.t[0]:.9g} .. {ts.t[row - 1]:.9g} s only'
 
 
 # ------------------------------------------------------------------------- reading

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from vehicle_sim.analysis import metrics, plots
-from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
+from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, until_non_finite
 from vehicle_sim.errors import VehicleSimError
 
 DEFAULT_WHEELBASE_M = 3.0  # the exercise vehicle
@@ -38,12 +38,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load_run(path: Path) -> TimeSeries:
-    """The run at ``path``: a runner CSV (``*.csv``) or a bag, with every analysis column."""
+    """The run at ``path``: a runner CSV (``*.csv``) or a bag, with every analysis column, up
+    to its first non-finite sample (a warning on stderr names it)."""
     if path.suffix.lower() == '.csv':
         ts = TimeSeries.from_csv(path)
         ts.require(COLUMNS)
-        return ts
-    return TimeSeries.from_bag(path, progress=sys.stderr)
+    else:
+        ts = TimeSeries.from_bag(path, progress=sys.stderr)
+    ts, note = until_non_finite(ts)
+    if note:
+        print(f'warning: {note}', file=sys.stderr)
+    return ts
 
 
 def default_out_dir(path: Path, suffix: str) -> Path:
