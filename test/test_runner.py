@@ -114,6 +114,25 @@ def test_diverging_run_stops_at_the_first_non_finite_row(tmp_path: Path) -> None
     assert not all(math.isfinite(x) for x in out)
 
 
+@pytest.fixture(scope='module')
+def steer_small() -> np.ndarray:
+    return simulate('ex4_step_steer_small').data
+
+
+@pytest.mark.parametrize('bad_step', [0, 999, 1000, 10000])  # chunk edges, the last row
+def test_a_nan_in_any_column_stops_the_run(
+    bad_step: int, steer_small: np.ndarray, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def nan_at(*args: object) -> tuple[object, tuple[float, ...]]:
+        state, out = step(*args)
+        return state, ((*out[:-1], math.nan) if out[0] == bad_step * 0.001 else out)
+
+    monkeypatch.setattr(runner, 'step', nan_at)
+    with pytest.raises(DivergedRun, match=rf'at step {bad_step} .*: {COLUMNS[-1]} = nan,') as info:
+        simulate('ex4_step_steer_small')
+    assert np.array_equal(info.value.result.data, steer_small[:bad_step])
+
+
 def test_a_sum_that_only_overflows_is_no_divergence(monkeypatch: pytest.MonkeyPatch) -> None:
     """Two finite rows' values summing past the largest float do not stop the run."""
 

@@ -100,7 +100,8 @@ def run(
             # NaN or inf anywhere in the row makes the sum non-finite (a finite sum can only
             # overflow, which the exact check below tells apart).
             if not isfinite(sum(out)) and (bad := non_finite(zip(COLUMNS, out, strict=True))):
-                data[start:k] = rows
+                if rows:
+                    data[start:k] = rows
                 partial = SimResult(scenario, params, data[:k])
                 raise DivergedRun(divergence_message(k, k * dt, bad), partial)
             append(out)
