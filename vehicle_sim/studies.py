@@ -36,7 +36,7 @@ def drag_scenario_name(drive: str, surface: str) -> str:
 
 def time_to_distance(result: SimResult, distance: float = 100.0) -> float | None:
     """First time [s] the run's x - x[0] reaches ``distance`` [m], interpolated; None if never."""
-    ts = TimeSeries(result.columns, result.scenario.name)
+    ts = TimeSeries({name: result.column(name) for name in ('t', 'x')}, result.scenario.name)
     return metrics.time_to_distance(ts, distance)
 
 

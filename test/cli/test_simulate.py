@@ -3,6 +3,7 @@ and the CSV keeps every step before the first non-finite one."""
 
 from __future__ import annotations
 
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,7 @@ import yaml
 from scenario_player.scenario import resolve_scenario
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.cli.main import build_parser, main
+from vehicle_sim.runner import BYTES_PER_STEP
 
 DIVERGE_STEP = 1034  # izz = 1e-6 kg m^2: the yaw equation explodes soon after the 1 s steer step
 MESSAGE = (
@@ -52,3 +54,20 @@ def test_help_states_the_memory_per_step(capsys: pytest.CaptureFixture[str]) -> 
     with pytest.raises(SystemExit):
         build_parser().parse_args(['simulate', '--help'])
     assert '240 bytes per step' in capsys.readouterr().out
+
+
+def test_simulate_keeps_bytes_per_step_only(tmp_path: Path) -> None:
+    """Peak allocation of `simulate --csv` on a 30 s run: the result's float64 array (240 B
+    per step) plus chunks; no per-row Python objects, no second copy for the summary."""
+    data = yaml.safe_load(resolve_scenario('ex4_step_steer_small').read_text())
+    path = tmp_path / 'long.yaml'
+    path.write_text(yaml.safe_dump({**data, 'duration': 0.1}))
+    assert main(['simulate', str(path)]) == 0  # imports every module first: not per step
+    path.write_text(yaml.safe_dump({**data, 'duration': 30.0}))
+    tracemalloc.start()
+    try:
+        assert main(['simulate', str(path), '--csv', str(tmp_path / 'long.csv')]) == 0
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < BYTES_PER_STEP * 30001 + 3_000_000
