@@ -1,11 +1,17 @@
-"""Fixtures of the bag tests: serialized messages of several graph types."""
+"""Fixtures of the bag tests: serialized messages of several graph types; damaged files."""
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+from mcap.reader import make_reader
+from mcap.records import Chunk, Message
+from mcap.stream_reader import StreamReader, breakup_chunk
 from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
@@ -13,6 +19,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from vehicle_sim import topics
+from vehicle_sim.bag.writer import BagWriter
 
 DT_NS = 10_000_000  # 100 Hz steps
 
@@ -80,3 +87,82 @@ def fill_bag() -> Callable[..., Written]:
         return written
 
     return fill
+
+
+@dataclass
+class ChunkInfo:
+    """One chunk of an intact file: where it is and the (topic, log time) of its messages."""
+
+    offset: int
+    length: int  # whole record, opcode and length field included [bytes]
+    start_ns: int
+    end_ns: int
+    messages: list[tuple[str, int]]
+
+
+def chunks_of(path: Path) -> list[ChunkInfo]:
+    """The chunks of an intact MCAP file, read with the mcap library alone."""
+    with open(path, 'rb') as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None
+    topic = {c.id: c.topic for c in summary.channels.values()}
+    with open(path, 'rb') as stream:
+        found = [r for r in StreamReader(stream, emit_chunks=True).records if isinstance(r, Chunk)]
+    assert len(found) == len(summary.chunk_indexes)
+    infos = []
+    for entry, chunk in zip(summary.chunk_indexes, found, strict=True):
+        inner = breakup_chunk(chunk, validate_crc=True)
+        msgs = [(topic[m.channel_id], m.log_time) for m in inner if isinstance(m, Message)]
+        infos.append(
+            ChunkInfo(entry.chunk_start_offset, entry.chunk_length, chunk.message_start_time,
+                      chunk.message_end_time, msgs)
+        )  # fmt: skip
+    return infos
+
+
+def flip(path: Path, offset: int, mask: int = 0x40) -> None:
+    """Flip the bits ``mask`` of the byte at ``offset`` of ``path`` (a damaged disk sector)."""
+    data = bytearray(path.read_bytes())
+    data[offset] ^= mask
+    path.write_bytes(bytes(data))
+
+
+def lost_span(chunk: ChunkInfo) -> str:
+    """How the reader reports the loss of ``chunk``."""
+    return (
+        f'log time {chunk.start_ns / 1e9:.9g} .. {chunk.end_ns / 1e9:.9g} s, '
+        f'{len(chunk.messages)} messages lost'
+    )
+
+
+@dataclass
+class Twins:
+    """One recording twice: ``finished`` (closed) and ``killed`` (copied after a flush, before
+    the close: chunks and message indexes, no summary), each a bag directory of ``bag_0.mcap``.
+    The killed file holds the first ``killed_chunks`` of ``chunks``, at the same offsets."""
+
+    finished: Path
+    killed: Path
+    chunks: list[ChunkInfo]
+    killed_chunks: int
+
+
+STEPS = 200
+
+
+@pytest.fixture
+def twins(tmp_path: Path, fill_bag: Callable[..., Written]) -> Twins:
+    """200 steps of every sample topic in zstd chunks of ~3 kB (a few steps each)."""
+    finished = tmp_path / 'finished'
+    writer = BagWriter(finished, chunk_size=3_000, name='bag')
+    fill_bag(writer, STEPS)
+    writer.flush()
+    killed = tmp_path / 'killed'
+    shutil.copytree(finished, killed)
+    writer.close()
+    chunks = chunks_of(finished / 'bag_0.mcap')
+    size = (killed / 'bag_0.mcap').stat().st_size
+    count = sum(1 for c in chunks if c.offset + c.length <= size)
+    assert len(chunks) > 10
+    assert count > 10
+    return Twins(finished, killed, chunks, count)

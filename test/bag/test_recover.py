@@ -1,4 +1,4 @@
-"""recover: truncated files and a missing metadata.yaml become a valid, readable bag."""
+"""recover: truncated or corrupted files and a missing metadata.yaml become a valid bag."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from vehicle_sim.bag.recover import recover
 from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.cli import bag as bag_cli
 
-from .conftest import SAMPLE_TOPICS
+from .conftest import SAMPLE_TOPICS, Twins, flip, lost_span
 
 
 def _rosbags_count(path: Path) -> int:
@@ -90,3 +90,51 @@ def test_recover_rejects_non_bag(tmp_path: Path) -> None:
 
     with pytest.raises(BagError, match='no .mcap'):
         recover(tmp_path)
+
+
+# The first chunk holds the channel records too: the finished file's summary has copies.
+@pytest.mark.parametrize(('kind', 'which'), [('finished', 0), ('finished', 5), ('killed', 5)])
+def test_recover_keeps_every_chunk_but_the_corrupted_one(
+    twins: Twins, capsys: pytest.CaptureFixture[str], kind: str, which: int
+) -> None:
+    path = twins.finished if kind == 'finished' else twins.killed
+    chunks = twins.chunks if kind == 'finished' else twins.chunks[: twins.killed_chunks]
+    bad = chunks[which]
+    kept = [m for c in chunks for m in c.messages if c is not bad]
+    flip(path / 'bag_0.mcap', bad.offset + bad.length - 40)
+    parser = ArgumentParser()
+    bag_cli.add_arguments(parser)
+    assert bag_cli.main(parser.parse_args(['recover', str(path)])) == 0
+    out = capsys.readouterr().out
+    assert f'bag_0.mcap: {len(kept)} messages (' in out
+    assert f'  lost: corrupted chunk at offset {bad.offset} (' in out
+    assert out.count('lost:') == 1
+    assert lost_span(bad) in out
+    reader = BagReader(path)
+    assert [(topic, t) for topic, _, t, _ in reader.messages()] == kept
+    assert reader.problem() == ''
+    assert _rosbags_count(path) == len(kept)
+    assert metadata.read(path).message_count == len(kept)
+    again = recover(path)
+    assert not again.files[0].rewritten
+    assert again.files[0].damage == []
+    assert again.message_count == len(kept)
+
+
+def test_recover_of_a_killed_bag_without_its_channels(
+    twins: Twins, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The first chunk (all channel records) corrupted and no summary: nothing is readable,
+    and the report says so instead of failing."""
+    bad = twins.chunks[0]
+    flip(twins.killed / 'bag_0.mcap', bad.offset + bad.length - 40)
+    lost = sum(len(c.messages) for c in twins.chunks[1 : twins.killed_chunks])
+    parser = ArgumentParser()
+    bag_cli.add_arguments(parser)
+    assert bag_cli.main(parser.parse_args(['recover', str(twins.killed)])) == 0
+    out = capsys.readouterr().out
+    assert 'bag_0.mcap: 0 messages (truncated, corrupted, rewritten)' in out
+    assert f'lost: corrupted chunk at offset {bad.offset} (' in out
+    assert lost_span(bad) in out
+    assert f'lost: {lost} messages on unknown channels' in out
+    assert (twins.killed / 'bag_0.mcap.orig').exists()

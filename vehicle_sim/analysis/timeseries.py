@@ -290,7 +290,8 @@ _Stream = tuple[str, list[bytes], Path]
 def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Stream]:
     """Raw (type, CDR payloads, first file) per required topic over all split files.
 
-    A file that ends early (crash while recording) is an error: its last chunks are lost.
+    A file that ends early (crash while recording) or has a corrupted chunk is an error: data
+    is lost (``bag recover`` keeps the rest and reports what).
     """
     info = reader.metadata
     total = sum(t.message_count for t in info.topics if t.name in _EXTRACTORS) if info else 0
@@ -306,12 +307,11 @@ def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Strea
             done += 1
             meter.update(done)
     meter.close(done)
-    if reader.truncated:
-        scan = next(s for s in reader.scans if s.path == reader.truncated[0])
+    problem = reader.problem()
+    if problem:
         bag_dir = reader.path if reader.path.is_dir() else reader.path.parent
         raise BagError(
-            f'{scan.path}: truncated MCAP file ({scan.error}); the recording was interrupted; '
-            f'run `vehicle-sim bag recover {bag_dir}` to make the bag readable'
+            f'{problem}; run `vehicle-sim bag recover {bag_dir}` to make the bag readable'
         )
     return streams
 

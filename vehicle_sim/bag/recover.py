@@ -1,7 +1,8 @@
 """Recover a bag whose recorder died (SIGKILL, power loss): finalize files, rebuild metadata.
 
 Every ``.mcap`` file of the bag is read as far as it is readable (:class:`McapScan` stops
-cleanly at the truncation). A file without its footer is rewritten as a valid finalized MCAP
+cleanly at the truncation and skips corrupted chunks, noting their log-time span and message
+count). A file without its footer or with a corrupted chunk is rewritten as a valid finalized MCAP
 (same schemas, channels, messages and chunk compression, plus summary and the ``rosbag2``
 metadata record) into a temporary file that atomically replaces it; the original is kept as
 ``<file>.orig``. Then ``metadata.yaml`` is written with the real per-file and per-topic counts.
@@ -17,20 +18,23 @@ from mcap.records import Channel, Message, Metadata, Schema
 from mcap.writer import Writer
 
 from vehicle_sim.bag import metadata
-from vehicle_sim.bag.reader import McapScan, storage_files
+from vehicle_sim.bag.reader import Damage, McapScan, storage_files
 from vehicle_sim.bag.writer import COMPRESSIONS, LIBRARY, PROFILE
 from vehicle_sim.errors import BagError
 
 
 @dataclass
 class FileReport:
-    """One storage file: readable messages, whether it was cut short and rewritten."""
+    """One storage file: readable messages, whether it was cut short, what was corrupted
+    (lost chunks; ``orphans``: messages dropped with their channel) and whether rewritten."""
 
     path: Path
     message_count: int
     truncated: bool
     rewritten: bool
     note: str = ''
+    damage: list[Damage] = field(default_factory=list)
+    orphans: int = 0
 
 
 @dataclass
@@ -140,12 +144,16 @@ def recover(directory: str | Path) -> RecoverReport:
     for path in files:
         scan, file = _survey(path, report.info, topics)
         scans.append(scan)
+        rewrite = not scan.finalized or bool(scan.damage or scan.orphans)
         report.files.append(
-            FileReport(path, file.message_count, scan.truncated, not scan.finalized, scan.error)
-        )
+            FileReport(
+                path, file.message_count, scan.truncated, rewrite, scan.error, scan.damage,
+                scan.orphans,
+            )
+        )  # fmt: skip
     serialized = metadata.dumps(report.info, wrapped=False)
-    for path, scan in zip(files, scans, strict=True):
-        if scan.finalized:
+    for path, scan, file_report in zip(files, scans, report.files, strict=True):
+        if not file_report.rewritten:
             continue
         compression = scan.compression if scan.compression in COMPRESSIONS else 'zstd'
         tmp = path.with_name(f'.{path.name}.recover.tmp')

@@ -34,6 +34,7 @@ def _info(args: argparse.Namespace) -> int:
         print('metadata:  metadata.yaml missing (run `vehicle-sim bag recover`)')
     if reader.truncated:
         print(f'truncated: {", ".join(p.name for p in reader.truncated)}')
+    _print_damage(reader)
     if first is not None and last is not None:
         print(f'start:     {first / 1e9:.9f} s')
         print(f'duration:  {(last - first) / 1e9:.9f} s')
@@ -44,15 +45,26 @@ def _info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _print_damage(reader: BagReader) -> None:
+    """One ``corrupted:`` line per unreadable chunk or record (what ``recover`` will drop)."""
+    for scan in reader.scans:
+        for damage in scan.damage:
+            print(f'corrupted: {scan.path.name}: {damage.describe()}')
+        if scan.orphans:
+            print(f'corrupted: {scan.path.name}: {scan.orphans} messages on unknown channels')
+
+
 def _recover(args: argparse.Namespace) -> int:
     report = recover(args.dir)
     for file in report.files:
-        state = (
-            'truncated, rewritten'
-            if file.truncated
-            else ('rewritten' if file.rewritten else 'intact')
-        )
-        print(f'{file.path.name}: {file.message_count} messages ({state})')
+        flags = (('truncated', file.truncated), ('corrupted', bool(file.damage or file.orphans)),
+                 ('rewritten', file.rewritten))  # fmt: skip
+        states = [name for name, on in flags if on] or ['intact']
+        print(f'{file.path.name}: {file.message_count} messages ({", ".join(states)})')
+        for damage in file.damage:
+            print(f'  lost: {damage.describe()}')
+        if file.orphans:
+            print(f'  lost: {file.orphans} messages on unknown channels (channel records lost)')
     print(f'{report.directory}: {report.message_count} messages, metadata.yaml rewritten')
     return 0
 

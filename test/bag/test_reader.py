@@ -1,0 +1,132 @@
+"""The reader on damaged files: a corrupted chunk is skipped and named, garbage is a BagError."""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
+from vehicle_sim.bag.reader import MAGIC, BagReader, McapScan
+from vehicle_sim.errors import BagError
+
+from .conftest import SAMPLE_TOPICS, STEPS, ChunkInfo, Twins, chunks_of, flip, lost_span
+
+
+def messages_of(path: Path) -> list[tuple[str, int]]:
+    return [(topic, t) for topic, _, t, _ in BagReader(path).messages()]
+
+
+@pytest.fixture
+def written(twins: Twins) -> tuple[Path, list[ChunkInfo], list[tuple[str, int]]]:
+    """The finished twin: (its file, its chunks, every message written in file order)."""
+    mcap = twins.finished / 'bag_0.mcap'
+    everything = messages_of(mcap)
+    assert len(everything) == STEPS * len(SAMPLE_TOPICS)
+    assert [m for c in twins.chunks for m in c.messages] == everything
+    return mcap, twins.chunks, everything
+
+
+# where to flip a bit: (offset in the chunk record, what the reader sees)
+DAMAGE = {
+    'data': (lambda c: c.offset + c.length - 40, ('Zstd', 'CRC')),  # in the compressed records
+    'length': (lambda c: c.offset + 6, ('length',)),  # a high byte of the record length
+    'opcode': (lambda c: c.offset, ('no chunk record',)),  # the chunk hides as an unknown one
+}
+
+
+@pytest.mark.parametrize('damage', sorted(DAMAGE))
+@pytest.mark.parametrize('which', [0, 5, -1])
+def test_corrupted_chunk_is_skipped_and_named(written, damage: str, which: int) -> None:  # noqa: ANN001
+    mcap, infos, everything = written
+    bad = infos[which]
+    where, why = DAMAGE[damage]
+    flip(mcap, where(bad))
+    reader = BagReader(mcap)
+    # The first chunk also holds the channels: the summary's copies stand in for them.
+    assert messages_of(mcap) == [m for m in everything if m not in bad.messages]
+    list(reader.messages())
+    problem = reader.problem()
+    assert f'corrupted chunk at offset {bad.offset} (' in problem
+    assert any(text in problem for text in why)
+    assert problem.endswith(lost_span(bad))
+    assert 'truncated' not in problem
+    assert reader.truncated == []
+    assert reader.damaged == [mcap]
+
+
+def test_corrupted_chunk_of_a_killed_recording(twins: Twins) -> None:
+    """No summary (the recorder died): the chunk's own header and message indexes tell."""
+    killed = twins.killed / 'bag_0.mcap'
+    intact = twins.chunks[: twins.killed_chunks]
+    everything = [m for c in intact for m in c.messages]
+    bad = intact[5]
+    flip(killed, bad.offset + bad.length - 40)
+    scan = McapScan(killed)
+    got = [(channel.topic, msg.log_time) for channel, _, msg in scan.messages()]
+    assert got == [m for m in everything if m not in bad.messages]
+    assert scan.truncated
+    assert scan.problem().startswith(f'{killed}: corrupted chunk at offset {bad.offset} (')
+    assert lost_span(bad) in scan.problem()
+
+
+def test_from_bag_names_the_corrupted_chunk(tmp_path: Path) -> None:
+    path = tmp_path / 'run'
+    mcap = synthetic(duration=2.0).to_bag(path)  # uncompressed: the chunk CRC finds the flip
+    bad = chunks_of(mcap)[1]
+    flip(mcap, bad.offset + bad.length - 40)
+    with pytest.raises(BagError) as info:
+        TimeSeries.from_bag(path)
+    text = str(info.value)
+    assert f'corrupted chunk at offset {bad.offset}' in text
+    assert lost_span(bad) in text
+    assert 'truncated' not in text
+    assert 'bag recover' in text
+
+
+@pytest.mark.parametrize(
+    'body',
+    [
+        b'\x22' + b'\xff' * 8 + b'garbage',  # not a header
+        b'\x01' + b'\xff' * 8 + b'abc',  # a header as long as 2^64 - 1 bytes
+        b'\x01\x05' + b'\x00' * 7 + b'ab',  # a header cut short
+    ],
+)
+def test_garbage_after_the_magic(tmp_path: Path, body: bytes) -> None:
+    path = tmp_path / 'junk.mcap'
+    path.write_bytes(MAGIC + body)
+    with pytest.raises(BagError, match='junk.mcap'):
+        TimeSeries.from_bag(path)
+
+
+def _record(opcode: int, body: bytes) -> bytes:
+    return struct.pack('<BQ', opcode, len(body)) + body
+
+
+def _string(text: str) -> bytes:
+    return struct.pack('<I', len(text)) + text.encode()
+
+
+HEADER = _record(0x01, _string('ros2') + _string('test'))
+
+
+@settings(
+    max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(body=st.binary(max_size=300), after_header=st.booleans())
+def test_any_bytes_after_the_magic_read_or_raise_bag_error(
+    tmp_path: Path, body: bytes, after_header: bool
+) -> None:
+    path = tmp_path / 'any.mcap'
+    path.write_bytes(MAGIC + (HEADER if after_header else b'') + body)
+    scan = McapScan(path)
+    try:
+        list(scan.records())
+    except BagError as err:
+        assert 'any.mcap' in str(err)
+    else:
+        assert scan.truncated or scan.finalized or scan.damage
+        assert scan.problem() == '' or scan.problem().startswith(str(path))
