@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, synthetic
+from vehicle_sim.bag.reader import MAGIC
 from vehicle_sim.cli import compare
+from vehicle_sim.runner import simulate, write_csv
 
 
 def parse(*argv: str) -> argparse.Namespace:
@@ -69,12 +71,17 @@ def test_common_base_is_the_overlap_at_the_coarser_step() -> None:
     np.testing.assert_array_equal(ra.t, rb.t)
 
 
+@pytest.mark.parametrize('content', [b'not an mcap', MAGIC + b'\x01' + b'\xff' * 8 + b'x'])
 @pytest.mark.parametrize('broken', ['a', 'b'])
 def test_corrupt_input_exits_1(
-    bags: tuple[Path, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str], broken: str
+    bags: tuple[Path, Path],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    broken: str,
+    content: bytes,
 ) -> None:
     junk = tmp_path / 'junk.mcap'
-    junk.write_bytes(b'not an mcap')
+    junk.write_bytes(content)
     small, _ = bags
     argv = [str(junk), str(small)] if broken == 'a' else [str(small), str(junk)]
     assert compare.main(parse(*argv, '--out', str(tmp_path / 'c'))) == 1
@@ -90,3 +97,111 @@ def test_disjoint_runs_exit_1(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     b.to_csv(tmp_path / 'b.csv')
     assert compare.main(parse(str(tmp_path / 'a.csv'), str(tmp_path / 'b.csv'))) == 1
     assert 'do not overlap' in capsys.readouterr().err
+
+
+STEPS = 3000  # 3 s of the run, the steer step at 1 s included
+
+
+@pytest.fixture(scope='module')
+def same_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, TimeSeries]:
+    """One in-process run twice: the runner's CSV and a bag of its numbers (BagWriter, the
+    graph's topics and stamps: what a graph run records, see test/nodes/test_graph.py)."""
+    root = tmp_path_factory.mktemp('same')
+    result = simulate('ex4_step_steer_small')
+    write_csv(root / 'run.csv', result.data[: STEPS + 1])
+    run = TimeSeries({n: v[: STEPS + 1] for n, v in result.columns.items()}, 'run')
+    run.to_bag(root / 'run')
+    return root / 'run.csv', root / 'run', run
+
+
+@pytest.fixture
+def no_figures(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Skip the figures (tested above; matplotlib takes most of a compare's time)."""
+    monkeypatch.setattr(compare.plots, 'plot_compare', lambda *args: [])
+
+
+def notes(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line.startswith('note: ')]
+
+
+@pytest.mark.parametrize('csv_first', [True, False])
+def test_a_runs_csv_and_its_bag_compare_to_exactly_zero(
+    no_figures: None,
+    same_run: tuple[Path, Path, TimeSeries],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    csv_first: bool,
+) -> None:
+    csv, bag, _ = same_run
+    argv = [str(csv), str(bag)] if csv_first else [str(bag), str(csv)]
+    assert compare.main(parse(*argv, '--out', str(tmp_path / 'c'))) == 0
+    out = capsys.readouterr().out
+    rows = table(out)
+    assert set(rows) == set(COLUMNS) - {'t'}
+    assert {name: value for name, value in rows.items() if value != 0.0} == {}
+    assert f'{STEPS + 1} common samples' in out
+    name = 'A' if csv_first else 'B'
+    assert notes(out) == [
+        f"note: {name}'s yaw (CSV) taken through the odometry quaternion, as the bag holds it"
+    ]
+
+
+def test_runs_of_different_length_are_named_above_the_table(
+    no_figures: None,
+    same_run: tuple[Path, Path, TimeSeries],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    _, _, run = same_run
+    short = TimeSeries({n: v[:1001] for n, v in run.items()})
+    run.to_csv(tmp_path / 'long.csv')
+    short.to_csv(tmp_path / 'short.csv')
+    argv = [str(tmp_path / 'long.csv'), str(tmp_path / 'short.csv'), '--out', str(tmp_path / 'c')]
+    assert compare.main(parse(*argv)) == 0
+    out = capsys.readouterr().out
+    assert notes(out) == [
+        f'note: the runs differ in time span: A 0 .. 3 s ({STEPS + 1} samples), '
+        'B 0 .. 1 s (1001 samples); compared over 0 .. 1 s'
+    ]
+    assert all(value == 0.0 for value in table(out).values())
+
+
+def test_runs_of_different_sample_spacing_compare_at_the_coarser_samples(
+    no_figures: None,
+    same_run: tuple[Path, Path, TimeSeries],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    _, _, run = same_run
+    coarse = TimeSeries({n: v[::10] for n, v in run.items()})
+    run.to_csv(tmp_path / 'fine.csv')
+    coarse.to_csv(tmp_path / 'coarse.csv')
+    argv = [str(tmp_path / 'coarse.csv'), str(tmp_path / 'fine.csv'), '--out', str(tmp_path / 'c')]
+    assert compare.main(parse(*argv)) == 0
+    out = capsys.readouterr().out
+    assert notes(out) == [
+        'note: the runs differ in sample spacing: A 10 ms, B 1 ms; compared at the samples of A'
+    ]
+    assert f'{STEPS // 10 + 1} common samples' in out
+    assert all(value == 0.0 for value in table(out).values())
+
+
+def test_runs_with_shifted_stamps_are_interpolated_and_say_so(
+    no_figures: None,
+    same_run: tuple[Path, Path, TimeSeries],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    _, _, run = same_run
+    shifted = TimeSeries({**run, 't': run.t + 0.0005})
+    run.to_csv(tmp_path / 'a.csv')
+    shifted.to_csv(tmp_path / 'b.csv')
+    argv = [str(tmp_path / 'a.csv'), str(tmp_path / 'b.csv'), '--out', str(tmp_path / 'c')]
+    assert compare.main(parse(*argv)) == 0
+    out = capsys.readouterr().out
+    assert notes(out) == [
+        'note: the runs differ in time span: A 0 .. 3 s (3001 samples), '
+        'B 0.0005 .. 3.0005 s (3001 samples); compared over 0.0005 .. 2.9995 s',
+        'note: the time stamps of A and B do not coincide: both interpolated at 1 ms '
+        '(the differences include interpolation error)',
+    ]

@@ -14,6 +14,7 @@ import math
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any, TextIO
 
 import numpy as np
@@ -329,6 +330,18 @@ def _get_message(type_name: str) -> Any:
 def _yaw(q: Any) -> float:
     """Rotation about z [rad] of a unit quaternion (z-y-x convention)."""
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def yaw_through_quaternion(yaw: ArrayLike) -> FloatArray:
+    """``yaw`` [rad] as a bag gives it back: encoded as the chassis' odometry orientation
+    (0, 0, sin(yaw/2), cos(yaw/2)), decoded and unwrapped as :meth:`TimeSeries.from_bag` does
+    (the quaternion does not fix the float exactly: a few ulps apart)."""
+    q = SimpleNamespace(x=0.0, y=0.0, z=0.0, w=1.0)
+    decoded = []
+    for value in np.asarray(yaw, dtype=np.float64).tolist():
+        q.z, q.w = math.sin(0.5 * value), math.cos(0.5 * value)
+        decoded.append(_yaw(q))
+    return np.unwrap(np.array(decoded, dtype=np.float64))
 
 
 def _odometry(m: Any) -> tuple[float, ...]:
