@@ -30,32 +30,43 @@ def written(twins: Twins) -> tuple[Path, list[ChunkInfo], list[tuple[str, int]]]
     return mcap, twins.chunks, everything
 
 
-# where to flip a bit: (offset in the chunk record, what the reader sees)
-DAMAGE = {
-    'data': (lambda c: c.offset + c.length - 40, ('Zstd', 'CRC')),  # in the compressed records
-    'length': (lambda c: c.offset + 6, ('length',)),  # a high byte of the record length
-    'opcode': (lambda c: c.offset, ('no chunk record',)),  # the chunk hides as an unknown one
-}
-
-
-@pytest.mark.parametrize('damage', sorted(DAMAGE))
 @pytest.mark.parametrize('which', [0, 5, -1])
-def test_corrupted_chunk_is_skipped_and_named(written, damage: str, which: int) -> None:  # noqa: ANN001
+def test_corrupted_chunk_is_skipped_and_named(written, which: int) -> None:  # noqa: ANN001
     mcap, infos, everything = written
     bad = infos[which]
-    where, why = DAMAGE[damage]
-    flip(mcap, where(bad))
+    flip(mcap, bad.offset + bad.length - 40)  # inside the compressed records
     reader = BagReader(mcap)
     # The first chunk also holds the channels: the summary's copies stand in for them.
     assert messages_of(mcap) == [m for m in everything if m not in bad.messages]
     list(reader.messages())
     problem = reader.problem()
-    assert f'corrupted chunk at offset {bad.offset} (' in problem
-    assert any(text in problem for text in why)
+    assert problem.startswith(f'{mcap}: corrupted chunk at offset {bad.offset} (')
+    assert 'CRC' in problem or 'Zstd' in problem
     assert problem.endswith(lost_span(bad))
     assert 'truncated' not in problem
     assert reader.truncated == []
     assert reader.damaged == [mcap]
+
+
+# a damaged chunk header: (byte in the record, mask)
+HEADER_DAMAGE = {'opcode': (0, 0x40), 'length_high': (6, 0x40), 'length_low': (1, 0x04)}
+
+
+@pytest.mark.parametrize('damage', sorted(HEADER_DAMAGE))
+@pytest.mark.parametrize('which', [0, 5])
+def test_damaged_chunk_header_is_read_by_the_chunk_index(written, damage: str, which: int) -> None:  # noqa: ANN001
+    """The summary's chunk index has the chunk's offset and length, its CRC vouches for it."""
+    mcap, infos, everything = written
+    bad = infos[which]
+    where, mask = HEADER_DAMAGE[damage]
+    flip(mcap, bad.offset + where, mask)
+    reader = BagReader(mcap)
+    got = [(topic, t) for topic, _, t, _ in reader.messages()]
+    assert sorted(got) == sorted(everything)  # the chunk read by the index comes last
+    problem = reader.problem()
+    assert problem.startswith(f'{mcap}: corrupted record at offset {bad.offset} (chunk header')
+    assert problem.endswith('read by the chunk index, CRC holds)')
+    assert 'lost' not in problem
 
 
 def test_corrupted_chunk_of_a_killed_recording(twins: Twins) -> None:

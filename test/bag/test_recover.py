@@ -15,7 +15,7 @@ from vehicle_sim.bag.recover import recover
 from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.cli import bag as bag_cli
 
-from .conftest import SAMPLE_TOPICS, Twins, flip, lost_span
+from .conftest import SAMPLE_TOPICS, STEPS, Twins, flip, lost_span
 
 
 def _rosbags_count(path: Path) -> int:
@@ -138,3 +138,23 @@ def test_recover_of_a_killed_bag_without_its_channels(
     assert lost_span(bad) in out
     assert f'lost: {lost} messages on unknown channels' in out
     assert (twins.killed / 'bag_0.mcap.orig').exists()
+
+
+def test_recover_keeps_a_chunk_whose_header_is_damaged(
+    twins: Twins, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The finished file's chunk index finds the chunk behind a flipped opcode."""
+    bad = twins.chunks[5]
+    flip(twins.finished / 'bag_0.mcap', bad.offset)
+    parser = ArgumentParser()
+    bag_cli.add_arguments(parser)
+    assert bag_cli.main(parser.parse_args(['recover', str(twins.finished)])) == 0
+    out = capsys.readouterr().out
+    total = STEPS * len(SAMPLE_TOPICS)
+    assert f'bag_0.mcap: {total} messages (corrupted, rewritten)' in out
+    assert f'  note: corrupted record at offset {bad.offset} (chunk header damaged' in out
+    assert 'lost' not in out
+    assert _rosbags_count(twins.finished) == total
+    reader = BagReader(twins.finished)
+    assert sum(1 for _ in reader.messages()) == total
+    assert reader.problem() == ''

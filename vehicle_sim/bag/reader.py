@@ -3,11 +3,12 @@
 It reads the MCAP files record by record (no summary needed), so it also reads a bag whose
 ``metadata.yaml`` is missing (files found as ``*.mcap``, ordered by their ``_<i>`` suffix) and a
 file cut short by a crash: reading stops cleanly before the first incomplete record or chunk
-(:attr:`McapScan.truncated`). A chunk that does not read (CRC or decompression error, a damaged
-header or length) is skipped and listed in :attr:`McapScan.damage` with its log-time span and
-message count where known: a record of sane length is skipped by its length, a damaged length
-(more than the bytes left in a finished file) by the summary's chunk index. Input that is not an
-MCAP ros2 / cdr bag raises BagError.
+(:attr:`McapScan.truncated`). A chunk whose data does not read (CRC or decompression error) is
+skipped by its length and listed in :attr:`McapScan.damage` with its log-time span and message
+count. In a finished file the summary's chunk index finds chunks behind a damaged header (opcode
+or length) and bounds a damaged length; such a chunk is kept if its CRC holds. A length beyond
+the end of an unfinished file is a truncation. Input that is not an MCAP ros2 / cdr bag raises
+BagError.
 """
 
 from __future__ import annotations
@@ -25,7 +26,6 @@ from typing import BinaryIO
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.opcode import Opcode
-from mcap.reader import SeekingReader
 from mcap.records import (
     Channel,
     Chunk,
@@ -35,7 +35,6 @@ from mcap.records import (
     Header,
     McapRecord,
     Message,
-    MessageIndex,
     Metadata,
     Schema,
 )
@@ -43,6 +42,14 @@ from mcap.stream_reader import breakup_chunk
 from mcap.summary import Summary
 
 from vehicle_sim.bag import metadata
+from vehicle_sim.bag.damage import (
+    Damage,
+    count_index,
+    indexed_loss,
+    read_indexed,
+    read_summary,
+    uncounted,
+)
 from vehicle_sim.errors import BagError
 
 MAGIC = b'\x89MCAP0\r\n'
@@ -58,36 +65,6 @@ _PARSERS = {
 _SUFFIX = re.compile(r'_(\d+)\.mcap$')
 
 MessageTuple = tuple[str, str, int, bytes]
-
-
-@dataclass
-class Damage:
-    """A record of the data section that does not read: a corrupted chunk and what it held.
-
-    ``offset`` [bytes] is where the record starts in the file; the log-time span [ns] comes
-    from the chunk's own header (or the summary's chunk index) and ``message_count`` from its
-    message index records; each is None where that is unreadable too.
-    """
-
-    offset: int
-    why: str
-    chunk: bool = True
-    start_ns: int | None = None
-    end_ns: int | None = None
-    message_count: int | None = None
-
-    def lost(self) -> str:
-        """What was lost, e.g. ``log time 0.08 .. 0.11 s, 24 messages``."""
-        parts = []
-        if self.start_ns is not None and self.end_ns is not None:
-            parts.append(f'log time {self.start_ns / 1e9:.9g} .. {self.end_ns / 1e9:.9g} s')
-        count = '?' if self.message_count is None else str(self.message_count)
-        return ', '.join([*parts, f'{count} messages'])
-
-    def describe(self) -> str:
-        """``corrupted chunk at offset N (why): log time a .. b s, M messages lost``."""
-        text = f'corrupted {"chunk" if self.chunk else "record"} at offset {self.offset}'
-        return f'{text} ({self.why}): {self.lost()} lost' if self.chunk else f'{text} ({self.why})'
 
 
 @dataclass
@@ -115,6 +92,7 @@ class McapScan:
     _tail_magic: bool = False  # the file ends in the magic: it was finished
     _summary: Summary | None | bool = None
     _chunks_read: set[int] = field(default_factory=set)
+    _index: dict[int, ChunkIndex] | None = None
 
     def _stop(self, why: str) -> None:
         self.truncated = True
@@ -138,7 +116,7 @@ class McapScan:
             stream.seek(len(MAGIC))
             yield from self._records(stream)
             if self.finalized:
-                self._check_chunk_index(stream)
+                yield from self._missed_chunks(stream)
 
     def _records(self, stream: BinaryIO) -> Iterator[McapRecord]:
         counting: Damage | None = None  # a lost chunk whose message indexes follow
@@ -155,6 +133,14 @@ class McapScan:
                     f'0x{opcode:02x}, expected a header 0x{Opcode.HEADER:02x})'
                 )
             left = self._size - offset - 9
+            indexed = self._chunk_at(stream).get(offset)
+            if indexed is not None and (opcode, length) != (
+                Opcode.CHUNK,
+                indexed.chunk_length - 9,
+            ):
+                # a damaged chunk header: the chunk index knows where it ends (read at the end)
+                stream.seek(offset + indexed.chunk_length)
+                continue
             if length > left:
                 # A killed recorder cuts the last record; with the end magic in place the
                 # file was finished, so the length itself is damaged.
@@ -162,15 +148,14 @@ class McapScan:
                     self._stop(f'record 0x{opcode:02x} cut short ({left} of {length} bytes)')
                     return
                 lost = self._lost_at(stream, offset, opcode, f'length {length} > {left} left')
-                resume = self._resume_after(stream, lost)
-                if resume is None:
+                later = [c for c in self._chunk_at(stream) if c > offset]
+                if not later:
                     lost.why += '; nothing after it is readable'
                     return
-                counting = _uncounted(lost)
-                stream.seek(resume)
+                stream.seek(min(later))
                 continue
             if opcode == Opcode.MESSAGE_INDEX and counting is not None:
-                self._count_index(stream.read(length), counting)
+                count_index(stream.read(length), counting)
                 continue
             counting = None
             parser = _PARSERS.get(opcode)
@@ -183,7 +168,7 @@ class McapScan:
                 record = Message.read(data, length) if parser is None else parser(data)
             except (McapError, struct.error, ValueError, UnicodeDecodeError) as err:
                 lost = self._lost_at(stream, offset, opcode, f'unreadable: {err}')
-                counting = _uncounted(lost)
+                counting = uncounted(lost)
                 stream.seek(offset + 9 + length)
                 continue
             if isinstance(record, Header):
@@ -194,7 +179,7 @@ class McapScan:
                     self.finalized = True
                     return
                 lost = self._lost_at(stream, offset, opcode, 'a footer before the end')
-                counting = _uncounted(lost)
+                counting = uncounted(lost)
                 stream.seek(offset + 9 + length)
                 continue
             if isinstance(record, Chunk):
@@ -213,77 +198,40 @@ class McapScan:
                 self._chunks_read.add(offset)
             else:
                 inner = [record]
-            for item in inner:
-                if isinstance(item, Message) and item.channel_id not in self.channels:
-                    if not (yield from self._adopt_channel(item.channel_id, stream)):
-                        self.orphans += 1
-                        continue
-                self._note(item)
-                yield item
+            yield from self._emit(inner, stream)
+
+    def _emit(self, inner: list[McapRecord], stream: BinaryIO) -> Iterator[McapRecord]:
+        for item in inner:
+            if isinstance(item, Message) and item.channel_id not in self.channels:
+                if not (yield from self._adopt_channel(item.channel_id, stream)):
+                    self.orphans += 1
+                    continue
+            self._note(item)
+            yield item
 
     def _summary_of(self, stream: BinaryIO) -> Summary | None:
         """The file's summary (schemas, channels, chunk index), read once; None if unreadable."""
         if self._summary is None:
-            here = stream.tell()
-            try:
-                stream.seek(0)
-                reader = SeekingReader(stream, record_size_limit=self._size)
-                self._summary = reader.get_summary() or False
-            except Exception:  # noqa: BLE001 - a damaged or missing summary is just absent
-                self._summary = False
-            stream.seek(here)
+            self._summary = read_summary(stream, self._size) or False
         return self._summary or None
 
-    def _chunk_index(self, stream: BinaryIO) -> list[ChunkIndex]:
-        summary = self._summary_of(stream) if self._tail_magic else None
-        return summary.chunk_indexes if summary is not None else []
+    def _chunk_at(self, stream: BinaryIO) -> dict[int, ChunkIndex]:
+        """The summary's chunk index by chunk offset (empty for an unfinished file)."""
+        if self._index is None:
+            summary = self._summary_of(stream) if self._tail_magic else None
+            entries = summary.chunk_indexes if summary is not None else []
+            self._index = {c.chunk_start_offset: c for c in entries}
+        return self._index
 
     def _lost_at(self, stream: BinaryIO, offset: int, opcode: int, why: str) -> Damage:
         """Note the damaged record at ``offset``, with its span if the chunk index lists it."""
-        entry = next(
-            (c for c in self._chunk_index(stream) if c.chunk_start_offset == offset), None
-        )
+        entry = self._chunk_at(stream).get(offset)
         if entry is None:
             lost = Damage(offset, f'opcode 0x{opcode:02x}, {why}', opcode == Opcode.CHUNK)
         else:
-            lost = self._indexed_loss(stream, entry, why)
+            lost = indexed_loss(stream, entry, why, self._size)
         self.damage.append(lost)
         return lost
-
-    def _indexed_loss(self, stream: BinaryIO, entry: ChunkIndex, why: str) -> Damage:
-        """A lost chunk as the chunk index lists it, counted from its message index records."""
-        lost = Damage(
-            entry.chunk_start_offset, why, True, entry.message_start_time, entry.message_end_time
-        )
-        here = stream.tell()
-        for offset in entry.message_index_offsets.values():
-            stream.seek(offset)
-            head = stream.read(9)
-            if len(head) < 9:
-                break
-            opcode, length = struct.unpack('<BQ', head)
-            if opcode != Opcode.MESSAGE_INDEX or length > self._size - offset - 9:
-                break
-            self._count_index(stream.read(length), lost)
-        stream.seek(here)
-        return lost
-
-    def _resume_after(self, stream: BinaryIO, lost: Damage) -> int | None:
-        """Where reading goes on after a record of unknown length: the chunk index's next."""
-        index = self._chunk_index(stream)
-        entry = next((c for c in index if c.chunk_start_offset == lost.offset), None)
-        if entry is not None:
-            return entry.chunk_start_offset + entry.chunk_length  # its message indexes follow
-        later = [c.chunk_start_offset for c in index if c.chunk_start_offset > lost.offset]
-        return min(later) if later else None
-
-    @staticmethod
-    def _count_index(body: bytes, lost: Damage) -> None:
-        try:
-            entries = MessageIndex.read(ReadDataStream(BytesIO(body))).records
-        except (McapError, struct.error, ValueError):
-            return
-        lost.message_count = (lost.message_count or 0) + len(entries)
 
     def _adopt_channel(
         self, channel_id: int, stream: BinaryIO
@@ -301,14 +249,23 @@ class McapScan:
                 yield item
         return True
 
-    def _check_chunk_index(self, stream: BinaryIO) -> None:
-        """Chunks the summary lists that were not read (a damaged opcode hides one)."""
-        summary = self._summary_of(stream)
-        known = self._chunks_read | {d.offset for d in self.damage}
-        for entry in summary.chunk_indexes if summary is not None else []:
-            if entry.chunk_start_offset not in known:
-                why = 'no chunk record where the chunk index has one'
-                self.damage.append(self._indexed_loss(stream, entry, why))
+    def _missed_chunks(self, stream: BinaryIO) -> Iterator[McapRecord]:
+        """The chunks the index lists that the scan did not read (a damaged header hid them):
+        read by the index, kept if their CRC holds, else noted as lost."""
+        done = self._chunks_read | {d.offset for d in self.damage}
+        for offset, entry in sorted(self._chunk_at(stream).items()):
+            if offset in done:
+                continue
+            inner, why = read_indexed(stream, entry)
+            if inner is None:
+                self.damage.append(indexed_loss(stream, entry, why, self._size))
+                continue
+            self._chunks_read.add(offset)
+            if why:
+                self.damage.append(
+                    Damage(offset, f'{why}; read by the chunk index, CRC holds', False)
+                )
+            yield from self._emit(inner, stream)
         self.damage.sort(key=lambda d: d.offset)
 
     def _check_header(self, header: Header) -> None:
@@ -346,11 +303,6 @@ class McapScan:
         return f'{self.path}: {"; ".join(text)}' if text else ''
 
 
-def _uncounted(lost: Damage) -> Damage | None:
-    """``lost`` if its message count is still to be taken from the message indexes after it."""
-    return lost if lost.chunk and lost.message_count is None else None
-
-
 def storage_files(directory: Path, *, use_metadata: bool = True) -> list[Path]:
     """The bag's MCAP files: from metadata.yaml, else ``*.mcap`` ordered by ``_<i>``."""
     directory = Path(directory)
@@ -381,7 +333,8 @@ class TopicSummary:
 class BagReader:
     """Read a bag directory (or one ``.mcap`` file); a context manager.
 
-    ``messages()`` yields ``(topic, type_name, log_time_ns, cdr_bytes)`` in file order;
+    ``messages()`` yields ``(topic, type_name, log_time_ns, cdr_bytes)`` in file order (a
+    chunk found by the chunk index behind a damaged header: at the end of its file);
     ``scan()`` counts everything readable per topic. After reading, ``truncated`` lists the
     files that ended early, ``damaged`` those with corrupted chunks, :meth:`problem` says what.
     """

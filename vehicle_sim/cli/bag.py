@@ -62,7 +62,7 @@ def _recover(args: argparse.Namespace) -> int:
         states = [name for name, on in flags if on] or ['intact']
         print(f'{file.path.name}: {file.message_count} messages ({", ".join(states)})')
         for damage in file.damage:
-            print(f'  lost: {damage.describe()}')
+            print(f'  {"lost" if damage.chunk else "note"}: {damage.describe()}')
         if file.orphans:
             print(f'  lost: {file.orphans} messages on unknown channels (channel records lost)')
     print(f'{report.directory}: {report.message_count} messages, metadata.yaml rewritten')
