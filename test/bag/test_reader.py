@@ -69,6 +69,37 @@ def test_damaged_chunk_header_is_read_by_the_chunk_index(written, damage: str, w
     assert 'lost' not in problem
 
 
+@pytest.mark.parametrize('where', ['start', 'chunk_length', 'end'])
+def test_damaged_summary_is_not_trusted(written, where: str) -> None:  # noqa: ANN001
+    """A flip in the summary (say a chunk index entry's length) must not misplace chunks: its
+    CRC fails, the file is read as written, and the damage is noted for recover."""
+    mcap, infos, everything = written
+    data = mcap.read_bytes()
+    footer = len(data) - len(MAGIC) - 29
+    start = struct.unpack_from('<Q', data, footer + 9)[0]
+    entry = data.index(struct.pack('<QQ', infos[5].offset, infos[5].length), start)
+    flip(mcap, {'start': start, 'chunk_length': entry + 8, 'end': footer - 1}[where], 0x04)
+    reader = BagReader(mcap)
+    assert messages_of(mcap) == everything
+    list(reader.messages())
+    assert reader.problem() == (
+        f'{mcap}: corrupted record at offset {start} '
+        '(summary section CRC mismatch: summary not used)'
+    )
+
+
+def test_chunk_with_a_huge_inner_length_is_lost_not_a_crash(written) -> None:  # noqa: ANN001
+    """records_length (u64, after start, end, size, CRC and the 'zstd' string) above 2^63."""
+    mcap, infos, everything = written
+    bad = infos[5]
+    flip(mcap, bad.offset + 9 + 8 + 8 + 8 + 4 + 4 + len('zstd') + 7, 0x80)
+    reader = BagReader(mcap)
+    assert messages_of(mcap) == [m for m in everything if m not in bad.messages]
+    list(reader.messages())
+    assert reader.problem().startswith(f'{mcap}: corrupted chunk at offset {bad.offset} (')
+    assert reader.problem().endswith(lost_span(bad))
+
+
 def test_corrupted_chunk_of_a_killed_recording(twins: Twins) -> None:
     """No summary (the recorder died): the chunk's own header and message indexes tell."""
     killed = twins.killed / 'bag_0.mcap'

@@ -7,6 +7,7 @@ summary's chunk index (offset, length, log-time span) and counted by its message
 from __future__ import annotations
 
 import struct
+import zlib
 from dataclasses import dataclass
 from io import BytesIO
 from typing import BinaryIO
@@ -59,7 +60,7 @@ def count_index(body: bytes, lost: Damage) -> None:
     """Add the entries of a message index record (``body``) to ``lost``'s message count."""
     try:
         entries = MessageIndex.read(ReadDataStream(BytesIO(body))).records
-    except (McapError, struct.error, ValueError):
+    except (McapError, struct.error, ValueError, OverflowError):
         return
     lost.message_count = (lost.message_count or 0) + len(entries)
 
@@ -71,6 +72,8 @@ def indexed_loss(stream: BinaryIO, entry: ChunkIndex, why: str, size: int) -> Da
     )
     here = stream.tell()
     for offset in entry.message_index_offsets.values():
+        if offset + 9 > size:
+            break
         stream.seek(offset)
         head = stream.read(9)
         if len(head) < 9:
@@ -102,14 +105,32 @@ def read_indexed(stream: BinaryIO, entry: ChunkIndex) -> tuple[list[McapRecord] 
         return None, '; '.join(filter(None, (why, f'{type(err).__name__}: {err}')))
 
 
-def read_summary(stream: BinaryIO, size: int) -> Summary | None:
-    """The summary of the MCAP file ``stream`` of ``size`` bytes; None if absent or unreadable.
-    The stream position is kept."""
+FOOTER_RECORD = 9 + 20  # opcode, length, summary_start, summary_offset_start, summary_crc
+MAGIC_SIZE = 8
+
+
+def read_summary(stream: BinaryIO, size: int) -> tuple[Summary | None, Damage | None]:
+    """The summary of the finished MCAP file ``stream`` (``size`` bytes), if its CRC holds;
+    else None and what is wrong (None too if the file has no summary). Position kept."""
     here = stream.tell()
+    footer = size - MAGIC_SIZE - FOOTER_RECORD
     try:
+        stream.seek(max(footer, 0))
+        head = stream.read(FOOTER_RECORD)
+        if footer < MAGIC_SIZE or len(head) < FOOTER_RECORD:
+            return None, None
+        opcode, length, start, _, crc = struct.unpack('<BQQQI', head)
+        if opcode != Opcode.FOOTER or length != FOOTER_RECORD - 9 or start >= footer:
+            return None, Damage(footer, 'footer unreadable: summary not used', chunk=False)
+        if start == 0:
+            return None, None
+        stream.seek(start)
+        if crc != 0 and zlib.crc32(stream.read(size - MAGIC_SIZE - 4 - start)) != crc:
+            why = 'summary section CRC mismatch: summary not used'
+            return None, Damage(start, why, chunk=False)
         stream.seek(0)
-        return SeekingReader(stream, record_size_limit=size).get_summary()
-    except Exception:  # noqa: BLE001 - a damaged or missing summary is just absent
-        return None
+        return SeekingReader(stream, record_size_limit=size).get_summary(), None
+    except Exception as err:  # noqa: BLE001 - any failure: the summary is unusable
+        return None, Damage(footer, f'summary unreadable ({type(err).__name__}: {err})', False)
     finally:
         stream.seek(here)

@@ -43,6 +43,7 @@ from mcap.summary import Summary
 
 from vehicle_sim.bag import metadata
 from vehicle_sim.bag.damage import (
+    FOOTER_RECORD,
     Damage,
     count_index,
     indexed_loss,
@@ -120,6 +121,7 @@ class McapScan:
 
     def _records(self, stream: BinaryIO) -> Iterator[McapRecord]:
         counting: Damage | None = None  # a lost chunk whose message indexes follow
+        in_summary = False  # after the data end: only the footer is read (the rest is index)
         while True:
             offset = stream.tell()
             head = stream.read(9)
@@ -154,6 +156,9 @@ class McapScan:
                     return
                 stream.seek(min(later))
                 continue
+            if in_summary and opcode != Opcode.FOOTER:
+                stream.seek(length, os.SEEK_CUR)
+                continue
             if opcode == Opcode.MESSAGE_INDEX and counting is not None:
                 count_index(stream.read(length), counting)
                 continue
@@ -166,13 +171,18 @@ class McapScan:
             try:
                 data = ReadDataStream(BytesIO(body))
                 record = Message.read(data, length) if parser is None else parser(data)
-            except (McapError, struct.error, ValueError, UnicodeDecodeError) as err:
+            except (McapError, struct.error, ValueError, OverflowError, UnicodeDecodeError) as err:
                 lost = self._lost_at(stream, offset, opcode, f'unreadable: {err}')
                 counting = uncounted(lost)
                 stream.seek(offset + 9 + length)
                 continue
             if isinstance(record, Header):
                 self._check_header(record)
+                continue
+            if isinstance(record, DataEnd):
+                in_summary = True
+                if self._tail_magic:
+                    stream.seek(self._size - len(MAGIC) - FOOTER_RECORD)
                 continue
             if isinstance(record, Footer):
                 if offset + 9 + length + len(MAGIC) == self._size:
@@ -212,7 +222,10 @@ class McapScan:
     def _summary_of(self, stream: BinaryIO) -> Summary | None:
         """The file's summary (schemas, channels, chunk index), read once; None if unreadable."""
         if self._summary is None:
-            self._summary = read_summary(stream, self._size) or False
+            summary, damage = read_summary(stream, self._size)
+            if damage is not None:
+                self.damage.append(damage)
+            self._summary = summary or False
         return self._summary or None
 
     def _chunk_at(self, stream: BinaryIO) -> dict[int, ChunkIndex]:
@@ -220,7 +233,11 @@ class McapScan:
         if self._index is None:
             summary = self._summary_of(stream) if self._tail_magic else None
             entries = summary.chunk_indexes if summary is not None else []
-            self._index = {c.chunk_start_offset: c for c in entries}
+            self._index = {
+                c.chunk_start_offset: c
+                for c in entries
+                if c.chunk_length >= 9 and c.chunk_start_offset + c.chunk_length <= self._size
+            }
         return self._index
 
     def _lost_at(self, stream: BinaryIO, offset: int, opcode: int, why: str) -> Damage:

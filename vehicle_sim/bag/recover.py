@@ -18,7 +18,8 @@ from mcap.records import Channel, Message, Metadata, Schema
 from mcap.writer import Writer
 
 from vehicle_sim.bag import metadata
-from vehicle_sim.bag.reader import Damage, McapScan, storage_files
+from vehicle_sim.bag.damage import Damage
+from vehicle_sim.bag.reader import McapScan, storage_files
 from vehicle_sim.bag.writer import COMPRESSIONS, LIBRARY, PROFILE
 from vehicle_sim.errors import BagError
 

@@ -46,7 +46,7 @@ def _info(args: argparse.Namespace) -> int:
 
 
 def _print_damage(reader: BagReader) -> None:
-    """One ``corrupted:`` line per unreadable chunk or record (what ``recover`` will drop)."""
+    """One ``corrupted:`` line per damaged chunk or record and for orphaned messages."""
     for scan in reader.scans:
         for damage in scan.damage:
             print(f'corrupted: {scan.path.name}: {damage.describe()}')
