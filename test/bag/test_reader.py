@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.bag.reader import MAGIC, BagReader, McapScan
+from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.errors import BagError
 
 from .conftest import SAMPLE_TOPICS, STEPS, ChunkInfo, Twins, chunks_of, flip, lost_span
@@ -98,6 +99,33 @@ def test_chunk_with_a_huge_inner_length_is_lost_not_a_crash(written) -> None:  #
     list(reader.messages())
     assert reader.problem().startswith(f'{mcap}: corrupted chunk at offset {bad.offset} (')
     assert reader.problem().endswith(lost_span(bad))
+
+
+def test_a_length_leading_into_a_chunk_does_not_duplicate_it(tmp_path: Path, fill_bag) -> None:  # noqa: ANN001
+    """Uncompressed chunks hold plain records: a message index length grown into the next
+    chunk must not read that chunk's tail as top-level messages and then the chunk again."""
+    path = tmp_path / 'plain'
+    with BagWriter(path, chunk_size=3_000, compression='none') as writer:
+        fill_bag(writer, 50)
+    mcap = path / 'plain_0.mcap'
+    infos = chunks_of(mcap)
+    everything = messages_of(mcap)
+    index = infos[3].offset + infos[3].length  # the first message index record after chunk 3
+    data = mcap.read_bytes()
+    assert data[index] == 0x07
+    length = struct.unpack_from('<Q', data, index + 1)[0]
+    target = next(c for c in infos if c.offset > index + 9 + length + 100)
+    # the first inner record of ``target``: after opcode, length, start, end, size, CRC, the
+    # empty compression string and the records length
+    inner = target.offset + 9 + 8 + 8 + 8 + 4 + 4 + 8
+    grow = inner - (index + 9 + length)
+    mcap.write_bytes(data[: index + 1] + struct.pack('<Q', length + grow) + data[index + 9 :])
+    reader = BagReader(mcap)
+    got = [(topic, t) for topic, _, t, _ in reader.messages()]
+    assert sorted(got) == sorted(everything)
+    assert f'a record length before it leads into the chunk at offset {target.offset}' in (
+        reader.problem()
+    )
 
 
 def test_corrupted_chunk_of_a_killed_recording(twins: Twins) -> None:

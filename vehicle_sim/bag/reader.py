@@ -13,6 +13,7 @@ BagError.
 
 from __future__ import annotations
 
+import bisect
 import os
 import re
 import struct
@@ -94,6 +95,7 @@ class McapScan:
     _summary: Summary | None | bool = None
     _chunks_read: set[int] = field(default_factory=set)
     _index: dict[int, ChunkIndex] | None = None
+    _starts: list[int] | None = None
 
     def _stop(self, why: str) -> None:
         self.truncated = True
@@ -135,6 +137,13 @@ class McapScan:
                     f'0x{opcode:02x}, expected a header 0x{Opcode.HEADER:02x})'
                 )
             left = self._size - offset - 9
+            inside = self._chunk_around(stream, offset)
+            if inside is not None:
+                # a damaged length before landed in a chunk: skip it (read at the end)
+                why = f'a record length before it leads into the chunk at offset {inside}'
+                self.damage.append(Damage(offset, why, chunk=False))
+                stream.seek(inside + self._chunk_at(stream)[inside].chunk_length)
+                continue
             indexed = self._chunk_at(stream).get(offset)
             if indexed is not None and (opcode, length) != (
                 Opcode.CHUNK,
@@ -239,6 +248,16 @@ class McapScan:
                 if c.chunk_length >= 9 and c.chunk_start_offset + c.chunk_length <= self._size
             }
         return self._index
+
+    def _chunk_around(self, stream: BinaryIO, offset: int) -> int | None:
+        """The offset of the indexed chunk that ``offset`` lies strictly inside, if any."""
+        if self._starts is None:
+            self._starts = sorted(self._chunk_at(stream))
+        i = bisect.bisect_left(self._starts, offset) - 1
+        if i < 0:
+            return None
+        start = self._starts[i]
+        return start if offset < start + self._chunk_at(stream)[start].chunk_length else None
 
     def _lost_at(self, stream: BinaryIO, offset: int, opcode: int, why: str) -> Damage:
         """Note the damaged record at ``offset``, with its span if the chunk index lists it."""
