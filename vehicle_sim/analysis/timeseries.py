@@ -14,6 +14,7 @@ import math
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any, TextIO
 
 import numpy as np
@@ -318,7 +319,8 @@ _Stream = tuple[str, list[bytes], Path]
 def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Stream]:
     """Raw (type, CDR payloads, first file) per required topic over all split files.
 
-    A file that ends early (crash while recording) is an error: its last chunks are lost.
+    A file that ends early (crash while recording) or has a corrupted chunk is an error: data
+    is lost (``bag recover`` keeps the rest and reports what).
     """
     info = reader.metadata
     total = sum(t.message_count for t in info.topics if t.name in _EXTRACTORS) if info else 0
@@ -334,12 +336,11 @@ def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Strea
             done += 1
             meter.update(done)
     meter.close(done)
-    if reader.truncated:
-        scan = next(s for s in reader.scans if s.path == reader.truncated[0])
+    problem = reader.problem()
+    if problem:
         bag_dir = reader.path if reader.path.is_dir() else reader.path.parent
         raise BagError(
-            f'{scan.path}: truncated MCAP file ({scan.error}); the recording was interrupted; '
-            f'run `vehicle-sim bag recover {bag_dir}` to make the bag readable'
+            f'{problem}; run `vehicle-sim bag recover {bag_dir}` to make the bag readable'
         )
     return streams
 
@@ -357,6 +358,18 @@ def _get_message(type_name: str) -> Any:
 def _yaw(q: Any) -> float:
     """Rotation about z [rad] of a unit quaternion (z-y-x convention)."""
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def yaw_through_quaternion(yaw: ArrayLike) -> FloatArray:
+    """``yaw`` [rad] as a bag gives it back: encoded as the chassis' odometry orientation
+    (0, 0, sin(yaw/2), cos(yaw/2)), decoded and unwrapped as :meth:`TimeSeries.from_bag` does
+    (the quaternion does not fix the float exactly: a few ulps apart)."""
+    q = SimpleNamespace(x=0.0, y=0.0, z=0.0, w=1.0)
+    decoded = []
+    for value in np.asarray(yaw, dtype=np.float64).tolist():
+        q.z, q.w = math.sin(0.5 * value), math.cos(0.5 * value)
+        decoded.append(_yaw(q))
+    return np.unwrap(np.array(decoded, dtype=np.float64))
 
 
 def _odometry(m: Any) -> tuple[float, ...]:
