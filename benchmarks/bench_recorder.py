@@ -29,11 +29,12 @@ use_profile()  # as every node does
 import rclpy  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
+from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from vehicle_sim import topics  # noqa: E402
 from vehicle_sim.bag import schema  # noqa: E402
 from vehicle_sim.bag.reader import BagReader  # noqa: E402
+from vehicle_sim.nodes import messages  # noqa: E402
 from vehicle_sim.nodes.recorder import message_class  # noqa: E402
 from vehicle_sim.qos import GRAPH_QOS  # noqa: E402
 
@@ -80,10 +81,14 @@ def main() -> int:
     executor.add_node(node)
     progress = [-1]
 
-    def on_progress(msg: Clock) -> None:
-        progress[0] = max(progress[0], msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+    codec = messages.progress_codec()
 
-    node.create_subscription(Clock, topics.RECORDER_PROGRESS, on_progress, GRAPH_QOS)
+    def on_progress(data: bytes) -> None:
+        progress[0] = max(progress[0], int(codec.decode(data)[0]))
+
+    node.create_subscription(
+        Float64MultiArray, topics.RECORDER_PROGRESS, on_progress, GRAPH_QOS, raw=True
+    )
     pubs = [
         (node.create_publisher(message_class(s.type_name), s.name, GRAPH_QOS), s.type_name)
         for s in specs

@@ -8,15 +8,19 @@ tests; keep its node list and parameters in step with launcher.py).
     ros2 launch vehicle_sim vehicle_sim.launch.py          # live mode, real time
 
 Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (and a ROS_DOMAIN_ID of your own) in the shell first
-unless you mean to share the graph with other machines.
+unless you mean to share the graph with other machines. The launch shuts down when the chassis
+exits (after its run's end, which the other nodes exit on too, the recorder after finalizing
+its bag).
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
 from launch.conditions import IfCondition, UnlessCondition
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 
@@ -31,13 +35,15 @@ def generate_launch_description() -> LaunchDescription:
     speed = LaunchConfiguration('initial_u')
     scenario_mode = PythonExpression(["'", scenario, "' != ''"])
     recording = PythonExpression(["'", bag, "' != ''"])
-    common = [vehicle, {'use_sim_time': True}]
+    run_id = LaunchConfiguration('run_id')
+    common = [vehicle, {'use_sim_time': True, 'run_id': run_id}]
     window = PythonExpression(['200 if ', recording, ' else 0'])
 
     nodes = [
         Node(
             package='vehicle_sim', executable='recorder', name='recorder',
-            parameters=[{'use_sim_time': True, 'output': bag, 'expect_per_step_topics': True}],
+            parameters=[{'use_sim_time': True, 'output': bag, 'expect_per_step_topics': True,
+                         'run_id': run_id}],
             condition=IfCondition(recording),
         ),
         Node(
@@ -50,7 +56,7 @@ def generate_launch_description() -> LaunchDescription:
         ),
         Node(
             package='vehicle_sim', executable='player', name='player',
-            parameters=[{'use_sim_time': True, 'scenario': scenario}],
+            parameters=[{'use_sim_time': True, 'scenario': scenario, 'run_id': run_id}],
             condition=IfCondition(scenario_mode),
         ),
         Node(
@@ -70,6 +76,13 @@ def generate_launch_description() -> LaunchDescription:
             condition=UnlessCondition(scenario_mode),
         ),
     ]  # fmt: skip
+    # Either chassis ending (its run over, or failed) ends the launch.
+    shutdown = [
+        RegisterEventHandler(OnProcessExit(
+            target_action=node, on_exit=[EmitEvent(event=Shutdown(reason='chassis exited'))],
+        ))
+        for node in nodes[-2:]
+    ]  # fmt: skip
     return LaunchDescription([
         DeclareLaunchArgument('scenario', default_value='',
                               description='scenario name or path; empty = live mode'),
@@ -83,5 +96,8 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('initial_u', default_value='20.0',
                               description='initial speed [m/s] (match the scenario file)'),
         DeclareLaunchArgument('bag', default_value='', description='record into this bag dir'),
+        DeclareLaunchArgument('run_id', default_value='launch',
+                              description='identity of this run (every node carries it)'),
         *nodes,
+        *shutdown,
     ])  # fmt: skip

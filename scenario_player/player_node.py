@@ -4,7 +4,9 @@ The chassis asks on ``/vehicle/player/request`` (rosgraph_msgs/Clock = the first
 the player answers on ``/vehicle/player/command`` with the commands of the next
 ``COMMAND_BATCH`` steps from there (layout in :mod:`vehicle_sim.nodes.messages`). The chassis
 asks well before it runs out, so the player is off the step's critical path; it never steps
-without the player's commands. The player runs until shut down.
+without the player's commands. The batches carry ``run_id``; the requests carry none (a batch
+is the scenario's commands for the steps asked, right for whoever asked). The player exits 0
+when its chassis announces the end of the run.
 
 Run: ``ros2 run vehicle_sim player --ros-args -p scenario:=ex4_braking``
 """
@@ -20,14 +22,15 @@ from std_msgs.msg import Float64MultiArray
 from vehicle_sim import topics
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes import messages
-from vehicle_sim.nodes.lockstep import RawInbox, run_node, step_of_stamp
-from vehicle_sim.nodes.ros_params import declare
+from vehicle_sim.nodes.lockstep import EXIT_OK, RawInbox, run_node, step_of_stamp
+from vehicle_sim.nodes.ros_params import check, declare
 from vehicle_sim.qos import GRAPH_QOS
 
 from .scenario import load_scenario
 
 NODE_PARAMS = {
     'scenario': ('', 'scenario name (see `vehicle-sim scenarios`) or path to its YAML file'),
+    'run_id': messages.RUN_ID_PARAM,
 }
 
 
@@ -37,14 +40,21 @@ class PlayerNode(Node):
         values = declare(self, NODE_PARAMS)
         if not values['scenario']:
             raise ParameterError("parameter scenario = '': must name a scenario or a file")
+        problem = messages.run_id_problem(values['run_id'])
+        check('run_id', values['run_id'], not problem, problem)
+        self.run_id = values['run_id']
         self.scenario = load_scenario(values['scenario'])
         self.dt_ns = round(self.scenario.dt * 1e9)
         self.pub = self.create_publisher(Float64MultiArray, topics.PLAYER_COMMAND, GRAPH_QOS)
-        self.codec = messages.command_batch_codec()
+        self.codec = messages.command_batch_codec(self.run_id)
+        self.c_end = messages.end_codec(self.run_id)
+        self.runs = messages.RunFilter(self.get_logger(), self.run_id)
+        self.ended = False
         self.clock_codec = messages.clock_codec()
         self.commands = self.scenario.command_list()
         self.inbox = RawInbox(self)
         self.inbox.subscribe(Clock, topics.PLAYER_REQUEST, GRAPH_QOS, self._on_request)
+        self.inbox.subscribe(Float64MultiArray, topics.RUN_END, GRAPH_QOS, self._on_end)
         self.get_logger().info(
             f'scenario {self.scenario.name}: {self.scenario.duration:g} s, '
             f'{len(self.scenario.events)} events'
@@ -59,9 +69,16 @@ class PlayerNode(Node):
         values.extend([0.0] * (3 * (messages.COMMAND_BATCH - len(batch))))
         self.pub.publish(self.codec.encode(values))
 
+    def _on_end(self, data: bytes) -> None:
+        if self.c_end.decode_exact(data) is not None or not self.runs.foreign(
+            topics.RUN_END, data
+        ):
+            self.ended = True
+
     def run(self) -> int:
-        while True:
+        while not self.ended:
             self.inbox.poll(None)
+        return EXIT_OK
 
 
 def main(args: list[str] | None = None) -> int:

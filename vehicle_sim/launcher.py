@@ -7,8 +7,10 @@ unless the user set them; ``network=True`` opts into network-wide discovery expl
 
 from __future__ import annotations
 
+import itertools
 import os
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -57,13 +59,55 @@ def ros_environment(
         env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET'
     else:
         env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    env.setdefault('ROS_DOMAIN_ID', str(1 + (os.getpid() * 7919 + int(time.time())) % 100))
+    if 'ROS_DOMAIN_ID' not in env:
+        env['ROS_DOMAIN_ID'] = str(free_domain())
     use_profile(env)
     prefix = sys.prefix
     paths = env.get('AMENT_PREFIX_PATH', '')
     if prefix not in paths.split(os.pathsep):
         env['AMENT_PREFIX_PATH'] = os.pathsep.join(p for p in (prefix, paths) if p)
     return env
+
+
+# Fast DDS's well-known ports (RTPS 2.x): participant p of domain d receives its unicast
+# discovery traffic on PB + DG d + d1 + PG p, and binds that port exclusively on this host.
+PORT_BASE, DOMAIN_GAIN, PARTICIPANT_GAIN, UNICAST_OFFSET = 7400, 250, 2, 10
+PARTICIPANTS_CHECKED = 20  # a participant that left frees its id; later ones keep theirs
+DOMAINS = range(1, 101)
+
+
+def participant_port(domain: int, participant: int) -> int:
+    """UDP port of participant ``participant``'s unicast discovery locator in ``domain``."""
+    return PORT_BASE + DOMAIN_GAIN * domain + UNICAST_OFFSET + PARTICIPANT_GAIN * participant
+
+
+def domain_in_use(domain: int) -> bool:
+    """Whether a DDS participant of ``domain`` runs on this host (one of the first
+    ``PARTICIPANTS_CHECKED`` participant ids holds its discovery port)."""
+    for participant in range(PARTICIPANTS_CHECKED):
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+            try:
+                sock.bind(('0.0.0.0', participant_port(domain, participant)))
+            except OSError:
+                return True
+    return False
+
+
+def free_domain(domains: Sequence[int] = DOMAINS) -> int:
+    """A domain id in which no ROS participant is present on this host.
+
+    The search starts at a place of its own per process, so that launchers started together
+    seldom pick the same domain; LaunchError when every domain is in use.
+    """
+    start = (os.getpid() * 7919 + time.monotonic_ns()) % len(domains)
+    for i in range(len(domains)):
+        domain = domains[(start + i) % len(domains)]
+        if not domain_in_use(domain):
+            return domain
+    raise LaunchError(
+        f'every ROS domain {domains[0]}..{domains[-1]} has a DDS participant on this host; '
+        'set ROS_DOMAIN_ID yourself'
+    )
 
 
 def write_params_file(vehicle: VehicleParams, path: Path) -> Path:
@@ -79,14 +123,21 @@ def write_params_file(vehicle: VehicleParams, path: Path) -> Path:
     return path
 
 
+_RUNS = itertools.count()
+
+
 def graph_nodes(
     vehicle_file: Path,
     chassis: Mapping[str, Any],
     scenario: str | None,
     tyre_models: Mapping[str, str] | None = None,
     recorder: Mapping[str, Any] | None = None,
+    run_id: str | None = None,
 ) -> list[NodeSpec]:
-    """The node list of one graph (the launch file mirrors this)."""
+    """The node list of one graph (the launch file mirrors this); every node gets ``run_id``
+    (default: a fresh one, ``vsim-<pid>-<n>``)."""
+    if run_id is None:
+        run_id = f'vsim-{os.getpid()}-{next(_RUNS)}'
     nodes = []
     if recorder is not None:
         params = {'expect_per_step_topics': True, **recorder}
@@ -100,6 +151,7 @@ def graph_nodes(
         nodes.append(NodeSpec('player', 'player', {'scenario': scenario}))
     nodes.append(NodeSpec('chassis', 'chassis', dict(chassis)))
     for node in nodes:
+        node.parameters['run_id'] = run_id
         node.parameters['use_sim_time'] = True
         node.parameters.setdefault('__params_file', str(vehicle_file))
     return nodes

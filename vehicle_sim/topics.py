@@ -26,6 +26,8 @@ TYRE_INPUTS = '/vehicle/tyre_inputs'
 PLAYER_REQUEST = '/vehicle/player/request'
 PLAYER_COMMAND = '/vehicle/player/command'
 RECORDER_PROGRESS = '/vehicle/recorder/progress'
+# The chassis announces the end of its run; every other node of the run exits on it.
+RUN_END = '/vehicle/run_end'
 
 WHEELS = ('front', 'rear')
 

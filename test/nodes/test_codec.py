@@ -52,6 +52,9 @@ def _longer_data(msg: Any, text: str) -> None:
 CODECS: dict[str, tuple[str, tuple[str, ...], tuple[Callable[[Any, str], None], ...]]] = {
     'tyre_inputs': ('tyre_inputs_codec', (), (_relabel, _longer_data)),
     'command_batch': ('command_batch_codec', (), (_relabel, _longer_data)),
+    'tyre_inputs_of_a_run': ('tyre_inputs_codec', ('run-7',), (_relabel, _longer_data)),
+    'progress': ('progress_codec', ('run-7',), (_relabel, _longer_data)),
+    'end': ('end_codec', ('',), (_relabel, _longer_data)),
     'wrench': ('wrench_codec', ('front_wheel',), (_set_text('header.frame_id'),)),
     'vector3': ('vector3_codec', ('base_link',), (_set_text('header.frame_id'),)),
     'vector3_no_frame': ('vector3_codec', ('',), (_set_text('header.frame_id'),)),

@@ -27,10 +27,12 @@ from std_msgs.msg import Float64
 from scenario_player.scenario import Scenario, load_scenario
 from vehicle_sim import topics
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
+from vehicle_sim.bag import schema
 from vehicle_sim.bag.reader import BagReader, read_messages
 from vehicle_sim.cli.run import run_graph
 from vehicle_sim.launcher import Graph, LaunchError, graph_nodes, write_params_file
 from vehicle_sim.nodes import messages
+from vehicle_sim.nodes.recorder import stamp_ns
 from vehicle_sim.params import load_vehicle
 from vehicle_sim.qos import COMMAND_TOPICS
 from vehicle_sim.runner import SimResult, simulate
@@ -173,6 +175,33 @@ def test_bag_holds_every_published_message(graph_run: GraphRun) -> None:
     assert [summary[name].message_count for name in COMMAND_TOPICS if name in summary] == [
         0 for name in COMMAND_TOPICS if name in summary
     ]
+
+
+def test_every_log_time_is_the_sim_time_of_its_step(graph_run: GraphRun) -> None:
+    """Stamped messages at their stamp, tyre inputs at t_k of their k, player batches at t_k0
+    (requests: at their stamp); so the log times of each topic step by dt from 0, and no
+    message is logged at another step's time (before: the latest /clock, which the requests'
+    future stamps moved ahead)."""
+    dt_ns = round(graph_run.scenario.dt * NS)
+    inputs, batch = messages.tyre_inputs_codec(), messages.command_batch_codec()
+    wrong: dict[str, int] = {}
+    times: dict[str, list[int]] = {}
+    for topic, type_name, log_ns, data in read_messages(graph_run.bag):
+        if schema.stamp_kind(type_name) is not None:
+            expected = stamp_ns(data)
+        elif topic == topics.TYRE_INPUTS:
+            expected = int(inputs.decode(data)[0]) * dt_ns
+        elif topic == topics.PLAYER_COMMAND:
+            expected = int(batch.decode(data)[0]) * dt_ns
+        else:
+            raise AssertionError(f'unexpected unstamped topic {topic}')
+        if log_ns != expected:
+            wrong[topic] = wrong.get(topic, 0) + 1
+        times.setdefault(topic, []).append(log_ns)
+    assert wrong == {}
+    steps = np.arange(graph_run.scenario.steps + 1, dtype=np.int64) * dt_ns
+    for topic in topics.PER_STEP_TOPICS:
+        np.testing.assert_array_equal(np.sort(times[topic]), steps, err_msg=topic)
 
 
 def test_command_steps_take_effect_on_their_row(graph_run: GraphRun) -> None:

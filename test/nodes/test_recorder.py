@@ -21,12 +21,13 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Float64MultiArray
 
 from vehicle_sim import topics
-from vehicle_sim.bag import schema
+from vehicle_sim.bag import metadata, schema
 from vehicle_sim.bag.recover import recover
 from vehicle_sim.errors import ParameterError
+from vehicle_sim.nodes import messages
 from vehicle_sim.nodes.recorder import message_class, parse_config, stamp_ns
 from vehicle_sim.qos import GRAPH_QOS
 
@@ -140,13 +141,17 @@ class _Driver:
         self.executor.add_node(self.node)
         self.pubs = {n: self.node.create_publisher(c, n, GRAPH_QOS) for n, c in RECORDED.items()}
         self.progress_ns = -1
+        self.reports: list[float] = []
+        self.progress_codec = messages.progress_codec()
         self.node.create_subscription(
-            Clock, topics.RECORDER_PROGRESS, self._on_progress, GRAPH_QOS
+            Float64MultiArray, topics.RECORDER_PROGRESS, self._on_progress, GRAPH_QOS, raw=True
         )
         self.published = dict.fromkeys(RECORDED, 0)
 
-    def _on_progress(self, msg: Clock) -> None:
-        self.progress_ns = max(self.progress_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+    def _on_progress(self, data: bytes) -> None:
+        (value,) = self.progress_codec.decode(data)
+        self.reports.append(value)
+        self.progress_ns = max(self.progress_ns, int(value))
 
     def spin_until(self, condition, proc: subprocess.Popen) -> None:  # noqa: ANN001
         deadline = time.monotonic() + DEADLINE_S
@@ -164,9 +169,18 @@ class _Driver:
             proc,
         )
 
-    def publish_steps(self, first: int, count: int, proc: subprocess.Popen) -> int:
+    def publish_steps(
+        self,
+        first: int,
+        count: int,
+        proc: subprocess.Popen,
+        skip: frozenset[str] = frozenset(),
+        start: int = 0,
+    ) -> int:
+        """Steps first.. first + count - 1 on every topic but those of ``skip``, of a run
+        that started at step ``start``."""
         for step in range(first, first + count):
-            if step >= WINDOW_STEPS:
+            if step - start >= WINDOW_STEPS:
                 lag_ns = (step - WINDOW_STEPS) * DT_NS
                 self.spin_until(lambda lag_ns=lag_ns: self.progress_ns >= lag_ns, proc)
             sec, nanosec = divmod(step * DT_NS, 1_000_000_000)
@@ -175,11 +189,13 @@ class _Driver:
             self.pubs[topics.CLOCK].publish(clock)
             self.pubs[topics.CMD_STEERING].publish(Float64(data=0.001 * step))
             for name in (topics.ODOMETRY, topics.tyre_force('front')):
+                if name in skip:
+                    continue
                 msg = RECORDED[name]()
                 msg.header.stamp = clock.clock
                 self.pubs[name].publish(msg)
             for name in RECORDED:
-                self.published[name] += 1
+                self.published[name] += name not in skip
         return (first + count - 1) * DT_NS
 
     def close(self) -> None:
@@ -254,3 +270,50 @@ def test_sigkill_then_recover_keeps_all_but_the_last_second(
     one_second = round(1e9 / DT_NS) + WINDOW_STEPS
     for name, published in driver.published.items():
         assert counts.get(name, 0) >= published - one_second, (name, counts, published)
+
+
+def test_a_gap_in_a_per_step_topic_is_warned_written_and_shown(
+    tmp_path: Path, ros_env: dict[str, str], driver: _Driver
+) -> None:
+    """Odometry misses steps 100..109 (fewer than the flow-control window): the recorder says
+    so, metadata.yaml and bag info too."""
+    output = tmp_path / 'bag'
+    proc = _start_recorder(ros_env, output)
+    try:
+        driver.wait_matched(proc)
+        driver.publish_steps(0, 100, proc)
+        driver.publish_steps(100, 10, proc, skip=frozenset({topics.ODOMETRY}))
+        last_ns = driver.publish_steps(110, 100, proc)
+        driver.spin_until(lambda: driver.progress_ns >= last_ns, proc)
+    finally:
+        code, out = _stop(proc, signal.SIGINT)
+    assert code == 0, out
+    span = '1.000000-1.090000 s (10 steps)'
+    assert f'{topics.ODOMETRY}: gap, missing {span}' in out
+    assert f'INCOMPLETE recording: {topics.ODOMETRY} misses {span}' in out
+    gap = (100 * DT_NS, 109 * DT_NS, 10)
+    assert metadata.gaps_of(metadata.read(output)) == {topics.ODOMETRY: [gap]}
+    info = subprocess.run(
+        [sys.executable, '-m', 'vehicle_sim.cli.main', 'bag', 'info', str(output)],
+        capture_output=True, text=True, timeout=DEADLINE_S,
+    )  # fmt: skip
+    assert info.returncode == 0, info.stderr
+    assert f'gap:       {topics.ODOMETRY} misses {span}' in info.stdout
+
+
+def test_a_recording_that_starts_late_has_a_gap_from_step_0(
+    tmp_path: Path, ros_env: dict[str, str], driver: _Driver
+) -> None:
+    output = tmp_path / 'bag'
+    proc = _start_recorder(ros_env, output)
+    try:
+        driver.wait_matched(proc)
+        last_ns = driver.publish_steps(30, 100, proc, start=30)
+        driver.spin_until(lambda: driver.progress_ns >= last_ns, proc)
+    finally:
+        code, out = _stop(proc, signal.SIGINT)
+    assert code == 0, out
+    gaps = metadata.gaps_of(metadata.read(output))
+    assert gaps == dict.fromkeys(
+        [topics.CLOCK, topics.ODOMETRY, topics.tyre_force('front')], [(0, 29 * DT_NS, 30)]
+    )

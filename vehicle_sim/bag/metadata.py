@@ -246,3 +246,39 @@ def read(directory: Path) -> BagInfo:
     except yaml.YAMLError as err:
         raise BagError(f'{path} is not YAML: {err}') from err
     return parse(doc, str(path))
+
+
+# custom_data entry the recorder writes when a per-step topic misses steps: YAML of
+# {topic: [[first missing log time ns, last missing log time ns, missing steps], ...]}.
+GAPS_KEY = 'vehicle_sim.gaps'
+
+Gap = tuple[int, int, int]
+
+
+def gaps_text(gaps: Mapping[str, Sequence[Gap]]) -> str:
+    """The ``custom_data[GAPS_KEY]`` value of per-topic gaps."""
+    return yaml.safe_dump(
+        {topic: [list(g) for g in spans] for topic, spans in gaps.items()},
+        default_flow_style=True,
+        width=1_000_000,
+    ).strip()
+
+
+def gaps_of(info: BagInfo) -> dict[str, list[Gap]]:
+    """Per-topic gaps the recorder noted in ``info`` (empty: none)."""
+    text = (info.custom_data or {}).get(GAPS_KEY)
+    if not text:
+        return {}
+    try:
+        doc = yaml.safe_load(text)
+        return {
+            str(t): [(int(a), int(b), int(n)) for a, b, n in spans] for t, spans in doc.items()
+        }
+    except (yaml.YAMLError, AttributeError, TypeError, ValueError) as err:
+        raise BagError(f'custom_data {GAPS_KEY!r} malformed: {text!r}') from err
+
+
+def describe_gap(gap: Gap) -> str:
+    """``0.000000-0.499000 s (500 steps)``: the missing span in sim seconds."""
+    first, last, count = gap
+    return f'{first / 1e9:.6f}-{last / 1e9:.6f} s ({count} steps)'

@@ -169,6 +169,12 @@ class BagWriter:
         """Storage files written so far (the last one is still open)."""
         return [self.path / f.path for f in self._info.files]
 
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Set one entry of metadata.yaml's ``custom_data`` (written at the next split/close)."""
+        if self._info.custom_data is None:
+            self._info.custom_data = {}
+        self._info.custom_data[key] = value
+
     # -- writing -------------------------------------------------------------------------
 
     def write(self, topic: str, log_time_ns: int, data: bytes) -> None:

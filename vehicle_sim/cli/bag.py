@@ -7,13 +7,16 @@ from __future__ import annotations
 
 import argparse
 
+from ..bag import metadata
 from ..bag.reader import BagReader
 from ..bag.recover import recover
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest='bag_command', metavar='ACTION', required=True)
-    info = sub.add_parser('info', help='topics, types, message counts and time span of a bag')
+    info = sub.add_parser(
+        'info', help='topics, types, message counts, time span and gaps of a bag'
+    )
     info.add_argument('dir', help='bag directory (or one .mcap file)')
     rec = sub.add_parser(
         'recover',
@@ -38,6 +41,10 @@ def _info(args: argparse.Namespace) -> int:
         print(f'start:     {first / 1e9:.9f} s')
         print(f'duration:  {(last - first) / 1e9:.9f} s')
     print(f'messages:  {total}')
+    gaps = metadata.gaps_of(reader.metadata) if reader.metadata is not None else {}
+    for name, spans in sorted(gaps.items()):
+        for gap in spans:
+            print(f'gap:       {name} misses {metadata.describe_gap(gap)}')
     width = max((len(n) for n in topics), default=0)
     for name, topic in sorted(topics.items()):
         print(f'  {name:<{width}}  {topic.message_count:>8}  {topic.type_name}')

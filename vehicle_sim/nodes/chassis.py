@@ -6,7 +6,14 @@ t_{k+1}, take step k+1's commands, publish its axle inputs on ``/vehicle/tyre_in
 then publish step k's odometry, acceleration and applied commands, so the tyres compute
 meanwhile. In scenario mode the commands come from the player in batches, requested half a batch
 ahead on ``/vehicle/player/request``. With ``recorder_window`` > 0 the chassis also never runs
-more than that many steps ahead of the recorder's progress, so a recording loses nothing.
+more than that many steps ahead of the recorder's progress, so a recording loses nothing, and
+does not take step 0 before that recorder reported that it matched every per-step topic.
+
+Before step 0 the chassis waits until its tyres (and player) are discovered and refuses to run
+in a domain that already holds another chassis. After the last step (``duration``) it
+announces the end on ``/vehicle/run_end``; with a recorder it first waits for the recorder's
+confirmation that the bag is finalized, then exits 0. Lockstep messages carry ``run_id``
+(:mod:`vehicle_sim.nodes.messages`); another run's are ignored with one warning.
 
 Run: ``ros2 run vehicle_sim chassis --ros-args --params-file <preset.yaml> -p duration:=10.0``
 """
@@ -14,14 +21,18 @@ Run: ``ros2 run vehicle_sim chassis --ros-args --params-file <preset.yaml> -p du
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 
+import rclpy.duration
 from geometry_msgs.msg import AccelStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray
+
+from vehicle_sim.errors import VehicleSimError
 
 from .. import topics
 from ..physics.chassis import ChassisState, Commands, axle_inputs, chassis_step
@@ -45,7 +56,22 @@ NODE_PARAMS = {
     'max_drive_torque': (20000.0, 'largest accepted |drive torque| command [N m]'),
     'max_brake_torque': (20000.0, 'largest accepted brake torque command [N m]'),
     'report_progress': (False, 'print "progress <sim time>" lines on stdout (for launchers)'),
+    'run_id': messages.RUN_ID_PARAM,
 }
+
+
+class GraphConflict(VehicleSimError):
+    """The domain already holds another graph (another chassis); this one refuses to run."""
+
+
+def domain_conflict(what: str) -> str:
+    """Error text for a domain that already holds a running graph."""
+    domain = os.environ.get('ROS_DOMAIN_ID', '0')
+    return (
+        f'ROS_DOMAIN_ID={domain} already holds a running graph ({what}); refusing to start. '
+        'Stop it, or start every node of this run with another ROS_DOMAIN_ID (one no other '
+        'graph uses; `vehicle-sim run` and `live` pick a free one themselves)'
+    )
 
 
 class ChassisNode(Node):
@@ -71,6 +97,9 @@ class ChassisNode(Node):
             0 <= values['recorder_window'] < 900,
             'an integer in [0, 900)',
         )
+        check('run_id', values['run_id'], not messages.run_id_problem(values['run_id']),
+              messages.run_id_problem(values['run_id']) or 'valid')  # fmt: skip
+        self.run_id = values['run_id']
         u0 = values['initial_u']
         check('initial_u', u0, isinstance(u0, float) and abs(u0) <= 150.0, 'in [-150, 150] m/s')
         self.dt = dt
@@ -92,13 +121,17 @@ class ChassisNode(Node):
         self.pub_odom = self.create_publisher(Odometry, topics.ODOMETRY, q)
         self.pub_accel = self.create_publisher(AccelStamped, topics.ACCELERATION, q)
         self.pub_applied = self.create_publisher(Vector3Stamped, topics.CMD_APPLIED, q)
-        self.c_inputs = messages.tyre_inputs_codec()
+        self.pub_end = self.create_publisher(Float64MultiArray, topics.RUN_END, q)
+        self.c_inputs = messages.tyre_inputs_codec(self.run_id)
         self.c_clock = messages.clock_codec()
         self.c_odom = messages.odometry_codec()
         self.c_accel = messages.accel_codec()
         self.c_applied = messages.vector3_codec('base_link')
         self.c_force = {w: messages.wrench_codec(f'{w}_wheel') for w in topics.WHEELS}
-        self.c_batch = messages.command_batch_codec()
+        self.c_batch = messages.command_batch_codec(self.run_id)
+        self.c_progress = messages.progress_codec(self.run_id)
+        self.c_end = messages.end_codec(self.run_id)
+        self.runs = messages.RunFilter(self.get_logger(), self.run_id)
         self.c_float = messages.float64_codec()
 
         self.inbox = RawInbox(self)
@@ -114,8 +147,10 @@ class ChassisNode(Node):
             self.pub_request = self.create_publisher(Clock, topics.PLAYER_REQUEST, q)
             self.inbox.subscribe(Float64MultiArray, topics.PLAYER_COMMAND, q, self._on_player)
         self.progress = -1
+        self.recorder_ready = False
+        self.recorder_closed = False
         if self.window:
-            self.inbox.subscribe(Clock, topics.RECORDER_PROGRESS, q, self._on_progress)
+            self.inbox.subscribe(Float64MultiArray, topics.RECORDER_PROGRESS, q, self._on_progress)
         self.live = Commands()
         self.throttle = Throttle(1.0)
         for topic, field in (
@@ -132,12 +167,16 @@ class ChassisNode(Node):
         def handle(data: bytes) -> None:
             sec, nsec, fx, fy, fz, mz = codec.decode(data)
             k = step_of_stamp(sec, nsec, self.dt_ns)
+            if k < self.forces.get(wheel, (-1,))[0]:
+                return  # a stale answer (another graph's tyre): never used
             self.forces[wheel] = (k, TyreForces(fx, fy, mz, 0.0, 0.0, 0.0))
 
         return handle
 
     def _on_player(self, data: bytes) -> None:
-        values = self.c_batch.decode(data)
+        values = self.runs.decode(self.c_batch, topics.PLAYER_COMMAND, data)
+        if values is None:
+            return
         k0, n = int(values[0]), int(values[1])
         for i in range(n):
             j = 2 + 3 * i
@@ -145,8 +184,15 @@ class ChassisNode(Node):
         self.known_until = max(self.known_until, k0 + n - 1)
 
     def _on_progress(self, data: bytes) -> None:
-        sec, nsec = self.c_clock.decode(data)
-        self.progress = max(self.progress, step_of_stamp(sec, nsec, self.dt_ns))
+        values = self.runs.decode(self.c_progress, topics.RECORDER_PROGRESS, data)
+        if values is None:
+            return
+        (ns,) = values
+        self.recorder_ready = True
+        if ns == messages.RECORDER_CLOSED:
+            self.recorder_closed = True
+        elif ns >= 0:
+            self.progress = max(self.progress, step_of_stamp(0, int(ns), self.dt_ns))
 
     def _command_handler(self, topic: str, field: str):
         def handle(data: bytes) -> None:
@@ -219,11 +265,65 @@ class ChassisNode(Node):
         self.pub_inputs.publish(self.c_inputs.encode((k, self.dt, *fin, *rin)))
         return cmd
 
+    def _start(self) -> None:
+        """Wait until the run's peers are there (any start order); refuse a shared domain."""
+        peers = [(topics.tyre_force(w), f'{w}_tyre') for w in topics.WHEELS]
+        if self.use_player:
+            peers.append((topics.PLAYER_COMMAND, 'player'))
+        for topic, name in peers:
+            self._wait(
+                lambda t=topic: self.count_publishers(t) > 0,
+                'publisher (node not started?)',
+                topic,
+                name,
+                True,
+            )
+        if self.window:
+            self._wait(
+                lambda: self.recorder_ready,
+                f'report "every per-step topic matched" (run_id {self.run_id!r})',
+                topics.RECORDER_PROGRESS,
+                'recorder',
+                True,
+            )
+        self._check_alone()
+
+    def _check_alone(self) -> None:
+        """GraphConflict if another chassis publishes in this domain (ours counts once)."""
+        for topic in (topics.TYRE_INPUTS, topics.CLOCK):
+            others = [
+                f'{i.node_namespace.rstrip("/")}/{i.node_name}'
+                for i in self.get_publishers_info_by_topic(topic)
+            ]
+            if len(others) > 1:
+                by = ', '.join(sorted(others))
+                raise GraphConflict(domain_conflict(f'{topic} is published by {by}'))
+
+    def _end(self, last: int) -> None:
+        """Announce the end of the run; with a recorder, wait until it finalized its bag."""
+        self.pub_end.publish(self.c_end.encode((float(last), float(self.dt_ns))))
+        if self.window:
+            self._wait(
+                lambda: self.recorder_closed,
+                'confirmation that the bag is finalized',
+                topics.RECORDER_PROGRESS,
+                'recorder',
+                False,
+            )
+            # and until it is gone, so that stopping the launch on our exit cannot cut its exit
+            # short (a foreign recorder would keep the count up: then only the timeout ends it)
+            self.inbox.poll_until(
+                lambda: self.count_publishers(topics.RECORDER_PROGRESS) == 0, self.timeout
+            )
+        # The others exit on the announcement: make sure every one of them has it.
+        self.pub_end.wait_for_all_acked(rclpy.duration.Duration(seconds=self.timeout))
+
     def run(self) -> int:
         dt, dt_ns, p = self.dt, self.dt_ns, self.p
         forces = self.forces
         last = self.steps
         state = self.state
+        self._start()
         wall0 = time.monotonic()
         k = 0
         cmd = self._begin(0, state)
@@ -236,10 +336,12 @@ class ChassisNode(Node):
                     f'{wheel}_tyre',
                     k == 0,
                 )
+            if k == 0:  # once more, now that discovery had a round trip longer
+                self._check_alone()
             kf, ff = forces['front']
             kr, rf = forces['rear']
             if kf != k or kr != k:
-                raise RuntimeError(f'tyre answered step {kf}/{kr} while at step {k}')
+                raise GraphConflict(domain_conflict(f'a tyre answered step {kf}/{kr} at {k}'))
             nxt = chassis_step(state, cmd, ff, rf, p, dt)
             more = last is None or k < last
             if more and self.rate > 0.0:
@@ -279,6 +381,8 @@ class ChassisNode(Node):
                 False,
             )
         wall = time.monotonic() - wall0
+        if last is not None:
+            self._end(last)
         self.get_logger().info(f'done: {k + 1} steps, {k * dt:.3f} s sim in {wall:.3f} s wall')
         if self.report_progress:
             print(f'summary steps={k + 1} sim={k * dt:.6f} wall={wall:.6f}', flush=True)

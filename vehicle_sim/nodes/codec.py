@@ -127,13 +127,20 @@ class FixedCodec:
             st.pack_into(buf, off, value)
         return bytes(buf)
 
-    def decode(self, data: bytes) -> tuple[Any, ...]:
-        """Field values from CDR bytes (any layout; non-template bytes via rclpy)."""
+    def decode_exact(self, data: bytes) -> tuple[Any, ...] | None:
+        """Field values if ``data`` has the template's layout and constants, else None."""
         template = self._template
         if len(data) == self._size and all(data[a:b] == template[a:b] for a, b in self._constant):
             return tuple(
                 st.unpack_from(data, off)[0]
                 for st, off in zip(self._structs, self._offsets, strict=True)
             )
+        return None
+
+    def decode(self, data: bytes) -> tuple[Any, ...]:
+        """Field values from CDR bytes (any layout; non-template bytes via rclpy)."""
+        values = self.decode_exact(data)
+        if values is not None:
+            return values
         msg = deserialize_message(data, self.msg_type)
         return tuple(_get(msg, path) for path in self.fields)

@@ -1,13 +1,26 @@
 """Recorder node: writes graph topics to a rosbag2 (Jazzy, MCAP) bag, losing nothing.
 
 Messages are taken serialized (``raw=True``) from a ``WaitSet`` loop and written as they are;
-the log time of a message is its *sim* time: the header stamp for stamped types, the clock
-value for ``/clock``, and the latest ``/clock`` seen for unstamped types (the std_msgs/Float64
-commands, Float64MultiArray). Every stamped type starts with its stamp, so the stamp is read
-with one ``struct.unpack_from`` after the 4-byte CDR encapsulation header.
+the log time of a message is the *sim* time of the step it belongs to: the header stamp for
+stamped types, the clock value for ``/clock``, t_k of its own step k for ``tyre_inputs``, the
+step asked for of a player request (its stamp), t_k0 of a player batch's first step; only the
+std_msgs/Float64 commands, which anyone may publish, get the latest ``/clock`` written before
+them. Every stamped type starts with its stamp, so the stamp is read with one
+``struct.unpack_from`` after the 4-byte CDR encapsulation header.
 
-Flow control: after writing, the recorder publishes on ``RECORDER_PROGRESS`` a
-``rosgraph_msgs/Clock`` with the sim time up to which every *per-step* topic is written: the
+Run: with ``run_id`` the recorder belongs to the run of that id. Lockstep messages of another
+run (tyre inputs, player batches) are not written (one warning per topic). Once every selected
+per-step topic has a publisher it reports ``RECORDER_READY`` (the chassis does not step before);
+on the chassis' ``/vehicle/run_end`` it writes what is queued, finalizes the bag, reports
+``RECORDER_CLOSED`` and returns from :meth:`Recorder.run`.
+
+Gaps: the log times of each per-step topic must advance by one step from step 0. A jump is
+warned about with the missing span and, at close, written to metadata.yaml's ``custom_data``
+(``metadata.GAPS_KEY``), which ``vehicle-sim bag info`` shows.
+
+Flow control: after writing, the recorder publishes on ``RECORDER_PROGRESS`` (a
+Float64MultiArray, see :mod:`vehicle_sim.nodes.messages`) the sim time [ns] up to which every
+*per-step* topic is written: the
 minimum, over the recorded self-stamped topics (stamped types and ``/clock``) that currently
 have a publisher, of the latest stamp written. While messages keep arriving it is published
 when it has advanced by ``PROGRESS_MIN_ADVANCE_NS`` (checked at least every ``PROGRESS_EVERY``
@@ -31,6 +44,7 @@ time, 0 = no split], ``overwrite`` (default false), ``use_sim_time`` (default tr
 from __future__ import annotations
 
 import importlib
+import math
 import re
 import signal
 import struct
@@ -44,18 +58,20 @@ from typing import Any
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
-from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
 
 from vehicle_sim import topics as graph
-from vehicle_sim.bag import schema
+from vehicle_sim.bag import metadata, schema
 from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
 from vehicle_sim.dds import use_profile
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
+from vehicle_sim.nodes import messages
 from vehicle_sim.nodes.lockstep import SERVICE_PERIOD_S, Housekeeper, enable_stack_dumps
 from vehicle_sim.qos import GRAPH_QOS, subscription_qos
 
@@ -66,6 +82,7 @@ HEARTBEAT_S = 0.5
 # (the chassis' window is 200 steps = 200 ms); when the queues run dry, report at once.
 PROGRESS_MIN_ADVANCE_NS = 25_000_000
 WAIT_TIMEOUT_S = SERVICE_PERIOD_S  # the Housekeeper's period bounds every wait
+END_WAIT_S = 5.0  # wall time after the end of the run to wait for the per-step topics' tail
 _STAMP = struct.Struct('<iI')
 _STAMP_BE = struct.Struct('>iI')
 
@@ -81,6 +98,7 @@ class RecorderConfig:
     max_bag_duration_s: float = 0.0
     overwrite: bool = False
     expect_per_step_topics: bool = False
+    run_id: str = ''
 
 
 def _defaults() -> dict[str, Any]:
@@ -94,6 +112,7 @@ def _defaults() -> dict[str, Any]:
         'max_bag_duration': 0.0,
         'overwrite': False,
         'expect_per_step_topics': False,
+        'run_id': '',
     }
 
 
@@ -108,6 +127,7 @@ _DESCRIPTIONS = {
     'overwrite': 'replace an existing bag directory instead of refusing',
     'expect_per_step_topics': 'report no progress before every recorded per-step topic of the '
     'graph (topics.PER_STEP_TOPICS) delivered its first message (set by the launcher)',
+    'run_id': messages.RUN_ID_PARAM[1],
 }
 
 
@@ -167,7 +187,12 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
         raise ParameterError(
             f'parameter expect_per_step_topics: {expect!r}, must be true or false'
         )
+    run_id = merged['run_id']
+    problem = messages.run_id_problem(run_id)
+    if problem:
+        raise ParameterError(f'parameter run_id: {run_id!r}, must be {problem}')
     return RecorderConfig(
+        run_id=run_id,
         output=output,
         topics=selected,
         compression=compression,
@@ -191,7 +216,10 @@ def stamp_ns(data: bytes) -> int:
 
 
 class _Channel:
-    __slots__ = ('spec', 'subscription', 'msg_type', 'kind', 'latest_ns', 'has_publisher', 'seen')
+    __slots__ = (
+        'spec', 'subscription', 'msg_type', 'kind', 'latest_ns', 'has_publisher', 'seen',
+        'per_step', 'jumps',
+    )  # fmt: skip
 
     def __init__(self, spec: graph.TopicSpec, subscription: Any, kind: str | None) -> None:
         self.spec = spec
@@ -201,6 +229,9 @@ class _Channel:
         self.latest_ns: int | None = None
         self.has_publisher = False
         self.seen = False
+        self.per_step = spec.name in graph.PER_STEP_TOPICS
+        # (previous, next) log times [ns] whose difference was not the smallest step seen
+        self.jumps: list[tuple[int, int]] = []
 
 
 class Recorder(Node):
@@ -249,13 +280,32 @@ class Recorder(Node):
             else []
         )
         self._clock_ns = 0
+        self.run_id = self.config.run_id
+        self._runs = messages.RunFilter(self.get_logger(), self.run_id)
+        self._c_inputs = messages.tyre_inputs_codec(self.run_id)
+        self._c_batch = messages.command_batch_codec(self.run_id)
+        self._c_progress = messages.progress_codec(self.run_id)
+        self._c_end = messages.end_codec(self.run_id)
+        self._step_ns = math.inf  # smallest log time step of a per-step topic seen so far
+        self._per_step = [c for c in self._channels if c.per_step]
+        self._ready = False
+        self.ended = False
+        self._end_deadline = math.inf
+        self._last_ns: int | None = None  # the run's last step [ns], from its end
+        self._end_sub = self.create_subscription(
+            Float64MultiArray, graph.RUN_END, _ignore, GRAPH_QOS, raw=True
+        )
         self._progress_ns: int | None = None
         self._last_progress_wall = 0.0
         self._last_graph_check = -1.0
         self._since_progress = 0
         self.messages_written = 0
-        self._progress_pub = self.create_publisher(Clock, graph.RECORDER_PROGRESS, GRAPH_QOS)
-        self._wait_set = _rclpy.WaitSet(len(self._channels), 0, 0, 0, 0, 0, self.context.handle)
+        self._progress_pub = self.create_publisher(
+            Float64MultiArray, graph.RECORDER_PROGRESS, GRAPH_QOS
+        )
+        self._wait_set = _rclpy.WaitSet(
+            len(self._channels) + 1, 0, 0, 0, 0, 0, self.context.handle
+        )
         self._house = Housekeeper(self)
         self._closed = False
         self.get_logger().info(
@@ -292,12 +342,100 @@ class Recorder(Node):
         ws.clear_entities()
         for channel in self._channels:
             ws.add_subscription(channel.subscription.handle)
+        ws.add_subscription(self._end_sub.handle)
         ws.wait(int(min(timeout_s, SERVICE_PERIOD_S) * 1e9))
         written = 0
+        end = self._end_sub.handle.pointer
         for pointer in ws.get_ready_entities('subscription'):
-            written += self._drain(self._by_pointer[pointer])
+            if pointer == end:
+                self._take_end()
+            else:
+                written += self._drain(self._by_pointer[pointer])
         self._housekeeping(written)
         return written
+
+    def _run_over(self) -> bool:
+        """The run ended and every per-step topic is written up to its last step (or
+        ``END_WAIT_S`` passed since the end: the gaps are reported)."""
+        if not self.ended:
+            return False
+        if time.monotonic() > self._end_deadline:
+            return True
+        last = self._last_ns
+        return all(c.latest_ns is not None and c.latest_ns >= last for c in self._per_step)
+
+    def _take_end(self) -> None:
+        while (taken := self._end_sub.handle.take_message(Float64MultiArray, True)) is not None:
+            values = self._runs.decode(self._c_end, graph.RUN_END, taken[0])
+            if values is not None:
+                last, dt_ns = values
+                self._last_ns = int(last) * int(dt_ns)
+                if not self.ended:
+                    self._end_deadline = time.monotonic() + END_WAIT_S
+                self.ended = True
+
+    def _backwards_clock(self, log_ns: int) -> None:
+        """A /clock not after the last one: another graph's chassis; never written."""
+        if graph.CLOCK not in self._runs.warned:
+            self._runs.warned.add(graph.CLOCK)
+            self.get_logger().warning(
+                f'{graph.CLOCK}: ignoring {log_ns / 1e9:.6f} s after {self._clock_ns / 1e9:.6f} s '
+                '(another graph in this domain?); not written'
+            )
+
+    def _log_time(self, channel: _Channel, data: bytes) -> int | None:
+        """Log time [ns] of an unstamped message; None for another run's lockstep message."""
+        name = channel.spec.name
+        if name == graph.TYRE_INPUTS:
+            values = self._runs.decode(self._c_inputs, name, data)
+            if values is None:
+                return None
+            return int(values[0]) * round(values[1] * 1e9)
+        if name == graph.PLAYER_COMMAND:
+            values = self._runs.decode(self._c_batch, name, data)
+            if values is None:
+                return None
+            if math.isfinite(self._step_ns):
+                return int(values[0]) * int(self._step_ns)
+        return self._clock_ns
+
+    def _note_step(self, channel: _Channel, log_ns: int) -> None:
+        """Keep the jumps of a per-step topic's log times (gaps, found at :meth:`gaps`)."""
+        last = channel.latest_ns
+        if last is None:
+            if log_ns:
+                channel.jumps.append((-1, log_ns))  # the first message is not step 0
+            return
+        step = log_ns - last
+        if step != self._step_ns:
+            if 0 < step < self._step_ns:
+                self._step_ns = step
+            elif step > self._step_ns:
+                self.get_logger().warning(
+                    f'{channel.spec.name}: gap, missing '
+                    f'{metadata.describe_gap(self._gap(last, log_ns))}'
+                )
+            channel.jumps.append((last, log_ns))
+
+    def _gap(self, before: int, after: int) -> metadata.Gap:
+        dt = int(self._step_ns)
+        first = before + dt if before >= 0 else 0
+        return first, after - dt, (after - first) // dt
+
+    def gaps(self) -> dict[str, list[metadata.Gap]]:
+        """Missing spans of every per-step topic, from step 0 to the last step written."""
+        found: dict[str, list[metadata.Gap]] = {}
+        if not math.isfinite(self._step_ns):
+            return found
+        dt = int(self._step_ns)
+        for channel in self._per_step:
+            spans = [self._gap(a, b) for a, b in channel.jumps if a < 0 or b - a > dt]
+            if self._last_ns is not None and (channel.latest_ns or 0) < self._last_ns:
+                latest = -dt if channel.latest_ns is None else channel.latest_ns
+                spans.append(self._gap(latest, self._last_ns + dt))
+            if spans:
+                found[channel.spec.name] = spans
+        return found
 
     def _drain(self, channel: _Channel) -> int:
         take = channel.subscription.handle.take_message
@@ -305,6 +443,8 @@ class Recorder(Node):
         write = self.bag.write
         name = channel.spec.name
         kind = channel.kind
+        is_clock = name == graph.CLOCK
+        per_step = channel.per_step
         count = 0
         while True:
             taken = take(msg_type, True)
@@ -312,13 +452,22 @@ class Recorder(Node):
                 break
             data = taken[0]
             if kind is None:
-                log_ns = self._clock_ns
+                log_ns = self._log_time(channel, data)
+                if log_ns is None:
+                    continue
             else:
                 log_ns = stamp_ns(data)
-                if kind == 'clock' and log_ns > self._clock_ns:
+                if is_clock:
+                    if channel.latest_ns is not None and log_ns <= self._clock_ns:
+                        self._backwards_clock(log_ns)
+                        continue
                     self._clock_ns = log_ns
-                if channel.latest_ns is None or log_ns > channel.latest_ns:
-                    channel.latest_ns = log_ns
+            if per_step and (
+                channel.latest_ns is None or log_ns - channel.latest_ns != self._step_ns
+            ):
+                self._note_step(channel, log_ns)
+            if channel.latest_ns is None or log_ns > channel.latest_ns:
+                channel.latest_ns = log_ns
             write(name, log_ns, data)
             count += 1
             self._since_progress += 1
@@ -336,6 +485,10 @@ class Recorder(Node):
             self._last_graph_check = now
             for channel in self._tracked:
                 channel.has_publisher = self.count_publishers(channel.spec.name) > 0
+        if not self._ready:
+            self._ready = all(self.count_publishers(c.spec.name) > 0 for c in self._per_step)
+            if self._ready:
+                self._report(messages.RECORDER_READY)
         self._publish_progress(
             force=now - self._last_progress_wall >= HEARTBEAT_S, idle=written == 0
         )
@@ -363,14 +516,20 @@ class Recorder(Node):
                 return
         self._progress_ns = progress
         self._last_progress_wall = time.monotonic()
-        msg = Clock()
-        msg.clock.sec, msg.clock.nanosec = divmod(progress, 1_000_000_000)
-        self._progress_pub.publish(msg)
+        self._report(float(progress))
+
+    def _report(self, value: float) -> None:
+        self._progress_pub.publish(self._c_progress.encode((value,)))
 
     def run(self, should_stop: Callable[[], bool]) -> None:
-        """Record until ``should_stop()``; then drain what is already queued."""
-        while not should_stop():
+        """Record until ``should_stop()`` or the end of the run; then drain what is queued."""
+        while not should_stop() and not self._run_over():
             self.spin_once(WAIT_TIMEOUT_S)
+        if self.ended:
+            # Finalizing and exiting by itself now: a launcher's stop signal must not cut
+            # that short (Python restores SIG_DFL at exit, but keeps SIG_IGN).
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(signum, signal.SIG_IGN)
         while self.spin_once(0.0):
             pass
 
@@ -379,11 +538,23 @@ class Recorder(Node):
         if self._closed:
             return
         self._closed = True
+        gaps = self.gaps()
+        if gaps:
+            self.bag.set_custom_data(metadata.GAPS_KEY, metadata.gaps_text(gaps))
         self.bag.close()
         self.get_logger().info(
             f'wrote {self.messages_written} messages to {self.bag.path}: '
             + ', '.join(f'{n} {c}' for n, c in self.bag.message_counts.items())
         )
+        for name, spans in gaps.items():
+            self.get_logger().warning(
+                f'INCOMPLETE recording: {name} misses '
+                + ', '.join(metadata.describe_gap(g) for g in spans)
+            )
+        if self.ended:
+            # The chassis waits for this before it exits (and a launch shuts down).
+            self._report(messages.RECORDER_CLOSED)
+            self._progress_pub.wait_for_all_acked(Duration(seconds=5.0))
 
     def destroy_node(self) -> None:
         self.close()

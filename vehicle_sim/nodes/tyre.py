@@ -3,7 +3,9 @@
 For every ``/vehicle/tyre_inputs`` message of step k it runs
 :meth:`vehicle_sim.physics.wheel.Axle.step` on its axle's inputs and the wheel speed omega_k,
 publishes the step-k force (the chassis waits for it), slip and joint state, and keeps
-omega_{k+1}. The wheel starts at zero longitudinal slip (omega_0 = vx_0 / r_e).
+omega_{k+1}. The wheel starts at zero longitudinal slip (omega_0 = vx_0 / r_e). Inputs of
+another run (``run_id``) are ignored with one warning; it exits 0 when its chassis announces
+the end of the run.
 
 Run: ``ros2 run vehicle_sim tyre --ros-args -p wheel:=front -p model:=brush``
 """
@@ -22,12 +24,13 @@ from ..params import TYRE_MODELS
 from ..physics.wheel import AxleInput
 from ..qos import GRAPH_QOS
 from . import messages
-from .lockstep import RawInbox, run_node, stamp_of_step
+from .lockstep import EXIT_OK, RawInbox, run_node, stamp_of_step
 from .ros_params import check, declare, declare_vehicle
 
 NODE_PARAMS = {
     'wheel': ('front', 'which axle this node simulates: front or rear'),
     'model': ('', 'tyre model override: brush, magic_formula or linear ("" = preset)'),
+    'run_id': messages.RUN_ID_PARAM,
 }
 
 
@@ -40,6 +43,9 @@ class TyreNode(Node):
         check(
             'model', model, model in ('', *TYRE_MODELS), f'"" or one of {", ".join(TYRE_MODELS)}'
         )
+        problem = messages.run_id_problem(values['run_id'])
+        check('run_id', values['run_id'], not problem, problem)
+        self.run_id = values['run_id']
         prefix = f'{wheel}_tyre.'
         vehicle = declare_vehicle(self, (prefix,), {f'{prefix}model': model} if model else {})
         self.wheel = wheel
@@ -50,19 +56,25 @@ class TyreNode(Node):
         self.pub_force = self.create_publisher(WrenchStamped, topics.tyre_force(wheel), q)
         self.pub_slip = self.create_publisher(Vector3Stamped, topics.tyre_slip(wheel), q)
         self.pub_joint = self.create_publisher(JointState, topics.wheel_joint_state(wheel), q)
-        self.c_inputs = messages.tyre_inputs_codec()
+        self.c_inputs = messages.tyre_inputs_codec(self.run_id)
+        self.c_end = messages.end_codec(self.run_id)
+        self.runs = messages.RunFilter(self.get_logger(), self.run_id)
         self.c_force = messages.wrench_codec(frame)
         self.c_slip = messages.vector3_codec(frame)
         self.c_joint = messages.joint_state_codec(f'{wheel}_wheel_joint')
         self.inbox = RawInbox(self)
         self.inbox.subscribe(Float64MultiArray, topics.TYRE_INPUTS, q, self._on_inputs)
+        self.ended = False
+        self.inbox.subscribe(Float64MultiArray, topics.RUN_END, q, self._on_end)
         self.next_k = 0
         self.omega = 0.0
         self.angle = 0.0
         self.get_logger().info(f'{wheel} axle: {type(self.axle.tyre).__name__}')
 
     def _on_inputs(self, data: bytes) -> None:
-        values = self.c_inputs.decode(data)
+        values = self.runs.decode(self.c_inputs, topics.TYRE_INPUTS, data)
+        if values is None:
+            return
         k = int(values[0])
         if k != self.next_k:
             if k > self.next_k:
@@ -84,9 +96,17 @@ class TyreNode(Node):
         self.omega = upd.omega_next
         self.next_k = k + 1
 
+    def _on_end(self, data: bytes) -> None:
+        if self.c_end.decode_exact(data) is not None or not self.runs.foreign(
+            topics.RUN_END, data
+        ):
+            self.ended = True
+
     def run(self) -> int:
-        while True:
+        while not self.ended:
             self.inbox.poll(None)
+        self.get_logger().info(f'run over after step {self.next_k - 1}')
+        return EXIT_OK
 
 
 def main(args: list[str] | None = None) -> int:
