@@ -78,6 +78,7 @@ class PlayerNode(Node):
     def run(self) -> int:
         while not self.ended:
             self.inbox.poll(None)
+        messages.ignore_stop_signals()
         return EXIT_OK
 
 

@@ -97,8 +97,8 @@ class ChassisNode(Node):
             0 <= values['recorder_window'] < 900,
             'an integer in [0, 900)',
         )
-        check('run_id', values['run_id'], not messages.run_id_problem(values['run_id']),
-              messages.run_id_problem(values['run_id']) or 'valid')  # fmt: skip
+        problem = messages.run_id_problem(values['run_id'])
+        check('run_id', values['run_id'], not problem, problem)
         self.run_id = values['run_id']
         u0 = values['initial_u']
         check('initial_u', u0, isinstance(u0, float) and abs(u0) <= 150.0, 'in [-150, 150] m/s')
@@ -315,8 +315,15 @@ class ChassisNode(Node):
             self.inbox.poll_until(
                 lambda: self.count_publishers(topics.RECORDER_PROGRESS) == 0, self.timeout
             )
-        # The others exit on the announcement: make sure every one of them has it.
+        # The others exit on the announcement: make sure every one of them has it, and wait
+        # (up to the timeout: another graph's tyres would keep a count up) until they are gone.
         self.pub_end.wait_for_all_acked(rclpy.duration.Duration(seconds=self.timeout))
+        peers = [topics.tyre_force(w) for w in topics.WHEELS]
+        if self.use_player:
+            peers.append(topics.PLAYER_COMMAND)
+        self.inbox.poll_until(
+            lambda: not any(self.count_publishers(t) for t in peers), self.timeout
+        )
 
     def run(self) -> int:
         dt, dt_ns, p = self.dt, self.dt_ns, self.p

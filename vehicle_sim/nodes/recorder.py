@@ -526,10 +526,7 @@ class Recorder(Node):
         while not should_stop() and not self._run_over():
             self.spin_once(WAIT_TIMEOUT_S)
         if self.ended:
-            # Finalizing and exiting by itself now: a launcher's stop signal must not cut
-            # that short (Python restores SIG_DFL at exit, but keeps SIG_IGN).
-            for signum in (signal.SIGINT, signal.SIGTERM):
-                signal.signal(signum, signal.SIG_IGN)
+            messages.ignore_stop_signals()
         while self.spin_once(0.0):
             pass
 

@@ -105,6 +105,7 @@ class TyreNode(Node):
     def run(self) -> int:
         while not self.ended:
             self.inbox.poll(None)
+        messages.ignore_stop_signals()
         self.get_logger().info(f'run over after step {self.next_k - 1}')
         return EXIT_OK
 
