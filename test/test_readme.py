@@ -100,14 +100,15 @@ def test_recipe_runs_to_the_end_by_itself_and_records_every_step(
     started: tuple[dict[str, subprocess.Popen[bytes]], Path, Path],
 ) -> None:
     procs, bag, logs = started
-    codes = {
-        name: proc.wait(timeout=STEPS / 1000 + 3 * DEADLINE_S) for name, proc in procs.items()
-    }
-    output = {name: (logs / f'{name}.log').read_text(errors='replace') for name in procs}
-    assert codes == dict.fromkeys(procs, 0), output
+    limit = STEPS / 1000 + 3 * DEADLINE_S  # real time (the recipe's rate), then generous
+    procs['chassis'].wait(timeout=limit)
+    # The recorder finalized the bag before the chassis exited (a launch stops on that exit).
     reader = BagReader(bag)
     summary = reader.scan()
-    assert reader.truncated == []
+    assert reader.truncated == [] and all(scan.finalized for scan in reader.scans)
+    codes = {name: proc.wait(timeout=DEADLINE_S) for name, proc in procs.items()}
+    output = {name: (logs / f'{name}.log').read_text(errors='replace') for name in procs}
+    assert codes == dict.fromkeys(procs, 0), output
     counts = {name: summary[name].message_count for name in topics.PER_STEP_TOPICS}
     assert counts == dict.fromkeys(topics.PER_STEP_TOPICS, STEPS + 1)
     assert reader.metadata is not None and metadata.gaps_of(reader.metadata) == {}

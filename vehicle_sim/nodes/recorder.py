@@ -370,6 +370,8 @@ class Recorder(Node):
             if values is not None:
                 last, dt_ns = values
                 self._last_ns = int(last) * int(dt_ns)
+                if not math.isfinite(self._step_ns):  # no per-step topic stepped yet
+                    self._step_ns = int(dt_ns)
                 if not self.ended:
                     self._end_deadline = time.monotonic() + END_WAIT_S
                 self.ended = True
