@@ -25,6 +25,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 
 from vehicle_sim import topics
 from vehicle_sim.bag import metadata, schema
+from vehicle_sim.bag.reader import read_messages
 from vehicle_sim.bag.recover import recover
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes import messages
@@ -317,3 +318,39 @@ def test_a_recording_that_starts_late_has_a_gap_from_step_0(
     assert gaps == dict.fromkeys(
         [topics.CLOCK, topics.ODOMETRY, topics.tyre_force('front')], [(0, 29 * DT_NS, 30)]
     )
+
+
+def test_tyre_inputs_of_another_run_are_not_written_and_own_ones_log_at_their_step(
+    tmp_path: Path, ros_env: dict[str, str], driver: _Driver
+) -> None:
+    output = tmp_path / 'bag'
+    names = f"['{topics.CLOCK}','{topics.TYRE_INPUTS}']"
+    proc = _start_recorder(ros_env, output, '-p', f'topics:={names}', '-p', 'run_id:=mine')
+    pub = driver.node.create_publisher(Float64MultiArray, topics.TYRE_INPUTS, GRAPH_QOS)
+    own, other = messages.tyre_inputs_codec('mine'), messages.tyre_inputs_codec('other')
+    steps = 30
+    try:
+        driver.spin_until(
+            lambda: (
+                pub.get_subscription_count() > 0
+                and driver.pubs[topics.CLOCK].get_subscription_count() > 0
+                and driver.node.count_publishers(topics.RECORDER_PROGRESS) > 0
+            ),
+            proc,
+        )
+        for step in range(steps):
+            values = (float(step), DT_NS / 1e9, *[0.0] * (messages.TYRE_INPUT_SIZE - 2))
+            pub.publish(other.encode(values))
+            pub.publish(own.encode(values))
+        last_ns = driver.publish_steps(0, steps, proc)  # /clock after: log times need none
+        driver.spin_until(lambda: driver.progress_ns >= last_ns, proc)
+    finally:
+        code, out = _stop(proc, signal.SIGINT)
+    assert code == 0, out
+    assert out.count("ignoring messages of run 'other'") == 1, out
+    logged = [
+        (log_ns, own.decode_exact(data))
+        for _, _, log_ns, data in read_messages(output, {topics.TYRE_INPUTS})
+    ]
+    assert [log_ns for log_ns, _ in logged] == [k * DT_NS for k in range(steps)]
+    assert all(values is not None for _, values in logged)
