@@ -22,7 +22,13 @@ from std_msgs.msg import Float64MultiArray
 from vehicle_sim import topics
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes import messages
-from vehicle_sim.nodes.lockstep import EXIT_OK, RawInbox, run_node, step_of_stamp
+from vehicle_sim.nodes.lockstep import (
+    EXIT_OK,
+    RawInbox,
+    ignore_shutdown_signals,
+    run_node,
+    step_of_stamp,
+)
 from vehicle_sim.nodes.ros_params import check, declare
 from vehicle_sim.qos import GRAPH_QOS
 
@@ -78,7 +84,7 @@ class PlayerNode(Node):
     def run(self) -> int:
         while not self.ended:
             self.inbox.poll(None)
-        messages.ignore_stop_signals()
+        ignore_shutdown_signals()
         return EXIT_OK
 
 

@@ -29,7 +29,6 @@ fast path already checks, so a message of another run fails that check and
 from __future__ import annotations
 
 import os
-import signal
 from typing import Any
 
 from builtin_interfaces.msg import Time
@@ -166,13 +165,6 @@ def clock_codec() -> FixedCodec:
 
 def float64_codec() -> FixedCodec:
     return FixedCodec(Float64(), ['data'])
-
-
-def ignore_stop_signals() -> None:
-    """After the end of the run a node finalizes and exits by itself: a launcher's SIGINT or
-    SIGTERM then must not cut that short (Python restores SIG_DFL at exit, but keeps SIG_IGN)."""
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, signal.SIG_IGN)
 
 
 class RunFilter:

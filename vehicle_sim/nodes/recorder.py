@@ -536,7 +536,7 @@ class Recorder(Node):
         while not should_stop() and not self._run_over():
             self.spin_once(WAIT_TIMEOUT_S)
         if self.ended:
-            messages.ignore_stop_signals()
+            ignore_shutdown_signals()
         while self.spin_once(0.0):
             pass
 

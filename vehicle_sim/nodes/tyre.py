@@ -24,7 +24,7 @@ from ..params import TYRE_MODELS
 from ..physics.wheel import AxleInput
 from ..qos import GRAPH_QOS
 from . import messages
-from .lockstep import EXIT_OK, RawInbox, run_node, stamp_of_step
+from .lockstep import EXIT_OK, RawInbox, ignore_shutdown_signals, run_node, stamp_of_step
 from .ros_params import check, declare, declare_vehicle
 
 NODE_PARAMS = {
@@ -105,7 +105,7 @@ class TyreNode(Node):
     def run(self) -> int:
         while not self.ended:
             self.inbox.poll(None)
-        messages.ignore_stop_signals()
+        ignore_shutdown_signals()
         self.get_logger().info(f'run over after step {self.next_k - 1}')
         return EXIT_OK
 
