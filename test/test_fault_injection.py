@@ -27,6 +27,7 @@ from nodes.graph_helpers import (
     still_running,
 )
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
 
 from vehicle_sim import topics
 from vehicle_sim.bag.reader import BagReader
@@ -88,9 +89,11 @@ def test_killed_launcher_leaves_no_node_and_a_finalized_bag(
     probe = Probe('test_kill_probe', domain)
     nodes: dict[int, int] = {}
     try:
-        progress = probe.subscribe(Clock, topics.RECORDER_PROGRESS, messages.clock_codec())
+        progress = probe.subscribe(
+            Float64MultiArray, topics.RECORDER_PROGRESS, messages.progress_codec()
+        )
         probe.spin_until(
-            lambda: bool(progress) and max(progress) >= (1, 0),
+            lambda: bool(progress) and max(progress)[0] >= NS,
             'the recorder past 1 s of sim time',
             alive={'vehicle-sim run': run},
         )
@@ -163,7 +166,9 @@ def test_full_disk_reports_the_first_failure_and_keeps_the_flushed_part(
         )  # fmt: skip
     probe = Probe('test_disk_probe', domain)
     try:
-        progress = probe.subscribe(Clock, topics.RECORDER_PROGRESS, messages.clock_codec())
+        progress = probe.subscribe(
+            Float64MultiArray, topics.RECORDER_PROGRESS, messages.progress_codec()
+        )
         clock_pub = probe.node.create_publisher(Clock, topics.CLOCK, GRAPH_QOS)
         odom_pub = probe.node.create_publisher(Odometry, topics.ODOMETRY, GRAPH_QOS)
         probe.spin_until(
@@ -183,9 +188,7 @@ def test_full_disk_reports_the_first_failure_and_keeps_the_flushed_part(
             odom_pub.publish(odom)
             lag_ns = (step - WINDOW_STEPS) * DT_NS
             # Flow control as the chassis does it, until the recorder gives up.
-            while recorder.poll() is None and not (
-                progress and progress[-1][0] * NS + progress[-1][1] >= lag_ns
-            ):
+            while recorder.poll() is None and not (progress and progress[-1][0] >= lag_ns):
                 probe.executor.spin_once(timeout_sec=0.05)
             step += 1
         code = recorder.wait(DEADLINE_S)

@@ -25,8 +25,7 @@ from nodes.graph_helpers import (
     still_running,
 )
 from rclpy.serialization import deserialize_message
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Float64MultiArray
 
 from vehicle_sim import topics
 from vehicle_sim.bag.reader import read_messages
@@ -106,7 +105,9 @@ def test_every_publish_once_command_is_applied(tmp_path: Path, record: bool) -> 
         applied = probe.subscribe(
             Vector3Stamped, topics.CMD_APPLIED, messages.vector3_codec('base_link')
         )
-        progress = probe.subscribe(Clock, topics.RECORDER_PROGRESS, messages.clock_codec())
+        progress = probe.subscribe(
+            Float64MultiArray, topics.RECORDER_PROGRESS, messages.progress_codec()
+        )
         # Every node up: the chassis steps and, with --bag, the recorder reports progress.
         probe.spin_until(lambda: bool(applied) and (bool(progress) or not record),
                          'the live graph running', alive=alive)  # fmt: skip
