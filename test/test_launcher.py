@@ -14,8 +14,8 @@ import pytest
 
 from vehicle_sim.bag import NODE_LOG_DIR
 from vehicle_sim.bag.writer import BagWriter
-from vehicle_sim.cli.run import teardown_problems
 from vehicle_sim.errors import VehicleSimError
+from vehicle_sim.graph_run import teardown_problems
 from vehicle_sim.launcher import Graph, Interrupted, StopSignals, log_dir_for
 
 # A node stuck somewhere that swallows SIGINT and SIGTERM, with the nodes' SIGUSR1 stack dump.

@@ -20,3 +20,7 @@ class BagError(VehicleSimError):
 class SimulationError(VehicleSimError):
     """A run produced a NaN or infinite value (the physics diverged): the message names the
     step, the sim time and the first non-finite quantity."""
+
+
+class OutputError(VehicleSimError):
+    """An output file the analysis writes (a figure, the report page) cannot be written."""

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from nodes.graph_helpers import fresh_domain_id
 
+from vehicle_sim.analysis.report import course
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.cli import report
 from vehicle_sim.errors import ScenarioError
@@ -59,12 +60,6 @@ def test_bad_selection_raises(argv: tuple[str, ...], match: str, tmp_path: Path)
         report.main(args)
 
 
-def test_only_filters_default_lists() -> None:
-    names, skipped = report.select_cases('exercise', None)
-    assert set(names) | set(skipped) == set(report.CASES['exercise'])
-    assert 'ex4_rwd_3000' in names
-
-
 def test_graph_report_from_bag(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -82,7 +77,7 @@ def test_graph_report_from_bag(
     assert images and all((out / src).is_file() for src in images)
     assert '[1/1] ex4_step_steer_small' in capsys.readouterr().err
     # The graph runs the same step function: the recorded yaw rate is the in-process one.
-    _, inprocess = report.run_case('ex4_step_steer_small', 'inprocess', out)
+    _, inprocess = course.run_case('ex4_step_steer_small', 'inprocess', out)
     recorded = TimeSeries.from_bag(bag).resample()
     assert recorded.n_samples == inprocess.n_samples
     np.testing.assert_allclose(recorded['r'], inprocess['r'], rtol=0, atol=1e-12)

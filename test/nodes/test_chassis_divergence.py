@@ -16,7 +16,7 @@ from scenario_player.scenario import load_scenario, resolve_scenario
 from vehicle_sim import topics
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
 from vehicle_sim.bag.reader import BagReader
-from vehicle_sim.cli.run import run_graph
+from vehicle_sim.graph_run import run_graph
 from vehicle_sim.launcher import LaunchError
 from vehicle_sim.runner import DivergedRun, run
 

@@ -29,7 +29,7 @@ from vehicle_sim import topics
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
 from vehicle_sim.bag import schema
 from vehicle_sim.bag.reader import BagReader, read_messages
-from vehicle_sim.cli.run import run_graph
+from vehicle_sim.graph_run import run_graph
 from vehicle_sim.launcher import Graph, LaunchError, graph_nodes, write_params_file
 from vehicle_sim.nodes import messages
 from vehicle_sim.nodes.recorder import stamp_ns

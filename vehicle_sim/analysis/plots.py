@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from vehicle_sim.analysis.timeseries import TimeSeries
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import OutputError
 
 MAX_POINTS = 4000
 DPI = 100
@@ -98,12 +98,13 @@ def _new_figure(rows: int, title: str) -> Figure:
     return fig
 
 
-def _save(fig: Figure, out_dir: Path, name: str) -> Path:
-    path = out_dir / f'{name}.png'
+def save(fig: Figure, path: Path) -> Path:
+    """Write ``fig`` as PNG to ``path`` (creating its directory); OutputError if it cannot."""
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path)
     except OSError as err:
-        raise BagError(f'{path}: cannot write figure: {err}') from err
+        raise OutputError(f'{path}: cannot write figure: {err}') from err
     return path
 
 
@@ -124,7 +125,7 @@ def _time_figures(runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec, out_
         if len(panel.lines) > 1 or len(runs) > 1:
             ax.legend(loc='best', fontsize='small')
     axes[-1].set_xlabel('t [s]')
-    return _save(fig, out_dir, spec.name)
+    return save(fig, out_dir / f'{spec.name}.png')
 
 
 def _side_slip_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
@@ -138,7 +139,7 @@ def _side_slip_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> 
     ax.grid(True, alpha=0.3)
     if len(runs) > 1:
         ax.legend(loc='best', fontsize='small')
-    return _save(fig, out_dir, SIDE_SLIP_FIGURE)
+    return save(fig, out_dir / f'{SIDE_SLIP_FIGURE}.png')
 
 
 def _path_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
@@ -156,7 +157,7 @@ def _path_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
     ax.grid(True, alpha=0.3)
     if len(runs) > 1:
         ax.legend(loc='best', fontsize='small')
-    return _save(fig, out_dir, PATH_FIGURE)
+    return save(fig, out_dir / f'{PATH_FIGURE}.png')
 
 
 def _plot_runs(runs: Sequence[tuple[TimeSeries, str]], out_dir: str | Path) -> list[Path]:
@@ -164,7 +165,7 @@ def _plot_runs(runs: Sequence[tuple[TimeSeries, str]], out_dir: str | Path) -> l
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
-        raise BagError(f'{out}: cannot create output directory: {err}') from err
+        raise OutputError(f'{out}: cannot create output directory: {err}') from err
     paths = [_time_figures(runs, spec, out) for spec in FIGURES]
     if all('u' in ts and 'v' in ts for ts, _ in runs):
         paths.append(_side_slip_figure(runs, out))
@@ -185,3 +186,60 @@ def plot_compare(
     if len(labels) != 2:
         raise ValueError(f'labels must name the two runs, got {list(labels)!r}')
     return _plot_runs([(ts_a, labels[0]), (ts_b, labels[1])], out_dir)
+
+
+def overlay_figure(
+    runs: Sequence[tuple[TimeSeries, str]], columns: Sequence[tuple[str, str]], title: str,
+    path: Path, x: str = 't', xlabel: str = 't [s]',
+    ylims: dict[str, tuple[float, float]] | None = None,
+) -> Path:  # fmt: skip
+    """One panel per (column, ylabel), every run overlaid, against ``x``; ``ylims`` fixes the
+    y range of the named columns."""
+    fig = _new_figure(len(columns), title)
+    axes = fig.subplots(len(columns), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (column, ylabel) in zip(axes, columns, strict=True):
+        for k, (ts, label) in enumerate(runs):
+            xs, ys = decimate(ts[x] if x != 't' else ts.t, ts[column])
+            ax.plot(xs, ys, ('-', '--', ':', '-.')[k % 4], color=f'C{k}', lw=1.2, label=label)
+        ax.set_ylabel(ylabel)
+        if ylims and column in ylims:
+            ax.set_ylim(*ylims[column])
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc='best', fontsize='small')
+    axes[-1].set_xlabel(xlabel)
+    return save(fig, path)
+
+
+class YawCurve(NamedTuple):
+    """One vehicle of the yaw-rate figure: its label, steer angle [rad], the analytic steady yaw
+    rate [rad/s] (NaN where undefined) at ``speeds`` [m/s], the simulated points and the
+    characteristic speed [m/s] (None: not understeering); ``color`` a matplotlib colour."""
+
+    label: str
+    color: str
+    steer: float
+    speeds: NDArray[np.float64]
+    analytic: NDArray[np.float64]
+    sim_speeds: Sequence[float]
+    sim_yaw_rates: Sequence[float]
+    u_char: float | None
+
+
+def yaw_rate_figure(curves: Sequence[YawCurve], path: Path) -> Path:
+    """Steady yaw rate against speed: simulation (markers) and analytic curve (lines) per
+    vehicle."""
+    fig = _new_figure(1, 'Steady-state yaw rate against speed (step steer)')
+    ax = fig.subplots()
+    for c in curves:
+        ax.plot(c.speeds, c.analytic, '-', color=c.color, lw=1.2,
+                label=f'vehicle {c.label} analytic (delta = {c.steer:.3f} rad)')  # fmt: skip
+        ax.plot(c.sim_speeds, c.sim_yaw_rates, 'o', color=c.color,
+                label=f'vehicle {c.label} simulated')  # fmt: skip
+        if c.u_char is not None:
+            ax.axvline(c.u_char, color=c.color, ls=':', lw=1.0,
+                       label=f'vehicle {c.label} u_char = {c.u_char:.1f} m/s')  # fmt: skip
+    ax.set_xlabel('u [m/s]')
+    ax.set_ylabel('steady yaw rate r [rad/s]')
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc='best', fontsize='small')
+    return save(fig, path)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ..bag.output import prepare_bag_parent
 from ..errors import ParameterError
+from ..graph_run import RECORDER_WINDOW
 from ..launcher import (
     Graph,
     StopSignals,
@@ -28,7 +29,7 @@ from ..launcher import (
     write_params_file,
 )
 from ..params import load_vehicle
-from .run import RECORDER_WINDOW, add_recording_arguments, recorder_parameters
+from .run import add_recording_arguments, recorder_parameters
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -1,0 +1,87 @@
+"""The data the figures draw: every line's x and y and label as handed to matplotlib."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vehicle_sim.analysis import plots
+from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
+from vehicle_sim.errors import OutputError
+
+Line = tuple[list[float], list[float], str]
+Drawn = dict[str, list[list[Line]]]
+
+
+@pytest.fixture
+def drawn(monkeypatch: pytest.MonkeyPatch) -> Drawn:
+    """Per saved figure (by file stem), per panel, its lines as (x, y, label)."""
+    figures: dict[str, list[list[Line]]] = {}
+    original = plots.save
+
+    def record(fig: plots.Figure, path: Path) -> Path:
+        figures[path.stem] = [
+            [(np.asarray(line.get_xdata(), float).tolist(),
+              np.asarray(line.get_ydata(), float).tolist(), line.get_label())
+             for line in ax.get_lines()]
+            for ax in fig.axes
+        ]  # fmt: skip
+        return original(fig, path)
+
+    monkeypatch.setattr(plots, 'save', record)
+    return figures
+
+
+def test_yaw_rate_figure_draws_the_curves(drawn: Drawn, tmp_path: Path) -> None:
+    curve = plots.YawCurve(
+        '2', 'C1', 0.035, np.array([10.0, 20.0]), np.array([0.1, 0.2]), [15.0], [0.15], 44.9
+    )
+    plots.yaw_rate_figure([curve], tmp_path / 'y.png')
+    assert drawn == {'y': [[
+        ([10.0, 20.0], [0.1, 0.2], 'vehicle 2 analytic (delta = 0.035 rad)'),
+        ([15.0], [0.15], 'vehicle 2 simulated'),
+        ([44.9, 44.9], [0.0, 1.0], 'vehicle 2 u_char = 44.9 m/s'),
+    ]]}  # fmt: skip
+
+
+def test_overlay_figure_draws_each_run(drawn: Drawn, tmp_path: Path) -> None:
+    t = np.array([0.0, 1.0, 2.0])
+    runs = [(TimeSeries({'t': t, 'u': t, 'd': 3 * t}, 'a'), 'A'),
+            (TimeSeries({'t': t, 'u': -t, 'd': t}, 'b'), 'B')]  # fmt: skip
+    path = plots.overlay_figure(runs, [('u', 'u'), ('d', 'd')], 'title', tmp_path / 'o.png',
+                                ylims={'d': (0.0, 9.0)})  # fmt: skip
+    assert path.is_file()
+    assert drawn == {
+        'o': [
+            [([0.0, 1.0, 2.0], [0.0, 1.0, 2.0], 'A'), ([0.0, 1.0, 2.0], [0.0, -1.0, -2.0], 'B')],
+            [([0.0, 1.0, 2.0], [0.0, 3.0, 6.0], 'A'), ([0.0, 1.0, 2.0], [0.0, 1.0, 2.0], 'B')],
+        ]
+    }
+
+
+def test_plot_all_draws_the_series(drawn: Drawn, tmp_path: Path) -> None:
+    # Step steer 0.02 rad at 1 s, first-order yaw lag tau = 0.15 s to 5 * 0.02 = 0.1 rad/s;
+    # 3001 samples, below MAX_POINTS: drawn as they are.
+    ts = synthetic(duration=3.0)
+    paths = plots.plot_all(ts, tmp_path)
+    assert {p.stem for p in paths} == set(drawn)
+    ((x, y, _),) = drawn['yaw_rate'][0]
+    t = np.arange(3001) * 0.001
+    expected = np.where(t >= 1.0, 0.1 * (1.0 - np.exp(-(t - 1.0) / 0.15)), 0.0)
+    np.testing.assert_allclose(x, t, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(y, expected, rtol=0, atol=1e-12)
+    (front, rear) = drawn['normal_load'][0]
+    assert (front[2], rear[2]) == ('front', 'rear')
+
+
+def test_unwritable_figure_is_an_output_error(tmp_path: Path) -> None:
+    blocker = tmp_path / 'file'
+    blocker.write_text('in the way')
+    with pytest.raises(OutputError, match=r'file: cannot create output directory'):
+        plots.plot_all(synthetic(duration=0.1), blocker)
+    t = np.array([0.0, 1.0])
+    with pytest.raises(OutputError, match=r'file/o.png: cannot write figure'):
+        plots.overlay_figure([(TimeSeries({'t': t, 'u': t}), '')], [('u', 'u')], '',
+                             blocker / 'o.png')  # fmt: skip

@@ -1,0 +1,92 @@
+"""What every study of the report shares: the case model, its group, a report section and the
+number formatting of the generated sentences."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from vehicle_sim.analysis.metrics import Metrics
+from vehicle_sim.analysis.timeseries import TimeSeries
+
+GROUPS = ('exercise', 'handling', 'drag')
+GROUP_TITLES = {
+    'exercise': 'Exercise 4: non-linear bicycle model (document 000)',
+    'handling': 'Handling study: linear and non-linear bicycle, vehicles 1 and 2 (document 001)',
+    'drag': 'Drag race: time to 100 m, FWD against RWD (document 002)',
+    'other': 'Other cases',
+}
+
+
+def group_of(name: str) -> str:
+    """Report group of a case name: exercise, handling, drag or other."""
+    if name.startswith('ex4_'):
+        return 'exercise'
+    if name.startswith('handling_'):
+        return 'handling'
+    if name.startswith('drag_'):
+        return 'drag'
+    return 'other'
+
+
+@dataclass(frozen=True)
+class CaseInfo:
+    """What the report needs besides the series.
+
+    wheelbase L [m] (neutral-steer reference); mu [-] tyre friction (None: saturation from the
+    force peak); radius_front, radius_rear [m] rolling radii (None: unknown, no T/r estimate);
+    brake_bias_front [-] share of the brake torque on the front axle (None: unknown).
+    """
+
+    name: str
+    description: str = ''
+    wheelbase: float = 3.0
+    mu: float | None = None
+    radius_front: float | None = None
+    radius_rear: float | None = None
+    brake_bias_front: float | None = None
+
+    @property
+    def group(self) -> str:
+        return group_of(self.name)
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """One analysed case: its info, series, metrics, discussion paragraphs and figure files."""
+
+    info: CaseInfo
+    ts: TimeSeries
+    metrics: Metrics
+    discussion: tuple[str, ...]
+    figures: tuple[Path, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return self.info.name
+
+
+@dataclass
+class Section:
+    """One group of the report: summary paragraphs, tables, figures and its cases."""
+
+    group: str
+    paragraphs: list[str] = field(default_factory=list)
+    tables: list[tuple[str, list[str], list[list[str]]]] = field(default_factory=list)
+    figures: list[Path] = field(default_factory=list)
+    cases: list[CaseResult] = field(default_factory=list)
+
+
+def pct(new: float, old: float) -> str:
+    """The change from ``old`` to ``new`` in per cent, signed ('n/a' from zero)."""
+    return f'{100.0 * (new - old) / abs(old):+.0f} %' if abs(old) > 1e-12 else 'n/a'
+
+
+def opt(value: float | None, fmt: str = '.2f') -> str:
+    """``value`` formatted, '-' for None."""
+    return '-' if value is None else format(value, fmt)
+
+
+def cap(text: str) -> str:
+    """``text`` with its first letter upper case."""
+    return text[:1].upper() + text[1:]

@@ -1,0 +1,150 @@
+"""The course's cases: which scenarios the report runs, what it needs of their vehicles, running
+one with either engine, and its metrics and discussion (chosen by the case's group)."""
+
+from __future__ import annotations
+
+import datetime
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from scenario_player.scenario import Scenario, load_scenario, scenario_names
+from vehicle_sim import runner, studies
+from vehicle_sim.analysis import metrics, plots
+from vehicle_sim.analysis.report import drag, exercise, handling, page
+from vehicle_sim.analysis.report.case import GROUPS, CaseInfo, CaseResult, group_of
+from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
+from vehicle_sim.errors import ParameterError, ScenarioError
+from vehicle_sim.graph_run import run_graph
+from vehicle_sim.params import AxleParams
+
+ENGINES = ('graph', 'inprocess')
+CASES: dict[str, tuple[str, ...]] = {
+    'exercise': (
+        'ex4_step_steer_small', 'ex4_step_steer_large', 'ex4_braking',
+        'ex4_rwd_1000', 'ex4_rwd_3000', 'ex4_fwd_1000', 'ex4_fwd_3000',
+    ),
+    'handling': (
+        *(studies.step_scenario_name(v, u) for v in (1, 2) for u in studies.HANDLING_SPEEDS),
+        *(f'handling_v{v}_chirp_u{u}{lt}' for v in (1, 2) for u in (20, 50) for lt in ('', '_lt')),
+    ),
+    'drag': tuple(
+        studies.drag_scenario_name(d, s) for d in studies.DRIVES for s in studies.SURFACES
+    ),
+}  # fmt: skip
+
+
+def _split(text: str | None) -> list[str]:
+    return [item.strip() for item in (text or '').split(',') if item.strip()]
+
+
+def select_cases(only: str | None, cases: str | None) -> tuple[list[str], list[str]]:
+    """(cases to run, default cases skipped because not shipped) for the comma-separated
+    groups ``only`` and case names ``cases`` (None: all groups, the default lists)."""
+    groups = _split(only) or list(GROUPS)
+    bad = [g for g in groups if g not in GROUPS]
+    if bad:
+        raise ScenarioError(f'--only {bad[0]!r}: unknown group; allowed: {", ".join(GROUPS)}')
+    named = _split(cases)
+    if named:
+        if only:
+            named = [n for n in named if group_of(n) in groups]
+        if not named:
+            raise ScenarioError(f'--cases {cases!r}: no case in the groups {", ".join(groups)}')
+        return named, []
+    shipped = set(scenario_names())
+    wanted = [name for group in groups for name in CASES[group]]
+    return [n for n in wanted if n in shipped], [n for n in wanted if n not in shipped]
+
+
+def _tyre_block(axle: AxleParams, who: str) -> Any:
+    """The parameter block of the axle's tyre model; ParameterError for a model the report does
+    not know (its friction and radius would be guesses)."""
+    blocks = {'brush': axle.brush, 'magic_formula': axle.magic_formula, 'linear': axle.linear}
+    if axle.model not in blocks:
+        raise ParameterError(
+            f'{who}.model = {axle.model!r}: the report knows the tyre models {", ".join(blocks)}'
+        )
+    return blocks[axle.model]
+
+
+def _axle_mu(axle: AxleParams, who: str) -> float | None:
+    block = _tyre_block(axle, who)
+    if axle.model == 'magic_formula':
+        return float(block.surface.d)
+    if axle.model == 'linear':
+        return block.mu or None  # 0 = unsaturated linear tyre: no friction limit
+    return float(block.mu)
+
+
+def _axle_radius(axle: AxleParams, who: str) -> float:
+    return float(_tyre_block(axle, who).radius)
+
+
+def case_info(scenario: Scenario) -> CaseInfo:
+    """Wheelbase, friction, radii and brake bias of the scenario's own vehicle."""
+    vehicle = scenario.load_vehicle()
+    front, rear = vehicle.front_tyre, vehicle.rear_tyre
+    mu_f, mu_r = _axle_mu(front, 'front_tyre'), _axle_mu(rear, 'rear_tyre')
+    return CaseInfo(
+        name=scenario.name,
+        description=scenario.description,
+        wheelbase=vehicle.chassis.a + vehicle.chassis.b,
+        # One mu for the saturation test; with differing axles fall back to the force peak.
+        mu=mu_f if mu_f == mu_r else None,
+        radius_front=_axle_radius(front, 'front_tyre'),
+        radius_rear=_axle_radius(rear, 'rear_tyre'),
+        brake_bias_front=vehicle.chassis.brake_bias_front,
+    )
+
+
+def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries]:
+    """Run one case with ``engine`` and return its series on a uniform time base (the graph
+    records into ``out/bags/<case>``)."""
+    scenario = load_scenario(name)
+    if engine == 'inprocess':
+        result = runner.run(scenario)
+        ts = TimeSeries({c: result.column(c) for c in COLUMNS}, f'{scenario.name} (in-process)')
+    else:
+        bag = out / 'bags' / scenario.name
+        run_graph(name, bag=bag, overwrite=True, progress=False)
+        ts = TimeSeries.from_bag(bag)
+    return scenario, ts.resample()
+
+
+def discuss(ts: TimeSeries, m: metrics.Metrics, info: CaseInfo) -> list[str]:
+    """Discussion paragraphs of one case, chosen by its group."""
+    if info.group == 'drag':
+        return drag.discuss(ts, m, info)
+    if info.group == 'handling' and handling.handling_key(info.name) is not None:
+        return handling.discuss(ts, m, info)
+    return exercise.discuss(ts, m, info)
+
+
+def analyse_case(info: CaseInfo, ts: TimeSeries, figures: Sequence[Path] = ()) -> CaseResult:
+    """Metrics (with the case's wheelbase and mu) and discussion of one run."""
+    m = metrics.compute(ts, wheelbase=info.wheelbase, mu=info.mu)
+    return CaseResult(info, ts, m, tuple(discuss(ts, m, info)), tuple(figures))
+
+
+def run_report(
+    names: Sequence[str], engine: str, out: Path, skipped: Sequence[str] = (),
+    on_case: Callable[[int, str, float], None] | None = None,
+) -> Path:  # fmt: skip
+    """Run, plot (``out/<case>/*.png``) and discuss every case of ``names``, then write
+    ``out/report.html``; ``on_case(index, name, wall seconds)`` after each case (from 1),
+    ``skipped`` are named in the page's notes. Returns the HTML path."""
+    results = []
+    for index, name in enumerate(names, 1):
+        t0 = time.monotonic()
+        scenario, ts = run_case(name, engine, out)
+        figures = plots.plot_all(ts, out / scenario.name)
+        results.append(analyse_case(case_info(scenario), ts, figures))
+        if on_case is not None:
+            on_case(index, scenario.name, time.monotonic() - t0)
+    stamp = datetime.datetime.now().isoformat(timespec='seconds')
+    notes = f'Generated {stamp} with the {engine} engine, {len(results)} cases.'
+    if skipped:
+        notes += f' Not shipped, skipped: {", ".join(skipped)}.'
+    return page.write_report(results, out, notes=notes)

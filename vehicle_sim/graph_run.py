@@ -1,0 +1,180 @@
+"""Run a scenario through the live ROS 2 node graph (one process per node), recording a bag:
+the library side of ``vehicle-sim run`` and ``vehicle-sim report --engine graph``."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from scenario_player.scenario import load_scenario
+
+from .bag.output import prepare_bag_parent
+from .errors import ScenarioError
+from .launcher import (
+    Graph,
+    Interrupted,
+    StopSignals,
+    graph_nodes,
+    log_dir_for,
+    ros_environment,
+    write_params_file,
+)
+
+RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
+
+
+class Progress:
+    """A progress line on stderr for runs longer than a couple of seconds.
+
+    On a terminal it redraws one bar; otherwise it prints a line every 10 % of the run.
+    """
+
+    def __init__(self, total_s: float, enabled: bool) -> None:
+        self.total_s, self.enabled = total_s, enabled
+        self.tty = sys.stderr.isatty()
+        self.start = time.monotonic()
+        self.shown = False
+        self.last_decile = -1
+
+    def update(self, sim_s: float) -> None:
+        wall = time.monotonic() - self.start
+        if not self.enabled or wall < 2.0 or self.total_s <= 0:
+            return
+        frac = min(max(sim_s / self.total_s, 0.0), 1.0)
+        text = f'{sim_s:7.2f}/{self.total_s:g} s sim, {wall:6.1f} s wall'
+        if self.tty:
+            print(f'\r[{"#" * int(30 * frac):<30s}] {text}', end='', file=sys.stderr, flush=True)
+            self.shown = True
+        elif int(frac * 10) > self.last_decile:
+            self.last_decile = int(frac * 10)
+            print(f'progress {100 * frac:3.0f} %: {text}', file=sys.stderr, flush=True)
+
+    def done(self) -> None:
+        if self.shown:
+            print(file=sys.stderr)
+
+
+def sim_progress(log: Path) -> float:
+    """Latest sim time the chassis reported on stdout (``progress <t>`` lines)."""
+    try:
+        with log.open('rb') as fh:
+            fh.seek(0, 2)
+            size = fh.tell()
+            fh.seek(max(size - 200, 0))
+            lines = fh.read().decode(errors='replace').splitlines()
+    except OSError:
+        return 0.0
+    for line in reversed(lines):
+        if line.startswith('progress '):
+            try:
+                return float(line.split()[1])
+            except (IndexError, ValueError):
+                return 0.0
+    return 0.0
+
+
+@dataclass(frozen=True)
+class GraphRun:
+    """Timing of one graph run: sim seconds, wall seconds (with start-up) and of the loop.
+
+    ``teardown``: what went wrong when a tyre or the player was stopped after the chassis had
+    finished the run (the results are complete; the CLI prints these as warnings). ``log_dir``:
+    the nodes' logs (``<bag>/log`` when recording).
+    """
+
+    sim_s: float
+    wall_s: float
+    loop_wall_s: float
+    steps: int
+    teardown: tuple[str, ...] = ()
+    log_dir: Path | None = None
+
+
+def loop_summary(log: Path) -> tuple[int, float]:
+    """(steps, loop wall seconds) from the chassis' final ``summary`` stdout line."""
+    for line in reversed(log.read_text(errors='replace').splitlines()):
+        if line.startswith('summary '):
+            fields = dict(part.split('=', 1) for part in line.split()[1:])
+            return int(fields['steps']), float(fields['wall'])
+    return 0, float('nan')
+
+
+def run_graph(
+    scenario_ref: str,
+    vehicle_ref: str | None = None,
+    rate: float = 0.0,
+    bag: Path | None = None,
+    overwrite: bool = False,
+    timeout: float = 5.0,
+    network: bool = False,
+    progress: bool = False,
+    recording: dict[str, object] | None = None,
+) -> GraphRun:
+    """Run a scenario through the graph (recording into ``bag`` unless None).
+
+    SIGINT, SIGTERM and SIGHUP stop the graph cleanly (the recorder finalizes the bag), then
+    raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
+    """
+    scenario = load_scenario(scenario_ref)
+    vehicle = scenario.load_vehicle(vehicle_ref)
+    if bag is not None and bag.exists() and not overwrite:
+        raise ScenarioError(f'{bag}: bag directory exists; choose another --bag or --overwrite')
+    if bag is not None:
+        prepare_bag_parent(bag)
+    log_dir = log_dir_for(scenario.name, bag)
+    params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
+    chassis = {
+        'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
+        'use_player': True, 'timeout': float(timeout),
+        'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,
+        'initial_r': scenario.initial_r, 'report_progress': True,
+        'recorder_window': RECORDER_WINDOW if bag is not None else 0,
+    }  # fmt: skip
+    recorder = None
+    if bag is not None:
+        recorder = {'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {})}
+    nodes = graph_nodes(params, chassis, str(Path(scenario.source).resolve()), recorder=recorder)
+    env = ros_environment(network)
+    bar = Progress(scenario.duration, progress)
+    start = time.monotonic()
+    with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
+        graph.start()
+        try:
+            graph.wait(
+                'chassis',
+                on_tick=lambda: bar.update(sim_progress(log_dir / 'chassis.stdout')),
+                stop=signals,
+            )
+        finally:
+            bar.done()
+        wall = time.monotonic() - start
+        codes = graph.stop()
+        if signals():
+            # Stopped early: what the nodes reported on the way out is secondary.
+            for problem in teardown_problems(graph, codes, raise_recorder=False):
+                print(f'warning: {problem}', file=sys.stderr)
+            raise Interrupted(signals.signum, log_dir)
+        teardown = teardown_problems(graph, codes)
+        steps, loop = loop_summary(log_dir / 'chassis.stdout')
+    return GraphRun(scenario.duration, wall, loop, steps, teardown, log_dir)
+
+
+def teardown_problems(
+    graph: Graph, codes: dict[str, int | None], raise_recorder: bool = True
+) -> tuple[str, ...]:
+    """What went wrong stopping the nodes after the chassis finished a run.
+
+    The recorder failing then is a LaunchError (its bag may be incomplete) unless not
+    ``raise_recorder``; a tyre or the player failing is only reported, as the run's results are
+    complete.
+    """
+    problems = []
+    for name, code in codes.items():
+        if code in (0, None) or name == 'chassis':
+            continue
+        if name == 'recorder' and raise_recorder:
+            raise graph.failure(name, code)
+        problems.append(f'{graph.failure(name, code)} (after the run was complete)')
+    return tuple(problems)
