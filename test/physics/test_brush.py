@@ -160,6 +160,13 @@ def test_no_load_means_no_force(tyre: BrushTyre, fz: float, omega: float) -> Non
     assert math.isfinite(f.kappa) and math.isfinite(f.alpha)
 
 
+@pytest.mark.parametrize('mu', [0.3, 1.2])
+def test_a_load_whose_friction_limit_underflows_gives_no_force(mu: float) -> None:
+    # 0.3 * 5e-324 rounds to 0: mu F_z is then no divisor (it was, a ZeroDivisionError).
+    f = BrushTyre(BrushParams(mu=mu)).evaluate(20.0, 0.5, 5e-324, 60.0)
+    assert (f.fx, f.fy, f.mz, f.dfx_domega) == (0.0, 0.0, 0.0, 0.0)
+
+
 @pytest.mark.parametrize('vsy', [0.0, 0.3, -2.0])
 def test_standstill_is_finite(tyre: BrushTyre, vsy: float) -> None:
     f = tyre.evaluate(0.0, vsy, 4000.0, 0.0)

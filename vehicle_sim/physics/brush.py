@@ -79,7 +79,8 @@ class BrushTyre:
         vsx = vx - vr
         alpha = math.atan2(-vsy, vx)
         kappa = -vsx / max(abs(vx), v_eps)
-        if not fz > 0.0:
+        mu_fz = self._mu * fz
+        if not mu_fz > 0.0:  # off the ground, or a load so small that mu F_z underflows to 0
             return TyreForces(0.0, 0.0, 0.0, kappa, alpha, 0.0)
 
         abs_vr = abs(vr)
@@ -90,7 +91,6 @@ class BrushTyre:
         s = math.hypot(sx, sy)
         rho = min(fz / self._c_z, radius)
         a2 = rho * (2.0 * radius - rho)
-        mu_fz = self._mu * fz
         theta = 2.0 * self._c_p * a2 / (3.0 * mu_fz)
         lam = theta * s
         if lam < 1.0:
