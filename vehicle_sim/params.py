@@ -21,34 +21,50 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from types import MappingProxyType
+from typing import Any, Literal
 
 from .errors import ParameterError
-from .physics.brush import BrushParams, BrushTyre
 from .physics.chassis import ChassisParams
-from .physics.linear_tyre import LinearTyre, LinearTyreParams
-from .physics.magic_formula import MagicFormulaParams, MagicFormulaTyre
 from .physics.step import VehicleModel
+from .physics.tyre_models import TYRE_MODELS
 from .physics.wheel import Axle
 from .yaml_file import read_yaml
 
-TYRE_MODELS = ('brush', 'magic_formula', 'linear')
 EXTENDS = 'extends'  # params-file key: the preset a vehicle file extends
 _OWNER = re.compile(r"^[A-Za-z_]\w*(?:\('[^']*'\))?\.(\w+) = ")
+# Field metadata key: the field is a mapping of named parameter blocks, each a dataclass whose
+# parameters are named ``<prefix><block name>.<field>`` (the field's own name is left out).
+BLOCKS = 'vehicle_sim.blocks'
+
+TyreModelName = str
+"""A key of :data:`TYRE_MODELS`. Not a Literal: the set is open by design (one registration
+line adds a model), and the registry is its one definition."""
+
+
+def _tyre_blocks() -> Mapping[str, Any]:
+    """Default parameter block of every registered tyre model, by model name."""
+    for name in TYRE_MODELS:
+        if hasattr(AxleParams, name) or name == 'blocks':
+            raise ValueError(f'tyre model name {name!r} is taken by AxleParams.{name}')
+    return MappingProxyType({name: spec.params() for name, spec in TYRE_MODELS.items()})
 
 
 @dataclass(frozen=True)
 class AxleParams:
-    """One axle's tyre choice and wheel-spin parameters; only the chosen model's block is used."""
+    """One axle's tyre choice and wheel-spin parameters; only the chosen model's block is used.
 
-    model: str = 'brush'
+    ``blocks`` holds one parameter block per registered tyre model
+    (:mod:`vehicle_sim.physics.tyre_models`), the parameters ``<axle>.<model>.<field>``;
+    ``axle.brush`` reads the block of model ``brush``.
+    """
+
+    model: TyreModelName = 'brush'
     tyres: int = 1  # tyres on the axle: 1 (single track) or 2 (lateral load transfer)
     inertia: float = 2.0  # polar moment of inertia of one wheel I_p [kg m^2]
     rolling_resistance_offset: float = 0.0  # e [m]: resisting torque F_z e
-    brush: BrushParams = field(default_factory=BrushParams)
-    magic_formula: MagicFormulaParams = field(default_factory=MagicFormulaParams)
-    linear: LinearTyreParams = field(
-        default_factory=lambda: LinearTyreParams(c_alpha=100000.0, c_kappa=200000.0)
+    blocks: Mapping[str, Any] = field(
+        default_factory=_tyre_blocks, hash=False, metadata={BLOCKS: True}
     )
 
     def __post_init__(self) -> None:
@@ -56,6 +72,14 @@ class AxleParams:
             raise ParameterError(
                 f'tyre.model = {self.model!r}: must be one of {", ".join(TYRE_MODELS)}'
             )
+        spec = TYRE_MODELS[self.model]
+        if not isinstance(self.blocks.get(self.model), spec.params):
+            raise ParameterError(
+                f'tyre.{self.model} = {self.blocks.get(self.model)!r}: must be a '
+                f'{spec.params.__name__}'
+            )
+        if not isinstance(self.blocks, MappingProxyType):
+            object.__setattr__(self, 'blocks', MappingProxyType(dict(self.blocks)))
         if self.tyres not in (1, 2):
             raise ParameterError(f'tyre.tyres = {self.tyres!r}: must be 1 or 2')
         if not (math.isfinite(self.inertia) and self.inertia > 0.0):
@@ -64,14 +88,26 @@ class AxleParams:
         if not (math.isfinite(e) and 0.0 <= e < 0.1):
             raise ParameterError(f'tyre.rolling_resistance_offset = {e!r}: must be in [0, 0.1) m')
 
+    def __getattr__(self, name: str) -> Any:
+        # Only called for what is not an attribute: a block by its model's name.
+        blocks = self.__dict__.get('blocks', {})
+        if name in blocks:
+            return blocks[name]
+        raise AttributeError(f'{type(self).__name__!r} object has no attribute {name!r}')
+
+    @property
+    def tyre_params(self) -> Any:
+        """The parameter block of the chosen model."""
+        return self.blocks[self.model]
+
+    @property
+    def peak_friction(self) -> float | None:
+        """Peak |F| / Fz [-] of the chosen model; None when it has no friction limit."""
+        return TYRE_MODELS[self.model].friction(self.tyre_params)
+
     def build(self) -> Axle:
-        """The axle object with its tyre model."""
-        if self.model == 'brush':
-            tyre: Any = BrushTyre(self.brush)
-        elif self.model == 'magic_formula':
-            tyre = MagicFormulaTyre(self.magic_formula)
-        else:
-            tyre = LinearTyre(self.linear)
+        """The axle object with its tyre model (resolved here, once, not per step)."""
+        tyre = TYRE_MODELS[self.model].build(self.tyre_params)
         return Axle(tyre, self.tyres, self.inertia, self.rolling_resistance_offset)
 
 
@@ -99,10 +135,20 @@ def param_specs(obj: Any = None, prefix: str = '') -> Iterator[ParamSpec]:
     for f in dataclasses.fields(obj):
         name = f'{prefix}{f.name}'
         value = getattr(obj, f.name)
-        if dataclasses.is_dataclass(value):
+        if f.metadata.get(BLOCKS):
+            for key, block in value.items():
+                yield from param_specs(block, f'{prefix}{key}.')
+        elif dataclasses.is_dataclass(value):
             yield from param_specs(value, f'{name}.')
         else:
-            yield ParamSpec(name, value, hints[f.name])
+            yield ParamSpec(name, value, _leaf_type(hints[f.name]))
+
+
+def _leaf_type(hint: Any) -> type:
+    """The type a parameter's value has: a Literal's values' type (str for the model names)."""
+    if typing.get_origin(hint) is Literal:
+        return type(typing.get_args(hint)[0])
+    return hint
 
 
 def _coerce(value: Any, kind: type, name: str, source: str) -> Any:
@@ -135,10 +181,15 @@ def _build(default: Any, flat: Mapping[str, Any], prefix: str, source: str) -> A
     for f in dataclasses.fields(default):
         name = f'{prefix}{f.name}'
         value = getattr(default, f.name)
-        if dataclasses.is_dataclass(value):
+        if f.metadata.get(BLOCKS):
+            kwargs[f.name] = MappingProxyType({
+                key: _build(block, flat, f'{prefix}{key}.', source)
+                for key, block in value.items()
+            })  # fmt: skip
+        elif dataclasses.is_dataclass(value):
             kwargs[f.name] = _build(value, flat, f'{name}.', source)
         elif name in flat:
-            kwargs[f.name] = _coerce(flat[name], hints[f.name], name, source)
+            kwargs[f.name] = _coerce(flat[name], _leaf_type(hints[f.name]), name, source)
     try:
         return dataclasses.replace(default, **kwargs)
     except ParameterError as err:

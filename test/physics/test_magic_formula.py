@@ -19,7 +19,6 @@ from vehicle_sim.physics.magic_formula import (
     mf_curve_slope,
     mf_stiffness_factor,
     normalised_fx,
-    practical_slip,
 )
 
 FZ = 4000.0
@@ -73,21 +72,6 @@ def test_curve_is_odd() -> None:
     s = np.linspace(-1.0, 1.0, 41)
     y = normalised_fx(s, 1.0, 1.45, -4.0)
     np.testing.assert_allclose(y, -y[::-1], atol=1e-15)
-
-
-@pytest.mark.parametrize(
-    ('vx', 'omega_r', 'kappa'),
-    [
-        (20.0, 22.0, 2.0 / 22.0),  # traction: (wR - v)/|wR|
-        (20.0, 18.0, -2.0 / 20.0),  # braking: (wR - v)/|v|
-        (0.0, 0.0, 0.0),
-        (0.0, 1.0, 1.0),  # spinning at standstill
-        (0.05, 0.0, -0.5),  # v_eps = 0.1 floor
-        (-10.0, -11.0, -1.0 / 11.0),  # reversing, driving backwards
-    ],
-)
-def test_practical_slip(vx: float, omega_r: float, kappa: float) -> None:
-    assert practical_slip(vx, omega_r, 0.1)[0] == pytest.approx(kappa, rel=1e-12, abs=1e-15)
 
 
 @pytest.mark.parametrize('kappa', [-0.6, -0.2, -0.05, 0.05, 0.2, 0.6])

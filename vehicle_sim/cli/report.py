@@ -86,16 +86,11 @@ def select_cases(only: str | None, cases: str | None) -> tuple[list[str], list[s
 
 
 def _axle_mu(axle: AxleParams) -> float | None:
-    if axle.model == 'brush':
-        return axle.brush.mu
-    if axle.model == 'magic_formula':
-        return axle.magic_formula.surface.d
-    return axle.linear.mu or None  # 0 = unsaturated linear tyre: no friction limit
+    return axle.peak_friction  # the tyre model's, from its registry entry; None: no limit
 
 
 def _axle_radius(axle: AxleParams) -> float:
-    block = {'brush': axle.brush, 'magic_formula': axle.magic_formula, 'linear': axle.linear}
-    return float(block[axle.model].radius)
+    return float(axle.tyre_params.radius)
 
 
 def case_info(scenario: Scenario) -> report.CaseInfo:

@@ -13,6 +13,7 @@ Run: ``ros2 run vehicle_sim tyre --ros-args -p wheel:=front -p model:=brush``
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.node import Node
@@ -29,14 +30,15 @@ from .ros_params import check, declare, declare_vehicle
 
 NODE_PARAMS = {
     'wheel': ('front', 'which axle this node simulates: front or rear'),
-    'model': ('', 'tyre model override: brush, magic_formula or linear ("" = preset)'),
+    'model': ('', f'tyre model override: one of {", ".join(TYRE_MODELS)} ("" = preset)'),
     'run_id': messages.RUN_ID_PARAM,
 }
 
 
 class TyreNode(Node):
-    def __init__(self) -> None:
-        super().__init__('tyre')
+    def __init__(self, **node_options: Any) -> None:
+        """``node_options`` go to rclpy's Node (a test's ``context``, ``parameter_overrides``)."""
+        super().__init__('tyre', **node_options)
         values = declare(self, NODE_PARAMS)
         wheel, model = values['wheel'], values['model']
         check('wheel', wheel, wheel in topics.WHEELS, 'front or rear')

@@ -28,20 +28,21 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Literal, NamedTuple, get_args
 
 from ..errors import ParameterError
 from .tyre_types import TyreForces, new_tuple
 from .wheel import AxleInput
 
-CHASSIS_MODELS = ('single_track', 'linear')
+ChassisModel = Literal['single_track', 'linear']
+CHASSIS_MODELS: tuple[str, ...] = get_args(ChassisModel)
 
 
 @dataclass(frozen=True)
 class ChassisParams:
     """Chassis parameters (exercise 4 car as defaults)."""
 
-    model: str = 'single_track'
+    model: ChassisModel = 'single_track'
     mass: float = 1500.0  # m [kg]
     izz: float = 2700.0  # yaw moment of inertia [kg m^2]
     a: float = 1.5  # CG to front axle [m]

@@ -19,7 +19,7 @@ import numpy.typing as npt
 from scipy.linalg import expm
 
 from vehicle_sim.errors import ParameterError
-from vehicle_sim.physics.magic_formula import check_range
+from vehicle_sim.physics.checks import check_range
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """Linear tyre: forces proportional to slip, optionally saturated at mu * Fz.
 
 fy = C_alpha * alpha, fx = C_kappa * kappa, with kappa the same practical slip as the Magic
-Formula tyre (:func:`~vehicle_sim.physics.magic_formula.practical_slip`) and alpha the force
+Formula tyre (:func:`~vehicle_sim.physics.slip.practical_slip`) and alpha the force
 slip angle atan2(-Vsy, |Vx|). Axes: ISO 8855 wheel frame (x along the wheel heading, y left).
 """
 
@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from vehicle_sim.physics.magic_formula import check_range, slip_state
+from vehicle_sim.physics.checks import check_range
+from vehicle_sim.physics.slip import slip_state
 from vehicle_sim.physics.tyre_types import TyreForces
 
 
@@ -25,8 +26,8 @@ class LinearTyreParams:
     of the slip denominator, in (0, 10].
     """
 
-    c_alpha: float
-    c_kappa: float
+    c_alpha: float = 100000.0
+    c_kappa: float = 200000.0
     radius: float = 0.3
     mu: float = 0.0
     trail: float = 0.0

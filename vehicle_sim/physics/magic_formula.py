@@ -20,41 +20,20 @@ Axes: ISO 8855 wheel frame (x along the wheel heading, y left, z up), SI units.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
 from vehicle_sim.errors import ParameterError
+from vehicle_sim.physics.checks import check_range
+from vehicle_sim.physics.slip import slip_state
 from vehicle_sim.physics.tyre_types import TyreForces
 
 K_DEFAULT = 3.0 * math.pi / 180.0
 """Document 002's K [rad]: B C D = 100 atan(K) is the zero-slip slope of Fx/Fz per unit slip."""
 
-V_LIMIT = 1.0e6
-"""[m/s] Speeds (vx, vsy, omega*radius) are clamped to +-V_LIMIT so no input can overflow."""
-
-FZ_LIMIT = 1.0e9
-"""[N] Normal loads are clamped to FZ_LIMIT for the same reason (far above any real tyre)."""
-
 _S_SMALL = 1.0e-9
-
-
-def check_range(
-    owner: str, name: str, value: float, low: float, high: float, *, low_open: bool = False
-) -> None:
-    """Raise ParameterError naming ``owner.name``, its value and the allowed range."""
-    bracket = '(' if low_open else '['
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(
-            f'{owner}.{name} = {value!r} is not a number; allowed {bracket}{low}, {high}]'
-        )
-    ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
-    if not ok:
-        raise ParameterError(
-            f'{owner}.{name} = {value!r} is out of range; allowed {bracket}{low}, {high}]'
-        )
 
 
 def mf_stiffness_factor(d: float, c: float, k: float = K_DEFAULT) -> float:
@@ -172,66 +151,13 @@ class MagicFormulaParams:
         check_range(owner, 'trail', self.trail, 0.0, 1.0)
 
 
-def practical_slip(vx: float, omega_r: float, v_eps: float) -> tuple[float, float]:
-    """Longitudinal slip kappa [-] and d(kappa)/d(omega_r) [s/m].
-
-    kappa = (Vr - Vx) / max(|Vr|, |Vx|, v_eps) with Vr = omega * radius: document 002's
-    (w R - v) / |w R| in traction, the usual (w R - v) / |v| in braking; v_eps keeps it finite
-    at standstill. |kappa| <= 1 when Vr and Vx share a sign, <= 2 otherwise. At the kinks of
-    the max() the one-sided derivative of the branch selected below is returned.
-    """
-    den = max(abs(omega_r), abs(vx), v_eps)
-    kappa = omega_r / den - vx / den
-    if abs(omega_r) >= abs(vx) and abs(omega_r) >= v_eps:
-        dkappa = vx * math.copysign(1.0, omega_r) / (omega_r * omega_r)
-    else:
-        dkappa = 1.0 / den
-    return kappa, dkappa
-
-
-def force_slip_angle(vx: float, vsy: float) -> float:
-    """Slip angle [rad] used for the force, atan2(-Vsy, |Vx|), in [-pi/2, pi/2].
-
-    Equals the reported alpha = atan2(-Vsy, Vx) when rolling forward; when reversing it keeps the
-    side force opposing the lateral sliding instead of reading alpha near +-pi.
-    """
-    return math.atan2(-vsy, abs(vx))
-
-
-def clamp_inputs(
-    vx: float, vsy: float, fz: float, omega: float, radius: float
-) -> tuple[float, float, float, float]:
-    """Clamp vx, vsy, omega*radius to +-V_LIMIT and fz to FZ_LIMIT; returns vx, vsy, fz, Vr."""
-    omega_max = V_LIMIT / radius
-    omega_r = max(-omega_max, min(omega_max, omega)) * radius
-    return (
-        max(-V_LIMIT, min(V_LIMIT, vx)),
-        max(-V_LIMIT, min(V_LIMIT, vsy)),
-        min(FZ_LIMIT, fz),
-        omega_r,
-    )
-
-
-def slip_state(
-    vx: float, vsy: float, fz: float, omega: float, radius: float, v_eps: float
-) -> tuple[float, float, float, float, float]:
-    """Clamp the inputs and compute both slips from wheel-frame velocity and wheel speed.
-
-    Returns (fz clamped [N], kappa [-], d kappa / d V_r [s/m], alpha reported = atan2(-Vsy, Vx)
-    [rad], alpha for the force = atan2(-Vsy, |Vx|) [rad]), shared by the Magic Formula and the
-    linear tyre (a plain tuple: both unpack it at once, on the hot path).
-    """
-    vx, vsy, fz, omega_r = clamp_inputs(vx, vsy, fz, omega, radius)
-    kappa, dkappa_dvr = practical_slip(vx, omega_r, v_eps)
-    return fz, kappa, dkappa_dvr, math.atan2(-vsy, vx), force_slip_angle(vx, vsy)
-
-
 class MagicFormulaTyre:
     """Magic Formula tyre (:class:`~vehicle_sim.physics.tyre_types.TyreModel`).
 
     Combined slip (similarity rule on the resultant slip): with kappa [-] and alpha [rad]
-    (alpha from :func:`force_slip_angle`), the resultant slip is s = sqrt(kappa^2 + alpha^2);
-    both pure curves are evaluated at s and the force is split along the slip direction::
+    (alpha from :func:`~vehicle_sim.physics.slip.force_slip_angle`), the resultant slip is
+    s = sqrt(kappa^2 + alpha^2); both pure curves are evaluated at s and the force is split
+    along the slip direction::
 
         fx = Fz * fx0(s) * kappa / s,   fy = Fz * fy0(s) * alpha / s
 
