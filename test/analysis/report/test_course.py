@@ -5,10 +5,10 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
+from physics.constant_tyre import NAME, constant_model  # noqa: F401
 
 from scenario_player.scenario import load_scenario
 from vehicle_sim.analysis.report import course
-from vehicle_sim.errors import ParameterError
 
 
 def test_only_filters_default_lists() -> None:
@@ -24,13 +24,16 @@ def test_case_info_is_the_ex4_cars_preset() -> None:
     assert info.brake_bias_front == 0.75
 
 
-def test_unknown_tyre_model_is_a_parameter_error(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.usefixtures('constant_model')
+def test_case_info_takes_friction_and_radius_from_any_registered_model(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A newly registered tyre model needs no edit here: the registry gives radius and mu."""
     scenario = load_scenario('ex4_braking')
     vehicle = scenario.load_vehicle()
-    # A model a newer params.py may accept but the report does not know.
-    axle = dataclasses.replace(vehicle.front_tyre)
-    object.__setattr__(axle, 'model', 'pacejka_2002')
-    odd = dataclasses.replace(vehicle, front_tyre=axle)
+    axle = dataclasses.replace(vehicle.front_tyre, model=NAME)
+    odd = dataclasses.replace(vehicle, front_tyre=axle, rear_tyre=axle)
     monkeypatch.setattr(type(scenario), 'load_vehicle', lambda self, ref=None: odd)
-    with pytest.raises(ParameterError, match=r"front_tyre.model = 'pacejka_2002': the report"):
-        course.case_info(scenario)
+    info = course.case_info(scenario)
+    # ConstantParams: radius 0.3 m, no friction limit (unsaturated).
+    assert (info.radius_front, info.radius_rear, info.mu) == (0.3, 0.3, None)

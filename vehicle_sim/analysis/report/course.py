@@ -7,7 +7,6 @@ import datetime
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
 from scenario_player.scenario import Scenario, load_scenario, scenario_names
 from vehicle_sim import runner, studies
@@ -15,9 +14,8 @@ from vehicle_sim.analysis import metrics, plots
 from vehicle_sim.analysis.report import drag, exercise, handling, page
 from vehicle_sim.analysis.report.case import GROUPS, CaseInfo, CaseResult, group_of
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
-from vehicle_sim.errors import ParameterError, ScenarioError
+from vehicle_sim.errors import ScenarioError
 from vehicle_sim.graph_run import run_graph
-from vehicle_sim.params import AxleParams
 
 ENGINES = ('graph', 'inprocess')
 CASES: dict[str, tuple[str, ...]] = {
@@ -58,43 +56,19 @@ def select_cases(only: str | None, cases: str | None) -> tuple[list[str], list[s
     return [n for n in wanted if n in shipped], [n for n in wanted if n not in shipped]
 
 
-def _tyre_block(axle: AxleParams, who: str) -> Any:
-    """The parameter block of the axle's tyre model; ParameterError for a model the report does
-    not know (its friction and radius would be guesses)."""
-    blocks = {'brush': axle.brush, 'magic_formula': axle.magic_formula, 'linear': axle.linear}
-    if axle.model not in blocks:
-        raise ParameterError(
-            f'{who}.model = {axle.model!r}: the report knows the tyre models {", ".join(blocks)}'
-        )
-    return blocks[axle.model]
-
-
-def _axle_mu(axle: AxleParams, who: str) -> float | None:
-    block = _tyre_block(axle, who)
-    if axle.model == 'magic_formula':
-        return float(block.surface.d)
-    if axle.model == 'linear':
-        return block.mu or None  # 0 = unsaturated linear tyre: no friction limit
-    return float(block.mu)
-
-
-def _axle_radius(axle: AxleParams, who: str) -> float:
-    return float(_tyre_block(axle, who).radius)
-
-
 def case_info(scenario: Scenario) -> CaseInfo:
     """Wheelbase, friction, radii and brake bias of the scenario's own vehicle."""
     vehicle = scenario.load_vehicle()
     front, rear = vehicle.front_tyre, vehicle.rear_tyre
-    mu_f, mu_r = _axle_mu(front, 'front_tyre'), _axle_mu(rear, 'rear_tyre')
+    mu_f, mu_r = front.peak_friction, rear.peak_friction
     return CaseInfo(
         name=scenario.name,
         description=scenario.description,
         wheelbase=vehicle.chassis.a + vehicle.chassis.b,
         # One mu for the saturation test; with differing axles fall back to the force peak.
         mu=mu_f if mu_f == mu_r else None,
-        radius_front=_axle_radius(front, 'front_tyre'),
-        radius_rear=_axle_radius(rear, 'rear_tyre'),
+        radius_front=float(front.tyre_params.radius),
+        radius_rear=float(rear.tyre_params.radius),
         brake_bias_front=vehicle.chassis.brake_bias_front,
     )
 
