@@ -43,7 +43,8 @@ def generate_launch_description() -> LaunchDescription:
         Node(
             package='vehicle_sim', executable='recorder', name='recorder',
             parameters=[{'use_sim_time': True, 'output': bag, 'expect_per_step_topics': True,
-                         'commands_from_chassis': True, 'run_id': run_id}],
+                         'commands_from_chassis': True, 'run_id': run_id,
+                         'scenario': scenario, 'vehicle': vehicle}],
             condition=IfCondition(recording),
         ),
         Node(

@@ -12,6 +12,7 @@ import numpy as np
 
 from scenario_player.scenario import Scenario, load_scenario
 
+from .bag.run_info import RunInfo
 from .errors import SimulationError
 from .params import VehicleParams
 from .physics.step import (
@@ -46,7 +47,9 @@ class SimResult:
         return {name: self.data[:, i] for i, name in enumerate(COLUMNS)}
 
     def to_csv(self, path: str | Path) -> None:
+        """The rows as CSV and, beside it, the run's scenario and vehicle (run_info sidecar)."""
         write_csv(path, self.data)
+        RunInfo.of(self.scenario, self.vehicle).write_sidecar(path)
 
 
 class DivergedRun(SimulationError):

@@ -12,6 +12,8 @@ from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.cli import analyse
 from vehicle_sim.cli.main import main
 
+from .conftest import SPEED, STEER_RAD, WHEELBASE_M, RecordedRun
+
 N_FIGURES = len(plots.FIGURES) + 2  # time figures + body side slip + path
 EXERCISE_FIGURES = ('slip_angle', 'longitudinal_slip', 'acceleration', 'yaw_rate')
 
@@ -114,3 +116,46 @@ def test_bad_wheelbase_or_mu_is_refused(
     err = capsys.readouterr().err
     assert err == f'error: {option} must be {allowed}, got {float(value)}\n'
     assert not out.exists()  # refused before any work
+
+
+def metric(text: str, name: str) -> str:
+    (line,) = [line for line in text.splitlines() if line.startswith(f'{name} ')]
+    return line.split()[1]
+
+
+def test_analyse_takes_the_recorded_vehicle(
+    handling_v2_run: RecordedRun, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """handling_vehicle2's L = 2.2 m, not the 3.0 m default: the neutral-steer yaw rate is
+    u delta / L with the scenario's u and delta."""
+    assert handling_v2_run.code == 0, handling_v2_run.err
+    assert analyse.main(parse(str(handling_v2_run.bag), '--out', str(tmp_path / 'a'))) == 0
+    out = capsys.readouterr().out
+    assert 'note: L = 2.2 m, mu = 1 from the recorded vehicle' in out
+    neutral = float(metric(out, 'yaw_rate_neutral'))
+    assert neutral == pytest.approx(SPEED * STEER_RAD / WHEELBASE_M, rel=1e-5)
+    assert (
+        analyse.main(
+            parse(str(handling_v2_run.bag), '--out', str(tmp_path / 'a'), '--wheelbase', '3.5')
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert float(metric(out, 'yaw_rate_neutral')) == pytest.approx(SPEED * STEER_RAD / 3.5, 1e-5)
+
+
+def test_an_old_bag_without_run_info_analyses_with_the_flags(
+    bag: Path, run: TimeSeries, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The synthetic bag records no vehicle: the flags give it; without them the default
+    wheelbase is used and said so."""
+    argv = [str(bag), '--out', str(tmp_path / 'a')]
+    assert analyse.main(parse(*argv, '--wheelbase', '2.5', '--mu', '1.0')) == 0
+    out = capsys.readouterr().out
+    assert 'note:' not in out
+    speed, steer = float(run['u'][-1]), float(run['steering_angle'][-1])
+    assert float(metric(out, 'yaw_rate_neutral')) == pytest.approx(speed * steer / 2.5, 1e-5)
+    assert analyse.main(parse(*argv)) == 0
+    out = capsys.readouterr().out
+    assert 'note: the run records no vehicle: wheelbase L = 3 m (the default)' in out
+    assert float(metric(out, 'yaw_rate_neutral')) == pytest.approx(speed * steer / 3.0, 1e-5)

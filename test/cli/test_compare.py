@@ -11,7 +11,10 @@ import pytest
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, synthetic
 from vehicle_sim.bag.reader import MAGIC
 from vehicle_sim.cli import compare
+from vehicle_sim.cli.main import main
 from vehicle_sim.runner import simulate, write_csv
+
+from .conftest import RecordedRun
 
 
 def parse(*argv: str) -> argparse.Namespace:
@@ -204,4 +207,43 @@ def test_runs_with_shifted_stamps_are_interpolated_and_say_so(
         'B 0.0005 .. 3.0005 s (3001 samples); compared over 0.0005 .. 2.9995 s',
         'note: the time stamps of A and B do not coincide: both interpolated at 1 ms '
         '(the differences include interpolation error)',
+    ]
+
+
+def test_runs_of_other_vehicles_or_scenarios_are_named_above_the_table(
+    no_figures: None,
+    handling_v2_run: RecordedRun,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """The recorded bag against simulate's CSVs (their sidecars): of the same run, of the same
+    scenario with another vehicle, of another scenario."""
+    assert handling_v2_run.code == 0, handling_v2_run.err
+    scenario = str(handling_v2_run.scenario)
+    csvs = {
+        'same': ['simulate', scenario],
+        'v1': ['simulate', scenario, '--vehicle', 'handling_vehicle1'],
+        'braking': ['simulate', 'ex4_braking'],
+    }
+    for name, argv in csvs.items():
+        assert main([*argv, '--csv', str(tmp_path / f'{name}.csv')]) == 0
+    capsys.readouterr()
+
+    def compared(name: str) -> list[str]:
+        argv = [str(handling_v2_run.bag), str(tmp_path / f'{name}.csv')]
+        assert compare.main(parse(*argv, '--out', str(tmp_path / 'c'))) == 0
+        return notes(capsys.readouterr().out)
+
+    same = compared('same')
+    assert not [n for n in same if 'scenario' in n or 'vehicle' in n], same
+    v1 = compared('v1')
+    assert v1[0].startswith(
+        'note: the runs differ in vehicle: chassis.mass (A 1150.0, B 2000.0), '
+        'chassis.izz (A 1200.0, B 3650.0), chassis.a (A 1.05, B 1.35)'
+    ), v1
+    assert compared('braking')[:2] == [
+        'note: the runs differ in scenario: A v2_step, B ex4_braking',
+        'note: the runs differ in vehicle: chassis.mass (A 1150.0, B 1500.0), chassis.izz (A '
+        '1200.0, B 2700.0), chassis.a (A 1.05, B 1.5), chassis.b (A 1.15, B 1.5), ... (16 '
+        'parameters)',
     ]

@@ -82,7 +82,7 @@ def test_graph_report_from_bag(
     assert images and all((out / src).is_file() for src in images)
     assert '[1/1] ex4_step_steer_small' in capsys.readouterr().err
     # The graph runs the same step function: the recorded yaw rate is the in-process one.
-    _, inprocess = report.run_case('ex4_step_steer_small', 'inprocess', out)
+    _, inprocess, _ = report.run_case('ex4_step_steer_small', 'inprocess', out)
     recorded = TimeSeries.from_bag(bag).resample()
     assert recorded.n_samples == inprocess.n_samples
     np.testing.assert_allclose(recorded['r'], inprocess['r'], rtol=0, atol=1e-12)

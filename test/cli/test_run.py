@@ -9,9 +9,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+import yaml
+from mcap.reader import make_reader
 from nodes.graph_helpers import fresh_domain_id
+from rosbags.rosbag2 import Reader
 
+from vehicle_sim.bag import run_info
 from vehicle_sim.cli.main import main
+from vehicle_sim.params import load_vehicle, param_specs
+
+from .conftest import WHEELBASE_M, RecordedRun
 
 
 @dataclass(frozen=True)
@@ -82,3 +89,23 @@ def test_unknown_scenario_fails(
     assert code == 1
     assert re.search(r"^error: scenario 'no_such_scenario' not found", err, re.M), err
     assert out == '' and not (tmp_path / 'b').exists()
+
+
+def test_the_bag_records_scenario_and_vehicle(handling_v2_run: RecordedRun) -> None:
+    """In metadata.yaml's custom_data (as rosbags reads it) and in the MCAP metadata record of
+    its file (as the mcap library reads it): the scenario file and every vehicle parameter."""
+    assert handling_v2_run.code == 0, handling_v2_run.err
+    vehicle = {s.name: s.default for s in param_specs(load_vehicle('handling_vehicle2'))}
+    expected = {
+        run_info.SCENARIO_KEY: 'v2_step',
+        run_info.SCENARIO_FILE_KEY: handling_v2_run.scenario.read_text(),
+    }
+    with Reader(handling_v2_run.bag) as reader:
+        custom = reader.storage.metadata.custom  # what rosbags parsed from metadata.yaml
+    (mcap_file,) = handling_v2_run.bag.glob('*.mcap')
+    with mcap_file.open('rb') as stream:
+        records = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
+    for stored in (custom, records[run_info.RECORD]):
+        assert {k: stored[k] for k in expected} == expected
+        assert yaml.safe_load(stored[run_info.VEHICLE_KEY]) == vehicle
+    assert vehicle['chassis.a'] + vehicle['chassis.b'] == pytest.approx(WHEELBASE_M)

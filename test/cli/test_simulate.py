@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 import yaml
 
-from scenario_player.scenario import resolve_scenario
+from scenario_player.scenario import load_scenario, resolve_scenario
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.cli.main import build_parser, main
+from vehicle_sim.params import param_specs
 from vehicle_sim.runner import BYTES_PER_STEP
 
 DIVERGE_STEP = 1034  # izz = 1e-6 kg m^2: the yaw equation explodes soon after the 1 s steer step
@@ -103,3 +104,18 @@ def test_unwritable_csv_is_refused_before_the_run(
     assert captured.err.startswith(f'error: --csv {csv}: ')
     assert reason in captured.err and 'Traceback' not in captured.err
     assert captured.out == ''  # refused before the run
+
+
+def test_the_csv_has_a_sidecar_with_scenario_and_vehicle(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    csv = tmp_path / 'run.csv'
+    assert main(['simulate', 'ex4_fwd_1000', '--csv', str(csv)]) == 0
+    sidecar = yaml.safe_load((tmp_path / 'run.run.yaml').read_text())
+    assert sidecar['scenario'] == 'ex4_fwd_1000'
+    assert sidecar['scenario_file'] == resolve_scenario('ex4_fwd_1000').read_text()
+    scenario = load_scenario('ex4_fwd_1000')
+    vehicle = scenario.load_vehicle()
+    assert sidecar['vehicle'] == {s.name: s.default for s in param_specs(vehicle)}
+    assert sidecar['vehicle']['chassis.drive_split_front'] == 1.0  # the scenario's override
+    assert TimeSeries.from_csv(csv).n_samples == scenario.steps + 1

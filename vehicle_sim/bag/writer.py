@@ -65,6 +65,9 @@ class BagWriter:
     :param chunk_size: write the current chunk once it holds this many bytes.
     :param flush_interval_s: write the chunk and flush the file at least this often, in
         message time and in wall time [s].
+    :param custom_data: metadata.yaml's ``custom_data`` (from the start on).
+    :param records: MCAP metadata records (name -> key-value strings) written at the start of
+        every file, before any message.
     """
 
     def __init__(
@@ -79,6 +82,7 @@ class BagWriter:
         chunk_size: int = 1024 * 1024,
         flush_interval_s: float = 1.0,
         custom_data: Mapping[str, str] | None = None,
+        records: Mapping[str, Mapping[str, str]] | None = None,
     ) -> None:
         if compression not in COMPRESSIONS:
             raise BagError(
@@ -115,6 +119,7 @@ class BagWriter:
         self._chunk_size = chunk_size
         self._flush_interval_ns = int(flush_interval_s * 1e9)
         self._info = metadata.BagInfo(custom_data=dict(custom_data) if custom_data else None)
+        self._records = {name: dict(data) for name, data in (records or {}).items()}
         self._topics: dict[str, _Topic] = {}
         self._schema_ids: dict[str, int] = {}  # per MCAP file
         self._stream: IO[bytes] | None = None
@@ -260,6 +265,8 @@ class BagWriter:
             enable_crcs=True,
         )
         self._mcap.start(profile=PROFILE, library=LIBRARY)
+        for record_name, data in self._records.items():
+            self._mcap.add_metadata(record_name, data)
         self._schema_ids = {}
         self._file = metadata.FileRecord(path=relative)
         self._info.files.append(self._file)

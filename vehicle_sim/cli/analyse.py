@@ -9,9 +9,9 @@ from pathlib import Path
 
 from vehicle_sim.analysis import metrics, plots
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, until_non_finite
+from vehicle_sim.bag import run_info
+from vehicle_sim.bag.run_info import DEFAULT_WHEELBASE_M
 from vehicle_sim.errors import VehicleSimError
-
-DEFAULT_WHEELBASE_M = 3.0  # the exercise vehicle
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -28,14 +28,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         '--csv', type=Path, default=None, help='also write the uniformly resampled series here'
     )
     parser.add_argument(
-        '--wheelbase', type=float, default=DEFAULT_WHEELBASE_M, metavar='L',
-        help=f'wheelbase L [m] of the neutral-steer reference, finite and > 0 '
-        f'(default {DEFAULT_WHEELBASE_M})',
+        '--wheelbase', type=float, default=None, metavar='L',
+        help='wheelbase L [m] of the neutral-steer reference, finite and > 0 (default: the '
+        f"recorded vehicle's a + b; a run without one: {DEFAULT_WHEELBASE_M})",
     )  # fmt: skip
     parser.add_argument(
         '--mu', type=float, default=None,
         help='friction coefficient for axle saturation (|F| near mu*Fz), finite and > 0; '
-        'default: detect slip beyond the force peak',
+        "default: the recorded vehicle's, else detect slip beyond the force peak",
     )  # fmt: skip
 
 
@@ -61,7 +61,7 @@ def default_out_dir(path: Path, suffix: str) -> Path:
 def main(args: argparse.Namespace) -> int:
     """Analyse one run; 0 on success, 1 (with an ``error:`` line on stderr) on a bad input."""
     try:
-        if not 0.0 < args.wheelbase < math.inf:
+        if args.wheelbase is not None and not 0.0 < args.wheelbase < math.inf:
             print(
                 f'error: --wheelbase must be a finite number > 0 m, got {args.wheelbase}',
                 file=sys.stderr,
@@ -71,15 +71,21 @@ def main(args: argparse.Namespace) -> int:
             print(f'error: --mu must be a finite number > 0, got {args.mu}', file=sys.stderr)
             return 1
         ts = load_run(args.bag).resample()
+        run = run_info.of_run(args.bag)
         out = args.out if args.out is not None else default_out_dir(args.bag, 'analysis')
         figures = plots.plot_all(ts, out)
         if args.csv is not None:
             ts.to_csv(args.csv)
-        result = metrics.compute(ts, wheelbase=args.wheelbase, mu=args.mu)
+            if run is not None:
+                run.write_sidecar(args.csv)
+        ref = run_info.reference(run, args.wheelbase, args.mu)
+        result = metrics.compute(ts, wheelbase=ref.wheelbase, mu=ref.mu)
     except VehicleSimError as err:
         print(f'error: {err}', file=sys.stderr)
         return 1
     print(f'{args.bag}: {ts.n_samples} samples, t = {ts.t[0]:g} .. {ts.t[-1]:g} s')
+    if ref.note:
+        print(f'note: {ref.note}')
     print(result.format_table())
     print(f'{len(figures)} figures in {out}')
     if args.csv is not None:

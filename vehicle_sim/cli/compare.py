@@ -11,6 +11,7 @@ import numpy as np
 
 from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.timeseries import UNITS, TimeSeries, yaw_through_quaternion
+from vehicle_sim.bag import run_info
 from vehicle_sim.cli.analyse import load_run
 from vehicle_sim.errors import BagError, VehicleSimError
 
@@ -126,8 +127,7 @@ def _span(ts: TimeSeries) -> str:
 
 def run_notes(run_a: TimeSeries, run_b: TimeSeries, base: TimeSeries) -> list[str]:
     """How the two runs differ in span and sampling and how they were put on one ``base``
-    (:func:`common_base`'s). Scenario and vehicle are not recorded in a bag or CSV yet, so
-    they cannot be compared."""
+    (:func:`common_base`'s); scenario and vehicle: :func:`run_info.differences`."""
     notes = []
     tol = STAMP_TOLERANCE_S
     ends = (run_a.t[0] - run_b.t[0], run_a.t[-1] - run_b.t[-1])
@@ -169,7 +169,8 @@ def main(args: argparse.Namespace) -> int:
             load_run(args.bag_a), load_run(args.bag_b), is_csv(args.bag_a), is_csv(args.bag_b)
         )
         a, b = common_base(run_a, run_b)
-        notes = run_notes(run_a, run_b, a) + notes
+        infos = run_info.of_run(args.bag_a), run_info.of_run(args.bag_b)
+        notes = run_info.differences(*infos) + run_notes(run_a, run_b, a) + notes
         out = args.out
         if out is None:
             out = args.bag_a.parent / f'compare_{args.bag_a.stem}_vs_{args.bag_b.stem}'

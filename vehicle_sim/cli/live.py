@@ -72,7 +72,9 @@ def main(args: argparse.Namespace) -> int:
         'initial_u': float(args.speed),
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
     }  # fmt: skip
-    recorder = recorder_parameters(bag, args) if bag is not None else None
+    recorder = None
+    if bag is not None:
+        recorder = {**recorder_parameters(bag, args), 'vehicle': str(params.resolve())}
     nodes = graph_nodes(params, chassis, None, recorder=recorder)
     print(
         f'live: ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]} '

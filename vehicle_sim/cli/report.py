@@ -23,9 +23,10 @@ from scenario_player.scenario import Scenario, load_scenario, scenario_names
 from vehicle_sim import runner, studies
 from vehicle_sim.analysis import plots, report
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
+from vehicle_sim.bag import run_info
 from vehicle_sim.cli.run import run_graph
-from vehicle_sim.errors import ScenarioError
-from vehicle_sim.params import AxleParams
+from vehicle_sim.errors import BagError, ScenarioError
+from vehicle_sim.params import AxleParams, VehicleParams
 
 ENGINES = ('graph', 'inprocess')
 DEFAULT_OUT = Path('out') / 'report'
@@ -85,45 +86,43 @@ def select_cases(only: str | None, cases: str | None) -> tuple[list[str], list[s
     return [n for n in wanted if n in shipped], [n for n in wanted if n not in shipped]
 
 
-def _axle_mu(axle: AxleParams) -> float | None:
-    if axle.model == 'brush':
-        return axle.brush.mu
-    if axle.model == 'magic_formula':
-        return axle.magic_formula.surface.d
-    return axle.linear.mu or None  # 0 = unsaturated linear tyre: no friction limit
-
-
 def _axle_radius(axle: AxleParams) -> float:
     block = {'brush': axle.brush, 'magic_formula': axle.magic_formula, 'linear': axle.linear}
     return float(block[axle.model].radius)
 
 
-def case_info(scenario: Scenario) -> report.CaseInfo:
-    """Wheelbase, friction and radii of the scenario's own vehicle."""
-    vehicle = scenario.load_vehicle()
-    mu_f, mu_r = _axle_mu(vehicle.front_tyre), _axle_mu(vehicle.rear_tyre)
+def case_info(scenario: Scenario, vehicle: VehicleParams | None = None) -> report.CaseInfo:
+    """Wheelbase, friction and radii of ``vehicle`` (default: the scenario's own)."""
+    if vehicle is None:
+        vehicle = scenario.load_vehicle()
     return report.CaseInfo(
         name=scenario.name,
         description=scenario.description,
-        wheelbase=vehicle.chassis.a + vehicle.chassis.b,
+        wheelbase=run_info.wheelbase(vehicle),
         # One mu for the saturation test; with differing axles fall back to the force peak.
-        mu=mu_f if mu_f == mu_r else None,
+        mu=run_info.friction(vehicle),
         radius_front=_axle_radius(vehicle.front_tyre),
         radius_rear=_axle_radius(vehicle.rear_tyre),
     )
 
 
-def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries]:
-    """Run one case with ``engine`` and return its series on a uniform time base."""
+def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries, VehicleParams]:
+    """Run one case with ``engine``: its series on a uniform time base and its vehicle (for the
+    graph: the one its bag recorded)."""
     scenario = load_scenario(name)
     if engine == 'inprocess':
         result = runner.run(scenario)
         ts = TimeSeries({c: result.column(c) for c in COLUMNS}, f'{scenario.name} (in-process)')
+        vehicle = result.vehicle
     else:
         bag = out / 'bags' / scenario.name
         run_graph(name, bag=bag, overwrite=True, progress=False)
         ts = TimeSeries.from_bag(bag)
-    return scenario, ts.resample()
+        stored = run_info.of_bag(bag)
+        vehicle = stored.params() if stored is not None else None
+        if vehicle is None:
+            raise BagError(f'{bag}: the recording holds no vehicle')
+    return scenario, ts.resample(), vehicle
 
 
 def main(args: argparse.Namespace) -> int:
@@ -139,9 +138,9 @@ def main(args: argparse.Namespace) -> int:
     results = []
     for index, name in enumerate(names, 1):
         t0 = time.monotonic()
-        scenario, ts = run_case(name, args.engine, out)
+        scenario, ts, vehicle = run_case(name, args.engine, out)
         figures = plots.plot_all(ts, out / scenario.name)
-        results.append(report.analyse_case(case_info(scenario), ts, figures))
+        results.append(report.analyse_case(case_info(scenario, vehicle), ts, figures))
         print(f'[{index}/{len(names)}] {scenario.name}: {time.monotonic() - t0:.1f} s wall '
               f'({args.engine})', file=sys.stderr, flush=True)  # fmt: skip
     stamp = datetime.datetime.now().isoformat(timespec='seconds')

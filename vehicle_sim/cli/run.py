@@ -226,10 +226,14 @@ def run_graph(
         'initial_r': scenario.initial_r, 'report_progress': True,
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
     }  # fmt: skip
+    scenario_file = str(Path(scenario.source).resolve())
     recorder = None
     if bag is not None:
-        recorder = {'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {})}
-    nodes = graph_nodes(params, chassis, str(Path(scenario.source).resolve()), recorder=recorder)
+        recorder = {
+            'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {}),
+            'scenario': scenario_file, 'vehicle': str(params.resolve()),
+        }  # fmt: skip
+    nodes = graph_nodes(params, chassis, scenario_file, recorder=recorder)
     env = ros_environment(network)
     bar = Progress(scenario.duration, progress)
     start = time.monotonic()

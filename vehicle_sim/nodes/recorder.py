@@ -38,7 +38,9 @@ rebuilds the rest.
 Parameters: ``output`` (bag dir, required), ``topics`` (names, default every graph topic),
 ``topic_regex`` / ``exclude_regex`` (``re.search`` filters on those), ``compression``
 (zstd | lz4 | none), ``max_bag_size`` [bytes, 0 = no split], ``max_bag_duration`` [s of sim
-time, 0 = no split], ``overwrite`` (default false), ``use_sim_time`` (default true).
+time, 0 = no split], ``overwrite`` (default false), ``use_sim_time`` (default true),
+``scenario`` / ``vehicle`` (the run's scenario and the vehicle params file the nodes loaded,
+stored in the bag once at its start: :mod:`vehicle_sim.bag.run_info`).
 """
 
 from __future__ import annotations
@@ -63,8 +65,9 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64MultiArray
 
 from vehicle_sim import topics as graph
-from vehicle_sim.bag import metadata, schema
+from vehicle_sim.bag import metadata, run_info, schema
 from vehicle_sim.bag.output import MIN_SPLIT_BYTES
+from vehicle_sim.bag.run_info import RunInfo
 from vehicle_sim.bag.writer import COMPRESSIONS, BagWriter
 from vehicle_sim.dds import use_profile
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
@@ -105,6 +108,7 @@ class RecorderConfig:
     expect_per_step_topics: bool = False
     commands_from_chassis: bool = False
     run_id: str = ''
+    run: RunInfo | None = None  # scenario and vehicle, stored in the bag
 
 
 def _defaults() -> dict[str, Any]:
@@ -120,6 +124,8 @@ def _defaults() -> dict[str, Any]:
         'expect_per_step_topics': False,
         'commands_from_chassis': False,
         'run_id': '',
+        'scenario': '',
+        'vehicle': '',
     }
 
 
@@ -138,6 +144,8 @@ _DESCRIPTIONS = {
     'commands_from_chassis': "record the command topics from the chassis' echo of what it "
     'received (topics.received_command), not from readers of its own (set by the launcher)',
     'run_id': messages.RUN_ID_PARAM[1],
+    'scenario': 'scenario (name or file) of the run, stored in the bag; empty: none',
+    'vehicle': 'vehicle preset or params file the nodes loaded, stored in the bag; empty: none',
 }
 
 
@@ -212,7 +220,11 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
     problem = messages.run_id_problem(run_id)
     if problem:
         raise ParameterError(f'parameter run_id: {run_id!r}, must be {problem}')
+    for name in ('scenario', 'vehicle'):
+        if not isinstance(merged[name], str):
+            raise ParameterError(f'parameter {name}: {merged[name]!r}, must be a string')
     return RecorderConfig(
+        run=RunInfo.load(merged['scenario'], merged['vehicle']),
         run_id=run_id,
         output=output,
         topics=selected,
@@ -273,12 +285,15 @@ class Recorder(Node):
             parameter_overrides=list(parameter_overrides or []),
         )
         self.config = parse_config(self._declare_parameters())
+        run = self.config.run
         self.bag = BagWriter(
             self.config.output,
             compression=self.config.compression,
             max_bag_size=self.config.max_bag_size,
             max_bag_duration_ns=int(self.config.max_bag_duration_s * 1e9),
             overwrite=self.config.overwrite,
+            custom_data=run.strings() if run else None,
+            records={run_info.RECORD: run.strings()} if run else None,
         )
         self._channels: list[_Channel] = []
         try:
@@ -337,6 +352,13 @@ class Recorder(Node):
             f'recording {len(self._channels)} topics to {self.bag.path} '
             f'({self.config.compression})'
         )
+        if run is None or not run.vehicle:
+            self.get_logger().warning(
+                'no vehicle parameter: the bag records no vehicle (analyse and compare then '
+                'take it from --wheelbase and --mu)'
+            )
+        if run is None or not run.scenario:
+            self.get_logger().info('no scenario parameter: the bag records no scenario')
 
     def _declare_parameters(self) -> dict[str, Any]:
         specs = {name: (default, _DESCRIPTIONS[name]) for name, default in _defaults().items()}

@@ -1,0 +1,293 @@
+"""The run a bag or CSV holds: its scenario file and its fully resolved vehicle.
+
+In a bag the same three strings (:data:`KEYS`) are stored twice: in ``metadata.yaml``'s
+``custom_data`` and in an MCAP metadata record :data:`RECORD` written at the start of every
+``.mcap`` file (so a file on its own, or a bag whose metadata.yaml was rebuilt, keeps them).
+Beside a CSV they are in the sidecar ``<name>.run.yaml`` (:func:`sidecar_path`). A run without
+them (older bags and CSVs, a recorder started without ``scenario`` / ``vehicle``) reads as None.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import yaml
+from mcap.records import Message, Metadata
+
+from scenario_player.scenario import Scenario, load_scenario
+from vehicle_sim.bag import metadata
+from vehicle_sim.bag.reader import McapScan, storage_files
+from vehicle_sim.errors import BagError, ParameterError, ScenarioError
+from vehicle_sim.params import AxleParams, VehicleParams, load_vehicle, param_specs, vehicle_params
+
+RECORD = 'vehicle_sim.run'  # MCAP metadata record name
+SCENARIO_KEY = 'vehicle_sim.scenario'  # scenario name ('' for a live run)
+SCENARIO_FILE_KEY = 'vehicle_sim.scenario_file'  # the scenario file's text
+VEHICLE_KEY = 'vehicle_sim.vehicle'  # YAML mapping: dotted parameter name -> value
+KEYS = (SCENARIO_KEY, SCENARIO_FILE_KEY, VEHICLE_KEY)
+SIDECAR_SUFFIX = '.run.yaml'
+DEFAULT_WHEELBASE_M = 3.0  # the exercise vehicle: analyse's wheelbase for a run without one
+_SHOWN = 4  # differing vehicle parameters named in a note
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """Scenario name and file text ('' for none, e.g. a live run) and the vehicle as every
+    dotted parameter with its value (empty: not known)."""
+
+    scenario: str = ''
+    scenario_yaml: str = ''
+    vehicle: Mapping[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, scenario: Scenario | None, vehicle: VehicleParams | None) -> RunInfo:
+        """The run of ``scenario`` (its file read now) with ``vehicle``."""
+        text = ''
+        if scenario is not None and scenario.source:
+            try:
+                text = Path(scenario.source).read_text(encoding='utf-8')
+            except OSError as err:
+                raise ScenarioError(f'{scenario.source}: cannot read: {err}') from err
+        flat = {} if vehicle is None else {s.name: s.default for s in param_specs(vehicle)}
+        return cls(scenario.name if scenario is not None else '', text, flat)
+
+    @classmethod
+    def load(cls, scenario: str = '', vehicle: str = '') -> RunInfo | None:
+        """From a scenario (name or file) and a vehicle (preset or params file, taken as it is:
+        the file the nodes loaded); None if both are ''."""
+        if not scenario and not vehicle:
+            return None
+        return cls.of(
+            load_scenario(scenario) if scenario else None,
+            load_vehicle(vehicle) if vehicle else None,
+        )
+
+    # -- storage -------------------------------------------------------------------------
+
+    def strings(self) -> dict[str, str]:
+        """The :data:`KEYS` entries (custom_data and the MCAP record)."""
+        return {
+            SCENARIO_KEY: self.scenario,
+            SCENARIO_FILE_KEY: self.scenario_yaml,
+            VEHICLE_KEY: _dump(dict(self.vehicle)) if self.vehicle else '',
+        }
+
+    @classmethod
+    def from_strings(cls, data: Mapping[str, str], where: str) -> RunInfo | None:
+        """Inverse of :meth:`strings`; None if ``data`` holds none of the keys."""
+        if not any(key in data for key in KEYS):
+            return None
+        text = data.get(VEHICLE_KEY) or ''
+        try:
+            vehicle = yaml.safe_load(text) if text else {}
+        except yaml.YAMLError as err:
+            raise BagError(f'{where}: {VEHICLE_KEY} is not YAML: {err}') from err
+        if not isinstance(vehicle, dict):
+            raise BagError(f'{where}: {VEHICLE_KEY} is {type(vehicle).__name__}, not a mapping')
+        return cls(data.get(SCENARIO_KEY) or '', data.get(SCENARIO_FILE_KEY) or '', vehicle)
+
+    def write_sidecar(self, csv_path: str | Path) -> Path:
+        """Write the sidecar of ``csv_path``; returns its path."""
+        path = sidecar_path(csv_path)
+        doc = {
+            'scenario': self.scenario,
+            'scenario_file': self.scenario_yaml,
+            'vehicle': dict(self.vehicle),
+        }
+        header = f'# vehicle_sim run of {Path(csv_path).name}: scenario file, resolved vehicle\n'
+        try:
+            path.write_text(header + _dump(doc), encoding='utf-8')
+        except OSError as err:
+            raise BagError(f'{path}: cannot write: {err}') from err
+        return path
+
+    # -- what the analysis takes ---------------------------------------------------------
+
+    def params(self) -> VehicleParams | None:
+        """The stored vehicle validated (parameters this version does not know are left out,
+        ones it added take their defaults); None if none is stored."""
+        if not self.vehicle:
+            return None
+        known = {spec.name for spec in param_specs()}
+        try:
+            return vehicle_params({k: v for k, v in self.vehicle.items() if k in known})
+        except ParameterError as err:
+            raise BagError(f'stored vehicle does not load: {err}') from err
+
+
+def wheelbase(vehicle: VehicleParams) -> float:
+    """L = a + b [m]."""
+    return vehicle.chassis.a + vehicle.chassis.b
+
+
+def axle_mu(axle: AxleParams) -> float | None:
+    """The axle's tyre friction coefficient [-]; None for an unsaturated linear tyre."""
+    if axle.model == 'brush':
+        return axle.brush.mu
+    if axle.model == 'magic_formula':
+        return axle.magic_formula.surface.d
+    return axle.linear.mu or None  # 0 = unsaturated linear tyre: no friction limit
+
+
+def friction(vehicle: VehicleParams) -> float | None:
+    """One mu for the saturation test; None when the axles differ (then: the force peak)."""
+    front, rear = axle_mu(vehicle.front_tyre), axle_mu(vehicle.rear_tyre)
+    return front if front == rear else None
+
+
+class Reference(NamedTuple):
+    """Wheelbase [m] and mu [-] an analysis uses, and a note on where they came from."""
+
+    wheelbase: float
+    mu: float | None
+    note: str
+
+
+def reference(
+    info: RunInfo | None, wheelbase_m: float | None = None, mu: float | None = None
+) -> Reference:
+    """Wheelbase and mu: the given ones, else the stored vehicle's, else the default wheelbase
+    (3.0 m, said in the note) and no mu."""
+    vehicle = info.params() if info is not None else None
+    if vehicle is None:
+        if wheelbase_m is not None:
+            return Reference(wheelbase_m, mu, '')
+        note = (
+            f'the run records no vehicle: wheelbase L = {DEFAULT_WHEELBASE_M:g} m (the '
+            'default) for the neutral-steer reference; give --wheelbase (and --mu)'
+        )
+        return Reference(DEFAULT_WHEELBASE_M, mu, note)
+    length = wheelbase(vehicle) if wheelbase_m is None else wheelbase_m
+    mu_used = friction(vehicle) if mu is None else mu
+    taken = [f'L = {length:g} m'] if wheelbase_m is None else []
+    if mu is None and mu_used is not None:
+        taken.append(f'mu = {mu_used:g}')
+    note = f'{", ".join(taken)} from the recorded vehicle' if taken else ''
+    return Reference(length, mu_used, note)
+
+
+# -- reading -------------------------------------------------------------------------------
+
+
+def sidecar_path(csv_path: str | Path) -> Path:
+    """``out/run.csv`` -> ``out/run.run.yaml``."""
+    path = Path(csv_path)
+    return path.with_name(path.stem + SIDECAR_SUFFIX)
+
+
+def of_csv(csv_path: str | Path) -> RunInfo | None:
+    """The run in the sidecar of ``csv_path``; None without one."""
+    path = sidecar_path(csv_path)
+    if not path.is_file():
+        return None
+    try:
+        doc = yaml.safe_load(path.read_text(encoding='utf-8'))
+    except (OSError, yaml.YAMLError) as err:
+        raise BagError(f'{path}: cannot read run info: {err}') from err
+    if not isinstance(doc, dict) or not isinstance(doc.get('vehicle', {}), dict):
+        raise BagError(f'{path}: expected a mapping with scenario, scenario_file, vehicle')
+    return RunInfo(
+        str(doc.get('scenario') or ''),
+        str(doc.get('scenario_file') or ''),
+        doc.get('vehicle') or {},
+    )
+
+
+def of_bag(bag: str | Path) -> RunInfo | None:
+    """The run of a bag directory (metadata.yaml, else its first file's record) or of one
+    ``.mcap`` file; None if neither holds it."""
+    path = Path(bag)
+    if path.is_dir():
+        if (path / metadata.METADATA_FILE).exists():
+            info = RunInfo.from_strings(
+                metadata.read(path).custom_data or {}, str(path / metadata.METADATA_FILE)
+            )
+            if info is not None:
+                return info
+        files = storage_files(path)
+        if not files:
+            return None
+        path = files[0]
+    # The recorder writes the record before any message: stop at the first message.
+    for record in McapScan(path).records():
+        if isinstance(record, Metadata) and record.name == RECORD:
+            return RunInfo.from_strings(record.metadata, f'{path} record {RECORD}')
+        if isinstance(record, Message):
+            break
+    return None
+
+
+def of_run(path: str | Path) -> RunInfo | None:
+    """The run of a CSV (``*.csv``, its sidecar) or of a bag."""
+    return of_csv(path) if Path(path).suffix.lower() == '.csv' else of_bag(path)
+
+
+# -- comparing -----------------------------------------------------------------------------
+
+
+def _value(vehicle: Mapping[str, Any], name: str) -> str:
+    return repr(vehicle[name]) if name in vehicle else '(none)'
+
+
+def differences(a: RunInfo | None, b: RunInfo | None) -> list[str]:
+    """How run A and run B differ in scenario and vehicle, one sentence each ([] if equal or
+    if neither run records them); a run that records neither while the other does is named."""
+    if a is None and b is None:
+        return []  # older runs, both: nothing to compare (as before run info was recorded)
+    if a is None or b is None:
+        return [
+            f'{"A" if a is None else "B"} records no scenario or vehicle (an older bag or CSV): '
+            'cannot tell whether the runs differ in them'
+        ]
+    assert a is not None and b is not None
+    notes = []
+    if a.scenario != b.scenario:
+        notes.append(
+            f'the runs differ in scenario: A {a.scenario or "(none)"}, B {b.scenario or "(none)"}'
+        )
+    elif _parsed(a.scenario_yaml) != _parsed(b.scenario_yaml):
+        notes.append(f'the runs differ in scenario file: both {a.scenario}, different content')
+    if not a.vehicle or not b.vehicle:
+        if a.vehicle or b.vehicle:
+            which = 'A' if not a.vehicle else 'B'
+            notes.append(f'{which} records no vehicle: cannot tell whether the vehicles differ')
+        return notes
+    names = list(dict.fromkeys([*a.vehicle, *b.vehicle]))
+    changed = [n for n in names if a.vehicle.get(n, _MISSING) != b.vehicle.get(n, _MISSING)]
+    if changed:
+        shown = ', '.join(
+            f'{n} (A {_value(a.vehicle, n)}, B {_value(b.vehicle, n)})' for n in changed[:_SHOWN]
+        )
+        more = f', ... ({len(changed)} parameters)' if len(changed) > _SHOWN else ''
+        notes.append(f'the runs differ in vehicle: {shown}{more}')
+    return notes
+
+
+_MISSING = object()
+
+
+def _parsed(text: str) -> Any:
+    """A scenario file's data (so comments and layout do not count), else its text."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+
+
+class _Dumper(yaml.SafeDumper):
+    """Multi-line strings (the scenario file) as YAML literal blocks, readable as written."""
+
+
+def _str(dumper: yaml.SafeDumper, value: str) -> yaml.Node:
+    style = '|' if '\n' in value else None
+    return dumper.represent_scalar('tag:yaml.org,2002:str', value, style=style)
+
+
+_Dumper.add_representer(str, _str)
+
+
+def _dump(doc: Any) -> str:
+    return yaml.dump(doc, Dumper=_Dumper, sort_keys=False, default_flow_style=False, width=99)
