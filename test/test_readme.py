@@ -20,8 +20,9 @@ from nodes.graph_helpers import DEADLINE_S, Probe, fresh_domain_id, reap
 from test_colcon import PACKAGE, _site_packages, _venv_env, workspace  # noqa: F401
 
 from vehicle_sim import topics
-from vehicle_sim.bag import metadata
+from vehicle_sim.bag import metadata, run_info
 from vehicle_sim.bag.reader import BagReader
+from vehicle_sim.params import load_vehicle
 
 RECIPE_SECTION = '### ros2 run'
 STEPS = 10_000  # duration 10.0 s at dt 1 ms in the recipe
@@ -114,3 +115,6 @@ def test_recipe_runs_to_the_end_by_itself_and_records_every_step(
     assert reader.metadata is not None and metadata.gaps_of(reader.metadata) == {}
     assert reader.metadata.message_count == sum(t.message_count for t in summary.values())
     assert 'INCOMPLETE' not in output['recorder']
+    run = run_info.of_bag(bag)
+    assert run is not None and run.scenario == 'ex4_braking'
+    assert run.params() == load_vehicle('ex4_car')

@@ -12,7 +12,7 @@ from scenario_player.scenario import load_scenario
 from vehicle_sim.bag import metadata, run_info
 from vehicle_sim.bag.run_info import RunInfo
 from vehicle_sim.bag.writer import BagWriter
-from vehicle_sim.params import load_vehicle, param_specs
+from vehicle_sim.params import load_vehicle, param_specs, resolve_preset
 
 
 @pytest.fixture(scope='module')
@@ -124,3 +124,16 @@ def test_reference_without_a_vehicle_says_it_used_the_default() -> None:
     assert (ref.wheelbase, ref.mu) == (3.0, None)
     assert 'wheelbase L = 3 m (the default)' in ref.note
     assert run_info.reference(None, 2.5, 1.0) == (2.5, 1.0, '')
+
+
+def test_a_vehicle_file_is_taken_as_the_nodes_load_it(tmp_path: Path) -> None:
+    """A preset's installed copy names only some parameters (the nodes' defaults give the
+    rest); a file extending a preset takes the preset's values for what it leaves out."""
+    copy = tmp_path / 'ex4_car.yaml'
+    copy.write_text(resolve_preset('ex4_car').read_text())
+    assert run_info.node_vehicle(str(copy)) == load_vehicle('ex4_car')
+    mine = tmp_path / 'mine.yaml'
+    mine.write_text(
+        yaml.safe_dump({'/**': {'ros__parameters': {'extends': 'ex4_car', 'chassis.a': 1.4}}})
+    )
+    assert run_info.node_vehicle(str(mine)) == load_vehicle('ex4_car', {'chassis.a': 1.4})

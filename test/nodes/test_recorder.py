@@ -24,14 +24,17 @@ from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray
 
+from scenario_player.scenario import load_scenario
 from vehicle_sim import topics
-from vehicle_sim.bag import metadata, schema
+from vehicle_sim.bag import metadata, run_info, schema
 from vehicle_sim.bag.output import MIN_SPLIT_BYTES
 from vehicle_sim.bag.reader import read_messages
 from vehicle_sim.bag.recover import recover
+from vehicle_sim.bag.run_info import RunInfo
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes import messages
 from vehicle_sim.nodes.recorder import message_class, parse_config, stamp_ns
+from vehicle_sim.params import load_vehicle
 from vehicle_sim.qos import GRAPH_QOS
 
 from .graph_helpers import fresh_domain_id, rosbags_counts
@@ -104,6 +107,8 @@ def test_config_defaults_take_every_graph_topic() -> None:
         ({'output': 'x', 'max_bag_duration': -1.0}, 'max_bag_duration'),
         ({'output': 'x', 'max_bag_duration': math.nan}, 'max_bag_duration: nan, must be a finite'),
         ({'output': 'x', 'max_bag_duration': math.inf}, 'max_bag_duration: inf, must be a finite'),
+        ({'output': 'x', 'scenario': 'nope'}, "scenario='nope', .*scenario 'nope' not found"),
+        ({'output': 'x', 'vehicle': 'nope'}, "vehicle='nope': vehicle preset 'nope' not found"),
     ],
 )
 def test_config_errors(values: dict, match: str) -> None:
@@ -369,3 +374,30 @@ def test_tyre_inputs_of_another_run_are_not_written_and_own_ones_log_at_their_st
     ]
     assert [log_ns for log_ns, _ in logged] == [k * DT_NS for k in range(steps)]
     assert all(values is not None for _, values in logged)
+
+
+@pytest.mark.parametrize('given', [True, False], ids=['scenario-and-vehicle', 'neither'])
+def test_a_hand_started_recorder_records_the_run_it_is_given(
+    tmp_path: Path, ros_env: dict[str, str], driver: _Driver, given: bool
+) -> None:
+    """``-p scenario:=... -p vehicle:=...`` (README, ros2 run): both in metadata.yaml and in the
+    file's MCAP record; without them the bag has neither and the log says so."""
+    output = tmp_path / 'bag'
+    extra = ['-p', 'scenario:=ex4_braking', '-p', 'vehicle:=ex4_car'] if given else []
+    proc = _start_recorder(ros_env, output, *extra)
+    try:
+        driver.wait_matched(proc)
+        last_ns = driver.publish_steps(0, 10, proc)
+        driver.spin_until(lambda: driver.progress_ns >= last_ns, proc)
+    finally:
+        code, out = _stop(proc, signal.SIGINT)
+    assert code == 0, out
+    info = run_info.of_bag(output)
+    (mcap_file,) = output.glob('*.mcap')
+    if not given:
+        assert info is None and run_info.of_bag(mcap_file) is None
+        assert 'no vehicle parameter: the bag records no vehicle' in out
+        return
+    assert 'no vehicle parameter' not in out
+    assert info == RunInfo.of(load_scenario('ex4_braking'), load_vehicle('ex4_car'))
+    assert run_info.of_bag(mcap_file) == info  # the MCAP record alone

@@ -21,7 +21,16 @@ from scenario_player.scenario import Scenario, load_scenario
 from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import McapScan, storage_files
 from vehicle_sim.errors import BagError, ParameterError, ScenarioError
-from vehicle_sim.params import AxleParams, VehicleParams, load_vehicle, param_specs, vehicle_params
+from vehicle_sim.params import (
+    EXTENDS,
+    AxleParams,
+    VehicleParams,
+    param_specs,
+    preset_values,
+    read_params_file,
+    resolve_preset,
+    vehicle_params,
+)
 
 RECORD = 'vehicle_sim.run'  # MCAP metadata record name
 SCENARIO_KEY = 'vehicle_sim.scenario'  # scenario name ('' for a live run)
@@ -62,7 +71,7 @@ class RunInfo:
             return None
         return cls.of(
             load_scenario(scenario) if scenario else None,
-            load_vehicle(vehicle) if vehicle else None,
+            node_vehicle(vehicle) if vehicle else None,
         )
 
     # -- storage -------------------------------------------------------------------------
@@ -116,6 +125,18 @@ class RunInfo:
             return vehicle_params({k: v for k, v in self.vehicle.items() if k in known})
         except ParameterError as err:
             raise BagError(f'stored vehicle does not load: {err}') from err
+
+
+def node_vehicle(name_or_path: str) -> VehicleParams:
+    """The vehicle the nodes build from a preset or params file (as ``--params-file``): its
+    vehicle parameters over those of the preset it ``extends``, over the defaults."""
+    path = resolve_preset(name_or_path)
+    values = read_params_file(path)
+    extends = values.pop(EXTENDS, '')
+    flat = preset_values(extends, str(path)) if extends else {}
+    known = {spec.name for spec in param_specs()}
+    flat.update((k, v) for k, v in values.items() if k in known)  # the nodes ignore the rest
+    return vehicle_params(flat, str(path))
 
 
 def wheelbase(vehicle: VehicleParams) -> float:

@@ -223,8 +223,14 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
     for name in ('scenario', 'vehicle'):
         if not isinstance(merged[name], str):
             raise ParameterError(f'parameter {name}: {merged[name]!r}, must be a string')
+    try:
+        run = RunInfo.load(merged['scenario'], merged['vehicle'])
+    except VehicleSimError as err:
+        raise ParameterError(
+            f'parameters scenario={merged["scenario"]!r}, vehicle={merged["vehicle"]!r}: {err}'
+        ) from err
     return RecorderConfig(
-        run=RunInfo.load(merged['scenario'], merged['vehicle']),
+        run=run,
         run_id=run_id,
         output=output,
         topics=selected,
