@@ -9,9 +9,11 @@ from pathlib import Path
 import pytest
 from rosbags.highlevel import AnyReader
 
-from vehicle_sim.bag import metadata
+from scenario_player.scenario import load_scenario
+from vehicle_sim.bag import metadata, run_info
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.recover import recover
+from vehicle_sim.bag.run_info import RunInfo
 from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.cli import bag as bag_cli
 
@@ -158,3 +160,27 @@ def test_recover_keeps_a_chunk_whose_header_is_damaged(
     reader = BagReader(twins.finished)
     assert sum(1 for _ in reader.messages()) == total
     assert reader.problem() == ''
+
+
+@pytest.mark.parametrize('metadata_yaml', [True, False], ids=['kept', 'lost'])
+def test_recover_keeps_the_run_info(
+    tmp_path: Path,
+    fill_bag,  # noqa: ANN001
+    metadata_yaml: bool,
+) -> None:
+    """A killed recorder's bag keeps its run in the rebuilt metadata.yaml: from the old one, or
+    from the file's MCAP record when metadata.yaml is gone."""
+    scenario = load_scenario('ex4_braking')
+    run = RunInfo.of(scenario, scenario.load_vehicle())
+    path = tmp_path / 'killed'
+    writer = BagWriter(
+        path, custom_data=run.strings(), records={run_info.RECORD: run.strings()}, chunk_size=3_000
+    )
+    fill_bag(writer, 100)
+    writer.flush()  # killed: never closed
+    if not metadata_yaml:
+        (path / 'metadata.yaml').unlink()
+    report = recover(path)
+    assert report.files[0].rewritten
+    assert metadata.read(path).custom_data == run.strings()
+    assert run_info.of_bag(path) == run

@@ -10,6 +10,7 @@ metadata record) into a temporary file that atomically replaces it; the original
 
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +18,7 @@ from pathlib import Path
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.writer import Writer
 
-from vehicle_sim.bag import metadata
+from vehicle_sim.bag import metadata, run_info
 from vehicle_sim.bag.damage import Damage
 from vehicle_sim.bag.reader import McapScan, storage_files
 from vehicle_sim.bag.writer import COMPRESSIONS, LIBRARY, PROFILE
@@ -130,6 +131,21 @@ def _rewrite(path: Path, tmp: Path, compression: str, serialized_metadata: str) 
         os.fsync(stream.fileno())
 
 
+def _custom_data(directory: Path, first: Path) -> dict[str, str] | None:
+    """What the old metadata.yaml's ``custom_data`` held (the run, gaps), else the run info of
+    the first file's MCAP record."""
+    with contextlib.suppress(BagError):
+        if (directory / metadata.METADATA_FILE).exists():
+            old = metadata.read(directory).custom_data
+            if old:
+                return dict(old)
+    with contextlib.suppress(BagError):
+        run = run_info.of_bag(first)
+        if run is not None:
+            return run.strings()
+    return None
+
+
 def recover(directory: str | Path) -> RecoverReport:
     """Make the bag at ``directory`` readable and its metadata.yaml true; returns a report."""
     directory = Path(directory)
@@ -152,6 +168,7 @@ def recover(directory: str | Path) -> RecoverReport:
                 scan.orphans,
             )
         )  # fmt: skip
+    report.info.custom_data = _custom_data(directory, files[0])
     serialized = metadata.dumps(report.info, wrapped=False)
     for path, scan, file_report in zip(files, scans, report.files, strict=True):
         if not file_report.rewritten:
