@@ -10,9 +10,13 @@ import numpy as np
 import pytest
 from nodes.graph_helpers import fresh_domain_id
 
-from vehicle_sim.analysis.timeseries import TimeSeries
+from scenario_player.scenario import load_scenario
+from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
+from vehicle_sim.bag import metadata
+from vehicle_sim.bag.run_info import RunInfo
 from vehicle_sim.cli import report
 from vehicle_sim.errors import ScenarioError
+from vehicle_sim.params import load_vehicle
 
 
 def parse(*argv: str) -> argparse.Namespace:
@@ -86,3 +90,23 @@ def test_graph_report_from_bag(
     recorded = TimeSeries.from_bag(bag).resample()
     assert recorded.n_samples == inprocess.n_samples
     np.testing.assert_allclose(recorded['r'], inprocess['r'], rtol=0, atol=1e-12)
+
+
+def test_a_graph_case_takes_the_vehicle_its_bag_recorded(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The case's wheelbase and mu come from the bag, not from the scenario file (here they
+    differ: the recording stands in for the graph run)."""
+    recorded = load_vehicle('handling_vehicle2')
+
+    def fake_run_graph(name: str, bag: Path, **_: object) -> None:
+        synthetic(duration=0.5).to_bag(bag)
+        info = metadata.read(bag)
+        info.custom_data = RunInfo.of(load_scenario(name), recorded).strings()
+        metadata.write(bag, info)
+
+    monkeypatch.setattr(report, 'run_graph', fake_run_graph)
+    scenario, _, vehicle = report.run_case('ex4_step_steer_small', 'graph', tmp_path)
+    assert vehicle == recorded
+    info = report.case_info(scenario, vehicle)
+    assert (info.wheelbase, info.mu) == (pytest.approx(2.2), 1.0)
