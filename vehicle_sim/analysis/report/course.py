@@ -14,8 +14,10 @@ from vehicle_sim.analysis import metrics, plots
 from vehicle_sim.analysis.report import drag, exercise, handling, page
 from vehicle_sim.analysis.report.case import GROUPS, CaseInfo, CaseResult, group_of
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
-from vehicle_sim.errors import ScenarioError
+from vehicle_sim.bag import run_info
+from vehicle_sim.errors import BagError, ScenarioError
 from vehicle_sim.graph_run import run_graph
+from vehicle_sim.params import VehicleParams
 
 ENGINES = ('graph', 'inprocess')
 CASES: dict[str, tuple[str, ...]] = {
@@ -56,35 +58,40 @@ def select_cases(only: str | None, cases: str | None) -> tuple[list[str], list[s
     return [n for n in wanted if n in shipped], [n for n in wanted if n not in shipped]
 
 
-def case_info(scenario: Scenario) -> CaseInfo:
-    """Wheelbase, friction, radii and brake bias of the scenario's own vehicle."""
-    vehicle = scenario.load_vehicle()
+def case_info(scenario: Scenario, vehicle: VehicleParams | None = None) -> CaseInfo:
+    """Wheelbase, friction, radii and brake bias of ``vehicle`` (default: the scenario's own)."""
+    if vehicle is None:
+        vehicle = scenario.load_vehicle()
     front, rear = vehicle.front_tyre, vehicle.rear_tyre
-    mu_f, mu_r = front.peak_friction, rear.peak_friction
     return CaseInfo(
         name=scenario.name,
         description=scenario.description,
-        wheelbase=vehicle.chassis.a + vehicle.chassis.b,
-        # One mu for the saturation test; with differing axles fall back to the force peak.
-        mu=mu_f if mu_f == mu_r else None,
+        wheelbase=run_info.wheelbase(vehicle),
+        mu=run_info.friction(vehicle),
         radius_front=float(front.tyre_params.radius),
         radius_rear=float(rear.tyre_params.radius),
         brake_bias_front=vehicle.chassis.brake_bias_front,
     )
 
 
-def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries]:
-    """Run one case with ``engine`` and return its series on a uniform time base (the graph
-    records into ``out/bags/<case>``)."""
+def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries, VehicleParams]:
+    """Run one case with ``engine``: its series on a uniform time base and its vehicle (for the
+    graph, which records into ``out/bags/<case>``: the one its bag recorded)."""
     scenario = load_scenario(name)
     if engine == 'inprocess':
         result = runner.run(scenario)
         ts = TimeSeries({c: result.column(c) for c in COLUMNS}, f'{scenario.name} (in-process)')
+        vehicle = result.vehicle
     else:
         bag = out / 'bags' / scenario.name
         run_graph(name, bag=bag, overwrite=True, progress=False)
         ts = TimeSeries.from_bag(bag)
-    return scenario, ts.resample()
+        stored = run_info.of_bag(bag)
+        recorded = stored.params() if stored is not None else None
+        if recorded is None:
+            raise BagError(f'{bag}: the recording holds no vehicle')
+        vehicle = recorded
+    return scenario, ts.resample(), vehicle
 
 
 def discuss(ts: TimeSeries, m: metrics.Metrics, info: CaseInfo) -> list[str]:
@@ -112,9 +119,9 @@ def run_report(
     results = []
     for index, name in enumerate(names, 1):
         t0 = time.monotonic()
-        scenario, ts = run_case(name, engine, out)
+        scenario, ts, vehicle = run_case(name, engine, out)
         figures = plots.plot_all(ts, out / scenario.name)
-        results.append(analyse_case(case_info(scenario), ts, figures))
+        results.append(analyse_case(case_info(scenario, vehicle), ts, figures))
         if on_case is not None:
             on_case(index, scenario.name, time.monotonic() - t0)
     stamp = datetime.datetime.now().isoformat(timespec='seconds')
