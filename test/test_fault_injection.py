@@ -22,7 +22,7 @@ from nodes.graph_helpers import (
     Probe,
     children_of,
     fresh_domain_id,
-    kill_leftovers,
+    reap_launcher,
     ros_env,
     still_running,
 )
@@ -103,11 +103,7 @@ def test_killed_launcher_leaves_no_node_and_a_finalized_bag(
         code = run.wait(DEADLINE_S)
         left = wait_gone(nodes, ORPHAN_DEADLINE_S)
     finally:
-        if run.poll() is None:
-            nodes.update(children_of(run.pid))  # a failed wait: stop them too
-            run.kill()
-            run.wait()
-        kill_leftovers(still_running(nodes))
+        reap_launcher(run, nodes)
         probe.close()
         out.close()
         err.close()

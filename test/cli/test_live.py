@@ -20,9 +20,8 @@ from nodes.graph_helpers import (
     children_of,
     file_contains,
     fresh_domain_id,
-    kill_leftovers,
+    reap_launcher,
     ros_env,
-    still_running,
 )
 from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64, Float64MultiArray
@@ -60,11 +59,7 @@ def test_node_warnings_reach_the_terminal_and_the_logs_stay(tmp_path: Path) -> N
         live.send_signal(signal.SIGINT)
         code = live.wait(DEADLINE_S)
     finally:
-        if live.poll() is None:
-            nodes.update(children_of(live.pid))  # a failed wait: stop them too
-            live.kill()
-            live.wait()
-        kill_leftovers(still_running(nodes))
+        reap_launcher(live, nodes)
         probe.close()
         print(f'\nvehicle-sim live stderr:\n{err_path.read_text()}')
     assert code == 0
@@ -124,11 +119,7 @@ def test_every_publish_once_command_is_applied(tmp_path: Path, record: bool) -> 
         live.send_signal(signal.SIGINT)
         code = live.wait(DEADLINE_S)
     finally:
-        if live.poll() is None:
-            nodes.update(children_of(live.pid))  # a failed wait: stop them too
-            live.kill()
-            live.wait()
-        kill_leftovers(still_running(nodes))
+        reap_launcher(live, nodes)
         probe.close()
         print(f'\nvehicle-sim live stderr:\n{err_path.read_text()}')
     assert code == 0

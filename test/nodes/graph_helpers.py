@@ -162,6 +162,16 @@ def kill_leftovers(pids: Iterable[int]) -> None:
             pass
 
 
+def reap_launcher(launcher: subprocess.Popen[Any], nodes: dict[int, int]) -> None:
+    """After a test of ``vehicle-sim run/live``: kill the launcher if it still runs, then every
+    node of ``nodes`` (pid -> start time, updated with its children) that is still alive."""
+    if launcher.poll() is None:
+        nodes.update(children_of(launcher.pid))  # a failed wait: stop them too
+        launcher.kill()
+        launcher.wait()
+    kill_leftovers(still_running(nodes))
+
+
 # A separate process that publishes one steering command like `ros2 topic pub --once`:
 # reliable + volatile, after a subscription matched, and waits until it was acknowledged.
 PUBLISH_ONCE = """
