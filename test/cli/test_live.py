@@ -15,11 +15,11 @@ import pytest
 from geometry_msgs.msg import Vector3Stamped
 from nodes.graph_helpers import (
     DEADLINE_S,
-    PUBLISH_ONCE,
     Probe,
     children_of,
     file_contains,
     fresh_domain_id,
+    publish_once,
     reap_launcher,
     ros_env,
 )
@@ -43,11 +43,7 @@ def test_node_warnings_reach_the_terminal_and_the_logs_stay(tmp_path: Path) -> N
     probe = Probe('test_live_log_probe', domain)
     nodes: dict[int, int] = {}
     try:
-        pub = subprocess.run(
-            [sys.executable, '-c', PUBLISH_ONCE, topics.CMD_STEERING, 'nan', str(DEADLINE_S)],
-            env=env, capture_output=True, text=True, timeout=3 * DEADLINE_S,
-        )  # fmt: skip
-        assert pub.returncode == 0, pub.stderr
+        publish_once(env, topics.CMD_STEERING, 'nan')
         probe.spin_until(
             lambda: file_contains(
                 err_path, 'chassis: [WARN]', topics.CMD_STEERING, 'rejected nan'
@@ -108,12 +104,7 @@ def test_every_publish_once_command_is_applied(tmp_path: Path, record: bool) -> 
                          'the live graph running', alive=alive)  # fmt: skip
         nodes = children_of(live.pid)
         for steer in STEERS:
-            pub = subprocess.run(
-                [sys.executable, '-c', PUBLISH_ONCE, topics.CMD_STEERING, str(steer),
-                 str(DEADLINE_S)],
-                env=env, capture_output=True, text=True, timeout=3 * DEADLINE_S,
-            )  # fmt: skip
-            assert pub.returncode == 0, pub.stderr
+            publish_once(env, topics.CMD_STEERING, str(steer))
             probe.spin_until(lambda s=steer: applied[-1][2] == s, f'steer {steer} applied',
                              alive=alive, timeout_s=10.0)  # fmt: skip
         live.send_signal(signal.SIGINT)

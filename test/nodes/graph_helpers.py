@@ -10,6 +10,7 @@ import itertools
 import os
 import signal
 import subprocess
+import sys
 import time
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
@@ -199,3 +200,13 @@ node.destroy_node()
 rclpy.shutdown()
 sys.exit(0 if acked else 4)
 """
+
+
+def publish_once(env: Mapping[str, str], topic: str, value: str) -> None:
+    """Publish one Float64 like `ros2 topic pub --once` from a separate process (PUBLISH_ONCE);
+    fail unless a reader matched and acknowledged it."""
+    pub = subprocess.run(
+        [sys.executable, '-c', PUBLISH_ONCE, topic, value, str(DEADLINE_S)],
+        env=env, capture_output=True, text=True, timeout=3 * DEADLINE_S,
+    )  # fmt: skip
+    assert pub.returncode == 0, pub.stderr

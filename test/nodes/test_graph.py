@@ -39,12 +39,12 @@ from vehicle_sim.runner import SimResult, simulate
 
 from .graph_helpers import (
     DEADLINE_S,
-    PUBLISH_ONCE,
     Probe,
     children_of,
     file_contains,
     fresh_domain_id,
     kill_leftovers,
+    publish_once,
     ros_env,
     rosbags_counts,
     still_running,
@@ -380,11 +380,7 @@ def test_live_cli_follows_a_command_from_another_process(tmp_path: Path) -> None
         cmdlines = [Path(f'/proc/{pid}/cmdline').read_bytes() for pid in nodes]
         assert len(nodes) == 3 and all(b'vehicle_sim.nodes.' in c for c in cmdlines), cmdlines
         assert odom[-1][8] == 0.0  # straight ahead until commanded
-        pub = subprocess.run(
-            [sys.executable, '-c', PUBLISH_ONCE, topics.CMD_STEERING, '0.05', str(DEADLINE_S)],
-            env=env, capture_output=True, text=True, timeout=3 * DEADLINE_S,
-        )  # fmt: skip
-        assert pub.returncode == 0, pub.stderr
+        publish_once(env, topics.CMD_STEERING, '0.05')
         probe.spin_until(
             lambda: odom[-1][8] > 0.05,
             'yaw rate > 0.05 rad/s after steer 0.05',

@@ -21,16 +21,6 @@ from vehicle_sim.nodes.lockstep import EXIT_OK, RawInbox, Shutdown, run_node
 
 
 @pytest.fixture
-def context() -> Iterator[Context]:
-    ctx = Context()
-    rclpy.init(context=ctx)
-    try:
-        yield ctx
-    finally:
-        rclpy.try_shutdown(context=ctx)
-
-
-@pytest.fixture
 def entry_point_signals() -> Iterator[None]:
     """run_node is a process entry point: it leaves SIGINT and SIGTERM ignored for the exit;
     this test process gets its own handlers back."""

@@ -8,7 +8,6 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -30,16 +29,6 @@ from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, reap, ros_env
 FLOATS = sorted(
     name for name, (default, _) in chassis.NODE_PARAMS.items() if type(default) is float
 )
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=fresh_domain_id())
-    try:
-        yield ctx
-    finally:
-        rclpy.try_shutdown(context=ctx)
 
 
 def node_with(context: Context, **overrides: object) -> Node:

@@ -2,28 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
 import pytest
-import rclpy
 from physics.constant_tyre import NAME, ConstantTyre, constant_model  # noqa: F401
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes.tyre import TyreNode
-
-from .graph_helpers import fresh_domain_id
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=fresh_domain_id())
-    try:
-        yield ctx
-    finally:
-        rclpy.try_shutdown(context=ctx)
 
 
 def tyre_node(context: Context, **overrides: object) -> TyreNode:

@@ -1,0 +1,22 @@
+"""Fixtures of the node tests."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+import rclpy
+from rclpy.context import Context
+
+from .graph_helpers import fresh_domain_id
+
+
+@pytest.fixture
+def context() -> Iterator[Context]:
+    """A private rclpy Context in a domain of its own test."""
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=fresh_domain_id())
+    try:
+        yield ctx
+    finally:
+        rclpy.try_shutdown(context=ctx)
