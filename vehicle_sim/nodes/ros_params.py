@@ -12,6 +12,8 @@ from rclpy.node import Node
 from ..errors import ParameterError
 from ..params import EXTENDS, VehicleParams, param_specs, preset_values, vehicle_params
 
+# (default, description) of `extends`, declared by declare_vehicle on the node it is given.
+EXTENDS_PARAM = ('', 'shipped vehicle preset whose values the unset vehicle parameters take')
 _KINDS = {bool: 'true or false', int: 'an integer', float: 'a number', str: 'a string'}
 
 
@@ -54,14 +56,11 @@ def declare_vehicle(
 
     A params file with ``extends: <preset>`` gives the preset's values to what it leaves out.
     """
+    default, description = EXTENDS_PARAM
     node.declare_parameter(
         EXTENDS,
-        '',
-        ParameterDescriptor(
-            description='shipped vehicle preset whose values the unset vehicle parameters take',
-            read_only=True,
-            dynamic_typing=True,
-        ),
+        default,
+        ParameterDescriptor(description=description, read_only=True, dynamic_typing=True),
     )
     extends = node.get_parameter(EXTENDS).value
     base = preset_values(extends, f'node {node.get_name()}') if extends else {}
