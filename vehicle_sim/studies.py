@@ -175,12 +175,12 @@ def _at_speed(spec: ControllerSpec, path: PathSpec, u: float) -> ControllerSpec:
 def dlc_point(scenario: Scenario) -> DlcPoint:
     """Run a double lane change in-process and measure it (body: the axles, a ahead and b
     behind the CG, the lane design width wide)."""
-    track = track_of_path(_track_path(scenario))
+    path = _track_path(scenario)
     result = run_scenario(scenario)
     chassis = result.vehicle.chassis
-    metrics = track_lane_change(result.columns, track, chassis.a, chassis.b)
+    metrics = track_lane_change(result.columns, path, chassis.a, chassis.b)
     speed_kmh = round(scenario.initial_u * 3.6, 6)  # 60.0 km/h back, not 60.00000000000001
-    return DlcPoint(scenario.vehicle, speed_kmh, track.width, metrics)
+    return DlcPoint(scenario.vehicle, speed_kmh, track_of_path(path).width, metrics)
 
 
 def dlc_sweep(

@@ -10,11 +10,10 @@ import pytest
 import yaml
 
 from vehicle_sim.control.interface import ControlOutput
-from vehicle_sim.control.iso3888 import Iso3888Track
 from vehicle_sim.errors import SimulationError
-from vehicle_sim.manoeuvres.lane_change import track_lane_change
+from vehicle_sim.manoeuvres.lane_change import scenario_track_path, track_lane_change
 from vehicle_sim.runner import SimResult, run, simulate
-from vehicle_sim.scenario import parse_scenario, resolve_scenario
+from vehicle_sim.scenario import load_scenario, parse_scenario, resolve_scenario
 
 from .conftest import Recorder, scenario
 
@@ -51,8 +50,9 @@ def dlc_at(kmh: float) -> SimResult:
 
 def gate_clearance(res: SimResult) -> float:
     """Smallest distance [m] of the body (the wheelbase times the width) to a cone line."""
-    p = res.vehicle.chassis
-    return track_lane_change(res.columns, Iso3888Track(WIDTH, start=30.0), p.a, p.b).clearance
+    p, path = res.vehicle.chassis, scenario_track_path(load_scenario(DLC))
+    assert path is not None and dict(path.values)['vehicle_width'] == WIDTH
+    return track_lane_change(res.columns, path, p.a, p.b).clearance
 
 
 def test_the_exercise_car_follows_the_double_lane_change_within_the_cones_at_60_kmh() -> None:

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from vehicle_sim.control.iso3888 import Iso3888Track
+from vehicle_sim.control.path import Path
+from vehicle_sim.control.spec import PathSpec
 from vehicle_sim.errors import BagError
 from vehicle_sim.manoeuvres.lane_change import (
     Body,
@@ -17,6 +19,7 @@ from vehicle_sim.manoeuvres.lane_change import (
     lateral_extent,
     path_deviation,
     scenario_track,
+    scenario_track_path,
     track_gates,
     track_lane_change,
 )
@@ -39,9 +42,10 @@ GATES = [Gate(10.0, 25.0, 1.5, -1.5), Gate(40.0, 50.0, 1.5, -1.5)]
 
 def test_straight_line_through_wide_gates_passes() -> None:
     run = straight()
-    result = lane_change(**run, body=BODY, gates=GATES, reference=(run['x'], run['y']))
+    along_x = Path([(0.0, 0.0), (100.0, 0.0)])
+    result = lane_change(**run, body=BODY, gates=GATES, reference=(along_x, 1.0))
     assert result.passed and result.gates_hit == () and result.first_hit_time is None
-    assert result.max_path_deviation == 0.0
+    assert result.max_path_deviation == pytest.approx(0.0, abs=1e-9)
     assert (result.peak_lateral_acceleration, result.peak_yaw_rate, result.peak_body_slip) == (
         0.0, 0.0, 0.0,
     )  # fmt: skip
@@ -87,11 +91,23 @@ def test_only_the_part_of_the_body_inside_a_section_counts() -> None:
 def test_path_deviation_is_the_largest_lateral_offset() -> None:
     x = np.linspace(0.0, 100.0, 1001)
     y = 0.3 * np.sin(x / 10.0)
-    assert path_deviation(x, y, np.array([0.0, 100.0]), np.zeros(2)) == pytest.approx(
-        0.3, abs=1e-4
-    )
-    with pytest.raises(BagError, match='strictly increasing'):
-        path_deviation(x, y, np.array([0.0, 0.0]), np.zeros(2))
+    along_x = Path([(0.0, 0.0), (100.0, 0.0)])
+    assert path_deviation(x, y, np.zeros_like(x), along_x, 1.5) == pytest.approx(0.3, abs=1e-4)
+    with pytest.raises(BagError, match='no samples'):
+        path_deviation(x[:0], y[:0], x[:0], along_x, 1.5)
+
+
+@pytest.mark.parametrize('heading', [0.0, 0.28, -1.0])
+def test_path_deviation_is_the_rear_axles_normal_distance_from_the_line(heading: float) -> None:
+    """A car driving parallel to a line at heading psi, its rear axle d = 0.4 m to the line's
+    left: deviation d, the normal distance (|y - y_line(x)| would be d / cos(psi))."""
+    rear, d = 1.5, 0.4
+    c, s = np.cos(heading), np.sin(heading)
+    along = np.linspace(-20.0, 120.0, 141)  # beyond both ends of the line
+    x = along * c - d * s + rear * c
+    y = along * s + d * c + rear * s
+    line = Path([(0.0, 0.0), (100.0 * c, 100.0 * s)])
+    assert path_deviation(x, y, np.full_like(x, heading), line, rear) == pytest.approx(d, abs=1e-9)
 
 
 def test_peaks_and_body_slip() -> None:
@@ -137,17 +153,55 @@ def test_gate_clearance_of_a_body_by_a_cone_line() -> None:
     assert gate_clearance(corners, Gate(20.0, 30.0, 1.5, -1.5)).tolist() == [np.inf, np.inf]
 
 
-def test_a_straight_run_through_the_track_hits_only_the_offset_lane() -> None:
+@pytest.fixture
+def dlc_path() -> PathSpec:
+    """The shipped double lane change's path: the optimal line through the 1.8 m track."""
+    path = scenario_track_path(load_scenario('iso3888_double_lane_change'))
+    assert path is not None and dict(path.values)['line'] == 'optimal'
+    return path
+
+
+def run_of(x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> dict[str, np.ndarray]:
+    """Columns of a run along the poses x, y [m], yaw [rad] at 20 m/s, 10 ms samples."""
+    zero = np.zeros_like(x)
+    t = 0.01 * np.arange(x.size)
+    return {'t': t, 'x': x, 'y': y, 'yaw': yaw, 'u': zero + 20.0, 'v': zero, 'r': zero,
+            'ay': zero}  # fmt: skip
+
+
+def test_a_straight_run_through_the_track_hits_only_the_offset_lane(dlc_path: PathSpec) -> None:
     """y = 0 throughout: inside the entry and exit lanes, 3.015 m right of the offset lane's
-    right cone line (2.115 m) with its right edge (-0.9 m); the path deviation is the offset
-    lane's centre, 1.115 + 1 + 2.8 / 2 = 3.515 m."""
-    track = Iso3888Track(1.8, start=30.0)
+    right cone line (2.115 m) with its right edge (-0.9 m)."""
     run = straight()  # x = 20 t up to 100 m
-    result = track_lane_change(run, track, front=1.5, rear=1.5)
+    result = track_lane_change(run, dlc_path, front=1.5, rear=1.5)
     assert result.gates_hit == (1,) and not result.passed
     assert result.first_hit_time == pytest.approx((55.5 - 1.5) / 20.0, abs=0.01)
     assert result.clearance == pytest.approx(-0.9 - 2.115)
-    assert result.max_path_deviation == pytest.approx(3.515)
+
+
+def test_a_rear_axle_on_the_followed_line_deviates_by_nothing(dlc_path: PathSpec) -> None:
+    """The rear axle centre exactly on the optimal line (points 0.1 m apart along it), the CG
+    b = 1.5 m ahead along each segment: 0, where the CG runs up to 0.7 m off the centreline."""
+    line = dlc_path.build(3.0)  # the exercise car's wheelbase, as its path follower builds it
+    s = np.arange(0.0, 170.0, 0.1)  # x from -30 m to past the track
+    rear = np.array([line.point_at(v) for v in s])
+    ahead = np.array([line.point_at(v + 0.05) for v in s]) - rear
+    yaw = np.arctan2(ahead[:, 1], ahead[:, 0])
+    x, y = rear[:, 0] + 1.5 * np.cos(yaw), rear[:, 1] + 1.5 * np.sin(yaw)
+    result = track_lane_change(run_of(x, y, yaw), dlc_path, front=1.5, rear=1.5)
+    assert result.max_path_deviation == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_crabbing_car_beside_the_line_deviates_by_its_rear_axles_offset(
+    dlc_path: PathSpec,
+) -> None:
+    """On the straight before the track (y = 0 up to x = 20 m) the rear axle d = 0.3 m left of
+    the line, yaw 0.1 rad: deviation d; the CG is d + 1.5 sin(0.1) = 0.45 m off."""
+    rear_x = np.linspace(-20.0, 15.0, 351)
+    yaw = np.full_like(rear_x, 0.1)
+    x, y = rear_x + 1.5 * np.cos(yaw), 0.3 + 1.5 * np.sin(yaw)
+    result = track_lane_change(run_of(x, y, yaw), dlc_path, front=1.5, rear=1.5)
+    assert result.max_path_deviation == pytest.approx(0.3, abs=1e-9)
 
 
 def test_scenario_track_is_the_path_followers() -> None:

@@ -64,9 +64,9 @@ def test_analyse_prints_the_sis_rows(tmp_path: Path, capsys: pytest.CaptureFixtu
 def test_double_lane_change_rows_are_the_tracks_metrics() -> None:
     ts, run = recorded('iso3888_double_lane_change')
     rows = {n: v for n, v, _ in summary.rows(ts, run, 3.0)}
-    track = lane_change.scenario_track(load_scenario('iso3888_double_lane_change'))
-    assert track is not None
-    direct = lane_change.track_lane_change(ts, track, 1.5, 1.5)  # the exercise car: a = b
+    path = lane_change.scenario_track_path(load_scenario('iso3888_double_lane_change'))
+    assert path is not None
+    direct = lane_change.track_lane_change(ts, path, 1.5, 1.5)  # the exercise car: a = b
     assert rows['dlc_pass'] is direct.passed is True
     assert rows['dlc_clearance'] == direct.clearance > 0.0
     assert rows['dlc_peak_body_slip'] == direct.peak_body_slip

@@ -6,7 +6,8 @@ own track is :func:`scenario_track`); each is a lane section x_start..x_end [m] 
 with its left and right cone lines y_left > y_right [m]. A cone is hit when the body rectangle
 (width x length about the CG, seen from above, rotated by the yaw) reaches beyond a cone line
 anywhere within its section: the cones are taken as lines (their own diameter belongs in the
-gate widths).
+gate widths). The path deviation is measured where the path follower steers: the distance of
+the rear axle centre from the line it follows (:func:`path_deviation`).
 """
 
 from __future__ import annotations
@@ -18,12 +19,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vehicle_sim.control.iso3888 import Iso3888Track
+from vehicle_sim.control.path import Path
 from vehicle_sim.control.spec import PathSpec
 from vehicle_sim.errors import BagError
 from vehicle_sim.scenario import Scenario
 
 FloatArray = NDArray[np.float64]
 GATE_NAMES = ('entry', 'offset', 'exit')  # the gates of an ISO 3888-2 track, in order
+CHUNK = 1024  # samples per block of line_distance: a (CHUNK, segments) array at a time
 
 
 @dataclass(frozen=True)
@@ -57,8 +60,9 @@ class Body:
 @dataclass(frozen=True)
 class LaneChange:
     """Pass (no cone hit), the gates hit (indices) with the first hit time [s], peaks of |ay|
-    [m/s^2], |r| [rad/s] and |beta| [rad], the largest |y - y_ref(x)| [m] (None: no reference),
-    and the clearance [m]: the body's smallest distance to a cone line (negative: a hit)."""
+    [m/s^2], |r| [rad/s] and |beta| [rad], the largest path deviation [m] from the followed line,
+    at the rear axle (:func:`path_deviation`; None: no reference), and the clearance [m]: the
+    body's smallest distance to a cone line (negative: a hit)."""
 
     passed: bool
     gates_hit: tuple[int, ...]
@@ -127,26 +131,48 @@ def cones_hit(
     return hits
 
 
-def path_deviation(x: FloatArray, y: FloatArray, x_ref: FloatArray, y_ref: FloatArray) -> float:
-    """Largest |y - y_ref(x)| [m] over the samples within the reference's x span; the reference
-    must be strictly increasing in x (a lane change path is)."""
-    x_ref, y_ref = np.asarray(x_ref, np.float64), np.asarray(y_ref, np.float64)
-    if x_ref.size < 2 or np.any(np.diff(x_ref) <= 0.0):
-        raise BagError('path_deviation: the reference x must be strictly increasing')
-    within = (x >= x_ref[0]) & (x <= x_ref[-1])
-    if not np.any(within):
-        raise BagError('path_deviation: the trajectory never enters the reference x span')
-    return float(np.max(np.abs(y[within] - np.interp(x[within], x_ref, y_ref))))
+def line_distance(px: FloatArray, py: FloatArray, line: Path) -> FloatArray:
+    """Distance [m] of each point (px, py) to the nearest point of the polyline ``line``, an
+    open one extended straight past its ends as :meth:`~vehicle_sim.control.path.Path.project`
+    extends it (all segments searched)."""
+    xs, ys = np.asarray(line.xs, np.float64), np.asarray(line.ys, np.float64)
+    dx, dy = np.diff(xs), np.diff(ys)
+    low, high = np.zeros(dx.size), np.ones(dx.size)
+    if not line.closed:
+        low[0], high[-1] = -np.inf, np.inf
+    px, py = np.asarray(px, np.float64), np.asarray(py, np.float64)
+    nearest = np.empty(px.size)
+    for start in range(0, px.size, CHUNK):
+        qx = px[start : start + CHUNK, None] - xs[:-1]
+        qy = py[start : start + CHUNK, None] - ys[:-1]
+        t = np.clip((qx * dx + qy * dy) / (dx * dx + dy * dy), low, high)
+        squared = (qx - t * dx) ** 2 + (qy - t * dy) ** 2
+        nearest[start : start + CHUNK] = np.sqrt(squared.min(axis=1))
+    return nearest
+
+
+def path_deviation(
+    x: FloatArray, y: FloatArray, yaw: FloatArray, line: Path, rear: float
+) -> float:
+    """Largest distance [m] from the followed ``line`` of the rear axle centre, ``rear`` [m]
+    behind the CG (pose x, y [m], yaw [rad]): the point pure pursuit steers onto the line
+    (:mod:`vehicle_sim.control.path_follower`). The distance is the normal one to the polyline,
+    not |y - y_line(x)|, which overstates it by 1 / cos(heading) where the line is steep."""
+    x, y, yaw = (np.asarray(a, np.float64) for a in (x, y, yaw))
+    if x.size == 0:
+        raise BagError('path_deviation: the trajectory has no samples')
+    distance = line_distance(x - rear * np.cos(yaw), y - rear * np.sin(yaw), line)
+    return float(np.max(distance))
 
 
 def lane_change(
     t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, u: FloatArray,
     v: FloatArray, r: FloatArray, ay: FloatArray, body: Body, gates: Sequence[Gate],
-    reference: tuple[FloatArray, FloatArray] | None = None,
+    reference: tuple[Path, float] | None = None,
 ) -> LaneChange:  # fmt: skip
     """Every metric of a double lane change run (pose x, y [m], yaw [rad]; body velocities u, v
-    [m/s]; yaw rate r [rad/s]; lateral acceleration ay [m/s^2]); ``reference`` = (x_ref,
-    y_ref) [m]."""
+    [m/s]; yaw rate r [rad/s]; lateral acceleration ay [m/s^2]); ``reference`` = (the line the
+    path follower follows, the distance [m] from the CG back to its rear axle)."""
     arrays = [np.asarray(a, np.float64) for a in (t, x, y, yaw, u, v, r, ay)]
     t, x, y, yaw, u, v, r, ay = arrays
     hits = cones_hit(t, x, y, yaw, body, gates)
@@ -159,7 +185,7 @@ def lane_change(
         peak_lateral_acceleration=float(np.max(np.abs(ay))),
         peak_yaw_rate=float(np.max(np.abs(r))),
         peak_body_slip=float(np.max(np.abs(np.arctan2(v, u)))),
-        max_path_deviation=None if reference is None else path_deviation(x, y, *reference),
+        max_path_deviation=None if reference is None else path_deviation(x, y, yaw, *reference),
         clearance=clearance,
     )
 
@@ -191,16 +217,18 @@ def scenario_track(scenario: Scenario) -> Iso3888Track | None:
 
 
 def track_lane_change(
-    columns: Mapping[str, FloatArray], track: Iso3888Track, front: float, rear: float
+    columns: Mapping[str, FloatArray], path: PathSpec, front: float, rear: float
 ) -> LaneChange:
-    """:func:`lane_change` of a run's columns (t, x, y, yaw, u, v, r, ay) through ``track``: the
-    body ``track.width`` wide, from ``front`` [m] ahead of the CG to ``rear`` [m] behind it (the
-    axles: a, b); the reference is the track's centreline."""
-    line = track.centreline()
+    """:func:`lane_change` of a run's columns (t, x, y, yaw, u, v, r, ay) through the track of
+    the path follower's ``iso3888_2`` path: the body the track's width wide, from ``front`` [m]
+    ahead of the CG to ``rear`` [m] behind it (the axles: a, b); the reference is the line the
+    follower follows, built as it builds it (:meth:`PathSpec.build` with the wheelbase
+    front + rear), at the rear axle."""
+    track = track_of_path(path)
     c = columns
     return lane_change(
         c['t'], c['x'], c['y'], c['yaw'], c['u'], c['v'], c['r'], c['ay'],
         body=Body(track.width, front + rear, front),
         gates=track_gates(track),
-        reference=(np.array(line.xs), np.array(line.ys)),
+        reference=(path.build(front + rear), rear),
     )  # fmt: skip

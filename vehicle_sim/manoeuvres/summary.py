@@ -11,7 +11,7 @@ import yaml
 
 from vehicle_sim.analysis.metrics import format_value
 from vehicle_sim.analysis.timeseries import TimeSeries
-from vehicle_sim.control.iso3888 import Iso3888Track
+from vehicle_sim.control.spec import PathSpec
 from vehicle_sim.errors import BagError
 from vehicle_sim.manoeuvres import frequency, iso4138, lane_change, standard
 from vehicle_sim.run_info import RunInfo, friction
@@ -65,14 +65,15 @@ def _ramp_rows(ts: TimeSeries, wheelbase: float) -> list[Row]:
 
 
 def _lane_change_rows(
-    ts: TimeSeries, track: Iso3888Track, run: RunInfo | None, wheelbase: float
+    ts: TimeSeries, path: PathSpec, run: RunInfo | None, wheelbase: float
 ) -> list[Row]:
-    """The double lane change through the scenario's own track; the body spans the axles (a, b
-    of the recorded vehicle, else L / 2 each) and the lanes' design width."""
+    """The double lane change through the track of the scenario's own path; the body spans the
+    axles (a, b of the recorded vehicle, else L / 2 each) and the lanes' design width."""
     vehicle = run.params() if run is not None else None
     a, b = (vehicle.chassis.a, vehicle.chassis.b) if vehicle else (wheelbase / 2, wheelbase / 2)
     columns = {n: ts[n] for n in ('x', 'y', 'yaw', 'u', 'v', 'r', 'ay')}
-    result = lane_change.track_lane_change({'t': ts.t, **columns}, track, a, b)
+    result = lane_change.track_lane_change({'t': ts.t, **columns}, path, a, b)
+    track = lane_change.track_of_path(path)
     hit = ' '.join(lane_change.GATE_NAMES[i] for i in result.gates_hit)
     entered = np.flatnonzero(ts['x'] >= track.start)  # the first sample in section 1
     entry = 3.6 * float(ts['u'][entered[0]]) if entered.size else None
@@ -85,7 +86,11 @@ def _lane_change_rows(
         ('dlc_peak_lateral_acceleration', result.peak_lateral_acceleration, 'm/s^2'),
         ('dlc_peak_yaw_rate', result.peak_yaw_rate, 'rad/s'),
         ('dlc_peak_body_slip', result.peak_body_slip, 'rad'),
-        ('dlc_max_path_deviation', result.max_path_deviation, 'm'),
+        (
+            'dlc_max_path_deviation',
+            result.max_path_deviation,
+            'm (from the followed line, at the rear axle)',
+        ),
     ]
 
 
@@ -117,9 +122,9 @@ def rows(ts: TimeSeries, run: RunInfo | None, wheelbase: float) -> list[Row]:
         return _sine_dwell_rows(ts)
     if kinds == ['ramp']:
         return _ramp_rows(ts, wheelbase)
-    track = lane_change.scenario_track(scenario)
-    if track is not None:
-        return _lane_change_rows(ts, track, run, wheelbase)
+    path = lane_change.scenario_track_path(scenario)
+    if path is not None:
+        return _lane_change_rows(ts, path, run, wheelbase)
     return []
 
 
