@@ -11,13 +11,15 @@ Why pure pursuit: it needs nothing of the vehicle but l and b, has no state to w
 exact for the kinematic car (on a circle of radius R its steer is atan(l / R), a curvature
 2 sin(alpha) / L_d at any lookahead), which the tests check; Stanley steers on the front axle's
 heading error and jumps at every kink of a polyline, a preview driver model needs the vehicle's
-handling parameters. The lookahead as a preview time (0.45 s, near a driver's 0.5 to 1 s) keeps
-the loop damped at speed (shorter previews oscillate in the lane change), and it rounds the
-double lane change's transitions (far sharper than any car can drive at test speed) as a
-driver cuts the corners within the cones. The price is a lateral offset on a curve growing
-with the lateral acceleration (the rear axle slips sideways, which the kinematic law ignores):
-handling vehicle 1 on the 100 m circle runs 0.75 m wide at 0.53 g, 1.7 m at 0.84 g
-(``iso4138_constant_radius``).
+handling parameters. The lookahead is a preview time. The default, 0.45 s (near a driver's 0.5
+to 1 s; the ISO 4138 circle scenarios use it), rounds a path's sharp corners as a driver cuts
+them. A path that already runs a margin inside the cones leaves nothing to cut: the shipped
+double lane change (``iso3888_double_lane_change``) follows the track's optimal line
+(:mod:`.corridor`) with 0.25 s (4.5 m at 65 km/h); 0.45 s cuts into the cones there (the
+exercise car fails at 60 and 65 km/h). The price is a lateral offset on a curve growing with
+the lateral acceleration (the rear axle slips sideways, which the kinematic law ignores):
+handling vehicle 1 on the 100 m circle (``iso4138_constant_radius``) has its rear axle 0.86 m
+outside it at 0.53 g, 2.1 m at 0.84 g.
 """
 
 from __future__ import annotations
