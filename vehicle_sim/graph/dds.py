@@ -3,10 +3,6 @@
 rmw_fastrtps reads the profile file named by ``FASTRTPS_DEFAULT_PROFILES_FILE`` when rclpy is
 initialised, so every entry point calls :func:`use_profile` before ``rclpy.init()``. A file the
 user already named (under that name or Fast DDS 3's ``FASTDDS_DEFAULT_PROFILES_FILE``) wins.
-
-With our profile, ``RMW_FASTRTPS_PUBLICATION_MODE`` is ``AUTO`` unless the user set it:
-rmw_fastrtps otherwise forces every writer synchronous and ignores the profile's
-``publishMode`` (which keeps all writers synchronous but the control ticks' writer).
 """
 
 from __future__ import annotations
@@ -17,13 +13,10 @@ from pathlib import Path
 
 PROFILE = Path(__file__).with_name('fastdds.xml')
 PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
-PUBLICATION_MODE = ('RMW_FASTRTPS_PUBLICATION_MODE', 'AUTO')  # the profile's publishMode rules
 
 
 def use_profile(env: MutableMapping[str, str] | None = None) -> None:
-    """Name the graph's profile in ``env`` (default: this process) unless one is named, and
-    let it choose the writers' publication mode unless the user chose one."""
+    """Name the graph's profile in ``env`` (default: this process) unless one is named."""
     target = os.environ if env is None else env
     if not any(target.get(name) for name in PROFILE_VARIABLES):
         target[PROFILE_VARIABLES[0]] = str(PROFILE)
-        target.setdefault(*PUBLICATION_MODE)

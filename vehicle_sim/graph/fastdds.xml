@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   Fast DDS profile of the vehicle_sim graph (loaded through FASTRTPS_DEFAULT_PROFILES_FILE
-  unless the user points that variable elsewhere; see vehicle_sim/graph/dds.py).
+  unless the user points that variable elsewhere; see vehicle_sim/dds.py).
 
   heartbeatPeriod: a reliable sample that a reader's shared-memory port drops under a burst (a
   recorder that is briefly starved of CPU) is only resent after the writer's next heartbeat.
@@ -14,16 +14,6 @@
   reader, about 10 % of a lockstep step and 20 % of one with the recorder. The 50 ms periodic
   heartbeat still drives acknowledgement and repair.
 
-  publishMode: every writer publishes synchronously (in the calling thread, rmw_fastrtps'
-  default), stated here because the nodes run with RMW_FASTRTPS_PUBLICATION_MODE=AUTO (set by
-  vehicle_sim/graph/dds.py), which lets this file choose. The one exception is the chassis'
-  control-tick writer (/vehicle/odometry/control_tick, the profile named after the topic, which
-  rmw_fastrtps looks up by the topic's name): a tick wakes every synchronous controller process
-  that sleeps on it, 120-370 us on the publishing thread here, and the chassis' thread is the
-  lockstep's critical path. Asynchronously, Fast DDS's own thread sends it while the chassis
-  waits for the tyres. Its other settings repeat the default profile's (profiles do not
-  inherit; test/graph/test_dds.py checks that they agree).
-
   Nothing else is changed: the QoS comes from the nodes (vehicle_sim.qos).
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -35,23 +25,6 @@
       </heartbeatPeriod>
     </times>
     <qos>
-      <publishMode>
-        <kind>SYNCHRONOUS</kind>
-      </publishMode>
-      <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
-    </qos>
-  </data_writer>
-  <data_writer profile_name="/vehicle/odometry/control_tick">
-    <times>
-      <heartbeatPeriod>
-        <sec>0</sec>
-        <nanosec>50000000</nanosec>
-      </heartbeatPeriod>
-    </times>
-    <qos>
-      <publishMode>
-        <kind>ASYNCHRONOUS</kind>
-      </publishMode>
       <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
     </qos>
   </data_writer>
