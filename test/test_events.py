@@ -87,3 +87,11 @@ def test_amplitude_beyond_the_steer_limit_is_refused(tmp_path: Any) -> None:
         ScenarioError, match=r'sine_dwell, amplitude = 0\.7\) gives steering_angle'
     ):
         load_scenario(path)
+
+
+def test_unknown_fields_of_mixed_key_types_are_named() -> None:
+    # YAML keys need not be strings; sorting 5 with 'foo' raised a TypeError (a traceback).
+    data = scenario()
+    data['events'][0].update({5: 3, 'foo': 1})
+    with pytest.raises(ScenarioError, match=r'events\[0\]: unknown field 5; allowed: channel'):
+        parse_scenario(data, 'sd.yaml')

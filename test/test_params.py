@@ -147,6 +147,12 @@ def test_unknown_key_is_named_with_the_allowed_ones() -> None:
     assert 'allowed' in message and 'chassis.mass' in message
 
 
+def test_unknown_keys_of_mixed_types_are_named() -> None:
+    # A scenario's `parameters: {5: 1, foo: 2}`: sorting 5 with 'foo' raised a TypeError.
+    with pytest.raises(ParameterError, match=r'car\.yaml: unknown parameter 5; allowed: '):
+        vehicle_params({5: 1.0, 'foo': 2.0}, 'car.yaml')
+
+
 def test_invalid_value_in_a_file_names_the_file(tmp_path: Path) -> None:
     path = write_params(tmp_path / 'car.yaml', {'extends': 'ex4_car', 'chassis.mass': -1.0})
     with pytest.raises(ParameterError, match='chassis.mass') as info:

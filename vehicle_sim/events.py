@@ -72,11 +72,14 @@ class Event:
 
 
 class Fields:
-    """Typed access to one mapping of a scenario file; errors name file, field and range."""
+    """Typed access to one mapping of a scenario file (its events, controllers, paths); errors
+    name file, field and range."""
 
-    def __init__(self, data: Mapping[str, Any], where: str, allowed: tuple[str, ...]) -> None:
+    def __init__(self, data: Any, where: str, allowed: tuple[str, ...]) -> None:
+        if not isinstance(data, Mapping):
+            raise ScenarioError(f'{where} = {data!r}: must be a mapping of {", ".join(allowed)}')
         self.data, self.where = data, where
-        unknown = sorted(set(data) - set(allowed))
+        unknown = sorted(set(data) - set(allowed), key=str)  # YAML keys need not be strings
         if unknown:
             raise ScenarioError(
                 f'{where}: unknown field {unknown[0]!r}; allowed: {", ".join(allowed)}'

@@ -208,7 +208,7 @@ def _build(default: Any, flat: Mapping[str, Any], prefix: str, source: str) -> A
 def vehicle_params(flat: Mapping[str, Any], source: str = '') -> VehicleParams:
     """Validated parameters from dotted names; unknown names are an error naming the key."""
     known = {spec.name for spec in param_specs()}
-    unknown = sorted(set(flat) - known)
+    unknown = sorted(set(flat) - known, key=str)  # a YAML key need not be a string
     if unknown:
         where = f'{source}: ' if source else ''
         raise ParameterError(

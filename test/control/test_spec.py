@@ -85,15 +85,18 @@ def test_an_iso3888_path_is_the_line_chosen_for_the_vehicles_wheelbase(
         ),
         (
             [{**SPEED, 'kp': -1.0}],
-            r'controllers\[0\]\.kp = -1\.0: must be a number in \[0, 1e\+06\]',
+            r'controllers\[0\]\.kp = -1\.0: must be a number in \[0\.0, 1000000\.0\]',
         ),
         ([{**SPEED, 'gain': 1}], r"controllers\[0\]: unknown field 'gain'; allowed: type, name"),
         ([{'type': 'speed'}], r'controllers\[0\]: give exactly one of target_speed, profile'),
         ([{'type': 'speed', 'profile': [[1, 5], [0, 6]]}], r'profile = .*t >= 0 increasing'),
-        ([{**SPEED, 'max_drive_torque': 3e4}], r'max_drive_torque = 30000\.0: .*\[0, 20000\]'),
+        (
+            [{**SPEED, 'max_drive_torque': 3e4}],
+            r'max_drive_torque = 30000\.0: .*\[0\.0, 20000\.0\]',
+        ),
         ([{'type': 'path_follower'}], r"controllers\[0\]: missing field 'path'"),
         ([{**FOLLOWER, 'path': {'type': 'spiral'}}], r'path\.type = .spiral.: must be one of'),
-        ([{**FOLLOWER, 'path': {'type': 'circle', 'radius': 0.5}}], r'radius = 0\.5: .*\[1, '),
+        ([{**FOLLOWER, 'path': {'type': 'circle', 'radius': 0.5}}], r'radius = 0\.5: .*\[1\.0, '),
         (
             [{**FOLLOWER, 'path': {'type': 'polyline', 'points': [[0, 0]]}}],
             r'points = \[\[0, 0\]\]: must be a list of at least two \[x, y\]',
@@ -107,11 +110,11 @@ def test_an_iso3888_path_is_the_line_chosen_for_the_vehicles_wheelbase(
         ),
         (
             [{**FOLLOWER, 'path': {**DLC_PATH, 'margin': 0.6}}],
-            r'path\.margin = 0\.6: must be a number in \[0, 0\.5\]',
+            r'path\.margin = 0\.6: must be a number in \[0\.0, 0\.5\]',
         ),
         (
             [{**SPEED, 'release_x': 'x'}],
-            r"release_x = 'x': must be a number in \[-1e\+06, 1e\+06\]",
+            r"release_x = 'x': must be a number in \[-1000000\.0, 1000000\.0\]",
         ),
     ],
 )

@@ -33,6 +33,7 @@ from typing import Any
 
 from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM
 from ..errors import ScenarioError
+from ..events import Fields
 from ..physics.chassis import ChassisParams
 from .interface import Controller
 from .iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
@@ -94,42 +95,6 @@ class ControllerSpec:
         return SpeedController(self.profile, self.params, sample_time, self.name)
 
 
-class _Fields:
-    """Typed access to a mapping; errors name the field, the value and the range."""
-
-    def __init__(self, raw: Any, where: str, allowed: tuple[str, ...]) -> None:
-        if not isinstance(raw, Mapping):
-            raise ScenarioError(f'{where} = {raw!r}: must be a mapping of {", ".join(allowed)}')
-        unknown = sorted(set(raw) - set(allowed), key=str)
-        if unknown:
-            raise ScenarioError(
-                f'{where}: unknown field {unknown[0]!r}; allowed: {", ".join(allowed)}'
-            )
-        self.raw, self.where = raw, where
-
-    def number(self, key: str, default: float | None, low: float, high: float) -> float:
-        value = self.raw.get(key, default)
-        if value is None:
-            raise ScenarioError(f'{self.where}: missing field {key!r}')
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            ok = False
-        else:
-            ok = math.isfinite(value) and low <= value <= high
-        if not ok:
-            raise ScenarioError(
-                f'{self.where}.{key} = {value!r}: must be a number in [{low:g}, {high:g}]'
-            )
-        return float(value)
-
-    def choice(self, key: str, choices: tuple[str, ...], default: str | None = None) -> str:
-        value = self.raw.get(key, default)
-        if value not in choices:
-            raise ScenarioError(
-                f'{self.where}.{key} = {value!r}: must be one of {", ".join(choices)}'
-            )
-        return value
-
-
 def _points(raw: Any, where: str, closed: bool) -> tuple[tuple[float, float], ...]:
     ok = isinstance(raw, list) and len(raw) >= 2
     pts = []
@@ -160,7 +125,7 @@ def _path(raw: Any, where: str) -> PathSpec:
     }
     if kind not in allowed:
         raise ScenarioError(f'{where}.type = {kind!r}: must be one of {", ".join(PATH_TYPES)}')
-    f = _Fields(raw, where, allowed[kind])
+    f = Fields(raw, where, allowed[kind])
     if kind == 'straight':
         values: dict[str, Any] = {
             'heading': f.number('heading', 0.0, -math.pi, math.pi),
@@ -173,7 +138,7 @@ def _path(raw: Any, where: str) -> PathSpec:
         values = {
             'vehicle_width': f.number('vehicle_width', None, 0.5, 3.0),
             'start': f.number('start', 0.0, 0.0, 1e6),
-            'line': f.choice('line', LINES, 'optimal'),
+            'line': f.text('line', 'optimal', LINES),
             'margin': f.number('margin', LINE_MARGIN_M, 0.0, 0.5),
         }
     else:
@@ -187,13 +152,13 @@ def _path(raw: Any, where: str) -> PathSpec:
     return PathSpec(kind, tuple(values.items()))
 
 
-def _profile(f: _Fields) -> SpeedProfile:
+def _profile(f: Fields) -> SpeedProfile:
     where = f.where
-    if ('target_speed' in f.raw) == ('profile' in f.raw):
+    if ('target_speed' in f.data) == ('profile' in f.data):
         raise ScenarioError(f'{where}: give exactly one of target_speed, profile')
-    if 'target_speed' in f.raw:
+    if 'target_speed' in f.data:
         return SpeedProfile.constant(f.number('target_speed', None, 0.0, 150.0))
-    raw = f.raw['profile']
+    raw = f.data['profile']
     pts = _points(raw, f'{where}.profile', False) if isinstance(raw, list) and raw else None
     if not pts or any(b[0] <= a[0] for a, b in zip(pts, pts[1:], strict=False)) or pts[0][0] < 0.0:
         raise ScenarioError(
@@ -219,7 +184,7 @@ def _controller(raw: Any, where: str) -> ControllerSpec:
         raise ScenarioError(
             f'{where}.type = {kind!r}: must be one of {", ".join(CONTROLLER_TYPES)}'
         )
-    f = _Fields(raw, where, allowed[kind])
+    f = Fields(raw, where, allowed[kind])
     name = raw.get('name', DEFAULT_NAMES[kind])
     if not isinstance(name, str) or not name.isidentifier():
         raise ScenarioError(f'{where}.name = {name!r}: must be a node name (letters, digits, _)')
