@@ -58,6 +58,7 @@ CODECS: dict[str, tuple[str, tuple[str, ...], tuple[Callable[[Any, str], None], 
     'wrench': ('wrench_codec', ('front_wheel',), (_set_text('header.frame_id'),)),
     'vector3': ('vector3_codec', ('base_link',), (_set_text('header.frame_id'),)),
     'vector3_no_frame': ('vector3_codec', ('',), (_set_text('header.frame_id'),)),
+    'answer': ('answer_codec', ('path_follower',), (_set_text('header.frame_id'),)),
     'joint_state': (
         'joint_state_codec', ('rear_wheel_joint',),
         (_set_text('header.frame_id'), _set_text('name[0]')),

@@ -109,6 +109,11 @@ def vector3_codec(frame_id: str) -> FixedCodec:
     return _stamped(Vector3Stamped(), fields.TYRE_SLIP, frame_id)
 
 
+def answer_codec(controller: str) -> FixedCodec:
+    """Vector3Stamped: a synchronous controller's answer (``frame_id`` its node name)."""
+    return _stamped(Vector3Stamped(), fields.CMD_SYNC, controller)
+
+
 def joint_state_codec(joint: str) -> FixedCodec:
     """JointState of one wheel joint: angle [rad], speed [rad/s], net torque [N m]."""
     msg = JointState()

@@ -53,7 +53,7 @@ class SyncControllers:
         self.warned: set[tuple[str, str]] = set()
         # A codec per listed name (its frame_id fixes the layout): an answer decodes in ~5 us
         # instead of rclpy's ~35 us, on the chassis' thread twice a tick.
-        self.codecs = {name: messages.vector3_codec(name) for name in self.names}
+        self.codecs = {name: messages.answer_codec(name) for name in self.names}
         inputs.inbox.subscribe(Vector3Stamped, topics.CMD_SYNC, COMMAND_QOS, self._on_answer)
 
     def needs_answer(self, k: int) -> bool:

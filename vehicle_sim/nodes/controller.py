@@ -27,8 +27,7 @@ from rclpy.node import Node
 from ..control.interface import dt_ns_of, observation_of_odometry
 from ..control.spec import DEFAULT_NAMES, ControllerSpec
 from ..errors import ParameterError
-from ..graph import fields, messages, topics
-from ..graph.codec import FixedCodec
+from ..graph import messages, topics
 from ..graph.qos import COMMAND_QOS, GRAPH_QOS
 from ..scenario import Scenario, load_scenario
 from .lockstep import EXIT_OK, RawInbox, RunEnd, run_node, step_of_stamp
@@ -83,9 +82,7 @@ class ControllerNode(Node):
         self.controller.reset()
         self.next_tick = 0
         self.c_odom = messages.odometry_codec()
-        template = Vector3Stamped()
-        template.header.frame_id = self.get_name()
-        self.c_answer = FixedCodec(template, fields.CMD_SYNC.paths)
+        self.c_answer = messages.answer_codec(self.get_name())
         self.pub = self.create_publisher(Vector3Stamped, topics.CMD_SYNC, COMMAND_QOS)
         self.inbox = RawInbox(self)
         self.end = RunEnd(self.inbox, messages.RunFilter(self.get_logger(), values['run_id']))
