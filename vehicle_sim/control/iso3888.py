@@ -36,6 +36,7 @@ at most 0.007 1/m per 0.25 m grid step.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -130,15 +131,7 @@ class Iso3888Track:
         every lane (:func:`~vehicle_sim.control.corridor.smoothest_path`): on the entry
         lane's centre with heading 0 ``lead`` [m] before section 1, heading 0 again ``lead``
         past section 5; grid ``spacing`` [m]; straight for ``run`` [m] before and after."""
-        n = round((self.end - self.start + 2.0 * lead) / spacing) + 1
-        x = self.start - lead + spacing * np.arange(n, dtype=np.float64)
-        gates = [CorridorGate(*lane) for lane in self.lanes]
-        half, y0 = 0.5 * self.width + margin, self.lanes[0].centre
-        cap = (1.0 + CURVATURE_SLACK) * peak_curvature(x, gates, wheelbase, half, y0)
-        y = smoothest_path(x, gates, wheelbase, half, y0, cap)
-        xs = [x[0] - run, *x.tolist(), x[-1] + run]
-        ys = [y[0], *y.tolist(), y[-1]]
-        return Path(list(zip(xs, ys, strict=True)))
+        return Path(_optimal_points(self.width, self.start, wheelbase, margin, spacing, lead, run))
 
     def line(self, kind: str, wheelbase: float, margin: float = LINE_MARGIN_M) -> Path:
         """The reference path ``kind`` (:data:`LINES`): :meth:`optimal_line` or
@@ -146,3 +139,22 @@ class Iso3888Track:
         if kind == 'centreline':
             return self.centreline()
         return self.optimal_line(wheelbase, margin)
+
+
+@functools.lru_cache(maxsize=64)
+def _optimal_points(
+    width: float, start: float, wheelbase: float, margin: float, spacing: float, lead: float,
+    run: float,
+) -> tuple[tuple[float, float], ...]:  # fmt: skip
+    """The points of :meth:`Iso3888Track.optimal_line`. Cached: a sweep runs each vehicle's line
+    (0.25 s of LP and QP) once per entry speed and measures each run against it again."""
+    track = Iso3888Track(width, start)
+    n = round((track.end - start + 2.0 * lead) / spacing) + 1
+    x = start - lead + spacing * np.arange(n, dtype=np.float64)
+    gates = [CorridorGate(*lane) for lane in track.lanes]
+    half, y0 = 0.5 * width + margin, track.lanes[0].centre
+    cap = (1.0 + CURVATURE_SLACK) * peak_curvature(x, gates, wheelbase, half, y0)
+    y = smoothest_path(x, gates, wheelbase, half, y0, cap)
+    xs = [x[0] - run, *x.tolist(), x[-1] + run]
+    ys = [y[0], *y.tolist(), y[-1]]
+    return tuple(zip(xs, ys, strict=True))
