@@ -84,3 +84,26 @@ def round_trip(samples: list[Timing], when: str) -> tuple[float, str]:
     rt_us = statistics.median(s.mean_us for s in samples)
     means = ', '.join(f'{s.mean_us:.0f}' for s in samples)
     return rt_us, f'round trip (ping-pong means, {when}): {means} us -> median {rt_us:.0f} us'
+
+
+TICK = os.sysconf('SC_CLK_TCK')
+
+
+def thread_counters(pid: int) -> dict[str, tuple[float, int, int]]:
+    """{thread name: (cpu s, voluntary, involuntary switches)} of one process, summed by name."""
+    out: dict[str, tuple[float, int, int]] = {}
+    for task in Path(f'/proc/{pid}/task').iterdir():
+        try:
+            stat = (task / 'stat').read_text()
+            status = (task / 'status').read_text()
+        except OSError:
+            continue
+        name = stat[stat.index('(') + 1 : stat.rindex(')')]
+        name = 'dds.shm' if name.startswith('dds.shm') else name
+        fields = stat[stat.rindex(')') + 2 :].split()
+        cpu = (int(fields[11]) + int(fields[12])) / TICK
+        vol = int(status.split('voluntary_ctxt_switches:')[1].split()[0])
+        invol = int(status.split('nonvoluntary_ctxt_switches:')[1].split()[0])
+        c, v, i = out.get(name, (0.0, 0, 0))
+        out[name] = (c + cpu, v + vol, i + invol)
+    return out

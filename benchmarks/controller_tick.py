@@ -11,7 +11,6 @@ ticks) and the median round trip tick -> answer. Discovery stays on loopback.
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import subprocess
 import sys
@@ -19,23 +18,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_common import private_loopback
+from bench_common import private_loopback, thread_counters
 
 WARMUP = 100  # ticks before the counters are read
-
-
-def thread_cpu(pid: int) -> dict[str, float]:
-    """CPU seconds (user + system) of a process by thread name (threads of one name summed)."""
-    out: dict[str, float] = {}
-    tick = os.sysconf('SC_CLK_TCK')
-    for tid in os.listdir(f'/proc/{pid}/task'):
-        try:
-            name = Path(f'/proc/{pid}/task/{tid}/comm').read_text().strip()
-            fields = Path(f'/proc/{pid}/task/{tid}/stat').read_text().rsplit(')', 1)[1].split()
-        except OSError:
-            continue
-        out[name] = out.get(name, 0.0) + (int(fields[11]) + int(fields[12])) / tick
-    return out
 
 
 def main() -> None:
@@ -89,7 +74,7 @@ def main() -> None:
             before: dict[str, float] = {}
             for i in range(args.ticks):
                 if i == WARMUP:
-                    before = thread_cpu(proc.pid)
+                    before = {k: v[0] for k, v in thread_counters(proc.pid).items()}
                 state = ChassisState(u=18.0, v=0.0, r=0.0, x=30.0 + 0.18 * i)
                 sent = len(answers)
                 start = time.perf_counter_ns()
@@ -98,7 +83,7 @@ def main() -> None:
                     inbox.poll(1.0)
                 trips.append((answers[-1] - start) / 1e3)
                 time.sleep(args.gap_ms / 1e3)
-            after = thread_cpu(proc.pid)
+            after = {k: v[0] for k, v in thread_counters(proc.pid).items()}
         finally:
             proc.terminate()
             proc.wait()

@@ -32,7 +32,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-from bench_common import private_loopback, run_module_as_main, start_nodes_through
+from bench_common import private_loopback, run_module_as_main, start_nodes_through, thread_counters
 
 from vehicle_sim.graph import topics
 
@@ -172,29 +172,6 @@ def timeline(traces: dict[str, Events]) -> list[tuple[str, float]]:
 
 
 # -- CPU per thread from /proc ----------------------------------------------------------------
-TICK = os.sysconf('SC_CLK_TCK')
-
-
-def thread_counters(pid: int) -> dict[str, tuple[float, int, int]]:
-    """{thread name: (cpu s, voluntary, involuntary switches)} of one process, summed by name."""
-    out: dict[str, tuple[float, int, int]] = {}
-    for task in Path(f'/proc/{pid}/task').iterdir():
-        try:
-            stat = (task / 'stat').read_text()
-            status = (task / 'status').read_text()
-        except OSError:
-            continue
-        name = stat[stat.index('(') + 1 : stat.rindex(')')]
-        name = 'dds.shm' if name.startswith('dds.shm') else name
-        fields = stat[stat.rindex(')') + 2 :].split()
-        cpu = (int(fields[11]) + int(fields[12])) / TICK
-        vol = int(status.split('voluntary_ctxt_switches:')[1].split()[0])
-        invol = int(status.split('nonvoluntary_ctxt_switches:')[1].split()[0])
-        c, v, i = out.get(name, (0.0, 0, 0))
-        out[name] = (c + cpu, v + vol, i + invol)
-    return out
-
-
 class Sampler(threading.Thread):
     """Snapshots the counters of this process' children every 50 ms."""
 
