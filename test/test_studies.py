@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -322,12 +324,32 @@ def test_sweep_of_the_exercise_car_agrees_with_its_single_runs(dlc_base: Scenari
 
 
 def test_vehicle_1_spins_at_55_kmh_only_when_the_speed_is_held(dlc_base: Scenario) -> None:
-    """Near its friction limit (ay 8.6-8.7 m/s^2 of mu g = 9.81) handling vehicle 1 misses the
+    """Near its friction limit (ay 9.2-9.4 m/s^2 of mu g = 9.81) handling vehicle 1 misses the
     cones either way; holding 55 km/h puts drive torque on the saturated rear axle and the car
-    spins (|beta| 156 deg), coasting from the track's entry it slides (|beta| 5.6 deg)."""
+    spins (|beta| 146 deg), coasting from the track's entry it slides (|beta| 7.9 deg)."""
     s = studies.dlc_scenario(dlc_base, 'handling_vehicle1', 55.0)
     held = studies.dlc_point(released_at(s, math.inf)).result
     coasting = studies.dlc_point(s).result
     assert held.peak_body_slip > math.radians(90.0)
     assert coasting.peak_body_slip < math.radians(10.0)
     assert not held.passed and not coasting.passed
+
+
+def readme_row(point: studies.DlcPoint) -> str:
+    """One row of the README's entry-speed table, as it prints a point."""
+    vehicle, width, kmh, passed, hit, ay, yaw_rate, beta, deviation, clearance = studies.dlc_row(
+        point
+    )
+    return (
+        f'| {vehicle} ({width:g} m) | {kmh:g} | {"pass" if passed else "FAIL"} | {hit} | '
+        f'{ay:.2f} | {yaw_rate:.2f} | {beta:.1f} | {deviation:.2f} | {clearance:+.3f} |'
+    )
+
+
+def test_the_readme_sweep_table_is_the_sweep(repo_root: Path) -> None:
+    """The README's table (Manoeuvres, entry-speed sweep) is what ``dlc-sweep`` prints now."""
+    text = (repo_root / 'README.md').read_text()
+    vehicles = '|'.join(studies.DLC_VEHICLES)
+    rows = [m.group(1) for m in re.finditer(rf'^  (\| (?:{vehicles}) \(.*\|)$', text, re.M)]
+    points = studies.dlc_sweep()
+    assert rows == [readme_row(p) for p in points]

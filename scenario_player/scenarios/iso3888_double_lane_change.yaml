@@ -5,8 +5,8 @@ description: 'ISO 3888-2 double lane change (obstacle avoidance), Exercise 4 car
 # the exercise car) ends at x = 91 m, 5.0 s in; 30 m run-out. The path follower tracks the
 # optimal line (least curvature with the body 0.1 m inside the cones, control/corridor.py).
 # The speed controller holds 65 km/h up to section 1 and then releases the throttle (coasting,
-# as the standard's driver). 65 km/h is the highest entry speed at which the car passes
-# (`vehicle-sim dlc-sweep`); from 70 km/h on it hits the cones.
+# as the standard's driver). The car passes up to 70 km/h (`vehicle-sim dlc-sweep`); from
+# 75 km/h on it hits the cones.
 duration: 6.7
 dt: 0.001
 vehicle: ex4_car
@@ -16,8 +16,9 @@ control_delay: 10      # one period of computation delay
 controllers:
   - type: path_follower
     path: {type: iso3888_2, vehicle_width: 1.8, start: 30.0, line: optimal, margin: 0.1}
-    preview_time: 0.25   # [s] lookahead 4.5 m at 65 km/h: a line at the cones needs tracking
+    preview_time: 0.0    # [s] a fixed lookahead: a line at the cones needs tracking, not cutting
     min_lookahead: 3.0   # [m]
+    prediction_time: 0.1 # [s] steer from the pose 0.1 s ahead: the car's lag compensated
   - type: speed
     target_speed: 18.0555555556   # 65 km/h
     release_x: 30.0      # [m] throttle off on entering section 1 (ISO 3888-2 procedure)

@@ -10,7 +10,12 @@ import pytest
 
 from vehicle_sim.control.interface import Observation
 from vehicle_sim.control.path import Path, circle, straight
-from vehicle_sim.control.path_follower import PurePursuit, PurePursuitParams, pursuit_curvature
+from vehicle_sim.control.path_follower import (
+    PurePursuit,
+    PurePursuitParams,
+    predicted_pose,
+    pursuit_curvature,
+)
 from vehicle_sim.runner import run
 
 from .conftest import scenario
@@ -18,8 +23,11 @@ from .conftest import scenario
 WHEELBASE, REAR = 3.0, 1.5  # the exercise car
 
 
-def follower(path: Path, preview: float = 0.0, lookahead: float = 5.0) -> PurePursuit:
-    return PurePursuit(path, PurePursuitParams(preview, lookahead), WHEELBASE, REAR, 0.6)
+def follower(
+    path: Path, preview: float = 0.0, lookahead: float = 5.0, prediction: float = 0.0
+) -> PurePursuit:
+    params = PurePursuitParams(preview, lookahead, prediction)
+    return PurePursuit(path, params, WHEELBASE, REAR, 0.6)
 
 
 @pytest.mark.parametrize('lookahead', [4.0, 8.0, 12.0])
@@ -43,6 +51,53 @@ def test_on_a_circle_the_steer_is_the_kinematic_one(lookahead: float) -> None:
     rx, ry = radius * math.sin(phi), radius * (1.0 - math.cos(phi))
     obs = Observation(0.0, rx + REAR * math.cos(phi), ry + REAR * math.sin(phi), phi, 5, 0, 0)
     assert law.update(obs).steering_angle == pytest.approx(math.atan(WHEELBASE / radius), 1e-5)
+
+
+@pytest.mark.parametrize('prediction', [0.1, 0.5])
+def test_predicted_on_a_circle_the_steer_is_still_the_kinematic_one(prediction: float) -> None:
+    """The kinematic car (rear axle without side slip: v = r b) on the circle stays on it, so
+    the prediction moves the pose along the circle and leaves the steer exact."""
+    radius, u = 40.0, 15.0
+    law = follower(circle(radius, spacing=0.05), lookahead=6.0, prediction=prediction)
+    phi = 0.3
+    rx, ry = radius * math.sin(phi), radius * (1.0 - math.cos(phi))
+    r = u / radius
+    obs = Observation(
+        0.0, rx + REAR * math.cos(phi), ry + REAR * math.sin(phi), phi, u, r * REAR, r
+    )
+    assert law.update(obs).steering_angle == pytest.approx(math.atan(WHEELBASE / radius), 1e-5)
+
+
+@pytest.mark.parametrize(('u', 'v', 'r'), [(20.0, 0.0, 0.5), (15.0, -1.2, -0.3), (5.0, 2.0, 2.0)])
+@pytest.mark.parametrize('horizon', [0.05, 0.3, 2.0])
+def test_the_predicted_pose_is_on_the_arc_of_the_held_twist(
+    u: float, v: float, r: float, horizon: float
+) -> None:
+    """Held (u, v, r), the CG circles the centre p + R(yaw) (-v, u) / r: the pose after T is
+    the observed one turned by r T about that centre."""
+    x, y, yaw = 3.0, -2.0, 0.7
+    c, s = math.cos(yaw), math.sin(yaw)
+    cx, cy = x + (c * -v - s * u) / r, y + (s * -v + c * u) / r
+    turn = r * horizon
+    ex = cx + math.cos(turn) * (x - cx) - math.sin(turn) * (y - cy)
+    ey = cy + math.sin(turn) * (x - cx) + math.cos(turn) * (y - cy)
+    got = predicted_pose(Observation(0.0, x, y, yaw, u, v, r), horizon)
+    assert got == pytest.approx((ex, ey, yaw + turn), rel=1e-12, abs=1e-12)
+
+
+def test_without_yaw_rate_the_prediction_is_a_straight_line() -> None:
+    yaw = -0.4
+    got = predicted_pose(Observation(0.0, 1.0, 2.0, yaw, 10.0, 1.0, 0.0), 0.2)
+    c, s = math.cos(yaw), math.sin(yaw)
+    assert got == pytest.approx((1.0 + 0.2 * (10 * c - s), 2.0 + 0.2 * (10 * s + c), yaw), 1e-14)
+
+
+def test_the_prediction_steers_for_where_the_car_will_be() -> None:
+    """On a straight path, heading along it but yawing left: plain pursuit sees no error, the
+    predicted pose has turned left, so the law steers right (back to the path) already."""
+    obs = Observation(0.0, 10.0 + REAR, 0.0, 0.0, 15.0, 0.0, 0.3)
+    assert follower(straight(), prediction=0.0).update(obs).steering_angle == 0.0
+    assert follower(straight(), prediction=0.1).update(obs).steering_angle < -0.01
 
 
 def test_the_steer_is_clamped_to_the_vehicles_limit() -> None:

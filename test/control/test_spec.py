@@ -27,12 +27,16 @@ DLC_PATH = {'type': 'iso3888_2', 'vehicle_width': 1.8, 'start': 30.0}
 
 def test_controllers_and_timing_are_parsed() -> None:
     s = scenario(
-        controllers=[{**FOLLOWER, 'preview_time': 0.8}, {**SPEED, 'name': 'cruise'}],
+        controllers=[
+            {**FOLLOWER, 'preview_time': 0.8, 'prediction_time': 0.1},
+            {**SPEED, 'name': 'cruise'},
+        ],
         control_period=5,
         control_delay=2,
     )
     assert [c.name for c in s.controllers] == ['path_follower', 'cruise']
-    assert s.controllers[0].params == PurePursuitParams(0.8, 3.0)
+    assert s.controllers[0].params == PurePursuitParams(0.8, 3.0, 0.1)
+    assert scenario(controllers=[FOLLOWER]).controllers[0].params == PurePursuitParams()
     assert (s.control.period, s.control.steps_of_delay) == (5, 2)
 
 
@@ -95,6 +99,10 @@ def test_an_iso3888_path_is_the_line_chosen_for_the_vehicles_wheelbase(
             r'max_drive_torque = 30000\.0: .*\[0\.0, 20000\.0\]',
         ),
         ([{'type': 'path_follower'}], r"controllers\[0\]: missing field 'path'"),
+        (
+            [{**FOLLOWER, 'prediction_time': 1.5}],
+            r'prediction_time = 1\.5: must be a number in \[0\.0, 1\.0\]',
+        ),
         ([{**FOLLOWER, 'path': {'type': 'spiral'}}], r'path\.type = .spiral.: must be one of'),
         ([{**FOLLOWER, 'path': {'type': 'circle', 'radius': 0.5}}], r'radius = 0\.5: .*\[1\.0, '),
         (

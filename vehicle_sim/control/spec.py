@@ -9,6 +9,7 @@
         path: {type: iso3888_2, vehicle_width: 1.8, start: 30.0}
         preview_time: 0.45      # [s]
         min_lookahead: 3.0      # [m]
+        prediction_time: 0.0    # [s] steer from the pose predicted this far ahead
       - type: speed             # PI on drive and brake torque (speed.py)
         target_speed: 16.67     # [m/s], or profile: [[t, u], ...] (linear between points)
         kp: 1000.0
@@ -174,7 +175,7 @@ def _controller(raw: Any, where: str) -> ControllerSpec:
     kind = raw.get('type') if isinstance(raw, Mapping) else None
     common = ('type', 'name')
     allowed = {
-        'path_follower': (*common, 'path', 'preview_time', 'min_lookahead'),
+        'path_follower': (*common, 'path', 'preview_time', 'min_lookahead', 'prediction_time'),
         'speed': (
             *common, 'target_speed', 'profile', 'kp', 'ki', 'max_drive_torque',
             'max_brake_torque', 'release_x',
@@ -191,9 +192,11 @@ def _controller(raw: Any, where: str) -> ControllerSpec:
     if kind == 'path_follower':
         if 'path' not in raw:
             raise ScenarioError(f'{where}: missing field {"path"!r}')
+        d = PurePursuitParams()
         params = PurePursuitParams(
-            preview_time=f.number('preview_time', 0.45, 0.0, 10.0),
-            min_lookahead=f.number('min_lookahead', 3.0, 0.1, 1000.0),
+            preview_time=f.number('preview_time', d.preview_time, 0.0, 10.0),
+            min_lookahead=f.number('min_lookahead', d.min_lookahead, 0.1, 1000.0),
+            prediction_time=f.number('prediction_time', d.prediction_time, 0.0, 1.0),
         )
         return ControllerSpec(kind, name, params, path=_path(raw['path'], f'{where}.path'))
     speed = SpeedControllerParams(
