@@ -275,21 +275,42 @@ def test_a_controller_on_the_tick_topic_gets_each_ticks_odometry_there(
 
 
 class FakeInputs:
-    """What SyncControllers uses of ChassisInputs: the answer handler, waiting, a logger."""
+    """What SyncControllers uses of ChassisInputs: the answer subscription (answers queue until
+    drained, as in a reader's history), waiting, a logger."""
 
     def __init__(self) -> None:
         self.handler: Callable[[bytes], None] | None = None
+        self.queued: list[bytes] = []
+        self.wakes = True
         self.warnings: list[str] = []
         self.inbox = self
         self.node = self
 
-    def subscribe(self, msg_type: type, topic: str, qos: object, handler: Any) -> None:
+    def subscribe(
+        self, msg_type: type, topic: str, qos: object, handler: Any, wakes: bool = True
+    ) -> FakeInputs:
         assert (msg_type, topic) == (Vector3Stamped, topics.CMD_SYNC)
-        self.handler = handler
+        self.handler, self.wakes = handler, wakes
+        return self
+
+    def drain(self, sub: FakeInputs) -> int:
+        assert sub is self and self.handler is not None
+        queued, self.queued = self.queued, []
+        for data in queued:
+            self.handler(data)
+        return len(queued)
 
     def wait(
-        self, done: Callable[[], bool], what: str, topic: str, node: str, first: bool
+        self,
+        done: Callable[[], bool],
+        what: str,
+        topic: str,
+        node: str,
+        first: bool,
+        quiet: bool = False,
     ) -> None:
+        if quiet or self.wakes:
+            self.drain(self)
         if not done():
             raise TimeoutError(f'no {what} from node {node!r} on {topic}')
 
@@ -305,8 +326,7 @@ def answer(inputs: FakeInputs, name: str, step: int, values: tuple[float, float,
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(step * 1_000_000, 1_000_000_000)
     msg.header.frame_id = name
     msg.vector.x, msg.vector.y, msg.vector.z = values
-    assert inputs.handler is not None
-    inputs.handler(serialize_message(msg))
+    inputs.queued.append(serialize_message(msg))
 
 
 @pytest.fixture
@@ -336,6 +356,18 @@ def test_answers_merge_in_listed_order_and_nan_keeps_the_events(
         control.commands(15, EVENTS)
 
 
+def test_answers_wait_in_the_reader_until_a_step_needs_them(
+    sync: tuple[SyncControllers, FakeInputs],
+) -> None:
+    """The answer subscription does not wake the chassis' waits for the tyres' forces."""
+    control, inputs = sync
+    assert inputs.wakes is False
+    answer(inputs, 'steer', 0, (0.1, NAN, NAN))
+    assert control.commands(4, EVENTS) == EVENTS and len(inputs.queued) == 1
+    answer(inputs, 'speed', 0, (NAN, 1.0, NAN))
+    assert control.commands(5, EVENTS) == Commands(0.1, 1.0, 0.0) and not inputs.queued
+
+
 def test_unlisted_and_stale_answers_are_ignored_with_one_warning(
     sync: tuple[SyncControllers, FakeInputs],
 ) -> None:
@@ -346,10 +378,14 @@ def test_unlisted_and_stale_answers_are_ignored_with_one_warning(
     for _ in range(2):
         answer(inputs, 'other', 10, (0.5, 0.0, 0.0))
         answer(inputs, 'steer', 0, (0.5, 0.0, 0.0))  # tick 0 was applied
+    assert control.commands(6, EVENTS) == Commands(0.01, 100.0, 50.0)
+    for name in ('steer', 'speed'):
+        answer(inputs, name, 10, (NAN, NAN, 60.0))
+    # Read when step 15 needs tick 10's answers: the others are ignored then.
+    assert control.commands(15, EVENTS) == Commands(0.01, 100.0, 60.0)
     assert len(inputs.warnings) == 2
     assert "from 'other', not in sync_controllers" in inputs.warnings[0]
     assert "from 'steer' for step 0 (a tick already applied)" in inputs.warnings[1]
-    assert control.commands(6, EVENTS) == Commands(0.01, 100.0, 50.0)
 
 
 def test_an_answer_out_of_range_is_refused_when_due(

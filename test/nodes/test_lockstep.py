@@ -135,3 +135,30 @@ def test_poll_serves_the_time_source_so_the_node_clock_follows_clock(context: Co
         inbox.close()
         source.destroy_node()
         node.destroy_node()
+
+
+def test_a_subscription_that_does_not_wake_is_read_only_when_asked(context: Context) -> None:
+    """Its messages wait in the reader's history: ``poll`` neither wakes on nor hands them on,
+    ``drain`` and ``poll(..., quiet=True)`` do."""
+    node = Node('quiet_probe', context=context)
+    source = Node('quiet_source', context=context)
+    pub = source.create_publisher(Float64, 'quiet_probe_topic', 10)
+    got: list[bytes] = []
+    inbox = RawInbox(node)
+    sub = inbox.subscribe(Float64, 'quiet_probe_topic', 10, got.append, wakes=False)
+    deadline = time.monotonic() + 30.0
+    try:
+        while pub.get_subscription_count() == 0:
+            assert time.monotonic() < deadline, 'no match'
+            inbox.poll(0.01)
+        pub.publish(Float64(data=1.0))
+        while not inbox.drain(sub):
+            assert time.monotonic() < deadline, 'never arrived'
+            assert inbox.poll(0.01) == 0
+        assert len(got) == 1
+        pub.publish(Float64(data=2.0))
+        assert inbox.poll_until(lambda: len(got) == 2, 30.0, quiet=True)
+    finally:
+        inbox.close()
+        source.destroy_node()
+        node.destroy_node()

@@ -131,12 +131,13 @@ class ChassisInputs:
         topic: str | tuple[str, ...],
         node_name: str,
         first: bool,
+        quiet: bool = False,
     ) -> None:
         """Handle messages until ``done()``; TimeoutError naming ``node_name`` and ``topic``
         (the topics, if several would do) after ``timeout`` (``startup_timeout`` if
-        ``first``)."""
+        ``first``). ``quiet``: also on the subscriptions that do not wake (``RawInbox``)."""
         limit = self.config.startup_timeout if first else self.config.timeout
-        if not self.inbox.poll_until(done, limit):
+        if not self.inbox.poll_until(done, limit, quiet):
             on = (topic,) if isinstance(topic, str) else topic
             topic = ' or '.join(on)
             get = self.node.get_publishers_info_by_topic

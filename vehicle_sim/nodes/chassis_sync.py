@@ -13,7 +13,9 @@ tick k when the delay is 1) before it waits, so a controller that answers on odo
 never deadlocks it. A tick's odometry also goes out on ``/vehicle/odometry/control_tick`` at
 that same point (the same bytes): a controller reading only the ticks is woken once per tick,
 not every step. A listed controller must publish on ``/vehicle/cmd/sync`` and read either
-topic before step 0.
+topic before step 0. The answers wait in the reader's history until a step needs them (the
+subscription does not wake the chassis' other waits): one arriving while the chassis waits for
+the tyres' forces would otherwise interrupt that wait, twice a tick with two controllers.
 """
 
 from __future__ import annotations
@@ -54,7 +56,11 @@ class SyncControllers:
         # A codec per listed name (its frame_id fixes the layout): an answer decodes in ~5 us
         # instead of rclpy's ~35 us, on the chassis' thread twice a tick.
         self.codecs = {name: messages.answer_codec(name) for name in self.names}
-        inputs.inbox.subscribe(Vector3Stamped, topics.CMD_SYNC, COMMAND_QOS, self._on_answer)
+        # Answers are read when a step needs them, not as they come: each would otherwise wake
+        # the chassis in the middle of its wait for the tyres' forces.
+        self.sub = inputs.inbox.subscribe(
+            Vector3Stamped, topics.CMD_SYNC, COMMAND_QOS, self._on_answer, wakes=False
+        )
 
     def needs_answer(self, k: int) -> bool:
         """Whether step k applies a tick's answers (so waits for them)."""
@@ -108,6 +114,7 @@ class SyncControllers:
         where step k applies them; ControllerError for a refused answer."""
         if self.needs_answer(k):
             tick = k - self.delay
+            self.inputs.inbox.drain(self.sub)
             got = self.answers.setdefault(tick, {})
             for name in self.names:
 
@@ -120,6 +127,7 @@ class SyncControllers:
                     topics.CMD_SYNC,
                     name,
                     tick == 0,
+                    quiet=True,
                 )
                 if self.problem:
                     raise ControllerError(self.problem)

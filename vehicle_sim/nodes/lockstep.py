@@ -246,18 +246,28 @@ class RawInbox:
 
     def __init__(self, node: Node) -> None:
         self._node = node
-        self._subs: list[tuple[Any, Callable[[bytes], None]]] = []
+        self._subs: list[tuple[Any, Callable[[bytes], None], bool]] = []
         self._guard = SignalHandlerGuardCondition(context=node.context)
         self._wait_set: WaitSet | None = None
         self._house: Housekeeper | None = None
         self._stack = contextlib.ExitStack()
 
     def subscribe(
-        self, msg_type: type, topic: str, qos: QoSProfile, handler: Callable[[bytes], None]
+        self,
+        msg_type: type,
+        topic: str,
+        qos: QoSProfile,
+        handler: Callable[[bytes], None],
+        wakes: bool = True,
     ) -> Any:
-        """A raw subscription whose serialized messages ``poll`` hands to ``handler``."""
+        """A raw subscription whose serialized messages ``poll`` hands to ``handler``.
+
+        One that does not wake (``wakes=False``) is waited on only by ``poll(..., quiet=True)``
+        and read by ``drain``: its messages wait in the reader's history until asked for, so
+        that their arrival does not interrupt a wait for something else.
+        """
         sub = self._node.create_subscription(msg_type, topic, _ignore, qos, raw=True)
-        self._subs.append((sub, handler))
+        self._subs.append((sub, handler, wakes))
         self._wait_set = None
         return sub
 
@@ -267,20 +277,21 @@ class RawInbox:
             raise Shutdown
         self._stack.close()
         self._stack = contextlib.ExitStack()
-        for sub, _ in self._subs:
+        for sub, _, _ in self._subs:
             self._stack.enter_context(sub.handle)
         self._stack.enter_context(self._guard.handle)
         self._stack.enter_context(context)
-        self._handles = [(sub.handle, sub.msg_type, handler) for sub, handler in self._subs]
+        self._handles = [(s.handle, s.msg_type, h) for s, h, wakes in self._subs if wakes]
+        self._all = [(s.handle, s.msg_type, h) for s, h, _ in self._subs]
         house = Housekeeper(self._node)
         return WaitSet(len(self._subs), 1, 0, 0, 0, 0, context), house
 
-    def poll(self, timeout_s: float | None) -> int:
+    def poll(self, timeout_s: float | None, quiet: bool = False) -> int:
         """Wait up to timeout_s and handle what arrived; returns the count of messages.
 
         First serves the node's services and ordinary subscriptions if they are due. Never
         blocks longer than ``SERVICE_PERIOD_S`` (then returns 0), so callers loop; ``None``
-        means no limit of their own.
+        means no limit of their own. ``quiet``: also wait on the subscriptions that do not wake.
         """
         if not self._node.context.ok():
             raise Shutdown
@@ -290,7 +301,8 @@ class RawInbox:
                 ws, house = self._wait_set, self._house = self._build()
             house.run_due(time.monotonic())
             ws.clear_entities()
-            for handle, _, _ in self._handles:
+            handles = self._all if quiet else self._handles
+            for handle, _, _ in handles:
                 ws.add_subscription(handle)
             ws.add_guard_condition(self._guard.handle)
             wait_s = SERVICE_PERIOD_S if timeout_s is None else min(timeout_s, SERVICE_PERIOD_S)
@@ -309,7 +321,7 @@ class RawInbox:
         ready = ws.get_ready_entities('subscription')
         count = 0
         if ready:
-            for handle, msg_type, handler in self._handles:
+            for handle, msg_type, handler in handles:
                 if handle.pointer in ready:
                     while True:
                         taken = handle.take_message(msg_type, True)
@@ -319,7 +331,18 @@ class RawInbox:
                         count += 1
         return count
 
-    def poll_until(self, done: Callable[[], bool], timeout_s: float) -> bool:
+    def drain(self, sub: Any) -> int:
+        """Hand every message queued on ``sub`` (one of ours) to its handler, without waiting;
+        the count."""
+        handler = next(h for s, h, _ in self._subs if s is sub)
+        count = 0
+        with sub.handle:
+            while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+                handler(taken[0])
+                count += 1
+        return count
+
+    def poll_until(self, done: Callable[[], bool], timeout_s: float, quiet: bool = False) -> bool:
         """Handle messages until ``done()`` or the timeout [s] runs out; returns ``done()``."""
         if done():
             return True
@@ -328,7 +351,7 @@ class RawInbox:
             left = deadline - time.monotonic()
             if left <= 0.0:
                 return done()
-            self.poll(left)
+            self.poll(left, quiet)
             if done():
                 return True
 
