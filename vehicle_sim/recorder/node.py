@@ -59,9 +59,8 @@ from vehicle_sim.graph import messages
 from vehicle_sim.graph import topics as graph
 from vehicle_sim.graph.dds import use_profile
 from vehicle_sim.graph.qos import GRAPH_QOS, subscription_qos
+from vehicle_sim.nodes.housekeeper import SERVICE_PERIOD_S, Housekeeper
 from vehicle_sim.nodes.lockstep import (
-    SERVICE_PERIOD_S,
-    Housekeeper,
     enable_stack_dumps,
     ignore_shutdown_signals,
     install_shutdown_signals,
