@@ -249,24 +249,15 @@ class RawInbox:
         if ready:
             for handle, msg_type, handler in handles:
                 if handle.pointer in ready:
-                    while True:
-                        taken = handle.take_message(msg_type, True)
-                        if taken is None:
-                            break
-                        handler(taken[0])
-                        count += 1
+                    count += _take_all(handle, msg_type, handler)
         return count
 
     def drain(self, sub: Any) -> int:
         """Hand every message queued on ``sub`` (one of ours) to its handler, without waiting;
         the count."""
         handler = next(h for s, h, _ in self._subs if s is sub)
-        count = 0
         with sub.handle:
-            while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-                handler(taken[0])
-                count += 1
-        return count
+            return _take_all(sub.handle, sub.msg_type, handler)
 
     def poll_until(self, done: Callable[[], bool], timeout_s: float, quiet: bool = False) -> bool:
         """Handle messages until ``done()`` or the timeout [s] runs out; returns ``done()``."""
@@ -314,6 +305,16 @@ class RunEnd:
         while not self.ended:
             self._inbox.poll(None)
         ignore_shutdown_signals()
+
+
+def _take_all(handle: Any, msg_type: type, handler: Callable[[bytes], None]) -> int:
+    """Hand every serialized message queued on a subscription ``handle`` to ``handler``; the
+    count."""
+    count = 0
+    while (taken := handle.take_message(msg_type, True)) is not None:
+        handler(taken[0])
+        count += 1
+    return count
 
 
 def _ignore(_msg: Any) -> None:
