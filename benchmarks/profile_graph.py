@@ -79,13 +79,15 @@ def run_traced_node(module: str, argv: list[str]) -> None:
     lockstep.WaitSet = TracedWaitSet
     subscribe = lockstep.RawInbox.subscribe
 
-    def traced_subscribe(self: Any, msg_type: type, topic: str, qos: Any, handler: Any) -> Any:
+    def traced_subscribe(
+        self: Any, msg_type: type, topic: str, qos: Any, handler: Any, **options: Any
+    ) -> Any:
         def traced(data: bytes) -> None:
             t0 = clock()
             handler(data)
             events.append(('take', topic, t0, clock()))
 
-        return subscribe(self, msg_type, topic, qos, traced)
+        return subscribe(self, msg_type, topic, qos, traced, **options)
 
     lockstep.RawInbox.subscribe = traced_subscribe
 

@@ -171,3 +171,11 @@ def test_sync_controller_options(argv: list[str], sync: SyncControl) -> None:
     assert chassis == ({} if not sync.names else {
         'sync_controllers': ['a', 'b'], 'control_period': 5, 'control_delay': 1,
     })  # fmt: skip
+
+
+@pytest.mark.parametrize(('argv', 'processes'), [([], False), (['--controller-processes'], True)])
+def test_the_scenario_s_controllers_are_hosted_unless_asked_for_processes(
+    argv: list[str], processes: bool
+) -> None:
+    args = build_parser().parse_args(['run', 'iso3888_double_lane_change', *argv])
+    assert graph_options(args).controller_processes is processes

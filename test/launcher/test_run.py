@@ -44,7 +44,7 @@ def dlc() -> Scenario:
     return load_scenario('iso3888_double_lane_change')
 
 
-def test_a_scenario_s_controllers_are_nodes_the_chassis_waits_for(
+def test_a_scenario_s_controller_processes_are_nodes_the_chassis_waits_for(
     dlc: Scenario, tmp_path: Path
 ) -> None:
     """One node per controller, named like its entry and given the scenario file (and the
@@ -52,7 +52,11 @@ def test_a_scenario_s_controllers_are_nodes_the_chassis_waits_for(
     then for the external ones, with the scenario's period and delay."""
     sync = SyncControl(('mine',)).with_scenario(dlc)
     assert sync == SyncControl(('path_follower', 'speed_controller', 'mine'), 10, 10)
-    nodes = {n.name: n for n in _nodes(dlc, load_vehicle('ex4_car'), tmp_path, **RUN, sync=sync)}
+    vehicle = load_vehicle('ex4_car')
+    nodes = {
+        n.name: n
+        for n in _nodes(dlc, vehicle, tmp_path, **RUN, sync=sync, controller_processes=True)
+    }
     scenario_file = str(Path(dlc.source).resolve())
     for name in ('path_follower', 'speed_controller'):
         node = nodes[name]
@@ -67,6 +71,20 @@ def test_a_scenario_s_controllers_are_nodes_the_chassis_waits_for(
     chassis = nodes['chassis'].parameters
     assert chassis['sync_controllers'] == ['path_follower', 'speed_controller', 'mine']
     assert (chassis['control_period'], chassis['control_delay']) == (10, 10)
+    assert 'controllers_scenario' not in chassis
+
+
+def test_by_default_the_chassis_hosts_the_scenario_s_controllers(
+    dlc: Scenario, tmp_path: Path
+) -> None:
+    """No controller process: the chassis gets the scenario file to host its controllers from,
+    and still waits for them (and the external ones) by name."""
+    sync = SyncControl(('mine',)).with_scenario(dlc)
+    nodes = _nodes(dlc, load_vehicle('ex4_car'), tmp_path, **RUN, sync=sync)
+    assert [n.executable for n in nodes] == ['tyre', 'tyre', 'player', 'chassis']
+    chassis = nodes[-1].parameters
+    assert chassis['controllers_scenario'] == str(Path(dlc.source).resolve())
+    assert chassis['sync_controllers'] == ['path_follower', 'speed_controller', 'mine']
 
 
 def test_an_open_loop_scenario_starts_no_controller(tmp_path: Path) -> None:

@@ -27,14 +27,16 @@ from .graph_helpers import Probe, children_of, differences_to_runner, fresh_doma
 DLC = 'iso3888_double_lane_change'
 
 
+@pytest.mark.parametrize('processes', [False, True], ids=['hosted', 'processes'])
 def test_the_closed_loop_under_cpu_load_equals_the_in_process_run(
-    tmp_path: Path, domain: int
+    tmp_path: Path, domain: int, processes: bool
 ) -> None:
-    """Both shipped controllers as nodes, two busy-loop processes on the two cores: max
-    |difference| = 0 over every column (the unloaded run: test/cli/test_run.py)."""
+    """Both shipped controllers as nodes, hosted in the chassis process or a process each, two
+    busy-loop processes on the two cores: max |difference| = 0 over every column (the
+    unloaded run: test/cli/test_run.py)."""
     hogs = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
     try:
-        run_graph(DLC, bag=tmp_path / 'bag')
+        run_graph(DLC, bag=tmp_path / 'bag', controller_processes=processes)
     finally:
         for hog in hogs:
             hog.kill()
@@ -87,7 +89,7 @@ def test_a_controller_node_killed_mid_run_is_named(tmp_path: Path, domain: int) 
     killer.start()
     try:
         with pytest.raises(LaunchError) as failed:
-            run_graph(str(scenario), bag=tmp_path / 'bag', timeout=2.0)
+            run_graph(str(scenario), bag=tmp_path / 'bag', timeout=2.0, controller_processes=True)
     finally:
         killer.join()
     assert killed, 'not killed while the run was under way'

@@ -62,6 +62,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help='steps from a tick to the step its answer applies from (default: the period, or '
         "the scenario's when it lists controllers: a different N is refused)",
     )
+    group.add_argument(
+        '--controller-processes',
+        action='store_true',
+        help="run the scenario's own controllers each in a process of its own (default: as "
+        "nodes hosted in the chassis' process, which costs the real-time factor far less)",
+    )
 
 
 def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
@@ -126,7 +132,8 @@ def graph_options(args: argparse.Namespace) -> GraphOptions:
         getattr(args, 'control_period', None),
         getattr(args, 'control_delay', None),
     )
-    return GraphOptions(float(args.rate), float(args.timeout), bool(args.network), sync)
+    processes = bool(getattr(args, 'controller_processes', False))
+    return GraphOptions(float(args.rate), float(args.timeout), bool(args.network), sync, processes)
 
 
 def main(args: argparse.Namespace) -> int:

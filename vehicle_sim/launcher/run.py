@@ -158,9 +158,12 @@ def run_graph(
     progress: bool = False,
     recording: dict[str, object] | None = None,
     sync: SyncControl = SyncControl(),
+    controller_processes: bool = False,
 ) -> GraphRun:
     """Run a scenario through the graph (recording into ``bag`` unless None), with the
     external controllers of ``sync`` in the loop (they must join the run's ROS_DOMAIN_ID).
+    The scenario's own controllers run as nodes hosted in the chassis process, or each in a
+    process of its own with ``controller_processes``.
 
     SIGINT, SIGTERM and SIGHUP stop the graph cleanly (the recorder finalizes the bag), then
     raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
@@ -175,7 +178,7 @@ def run_graph(
     nodes = _nodes(
         scenario, vehicle, log_dir,
         rate=rate, timeout=timeout, bag=bag, overwrite=overwrite, recording=recording,
-        sync=sync,
+        sync=sync, controller_processes=controller_processes,
     )  # fmt: skip
     env = ros_environment(network)
     if external:
@@ -228,10 +231,12 @@ def _nodes(
     overwrite: bool,
     recording: dict[str, object] | None,
     sync: SyncControl,
+    controller_processes: bool = False,
 ) -> list[NodeSpec]:
     """The graph of a scenario run: its vehicle as a params file in ``log_dir``, the chassis
-    paced by ``rate`` and waiting for the controllers of ``sync``, a node per controller the
-    scenario lists, and a recorder into ``bag`` unless None."""
+    paced by ``rate`` and waiting for the controllers of ``sync``, the controllers the
+    scenario lists (hosted in the chassis, or a process each with ``controller_processes``),
+    and a recorder into ``bag`` unless None."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
         'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
@@ -248,6 +253,9 @@ def _nodes(
             'scenario': scenario_file, 'vehicle': str(params.resolve()),
         }  # fmt: skip
     controllers = [spec.name for spec in scenario.controllers]
+    if controllers and not controller_processes:
+        chassis['controllers_scenario'] = scenario_file
+        controllers = []
     return graph_nodes(params, chassis, scenario_file, recorder=recorder, controllers=controllers)
 
 

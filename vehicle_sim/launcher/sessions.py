@@ -47,13 +47,15 @@ class Recording:
 @dataclass(frozen=True)
 class GraphOptions:
     """Pacing ``rate`` (0: as fast as possible, 1: real time), the seconds a node may take to
-    answer one step, whether DDS discovery may leave this machine, and the external
-    synchronous controllers of a scenario run."""
+    answer one step, whether DDS discovery may leave this machine, the external
+    synchronous controllers of a scenario run, and whether the scenario's own controllers run
+    each in a process of its own (default: as nodes hosted in the chassis process)."""
 
     rate: float = 0.0
     timeout: float = 5.0
     network: bool = False
     sync: SyncControl = SyncControl()
+    controller_processes: bool = False
 
 
 def default_bag_dir(name: str) -> Path:
@@ -103,6 +105,7 @@ def run_scenario(
             scenario_ref, vehicle_ref, graph.rate, bag, recording.overwrite, graph.timeout,
             graph.network, progress=progress,
             recording=recording.parameters(bag) if bag is not None else None, sync=graph.sync,
+            controller_processes=graph.controller_processes,
         )  # fmt: skip
     except Interrupted as stop:
         kept = f'bag {bag}' if bag is not None else f'logs {stop.log_dir}'

@@ -40,6 +40,7 @@ from .chassis_config import declare_config
 from .chassis_inputs import ChassisInputs
 from .chassis_outputs import ChassisOutputs
 from .chassis_sync import ControllerError, SyncControllers
+from .hosted_controllers import HostedControllers
 from .lockstep import EXIT_FAILED, EXIT_OK, run_node
 
 
@@ -74,6 +75,15 @@ class ChassisNode(Node):
         self.inputs = ChassisInputs(self, config)
         self.inbox = self.inputs.inbox  # run_node closes it
         self.sync = SyncControllers(self.inputs, config) if config.sync_controllers else None
+        self.hosted = None
+        if config.controllers_scenario:
+            self.hosted = HostedControllers(self, self.inbox, config)
+
+    def destroy_node(self) -> None:
+        """Destroy the hosted controller nodes, then this one."""
+        if self.hosted is not None:
+            self.hosted.destroy()
+        super().destroy_node()
 
     # -- the loop -----------------------------------------------------------------------------
     def _begin(self, k: int, state: ChassisState) -> Commands:

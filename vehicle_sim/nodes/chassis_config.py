@@ -32,6 +32,11 @@ NODE_PARAMS = {
     'sync_controllers': ([], 'node names of the synchronous controllers; empty: none'),
     'control_period': (10, 'steps from one control tick to the next (>= 1)'),
     'control_delay': (0, 'steps from a tick to when its answer applies; 0: control_period'),
+    'controllers_scenario': (
+        '',
+        'scenario name or file whose controllers: run as nodes in this process, on its thread '
+        '(each listed in sync_controllers); empty: none',
+    ),
 }
 MAX_CONTROL_STEPS = 1000  # largest control_period or control_delay [steps]
 
@@ -56,6 +61,7 @@ class ChassisConfig:
     sync_controllers: tuple[str, ...] = ()  # empty: no synchronous control
     control_period: int = 10  # [steps]
     control_delay: int = 10  # [steps]
+    controllers_scenario: str = ''  # its controllers: run hosted in the chassis; '': none
 
 
 def declare_config(node: Node) -> ChassisConfig:
@@ -105,6 +111,7 @@ def declare_config(node: Node) -> ChassisConfig:
         sync_controllers=controllers,
         control_period=period,
         control_delay=delay,
+        controllers_scenario=values['controllers_scenario'],
     )
 
 

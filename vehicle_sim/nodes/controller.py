@@ -29,6 +29,7 @@ from ..control.spec import DEFAULT_NAMES, ControllerSpec
 from ..errors import ParameterError
 from ..graph import messages, topics
 from ..graph.qos import COMMAND_QOS, GRAPH_QOS
+from ..physics.chassis import ChassisParams
 from ..scenario import Scenario, load_scenario
 from .lockstep import EXIT_OK, RawInbox, RunEnd, run_node, step_of_stamp
 from .ros_params import check, declare, declare_vehicle
@@ -61,6 +62,40 @@ def controller_spec(scenario: Scenario, name: str, law: str | None) -> Controlle
     return spec
 
 
+class Answerer:
+    """One controller's side of the protocol on ``node``: decode a tick's odometry, update the
+    controller, publish its answer on ``/vehicle/cmd/sync`` (the node's name as ``frame_id``)."""
+
+    def __init__(
+        self, node: Node, spec: ControllerSpec, scenario: Scenario, chassis: ChassisParams
+    ) -> None:
+        self.node = node
+        self.period = scenario.control.period
+        self.dt_ns = dt_ns_of(scenario.dt)
+        self.controller = spec.build(chassis, self.period * scenario.dt)
+        self.controller.reset()
+        self.next_tick = 0
+        self.c_odom = messages.odometry_codec()
+        self.c_answer = messages.answer_codec(node.get_name())
+        self.pub = node.create_publisher(Vector3Stamped, topics.CMD_SYNC, COMMAND_QOS)
+        node.get_logger().info(
+            f'{spec.type} of {scenario.name}: a tick every {self.period} steps of '
+            f'{scenario.dt:g} s'
+        )
+
+    def on_tick(self, data: bytes) -> None:
+        """Answer the odometry of a control tick (another period's ticks are not ours)."""
+        values = self.c_odom.decode(data)
+        k = step_of_stamp(values[0], values[1], self.dt_ns)
+        if k % self.period or k < self.next_tick:
+            return
+        if k != self.next_tick:
+            raise RuntimeError(f'{self.node.get_name()}: got tick {k}, expected {self.next_tick}')
+        answer = self.controller.update(observation_of_odometry(*values))
+        self.pub.publish(self.c_answer.encode((values[0], values[1], *answer)))
+        self.next_tick = k + self.period
+
+
 class ControllerNode(Node):
     """Answers every control tick's odometry with the controller's ControlOutput."""
 
@@ -76,32 +111,9 @@ class ControllerNode(Node):
         vehicle = declare_vehicle(self, ('chassis.',))
         scenario = load_scenario(values['scenario'])
         spec = controller_spec(scenario, self.get_name(), law)
-        self.period = scenario.control.period
-        self.dt_ns = dt_ns_of(scenario.dt)
-        self.controller = spec.build(vehicle.chassis, self.period * scenario.dt)
-        self.controller.reset()
-        self.next_tick = 0
-        self.c_odom = messages.odometry_codec()
-        self.c_answer = messages.answer_codec(self.get_name())
-        self.pub = self.create_publisher(Vector3Stamped, topics.CMD_SYNC, COMMAND_QOS)
+        self.answerer = Answerer(self, spec, scenario, vehicle.chassis)
         self.inbox = RawInbox(self)
         self.end = RunEnd(self.inbox, messages.RunFilter(self.get_logger(), values['run_id']))
-        self.get_logger().info(
-            f'{spec.type} of {scenario.name}: a tick every {self.period} steps of '
-            f'{scenario.dt:g} s'
-        )
-
-    def _on_tick(self, data: bytes) -> None:
-        """Answer the odometry of a control tick (another period's ticks are not ours)."""
-        values = self.c_odom.decode(data)
-        k = step_of_stamp(values[0], values[1], self.dt_ns)
-        if k % self.period or k < self.next_tick:
-            return
-        if k != self.next_tick:
-            raise RuntimeError(f'{self.get_name()}: got tick {k}, expected {self.next_tick}')
-        answer = self.controller.update(observation_of_odometry(*values))
-        self.pub.publish(self.c_answer.encode((values[0], values[1], *answer)))
-        self.next_tick = k + self.period
 
     def run(self) -> int:
         """Subscribe to the ticks once the chassis takes the answers, answer until the run
@@ -110,11 +122,13 @@ class ControllerNode(Node):
         # answers reach the chassis, or tick 0's answer could be lost. Transient-local (the
         # chassis' tick topic is): a tick written before our reader matched still arrives, and
         # the depth (1000 >= any control_delay) holds every tick not answered yet.
-        while not self.end.ended and self.pub.get_subscription_count() == 0:
+        while not self.end.ended and self.answerer.pub.get_subscription_count() == 0:
             self.inbox.poll(MATCH_POLL_S)
-        self.inbox.subscribe(Odometry, topics.CONTROL_TICK, GRAPH_QOS, self._on_tick)
+        self.inbox.subscribe(Odometry, topics.CONTROL_TICK, GRAPH_QOS, self.answerer.on_tick)
         self.end.wait()
-        self.get_logger().info(f'run over; answered the ticks before step {self.next_tick}')
+        self.get_logger().info(
+            f'run over; answered the ticks before step {self.answerer.next_tick}'
+        )
         return EXIT_OK
 
 

@@ -185,14 +185,17 @@ class RawInbox:
         qos: QoSProfile,
         handler: Callable[[bytes], None],
         wakes: bool = True,
+        node: Node | None = None,
     ) -> Any:
         """A raw subscription whose serialized messages ``poll`` hands to ``handler``.
 
         One that does not wake (``wakes=False``) is waited on only by ``poll(..., quiet=True)``
         and read by ``drain``: its messages wait in the reader's history until asked for, so
-        that their arrival does not interrupt a wait for something else.
+        that their arrival does not interrupt a wait for something else. ``node``: another node
+        of the same context that owns the subscription (default: the inbox's node).
         """
-        sub = self._node.create_subscription(msg_type, topic, _ignore, qos, raw=True)
+        owner = self._node if node is None else node
+        sub = owner.create_subscription(msg_type, topic, _ignore, qos, raw=True)
         self._subs.append((sub, handler, wakes))
         self._wait_set = None
         return sub
