@@ -181,13 +181,7 @@ def run_graph(
         sync=sync, controller_processes=controller_processes,
     )  # fmt: skip
     env = ros_environment(network)
-    if external:
-        print(
-            f'waiting for the synchronous controller(s) {", ".join(external)} in '
-            f'ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]}',
-            file=sys.stderr,
-            flush=True,
-        )
+    _announce(external, env)
     bar = Progress(scenario.duration, progress)
     start = time.monotonic()
     with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
@@ -210,6 +204,17 @@ def run_graph(
         teardown = teardown_problems(graph, codes)
         steps, loop = loop_summary(log_dir / 'chassis.stdout')
     return GraphRun(scenario.duration, wall, loop, steps, teardown, log_dir)
+
+
+def _announce(external: tuple[str, ...], env: Mapping[str, str]) -> None:
+    """Tell the user which domain the external controllers ``external`` must join."""
+    if external:
+        print(
+            f'waiting for the synchronous controller(s) {", ".join(external)} in '
+            f'ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]}',
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def _graph_scenario(scenario_ref: str, bag: Path | None, overwrite: bool) -> Scenario:
