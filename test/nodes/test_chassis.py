@@ -48,7 +48,9 @@ def test_chassis_told_of_a_recorder_takes_no_step_before_it_is_ready(
     """recorder_window > 0 and no recorder: not one /clock, then a clear start-up error."""
     clock = probe.subscribe(Clock, topics.CLOCK, messages.clock_codec())
     params = write_params_file(load_vehicle('ex4_car'), tmp_path / 'vehicle.yaml')
-    chassis = _chassis(recorder_window=200, startup_timeout=3.0)
+    # Each start-up wait has this timeout, the tyres' first: 3 s was once too short for two
+    # Python processes to start on a loaded 2-core machine (CI, 2026-12-17).
+    chassis = _chassis(recorder_window=200, startup_timeout=10.0)
     with Graph(graph_nodes(params, chassis, None), ros_env(domain), tmp_path) as graph:
         graph.start()
         proc = graph.procs['chassis']
