@@ -80,8 +80,10 @@ def replay_events(data: np.ndarray, dt: float) -> list[dict[str, Any]]:
     for k, row in enumerate(data[:, first : first + len(CHANNELS)].tolist()):
         for i, (channel, value) in enumerate(zip(CHANNELS, row, strict=True)):
             if value != before[i]:
-                step = {'channel': channel, 'type': 'step', 'time': k * dt}
-                events.append({**step, 'value': value - before[i]})
+                change = value - before[i]
+                events.append(
+                    {'channel': channel, 'type': 'step', 'time': k * dt, 'value': change}
+                )
                 before[i] = value
     return events
 

@@ -14,16 +14,14 @@ about 15 us a tick) suit it; a heavy one belongs in its own process.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
-from ..control.spec import ControllerSpec
+from ..control.interface import dt_ns_of
 from ..errors import ParameterError, ScenarioError
 from ..graph import topics
 from ..graph.qos import GRAPH_QOS
-from ..scenario import load_scenario
+from ..scenario import Scenario, load_scenario
 from .chassis_config import ChassisConfig
 from .controller import Answerer
 from .lockstep import RawInbox
@@ -42,7 +40,7 @@ class HostedControllers:
             scenario = load_scenario(source)
         except ScenarioError as err:
             raise ParameterError(f'parameter {PARAM} = {source!r}: {err}') from err
-        problem = _mismatch(scenario.controllers, scenario.dt, scenario.control.period, config)
+        problem = _mismatch(scenario, config)
         if problem:
             raise ParameterError(f'parameter {PARAM} = {source!r}: {problem}')
         self.nodes: list[Node] = []
@@ -65,21 +63,20 @@ class HostedControllers:
             self.nodes.pop().destroy_node()
 
 
-def _mismatch(
-    controllers: Sequence[ControllerSpec], dt: float, period: int, config: ChassisConfig
-) -> str:
+def _mismatch(scenario: Scenario, config: ChassisConfig) -> str:
     """Why a scenario's controllers cannot run in this chassis; '' if they can."""
-    if not controllers:
+    if not scenario.controllers:
         return 'lists no controllers'
     listed = config.sync_controllers
-    missing = [spec.name for spec in controllers if spec.name not in listed]
+    missing = [spec.name for spec in scenario.controllers if spec.name not in listed]
     if missing:
         return (
             f'its controller(s) {", ".join(missing)} not in sync_controllers '
             f'({", ".join(listed) or "empty"}): the chassis must wait for what it hosts'
         )
-    if round(dt * 1e9) != config.dt_ns:
-        return f'its dt {dt:g} s is not the chassis dt {config.dt:g} s'
+    if dt_ns_of(scenario.dt) != config.dt_ns:
+        return f'its dt {scenario.dt:g} s is not the chassis dt {config.dt:g} s'
+    period = scenario.control.period
     if period != config.control_period:
         return f"its control_period {period} is not the chassis' {config.control_period}"
     return ''
