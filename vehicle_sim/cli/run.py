@@ -1,4 +1,5 @@
-"""Run a scenario through the live ROS 2 node graph (one process per node) and record a bag.
+"""Run a scenario through the live ROS 2 node graph (a process per node; the scenario's
+controllers hosted in the chassis) and record a bag.
 
 Examples:
   vehicle-sim run ex4_step_steer_small                  # as fast as possible, bag in bags/

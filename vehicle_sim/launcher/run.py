@@ -1,5 +1,6 @@
-"""Run a scenario through the live ROS 2 node graph (one process per node), recording a bag:
-the library side of ``vehicle-sim run`` and ``vehicle-sim report --engine graph``."""
+"""Run a scenario through the live ROS 2 node graph (a process per node; the scenario's
+controllers hosted in the chassis), recording a bag: the library side of ``vehicle-sim run``
+and ``vehicle-sim report --engine graph``."""
 
 from __future__ import annotations
 
