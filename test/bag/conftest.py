@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -126,6 +127,42 @@ def flip(path: Path, offset: int, mask: int = 0x40) -> None:
     data = bytearray(path.read_bytes())
     data[offset] ^= mask
     path.write_bytes(bytes(data))
+
+
+def chunk_reads(record: bytes) -> bool:
+    """Whether the mcap library reads this one chunk record, CRC checked."""
+    try:
+        chunk = next(
+            iter(StreamReader(io.BytesIO(record), skip_magic=True, emit_chunks=True).records)
+        )
+        assert isinstance(chunk, Chunk)
+        breakup_chunk(chunk, validate_crc=True)
+    except Exception:  # any failure of the library is the damage sought
+        return False
+    return True
+
+
+def flipped(record: bytes, index: int, mask: int = 0x40) -> bytes:
+    """``record`` with the bits ``mask`` of its byte ``index`` flipped."""
+    damaged = bytearray(record)
+    damaged[index] ^= mask
+    return bytes(damaged)
+
+
+def corrupt_records(path: Path, chunk: ChunkInfo) -> int:
+    """Flip one bit in ``chunk``'s compressed records, 40 bytes or more before its end, at the
+    first byte whose flip the mcap library itself finds (CRC or decompression); returns its
+    offset. A fixed byte is not enough: zstd can decode a flip to the same records (a match
+    copying zeros from another distance), and which bytes those are changes with the
+    compressor's version and with the uninitialised CDR padding rclpy's serializer leaves."""
+    record = path.read_bytes()[chunk.offset : chunk.offset + chunk.length]
+    assert chunk_reads(record), f'the chunk at offset {chunk.offset} is damaged already'
+    back = next(
+        (b for b in range(40, chunk.length // 2) if not chunk_reads(flipped(record, -b))), 0
+    )
+    assert back, f'no flip in the chunk at offset {chunk.offset} is found by mcap'
+    flip(path, chunk.offset + chunk.length - back)
+    return chunk.offset + chunk.length - back
 
 
 def lost_span(chunk: ChunkInfo) -> str:

@@ -18,7 +18,7 @@ from vehicle_sim.cli import bag as bag_cli
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import load_scenario
 
-from .conftest import SAMPLE_TOPICS, STEPS, FillBag, Twins, flip, lost_span
+from .conftest import SAMPLE_TOPICS, STEPS, FillBag, Twins, corrupt_records, flip, lost_span
 
 
 def _rosbags_count(path: Path) -> int:
@@ -106,7 +106,7 @@ def test_recover_keeps_every_chunk_but_the_corrupted_one(
     chunks = twins.chunks if kind == 'finished' else twins.chunks[: twins.killed_chunks]
     bad = chunks[which]
     kept = [m for c in chunks for m in c.messages if c is not bad]
-    flip(path / 'bag_0.mcap', bad.offset + bad.length - 40)
+    corrupt_records(path / 'bag_0.mcap', bad)
     parser = ArgumentParser()
     bag_cli.add_arguments(parser)
     assert bag_cli.main(parser.parse_args(['recover', str(path)])) == 0
@@ -132,7 +132,7 @@ def test_recover_of_a_killed_bag_without_its_channels(
     """The first chunk (all channel records) corrupted and no summary: nothing is readable,
     and the report says so instead of failing."""
     bad = twins.chunks[0]
-    flip(twins.killed / 'bag_0.mcap', bad.offset + bad.length - 40)
+    corrupt_records(twins.killed / 'bag_0.mcap', bad)
     lost = sum(len(c.messages) for c in twins.chunks[1 : twins.killed_chunks])
     parser = ArgumentParser()
     bag_cli.add_arguments(parser)

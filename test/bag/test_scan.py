@@ -23,8 +23,11 @@ from .conftest import (
     ChunkInfo,
     FillBag,
     Twins,
+    chunk_reads,
     chunks_of,
+    corrupt_records,
     flip,
+    flipped,
     lost_span,
 )
 
@@ -49,7 +52,7 @@ def written(twins: Twins) -> WrittenFile:
 def test_corrupted_chunk_is_skipped_and_named(written: WrittenFile, which: int) -> None:
     mcap, infos, everything = written
     bad = infos[which]
-    flip(mcap, bad.offset + bad.length - 40)  # inside the compressed records
+    corrupt_records(mcap, bad)
     reader = BagReader(mcap)
     # The first chunk also holds the channels: the summary's copies stand in for them.
     assert messages_of(mcap) == [m for m in everything if m not in bad.messages]
@@ -61,6 +64,26 @@ def test_corrupted_chunk_is_skipped_and_named(written: WrittenFile, which: int) 
     assert 'truncated' not in problem
     assert reader.truncated == []
     assert reader.damaged == [mcap]
+
+
+def test_a_flip_decoded_to_the_same_records_is_no_damage(written: WrittenFile) -> None:
+    """zstd can decode a flipped bit to the very same records (a match copying zeros from
+    another distance): the CRC holds, nothing is lost and nothing is reported. This is why
+    the tests damage a chunk where the mcap library finds it (``corrupt_records``)."""
+    mcap, infos, everything = written
+    data = mcap.read_bytes()
+    harmless = [
+        c.offset + c.length - back
+        for c in infos[1:]
+        for back in range(1, c.length // 2)
+        if chunk_reads(flipped(data[c.offset : c.offset + c.length], -back))
+    ]
+    assert harmless  # 7 of the last 199 bytes of chunk 5 on the machine this was written on
+    flip(mcap, harmless[0])
+    reader = BagReader(mcap)
+    assert [(topic, t) for topic, _, t, _ in reader.messages()] == everything
+    assert reader.problem() == ''
+    assert reader.damaged == []
 
 
 # a damaged chunk header: (byte in the record, mask)
@@ -152,7 +175,7 @@ def test_corrupted_chunk_of_a_killed_recording(twins: Twins) -> None:
     intact = twins.chunks[: twins.killed_chunks]
     everything = [m for c in intact for m in c.messages]
     bad = intact[5]
-    flip(killed, bad.offset + bad.length - 40)
+    corrupt_records(killed, bad)
     scan = McapScan(killed)
     got = [(channel.topic, msg.log_time) for channel, _, msg in scan.messages()]
     assert got == [m for m in everything if m not in bad.messages]

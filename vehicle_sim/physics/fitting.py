@@ -156,7 +156,8 @@ def fit_magic_formula(
         )
 
     def residual(x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        return np.asarray(normalised_fx(s, x[0], x[1], x[2], k)) - f
+        model: npt.NDArray[np.float64] = np.asarray(normalised_fx(s, x[0], x[1], x[2], k))
+        return model - f
 
     sol = least_squares(residual, x0, bounds=(lower, upper), method='trf', x_scale='jac')
     d, c, e = (float(v) for v in sol.x)
