@@ -12,9 +12,10 @@ unless you mean to share the graph with other machines. The launch shuts down wh
 exits (after its run's end, which the other nodes exit on too, the recorder after finalizing
 its bag).
 
-A scenario that lists `controllers:` is refused here: this file does not start controller nodes,
-and played open loop its numbers would silently differ from `simulate`'s closed loop. Run it
-with `vehicle-sim run SCENARIO` (which starts them), or start this graph without it.
+In a scenario run the chassis' parameters come from the scenario file, as `vehicle-sim run` sets
+them (:func:`vehicle_sim.launcher.run.scenario_chassis`): its dt, duration and initial state,
+and its `controllers:` hosted in the chassis process, so a closed-loop scenario such as
+`iso3888_double_lane_change` gives `simulate`'s numbers here too.
 """
 
 import os
@@ -27,27 +28,42 @@ from launch.actions import (
     OpaqueFunction,
     RegisterEventHandler,
 )
-from launch.conditions import IfCondition, UnlessCondition
+from launch.conditions import IfCondition
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 
+from vehicle_sim.launcher.run import RECORDER_WINDOW, SyncControl, scenario_chassis
 from vehicle_sim.scenario import load_scenario
 
 
-def refuse_closed_loop(context: LaunchContext, *args: object, **kwargs: object) -> list[object]:
-    """Fail the launch on a scenario with ``controllers:`` (see the module docstring)."""
-    name = LaunchConfiguration('scenario').perform(context)
+def chassis(context: LaunchContext, *args: object, **kwargs: object) -> list[object]:
+    """The chassis, and the launch's end when it exits (its run over, or failed). In a scenario
+    run its parameters come from the scenario file; in live mode it runs until stopped."""
+    name, rate, bag, speed = (
+        LaunchConfiguration(arg).perform(context)
+        for arg in ('scenario', 'rate', 'bag', 'initial_u')
+    )
     if name:
         scenario = load_scenario(name)
-        if scenario.controllers:
-            names = ', '.join(c.name for c in scenario.controllers)
-            raise RuntimeError(
-                f'scenario {name!r} lists controllers ({names}), which this launch file does '
-                f'not start; run it with `vehicle-sim run {name}`'
-            )
-    return []
+        sync = SyncControl().with_scenario(scenario)
+        params = scenario_chassis(scenario, sync, rate=float(rate), recording=bag != '')
+    else:
+        params = {
+            'use_player': False, 'duration': 0.0, 'rate': float(rate), 'initial_u': float(speed),
+            'recorder_window': RECORDER_WINDOW if bag else 0,
+        }  # fmt: skip
+    common = {'use_sim_time': True, 'run_id': LaunchConfiguration('run_id')}
+    node = Node(
+        package='vehicle_sim',
+        executable='chassis',
+        name='chassis',
+        parameters=[LaunchConfiguration('vehicle'), common, params],
+    )
+    return [node, RegisterEventHandler(OnProcessExit(
+        target_action=node, on_exit=[EmitEvent(event=Shutdown(reason='chassis exited'))],
+    ))]  # fmt: skip
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -55,15 +71,11 @@ def generate_launch_description() -> LaunchDescription:
     share = get_package_share_directory('vehicle_sim')
     scenario = LaunchConfiguration('scenario')
     vehicle = LaunchConfiguration('vehicle')
-    rate = LaunchConfiguration('rate')
     bag = LaunchConfiguration('bag')
-    duration = LaunchConfiguration('duration')
-    speed = LaunchConfiguration('initial_u')
     scenario_mode = PythonExpression(["'", scenario, "' != ''"])
     recording = PythonExpression(["'", bag, "' != ''"])
     run_id = LaunchConfiguration('run_id')
     common = [vehicle, {'use_sim_time': True, 'run_id': run_id}]
-    window = PythonExpression(['200 if ', recording, ' else 0'])
 
     nodes = [
         Node(
@@ -86,29 +98,6 @@ def generate_launch_description() -> LaunchDescription:
             parameters=[{'use_sim_time': True, 'scenario': scenario, 'run_id': run_id}],
             condition=IfCondition(scenario_mode),
         ),
-        Node(
-            package='vehicle_sim', executable='chassis', name='chassis',
-            parameters=[*common, {
-                'use_player': True, 'duration': duration, 'rate': rate, 'initial_u': speed,
-                'recorder_window': window,
-            }],
-            condition=IfCondition(scenario_mode),
-        ),
-        Node(
-            package='vehicle_sim', executable='chassis', name='chassis',
-            parameters=[*common, {
-                'use_player': False, 'duration': 0.0, 'rate': rate, 'initial_u': speed,
-                'recorder_window': window,
-            }],
-            condition=UnlessCondition(scenario_mode),
-        ),
-    ]  # fmt: skip
-    # Either chassis ending (its run over, or failed) ends the launch.
-    shutdown = [
-        RegisterEventHandler(OnProcessExit(
-            target_action=node, on_exit=[EmitEvent(event=Shutdown(reason='chassis exited'))],
-        ))
-        for node in nodes[-2:]
     ]  # fmt: skip
     return LaunchDescription([
         DeclareLaunchArgument('scenario', default_value='',
@@ -118,14 +107,11 @@ def generate_launch_description() -> LaunchDescription:
                               description='vehicle params file (--params-file format)'),
         DeclareLaunchArgument('rate', default_value='1.0',
                               description='pacing: 0 = as fast as possible, 1 = real time'),
-        DeclareLaunchArgument('duration', default_value='10.0',
-                              description='scenario duration [s] (match the scenario file)'),
         DeclareLaunchArgument('initial_u', default_value='20.0',
-                              description='initial speed [m/s] (match the scenario file)'),
+                              description='live mode: initial speed [m/s]'),
         DeclareLaunchArgument('bag', default_value='', description='record into this bag dir'),
         DeclareLaunchArgument('run_id', default_value='launch',
                               description='identity of this run (every node carries it)'),
-        OpaqueFunction(function=refuse_closed_loop),
         *nodes,
-        *shutdown,
+        OpaqueFunction(function=chassis),
     ])  # fmt: skip
