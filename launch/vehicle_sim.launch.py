@@ -1,8 +1,9 @@
 """ROS 2 launch file: the same graph as `vehicle-sim run` / `vehicle-sim live`.
 
-A plain mirror of :func:`vehicle_sim.launcher.graph_nodes` for users who have `ros2 launch`
-(`launch` is not installable on the development machines, so this file is not exercised by the
-tests; keep its node list and parameters in step with vehicle_sim/launcher/nodes.py).
+For users who have `ros2 launch`: its nodes and their parameters are the ones `vehicle-sim run`
+or `vehicle-sim live` starts (:func:`vehicle_sim.launcher.launch_file.launch_graph`), turned
+into `launch_ros` actions here (`launch` is not installable on the development machines, so
+the tests run this file against stand-ins).
 
     ros2 launch vehicle_sim vehicle_sim.launch.py scenario:=ex4_step_steer_small
     ros2 launch vehicle_sim vehicle_sim.launch.py          # live mode, real time
@@ -12,106 +13,60 @@ unless you mean to share the graph with other machines. The launch shuts down wh
 exits (after its run's end, which the other nodes exit on too, the recorder after finalizing
 its bag).
 
-In a scenario run the chassis' parameters come from the scenario file, as `vehicle-sim run` sets
-them (:func:`vehicle_sim.launcher.run.scenario_chassis`): its dt, duration and initial state,
-and its `controllers:` hosted in the chassis process, so a closed-loop scenario such as
-`iso3888_double_lane_change` gives `simulate`'s numbers here too.
+The vehicle is the scenario's own (with its overrides) unless `vehicle:=` names a preset or
+params file; a closed-loop scenario's `controllers:` are hosted in the chassis process, so
+`scenario:=iso3888_double_lane_change` gives `simulate`'s numbers here too.
 """
 
-import os
-
-from ament_index_python.packages import get_package_share_directory
 from launch import LaunchContext, LaunchDescription
-from launch.actions import (
-    DeclareLaunchArgument,
-    EmitEvent,
-    OpaqueFunction,
-    RegisterEventHandler,
-)
-from launch.conditions import IfCondition
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
-from launch.substitutions import LaunchConfiguration, PythonExpression
+from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from vehicle_sim.launcher.run import RECORDER_WINDOW, SyncControl, scenario_chassis
-from vehicle_sim.scenario import load_scenario
+from vehicle_sim.launcher.launch_file import launch_graph
+from vehicle_sim.launcher.sessions import LIVE_VEHICLE
+
+ARGUMENTS = {  # name: (default, description)
+    'scenario': ('', 'scenario name or path; empty = live mode'),
+    'vehicle': (
+        '',
+        f"vehicle preset or params file; empty = the scenario's own (live: {LIVE_VEHICLE})",
+    ),
+    'rate': ('1.0', 'pacing: 0 = as fast as possible, 1 = real time'),
+    'initial_u': ('20.0', 'live mode: initial speed [m/s]'),
+    'bag': ('', 'record into this bag dir; empty = no recording'),
+    'run_id': ('launch', 'identity of this run (every node carries it)'),
+}
 
 
-def chassis(context: LaunchContext, *args: object, **kwargs: object) -> list[object]:
-    """The chassis, and the launch's end when it exits (its run over, or failed). In a scenario
-    run its parameters come from the scenario file; in live mode it runs until stopped."""
-    name, rate, bag, speed = (
-        LaunchConfiguration(arg).perform(context)
-        for arg in ('scenario', 'rate', 'bag', 'initial_u')
-    )
-    if name:
-        scenario = load_scenario(name)
-        sync = SyncControl().with_scenario(scenario)
-        params = scenario_chassis(scenario, sync, rate=float(rate), recording=bag != '')
-    else:
-        params = {
-            'use_player': False, 'duration': 0.0, 'rate': float(rate), 'initial_u': float(speed),
-            'recorder_window': RECORDER_WINDOW if bag else 0,
-        }  # fmt: skip
-    common = {'use_sim_time': True, 'run_id': LaunchConfiguration('run_id')}
-    node = Node(
-        package='vehicle_sim',
-        executable='chassis',
-        name='chassis',
-        parameters=[LaunchConfiguration('vehicle'), common, params],
-    )
-    return [node, RegisterEventHandler(OnProcessExit(
-        target_action=node, on_exit=[EmitEvent(event=Shutdown(reason='chassis exited'))],
-    ))]  # fmt: skip
+def graph(context: LaunchContext, *args: object, **kwargs: object) -> list[object]:
+    """The graph's nodes, and the launch's end when the chassis exits (its run over, or
+    failed; the other nodes exit on its run's end too, the recorder after finalizing)."""
+    value = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
+    specs = launch_graph(
+        value['scenario'], value['vehicle'], rate=float(value['rate']), bag=value['bag'],
+        initial_u=float(value['initial_u']), run_id=value['run_id'],
+    )  # fmt: skip
+    nodes = {
+        spec.name: Node(
+            package='vehicle_sim', executable=spec.executable, name=spec.name,
+            parameters=[spec.parameters.pop('__params_file'), spec.parameters],
+        )
+        for spec in specs
+    }  # fmt: skip
+    end = EmitEvent(event=Shutdown(reason='chassis exited'))
+    return [
+        *nodes.values(),
+        RegisterEventHandler(OnProcessExit(target_action=nodes['chassis'], on_exit=[end])),
+    ]
 
 
 def generate_launch_description() -> LaunchDescription:
-    """The graph's nodes with their parameters; the launch ends when the chassis exits."""
-    share = get_package_share_directory('vehicle_sim')
-    scenario = LaunchConfiguration('scenario')
-    vehicle = LaunchConfiguration('vehicle')
-    bag = LaunchConfiguration('bag')
-    scenario_mode = PythonExpression(["'", scenario, "' != ''"])
-    recording = PythonExpression(["'", bag, "' != ''"])
-    run_id = LaunchConfiguration('run_id')
-    common = [vehicle, {'use_sim_time': True, 'run_id': run_id}]
-
-    nodes = [
-        Node(
-            package='vehicle_sim', executable='recorder', name='recorder',
-            parameters=[{'use_sim_time': True, 'output': bag, 'expect_per_step_topics': True,
-                         'commands_from_chassis': True, 'run_id': run_id,
-                         'scenario': scenario, 'vehicle': vehicle}],
-            condition=IfCondition(recording),
-        ),
-        Node(
-            package='vehicle_sim', executable='tyre', name='front_tyre',
-            parameters=[*common, {'wheel': 'front'}],
-        ),
-        Node(
-            package='vehicle_sim', executable='tyre', name='rear_tyre',
-            parameters=[*common, {'wheel': 'rear'}],
-        ),
-        Node(
-            package='vehicle_sim', executable='player', name='player',
-            parameters=[{'use_sim_time': True, 'scenario': scenario, 'run_id': run_id}],
-            condition=IfCondition(scenario_mode),
-        ),
-    ]  # fmt: skip
+    """The launch arguments, then the graph they describe."""
     return LaunchDescription([
-        DeclareLaunchArgument('scenario', default_value='',
-                              description='scenario name or path; empty = live mode'),
-        DeclareLaunchArgument('vehicle', default_value=os.path.join(share, 'config',
-                                                                     'ex4_car.yaml'),
-                              description='vehicle params file (--params-file format)'),
-        DeclareLaunchArgument('rate', default_value='1.0',
-                              description='pacing: 0 = as fast as possible, 1 = real time'),
-        DeclareLaunchArgument('initial_u', default_value='20.0',
-                              description='live mode: initial speed [m/s]'),
-        DeclareLaunchArgument('bag', default_value='', description='record into this bag dir'),
-        DeclareLaunchArgument('run_id', default_value='launch',
-                              description='identity of this run (every node carries it)'),
-        *nodes,
-        OpaqueFunction(function=chassis),
+        *(DeclareLaunchArgument(name, default_value=default, description=text)
+          for name, (default, text) in ARGUMENTS.items()),
+        OpaqueFunction(function=graph),
     ])  # fmt: skip

@@ -1,5 +1,6 @@
-"""The launch file's chassis, with stand-ins for `launch` and `launch_ros` (not installable
-here): the parameters `vehicle-sim run` gives it, a closed-loop scenario's controllers hosted."""
+"""The launch file, with stand-ins for `launch` and `launch_ros` (not installable here): it
+starts the nodes `vehicle-sim run` / `vehicle-sim live` start, with their parameters, the
+scenario's own vehicle and its controllers hosted in the chassis."""
 
 from __future__ import annotations
 
@@ -10,15 +11,18 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 
-from vehicle_sim.launcher.run import RECORDER_WINDOW, SyncControl, _nodes
+from vehicle_sim.errors import BagError, ScenarioError
+from vehicle_sim.launcher.nodes import NodeSpec
+from vehicle_sim.launcher.run import SyncControl, scenario_nodes
 from vehicle_sim.scenario import load_scenario
 
 LAUNCH_FILE = Path(__file__).resolve().parents[1] / 'launch' / 'vehicle_sim.launch.py'
 
 
 class Action:
-    """A launch action or substitution: what it was made with."""
+    """A launch action: what it was made with."""
 
     def __init__(self, *args: object, **kwargs: object) -> None:
         self.args, self.kwargs = args, kwargs
@@ -33,25 +37,24 @@ class Configuration:
         self.name = name
 
     def perform(self, context: object) -> str:
-        return self.values.get(self.name, '')
+        return self.values[self.name]
 
 
 @pytest.fixture
-def launch_file(monkeypatch: pytest.MonkeyPatch) -> Any:
-    """The launch file as a module, imported against stand-in launch packages."""
+def launch_file(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Any:
+    """The launch file as a module, imported against stand-in launch packages; node logs (and
+    the vehicle params files) go to ``tmp_path``."""
+    monkeypatch.setenv('ROS_LOG_DIR', str(tmp_path / 'ros_log'))
     stub: Any = types.SimpleNamespace
     modules = {
-        'ament_index_python': stub(),
-        'ament_index_python.packages': stub(get_package_share_directory=lambda name: '/'),
         'launch': stub(LaunchContext=object, LaunchDescription=list),
         'launch.actions': stub(
             DeclareLaunchArgument=Action, EmitEvent=Action, OpaqueFunction=Action,
             RegisterEventHandler=Action,
         ),
-        'launch.conditions': stub(IfCondition=Action),
         'launch.event_handlers': stub(OnProcessExit=Action),
         'launch.events': stub(Shutdown=Action),
-        'launch.substitutions': stub(LaunchConfiguration=Configuration, PythonExpression=Action),
+        'launch.substitutions': stub(LaunchConfiguration=Configuration),
         'launch_ros': stub(),
         'launch_ros.actions': stub(Node=Action),
     }  # fmt: skip
@@ -64,61 +67,108 @@ def launch_file(monkeypatch: pytest.MonkeyPatch) -> Any:
     return module
 
 
-def chassis_of(launch_file: Any, monkeypatch: pytest.MonkeyPatch, **values: str) -> Any:
-    """The chassis the launch file starts for launch arguments ``values``; checks that its
-    exit ends the launch."""
-    arguments = {'rate': '0.0', 'bag': '', 'initial_u': '20.0', **values}
-    monkeypatch.setattr(Configuration, 'values', arguments)
-    node, handler = launch_file.chassis(object())
-    assert node.kwargs['executable'] == 'chassis'
-    assert handler.args[0].kwargs['target_action'] is node
-    vehicle, common, params = node.kwargs['parameters']
-    assert vehicle.name == 'vehicle'
-    assert common['use_sim_time'] is True
-    return params
+def launched(launch_file: Any, monkeypatch: pytest.MonkeyPatch, **values: str) -> dict[str, Any]:
+    """The nodes the launch starts for the arguments ``values`` (the rest at their defaults),
+    by name: ``{'executable', 'parameters', 'vehicle', 'vehicle_file'}`` (``vehicle``: the
+    params file's values).
+    Checks that the chassis exiting ends the launch."""
+    description = launch_file.generate_launch_description()
+    defaults = {a.args[0]: a.kwargs['default_value'] for a in description[:-1]}
+    monkeypatch.setattr(Configuration, 'values', {**defaults, **values})
+    (graph,) = [a for a in description if a.kwargs.get('function') is launch_file.graph]
+    *nodes, handler = graph.kwargs['function'](object())
+    found = {}
+    for node in nodes:
+        vehicle_file, parameters = node.kwargs['parameters']
+        vehicle = yaml.safe_load(Path(vehicle_file).read_text())['/**']['ros__parameters']
+        found[node.kwargs['name']] = {
+            'executable': node.kwargs['executable'], 'parameters': parameters,
+            'vehicle': vehicle, 'vehicle_file': vehicle_file,
+        }  # fmt: skip
+        assert node.kwargs['package'] == 'vehicle_sim'
+    (event_handler,) = handler.args
+    assert event_handler.kwargs['target_action'].kwargs['name'] == 'chassis'
+    return found
 
 
-@pytest.mark.parametrize('bag', ['', 'out'])
-@pytest.mark.parametrize('name', ['iso3888_double_lane_change', 'ex4_step_steer_small'])
-def test_a_scenario_chassis_is_the_one_vehicle_sim_run_starts(
-    launch_file: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Path, name: str, bag: str
-) -> None:
+def run_nodes(name: str, bag: Path | None, log_dir: Path) -> list[NodeSpec]:
+    """The nodes `vehicle-sim run NAME` starts (its controllers hosted in the chassis)."""
     scenario = load_scenario(name)
-    sync = SyncControl().with_scenario(scenario)
-    nodes = _nodes(
-        scenario, scenario.load_vehicle(None), tmp_path, rate=0.0, timeout=5.0,
-        bag=tmp_path / 'bag' if bag else None, overwrite=False, recording=None, sync=sync,
+    log_dir.mkdir()
+    return scenario_nodes(
+        scenario, scenario.load_vehicle(None), log_dir, rate=1.0, timeout=5.0, bag=bag,
+        overwrite=False, recording=None, sync=SyncControl().with_scenario(scenario),
     )  # fmt: skip
-    (run,) = [node.parameters for node in nodes if node.name == 'chassis']
-    for launcher_only in ('timeout', 'report_progress', 'run_id', 'use_sim_time', '__params_file'):
-        del run[launcher_only]
-    params = chassis_of(launch_file, monkeypatch, scenario=name, bag=bag)
-    assert params == run
-    assert params['duration'] == scenario.duration
+
+
+@pytest.mark.parametrize('bag', [False, True])
+@pytest.mark.parametrize(
+    'name', ['iso3888_double_lane_change', 'ex4_step_steer_small', 'handling_v1_step_u40']
+)
+def test_a_scenario_launch_starts_the_nodes_of_vehicle_sim_run(
+    launch_file: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Path, name: str, bag: bool
+) -> None:
+    into = tmp_path / 'bag' if bag else None
+    expected = run_nodes(name, into, tmp_path / 'run')
+    args = {'scenario': name, 'bag': str(into) if into else ''}
+    nodes = launched(launch_file, monkeypatch, **args)
+    assert list(nodes) == [spec.name for spec in expected]
+    for spec in expected:
+        node = nodes[spec.name]
+        vehicle = yaml.safe_load(Path(spec.parameters.pop('__params_file')).read_text())
+        assert node['vehicle'] == vehicle['/**']['ros__parameters']
+        assert node['executable'] == spec.executable
+        if 'vehicle' in spec.parameters:  # the recorder stores the params file of the run
+            spec.parameters['vehicle'] = node['vehicle_file']
+        assert node['parameters'] == {**spec.parameters, 'run_id': 'launch'}
 
 
 def test_a_closed_loop_scenario_hosts_its_controllers(
     launch_file: Any, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    params = chassis_of(launch_file, monkeypatch, scenario='iso3888_double_lane_change')
+    nodes = launched(launch_file, monkeypatch, scenario='iso3888_double_lane_change')
+    chassis = nodes['chassis']['parameters']
     scenario = load_scenario('iso3888_double_lane_change')
-    assert params['controllers_scenario'] == str(Path(scenario.source).resolve())
-    assert params['sync_controllers'] == ['path_follower', 'speed_controller']
-    assert params['control_period'] == scenario.control.period
+    assert chassis['controllers_scenario'] == str(Path(scenario.source).resolve())
+    assert chassis['sync_controllers'] == ['path_follower', 'speed_controller']
+    assert not {'path_follower', 'speed_controller'} & set(nodes)
 
 
-def test_live_mode_chassis_runs_until_stopped(
+def test_a_scenario_runs_its_own_vehicle_unless_told(
     launch_file: Any, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    params = chassis_of(launch_file, monkeypatch, scenario='', bag='out', initial_u='15')
-    assert params == {
-        'use_player': False, 'duration': 0.0, 'rate': 0.0, 'initial_u': 15.0,
-        'recorder_window': RECORDER_WINDOW,
-    }  # fmt: skip
+    """handling_v1_step_u40 names handling_vehicle1 (m = 2000 kg), not the ex4 car."""
+    own = launched(launch_file, monkeypatch, scenario='handling_v1_step_u40')
+    assert own['front_tyre']['vehicle']['chassis']['mass'] == 2000.0
+    told = launched(launch_file, monkeypatch, scenario='handling_v1_step_u40', vehicle='ex4_car')
+    assert told['front_tyre']['vehicle']['chassis']['mass'] != 2000.0
 
 
-def test_the_description_declares_the_chassis_arguments(launch_file: Any) -> None:
-    actions = launch_file.generate_launch_description()
-    declared = {a.args[0] for a in actions if a.kwargs.get('description')}
-    assert {'scenario', 'rate', 'bag', 'initial_u', 'vehicle', 'run_id'} <= declared
-    (chassis,) = [a for a in actions if a.kwargs.get('function') is launch_file.chassis]
+@pytest.mark.parametrize('bag', [False, True])
+def test_live_mode_runs_until_stopped(
+    launch_file: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Path, bag: bool
+) -> None:
+    into = str(tmp_path / 'live') if bag else ''
+    nodes = launched(launch_file, monkeypatch, bag=into, initial_u='15', rate='0')
+    assert set(nodes) == {'front_tyre', 'rear_tyre', 'chassis'} | ({'recorder'} if bag else set())
+    chassis = nodes['chassis']['parameters']
+    assert chassis['use_player'] is False
+    assert (chassis['duration'], chassis['initial_u'], chassis['rate']) == (0.0, 15.0, 0.0)
+    assert (chassis['recorder_window'] > 0) == bag
+
+
+def test_bad_arguments_are_named(
+    launch_file: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    with pytest.raises(ScenarioError, match='no_such_scenario'):
+        launched(launch_file, monkeypatch, scenario='no_such_scenario')
+    (tmp_path / 'taken').mkdir()
+    for scenario in ('ex4_step_steer_small', ''):
+        with pytest.raises(BagError, match='bag directory exists'):
+            launched(launch_file, monkeypatch, scenario=scenario, bag=str(tmp_path / 'taken'))
+
+
+def test_the_readme_names_every_launch_argument(launch_file: Any) -> None:
+    readme = (LAUNCH_FILE.parents[1] / 'README.md').read_text()
+    missing = [name for name in launch_file.ARGUMENTS if f'`{name}:=' not in readme]
+    assert missing == []

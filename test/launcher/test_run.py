@@ -9,7 +9,7 @@ import pytest
 
 from vehicle_sim.errors import ScenarioError, VehicleSimError
 from vehicle_sim.launcher import Graph, command_line
-from vehicle_sim.launcher.run import SyncControl, _nodes, teardown_problems
+from vehicle_sim.launcher.run import SyncControl, scenario_nodes, teardown_problems
 from vehicle_sim.params import load_vehicle
 from vehicle_sim.scenario import Scenario, load_scenario
 
@@ -44,7 +44,7 @@ def dlc() -> Scenario:
     return load_scenario('iso3888_double_lane_change')
 
 
-def test_a_scenario_s_controller_processes_are_nodes_the_chassis_waits_for(
+def test_a_scenario_s_controller_processes_arescenario_nodes_the_chassis_waits_for(
     dlc: Scenario, tmp_path: Path
 ) -> None:
     """One node per controller, named like its entry and given the scenario file (and the
@@ -55,7 +55,9 @@ def test_a_scenario_s_controller_processes_are_nodes_the_chassis_waits_for(
     vehicle = load_vehicle('ex4_car')
     nodes = {
         n.name: n
-        for n in _nodes(dlc, vehicle, tmp_path, **RUN, sync=sync, controller_processes=True)
+        for n in scenario_nodes(
+            dlc, vehicle, tmp_path, **RUN, sync=sync, controller_processes=True
+        )
     }
     scenario_file = str(Path(dlc.source).resolve())
     for name in ('path_follower', 'speed_controller'):
@@ -80,7 +82,7 @@ def test_by_default_the_chassis_hosts_the_scenario_s_controllers(
     """No controller process: the chassis gets the scenario file to host its controllers from,
     and still waits for them (and the external ones) by name."""
     sync = SyncControl(('mine',)).with_scenario(dlc)
-    nodes = _nodes(dlc, load_vehicle('ex4_car'), tmp_path, **RUN, sync=sync)
+    nodes = scenario_nodes(dlc, load_vehicle('ex4_car'), tmp_path, **RUN, sync=sync)
     assert [n.executable for n in nodes] == ['tyre', 'tyre', 'player', 'chassis']
     chassis = nodes[-1].parameters
     assert chassis['controllers_scenario'] == str(Path(dlc.source).resolve())
@@ -90,7 +92,7 @@ def test_by_default_the_chassis_hosts_the_scenario_s_controllers(
 def test_an_open_loop_scenario_starts_no_controller(tmp_path: Path) -> None:
     scenario = load_scenario('ex4_braking')
     assert SyncControl().with_scenario(scenario) == SyncControl()
-    nodes = _nodes(scenario, load_vehicle('ex4_car'), tmp_path, **RUN, sync=SyncControl())
+    nodes = scenario_nodes(scenario, load_vehicle('ex4_car'), tmp_path, **RUN, sync=SyncControl())
     assert [n.executable for n in nodes] == ['tyre', 'tyre', 'player', 'chassis']
     assert 'sync_controllers' not in nodes[-1].parameters
 

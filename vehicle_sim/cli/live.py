@@ -17,7 +17,7 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..launcher.sessions import run_live
+from ..launcher.sessions import LIVE_VEHICLE, run_live
 from .run import add_recording_arguments, graph_options, recording
 
 
@@ -26,8 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--vehicle',
         metavar='PRESET|FILE',
-        default='ex4_car',
-        help='vehicle preset or params file (default: ex4_car)',
+        default=LIVE_VEHICLE,
+        help=f'vehicle preset or params file (default: {LIVE_VEHICLE})',
     )
     parser.add_argument(
         '--rate',

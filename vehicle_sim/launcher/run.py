@@ -176,7 +176,7 @@ def run_graph(
     if bag is not None:
         prepare_bag_parent(bag)
     log_dir = log_dir_for(scenario.name, bag)
-    nodes = _nodes(
+    nodes = scenario_nodes(
         scenario, vehicle, log_dir,
         rate=rate, timeout=timeout, bag=bag, overwrite=overwrite, recording=recording,
         sync=sync, controller_processes=controller_processes,
@@ -226,7 +226,7 @@ def _graph_scenario(scenario_ref: str, bag: Path | None, overwrite: bool) -> Sce
     return scenario
 
 
-def _nodes(
+def scenario_nodes(
     scenario: Scenario,
     vehicle: VehicleParams,
     log_dir: Path,
@@ -239,10 +239,10 @@ def _nodes(
     sync: SyncControl,
     controller_processes: bool = False,
 ) -> list[NodeSpec]:
-    """The graph of a scenario run: its vehicle as a params file in ``log_dir``, the chassis
-    paced by ``rate`` and waiting for the controllers of ``sync``, the controllers the
-    scenario lists (hosted in the chassis, or a process each with ``controller_processes``),
-    and a recorder into ``bag`` unless None."""
+    """The graph of a scenario run (the launch file's too): its vehicle as a params file in
+    ``log_dir``, the chassis paced by ``rate`` and waiting for the controllers of ``sync``,
+    the controllers the scenario lists (hosted in the chassis, or a process each with
+    ``controller_processes``), and a recorder into ``bag`` unless None."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = scenario_chassis(
         scenario, sync, rate=rate, recording=bag is not None, hosting=not controller_processes
@@ -262,10 +262,10 @@ def _nodes(
 def scenario_chassis(
     scenario: Scenario, sync: SyncControl, *, rate: float, recording: bool, hosting: bool = True
 ) -> dict[str, object]:
-    """The chassis parameters of a run of ``scenario`` (the launch file's too): its dt,
-    duration [s] and initial state, paced by ``rate``, waiting for the controllers of ``sync``
-    (see :meth:`SyncControl.with_scenario`), hosting the scenario's own unless not ``hosting``,
-    and held within RECORDER_WINDOW steps of a recorder when ``recording``."""
+    """The chassis parameters of a run of ``scenario``: its dt, duration [s] and initial state,
+    paced by ``rate``, waiting for the controllers of ``sync`` (see
+    :meth:`SyncControl.with_scenario`), hosting the scenario's own unless not ``hosting``, and
+    held within RECORDER_WINDOW steps of a recorder when ``recording``."""
     chassis: dict[str, object] = {
         'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
         'use_player': True, 'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,

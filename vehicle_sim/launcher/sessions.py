@@ -12,14 +12,16 @@ from pathlib import Path
 
 from ..bag.output import prepare_bag_parent
 from ..errors import BagError
-from ..params import load_vehicle
+from ..params import VehicleParams, load_vehicle
 from ..scenario import load_scenario
 from .environment import ros_environment
 from .logs import log_dir_for
-from .nodes import graph_nodes, write_params_file
+from .nodes import NodeSpec, graph_nodes, write_params_file
 from .processes import Graph
 from .run import RECORDER_WINDOW, GraphRun, SyncControl, run_graph
 from .signals import Interrupted, StopSignals
+
+LIVE_VEHICLE = 'ex4_car'  # the live graph's vehicle unless told
 
 
 @dataclass(frozen=True)
@@ -123,7 +125,7 @@ class LiveRun:
 
 
 def run_live(
-    vehicle_ref: str = 'ex4_car',
+    vehicle_ref: str = LIVE_VEHICLE,
     speed: float = 20.0,
     duration: float = 0.0,
     bag: Path | None = None,
@@ -141,17 +143,7 @@ def run_live(
     if bag is not None:
         prepare_bag_parent(bag)
     log_dir = log_dir_for('live', bag)
-    params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
-    chassis = {
-        'duration': float(duration), 'rate': float(graph.rate),
-        'use_player': False, 'timeout': float(graph.timeout),
-        'initial_u': float(speed),
-        'recorder_window': RECORDER_WINDOW if bag is not None else 0,
-    }  # fmt: skip
-    recorder = None
-    if bag is not None:
-        recorder = {**recording.parameters(bag), 'vehicle': str(params.resolve())}
-    nodes = graph_nodes(params, chassis, None, recorder=recorder)
+    nodes = live_nodes(vehicle, log_dir, speed, duration, bag, graph, recording)
     if on_start is not None:
         on_start(env)
     start = time.monotonic()
@@ -164,3 +156,28 @@ def run_live(
         running.stop(['chassis'])
         running.stop()
     return LiveRun(time.monotonic() - start, bag, log_dir)
+
+
+def live_nodes(
+    vehicle: VehicleParams,
+    log_dir: Path,
+    speed: float,
+    duration: float,
+    bag: Path | None,
+    graph: GraphOptions,
+    recording: Recording,
+) -> list[NodeSpec]:
+    """The live graph (no player) from ``speed`` [m/s] for ``duration`` sim seconds (0: until
+    stopped), its vehicle as a params file in ``log_dir``, a recorder into ``bag`` unless None
+    (the launch file's too)."""
+    params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
+    chassis = {
+        'duration': float(duration), 'rate': float(graph.rate),
+        'use_player': False, 'timeout': float(graph.timeout),
+        'initial_u': float(speed),
+        'recorder_window': RECORDER_WINDOW if bag is not None else 0,
+    }  # fmt: skip
+    recorder = None
+    if bag is not None:
+        recorder = {**recording.parameters(bag), 'vehicle': str(params.resolve())}
+    return graph_nodes(params, chassis, None, recorder=recorder)

@@ -1,0 +1,46 @@
+"""The library side of ``launch/vehicle_sim.launch.py``: the nodes ``vehicle-sim run`` (a
+scenario) or ``vehicle-sim live`` (none) starts, for the launch file's arguments. The file only
+turns them into ``launch_ros`` actions, so the two cannot drift apart."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..bag.output import prepare_bag_parent
+from ..errors import BagError
+from ..params import load_vehicle
+from ..scenario import load_scenario
+from .logs import log_dir_for
+from .nodes import NodeSpec
+from .run import SyncControl, scenario_nodes
+from .sessions import LIVE_VEHICLE, GraphOptions, Recording, live_nodes
+
+
+def launch_graph(
+    scenario: str, vehicle: str, *, rate: float, bag: str, initial_u: float, run_id: str
+) -> list[NodeSpec]:
+    """The graph of one launch: ``scenario`` a name or file ('': live mode, from
+    ``initial_u`` [m/s] until stopped), ``vehicle`` a preset or params file ('': the scenario's
+    own, or LIVE_VEHICLE), paced by ``rate``, recording into ``bag`` unless ''; every node
+    carries ``run_id``. The scenario's controllers are hosted in the chassis."""
+    into = Path(bag).resolve() if bag else None
+    if into is not None and into.exists():
+        raise BagError(f'{into}: bag directory exists; choose another bag:=')
+    loaded = load_scenario(scenario) if scenario else None
+    params = (
+        loaded.load_vehicle(vehicle or None) if loaded else load_vehicle(vehicle or LIVE_VEHICLE)
+    )
+    if into is not None:
+        prepare_bag_parent(into)
+    log_dir = log_dir_for(loaded.name if loaded else 'live', into)
+    options = GraphOptions(rate=rate)
+    if loaded is None:
+        nodes = live_nodes(params, log_dir, initial_u, 0.0, into, options, Recording())
+    else:
+        nodes = scenario_nodes(
+            loaded, params, log_dir, rate=rate, timeout=options.timeout, bag=into,
+            overwrite=False, recording=None, sync=SyncControl().with_scenario(loaded),
+        )  # fmt: skip
+    for node in nodes:
+        node.parameters['run_id'] = run_id
+    return nodes
