@@ -37,7 +37,7 @@ ARGUMENTS = {  # name: (default, description)
     'rate': ('1.0', 'pacing: 0 = as fast as possible, 1 = real time'),
     'initial_u': ('20.0', 'live mode: initial speed [m/s]'),
     'bag': ('', 'record into this bag dir; empty = no recording'),
-    'run_id': ('launch', 'identity of this run (every node carries it)'),
+    'run_id': ('', 'identity of this run (every node carries it); empty = a fresh one'),
 }
 
 

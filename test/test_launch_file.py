@@ -120,7 +120,8 @@ def test_a_scenario_launch_starts_the_nodes_of_vehicle_sim_run(
         assert node['executable'] == spec.executable
         if 'vehicle' in spec.parameters:  # the recorder stores the params file of the run
             spec.parameters['vehicle'] = node['vehicle_file']
-        assert node['parameters'] == {**spec.parameters, 'run_id': 'launch'}
+        assert node['parameters'] == {**spec.parameters, 'run_id': node['parameters']['run_id']}
+    assert len({node['parameters']['run_id'] for node in nodes.values()}) == 1
 
 
 def test_a_closed_loop_scenario_hosts_its_controllers(
@@ -172,3 +173,13 @@ def test_the_readme_names_every_launch_argument(launch_file: Any) -> None:
     readme = (LAUNCH_FILE.parents[1] / 'README.md').read_text()
     missing = [name for name in launch_file.ARGUMENTS if f'`{name}:=' not in readme]
     assert missing == []
+
+
+def test_each_launch_is_a_run_of_its_own(
+    launch_file: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Two launches in one domain must not take each other's messages (README: run_id)."""
+    first, second = (launched(launch_file, monkeypatch)['chassis'] for _ in range(2))
+    assert first['parameters']['run_id'] != second['parameters']['run_id']
+    mine = launched(launch_file, monkeypatch, run_id='mine')
+    assert {node['parameters']['run_id'] for node in mine.values()} == {'mine'}
