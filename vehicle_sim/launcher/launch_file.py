@@ -22,7 +22,8 @@ def launch_graph(
     """The graph of one launch: ``scenario`` a name or file ('': live mode, from
     ``initial_u`` [m/s] until stopped), ``vehicle`` a preset or params file ('': the scenario's
     own, or LIVE_VEHICLE), paced by ``rate``, recording into ``bag`` unless ''; every node
-    carries ``run_id`` ('': a fresh one, as for ``vehicle-sim run``). The scenario's controllers are hosted in the chassis."""
+    carries ``run_id`` ('': a fresh one, as for ``vehicle-sim run``). The scenario's
+    controllers are hosted in the chassis."""
     into = Path(bag).resolve() if bag else None
     if into is not None and into.exists():
         raise BagError(f'{into}: bag directory exists; choose another bag:=')
