@@ -244,10 +244,13 @@ def scenario_nodes(
     the controllers the scenario lists (hosted in the chassis, or a process each with
     ``controller_processes``), and a recorder into ``bag`` unless None."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
-    chassis = scenario_chassis(
-        scenario, sync, rate=rate, recording=bag is not None, hosting=not controller_processes
-    )
-    chassis.update(timeout=float(timeout), report_progress=True)
+    chassis = {
+        'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
+        'use_player': True, 'timeout': float(timeout),
+        'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,
+        'initial_r': scenario.initial_r, 'report_progress': True,
+        'recorder_window': RECORDER_WINDOW if bag is not None else 0, **sync.parameters(),
+    }  # fmt: skip
     scenario_file = str(Path(scenario.source).resolve())
     recorder = None
     if bag is not None:
@@ -255,26 +258,11 @@ def scenario_nodes(
             'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {}),
             'scenario': scenario_file, 'vehicle': str(params.resolve()),
         }  # fmt: skip
-    controllers = [spec.name for spec in scenario.controllers] if controller_processes else []
+    controllers = [spec.name for spec in scenario.controllers]
+    if controllers and not controller_processes:
+        chassis['controllers_scenario'] = scenario_file
+        controllers = []
     return graph_nodes(params, chassis, scenario_file, recorder=recorder, controllers=controllers)
-
-
-def scenario_chassis(
-    scenario: Scenario, sync: SyncControl, *, rate: float, recording: bool, hosting: bool = True
-) -> dict[str, object]:
-    """The chassis parameters of a run of ``scenario``: its dt, duration [s] and initial state,
-    paced by ``rate``, waiting for the controllers of ``sync`` (see
-    :meth:`SyncControl.with_scenario`), hosting the scenario's own unless not ``hosting``, and
-    held within RECORDER_WINDOW steps of a recorder when ``recording``."""
-    chassis: dict[str, object] = {
-        'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
-        'use_player': True, 'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,
-        'initial_r': scenario.initial_r, 'recorder_window': RECORDER_WINDOW if recording else 0,
-        **sync.parameters(),
-    }  # fmt: skip
-    if scenario.controllers and hosting:
-        chassis['controllers_scenario'] = str(Path(scenario.source).resolve())
-    return chassis
 
 
 def teardown_problems(
