@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from vehicle_sim.bag.output import MIN_SPLIT_BYTES, prepare_bag_parent
+from vehicle_sim.bag.output import MIN_SPLIT_BYTES, prepare_bag_parent, refuse_existing_bag
 from vehicle_sim.cli.main import main
 from vehicle_sim.errors import BagError
 
@@ -45,6 +45,12 @@ def test_unusable_bag_paths_are_bag_errors(kind: str, a_file: Path, read_only_di
         prepare_bag_parent(bag)
     assert str(info.value).startswith(f'bag directory {bag}: ')
     assert reason in str(info.value)
+
+
+def test_an_existing_bag_is_refused_with_the_way_out(tmp_path: Path) -> None:
+    refuse_existing_bag(tmp_path / 'new', 'choose another')
+    with pytest.raises(BagError, match=f'^{tmp_path}: bag directory exists; choose another$'):
+        refuse_existing_bag(tmp_path, 'choose another')
 
 
 def test_missing_folders_are_created(tmp_path: Path) -> None:

@@ -12,6 +12,12 @@ from ..errors import BagError
 MIN_SPLIT_BYTES = 1024 * 1024
 
 
+def refuse_existing_bag(bag: Path, choose: str) -> None:
+    """Raise BagError if bag directory ``bag`` exists; ``choose`` says how to pick another."""
+    if bag.exists():
+        raise BagError(f'{bag}: bag directory exists; {choose}')
+
+
 def prepare_bag_parent(bag: Path) -> Path:
     """Create the folder that will hold bag directory ``bag`` and check it is writable.
 

@@ -6,8 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..bag.output import prepare_bag_parent
-from ..errors import BagError
+from ..bag.output import prepare_bag_parent, refuse_existing_bag
 from ..params import load_vehicle
 from ..scenario import load_scenario
 from .logs import log_dir_for
@@ -25,8 +24,8 @@ def launch_graph(
     carries ``run_id`` ('': a fresh one, as for ``vehicle-sim run``). The scenario's
     controllers are hosted in the chassis."""
     into = Path(bag).resolve() if bag else None
-    if into is not None and into.exists():
-        raise BagError(f'{into}: bag directory exists; choose another bag:=')
+    if into is not None:
+        refuse_existing_bag(into, 'choose another bag:=')
     loaded = load_scenario(scenario) if scenario else None
     params = (
         loaded.load_vehicle(vehicle or None) if loaded else load_vehicle(vehicle or LIVE_VEHICLE)
@@ -42,6 +41,7 @@ def launch_graph(
             loaded, params, log_dir, rate=rate, timeout=options.timeout, bag=into,
             overwrite=False, recording=None, sync=SyncControl().with_scenario(loaded),
         )  # fmt: skip
-    for node in nodes if run_id else ():
-        node.parameters['run_id'] = run_id
+    if run_id:
+        for node in nodes:
+            node.parameters['run_id'] = run_id
     return nodes

@@ -10,8 +10,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..bag.output import prepare_bag_parent
-from ..errors import BagError
+from ..bag.output import prepare_bag_parent, refuse_existing_bag
 from ..params import VehicleParams, load_vehicle
 from ..scenario import load_scenario
 from .environment import ros_environment
@@ -137,8 +136,8 @@ def run_live(
     until SIGINT, SIGTERM or SIGHUP, which stop it cleanly); ``on_start`` gets the nodes'
     environment (their ROS_DOMAIN_ID) before they start."""
     vehicle = load_vehicle(vehicle_ref)
-    if bag is not None and bag.exists() and not recording.overwrite:
-        raise BagError(f'{bag}: bag directory exists; choose another --bag or --overwrite')
+    if bag is not None and not recording.overwrite:
+        refuse_existing_bag(bag, 'choose another --bag or --overwrite')
     env = ros_environment(graph.network)
     if bag is not None:
         prepare_bag_parent(bag)
