@@ -149,12 +149,12 @@ def flipped(record: bytes, index: int, mask: int = 0x40) -> bytes:
     return bytes(damaged)
 
 
-def corrupt_records(path: Path, chunk: ChunkInfo) -> int:
+def corrupt_records(path: Path, chunk: ChunkInfo) -> None:
     """Flip one bit in ``chunk``'s compressed records, 40 bytes or more before its end, at the
-    first byte whose flip the mcap library itself finds (CRC or decompression); returns its
-    offset. A fixed byte is not enough: zstd can decode a flip to the same records (a match
-    copying zeros from another distance), and which bytes those are changes with the
-    compressor's version and with the uninitialised CDR padding rclpy's serializer leaves."""
+    first byte whose flip the mcap library itself finds (CRC or decompression). A fixed byte
+    is not enough: zstd can decode a flip to the same records (a match copying zeros from
+    another distance), and which bytes those are changes with the compressor's version and
+    with the uninitialised CDR padding rclpy's serializer leaves."""
     record = path.read_bytes()[chunk.offset : chunk.offset + chunk.length]
     assert chunk_reads(record), f'the chunk at offset {chunk.offset} is damaged already'
     back = next(
@@ -162,7 +162,6 @@ def corrupt_records(path: Path, chunk: ChunkInfo) -> int:
     )
     assert back, f'no flip in the chunk at offset {chunk.offset} is found by mcap'
     flip(path, chunk.offset + chunk.length - back)
-    return chunk.offset + chunk.length - back
 
 
 def lost_span(chunk: ChunkInfo) -> str:

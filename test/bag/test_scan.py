@@ -72,14 +72,17 @@ def test_a_flip_decoded_to_the_same_records_is_no_damage(written: WrittenFile) -
     the tests damage a chunk where the mcap library finds it (``corrupt_records``)."""
     mcap, infos, everything = written
     data = mcap.read_bytes()
-    harmless = [
-        c.offset + c.length - back
-        for c in infos[1:]
-        for back in range(1, c.length // 2)
-        if chunk_reads(flipped(data[c.offset : c.offset + c.length], -back))
-    ]
-    assert harmless  # 7 of the last 199 bytes of chunk 5 on the machine this was written on
-    flip(mcap, harmless[0])
+    harmless = next(
+        (
+            c.offset + c.length - back
+            for c in infos[1:]
+            for back in range(1, c.length // 2)
+            if chunk_reads(flipped(data[c.offset : c.offset + c.length], -back))
+        ),
+        None,
+    )
+    assert harmless is not None  # 7 of the last 199 bytes of chunk 5 where this was written
+    flip(mcap, harmless)
     reader = BagReader(mcap)
     assert [(topic, t) for topic, _, t, _ in reader.messages()] == everything
     assert reader.problem() == ''
