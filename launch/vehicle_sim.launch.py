@@ -8,8 +8,9 @@ the tests run this file against stand-ins).
     ros2 launch vehicle_sim vehicle_sim.launch.py scenario:=ex4_step_steer_small
     ros2 launch vehicle_sim vehicle_sim.launch.py          # live mode, real time
 
-Set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (and a ROS_DOMAIN_ID of your own) in the shell first
-unless you mean to share the graph with other machines. The launch shuts down when the chassis
+As with `vehicle-sim run`, discovery stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE =
+LOCALHOST) and the nodes get a free ROS_DOMAIN_ID, logged at the start, unless the shell sets
+them. The launch shuts down when the chassis
 exits (after its run's end, which the other nodes exit on too, the recorder after finalizing
 its bag).
 
@@ -18,14 +19,22 @@ params file; a closed-loop scenario's `controllers:` are hosted in the chassis p
 `scenario:=iso3888_double_lane_change` gives `simulate`'s numbers here too.
 """
 
+import os
+
 from launch import LaunchContext, LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.actions import (
+    DeclareLaunchArgument,
+    EmitEvent,
+    LogInfo,
+    OpaqueFunction,
+    RegisterEventHandler,
+)
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from vehicle_sim.launcher.launch_file import launch_graph
+from vehicle_sim.launcher.launch_file import launch_environment, launch_graph
 from vehicle_sim.launcher.sessions import LIVE_VEHICLE
 
 ARGUMENTS = {  # name: (default, description)
@@ -49,15 +58,22 @@ def graph(context: LaunchContext, *args: object, **kwargs: object) -> list[objec
         value['scenario'], value['vehicle'], rate=float(value['rate']), bag=value['bag'],
         initial_u=float(value['initial_u']), run_id=value['run_id'],
     )  # fmt: skip
+    env = launch_environment()
     nodes = {
         spec.name: Node(
             package='vehicle_sim', executable=spec.executable, name=spec.name,
             parameters=[spec.parameters.pop('__params_file'), spec.parameters],
+            additional_env=env,
         )
         for spec in specs
     }  # fmt: skip
+    where = {**os.environ, **env}
     end = EmitEvent(event=Shutdown(reason='chassis exited'))
     return [
+        LogInfo(
+            msg=f'vehicle_sim: ROS_DOMAIN_ID={where["ROS_DOMAIN_ID"]} '
+            f'ROS_AUTOMATIC_DISCOVERY_RANGE={where["ROS_AUTOMATIC_DISCOVERY_RANGE"]}'
+        ),
         *nodes.values(),
         RegisterEventHandler(OnProcessExit(target_action=nodes['chassis'], on_exit=[end])),
     ]

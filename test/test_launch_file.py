@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 from vehicle_sim.errors import BagError, ScenarioError
+from vehicle_sim.launcher.environment import DOMAINS
 from vehicle_sim.launcher.nodes import NodeSpec
 from vehicle_sim.launcher.run import SyncControl, scenario_nodes
 from vehicle_sim.scenario import load_scenario
@@ -49,8 +50,8 @@ def launch_file(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Any:
     modules = {
         'launch': stub(LaunchContext=object, LaunchDescription=list),
         'launch.actions': stub(
-            DeclareLaunchArgument=Action, EmitEvent=Action, OpaqueFunction=Action,
-            RegisterEventHandler=Action,
+            DeclareLaunchArgument=Action, EmitEvent=Action, LogInfo=Action,
+            OpaqueFunction=Action, RegisterEventHandler=Action,
         ),
         'launch.event_handlers': stub(OnProcessExit=Action),
         'launch.events': stub(Shutdown=Action),
@@ -69,21 +70,23 @@ def launch_file(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Any:
 
 def launched(launch_file: Any, monkeypatch: pytest.MonkeyPatch, **values: str) -> dict[str, Any]:
     """The nodes the launch starts for the arguments ``values`` (the rest at their defaults),
-    by name: ``{'executable', 'parameters', 'vehicle', 'vehicle_file'}`` (``vehicle``: the
-    params file's values).
+    by name: ``{'executable', 'parameters', 'vehicle', 'vehicle_file', 'env', 'log'}``
+    (``vehicle``: the params file's values; ``env``: what it adds to the environment; ``log``:
+    the launch's first message).
     Checks that the chassis exiting ends the launch."""
     description = launch_file.generate_launch_description()
     defaults = {a.args[0]: a.kwargs['default_value'] for a in description[:-1]}
     monkeypatch.setattr(Configuration, 'values', {**defaults, **values})
     (graph,) = [a for a in description if a.kwargs.get('function') is launch_file.graph]
-    *nodes, handler = graph.kwargs['function'](object())
+    log, *nodes, handler = graph.kwargs['function'](object())
     found = {}
     for node in nodes:
         vehicle_file, parameters = node.kwargs['parameters']
         vehicle = yaml.safe_load(Path(vehicle_file).read_text())['/**']['ros__parameters']
         found[node.kwargs['name']] = {
             'executable': node.kwargs['executable'], 'parameters': parameters,
-            'vehicle': vehicle, 'vehicle_file': vehicle_file,
+            'vehicle': vehicle, 'vehicle_file': vehicle_file, 'env': node.kwargs['additional_env'],
+            'log': log.kwargs['msg'],
         }  # fmt: skip
         assert node.kwargs['package'] == 'vehicle_sim'
     (event_handler,) = handler.args
@@ -183,3 +186,28 @@ def test_each_launch_is_a_run_of_its_own(
     assert first['parameters']['run_id'] != second['parameters']['run_id']
     mine = launched(launch_file, monkeypatch, run_id='mine')
     assert {node['parameters']['run_id'] for node in mine.values()} == {'mine'}
+
+
+def test_the_nodes_stay_on_this_machine_in_a_domain_of_their_own(
+    launch_file: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The network rule, as for `vehicle-sim run`: loopback discovery and a free domain unless
+    the shell sets them; the graph's Fast DDS profile; the domain logged for the user."""
+    monkeypatch.delenv('ROS_AUTOMATIC_DISCOVERY_RANGE')
+    monkeypatch.delenv('ROS_DOMAIN_ID')
+    monkeypatch.delenv('FASTRTPS_DEFAULT_PROFILES_FILE', raising=False)
+    nodes = launched(launch_file, monkeypatch, scenario='ex4_step_steer_small')
+    (env,) = {tuple(sorted(node['env'].items())) for node in nodes.values()}
+    added = dict(env)
+    assert added['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    assert int(added['ROS_DOMAIN_ID']) in DOMAINS
+    assert Path(added['FASTRTPS_DEFAULT_PROFILES_FILE']).name == 'fastdds.xml'
+    assert nodes['chassis']['log'] == (
+        f'vehicle_sim: ROS_DOMAIN_ID={added["ROS_DOMAIN_ID"]} '
+        'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST'
+    )
+    monkeypatch.setenv('ROS_DOMAIN_ID', '42')
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
+    told = launched(launch_file, monkeypatch, scenario='ex4_step_steer_small')
+    assert not {'ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'} & set(told['chassis']['env'])
+    assert 'ROS_DOMAIN_ID=42 ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET' in told['chassis']['log']

@@ -4,11 +4,13 @@ turns them into ``launch_ros`` actions, so the two cannot drift apart."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from ..bag.output import prepare_bag_parent, refuse_existing_bag
 from ..params import load_vehicle
 from ..scenario import load_scenario
+from .environment import ros_environment
 from .logs import log_dir_for
 from .nodes import NodeSpec
 from .run import SyncControl, scenario_nodes
@@ -45,3 +47,10 @@ def launch_graph(
         for node in nodes:
             node.parameters['run_id'] = run_id
     return nodes
+
+
+def launch_environment() -> dict[str, str]:
+    """What the launch adds to its nodes' environment: the one ``vehicle-sim run`` gives them
+    (loopback discovery, a free ROS domain, the graph's Fast DDS profile, each unless the
+    launching shell set it)."""
+    return {key: value for key, value in ros_environment().items() if os.environ.get(key) != value}
