@@ -24,6 +24,7 @@ from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.graph import topics
 from vehicle_sim.params import load_vehicle
+from vehicle_sim.scenario import load_scenario
 
 RECIPE_SECTION = '### ros2 run'
 STEPS = 10_000  # duration 10.0 s at dt 1 ms in the recipe
@@ -119,3 +120,13 @@ def test_recipe_runs_to_the_end_by_itself_and_records_every_step(
     run = run_info.of_bag(bag)
     assert run is not None and run.scenario == 'ex4_braking'
     assert run.params() == load_vehicle('ex4_car')
+
+
+def test_the_closed_loop_recipe_gives_the_chassis_the_scenarios_values() -> None:
+    """The duration and entry speed the section tells the lane change's chassis to take."""
+    text = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
+    section = text[text.index(RECIPE_SECTION) :]
+    found = re.search(r'`duration:=([\d.]+) -p initial_u:=([\d.]+)', section)
+    assert found, 'no chassis duration and initial_u for the lane change in the ros2 run section'
+    scenario = load_scenario('iso3888_double_lane_change')
+    assert (float(found[1]), float(found[2])) == (scenario.duration, scenario.initial_u)
