@@ -1,5 +1,6 @@
 """Type checking as a test, like test_lint: mypy over vehicle_sim and scenario_player (config in
-mypy.ini; strict for the physics, the parameters and the scenario model)."""
+mypy.ini; strict for the physics, the parameters, the scenario model, the analysis, the
+manoeuvres, the bag format and the control laws)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-STRICT_MODULES = 'vehicle_sim.physics.*,vehicle_sim.params,vehicle_sim.scenario'
+STRICT = ('physics.*', 'params', 'scenario', 'analysis.*', 'manoeuvres.*', 'bag.*', 'control.*')
+STRICT_MODULES = ','.join(f'vehicle_sim.{name}' for name in STRICT)
 # What `mypy --strict` turns on beyond the global section (per-module sections cannot say strict).
 STRICT_FLAGS = {
     'disallow_any_generics': 'True',

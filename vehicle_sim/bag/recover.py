@@ -22,7 +22,7 @@ from vehicle_sim.bag import metadata
 from vehicle_sim.bag.damage import Damage
 from vehicle_sim.bag.reader import storage_files
 from vehicle_sim.bag.scan import McapScan, start_record
-from vehicle_sim.bag.writer import COMPRESSIONS, LIBRARY, PROFILE
+from vehicle_sim.bag.writer import COMPRESSIONS, LIBRARY, PROFILE, McapWriter
 from vehicle_sim.errors import BagError
 
 
@@ -95,7 +95,7 @@ def _rewrite(path: Path, tmp: Path, compression: str, serialized_metadata: str) 
     """Copy what is readable of ``path`` to a finalized MCAP at ``tmp``."""
     scan = McapScan(path)
     with open(tmp, 'wb') as stream:
-        writer = Writer(stream, compression=COMPRESSIONS[compression])
+        writer: McapWriter = Writer(stream, compression=COMPRESSIONS[compression])
         started = False
         schema_ids: dict[int, int] = {}
         channel_ids: dict[int, int] = {}

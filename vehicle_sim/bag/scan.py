@@ -16,9 +16,10 @@ import os
 import struct
 from collections.abc import Callable, Generator, Iterator, Mapping
 from dataclasses import dataclass, field
+from enum import Enum
 from io import BytesIO
 from pathlib import Path
-from typing import Any, BinaryIO, Literal
+from typing import BinaryIO, Literal
 
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
@@ -52,7 +53,7 @@ from vehicle_sim.errors import BagError
 
 MAGIC = b'\x89MCAP0\r\n'
 # Keyed by Opcode, an IntEnum: a record head's plain int opcode finds its parser.
-_PARSERS: Mapping[int, Callable[[ReadDataStream], Any]] = {
+_PARSERS: Mapping[int, Callable[[ReadDataStream], McapRecord]] = {
     Opcode.HEADER: Header.read,
     Opcode.FOOTER: Footer.read,
     Opcode.SCHEMA: Schema.read,
@@ -61,8 +62,13 @@ _PARSERS: Mapping[int, Callable[[ReadDataStream], Any]] = {
     Opcode.METADATA: Metadata.read,
     Opcode.DATA_END: DataEnd.read,
 }
-# What a step of the scan tells its loop: go on with the next record, or stop reading.
-_NEXT, _END = object(), object()
+
+
+class _Step(Enum):
+    """What a step of the scan tells its loop: go on with the next record, or stop reading."""
+
+    NEXT = 'next'
+    END = 'end'
 
 
 @dataclass
@@ -136,9 +142,9 @@ class McapScan:
                     f'0x{opcode:02x}, expected a header 0x{Opcode.HEADER:02x})'
                 )
             jumped = self._jump(stream, offset, opcode, length)
-            if jumped is _END:
+            if jumped is _Step.END:
                 return
-            if jumped is _NEXT:
+            if jumped is _Step.NEXT:
                 continue
             if self._in_summary and opcode != Opcode.FOOTER:
                 stream.seek(length, os.SEEK_CUR)
@@ -151,14 +157,14 @@ class McapScan:
             if record is None:
                 continue
             inner = self._unpack(record, stream, offset, length)
-            if inner is _END:
+            if inner is _Step.END:
                 return
-            if inner is not _NEXT:
+            if inner is not _Step.NEXT:
                 yield from self._emit(inner, stream)
 
-    def _jump(self, stream: BinaryIO, offset: int, opcode: int, length: int) -> object:
-        """Skip what the chunk index or the file size says is damaged: ``_NEXT`` (the stream
-        is at the next record), ``_END`` (nothing more is readable) or None (read it)."""
+    def _jump(self, stream: BinaryIO, offset: int, opcode: int, length: int) -> _Step | None:
+        """Skip what the chunk index or the file size says is damaged: ``_Step.NEXT`` (the stream
+        is at the next record), ``_Step.END`` (nothing more is readable) or None (read it)."""
         left = self._size - offset - 9
         inside = self._chunk_around(stream, offset)
         if inside is not None:
@@ -166,7 +172,7 @@ class McapScan:
             why = f'a record length before it leads into the chunk at offset {inside}'
             self.damage.append(Damage(offset, why, chunk=False))
             stream.seek(inside + self._chunk_at(stream)[inside].chunk_length)
-            return _NEXT
+            return _Step.NEXT
         indexed = self._chunk_at(stream).get(offset)
         if indexed is not None and (opcode, length) != (
             Opcode.CHUNK,
@@ -174,20 +180,20 @@ class McapScan:
         ):
             # a damaged chunk header: the chunk index knows where it ends (read at the end)
             stream.seek(offset + indexed.chunk_length)
-            return _NEXT
+            return _Step.NEXT
         if length > left:
             # A killed recorder cuts the last record; with the end magic in place the
             # file was finished, so the length itself is damaged.
             if not self._tail_magic:
                 self._stop(f'record 0x{opcode:02x} cut short ({left} of {length} bytes)')
-                return _END
+                return _Step.END
             lost = self._lost_at(stream, offset, opcode, f'length {length} > {left} left')
             later = [c for c in self._chunk_at(stream) if c > offset]
             if not later:
                 lost.why += '; nothing after it is readable'
-                return _END
+                return _Step.END
             stream.seek(min(later))
-            return _NEXT
+            return _Step.NEXT
         return None
 
     def _parse(self, stream: BinaryIO, offset: int, opcode: int, length: int) -> McapRecord | None:
@@ -199,32 +205,36 @@ class McapScan:
         body = stream.read(length)
         try:
             data = ReadDataStream(BytesIO(body))
-            return Message.read(data, length) if parser is None else parser(data)
+            # Message.read is not annotated with what it returns.
+            record: McapRecord = Message.read(data, length) if parser is None else parser(data)
         except (McapError, struct.error, ValueError, OverflowError, UnicodeDecodeError) as err:
             lost = self._lost_at(stream, offset, opcode, f'unreadable: {err}')
             self._counting = uncounted(lost)
             stream.seek(offset + 9 + length)
             return None
+        return record
 
-    def _unpack(self, record: McapRecord, stream: BinaryIO, offset: int, length: int) -> Any:
-        """The records to emit for ``record`` (a chunk's content), or ``_NEXT`` (none) or
-        ``_END`` (the footer: the file is read)."""
+    def _unpack(
+        self, record: McapRecord, stream: BinaryIO, offset: int, length: int
+    ) -> list[McapRecord] | _Step:
+        """The records to emit for ``record`` (a chunk's content), or ``_Step.NEXT`` (none) or
+        ``_Step.END`` (the footer: the file is read)."""
         if isinstance(record, Header):
             self._check_header(record)
-            return _NEXT
+            return _Step.NEXT
         if isinstance(record, DataEnd):
             self._in_summary = True
             if self._tail_magic:
                 stream.seek(self._size - len(MAGIC) - FOOTER_RECORD)
-            return _NEXT
+            return _Step.NEXT
         if isinstance(record, Footer):
             if offset + 9 + length + len(MAGIC) == self._size:
                 self.finalized = True
-                return _END
+                return _Step.END
             lost = self._lost_at(stream, offset, Opcode.FOOTER, 'a footer before the end')
             self._counting = uncounted(lost)
             stream.seek(offset + 9 + length)
-            return _NEXT
+            return _Step.NEXT
         if not isinstance(record, Chunk):
             return [record]
         if self.compression is None:
@@ -238,7 +248,7 @@ class McapScan:
                        record.message_end_time)
             )  # fmt: skip
             self._counting = self.damage[-1]
-            return _NEXT
+            return _Step.NEXT
         self._chunks_read.add(offset)
         return inner
 

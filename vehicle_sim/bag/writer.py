@@ -19,7 +19,7 @@ import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
+from typing import IO, Protocol
 
 from mcap import __version__ as mcap_version
 from mcap.writer import CompressionType, Writer
@@ -39,6 +39,36 @@ COMPRESSIONS = {
 }
 # Chunks are cut by this class (size and time), never by the mcap Writer itself.
 _NEVER = 2**62
+
+
+class McapWriter(Protocol):
+    """What is used of mcap's ``Writer``, typed (mcap annotates neither ``flush``, ``finish``
+    nor what ``register_schema`` returns)."""
+
+    def start(self, profile: str, library: str) -> None:
+        """Write the magic and the header."""
+
+    def add_metadata(self, name: str, data: dict[str, str]) -> None:
+        """Add a metadata record."""
+
+    def register_schema(self, name: str, encoding: str, data: bytes) -> int:
+        """Add a schema; its id."""
+
+    def register_channel(
+        self, topic: str, message_encoding: str, schema_id: int, metadata: dict[str, str]
+    ) -> int:
+        """Add a channel; its id."""
+
+    def add_message(
+        self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int
+    ) -> None:
+        """Add a message (times in ns) to the current chunk."""
+
+    def flush(self) -> None:
+        """Write the current chunk out."""
+
+    def finish(self) -> None:
+        """Write the last chunk, the summary and the footer."""
 
 
 @dataclass
@@ -128,7 +158,7 @@ class BagWriter(Closing):
         self._topics: dict[str, _Topic] = {}
         self._schema_ids: dict[str, int] = {}  # per MCAP file
         self._stream: IO[bytes] | None = None
-        self._mcap: Writer | None = None
+        self._mcap: McapWriter | None = None
         self._file: metadata.FileRecord | None = None
         self._file_end_ns = 0
         self._pending = 0
