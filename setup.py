@@ -1,14 +1,18 @@
 """ament_python package definition for vehicle_sim (works with colcon and with pip)."""
 
+import xml.etree.ElementTree as ET
 from glob import glob
+from pathlib import Path
 
 from setuptools import find_packages, setup
 
 PACKAGE = 'vehicle_sim'
+# The version is package.xml's (the one place it is written), as ament_python packages do.
+VERSION = ET.parse(Path(__file__).resolve().parent / 'package.xml').findtext('version')
 
 setup(
     name=PACKAGE,
-    version='0.1.0',
+    version=VERSION,
     packages=find_packages(exclude=['test', 'test.*']),
     package_data={
         'vehicle_sim': ['presets/*.yaml', 'data/*.csv', 'graph/fastdds.xml'],
