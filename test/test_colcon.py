@@ -10,6 +10,7 @@ import os
 import shutil
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
@@ -114,3 +115,17 @@ def test_fastdds_profile_is_installed(workspace: Path) -> None:
     assert (
         workspace / 'install' / PACKAGE / 'share' / PACKAGE / 'config' / 'fastdds.xml'
     ).is_file()
+
+
+def test_installed_version_is_package_xml_s(workspace: Path, repo_root: Path) -> None:
+    """colcon's install carries the distribution metadata that ``__version__`` reads."""
+    version = ET.parse(repo_root / 'package.xml').findtext('version')
+    env = _venv_env(workspace)
+    env['PYTHONPATH'] = str(_site_packages(workspace))
+    result = subprocess.run(
+        [sys.executable, '-c', 'import vehicle_sim as m; print(m.__file__, m.__version__)'],
+        cwd=workspace, env=env, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    where, installed = result.stdout.split()
+    assert Path(where).is_relative_to(_site_packages(workspace)), result.stdout + result.stderr
+    assert installed == version
