@@ -14,7 +14,13 @@ class ScenarioError(VehicleSimError):
 
 
 class BagError(VehicleSimError):
-    """A bag cannot be written, read, recovered or is missing what the analysis needs."""
+    """A recording (a bag, a runner CSV or its run info) cannot be written, read or recovered,
+    or is malformed (a required topic or column missing, a message that does not decode)."""
+
+
+class AnalysisError(VehicleSimError):
+    """A run that was read cannot be analysed as asked: no finite sample, two runs that do not
+    overlap, a manoeuvre the run does not contain, or analysis arguments out of range."""
 
 
 class SimulationError(VehicleSimError):

@@ -9,6 +9,7 @@ import pytest
 
 from vehicle_sim.analysis import compare, plots
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
+from vehicle_sim.errors import AnalysisError, BagError
 
 
 def test_common_base_is_the_overlap_at_the_coarser_step() -> None:
@@ -32,6 +33,14 @@ def test_differences_give_the_max_and_where() -> None:
     assert rows['steering_angle'].unit == 'rad'
     assert rows['u'].max_abs == 0.0
     assert 't' not in rows
+
+
+def test_runs_apart_in_time_are_an_analysis_error_not_a_bag_error() -> None:
+    """Both runs read fine; it is the comparison that cannot be made."""
+    a = synthetic(duration=1.0)
+    with pytest.raises(AnalysisError, match=r'\[0, 1\] s and b \[2, 3\] s do not overlap') as info:
+        compare.common_base(a, TimeSeries({**a, 't': a.t + 2.0}, 'b'))
+    assert not isinstance(info.value, BagError)
 
 
 def test_differences_need_one_base() -> None:

@@ -9,7 +9,7 @@ import pytest
 
 from vehicle_sim.analysis import metrics
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, synthetic
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 
 DT = 1e-3
 T_STEP = 1.0
@@ -190,7 +190,9 @@ def test_compute_refuses_non_finite_samples_naming_the_first(name: str) -> None:
     IndexError from deep inside a metric."""
     data = {n: np.array(v) for n, v in synthetic(duration=3.0).items()}
     data[name][2500:] = math.nan
-    with pytest.raises(BagError, match=rf'^bad: metrics need finite samples; {name} = nan at '):
+    with pytest.raises(
+        AnalysisError, match=rf'^bad: metrics need finite samples; {name} = nan at '
+    ):
         metrics.compute(TimeSeries(data, 'bad'))
 
 

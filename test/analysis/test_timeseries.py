@@ -10,7 +10,7 @@ import pytest
 
 from vehicle_sim.analysis import timeseries
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError, BagError
 
 
 @pytest.fixture(scope='module')
@@ -114,5 +114,7 @@ def test_until_non_finite_keeps_a_finite_series() -> None:
 
 
 def test_until_non_finite_refuses_a_bad_first_sample() -> None:
-    with pytest.raises(BagError, match=r'^bad: non-finite from t = 0 s on \(fy_front = inf\)'):
+    with pytest.raises(
+        AnalysisError, match=r'^bad: non-finite from t = 0 s on \(fy_front = inf\)'
+    ):
         timeseries.until_non_finite(with_bad({'fy_front': (0, math.inf)}))

@@ -98,6 +98,7 @@ def test_a_usage_error_exits_2_with_one_error_line(capsys: pytest.CaptureFixture
         (errors.ParameterError('x'), 2),
         (errors.ScenarioError('x'), 2),
         (errors.BagError('x'), 2),
+        (errors.AnalysisError('x'), 2),
         (errors.SimulationError('x'), 1),
         (errors.OutputError('x'), 1),
         (LaunchError('x'), 1),

@@ -8,7 +8,7 @@ import pytest
 from vehicle_sim.control.iso3888 import Iso3888Track
 from vehicle_sim.control.path import Path
 from vehicle_sim.control.spec import PathSpec
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 from vehicle_sim.manoeuvres.lane_change import (
     Body,
     Gate,
@@ -93,7 +93,7 @@ def test_path_deviation_is_the_largest_lateral_offset() -> None:
     y = 0.3 * np.sin(x / 10.0)
     along_x = Path([(0.0, 0.0), (100.0, 0.0)])
     assert path_deviation(x, y, np.zeros_like(x), along_x, 1.5) == pytest.approx(0.3, abs=1e-4)
-    with pytest.raises(BagError, match='no samples'):
+    with pytest.raises(AnalysisError, match='no samples'):
         path_deviation(x[:0], y[:0], x[:0], along_x, 1.5)
 
 
@@ -125,7 +125,7 @@ def test_peaks_and_body_slip() -> None:
                dict(x_start=0.0, x_end=1.0, y_left=-1.0, y_right=1.0)],
 )  # fmt: skip
 def test_bad_gate(kwargs: dict[str, float]) -> None:
-    with pytest.raises(BagError, match='need x_start < x_end'):
+    with pytest.raises(AnalysisError, match='need x_start < x_end'):
         Gate(**kwargs)
 
 

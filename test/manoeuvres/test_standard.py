@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from vehicle_sim import runner
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 from vehicle_sim.manoeuvres import standard
 from vehicle_sim.params import load_vehicle
 from vehicle_sim.physics import linear_bicycle
@@ -76,7 +76,7 @@ def test_constant_speed_run_of_the_linear_bicycle_gives_its_analytic_k(
 
 def test_curvature_needs_the_wheelbase() -> None:
     t = np.linspace(0.0, 1.0, 11)
-    with pytest.raises(BagError, match='wheelbase'):
+    with pytest.raises(AnalysisError, match='wheelbase'):
         standard.steady_state_circular(t, t, 5 * t, curvature=t)
 
 
@@ -85,7 +85,7 @@ def test_steer_at_lateral_acceleration_from_a_linear_ramp() -> None:
     steer = -(0.005 + 0.01 * ay)  # a right turn: sign-free
     expected = 0.005 + 0.01 * 0.3 * G
     assert standard.steer_at_lateral_acceleration(steer, -ay) == pytest.approx(expected)
-    with pytest.raises(BagError, match='steer further'):
+    with pytest.raises(AnalysisError, match='steer further'):
         standard.steer_at_lateral_acceleration(steer[:300], ay[:300])
 
 

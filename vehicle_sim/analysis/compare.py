@@ -16,7 +16,7 @@ from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.bag_io import yaw_through_quaternion
 from vehicle_sim.analysis.runs import Warn, is_csv, load_run, warn_on_stderr
 from vehicle_sim.analysis.timeseries import UNITS, TimeSeries
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 
 
 class Difference(NamedTuple):
@@ -33,11 +33,11 @@ STAMP_TOLERANCE_S = 0.5e-9
 
 
 def overlap(a: TimeSeries, b: TimeSeries) -> tuple[float, float]:
-    """The time span [s] both runs cover; BagError if they do not overlap."""
+    """The time span [s] both runs cover; AnalysisError if they do not overlap."""
     t0 = max(float(a.t[0]), float(b.t[0]))
     t1 = min(float(a.t[-1]), float(b.t[-1]))
     if t1 < t0:
-        raise BagError(
+        raise AnalysisError(
             f'{a.source} [{a.t[0]:g}, {a.t[-1]:g}] s and {b.source} [{b.t[0]:g}, {b.t[-1]:g}] s '
             'do not overlap in time'
         )

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vehicle_sim.analysis.timeseries import TimeSeries
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 from vehicle_sim.graph.topics import WHEELS
 
 FloatArray = NDArray[np.float64]
@@ -270,7 +270,7 @@ def compute(
     bad = ts.first_non_finite()
     if bad is not None:
         row, name = bad
-        raise BagError(
+        raise AnalysisError(
             f'{ts.source}: metrics need finite samples; {name} = {float(ts[name][row])!r} at '
             f't = {ts.t[row]:.9g} s (cut the run there: timeseries.until_non_finite)'
         )

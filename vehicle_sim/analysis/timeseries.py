@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError, BagError
 from vehicle_sim.graph import fields
 from vehicle_sim.physics.step import COLUMNS as STEP_COLUMNS
 
@@ -133,7 +133,7 @@ class TimeSeries(Mapping[str, FloatArray]):
         t0 = float(self.t[0]) if t_start is None else max(float(t_start), float(self.t[0]))
         t1 = float(self.t[-1]) if t_end is None else min(float(t_end), float(self.t[-1]))
         if t1 < t0:
-            raise BagError(f'{self.source}: empty resampling window [{t0}, {t1}] s')
+            raise AnalysisError(f'{self.source}: empty resampling window [{t0}, {t1}] s')
         if step <= 0.0:
             base = np.array([t0])
         else:
@@ -184,7 +184,7 @@ class TimeSeries(Mapping[str, FloatArray]):
 
 def until_non_finite(ts: TimeSeries) -> tuple[TimeSeries, str | None]:
     """``ts`` cut before its first NaN or infinite sample (a diverged run), with a note naming
-    that sample's time and signal (None if all are finite); BagError if it is the first."""
+    that sample's time and signal (None if all are finite); AnalysisError if it is the first."""
     bad = ts.first_non_finite()
     if bad is None:
         return ts, None
@@ -192,7 +192,7 @@ def until_non_finite(ts: TimeSeries) -> tuple[TimeSeries, str | None]:
     value = float(ts[name][row])
     where = f'{ts.source}: non-finite from t = {ts.t[row]:.9g} s on ({name} = {value!r})'
     if row == 0:
-        raise BagError(f'{where}: no finite sample to analyse')
+        raise AnalysisError(f'{where}: no finite sample to analyse')
     return ts.head(row), f'{where}; using t = {ts.t[0]:.9g} .. {ts.t[row - 1]:.9g} s only'
 
 

@@ -10,6 +10,7 @@ import sys
 from collections.abc import Sequence
 
 from ..errors import (
+    AnalysisError,
     BagError,
     OutputError,
     ParameterError,
@@ -24,7 +25,9 @@ from .checks import UsageError
 # scheme; under `run` and `live` any node failing is a LaunchError, so FAILED.
 OK = 0
 FAILED = 1  # the work failed: a node failed or hung, the physics diverged, an output unwritten
-BAD_INPUT = 2  # refused before the work: an option, parameter, scenario or bag (argparse too)
+BAD_INPUT = (
+    2  # refused: an option, parameter, scenario or bag (argparse too), a run not analysable
+)
 INTERRUPTED = 128  # + the signal number: a run stopped cleanly by SIGINT, SIGTERM or SIGHUP
 
 # The one table of exit codes by error type, first match wins.
@@ -33,6 +36,7 @@ EXIT_CODES: tuple[tuple[type[VehicleSimError], int], ...] = (
     (ParameterError, BAD_INPUT),
     (ScenarioError, BAD_INPUT),
     (BagError, BAD_INPUT),
+    (AnalysisError, BAD_INPUT),  # the input run, not the work, is at fault: as bad as a bag
     (SimulationError, FAILED),
     (OutputError, FAILED),
     (LaunchError, FAILED),

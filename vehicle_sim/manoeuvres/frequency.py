@@ -26,7 +26,7 @@ from scipy import signal
 from scipy.ndimage import uniform_filter1d
 
 from vehicle_sim.analysis.timeseries import TimeSeries
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 from vehicle_sim.physics.linear_bicycle import HandlingVehicle, state_space
 from vehicle_sim.scenario import Scenario
 
@@ -80,7 +80,7 @@ def h1_estimate(
     """
     x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
     if x.shape != y.shape or x.ndim != 1 or x.size < 2:
-        raise BagError(
+        raise AnalysisError(
             f'h1_estimate: x and y must be 1-D of one length >= 2, got {x.shape}, {y.shape}'
         )
     n = x.size
@@ -154,10 +154,10 @@ def sweep_responses(
     ts.require(('steering_angle', *OUTPUTS))
     t = ts.t
     if not 0.0 < f_lo < f_hi:
-        raise BagError(f'{ts.source}: sweep band {f_lo}..{f_hi} Hz: need 0 < f_lo < f_hi')
+        raise AnalysisError(f'{ts.source}: sweep band {f_lo}..{f_hi} Hz: need 0 < f_lo < f_hi')
     keep = t >= t_start
     if np.count_nonzero(keep) < 2 or ts.dt <= 0.0:
-        raise BagError(f'{ts.source}: no samples after the sweep start t = {t_start} s')
+        raise AnalysisError(f'{ts.source}: no samples after the sweep start t = {t_start} s')
     fs = 1.0 / ts.dt
     x = ts['steering_angle'][keep]
     out = {}

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from vehicle_sim.control.iso3888 import Iso3888Track
 from vehicle_sim.control.path import Path
 from vehicle_sim.control.spec import PathSpec
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 from vehicle_sim.scenario import Scenario
 
 FloatArray = NDArray[np.float64]
@@ -40,7 +40,7 @@ class Gate:
 
     def __post_init__(self) -> None:
         if not (self.x_start < self.x_end and self.y_right < self.y_left):
-            raise BagError(f'{self}: need x_start < x_end and y_right < y_left')
+            raise AnalysisError(f'{self}: need x_start < x_end and y_right < y_left')
 
 
 @dataclass(frozen=True)
@@ -54,7 +54,7 @@ class Body:
 
     def __post_init__(self) -> None:
         if not (self.width > 0.0 and 0.0 < self.front < self.length):
-            raise BagError(f'{self}: need width > 0 and 0 < front < length')
+            raise AnalysisError(f'{self}: need width > 0 and 0 < front < length')
 
 
 @dataclass(frozen=True)
@@ -160,7 +160,7 @@ def path_deviation(
     not |y - y_line(x)|, which overstates it by 1 / cos(heading) where the line is steep."""
     x, y, yaw = (np.asarray(a, np.float64) for a in (x, y, yaw))
     if x.size == 0:
-        raise BagError('path_deviation: the trajectory has no samples')
+        raise AnalysisError('path_deviation: the trajectory has no samples')
     distance = line_distance(x - rear * np.cos(yaw), y - rear * np.sin(yaw), line)
     return float(np.max(distance))
 

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import find_peaks
 
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 
 FloatArray = NDArray[np.float64]
 G = 9.81  # [m/s^2] the standards' g
@@ -53,7 +53,7 @@ class LinearFit:
 
 def _fit(x: FloatArray, y: FloatArray, keep: NDArray[np.bool_], what: str) -> LinearFit:
     if np.count_nonzero(keep) < 2 or np.ptp(x[keep]) <= 0.0:
-        raise BagError(f'{what}: fewer than two distinct samples in the fit range')
+        raise AnalysisError(f'{what}: fewer than two distinct samples in the fit range')
     slope, intercept = np.polyfit(x[keep], y[keep], 1)
     return LinearFit(float(slope), float(intercept), int(np.count_nonzero(keep)))
 
@@ -96,7 +96,7 @@ def steady_state_circular(
     x, y = sign * ay, sign * steer
     if curvature is not None:
         if wheelbase is None:
-            raise BagError('steady_state_circular: curvature needs the wheelbase')
+            raise AnalysisError('steady_state_circular: curvature needs the wheelbase')
         y = y - wheelbase * sign * np.asarray(curvature, np.float64)
     fit = _fit(x, y, (x >= ay_min) & (x <= ay_max), 'steady_state_circular')
     return SteadyStateCircular(
@@ -131,7 +131,7 @@ def steer_at_lateral_acceleration(
     steer, ay = np.abs(np.asarray(steer, np.float64)), np.abs(np.asarray(ay, np.float64))
     rising = np.arange(ay.size) <= int(np.argmax(ay))
     if ay.max() < fit_range[1]:
-        raise BagError(
+        raise AnalysisError(
             f'steer_at_lateral_acceleration: |ay| reaches {ay.max():.3f} m/s^2, below the fit '
             f'range {fit_range[0]:.3f}..{fit_range[1]:.3f} m/s^2: steer further'
         )
@@ -160,7 +160,7 @@ def steer_span(t: FloatArray, steer: FloatArray, eps: float = STEER_EPS_RAD) -> 
     non-zero one (the beginning and completion of steer)."""
     moving = np.flatnonzero(np.abs(steer) > eps)
     if moving.size == 0:
-        raise BagError('sine_dwell: the steer never leaves zero')
+        raise AnalysisError('sine_dwell: the steer never leaves zero')
     return int(moving[0]), min(int(moving[-1]) + 1, t.size - 1)
 
 
@@ -169,7 +169,7 @@ def _yaw_peak(r: FloatArray, steer: FloatArray, begin: int, end: int) -> float:
     first = np.sign(steer[begin])
     flipped = np.flatnonzero(np.sign(steer[begin:end]) == -first)
     if flipped.size == 0:
-        raise BagError('sine_dwell: the steer never changes sign')
+        raise AnalysisError('sine_dwell: the steer never changes sign')
     start = begin + int(flipped[0])
     towards = -first * r[start:]
     peaks, _ = find_peaks(towards)

@@ -12,7 +12,7 @@ import yaml
 from vehicle_sim.analysis.metrics import format_value
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.control.spec import PathSpec
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import AnalysisError
 from vehicle_sim.manoeuvres import frequency, iso4138, lane_change, standard
 from vehicle_sim.run_info import RunInfo, friction
 from vehicle_sim.scenario import Scenario, parse_scenario
@@ -52,7 +52,7 @@ def _sine_dwell_rows(ts: TimeSeries) -> list[Row]:
 def _ramp_rows(ts: TimeSeries, wheelbase: float) -> list[Row]:
     try:
         angle = standard.steer_at_lateral_acceleration(ts['steering_angle'], ts['ay'])
-    except BagError:  # the ramp does not reach the fit range: no slowly increasing steer
+    except AnalysisError:  # the ramp does not reach the fit range: no slowly increasing steer
         return []
     fit = standard.steady_state_circular(
         ts.t, ts['steering_angle'], ts['ay'], curvature=ts['r'] / ts['u'], wheelbase=wheelbase
@@ -101,7 +101,7 @@ def _constant_radius_rows(
     mu = friction(vehicle) if vehicle is not None else None
     try:
         return iso4138.constant_radius(ts, circle, wheelbase, vehicle, mu).table()
-    except BagError:  # the steady part never reaches the fit range: no rows, as for a ramp
+    except AnalysisError:  # the steady part never reaches the fit range: no rows, as for a ramp
         return []
 
 
