@@ -25,9 +25,7 @@ from .checks import UsageError
 # scheme; under `run` and `live` any node failing is a LaunchError, so FAILED.
 OK = 0
 FAILED = 1  # the work failed: a node failed or hung, the physics diverged, an output unwritten
-BAD_INPUT = (
-    2  # refused: an option, parameter, scenario or bag (argparse too), a run not analysable
-)
+BAD_INPUT = 2  # refused: an option, parameter, scenario, bag (argparse too), unanalysable run
 INTERRUPTED = 128  # + the signal number: a run stopped cleanly by SIGINT, SIGTERM or SIGHUP
 
 # The one table of exit codes by error type, first match wins.
