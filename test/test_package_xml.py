@@ -43,6 +43,9 @@ IMPORTS = {
     'std_msgs': 'std_msgs',
     'yaml': 'python3-yaml',
 }
+# A depend that no file imports: its key and why it is one (a pytest plugin, a tool run as a
+# command); it may be an exec_depend or a test_depend.
+UNIMPORTED: dict[str, str] = {}
 OWN = frozenset({'vehicle_sim', 'scenario_player'})
 PIP_COMMENT = re.compile(r'\s*no rosdep key: (\w+) pip (\S+)\s*')
 EXEC_TAGS = ('exec_depend', 'depend')
@@ -113,13 +116,17 @@ def problems(
         if key not in _declared(declared, tags):
             tag = 'exec_depend' if name in runtime else 'test_depend'
             found.append(f'{name} (imported by {where}) is not declared: {tag} {key}')
-    keys = {IMPORTS.get(name) for name in runtime}
+    keys = {IMPORTS.get(name) for name in runtime} | set(UNIMPORTED)
     found += [f'exec_depend {k} is imported by no module' for k in sorted(exec_keys - keys)]
-    test_only = {IMPORTS.get(name) for name in tests} - keys
+    test_only = ({IMPORTS.get(name) for name in tests} - keys) | set(UNIMPORTED)
     found += [
         f'test_depend {k} is imported by no test only' for k in sorted(test_keys - test_only)
     ]
     stale = sorted(set(IMPORTS) - {*runtime, *tests})
+    found += [
+        f'UNIMPORTED row {k} is declared nowhere'
+        for k in sorted(set(UNIMPORTED) - exec_keys - test_keys)
+    ]
     found += [f'IMPORTS row {name} is imported nowhere' for name in stale]
     return found
 
@@ -232,3 +239,23 @@ def test_an_import_without_a_row_is_found(
 ) -> None:
     found = problems(package_xml, {**runtime, 'tf2_ros': {'vehicle_sim/x.py'}}, tests)
     assert found == ['tf2_ros (imported by vehicle_sim/x.py) has no row in IMPORTS']
+
+
+def test_a_depend_without_an_import_needs_its_row(
+    package_xml: str,
+    runtime: dict[str, set[str]],
+    tests: dict[str, set[str]],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A pytest plugin is declared, never imported: UNIMPORTED names it and says why."""
+    plugin = '<test_depend>python3-pytest-timeout</test_depend>'
+    pytest_line = '<test_depend>python3-pytest</test_depend>'
+    with_plugin = _edited(package_xml, pytest_line, pytest_line + plugin)
+    assert problems(with_plugin, runtime, tests) == [
+        'test_depend python3-pytest-timeout is imported by no test only'
+    ]
+    monkeypatch.setitem(UNIMPORTED, 'python3-pytest-timeout', 'a pytest plugin')
+    assert problems(with_plugin, runtime, tests) == []
+    assert problems(package_xml, runtime, tests) == [
+        'UNIMPORTED row python3-pytest-timeout is declared nowhere'
+    ]

@@ -194,7 +194,9 @@ def sine_dwell(
         ratios.append(float(np.interp(when, t, r)) / peak if when <= t[-1] else None)
     passed = None
     if all(q is not None for q in ratios):
-        passed = all(q <= lim for q, lim in zip(ratios, RATIO_LIMITS, strict=True))  # type: ignore[operator]
+        passed = all(
+            q is not None and q <= lim for q, lim in zip(ratios, RATIO_LIMITS, strict=True)
+        )
     displacement = None
     when = t[begin] + DISPLACEMENT_TIME_S
     if x is not None and y is not None and yaw is not None and when <= t[-1]:
