@@ -11,9 +11,10 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TextIO
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.errors import BagError
@@ -81,7 +82,7 @@ def write_bag(ts: TimeSeries, bag_dir: str | Path) -> Path:
 # ------------------------------------------------------------------------- writing
 
 
-def _rows(layout: fields.Layout | fields.ArrayLayout, ts: TimeSeries) -> list[tuple[Any, ...]]:
+def _rows(layout: fields.Layout | fields.ArrayLayout, ts: TimeSeries) -> list[tuple[float, ...]]:
     """Every row's values in ``layout``'s codec order."""
     n = ts.n_samples
     if isinstance(layout, fields.ArrayLayout):
@@ -261,7 +262,7 @@ def _align(
     return {name: merged[name] for name in COLUMNS}
 
 
-def yaw_through_quaternion(yaw: Any) -> FloatArray:
+def yaw_through_quaternion(yaw: ArrayLike) -> FloatArray:
     """``yaw`` [rad] as a bag gives it back: encoded as the chassis' odometry orientation
     (0, 0, sin(yaw/2), cos(yaw/2)), decoded and unwrapped as :func:`read_bag` does (the
     quaternion does not fix the float exactly: a few ulps apart)."""
