@@ -1,6 +1,6 @@
 """What a damaged MCAP file lost: :class:`Damage` and the chunk-index reads behind it.
 
-Helpers of :class:`vehicle_sim.bag.reader.McapScan`: a chunk of a finished file is found by the
+Helpers of :class:`vehicle_sim.bag.scan.McapScan`: a chunk of a finished file is found by the
 summary's chunk index (offset, length, log-time span) and counted by its message index records.
 """
 

@@ -5,6 +5,7 @@ One step k (t_k = k dt):
   2. each tyre node: :meth:`~vehicle_sim.physics.wheel.Axle.step`: forces at omega_k and
      omega_{k+1};
   3. chassis: :func:`~vehicle_sim.physics.chassis.chassis_step` to the state of k+1.
+
 The nodes call exactly these functions with exactly these floats, so the graph reproduces the
 in-process numbers bit for bit.
 """
@@ -19,9 +20,9 @@ from .chassis import ChassisParams, ChassisState, Commands, axle_inputs, chassis
 from .tyre_types import new_tuple
 from .wheel import Axle
 
-# The row of a step, in order: the CSV's columns. Each is carried by one topic field of the
-# graph (vehicle_sim/graph/fields.py names which). No omega_dot: it is (omega_{k+1} - omega_k)
-# / dt of the omega columns, bit for bit.
+#: The row of a step, in order: the CSV's columns. Each is carried by one topic field of the
+#: graph (vehicle_sim/graph/fields.py names which). No omega_dot: it is (omega_{k+1} - omega_k)
+#: / dt of the omega columns, bit for bit.
 COLUMNS = (
     't', 'u', 'v', 'r', 'ax', 'ay', 'x', 'y', 'yaw',
     'alpha_front', 'alpha_rear', 'kappa_front', 'kappa_rear', 'omega_front', 'omega_rear',
