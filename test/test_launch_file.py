@@ -10,6 +10,7 @@ import types
 from pathlib import Path
 from typing import Any
 
+import docs_site
 import pytest
 import yaml
 
@@ -172,10 +173,15 @@ def test_bad_arguments_are_named(
             launched(launch_file, monkeypatch, scenario=scenario, bag=str(tmp_path / 'taken'))
 
 
-def test_the_readme_names_every_launch_argument(launch_file: Any) -> None:
-    readme = (LAUNCH_FILE.parents[1] / 'README.md').read_text()
-    missing = [name for name in launch_file.ARGUMENTS if f'`{name}:=' not in readme]
-    assert missing == []
+def test_the_interface_reference_renders_every_launch_argument(launch_file: Any) -> None:
+    """The docs' table (read from the file without `launch`) is the file's ARGUMENTS as the
+    launch sees them, each with its default and description."""
+    assert 'launch-arguments' in docs_site.tables_on()
+    shown = [
+        (f'{name}:=', default or '""', text)
+        for name, (default, text) in launch_file.ARGUMENTS.items()
+    ]
+    assert docs_site.rendered('launch-arguments') == shown
 
 
 def test_each_launch_is_a_run_of_its_own(

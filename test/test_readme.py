@@ -122,11 +122,20 @@ def test_recipe_runs_to_the_end_by_itself_and_records_every_step(
     assert run.params() == load_vehicle('ex4_car')
 
 
+def test_the_docs_include_the_readmes_recipe() -> None:
+    """The ROS 2 page shows the recipe by including the README's lines, not a copy of them."""
+    page = (Path(__file__).resolve().parents[1] / 'docs' / 'guide' / 'ros2.md').read_text()
+    assert '```{include} ../../README.md\n:start-after: <!-- ros2-run-recipe -->\n' in page
+    readme = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
+    included = readme.split('<!-- ros2-run-recipe -->', 1)[1].split('<!-- /ros2-run-recipe -->')[0]
+    assert re.search(r'```bash\n(.*?)```', included, re.S), 'no bash block between the markers'
+    assert included.strip().startswith('```bash') and included.strip().endswith('```')
+
+
 def test_the_closed_loop_recipe_gives_the_chassis_the_scenarios_values() -> None:
-    """The duration and entry speed the section tells the lane change's chassis to take."""
-    text = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
-    section = text[text.index(RECIPE_SECTION) :]
-    found = re.search(r'`duration:=([\d.]+) -p initial_u:=([\d.]+)', section)
-    assert found, 'no chassis duration and initial_u for the lane change in the ros2 run section'
+    """The duration and entry speed docs/guide/ros2.md tells the lane change's chassis to take."""
+    page = Path(__file__).resolve().parents[1] / 'docs' / 'guide' / 'ros2.md'
+    found = re.search(r'`duration:=([\d.]+) -p initial_u:=([\d.]+)', page.read_text())
+    assert found, 'no chassis duration and initial_u for the lane change in docs/guide/ros2.md'
     scenario = load_scenario('iso3888_double_lane_change')
     assert (float(found[1]), float(found[2])) == (scenario.duration, scenario.initial_u)

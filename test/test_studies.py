@@ -336,7 +336,7 @@ def test_vehicle_1_spins_at_55_kmh_only_when_the_speed_is_held(dlc_base: Scenari
 
 
 def readme_row(point: studies.DlcPoint) -> str:
-    """One row of the README's entry-speed table, as it prints a point."""
+    """One row of the manoeuvres page's entry-speed table, as it prints a point."""
     vehicle, width, kmh, passed, hit, ay, yaw_rate, beta, deviation, clearance = studies.dlc_row(
         point
     )
@@ -346,9 +346,9 @@ def readme_row(point: studies.DlcPoint) -> str:
     )
 
 
-def test_the_readme_sweep_table_is_the_sweep(repo_root: Path) -> None:
-    """The README's table (Manoeuvres, entry-speed sweep) is what ``dlc-sweep`` prints now."""
-    text = (repo_root / 'README.md').read_text()
+def test_the_documented_sweep_table_is_the_sweep(repo_root: Path) -> None:
+    """The table of docs/guide/manoeuvres.md (entry-speed sweep) is what ``dlc-sweep`` prints."""
+    text = (repo_root / 'docs' / 'guide' / 'manoeuvres.md').read_text()
     vehicles = '|'.join(studies.DLC_VEHICLES)
     rows = [m.group(1) for m in re.finditer(rf'^  (\| (?:{vehicles}) \(.*\|)$', text, re.M)]
     points = studies.dlc_sweep()

@@ -1,11 +1,13 @@
 """The CLI's one error boundary (``vehicle_sim/cli/main.py``): every subcommand's failure is
-exactly one ``error:`` line on stderr, no traceback, and the exit code of README's table."""
+exactly one ``error:`` line on stderr, no traceback, and the exit code of the documented table
+(docs/interfaces.md)."""
 
 from __future__ import annotations
 
 import signal
 from pathlib import Path
 
+import docs_site
 import pytest
 from diverging import write_diverging
 
@@ -106,6 +108,21 @@ def test_a_usage_error_exits_2_with_one_error_line(capsys: pytest.CaptureFixture
 )
 def test_exit_code_table(error: errors.VehicleSimError, code: int) -> None:
     assert cli_main.exit_code(error) == code
+
+
+def test_the_documented_exit_codes_are_the_codes_the_errors_give() -> None:
+    """The interface reference's table (rendered from EXIT_CODES): each error type it lists
+    under a code exits with that code, and every type of the table is listed once."""
+    assert 'exit-codes' in docs_site.tables_on()
+    kinds = {kind.__name__: kind for kind, _ in cli_main.EXIT_CODES}
+    rows = docs_site.rendered('exit-codes')
+    listed: list[str] = []
+    for code, _, raised in rows[:-1]:
+        for name in filter(None, raised.split(', ')):
+            assert cli_main.exit_code(kinds[name]('x')) == int(code), name
+            listed.append(name)
+    assert sorted(listed) == sorted(kinds)
+    assert rows[-1][0] == f'{128} + N' and cli_main.INTERRUPTED == 128
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])

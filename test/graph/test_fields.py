@@ -1,42 +1,29 @@
-"""The topic table: the README topic tables, CSV columns and lockstep layouts follow it."""
+"""The topic table: the documented topic tables, CSV columns and lockstep layouts follow it."""
 
 from __future__ import annotations
 
 import re
 import subprocess
 import sys
-from pathlib import Path
 
+import docs_site
 import pytest
 
 from vehicle_sim.graph import fields, messages
 from vehicle_sim.physics.step import COLUMNS
 from vehicle_sim.physics.wheel import AxleInput
 
-README = Path(__file__).resolve().parents[2] / 'README.md'
+
+def test_the_interface_reference_renders_the_topic_tables() -> None:
+    assert {'topics', 'fields'} <= set(docs_site.tables_on())
 
 
-def readme_tables() -> list[list[tuple[str, ...]]]:
-    """The markdown tables of the README's "## Topics" section, as rows of cells."""
-    text = README.read_text()
-    section = text.split('\n## Topics\n', 1)[1].split('\n## ', 1)[0]
-    tables: list[list[tuple[str, ...]]] = []
-    rows: list[tuple[str, ...]] = []
-    for line in [*section.splitlines(), '']:
-        if line.startswith('|'):
-            rows.append(tuple(cell.strip() for cell in line.strip()[1:-1].split(' | ')))
-        elif rows:
-            tables.append(rows[2:])  # without header and rule
-            rows = []
-    return tables
+def test_the_topic_table_shows_the_table() -> None:
+    assert docs_site.rendered('topics') == docs_site.shown(fields.topic_rows())
 
 
-def test_readme_topic_table_is_the_table() -> None:
-    assert readme_tables()[0] == fields.topic_rows()
-
-
-def test_readme_field_table_is_the_table() -> None:
-    assert readme_tables()[1] == fields.field_rows()
+def test_the_field_table_shows_the_table() -> None:
+    assert docs_site.rendered('fields') == docs_site.shown(fields.field_rows())
 
 
 def test_every_csv_column_has_one_field_and_a_unit() -> None:

@@ -1,4 +1,4 @@
-"""README's "## Node parameters" table: what every node declares, with the declared defaults.
+"""The interface reference's node parameter table: what every node declares, with its defaults.
 
 The nodes declare their parameters from module-level tables (``name -> (default,
 description)``) through ``ros_params.declare`` (``extends`` through ``declare_vehicle``), so
@@ -17,6 +17,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+import docs_site
 import pytest
 import yaml
 
@@ -29,7 +30,6 @@ from vehicle_sim.recorder import config as recorder_config
 from vehicle_sim.recorder import node as recorder_node
 
 ROOT = Path(__file__).resolve().parents[2]
-SECTION = '## Node parameters'
 EVERY_NODE = 'every node'
 # node name: (its declared table, the module that declares it)
 NODES: dict[str, tuple[Mapping[str, tuple[Any, str]], ModuleType]] = {
@@ -67,19 +67,15 @@ def declared(node: str) -> dict[str, Any]:
 
 @pytest.fixture(scope='module')
 def listed() -> Listed:
-    """The README table, one entry per node and parameter (rows name several of either)."""
-    section = (ROOT / 'README.md').read_text().split(f'\n{SECTION}\n', 1)[1].split('\n## ')[0]
+    """The rendered table, one entry per node and parameter (a row may name several nodes)."""
+    assert 'node-parameters' in docs_site.tables_on()
     cells: Listed = {}
-    for line in [line for line in section.splitlines() if line.startswith('|')][2:]:
-        nodes, names, defaults, _ = (c.strip() for c in line.strip('|').split(' | ', 3))
-        quoted = names.split(', ')
-        assert all(re.fullmatch(r'`\w+`', q) for q in quoted), f'{line}: names in backticks'
-        values = defaults.split(', ') if len(quoted) > 1 else [defaults]
-        assert len(values) == len(quoted), f'{line}: one default per parameter'
+    for row in docs_site.rendered('node-parameters'):
+        nodes, name, default, _ = row
+        assert re.fullmatch(r'\w+', name), f'{row}: one parameter name per row'
         for node in list(NODES) if nodes == EVERY_NODE else nodes.split(', '):
-            for name, value in zip([q.strip('`') for q in quoted], values, strict=True):
-                assert (node, name) not in cells, f'{node} {name}: listed twice'
-                cells[node, name] = value
+            assert (node, name) not in cells, f'{node} {name}: listed twice'
+            cells[node, name] = default
     return cells
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import docs_site
 import pytest
 import yaml
 
@@ -80,14 +81,20 @@ def test_register_refuses_a_bad_name(name: str, problem: str) -> None:
             TYRE_MODELS.pop(name, None)
 
 
-def test_readme_lists_every_registered_model_and_its_parameters(repo_root: Path) -> None:
-    readme = (repo_root / 'README.md').read_text()
-    row = re.search(r'^\| tyre \| `model` \|.*$', readme, re.M)
-    assert row, 'no tyre model row in the node parameter table'
-    assert re.findall(r'`(\w+)`', row.group(0).split('|')[4]) == list(TYRE_MODELS)
-    blocks = readme[readme.index('Vehicle parameters (see') :].split('\n\n')[0]
+@pytest.mark.usefixtures('constant_model')
+def test_the_documented_tables_list_every_registered_model_and_its_parameters() -> None:
+    """The interface reference renders the registry: a model registered (here by a test) is in
+    its tyre-model table, with its block's fields."""
+    assert {'tyre-models', 'node-parameters'} <= set(docs_site.tables_on())
+    listed = {model: fields.split(', ') for model, fields in docs_site.rendered('tyre-models')}
+    assert list(listed) == [*SHIPPED, NAME] == list(TYRE_MODELS)
     for name, spec in TYRE_MODELS.items():
-        listed = re.search(rf'`{name}\.\*` \(([^()]*(?:\([^()]*\)[^()]*)*)\)', blocks)
-        assert listed, f'README: no `{name}.*` block in the vehicle parameters'
-        fields = {leaf.name.split('.')[0] for leaf in param_specs(spec.params())}
-        assert set(re.findall(r'`(\w+)', listed.group(1))) == fields, name
+        assert listed[name] == [leaf.name for leaf in param_specs(spec.params())], name
+
+
+def test_the_tyre_nodes_model_parameter_names_every_registered_model() -> None:
+    rows = docs_site.rendered('node-parameters')
+    (meaning,) = [row[3] for row in rows if row[:2] == ('tyre', 'model')]
+    named = re.search(r'one of ([\w, ]+) \(', meaning)
+    assert named, meaning
+    assert named.group(1).split(', ') == list(TYRE_MODELS)
