@@ -1,4 +1,4 @@
-"""Facts of the architecture a reader can check (README, Layout): sizes, cycles, repetition.
+"""Facts of the architecture a reader can check (docs/architecture.md): sizes, cycles, repetition.
 
 Bounds, in lines as ``wc -l`` counts them:
 - a file at most 400 (the standard's "about 400"; a checkable bound cannot be "about", so 400
@@ -13,7 +13,7 @@ Imports are read from the source (AST, every import statement wherever it stands
 resolved) and must form no cycle between files nor between packages (the subpackages of
 ``vehicle_sim`` among themselves; ``vehicle_sim`` and ``scenario_player``);
 ``scenario_player`` may import ``vehicle_sim``, never the reverse; each module imports only from
-its own layer or lower ones (``LAYERS``, the layers of README's Layout section), and
+its own layer or lower ones (``LAYERS``, the layers of docs/architecture.md), and
 ``physics/`` reaches no ROS module through any chain of imports.
 Every check also runs on a small broken tree in ``tmp_path``, so the checks are tested too.
 """

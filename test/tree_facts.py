@@ -20,8 +20,8 @@ MAX_FILE_LINES = 400
 MAX_FUNCTION_LINES = 60
 MAX_FOLDER_SHARE = 0.16
 MIN_BLOCK_LINES = 6
-# The layers of README's Layout, lowest first: a module imports only from its own layer or lower
-# ones (a name stands for the module and everything below it).
+# The layers of docs/architecture.md, lowest first: a module imports only from its own layer or
+# lower ones (a name stands for the module and everything below it).
 LAYERS = (
     ('vehicle_sim', 'vehicle_sim.errors', 'scenario_player'),
     ('vehicle_sim.physics',),
@@ -175,7 +175,9 @@ def layer_of(module: str) -> int | None:
 def upward_imports(name: str, known: dict[str, Path]) -> list[str]:
     """The modules ``name`` imports from a higher layer (or from no layer)."""
     own = layer_of(name)
-    assert own is not None, f'{name}: in no layer of LAYERS (place it there and in README Layout)'
+    assert own is not None, (
+        f'{name}: in no layer of LAYERS (place it there and in docs/architecture.md)'
+    )
     layers = {target: layer_of(target) for target in imports(name, known)[0]}
     return sorted(t for t, layer in layers.items() if layer is None or layer > own)
 

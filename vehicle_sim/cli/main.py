@@ -20,8 +20,9 @@ from ..errors import (
 from ..launcher import Interrupted, LaunchError
 from .checks import UsageError
 
-# Exit codes (README, "Exit codes"). A node's own codes (nodes/lockstep.py) follow the same
-# scheme; under `run` and `live` any node failing is a LaunchError, so FAILED.
+# Exit codes (docs/interfaces.md renders them from EXIT_CODES). A node's own codes
+# (nodes/lockstep.py) follow the same scheme; under `run` and `live` any node failing is a
+# LaunchError, so FAILED.
 OK = 0
 FAILED = 1  # the work failed: a node failed or hung, the physics diverged, an output unwritten
 BAD_INPUT = 2  # refused before the work: an option, parameter, scenario or bag (argparse too)

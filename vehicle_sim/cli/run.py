@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
-    group = parser.add_argument_group('synchronous controllers (README: Synchronous controllers)')
+    group = parser.add_argument_group('synchronous controllers (docs/guide/controllers.md)')
     group.add_argument(
         '--sync-controller',
         action='append',

@@ -20,7 +20,7 @@ The default, 0.45 s (near a driver's 0.5 to 1 s; the ISO 4138 circle scenarios u
 a path's sharp corners as a driver cuts them. A path that already runs a margin inside the
 cones leaves nothing to cut: the shipped double lane change (``iso3888_double_lane_change``)
 follows the track's optimal line (:mod:`.corridor`) with a fixed 3 m lookahead and a 0.1 s
-prediction (the README's Controllers section gives the measured choice). The price is a lateral
+prediction (docs/guide/controllers.md gives the measured choice). The price is a lateral
 offset on a curve growing with the lateral acceleration (the rear axle slips sideways, which
 the kinematic law ignores): handling vehicle 1 on the 100 m circle (``iso4138_constant_radius``)
 has its rear axle 0.86 m outside it at 0.53 g, 2.1 m at 0.84 g.

@@ -13,7 +13,7 @@ Throttle release: from the first tick with odom x >= ``release_x`` [m] on, the a
 and brake 0 (coasting), as a driver releases the accelerator on entering the ISO 3888-2 track.
 Why: holding the speed through a limit manoeuvre puts drive torque on an axle that already uses
 its whole friction (the PI sees the cornering drag as a speed error and winds the torque up), and
-on a rear-driven car that spins it (handling vehicle 1 at 55 km/h: README, Manoeuvres).
+on a rear-driven car that spins it (handling vehicle 1 at 55 km/h: docs/guide/manoeuvres.md).
 """
 
 from __future__ import annotations

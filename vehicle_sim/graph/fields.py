@@ -3,8 +3,9 @@
 Pure Python (no rclpy), so every layer may read it. Derived from it: the codecs of
 :mod:`vehicle_sim.graph.messages` (field order = the order nodes pass values to ``encode``),
 the lockstep arrays' layout labels and per-axle offsets, the bag decoder
-(:mod:`vehicle_sim.analysis.bag_io`), the column units, and the README's topic tables
-(``python -m vehicle_sim.graph.fields`` prints them; ``test/graph/test_fields.py`` compares).
+(:mod:`vehicle_sim.analysis.bag_io`), the column units, and the topic tables of
+``docs/interfaces.md`` (rendered from :func:`topic_rows` and :func:`field_rows`;
+``python -m vehicle_sim.graph.fields`` prints them as Markdown).
 The CSV column *order* is the physics step's row (:data:`vehicle_sim.physics.step.COLUMNS`);
 this table names the field that carries each of those columns. ``t`` comes from the stamp.
 """
@@ -37,7 +38,7 @@ class Field(NamedTuple):
 
 
 class Layout(NamedTuple):
-    """A topic's message: ROS type, what it is for (README), fields in codec order, frame."""
+    """A topic's message: ROS type, what it is for (docs), fields in codec order, frame."""
 
     topic: str
     type_name: str  # 'pkg/msg/Type'
@@ -337,7 +338,7 @@ def graph_topics() -> list[topics.TopicSpec]:
     return [topics.TopicSpec(layout.topic, layout.type_name) for layout in layouts]
 
 
-# ------------------------------------------------------------------------- README
+# ------------------------------------------------------------ the documented tables
 
 
 def _names(layout: Layout | ArrayLayout) -> str:
@@ -359,12 +360,12 @@ def _content(layout: Layout | ArrayLayout) -> str:
 
 
 def topic_rows() -> list[tuple[str, str, str]]:
-    """(topic, type, content) of the README's topic table."""
+    """(topic, type, content) of the interface reference's topic table."""
     return [(_names(t), t.type_name.replace('/msg/', '/'), _content(t)) for t in LAYOUTS]
 
 
 def field_rows() -> list[tuple[str, str, str, str]]:
-    """(topic, field, CSV column, meaning [unit]) of the README's field table."""
+    """(topic, field, CSV column, meaning [unit]) of the interface reference's field table."""
     rows = []
     for layout in (CMD_APPLIED, ODOMETRY, ACCELERATION, *PER_WHEEL):
         for f in layout.fields[2:]:
@@ -385,7 +386,7 @@ def _table(header: tuple[str, ...], rows: Sequence[tuple[str, ...]]) -> str:
 
 
 def markdown() -> str:
-    """The README's two topic tables, as this table defines them."""
+    """The two topic tables as Markdown, as this table defines them."""
     return (
         _table(('topic', 'type', 'content'), topic_rows())
         + '\n\n'

@@ -2,7 +2,7 @@
 
 Every codec takes its fields, their order (the order a node passes values to ``encode``), its
 frame_id and, for the lockstep Float64MultiArrays, its layout label and size from the topic
-table :mod:`vehicle_sim.graph.fields` (documented from it in the README).
+table :mod:`vehicle_sim.graph.fields` (documented from it in docs/interfaces.md).
 
 Run identity: the layout label of every lockstep Float64MultiArray ends in ``;run=<run_id>``
 (:func:`run_label`). A node compares it for free: the label is part of the bytes the codec's

@@ -1,4 +1,4 @@
-"""The chassis' side of the synchronous-controller protocol (README "Synchronous controllers").
+"""The chassis' side of the synchronous-controller protocol (docs/guide/controllers.md).
 
 Every step k with ``k % control_period == 0`` is a control tick. Each controller listed in
 ``sync_controllers`` answers it on ``/vehicle/cmd/sync`` (``geometry_msgs/Vector3Stamped``:

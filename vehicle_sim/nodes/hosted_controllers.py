@@ -1,4 +1,4 @@
-"""A scenario's controllers hosted in the chassis process (README "Synchronous controllers").
+"""A scenario's controllers hosted in the chassis process (docs/guide/controllers.md).
 
 With ``controllers_scenario`` set, the chassis creates each entry of that scenario's
 ``controllers:`` as a node of its own process (named like the entry, in the chassis'
