@@ -1,10 +1,11 @@
-## rosdoc2 configuration: the Sphinx project is in docs/ (rosdoc2's default is doc/).
+## rosdoc2 configuration: the Sphinx project is docs/ (rosdoc2's default is doc/). rosdoc2 reads
+## this file only when package.xml exports it: <export><rosdoc2>rosdoc2.yaml</rosdoc2></export>.
 type: 'rosdoc2 config'
 version: 1
 ---
 settings:
-  # docs/api.md documents the Python API itself (autodoc); no sphinx-apidoc run on top.
-  always_run_sphinx_apidoc: false
+  generate_package_index: true
+  python_source: 'vehicle_sim'
 builders:
   - sphinx: {
       name: 'vehicle_sim',
