@@ -1,0 +1,14 @@
+## rosdoc2 configuration: the Sphinx project is docs/ (rosdoc2's default is doc/). rosdoc2 reads
+## this file only when package.xml exports it: <export><rosdoc2>rosdoc2.yaml</rosdoc2></export>.
+type: 'rosdoc2 config'
+version: 1
+---
+settings:
+  generate_package_index: true
+  python_source: 'vehicle_sim'
+builders:
+  - sphinx: {
+      name: 'vehicle_sim',
+      sphinx_sourcedir: 'docs/',
+      output_dir: ''
+    }
