@@ -1,5 +1,5 @@
-## rosdoc2 configuration: the Sphinx project is docs/ (rosdoc2's default is doc/). rosdoc2 reads
-## this file only when package.xml exports it: <export><rosdoc2>rosdoc2.yaml</rosdoc2></export>.
+## rosdoc2 configuration: the Sphinx project is docs/ (rosdoc2's default is doc/); package.xml
+## exports this file (<export><rosdoc2>rosdoc2.yaml</rosdoc2></export>), as rosdoc2 requires.
 type: 'rosdoc2 config'
 version: 1
 ---

@@ -83,6 +83,19 @@ def test_the_api_reference_covers_every_public_module() -> None:
     assert docs_site.extension().api_modules() == public
 
 
+def test_rosdoc2_finds_the_site() -> None:
+    """rosdoc2 reads only the config package.xml exports; that config names docs/."""
+    import xml.etree.ElementTree as ET
+
+    import yaml
+
+    exported = ET.parse(REPO / 'package.xml').findtext('export/rosdoc2')
+    assert exported == 'rosdoc2.yaml'
+    settings = list(yaml.safe_load_all((REPO / exported).read_text()))[1]
+    (builder,) = settings['builders']
+    assert (REPO / builder['sphinx']['sphinx_sourcedir'] / 'conf.py').is_file()
+
+
 def test_the_site_code_is_typed() -> None:
     files = ['docs/conf.py', 'docs/_ext/vsim_docs.py']
     result = subprocess.run(

@@ -43,7 +43,8 @@ EXIT_MEANINGS = {
     'FAILED': 'the work failed: a node failed or hung, the physics diverged, an output could '
     'not be written',
     'BAD_INPUT': 'refused before the work: a bad option (argparse usage errors too), parameter, '
-    'scenario, bag or output path',
+    'scenario, bag or output path, or a run the analysis cannot take (runs that do not overlap, '
+    'no finite sample, a manoeuvre the run does not contain)',
     'INTERRUPTED': '`run` stopped cleanly by signal N (130 SIGINT, 143 SIGTERM, 129 SIGHUP)',
 }
 
