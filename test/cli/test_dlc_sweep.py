@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from vehicle_sim import studies
 from vehicle_sim.cli.dlc_sweep import speeds
 from vehicle_sim.cli.main import main
+from vehicle_sim.studies import dlc_sweep
 
 
 def test_the_table_and_csv_are_the_sweep_s(
@@ -20,19 +20,19 @@ def test_the_table_and_csv_are_the_sweep_s(
     argv = ['dlc-sweep', '--vehicle', 'ex4_car', '--from', '60', '--to', '100', '--step', '40']
     assert main([*argv, '--csv', str(out_csv)]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0].split() == list(studies.DLC_COLUMNS)
+    assert out[0].split() == list(dlc_sweep.DLC_COLUMNS)
     assert out[1].split()[:5] == ['ex4_car', '1.8', '60', 'pass', '-']
     assert out[2].split()[:5] == ['ex4_car', '1.8', '100', 'FAIL', 'offset']
     assert out[3] == 'ex4_car: highest passing speed 60 km/h'
     with out_csv.open(newline='') as fh:
         rows = list(csv.reader(fh))
-    points = studies.dlc_sweep(['ex4_car'], [60.0, 100.0])
-    assert rows[0] == list(studies.DLC_COLUMNS)
-    assert rows[1:] == [[str(v) for v in studies.dlc_row(p)] for p in points]
+    points = dlc_sweep.dlc_sweep(['ex4_car'], [60.0, 100.0])
+    assert rows[0] == list(dlc_sweep.DLC_COLUMNS)
+    assert rows[1:] == [[str(v) for v in dlc_sweep.dlc_row(p)] for p in points]
 
 
 def test_speeds_include_the_last_one_within_rounding() -> None:
-    assert speeds(60.0, 100.0, 5.0) == list(studies.DLC_SPEEDS_KMH)
+    assert speeds(60.0, 100.0, 5.0) == list(dlc_sweep.DLC_SPEEDS_KMH)
     assert speeds(60.0, 60.3, 0.1) == [60.0, 60.1, 60.2, 60.3]
     assert speeds(70.0, 70.0, 5.0) == [70.0]
 

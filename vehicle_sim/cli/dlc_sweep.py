@@ -15,7 +15,7 @@ import argparse
 import math
 from pathlib import Path
 
-from .. import studies
+from ..studies import dlc_sweep as sweep
 from .checks import UsageError, writable_file
 
 MIN_SPEED_KMH, MAX_SPEED_KMH = 5.0, 250.0
@@ -27,13 +27,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--vehicle', action='append', metavar='PRESET|FILE',
         help=f'vehicle preset or params file; repeat for several (default: '
-        f'{", ".join(studies.DLC_VEHICLES)})',
+        f'{", ".join(sweep.DLC_VEHICLES)})',
     )  # fmt: skip
     parser.add_argument('--from', dest='first', type=float, default=60.0, help='km/h (60)')
     parser.add_argument('--to', dest='last', type=float, default=100.0, help='km/h (100)')
     parser.add_argument('--step', type=float, default=5.0, help='km/h (5)')
     parser.add_argument(
-        '--scenario', default=studies.DLC_SCENARIO,
+        '--scenario', default=sweep.DLC_SCENARIO,
         help='double lane change scenario (a path follower on an iso3888_2 path and a speed '
         'controller), name or file',
     )  # fmt: skip
@@ -60,22 +60,20 @@ def main(args: argparse.Namespace) -> int:
     wanted = speeds(args.first, args.last, args.step)
     if args.csv:
         writable_file(args.csv, '--csv')  # before the runs, not after them
-    vehicles = args.vehicle or list(studies.DLC_VEHICLES)
-    points = studies.dlc_sweep(vehicles, wanted, args.scenario)
-    header = list(studies.DLC_COLUMNS)
-    shown = [
-        [_text(v, c) for v, c in zip(studies.dlc_row(p), header, strict=True)] for p in points
-    ]
+    vehicles = args.vehicle or list(sweep.DLC_VEHICLES)
+    points = sweep.dlc_sweep(vehicles, wanted, args.scenario)
+    header = list(sweep.DLC_COLUMNS)
+    shown = [[_text(v, c) for v, c in zip(sweep.dlc_row(p), header, strict=True)] for p in points]
     widths = [max(len(c), *(len(r[i]) for r in shown)) for i, c in enumerate(header)]
     for line in [header, *shown]:
         print('  '.join(f'{v:<{w}}' for v, w in zip(line, widths, strict=True)).rstrip())
     for vehicle in vehicles:
-        best = studies.highest_passing_speed(points, vehicle)
+        best = sweep.highest_passing_speed(points, vehicle)
         swept = f'{wanted[0]:g}-{wanted[-1]:g} km/h'
         found = f'{best:g} km/h' if best is not None else f'none (no pass in {swept})'
         print(f'{vehicle}: highest passing speed {found}')
     if args.csv:
-        studies.write_dlc_csv(args.csv, points)
+        sweep.write_dlc_csv(args.csv, points)
         print(f'wrote {args.csv}')
     return 0
 

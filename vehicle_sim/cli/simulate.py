@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 
 from ..inprocess import simulate_scenario
-from ..studies import time_to_distance
+from ..studies.results import time_to_distance
 from .checks import add_vehicle_option, writable_file
 
 

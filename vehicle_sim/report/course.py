@@ -8,7 +8,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from vehicle_sim import run_info, runner, studies
+from vehicle_sim import run_info, runner
 from vehicle_sim.analysis import bag_io, metrics, plots
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
 from vehicle_sim.errors import BagError, ScenarioError
@@ -17,6 +17,8 @@ from vehicle_sim.params import VehicleParams
 from vehicle_sim.report import constant_radius, drag, exercise, handling, page
 from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS, CaseInfo, CaseResult, group_of
 from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
+from vehicle_sim.studies.drag import DRIVES, SURFACES, drag_scenario_name
+from vehicle_sim.studies.handling import HANDLING_SPEEDS, step_scenario_name
 
 ENGINES = ('graph', 'inprocess')
 CASES: dict[str, tuple[str, ...]] = {
@@ -25,11 +27,11 @@ CASES: dict[str, tuple[str, ...]] = {
         'ex4_rwd_1000', 'ex4_rwd_3000', 'ex4_fwd_1000', 'ex4_fwd_3000',
     ),
     'handling': (
-        *(studies.step_scenario_name(v, u) for v in (1, 2) for u in studies.HANDLING_SPEEDS),
+        *(step_scenario_name(v, u) for v in (1, 2) for u in HANDLING_SPEEDS),
         *(f'handling_v{v}_chirp_u{u}{lt}' for v in (1, 2) for u in (20, 50) for lt in ('', '_lt')),
     ),
     'drag': tuple(
-        studies.drag_scenario_name(d, s) for d in studies.DRIVES for s in studies.SURFACES
+        drag_scenario_name(d, s) for d in DRIVES for s in SURFACES
     ),
     'iso4138': (
         'iso4138_constant_radius', 'iso4138_v1_lt', 'iso4138_v1_linear',

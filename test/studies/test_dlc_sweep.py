@@ -1,0 +1,103 @@
+"""The ISO 3888-2 double lane change entry-speed sweep through the in-process runner."""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from vehicle_sim.control.spec import PathSpec
+from vehicle_sim.control.speed import SpeedProfile
+from vehicle_sim.manoeuvres.lane_change import LaneChange, scenario_track
+from vehicle_sim.scenario import Scenario, load_scenario
+from vehicle_sim.studies import dlc_sweep
+
+
+@pytest.fixture(scope='module')
+def dlc_base() -> Scenario:
+    return load_scenario(dlc_sweep.DLC_SCENARIO)
+
+
+def released_at(scenario: Scenario, release_x: float) -> Scenario:
+    """``scenario`` with its speed controller's throttle release at ``release_x`` [m]."""
+    follower, speed = scenario.controllers
+    params = replace(speed.params, release_x=release_x)
+    return replace(scenario, controllers=(follower, replace(speed, params=params)))
+
+
+@pytest.mark.parametrize(('vehicle', 'width'), [('ex4_car', 1.8), ('handling_vehicle2', 2.2)])
+def test_dlc_scenario_lays_the_lanes_out_for_the_vehicle(
+    dlc_base: Scenario, vehicle: str, width: float
+) -> None:
+    s = dlc_sweep.dlc_scenario(dlc_base, vehicle, 72.0)
+    track = scenario_track(s)
+    assert track is not None and track.width == pytest.approx(width) and track.start == 30.0
+    assert s.initial_u == 20.0 and s.controllers[1].profile == SpeedProfile.constant(20.0)
+    assert s.duration == pytest.approx((91.0 + dlc_sweep.DLC_RUN_OUT_M) / 20.0)
+    assert s.load_vehicle().chassis.constant_speed is False
+
+
+def test_dlc_scenario_keeps_the_base_line_and_margin(dlc_base: Scenario) -> None:
+    follower = replace(dlc_base.controllers[0], path=PathSpec('iso3888_2', (
+        ('vehicle_width', 1.8), ('start', 30.0), ('line', 'centreline'), ('margin', 0.2),
+    )))  # fmt: skip
+    base = replace(dlc_base, controllers=(follower, dlc_base.controllers[1]))
+    path = dlc_sweep.dlc_scenario(base, 'handling_vehicle2', 72.0).controllers[0].path
+    assert path is not None
+    assert dict(path.values) == {
+        'vehicle_width': pytest.approx(2.2), 'start': 30.0, 'line': 'centreline', 'margin': 0.2,
+    }  # fmt: skip
+
+
+def test_highest_passing_speed_is_the_fastest_pass() -> None:
+    def point(vehicle: str, kmh: float, passed: bool) -> dlc_sweep.DlcPoint:
+        metrics = LaneChange(passed, () if passed else (1,), None, 0.0, 0.0, 0.0, None, 0.0)
+        return dlc_sweep.DlcPoint(vehicle, kmh, 1.8, metrics)
+
+    points = [point('a', 60.0, True), point('a', 65.0, False), point('a', 70.0, True)]
+    points += [point('b', 60.0, False)]
+    assert dlc_sweep.highest_passing_speed(points, 'a') == 70.0
+    assert dlc_sweep.highest_passing_speed(points, 'b') is None
+
+
+def test_sweep_of_the_exercise_car_agrees_with_its_single_runs(dlc_base: Scenario) -> None:
+    points = dlc_sweep.dlc_sweep(['ex4_car'], [60.0, 100.0])
+    assert [(p.speed_kmh, p.result.passed) for p in points] == [(60.0, True), (100.0, False)]
+    assert dlc_sweep.highest_passing_speed(points, 'ex4_car') == 60.0
+    single = dlc_sweep.dlc_point(dlc_sweep.dlc_scenario(dlc_base, 'ex4_car', 100.0)).result
+    assert single == points[1].result
+
+
+def test_vehicle_1_spins_at_55_kmh_only_when_the_speed_is_held(dlc_base: Scenario) -> None:
+    """Near its friction limit (ay 9.2-9.4 m/s^2 of mu g = 9.81) handling vehicle 1 misses the
+    cones either way; holding 55 km/h puts drive torque on the saturated rear axle and the car
+    spins (|beta| 146 deg), coasting from the track's entry it slides (|beta| 7.9 deg)."""
+    s = dlc_sweep.dlc_scenario(dlc_base, 'handling_vehicle1', 55.0)
+    held = dlc_sweep.dlc_point(released_at(s, math.inf)).result
+    coasting = dlc_sweep.dlc_point(s).result
+    assert held.peak_body_slip > math.radians(90.0)
+    assert coasting.peak_body_slip < math.radians(10.0)
+    assert not held.passed and not coasting.passed
+
+
+def readme_row(point: dlc_sweep.DlcPoint) -> str:
+    """One row of the README's entry-speed table, as it prints a point."""
+    vehicle, width, kmh, passed, hit, ay, yaw_rate, beta, deviation, clearance = dlc_sweep.dlc_row(
+        point
+    )
+    return (
+        f'| {vehicle} ({width:g} m) | {kmh:g} | {"pass" if passed else "FAIL"} | {hit} | '
+        f'{ay:.2f} | {yaw_rate:.2f} | {beta:.1f} | {deviation:.2f} | {clearance:+.3f} |'
+    )
+
+
+def test_the_readme_sweep_table_is_the_sweep(repo_root: Path) -> None:
+    """The README's table (Manoeuvres, entry-speed sweep) is what ``dlc-sweep`` prints now."""
+    text = (repo_root / 'README.md').read_text()
+    vehicles = '|'.join(dlc_sweep.DLC_VEHICLES)
+    rows = [m.group(1) for m in re.finditer(rf'^  (\| (?:{vehicles}) \(.*\|)$', text, re.M)]
+    points = dlc_sweep.dlc_sweep()
+    assert rows == [readme_row(p) for p in points]
