@@ -1,4 +1,4 @@
-"""Run info (scenario file and resolved vehicle) of bags and CSVs: storage, reading, comparing."""
+"""Run info (scenario file and resolved vehicle) of bags and CSVs: storage and reading."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from mcap.reader import make_reader
 from vehicle_sim import run_info
 from vehicle_sim.bag import metadata
 from vehicle_sim.bag.writer import BagWriter
-from vehicle_sim.params import load_vehicle, param_specs, resolve_preset
+from vehicle_sim.params import param_specs
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import load_scenario
 
@@ -73,68 +73,3 @@ def test_the_mcap_record_is_read_when_metadata_yaml_lacks_it(
     metadata.write(bag, info)
     assert run_info.of_bag(bag) == braking
     assert run_info.of_bag(w.files[1]) == braking
-
-
-def test_equal_runs_have_no_differences(braking: RunInfo) -> None:
-    assert run_info.differences(braking, braking) == []
-    assert run_info.differences(None, None) == []
-
-
-def test_differences_name_scenario_and_vehicle(braking: RunInfo) -> None:
-    other = load_scenario('ex4_rwd_3000')
-    rwd = RunInfo.of(other, load_vehicle('handling_vehicle2'))
-    notes = run_info.differences(braking, rwd)
-    assert notes[0] == 'the runs differ in scenario: A ex4_braking, B ex4_rwd_3000'
-    assert notes[1].startswith('the runs differ in vehicle: chassis.mass (A 1500.0, B 1150.0)')
-    assert notes[1].endswith('parameters)')
-    edited = RunInfo(braking.scenario, braking.scenario_yaml + '# a comment\n', braking.vehicle)
-    assert run_info.differences(braking, edited) == []  # the same data
-    changed = RunInfo(
-        braking.scenario, braking.scenario_yaml.replace('1500.0', '1600.0'), braking.vehicle
-    )
-    assert run_info.differences(braking, changed) == [
-        'the runs differ in scenario file: both ex4_braking, different content'
-    ]
-
-
-def test_a_run_without_info_beside_one_with_it_is_named(braking: RunInfo) -> None:
-    assert run_info.differences(braking, None) == [
-        'B records no scenario or vehicle (an older bag or CSV): cannot tell whether the runs '
-        'differ in them'
-    ]
-
-
-@pytest.mark.parametrize(
-    ('flags', 'expected'),
-    [
-        ((None, None), (2.2, 1.0, 'L = 2.2 m, mu = 1 from the recorded vehicle')),
-        ((3.0, None), (3.0, 1.0, 'mu = 1 from the recorded vehicle')),
-        ((3.0, 0.5), (3.0, 0.5, '')),
-    ],
-)
-def test_reference_takes_the_recorded_vehicle_unless_given(
-    flags: tuple[float | None, float | None], expected: tuple[float, float, str]
-) -> None:
-    info = RunInfo.of(None, load_vehicle('handling_vehicle2'))
-    ref = run_info.reference(info, *flags)
-    assert (ref.wheelbase, ref.mu, ref.note) == pytest.approx(expected)
-
-
-def test_reference_without_a_vehicle_says_it_used_the_default() -> None:
-    ref = run_info.reference(None)
-    assert (ref.wheelbase, ref.mu) == (3.0, None)
-    assert 'wheelbase L = 3 m (the default)' in ref.note
-    assert run_info.reference(None, 2.5, 1.0) == (2.5, 1.0, '')
-
-
-def test_a_vehicle_file_is_taken_as_the_nodes_load_it(tmp_path: Path) -> None:
-    """A preset's installed copy names only some parameters (the nodes' defaults give the
-    rest); a file extending a preset takes the preset's values for what it leaves out."""
-    copy = tmp_path / 'ex4_car.yaml'
-    copy.write_text(resolve_preset('ex4_car').read_text())
-    assert run_info.node_vehicle(str(copy)) == load_vehicle('ex4_car')
-    mine = tmp_path / 'mine.yaml'
-    mine.write_text(
-        yaml.safe_dump({'/**': {'ros__parameters': {'extends': 'ex4_car', 'chassis.a': 1.4}}})
-    )
-    assert run_info.node_vehicle(str(mine)) == load_vehicle('ex4_car', {'chassis.a': 1.4})

@@ -31,6 +31,7 @@ LAYERS = (
         'vehicle_sim.command_limits',
         'vehicle_sim.events',
         'vehicle_sim.scenario',
+        'vehicle_sim.vehicle',
         'vehicle_sim.control',
     ),
     ('vehicle_sim.graph',),

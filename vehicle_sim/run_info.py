@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import yaml
 
@@ -20,16 +20,9 @@ from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import storage_files
 from vehicle_sim.bag.scan import start_record
 from vehicle_sim.errors import BagError, ParameterError, ScenarioError
-from vehicle_sim.params import (
-    EXTENDS,
-    VehicleParams,
-    param_specs,
-    preset_values,
-    read_params_file,
-    resolve_preset,
-    vehicle_params,
-)
+from vehicle_sim.params import VehicleParams, param_specs, vehicle_params
 from vehicle_sim.scenario import Scenario, load_scenario
+from vehicle_sim.vehicle import node_vehicle
 
 RECORD = metadata.RUN_RECORD  # MCAP metadata record name
 SCENARIO_KEY = 'vehicle_sim.scenario'  # scenario name ('' for a live run)
@@ -37,8 +30,6 @@ SCENARIO_FILE_KEY = 'vehicle_sim.scenario_file'  # the scenario file's text
 VEHICLE_KEY = 'vehicle_sim.vehicle'  # YAML mapping: dotted parameter name -> value
 KEYS = (SCENARIO_KEY, SCENARIO_FILE_KEY, VEHICLE_KEY)
 SIDECAR_SUFFIX = '.run.yaml'
-DEFAULT_WHEELBASE_M = 3.0  # the exercise vehicle: analyse's wheelbase for a run without one
-_SHOWN = 4  # differing vehicle parameters named in a note
 
 
 @dataclass(frozen=True)
@@ -126,61 +117,6 @@ class RunInfo:
             raise BagError(f'stored vehicle does not load: {err}') from err
 
 
-def node_vehicle(name_or_path: str) -> VehicleParams:
-    """The vehicle the nodes build from a preset or params file (as ``--params-file``): its
-    vehicle parameters over those of the preset it ``extends``, over the defaults."""
-    path = resolve_preset(name_or_path)
-    values = read_params_file(path)
-    extends = values.pop(EXTENDS, '')
-    flat = preset_values(extends, str(path)) if extends else {}
-    known = {spec.name for spec in param_specs()}
-    flat.update((k, v) for k, v in values.items() if k in known)  # the nodes ignore the rest
-    return vehicle_params(flat, str(path))
-
-
-def wheelbase(vehicle: VehicleParams) -> float:
-    """L = a + b [m]."""
-    return vehicle.chassis.a + vehicle.chassis.b
-
-
-def friction(vehicle: VehicleParams) -> float | None:
-    """One mu (each tyre model's peak |F| / Fz) for the saturation test; None when the axles
-    differ or have no friction limit (then: the force peak)."""
-    front, rear = vehicle.front_tyre.peak_friction, vehicle.rear_tyre.peak_friction
-    return front if front == rear else None
-
-
-class Reference(NamedTuple):
-    """Wheelbase [m] and mu [-] an analysis uses, and a note on where they came from."""
-
-    wheelbase: float
-    mu: float | None
-    note: str
-
-
-def reference(
-    info: RunInfo | None, wheelbase_m: float | None = None, mu: float | None = None
-) -> Reference:
-    """Wheelbase and mu: the given ones, else the stored vehicle's, else the default wheelbase
-    (3.0 m, said in the note) and no mu."""
-    vehicle = info.params() if info is not None else None
-    if vehicle is None:
-        if wheelbase_m is not None:
-            return Reference(wheelbase_m, mu, '')
-        note = (
-            f'the run records no vehicle: wheelbase L = {DEFAULT_WHEELBASE_M:g} m (the '
-            'default) for the neutral-steer reference; give --wheelbase (and --mu)'
-        )
-        return Reference(DEFAULT_WHEELBASE_M, mu, note)
-    length = wheelbase(vehicle) if wheelbase_m is None else wheelbase_m
-    mu_used = friction(vehicle) if mu is None else mu
-    taken = [f'L = {length:g} m'] if wheelbase_m is None else []
-    if mu is None and mu_used is not None:
-        taken.append(f'mu = {mu_used:g}')
-    note = f'{", ".join(taken)} from the recorded vehicle' if taken else ''
-    return Reference(length, mu_used, note)
-
-
 # -- reading -------------------------------------------------------------------------------
 
 
@@ -230,58 +166,6 @@ def of_bag(bag: str | Path) -> RunInfo | None:
 def of_run(path: str | Path) -> RunInfo | None:
     """The run of a CSV (``*.csv``, its sidecar) or of a bag."""
     return of_csv(path) if Path(path).suffix.lower() == '.csv' else of_bag(path)
-
-
-# -- comparing -----------------------------------------------------------------------------
-
-
-def _value(vehicle: Mapping[str, Any], name: str) -> str:
-    return repr(vehicle[name]) if name in vehicle else '(none)'
-
-
-def differences(a: RunInfo | None, b: RunInfo | None) -> list[str]:
-    """How run A and run B differ in scenario and vehicle, one sentence each ([] if equal or
-    if neither run records them); a run that records neither while the other does is named."""
-    if a is None and b is None:
-        return []  # older runs, both: nothing to compare (as before run info was recorded)
-    if a is None or b is None:
-        return [
-            f'{"A" if a is None else "B"} records no scenario or vehicle (an older bag or CSV): '
-            'cannot tell whether the runs differ in them'
-        ]
-    assert a is not None and b is not None
-    notes = []
-    if a.scenario != b.scenario:
-        notes.append(
-            f'the runs differ in scenario: A {a.scenario or "(none)"}, B {b.scenario or "(none)"}'
-        )
-    elif _parsed(a.scenario_yaml) != _parsed(b.scenario_yaml):
-        notes.append(f'the runs differ in scenario file: both {a.scenario}, different content')
-    if not a.vehicle or not b.vehicle:
-        if a.vehicle or b.vehicle:
-            which = 'A' if not a.vehicle else 'B'
-            notes.append(f'{which} records no vehicle: cannot tell whether the vehicles differ')
-        return notes
-    names = list(dict.fromkeys([*a.vehicle, *b.vehicle]))
-    changed = [n for n in names if a.vehicle.get(n, _MISSING) != b.vehicle.get(n, _MISSING)]
-    if changed:
-        shown = ', '.join(
-            f'{n} (A {_value(a.vehicle, n)}, B {_value(b.vehicle, n)})' for n in changed[:_SHOWN]
-        )
-        more = f', ... ({len(changed)} parameters)' if len(changed) > _SHOWN else ''
-        notes.append(f'the runs differ in vehicle: {shown}{more}')
-    return notes
-
-
-_MISSING = object()
-
-
-def _parsed(text: str) -> Any:
-    """A scenario file's data (so comments and layout do not count), else its text."""
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError:
-        return text
 
 
 class _Dumper(yaml.SafeDumper):

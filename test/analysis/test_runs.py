@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from vehicle_sim.analysis import plots, runs
+from vehicle_sim.analysis.reference import DEFAULT_WHEELBASE_M
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.errors import BagError
-from vehicle_sim.run_info import DEFAULT_WHEELBASE_M
 
 
 @pytest.fixture

@@ -14,8 +14,8 @@ from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
 from vehicle_sim.manoeuvres import iso4138
 from vehicle_sim.params import load_vehicle
 from vehicle_sim.physics import linear_bicycle
-from vehicle_sim.run_info import friction
 from vehicle_sim.scenario import load_scenario
+from vehicle_sim.vehicle import friction
 
 G = 9.81
 CIRCLE = iso4138.Circle(100.0, (0.0, 100.0))

@@ -12,6 +12,7 @@ from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.recover import RecoverReport
 from vehicle_sim.errors import BagError
+from vehicle_sim.vehicle import friction
 
 
 def info_lines(path: str | Path) -> list[str]:
@@ -67,7 +68,7 @@ def run_lines(info: run_info.RunInfo | None) -> list[str]:
         loaded = info.params()
     except BagError:  # shown as stored; analyse names what does not load
         loaded = None
-    mu = run_info.friction(loaded) if loaded is not None else None
+    mu = friction(loaded) if loaded is not None else None
     if mu is not None:
         vehicle += f', mu = {mu:g}'
     return [f'scenario:  {scenario}', f'vehicle:   {vehicle}']

@@ -12,7 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from vehicle_sim import run_info
-from vehicle_sim.analysis import plots
+from vehicle_sim.analysis import plots, run_diff
 from vehicle_sim.analysis.bag_io import yaw_through_quaternion
 from vehicle_sim.analysis.runs import Warn, is_csv, load_run, warn_on_stderr
 from vehicle_sim.analysis.timeseries import UNITS, TimeSeries
@@ -117,7 +117,7 @@ def _span(ts: TimeSeries) -> str:
 
 def run_notes(run_a: TimeSeries, run_b: TimeSeries, base: TimeSeries) -> list[str]:
     """How the two runs differ in span and sampling and how they were put on one ``base``
-    (:func:`common_base`'s); scenario and vehicle: :func:`run_info.differences`."""
+    (:func:`common_base`'s); scenario and vehicle: :func:`.run_diff.differences`."""
     notes = []
     tol = STAMP_TOLERANCE_S
     ends = (run_a.t[0] - run_b.t[0], run_a.t[-1] - run_b.t[-1])
@@ -181,7 +181,7 @@ def compare_runs(
     )
     a, b = common_base(run_a, run_b)
     infos = run_info.of_run(path_a), run_info.of_run(path_b)
-    notes = run_info.differences(*infos) + run_notes(run_a, run_b, a) + notes
+    notes = run_diff.differences(*infos) + run_notes(run_a, run_b, a) + notes
     out = out if out is not None else default_out_dir(path_a, path_b)
     labels = [path_a.name or str(path_a), path_b.name or str(path_b)]
     if labels[0] == labels[1]:

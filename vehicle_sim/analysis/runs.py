@@ -12,6 +12,7 @@ from pathlib import Path
 
 from vehicle_sim import run_info
 from vehicle_sim.analysis import bag_io, metrics, plots
+from vehicle_sim.analysis.reference import Reference, reference
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, until_non_finite
 
 
@@ -54,7 +55,7 @@ class Analysis:
 
     series: TimeSeries
     metrics: metrics.Metrics
-    reference: run_info.Reference
+    reference: Reference
     figures: list[Path]
     out: Path
     run: run_info.RunInfo | None  # the scenario and vehicle the run carries, if any
@@ -79,6 +80,6 @@ def analyse(
         ts.to_csv(csv)
         if run is not None:
             run.write_sidecar(csv)
-    ref = run_info.reference(run, wheelbase, mu)
+    ref = reference(run, wheelbase, mu)
     result = metrics.compute(ts, wheelbase=ref.wheelbase, mu=ref.mu)
     return Analysis(ts, result, ref, figures, out, run)

@@ -6,8 +6,8 @@ import argparse
 from pathlib import Path
 
 from vehicle_sim.analysis import runs
+from vehicle_sim.analysis.reference import DEFAULT_WHEELBASE_M
 from vehicle_sim.manoeuvres import summary
-from vehicle_sim.run_info import DEFAULT_WHEELBASE_M
 
 from .checks import positive
 

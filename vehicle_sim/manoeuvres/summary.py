@@ -14,8 +14,9 @@ from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.control.spec import PathSpec
 from vehicle_sim.errors import BagError
 from vehicle_sim.manoeuvres import frequency, iso4138, lane_change, standard
-from vehicle_sim.run_info import RunInfo, friction
+from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import Scenario, parse_scenario
+from vehicle_sim.vehicle import friction
 
 Row = tuple[str, float | bool | None, str]
 

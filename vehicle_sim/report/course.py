@@ -19,6 +19,7 @@ from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS, CaseInfo, CaseResult
 from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
 from vehicle_sim.studies.drag import DRIVES, SURFACES, drag_scenario_name
 from vehicle_sim.studies.handling import HANDLING_SPEEDS, step_scenario_name
+from vehicle_sim.vehicle import friction, wheelbase
 
 ENGINES = ('graph', 'inprocess')
 CASES: dict[str, tuple[str, ...]] = {
@@ -71,8 +72,8 @@ def case_info(scenario: Scenario, vehicle: VehicleParams | None = None) -> CaseI
     return CaseInfo(
         name=scenario.name,
         description=scenario.description,
-        wheelbase=run_info.wheelbase(vehicle),
-        mu=run_info.friction(vehicle),
+        wheelbase=wheelbase(vehicle),
+        mu=friction(vehicle),
         radius_front=float(front.tyre_params.radius),
         radius_rear=float(rear.tyre_params.radius),
         brake_bias_front=vehicle.chassis.brake_bias_front,
