@@ -1,4 +1,5 @@
-"""ISO 4138 constant radius against independent figures: synthetic steady states with a known K,
+"""ISO 4138 (the steady-state fit, the closed-loop constant radius) against independent figures:
+synthetic steady states with a known K,
 document 001's K (its parameter table and its hand-calculated validation), linear-tyre runs whose
 K is the analytic one, and the limit against the tyres' mu g bound."""
 
@@ -11,6 +12,7 @@ import pytest
 
 from vehicle_sim import runner
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
+from vehicle_sim.errors import BagError
 from vehicle_sim.manoeuvres import iso4138
 from vehicle_sim.params import load_vehicle
 from vehicle_sim.physics import linear_bicycle
@@ -157,3 +159,65 @@ def test_circle_of_other_scenarios_is_none() -> None:
     for name in ('iso3888_double_lane_change', 'slowly_increasing_steer_v1',
                  'handling_v1_step_u20'):  # fmt: skip
         assert iso4138.circle_of(load_scenario(name)) is None
+
+
+@pytest.mark.parametrize('vehicle', [linear_bicycle.VEHICLE_1, linear_bicycle.VEHICLE_2])
+def test_constant_radius_fit_recovers_k_from_noisy_steady_states(
+    vehicle: linear_bicycle.HandlingVehicle,
+) -> None:
+    radius, k = 100.0, linear_bicycle.understeer_gradient(vehicle)
+    t = np.linspace(0.0, 100.0, 20001)
+    speed = np.linspace(5.0, 30.0, t.size)  # slowly rising speed on the circle
+    ay = speed**2 / radius
+    rng = np.random.default_rng(7)
+    noise = 2e-4  # [rad] 0.01 deg of steer noise
+    steer = vehicle.wheelbase / radius + k * ay + rng.normal(0.0, noise, t.size)
+    # Beyond 8 m/s^2 the synthetic car needs ever more steer (the limit), ignored by the fit.
+    steer += np.where(ay > 8.0, 0.02 * (ay - 8.0) ** 2, 0.0)
+    result = iso4138.steady_state_circular(t, steer, ay)
+    samples = result.samples
+    # Least squares standard error of the slope: noise / (std(ay) sqrt(n)).
+    ay_fit = ay[(ay >= 1.0) & (ay <= 4.0)]
+    stderr = noise / (np.std(ay_fit) * math.sqrt(samples))
+    assert samples == ay_fit.size
+    assert result.understeer_gradient == pytest.approx(k, abs=5 * stderr)
+    assert result.intercept == pytest.approx(vehicle.wheelbase / radius, abs=5 * noise)
+    assert result.understeer_gradient_deg_per_g == pytest.approx(math.degrees(k) * G, rel=1e-2)
+    assert result.limit_lateral_acceleration == pytest.approx(ay.max(), rel=1e-2)
+
+
+def test_right_hand_circle_gives_the_same_k() -> None:
+    t = np.linspace(0.0, 10.0, 1001)
+    ay = np.linspace(0.0, 6.0, t.size)
+    left = iso4138.steady_state_circular(t, 0.03 + 0.002 * ay, ay)
+    right = iso4138.steady_state_circular(t, -(0.03 + 0.002 * ay), -ay)
+    assert left.understeer_gradient == pytest.approx(0.002, rel=1e-9)
+    assert right.understeer_gradient == pytest.approx(0.002, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ('preset', 'vehicle'),
+    [('handling_vehicle1_linear', linear_bicycle.VEHICLE_1),
+     ('handling_vehicle2_linear', linear_bicycle.VEHICLE_2)],
+)  # fmt: skip
+def test_constant_speed_run_of_the_linear_bicycle_gives_its_analytic_k(
+    preset: str, vehicle: linear_bicycle.HandlingVehicle
+) -> None:
+    # Slowly increasing steer at constant speed (ISO 4138 constant speed): the radius shrinks,
+    # so K comes from delta - L r/u. For a steer ramp the linear model's outputs settle to the
+    # steady gains times the lagged input, so the slope is K exactly; the residual is the start
+    # transient left above 1 m/s^2 and forward Euler.
+    result = runner.run(load_scenario('slowly_increasing_steer_v1'), load_vehicle(preset))
+    c = result.columns
+    fit = iso4138.steady_state_circular(
+        c['t'], c['steering_angle'], c['ay'], curvature=c['r'] / c['u'],
+        wheelbase=vehicle.wheelbase,
+    )  # fmt: skip
+    k = linear_bicycle.understeer_gradient(vehicle)
+    assert fit.understeer_gradient == pytest.approx(k, rel=5e-3)
+
+
+def test_curvature_needs_the_wheelbase() -> None:
+    t = np.linspace(0.0, 1.0, 11)
+    with pytest.raises(BagError, match='wheelbase'):
+        iso4138.steady_state_circular(t, t, 5 * t, curvature=t)

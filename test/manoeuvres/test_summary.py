@@ -11,7 +11,7 @@ import pytest
 from vehicle_sim import runner
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
 from vehicle_sim.cli.main import main
-from vehicle_sim.manoeuvres import frequency, iso4138, lane_change, standard, summary
+from vehicle_sim.manoeuvres import frequency, iso4138, lane_change, sine_with_dwell, summary
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import load_scenario
 
@@ -25,7 +25,9 @@ def recorded(name: str) -> tuple[TimeSeries, RunInfo]:
 def test_sine_with_dwell_rows_are_the_library_s() -> None:
     ts, run = recorded('sine_with_dwell_v1')
     rows = dict((n, v) for n, v, _ in summary.rows(ts, run, 3.2))
-    direct = standard.sine_dwell(ts.t, ts['steering_angle'], ts['r'], ts['x'], ts['y'], ts['yaw'])
+    direct = sine_with_dwell.sine_dwell(
+        ts.t, ts['steering_angle'], ts['r'], ts['x'], ts['y'], ts['yaw']
+    )
     assert rows['sine_dwell_ratio_1_0s'] == pytest.approx(100.0 * direct.ratio_1_0, rel=1e-12)
     assert rows['sine_dwell_pass'] is direct.passed
     # Vehicle 1 without ESC at 5 x the 0.3 g angle spins: the yaw rate keeps its sign after the
@@ -56,7 +58,7 @@ def test_analyse_prints_the_sis_rows(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert main(['analyse', str(csv), '--out', str(tmp_path / 'figs')]) == 0
     out = capsys.readouterr().out
     result = runner.simulate('slowly_increasing_steer_v1').columns
-    angle = standard.steer_at_lateral_acceleration(result['steering_angle'], result['ay'])
+    angle = sine_with_dwell.steer_at_lateral_acceleration(result['steering_angle'], result['ay'])
     assert 'steer_at_0_3g  ' in out and f'{angle:.6g}  rad' in out
     assert 'understeer_gradient' in out and 'deg/g' in out
 

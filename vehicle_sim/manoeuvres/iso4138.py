@@ -1,5 +1,7 @@
-"""ISO 4138 steady-state circular driving, constant-radius method, closed loop: a path follower
-holds a circle while a speed controller raises the speed slowly. Steer against lateral
+"""ISO 4138 steady-state circular driving: the fit of steer against lateral acceleration of any
+quasi-steady run (:func:`steady_state_circular`, :func:`limit_lateral_acceleration`), and the
+constant-radius method closed loop (:func:`constant_radius`): a path follower holds a circle
+while a speed controller raises the speed slowly. Steer against lateral
 acceleration, the understeer gradient K fitted in the linear range, the analytic K of the
 vehicle's linear 2-DOF model and the limit lateral acceleration. SI units; K [rad/(m/s^2)],
 positive understeer, shown in deg/g.
@@ -20,7 +22,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vehicle_sim.analysis.timeseries import TimeSeries
-from vehicle_sim.manoeuvres import standard
+from vehicle_sim.errors import BagError
+from vehicle_sim.manoeuvres.linear_fit import G, _fit
 from vehicle_sim.params import AxleParams, VehicleParams
 from vehicle_sim.physics.linear_bicycle import HandlingVehicle, understeer_gradient
 from vehicle_sim.physics.wheel import AxleInput
@@ -28,6 +31,18 @@ from vehicle_sim.scenario import Scenario
 
 FloatArray = NDArray[np.float64]
 Row = tuple[str, float | bool | None, str]
+
+# ISO 4138 linear range: |ay| <= 4 m/s^2 (0.4 g). On dry road a passenger car's steer curve is
+# straight there (the handling vehicles' Magic Formula tyres: the secant cornering stiffness is
+# within ~3 % of the initial one at 0.4 of the friction limit); beyond, it bends up (understeer)
+# or down (oversteer).
+LINEAR_AY_MAX = 4.0
+# Lower end of the fit [m/s^2] (0.1 g): below it a run from straight ahead is still in its
+# start transient (the linear bicycle's K came out 4 % high with the samples from 0 on).
+LINEAR_AY_MIN = 1.0
+# Quasi-steady filter of the limit lateral acceleration [s]: a 0.5 s moving mean, so a
+# transient overshoot (a slide, a correction) is no limit.
+LIMIT_WINDOW_S = 0.5
 
 # The steady part ends where the car is off the circle by more than this share of R (5 m of
 # 100 m: pure pursuit's own outward drift is 1.7 m at 0.85 g), or where it turns on a radius
@@ -47,6 +62,69 @@ STIFFNESS_SPEED = 20.0  # [m/s] wheel speed of that evaluation (free rolling, no
 # +-STEER_BIN [m/s^2].
 STEER_ROWS_G = (0.2, 0.4, 0.6, 0.8)
 STEER_BIN = 0.05
+
+
+@dataclass(frozen=True)
+class SteadyStateCircular:
+    """ISO 4138 result: understeer gradient K [rad/(m/s^2)] (and [deg/g]) fitted up to |ay| =
+    ``ay_max`` [m/s^2], its intercept [rad] (L/R for a constant radius), the number of samples
+    fitted and the limit lateral acceleration [m/s^2]."""
+
+    understeer_gradient: float
+    intercept: float
+    ay_max: float
+    samples: int
+    limit_lateral_acceleration: float
+
+    @property
+    def understeer_gradient_deg_per_g(self) -> float:
+        return float(np.degrees(self.understeer_gradient) * G)
+
+
+def steady_state_circular(
+    t: FloatArray, steer: FloatArray, ay: FloatArray, curvature: FloatArray | None = None,
+    wheelbase: float | None = None, ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
+) -> SteadyStateCircular:  # fmt: skip
+    """Steering angle against lateral acceleration of a quasi-steady run.
+
+    Assumes every sample is a steady state (speed or steer changing slowly). Without
+    ``curvature`` the path radius is assumed constant (ISO 4138 constant radius), so
+    K = d delta / d ay and the intercept is L/R. With ``curvature`` [1/m] (e.g. r/u of each
+    sample) and ``wheelbase`` L [m], K = d(delta - L curvature)/d ay: valid for any of
+    ISO 4138's methods (constant radius, steer angle or speed), e.g. an open-loop run at constant
+    steer and rising speed, whose radius grows. ``steer`` [rad] at the road wheel; sign-free
+    (|ay| and the sign of ay carried to delta).
+    """
+    t, steer, ay = (np.asarray(a, np.float64) for a in (t, steer, ay))
+    ay_min, ay_max = ay_range
+    turning = np.abs(ay) >= ay_min
+    sign = float(np.sign(np.median(ay[turning]))) if np.any(turning) else 1.0
+    x, y = sign * ay, sign * steer
+    if curvature is not None:
+        if wheelbase is None:
+            raise BagError('steady_state_circular: curvature needs the wheelbase')
+        y = y - wheelbase * sign * np.asarray(curvature, np.float64)
+    fit = _fit(x, y, (x >= ay_min) & (x <= ay_max), 'steady_state_circular')
+    return SteadyStateCircular(
+        fit.slope, fit.intercept, ay_max, fit.n, limit_lateral_acceleration(t, ay)
+    )
+
+
+def moving_mean(
+    t: FloatArray, values: FloatArray, window: float = LIMIT_WINDOW_S
+) -> tuple[FloatArray, int]:
+    """Moving mean of ``values`` over ``window`` [s] (uniform samples t [s]), where the window
+    lies in the record ('valid': element i averages samples i .. i + n - 1), and n."""
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    n = max(1, min(values.size, int(round(window / dt)) if dt > 0 else 1))
+    return np.convolve(values, np.ones(n) / n, mode='valid'), n
+
+
+def limit_lateral_acceleration(
+    t: FloatArray, ay: FloatArray, window: float = LIMIT_WINDOW_S
+) -> float:
+    """Largest |ay| [m/s^2] of its moving mean over ``window`` [s] (uniform samples)."""
+    return float(np.max(np.abs(moving_mean(t, ay, window)[0])))
 
 
 @dataclass(frozen=True)
@@ -152,7 +230,7 @@ class ConstantRadius:
     [m/s^2] (None: mu unknown); steer_rows: (ay [g], mean steer [rad] or None).
     """
 
-    fit: standard.SteadyStateCircular
+    fit: SteadyStateCircular
     ay_range: tuple[float, float]
     k_analytic: float | None
     radius: float
@@ -204,33 +282,31 @@ class ConstantRadius:
 
 def deg_per_g(k: float) -> float:
     """K [rad/(m/s^2)] in deg/g (g = 9.81 m/s^2)."""
-    return math.degrees(k) * standard.G
+    return math.degrees(k) * G
 
 
 def constant_radius(
     ts: TimeSeries, circle: Circle, wheelbase: float, vehicle: VehicleParams | None = None,
     mu: float | None = None,
-    ay_range: tuple[float, float] = (standard.LINEAR_AY_MIN, standard.LINEAR_AY_MAX),
+    ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
 ) -> ConstantRadius:  # fmt: skip
     """Analyse a constant-radius run (left or right turn) over its :func:`steady_part`."""
     part, why = steady_part(ts, circle)
     t, steer, ay = ts.t[part], ts['steering_angle'][part], ts['ay'][part]
     u, r = ts['u'][part], ts['r'][part]
-    fit = standard.steady_state_circular(
+    fit = steady_state_circular(
         t, steer, ay, curvature=r / u, wheelbase=wheelbase, ay_range=ay_range
     )
     sign = float(np.sign(np.median(ay)))
     fitted = (sign * ay >= ay_range[0]) & (sign * ay <= ay_range[1])
-    mean, window = standard.moving_mean(t, ay)
+    mean, window = moving_mean(t, ay)
     peak = int(np.argmax(np.abs(mean))) + (window - 1) // 2
-    steer_rows = tuple(
-        (g, steer_at(sign * ay, sign * steer, g * standard.G)) for g in STEER_ROWS_G
-    )
+    steer_rows = tuple((g, steer_at(sign * ay, sign * steer, g * G)) for g in STEER_ROWS_G)
     return ConstantRadius(
         fit, ay_range,
         None if vehicle is None else analytic_understeer_gradient(vehicle),
         float(np.mean(u[fitted] / np.abs(r[fitted]))),
         float(ts.t[min(part.stop, ts.t.size - 1)]), why,
         fit.limit_lateral_acceleration, float(u[peak]),
-        None if mu is None else mu * standard.G, steer_rows,
+        None if mu is None else mu * G, steer_rows,
     )  # fmt: skip

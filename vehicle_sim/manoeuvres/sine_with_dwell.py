@@ -1,5 +1,5 @@
-"""Standard manoeuvre metrics as pure functions of sampled signals (SI units, numpy arrays):
-ISO 4138 steady-state circular driving and the sine with dwell (FMVSS 126 / UN R140).
+"""The sine with dwell (FMVSS 126 / UN R140) and its slowly increasing steer, as pure functions
+of sampled signals (SI units, numpy arrays).
 
 Sign conventions as everywhere (ISO 8855, left positive); functions that look for a magnitude
 take |.| themselves, so a left or right test gives the same numbers.
@@ -14,21 +14,9 @@ from numpy.typing import NDArray
 from scipy.signal import find_peaks
 
 from vehicle_sim.errors import BagError
+from vehicle_sim.manoeuvres.linear_fit import G, _fit
 
 FloatArray = NDArray[np.float64]
-G = 9.81  # [m/s^2] the standards' g
-
-# ISO 4138 linear range: |ay| <= 4 m/s^2 (0.4 g). On dry road a passenger car's steer curve is
-# straight there (the handling vehicles' Magic Formula tyres: the secant cornering stiffness is
-# within ~3 % of the initial one at 0.4 of the friction limit); beyond, it bends up (understeer)
-# or down (oversteer).
-LINEAR_AY_MAX = 4.0
-# Lower end of the fit [m/s^2] (0.1 g): below it a run from straight ahead is still in its
-# start transient (the linear bicycle's K came out 4 % high with the samples from 0 on).
-LINEAR_AY_MIN = 1.0
-# Quasi-steady filter of the limit lateral acceleration [s]: a 0.5 s moving mean, so a
-# transient overshoot (a slide, a correction) is no limit.
-LIMIT_WINDOW_S = 0.5
 # Sine with dwell: the 0.3 g steer angle is fitted between 0.1 g and 0.375 g of the slowly
 # increasing steer (a window around 0.3 g, above the noise of a test and inside the linear
 # range); pass limits of the yaw-rate ratios 1.0 s and 1.75 s after the end of steer.
@@ -40,85 +28,6 @@ RATIO_LIMITS = (0.35, 0.20)
 DISPLACEMENT_TIME_S = 1.07
 # A steer below this [rad] is "no steer" when finding the beginning and end of steer.
 STEER_EPS_RAD = 1e-6
-
-
-@dataclass(frozen=True)
-class LinearFit:
-    """y = intercept + slope x fitted by least squares over ``n`` samples."""
-
-    slope: float
-    intercept: float
-    n: int
-
-
-def _fit(x: FloatArray, y: FloatArray, keep: NDArray[np.bool_], what: str) -> LinearFit:
-    if np.count_nonzero(keep) < 2 or np.ptp(x[keep]) <= 0.0:
-        raise BagError(f'{what}: fewer than two distinct samples in the fit range')
-    slope, intercept = np.polyfit(x[keep], y[keep], 1)
-    return LinearFit(float(slope), float(intercept), int(np.count_nonzero(keep)))
-
-
-@dataclass(frozen=True)
-class SteadyStateCircular:
-    """ISO 4138 result: understeer gradient K [rad/(m/s^2)] (and [deg/g]) fitted up to |ay| =
-    ``ay_max`` [m/s^2], its intercept [rad] (L/R for a constant radius), the number of samples
-    fitted and the limit lateral acceleration [m/s^2]."""
-
-    understeer_gradient: float
-    intercept: float
-    ay_max: float
-    samples: int
-    limit_lateral_acceleration: float
-
-    @property
-    def understeer_gradient_deg_per_g(self) -> float:
-        return float(np.degrees(self.understeer_gradient) * G)
-
-
-def steady_state_circular(
-    t: FloatArray, steer: FloatArray, ay: FloatArray, curvature: FloatArray | None = None,
-    wheelbase: float | None = None, ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
-) -> SteadyStateCircular:  # fmt: skip
-    """Steering angle against lateral acceleration of a quasi-steady run.
-
-    Assumes every sample is a steady state (speed or steer changing slowly). Without
-    ``curvature`` the path radius is assumed constant (ISO 4138 constant radius), so
-    K = d delta / d ay and the intercept is L/R. With ``curvature`` [1/m] (e.g. r/u of each
-    sample) and ``wheelbase`` L [m], K = d(delta - L curvature)/d ay: valid for any of
-    ISO 4138's methods (constant radius, steer angle or speed), e.g. an open-loop run at constant
-    steer and rising speed, whose radius grows. ``steer`` [rad] at the road wheel; sign-free
-    (|ay| and the sign of ay carried to delta).
-    """
-    t, steer, ay = (np.asarray(a, np.float64) for a in (t, steer, ay))
-    ay_min, ay_max = ay_range
-    turning = np.abs(ay) >= ay_min
-    sign = float(np.sign(np.median(ay[turning]))) if np.any(turning) else 1.0
-    x, y = sign * ay, sign * steer
-    if curvature is not None:
-        if wheelbase is None:
-            raise BagError('steady_state_circular: curvature needs the wheelbase')
-        y = y - wheelbase * sign * np.asarray(curvature, np.float64)
-    fit = _fit(x, y, (x >= ay_min) & (x <= ay_max), 'steady_state_circular')
-    return SteadyStateCircular(
-        fit.slope, fit.intercept, ay_max, fit.n, limit_lateral_acceleration(t, ay)
-    )
-
-
-def moving_mean(
-    t: FloatArray, values: FloatArray, window: float = LIMIT_WINDOW_S
-) -> tuple[FloatArray, int]:
-    """Moving mean of ``values`` over ``window`` [s] (uniform samples t [s]), where the window
-    lies in the record ('valid': element i averages samples i .. i + n - 1), and n."""
-    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    n = max(1, min(values.size, int(round(window / dt)) if dt > 0 else 1))
-    return np.convolve(values, np.ones(n) / n, mode='valid'), n
-
-
-def limit_lateral_acceleration(
-    t: FloatArray, ay: FloatArray, window: float = LIMIT_WINDOW_S
-) -> float:
-    """Largest |ay| [m/s^2] of its moving mean over ``window`` [s] (uniform samples)."""
-    return float(np.max(np.abs(moving_mean(t, ay, window)[0])))
 
 
 def steer_at_lateral_acceleration(

@@ -13,7 +13,7 @@ from vehicle_sim.analysis.metrics import format_value
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.control.spec import PathSpec
 from vehicle_sim.errors import BagError
-from vehicle_sim.manoeuvres import frequency, iso4138, lane_change, standard
+from vehicle_sim.manoeuvres import frequency, iso4138, lane_change, sine_with_dwell
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import Scenario, parse_scenario
 from vehicle_sim.vehicle import friction
@@ -38,7 +38,9 @@ def _chirp_rows(ts: TimeSeries, sweep: frequency.Sweep) -> list[Row]:
 
 
 def _sine_dwell_rows(ts: TimeSeries) -> list[Row]:
-    result = standard.sine_dwell(ts.t, ts['steering_angle'], ts['r'], ts['x'], ts['y'], ts['yaw'])
+    result = sine_with_dwell.sine_dwell(
+        ts.t, ts['steering_angle'], ts['r'], ts['x'], ts['y'], ts['yaw']
+    )
     pct = [None if q is None else 100.0 * q for q in (result.ratio_1_0, result.ratio_1_75)]
     return [
         ('sine_dwell_end_of_steer', result.t_end, 's'),
@@ -52,10 +54,10 @@ def _sine_dwell_rows(ts: TimeSeries) -> list[Row]:
 
 def _ramp_rows(ts: TimeSeries, wheelbase: float) -> list[Row]:
     try:
-        angle = standard.steer_at_lateral_acceleration(ts['steering_angle'], ts['ay'])
+        angle = sine_with_dwell.steer_at_lateral_acceleration(ts['steering_angle'], ts['ay'])
     except BagError:  # the ramp does not reach the fit range: no slowly increasing steer
         return []
-    fit = standard.steady_state_circular(
+    fit = iso4138.steady_state_circular(
         ts.t, ts['steering_angle'], ts['ay'], curvature=ts['r'] / ts['u'], wheelbase=wheelbase
     )
     return [

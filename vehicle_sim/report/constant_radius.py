@@ -12,7 +12,7 @@ import numpy as np
 from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.metrics import Metrics
 from vehicle_sim.analysis.timeseries import TimeSeries
-from vehicle_sim.manoeuvres import iso4138, standard
+from vehicle_sim.manoeuvres import iso4138, linear_fit
 from vehicle_sim.report.case import CaseInfo, CaseResult, Section, opt
 from vehicle_sim.scenario import load_scenario
 
@@ -75,7 +75,7 @@ def limit_text(r: iso4138.ConstantRadius) -> str:
             'no limit within it.'
         )
     text = (
-        f'Limit lateral acceleration {r.limit:.2f} m/s^2 ({r.limit / standard.G:.2f} g) at '
+        f'Limit lateral acceleration {r.limit:.2f} m/s^2 ({r.limit / linear_fit.G:.2f} g) at '
         f'u = {r.limit_speed:.1f} m/s: the car {ENDS[r.end_reason]} at t = {r.steady_end:.1f} s'
     )
     if r.friction_bound is not None:
@@ -127,10 +127,10 @@ def summarise(section: Section, summary: Path) -> None:
     section.paragraphs.append(
         'A path follower holds a circle while the speed rises slowly; every sample is taken as a '
         f'steady state delta = L/R + K ay, with R = u/r of the sample. K is fitted at {lo:g} to '
-        f"{hi:g} m/s^2 ({lo / standard.G:.1f} to {hi / standard.G:.1f} g: the tyres' linear "
+        f"{hi:g} m/s^2 ({lo / linear_fit.G:.1f} to {hi / linear_fit.G:.1f} g: the tyres' linear "
         'range, document 001) and compared with the linear model of the same vehicle (its axle '
         'cornering stiffnesses at the static loads). The limit lateral acceleration is the '
-        f'largest {standard.LIMIT_WINDOW_S} s mean |ay| before the car leaves the circle by '
+        f'largest {iso4138.LIMIT_WINDOW_S} s mean |ay| before the car leaves the circle by '
         f'{100 * iso4138.PATH_TOLERANCE:.0f} % of R (position or u/r) or loses '
         f'{iso4138.SPEED_DROP} m/s of speed.'
     )
@@ -140,7 +140,7 @@ def summarise(section: Section, summary: Path) -> None:
          'limit [g]', 'u at limit [m/s]', 'steady part ends'],
         [[c.case, f'{c.result.k_deg_per_g:.3f}', opt(c.result.k_analytic_deg_per_g, '.3f'),
           opt(c.result.k_error_pct, '+.2f'), f'{c.result.limit:.2f}',
-          f'{c.result.limit / standard.G:.2f}', f'{c.result.limit_speed:.1f}',
+          f'{c.result.limit / linear_fit.G:.2f}', f'{c.result.limit_speed:.1f}',
           f'{c.result.steady_end:.1f} s ({c.result.end_reason})'] for _, c in shown],
     ))  # fmt: skip
     for res, c in shown:
