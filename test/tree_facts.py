@@ -25,6 +25,7 @@ MIN_BLOCK_LINES = 6
 LAYERS = (
     ('vehicle_sim', 'vehicle_sim.errors', 'scenario_player'),
     ('vehicle_sim.physics',),
+    ('vehicle_sim.tracks',),
     (
         'vehicle_sim.yaml_file',
         'vehicle_sim.params',

@@ -3,7 +3,7 @@ description: 'ISO 3888-2 double lane change (obstacle avoidance), Exercise 4 car
 # The car starts on the entry lane's centreline 30 m before section 1 at the entry speed; the
 # track (61 m, cone lanes for a vehicle width of 1.8 m = the track 1.6 m + 0.2 m, assumed for
 # the exercise car) ends at x = 91 m, 5.0 s in; 30 m run-out. The path follower tracks the
-# optimal line (least curvature with the body 0.1 m inside the cones, control/corridor.py).
+# optimal line (least curvature with the body 0.1 m inside the cones, tracks/corridor.py).
 # The speed controller holds 65 km/h up to section 1 and then releases the throttle (coasting,
 # as the standard's driver). The car passes up to 70 km/h (`vehicle-sim dlc-sweep`); from
 # 75 km/h on it hits the cones.

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from vehicle_sim.control.interface import Observation
-from vehicle_sim.control.path import Path, circle, straight
 from vehicle_sim.control.path_follower import (
     PurePursuit,
     PurePursuitParams,
@@ -17,6 +16,7 @@ from vehicle_sim.control.path_follower import (
     pursuit_curvature,
 )
 from vehicle_sim.runner import run
+from vehicle_sim.tracks.path import Path, circle, straight
 
 from .conftest import scenario
 

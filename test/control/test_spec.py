@@ -11,12 +11,12 @@ import pytest
 import yaml
 
 from vehicle_sim.cli.main import main
-from vehicle_sim.control.iso3888 import Iso3888Track
-from vehicle_sim.control.path import Path
 from vehicle_sim.control.path_follower import PurePursuit, PurePursuitParams
 from vehicle_sim.control.speed import SpeedController, SpeedProfile
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.params import load_vehicle
+from vehicle_sim.tracks.iso3888 import Iso3888Track
+from vehicle_sim.tracks.path import Path
 
 from .conftest import scenario
 

@@ -5,8 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vehicle_sim.control.iso3888 import Iso3888Track
-from vehicle_sim.control.path import Path
 from vehicle_sim.control.spec import PathSpec
 from vehicle_sim.errors import BagError
 from vehicle_sim.manoeuvres.lane_change import (
@@ -24,6 +22,8 @@ from vehicle_sim.manoeuvres.lane_change import (
     track_lane_change,
 )
 from vehicle_sim.scenario import load_scenario
+from vehicle_sim.tracks.iso3888 import Iso3888Track
+from vehicle_sim.tracks.path import Path
 
 BODY = Body(width=1.8, length=4.5, front=3.5)  # CG 3.5 m behind the front end
 

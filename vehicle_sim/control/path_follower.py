@@ -31,8 +31,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..tracks.path import Path
 from .interface import ControlOutput, Observation
-from .path import Path
 
 
 @dataclass(frozen=True)

@@ -36,9 +36,9 @@ from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM
 from ..errors import ScenarioError
 from ..events import Fields
 from ..physics.chassis import ChassisParams
+from ..tracks.iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
+from ..tracks.path import Path, circle, straight
 from .interface import Controller
-from .iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
-from .path import Path, circle, straight
 from .path_follower import PurePursuit, PurePursuitParams
 from .speed import SpeedController, SpeedControllerParams, SpeedProfile
 from .timing import ControlTiming

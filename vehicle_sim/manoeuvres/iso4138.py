@@ -146,7 +146,7 @@ def circle_of(scenario: Scenario) -> Circle | None:
     if len(speeds) < 2 or speeds[-1] <= speeds[0] or np.any(np.diff(speeds) < 0.0):
         return None
     radius = float(dict(paths[0].values)['radius'])
-    return Circle(radius, (0.0, radius))  # control.path.circle: through the origin, left turn
+    return Circle(radius, (0.0, radius))  # tracks.path.circle: through the origin, left turn
 
 
 def axle_cornering_stiffness(axle: AxleParams, fz: float) -> float:

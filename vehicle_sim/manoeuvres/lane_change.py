@@ -1,7 +1,7 @@
 """ISO 3888-2 double lane change metrics from a trajectory and the cone gates as plain data.
 
 The gates come from the caller as plain data (:func:`track_gates` makes them from the standard's
-geometry for a vehicle width, :class:`~vehicle_sim.control.iso3888.Iso3888Track`; a scenario's
+geometry for a vehicle width, :class:`~vehicle_sim.tracks.iso3888.Iso3888Track`; a scenario's
 own track is :func:`scenario_track`); each is a lane section x_start..x_end [m] along odom x
 with its left and right cone lines y_left > y_right [m]. A cone is hit when the body rectangle
 (width x length about the CG, seen from above, rotated by the yaw) reaches beyond a cone line
@@ -18,11 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vehicle_sim.control.iso3888 import Iso3888Track
-from vehicle_sim.control.path import Path
 from vehicle_sim.control.spec import PathSpec
 from vehicle_sim.errors import BagError
 from vehicle_sim.scenario import Scenario
+from vehicle_sim.tracks.iso3888 import Iso3888Track
+from vehicle_sim.tracks.path import Path
 
 FloatArray = NDArray[np.float64]
 GATE_NAMES = ('entry', 'offset', 'exit')  # the gates of an ISO 3888-2 track, in order
@@ -133,7 +133,7 @@ def cones_hit(
 
 def line_distance(px: FloatArray, py: FloatArray, line: Path) -> FloatArray:
     """Distance [m] of each point (px, py) to the nearest point of the polyline ``line``, an
-    open one extended straight past its ends as :meth:`~vehicle_sim.control.path.Path.project`
+    open one extended straight past its ends as :meth:`~vehicle_sim.tracks.path.Path.project`
     extends it (all segments searched)."""
     xs, ys = np.asarray(line.xs, np.float64), np.asarray(line.ys, np.float64)
     dx, dy = np.diff(xs), np.diff(ys)

@@ -27,7 +27,7 @@ follower with a long preview cuts its corners.
 
 :meth:`Iso3888Track.optimal_line` uses the width of every lane, as a driver does: the rear
 axle's path of least curvature with the vehicle's axle rectangle a margin inside every lane
-(:mod:`vehicle_sim.control.corridor`). First the least possible peak curvature (a linear
+(:mod:`vehicle_sim.tracks.corridor`). First the least possible peak curvature (a linear
 programme: 0.025 1/m at W = 1.8 m, l = 3 m), then the least curvature energy with the peak
 allowed :data:`CURVATURE_SLACK` more (0.026 1/m): the least energy alone (0.040 1/m) bends hard
 where the body's rear leaves the entry lane. Its heading is continuous, its curvature changes by
@@ -128,7 +128,7 @@ class Iso3888Track:
     ) -> Path:
         """The rear axle's path of least curvature energy with the axles' rectangle (the
         vehicle's ``wheelbase`` [m] long, the track's width + 2 ``margin`` [m] wide) inside
-        every lane (:func:`~vehicle_sim.control.corridor.smoothest_path`): on the entry
+        every lane (:func:`~vehicle_sim.tracks.corridor.smoothest_path`): on the entry
         lane's centre with heading 0 ``lead`` [m] before section 1, heading 0 again ``lead``
         past section 5; grid ``spacing`` [m]; straight for ``run`` [m] before and after."""
         return Path(_optimal_points(self.width, self.start, wheelbase, margin, spacing, lead, run))

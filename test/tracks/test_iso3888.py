@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vehicle_sim.control.iso3888 import LINE_MARGIN_M, Iso3888Track
-from vehicle_sim.control.path import Path
 from vehicle_sim.manoeuvres.lane_change import Body, body_corners, gate_clearance, track_gates
+from vehicle_sim.tracks.iso3888 import LINE_MARGIN_M, Iso3888Track
+from vehicle_sim.tracks.path import Path
 
 
 def test_lanes_for_a_1_8_m_car() -> None:

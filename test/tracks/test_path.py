@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from vehicle_sim.control.path import Path, circle, straight
+from vehicle_sim.tracks.path import Path, circle, straight
 
 
 def test_projection_on_a_straight_line_gives_arc_length_and_left_offset() -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vehicle_sim.control.corridor import (
+from vehicle_sim.tracks.corridor import (
     CorridorGate,
     body_bounds,
     peak_curvature,
