@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.errors import BagError
-from vehicle_sim.manoeuvres.linear_fit import G, _fit
+from vehicle_sim.manoeuvres.linear_fit import G, fit_line
 from vehicle_sim.params import AxleParams, VehicleParams
 from vehicle_sim.physics.linear_bicycle import HandlingVehicle, understeer_gradient
 from vehicle_sim.physics.wheel import AxleInput
@@ -104,7 +104,7 @@ def steady_state_circular(
         if wheelbase is None:
             raise BagError('steady_state_circular: curvature needs the wheelbase')
         y = y - wheelbase * sign * np.asarray(curvature, np.float64)
-    fit = _fit(x, y, (x >= ay_min) & (x <= ay_max), 'steady_state_circular')
+    fit = fit_line(x, y, (x >= ay_min) & (x <= ay_max), 'steady_state_circular')
     return SteadyStateCircular(
         fit.slope, fit.intercept, ay_max, fit.n, limit_lateral_acceleration(t, ay)
     )

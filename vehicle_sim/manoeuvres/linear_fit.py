@@ -24,7 +24,21 @@ class LinearFit:
     n: int
 
 
-def _fit(x: FloatArray, y: FloatArray, keep: NDArray[np.bool_], what: str) -> LinearFit:
+def fit_line(x: FloatArray, y: FloatArray, keep: NDArray[np.bool_], what: str) -> LinearFit:
+    """The least-squares line y = intercept + slope x through the samples ``keep`` selects.
+
+    Args:
+        x: Abscissa samples, e.g. |ay| [m/s^2].
+        y: Ordinate samples, e.g. the steer [rad].
+        keep: Which samples the fit takes.
+        what: The caller, named in the error.
+
+    Returns:
+        The slope, intercept and number of samples fitted.
+
+    Raises:
+        BagError: Fewer than two distinct ``x`` among the kept samples.
+    """
     if np.count_nonzero(keep) < 2 or np.ptp(x[keep]) <= 0.0:
         raise BagError(f'{what}: fewer than two distinct samples in the fit range')
     slope, intercept = np.polyfit(x[keep], y[keep], 1)

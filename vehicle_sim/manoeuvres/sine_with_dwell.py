@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from scipy.signal import find_peaks
 
 from vehicle_sim.errors import BagError
-from vehicle_sim.manoeuvres.linear_fit import G, _fit
+from vehicle_sim.manoeuvres.linear_fit import G, fit_line
 
 FloatArray = NDArray[np.float64]
 # Sine with dwell: the 0.3 g steer angle is fitted between 0.1 g and 0.375 g of the slowly
@@ -45,7 +45,7 @@ def steer_at_lateral_acceleration(
             f'range {fit_range[0]:.3f}..{fit_range[1]:.3f} m/s^2: steer further'
         )
     keep = rising & (ay >= fit_range[0]) & (ay <= fit_range[1])
-    fit = _fit(ay, steer, keep, 'steer_at_lateral_acceleration')
+    fit = fit_line(ay, steer, keep, 'steer_at_lateral_acceleration')
     return fit.intercept + fit.slope * target
 
 
