@@ -67,7 +67,7 @@ def hosted(period: int) -> Form:
 
 
 def processes(period: int) -> Form:
-    return Form(f'processes, period {period}', closed(period), True)
+    return Form(f'processes, period {period}', closed(period), processes=True)
 
 
 def replay_events(data: np.ndarray, dt: float) -> list[dict[str, Any]]:

@@ -36,7 +36,7 @@ from vehicle_sim.nodes.lockstep import RawInbox, try_shutdown  # noqa: E402
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
-def echo(index: int, extra: int, clock: bool) -> None:
+def echo(index: int, extra: int, *, clock: bool) -> None:
     rclpy.init()
     node = Node(f'echo_{index}')
     pub = node.create_publisher(Float64, f'/bench/answer_{index}', GRAPH_QOS)
@@ -67,7 +67,7 @@ def echo(index: int, extra: int, clock: bool) -> None:
 
 
 def step_times(
-    echoes: int, steps: int, extra_hub: int, extra_echo: int, clock: bool
+    echoes: int, steps: int, extra_hub: int, extra_echo: int, *, clock: bool
 ) -> list[float]:
     """Wall seconds of each of ``steps`` lockstep steps (after 200 warm-up steps)."""
     # Loopback and a private domain of the hub's own; the echo processes inherit both.
@@ -137,9 +137,9 @@ def main() -> None:
     parser.add_argument('--echo', type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.echo is not None:
-        echo(args.echo, args.extra_echo, args.clock)
+        echo(args.echo, args.extra_echo, clock=args.clock)
         return
-    t = step_times(args.echoes, args.steps, args.extra_hub, args.extra_echo, args.clock)
+    t = step_times(args.echoes, args.steps, args.extra_hub, args.extra_echo, clock=args.clock)
     extras = f', +{args.extra_hub} hub / +{args.extra_echo} echo messages' + (
         ', +clock' if args.clock else ''
     )

@@ -91,6 +91,7 @@ class Fields:
         default: float | None = None,
         low: float = -math.inf,
         high: float = math.inf,
+        *,
         low_open: bool = False,
     ) -> float:
         """The number at ``key`` (``default`` if absent and given) within the range."""

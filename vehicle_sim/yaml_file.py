@@ -19,7 +19,8 @@ from .errors import VehicleSimError
 class _UniqueKeyLoader(yaml.SafeLoader):
     """SafeLoader that refuses a key appearing twice in one mapping."""
 
-    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:
+    # PyYAML calls it with deep positional: the override keeps its signature.
+    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:  # noqa: FBT001, FBT002
         first_line: dict[Any, int] = {}
         for key_node, _ in node.value:
             if key_node.tag == 'tag:yaml.org,2002:merge':

@@ -11,7 +11,9 @@ from vehicle_sim.bag.damage import Damage
     ('damage', 'text'),
     [
         (
-            Damage(4952, 'CRC mismatch', True, 80_000_000, 110_000_000, 18),
+            Damage(
+                4952, 'CRC mismatch', start_ns=80_000_000, end_ns=110_000_000, message_count=18
+            ),
             'corrupted chunk at offset 4952 (CRC mismatch): log time 0.08 .. 0.11 s, '
             '18 messages lost',
         ),

@@ -27,7 +27,7 @@ def follower(
     path: Path, preview: float = 0.0, lookahead: float = 5.0, prediction: float = 0.0
 ) -> PurePursuit:
     params = PurePursuitParams(preview, lookahead, prediction)
-    return PurePursuit(path, params, WHEELBASE, REAR, 0.6)
+    return PurePursuit(path, params, wheelbase=WHEELBASE, rear=REAR, max_steering_angle=0.6)
 
 
 @pytest.mark.parametrize('lookahead', [4.0, 8.0, 12.0])

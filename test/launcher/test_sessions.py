@@ -16,7 +16,14 @@ from vehicle_sim.launcher.run import GraphRun
 
 
 def test_recording_parameters(tmp_path: Path) -> None:
-    rec = sessions.Recording(True, 'lz4', 'odom', 'cmd', 2**20, 1.5)
+    rec = sessions.Recording(
+        overwrite=True,
+        compression='lz4',
+        topic_regex='odom',
+        exclude_regex='cmd',
+        max_bag_size=2**20,
+        max_bag_duration=1.5,
+    )
     assert rec.parameters(tmp_path / 'b') == {
         'output': str((tmp_path / 'b').resolve()), 'overwrite': True, 'compression': 'lz4',
         'topic_regex': 'odom', 'exclude_regex': 'cmd', 'max_bag_size': 2**20,
@@ -42,14 +49,14 @@ def test_run_records_into_bags_by_default(graph_calls: list[dict[str, Any]]) -> 
     assert done.name == 'ex4_braking'
     assert done.bag is not None and done.bag.parent == Path('bags')
     assert done.bag.name.startswith('ex4_braking-')
-    assert graph_calls[0]['args'][3] == done.bag
+    assert graph_calls[0]['bag'] == done.bag
     assert graph_calls[0]['recording']['output'] == str(done.bag.resolve())
 
 
 def test_run_without_recording(graph_calls: list[dict[str, Any]], tmp_path: Path) -> None:
     done = sessions.run_scenario('ex4_braking', bag=tmp_path / 'b', record=False)
     assert done.bag is None
-    assert graph_calls[0]['args'][3] is None and graph_calls[0]['recording'] is None
+    assert graph_calls[0]['bag'] is None and graph_calls[0]['recording'] is None
 
 
 def test_an_interrupted_run_names_scenario_and_bag(

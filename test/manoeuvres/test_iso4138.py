@@ -132,7 +132,7 @@ def test_linear_tyre_run_gives_the_analytic_k(
     ts = TimeSeries({c: result.column(c) for c in COLUMNS}, name)
     circle = iso4138.circle_of(result.scenario)
     assert circle == CIRCLE
-    res = iso4138.constant_radius(ts, circle, vehicle.wheelbase, result.vehicle)
+    res = iso4138.constant_radius(ts, circle, vehicle.wheelbase, vehicle=result.vehicle)
     k = linear_bicycle.understeer_gradient(vehicle)
     assert res.k_analytic == pytest.approx(k, rel=1e-9)
     assert res.fit.understeer_gradient == pytest.approx(k, rel=5e-3)
@@ -146,7 +146,7 @@ def test_limit_of_the_magic_formula_car_is_below_mu_g() -> None:
     ts = TimeSeries({c: result.column(c) for c in COLUMNS}, result.scenario.name)
     mu = friction(result.vehicle)
     assert mu == 1.0
-    res = iso4138.constant_radius(ts, CIRCLE, 3.2, result.vehicle, mu)
+    res = iso4138.constant_radius(ts, CIRCLE, 3.2, vehicle=result.vehicle, mu=mu)
     # Each axle's force is at most mu Fz, so m ay <= mu m g; the rear tyre also carries the
     # drive force (combined slip), so the car leaves the circle (spins) below it.
     assert res.limit_reached and res.friction_bound == pytest.approx(mu * G)

@@ -71,11 +71,9 @@ def test_yawed_body_reaches_wider_than_its_width() -> None:
     low, high = lateral_extent(corners, -10.0, 10.0)
     assert high[0] == pytest.approx(3.5 * np.sin(0.1) + 0.9 * np.cos(0.1))
     assert low[0] == pytest.approx(-1.0 * np.sin(0.1) - 0.9 * np.cos(0.1))
-    t = np.zeros(1)
-    assert cones_hit(t, x, np.zeros(1), np.array([0.1]), BODY, [Gate(-1, 5, 1.3, -1.3)]) == []
-    assert cones_hit(t, x, np.zeros(1), np.array([0.1]), BODY, [Gate(-1, 5, 1.2, -1.3)]) == [
-        (0, 0.0)
-    ]
+    t, y, yaw = np.zeros(1), np.zeros(1), np.array([0.1])
+    assert cones_hit(t, x, y, yaw, body=BODY, gates=[Gate(-1, 5, 1.3, -1.3)]) == []
+    assert cones_hit(t, x, y, yaw, body=BODY, gates=[Gate(-1, 5, 1.2, -1.3)]) == [(0, 0.0)]
 
 
 def test_only_the_part_of_the_body_inside_a_section_counts() -> None:

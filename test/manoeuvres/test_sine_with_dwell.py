@@ -69,7 +69,7 @@ def test_lateral_displacement_across_the_initial_heading() -> None:
     left = np.clip(t - 1.0, 0.0, None) * 2.0 / 1.07
     x = along * np.cos(heading) - left * np.sin(heading)
     y = along * np.sin(heading) + left * np.cos(heading)
-    result = sine_with_dwell.sine_dwell(t, steer, r, x, y, np.full_like(t, heading))
+    result = sine_with_dwell.sine_dwell(t, steer, r, x=x, y=y, yaw=np.full_like(t, heading))
     assert result.lateral_displacement == pytest.approx(2.0, abs=0.02)
 
 

@@ -26,7 +26,7 @@ def test_sine_with_dwell_rows_are_the_library_s() -> None:
     ts, run = recorded('sine_with_dwell_v1')
     rows = dict((n, v) for n, v, _ in summary.rows(ts, run, 3.2))
     direct = sine_with_dwell.sine_dwell(
-        ts.t, ts['steering_angle'], ts['r'], ts['x'], ts['y'], ts['yaw']
+        ts.t, ts['steering_angle'], ts['r'], x=ts['x'], y=ts['y'], yaw=ts['yaw']
     )
     assert rows['sine_dwell_ratio_1_0s'] == pytest.approx(100.0 * direct.ratio_1_0, rel=1e-12)
     assert rows['sine_dwell_pass'] is direct.passed
@@ -113,7 +113,7 @@ def test_constant_radius_rows_are_the_library_s(
     ts, run = recorded('iso4138_v1_linear')
     circle = iso4138.circle_of(load_scenario('iso4138_v1_linear'))
     assert circle is not None
-    expected = iso4138.constant_radius(ts, circle, 3.2, run.params()).table()
+    expected = iso4138.constant_radius(ts, circle, 3.2, vehicle=run.params()).table()
     assert summary.rows(ts, run, 3.2) == expected
     table = dict((n, v) for n, v, _ in expected)
     k = table['understeer_gradient']

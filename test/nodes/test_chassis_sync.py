@@ -287,7 +287,7 @@ class FakeInputs:
         self.node = self
 
     def subscribe(
-        self, msg_type: type, topic: str, qos: object, handler: Any, wakes: bool = True
+        self, msg_type: type, topic: str, qos: object, handler: Any, *, wakes: bool = True
     ) -> FakeInputs:
         assert (msg_type, topic) == (Vector3Stamped, topics.CMD_SYNC)
         self.handler, self.wakes = handler, wakes
@@ -306,6 +306,7 @@ class FakeInputs:
         what: str,
         topic: str,
         node: str,
+        *,
         first: bool,
         quiet: bool = False,
     ) -> None:

@@ -79,7 +79,7 @@ def test_run_node_reraises_rcl_error_while_context_is_ok() -> None:
 class _RacedContext:
     """A context whose shutdown call loses the race with rclpy's signal handler thread."""
 
-    def __init__(self, ok_after: bool) -> None:
+    def __init__(self, *, ok_after: bool) -> None:
         self.ok_after = ok_after
         self.calls = 0
 

@@ -53,12 +53,12 @@ def test_dlc_scenario_keeps_the_base_line_and_margin(dlc_base: Scenario) -> None
 
 
 def test_highest_passing_speed_is_the_fastest_pass() -> None:
-    def point(vehicle: str, kmh: float, passed: bool) -> dlc_sweep.DlcPoint:
+    def point(vehicle: str, kmh: float, *, passed: bool) -> dlc_sweep.DlcPoint:
         metrics = LaneChange(passed, () if passed else (1,), None, 0.0, 0.0, 0.0, None, 0.0)
         return dlc_sweep.DlcPoint(vehicle, kmh, 1.8, metrics)
 
-    points = [point('a', 60.0, True), point('a', 65.0, False), point('a', 70.0, True)]
-    points += [point('b', 60.0, False)]
+    points = [point('a', 60.0, passed=True), point('a', 65.0, passed=False)]
+    points += [point('a', 70.0, passed=True), point('b', 60.0, passed=False)]
     assert dlc_sweep.highest_passing_speed(points, 'a') == 70.0
     assert dlc_sweep.highest_passing_speed(points, 'b') is None
 

@@ -94,7 +94,7 @@ def differences(a: TimeSeries, b: TimeSeries) -> list[Difference]:
 
 
 def yaw_as_recorded(
-    a: TimeSeries, b: TimeSeries, csv_a: bool, csv_b: bool
+    a: TimeSeries, b: TimeSeries, *, csv_a: bool, csv_b: bool
 ) -> tuple[TimeSeries, TimeSeries, list[str]]:
     """A CSV's yaw put through the odometry quaternion when the other run is a bag, so the
     same run compares to 0: the quaternion does not give back the float yaw exactly."""
@@ -177,7 +177,7 @@ def compare_runs(
     """Compare the runs (bags or runner CSVs) at ``path_a`` and ``path_b``; figures in ``out``
     (default: :func:`default_out_dir`), labelled by the runs' names (A and B if those agree)."""
     run_a, run_b, notes = yaw_as_recorded(
-        load_run(path_a, warn), load_run(path_b, warn), is_csv(path_a), is_csv(path_b)
+        load_run(path_a, warn), load_run(path_b, warn), csv_a=is_csv(path_a), csv_b=is_csv(path_b)
     )
     a, b = common_base(run_a, run_b)
     infos = run_info.of_run(path_a), run_info.of_run(path_b)

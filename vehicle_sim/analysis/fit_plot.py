@@ -34,7 +34,7 @@ def fit_figure(data: SlipData, fit: FitResult) -> Figure:
     )
     ax.set_xlabel('longitudinal slip s [-]')
     ax.set_ylabel('Fx/Fz [-]')
-    ax.grid(True)
+    ax.grid(visible=True)
     ax.legend()
     fig.tight_layout()
     return fig

@@ -104,7 +104,7 @@ _UNITS = {
 }  # fmt: skip
 
 
-def format_value(value: float | str | bool | None) -> str:
+def format_value(value: float | str | bool | None) -> str:  # noqa: FBT001 (a value, no flag)
     """A metric as text: '-' for None, true/false, strings as they are, numbers to 6 digits."""
     if value is None:
         return '-'
@@ -259,6 +259,7 @@ def saturation_time(ts: TimeSeries, wheel: str, mu: float | None = None) -> floa
 
 def compute(
     ts: TimeSeries,
+    *,
     wheelbase: float = 3.0,
     mu: float | None = None,
     window: float = STEADY_WINDOW_S,

@@ -125,7 +125,7 @@ def _time_figures(runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec, out_
                 name = label if not run_label else f'{label} ({run_label})'
                 ax.plot(x, y, styles[k % len(styles)], color=f'C{j}', lw=1.2, label=name)
         ax.set_ylabel(panel.ylabel)
-        ax.grid(True, alpha=0.3)
+        ax.grid(visible=True, alpha=0.3)
         if len(panel.lines) > 1 or len(runs) > 1:
             ax.legend(loc='best', fontsize='small')
     axes[-1].set_xlabel('t [s]')
@@ -140,7 +140,7 @@ def _side_slip_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> 
         ax.plot(x, y, ('-', '--')[k % 2], lw=1.2, label=run_label or 'beta')
     ax.set_xlabel('t [s]')
     ax.set_ylabel('beta [rad]')
-    ax.grid(True, alpha=0.3)
+    ax.grid(visible=True, alpha=0.3)
     if len(runs) > 1:
         ax.legend(loc='best', fontsize='small')
     return save(fig, out_dir / f'{SIDE_SLIP_FIGURE}.png')
@@ -158,7 +158,7 @@ def _path_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')
     ax.set_aspect('equal', adjustable='datalim')
-    ax.grid(True, alpha=0.3)
+    ax.grid(visible=True, alpha=0.3)
     if len(runs) > 1:
         ax.legend(loc='best', fontsize='small')
     return save(fig, out_dir / f'{PATH_FIGURE}.png')
@@ -194,7 +194,7 @@ def plot_compare(
 
 def overlay_figure(
     runs: Sequence[tuple[TimeSeries, str]], columns: Sequence[tuple[str, str]], title: str,
-    path: Path, x: str = 't', xlabel: str = 't [s]',
+    path: Path, *, x: str = 't', xlabel: str = 't [s]',
     ylims: dict[str, tuple[float, float]] | None = None,
 ) -> Path:  # fmt: skip
     """One panel per (column, ylabel), every run overlaid, against ``x``; ``ylims`` fixes the
@@ -208,7 +208,7 @@ def overlay_figure(
         ax.set_ylabel(ylabel)
         if ylims and column in ylims:
             ax.set_ylim(*ylims[column])
-        ax.grid(True, alpha=0.3)
+        ax.grid(visible=True, alpha=0.3)
         ax.legend(loc='best', fontsize='small')
     axes[-1].set_xlabel(xlabel)
     return save(fig, path)
@@ -244,7 +244,7 @@ def yaw_rate_figure(curves: Sequence[YawCurve], path: Path) -> Path:
                        label=f'vehicle {c.label} u_char = {c.u_char:.1f} m/s')  # fmt: skip
     ax.set_xlabel('u [m/s]')
     ax.set_ylabel('steady yaw rate r [rad/s]')
-    ax.grid(True, alpha=0.3)
+    ax.grid(visible=True, alpha=0.3)
     ax.legend(loc='best', fontsize='small')
     return save(fig, path)
 
@@ -285,7 +285,7 @@ def bode_figure(rows: Sequence[BodeRow], title: str, path: Path, ref_label: str)
     axes[-1].legend(loc='best', fontsize='small')
     for ax in axes:
         ax.set_xscale('log')
-        ax.grid(True, which='both', alpha=0.3)
+        ax.grid(visible=True, which='both', alpha=0.3)
     axes[-1].set_xlabel('f [Hz]')
     return save(fig, path)
 
@@ -320,6 +320,6 @@ def steer_figure(curve: SteerCurve, title: str, path: Path) -> Path:
         ax.axvline(curve.limit, color='C3', ls='-.', lw=1.0, label='limit')
     ax.set_xlabel('ay [m/s^2]')
     ax.set_ylabel('steer at the nominal radius [rad]')
-    ax.grid(True, alpha=0.3)
+    ax.grid(visible=True, alpha=0.3)
     ax.legend(loc='best', fontsize='small')
     return save(fig, path)

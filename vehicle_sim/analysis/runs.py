@@ -63,6 +63,7 @@ class Analysis:
 
 def analyse(
     path: Path,
+    *,
     out: Path | None = None,
     csv: Path | None = None,
     wheelbase: float | None = None,

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import struct
 import zlib
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, dataclass
 from io import BytesIO
 from typing import BinaryIO
 
@@ -32,6 +32,7 @@ class Damage:
 
     offset: int
     why: str
+    _: KW_ONLY
     chunk: bool = True
     start_ns: int | None = None
     end_ns: int | None = None
@@ -68,7 +69,10 @@ def count_index(body: bytes, lost: Damage) -> None:
 def indexed_loss(stream: BinaryIO, entry: ChunkIndex, why: str, size: int) -> Damage:
     """A lost chunk as the chunk index lists it, counted from its message index records."""
     lost = Damage(
-        entry.chunk_start_offset, why, True, entry.message_start_time, entry.message_end_time
+        entry.chunk_start_offset,
+        why,
+        start_ns=entry.message_start_time,
+        end_ns=entry.message_end_time,
     )
     here = stream.tell()
     for offset in entry.message_index_offsets.values():
@@ -131,6 +135,7 @@ def read_summary(stream: BinaryIO, size: int) -> tuple[Summary | None, Damage | 
         stream.seek(0)
         return SeekingReader(stream, record_size_limit=size).get_summary(), None
     except Exception as err:  # any failure: the summary is unusable
-        return None, Damage(footer, f'summary unreadable ({type(err).__name__}: {err})', False)
+        why = f'summary unreadable ({type(err).__name__}: {err})'
+        return None, Damage(footer, why, chunk=False)
     finally:
         stream.seek(here)

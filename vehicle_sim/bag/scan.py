@@ -234,9 +234,13 @@ class McapScan:
         except Exception as err:
             name = type(err).__name__
             self.damage.append(
-                Damage(offset, f'{name}: {err}', True, record.message_start_time,
-                       record.message_end_time)
-            )  # fmt: skip
+                Damage(
+                    offset,
+                    f'{name}: {err}',
+                    start_ns=record.message_start_time,
+                    end_ns=record.message_end_time,
+                )
+            )
             self._counting = self.damage[-1]
             return _NEXT
         self._chunks_read.add(offset)
@@ -286,7 +290,7 @@ class McapScan:
         """Note the damaged record at ``offset``, with its span if the chunk index lists it."""
         entry = self._chunk_at(stream).get(offset)
         if entry is None:
-            lost = Damage(offset, f'opcode 0x{opcode:02x}, {why}', opcode == Opcode.CHUNK)
+            lost = Damage(offset, f'opcode 0x{opcode:02x}, {why}', chunk=opcode == Opcode.CHUNK)
         else:
             lost = indexed_loss(stream, entry, why, self._size)
         self.damage.append(lost)
@@ -324,7 +328,7 @@ class McapScan:
             self._chunks_read.add(offset)
             if why:
                 self.damage.append(
-                    Damage(offset, f'{why}; read by the chunk index, CRC holds', False)
+                    Damage(offset, f'{why}; read by the chunk index, CRC holds', chunk=False)
                 )
             yield from self._emit(inner, stream)
         self.damage.sort(key=lambda d: d.offset)

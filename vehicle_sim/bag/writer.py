@@ -47,7 +47,7 @@ class _Topic:
     channel_id: int = 0
 
 
-def _prepare_directory(path: Path, overwrite: bool) -> None:
+def _prepare_directory(path: Path, *, overwrite: bool) -> None:
     """Create the bag directory; an existing non-empty one is emptied with ``overwrite``."""
     if path.exists():
         if not path.is_dir():
@@ -116,7 +116,7 @@ class BagWriter(Closing):
                 f'chunk_size={chunk_size}, flush_interval_s={flush_interval_s}: must be > 0'
             )
         self.path = Path(path)
-        _prepare_directory(self.path, overwrite)
+        _prepare_directory(self.path, overwrite=overwrite)
         self.name = name or self.path.resolve().name
         self._compression = COMPRESSIONS[compression]
         self._max_size = max_bag_size

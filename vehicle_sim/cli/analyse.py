@@ -41,7 +41,9 @@ def main(args: argparse.Namespace) -> int:
     """Analyse one run and print its metrics table; 0 on success."""
     positive(args.wheelbase, '--wheelbase', ' m')
     positive(args.mu, '--mu')
-    result = runs.analyse(args.bag, args.out, args.csv, args.wheelbase, args.mu)
+    result = runs.analyse(
+        args.bag, out=args.out, csv=args.csv, wheelbase=args.wheelbase, mu=args.mu
+    )
     ts = result.series
     print(f'{args.bag}: {ts.n_samples} samples, t = {ts.t[0]:g} .. {ts.t[-1]:g} s')
     if result.reference.note:

@@ -78,7 +78,7 @@ def main(args: argparse.Namespace) -> int:
     return 0
 
 
-def _text(value: str | float | bool, column: str) -> str:
+def _text(value: str | float | bool, column: str) -> str:  # noqa: FBT001 (a value, no flag)
     if isinstance(value, bool):
         return 'pass' if value else 'FAIL'
     if isinstance(value, float):

@@ -59,9 +59,14 @@ def main(args: argparse.Namespace) -> int:
         )
 
     done = run_live(
-        args.vehicle, args.speed, args.duration, Path(args.bag) if args.bag else None,
-        graph_options(args), recording(args), on_start=started,
-    )  # fmt: skip
+        vehicle_ref=args.vehicle,
+        speed=args.speed,
+        duration=args.duration,
+        bag=Path(args.bag) if args.bag else None,
+        graph=graph_options(args),
+        recording=recording(args),
+        on_start=started,
+    )
     where = f', bag {done.bag}' if done.bag is not None else f', logs {done.log_dir}'
     with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone
         print(f'live: stopped after {done.wall_s:.1f} s wall{where}', flush=True)

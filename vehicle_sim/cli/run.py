@@ -121,9 +121,13 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
 def recording(args: argparse.Namespace) -> Recording:
     """The recorder options of ``args`` (of :func:`add_recording_arguments`)."""
     return Recording(
-        args.overwrite, args.compression, args.topic_regex, args.exclude_regex,
-        int(args.max_bag_size), float(args.max_bag_duration),
-    )  # fmt: skip
+        overwrite=args.overwrite,
+        compression=args.compression,
+        topic_regex=args.topic_regex,
+        exclude_regex=args.exclude_regex,
+        max_bag_size=int(args.max_bag_size),
+        max_bag_duration=float(args.max_bag_duration),
+    )
 
 
 def graph_options(args: argparse.Namespace) -> GraphOptions:
@@ -134,15 +138,26 @@ def graph_options(args: argparse.Namespace) -> GraphOptions:
         getattr(args, 'control_delay', None),
     )
     processes = bool(getattr(args, 'controller_processes', False))
-    return GraphOptions(float(args.rate), float(args.timeout), bool(args.network), sync, processes)
+    return GraphOptions(
+        rate=float(args.rate),
+        timeout=float(args.timeout),
+        network=bool(args.network),
+        sync=sync,
+        controller_processes=processes,
+    )
 
 
 def main(args: argparse.Namespace) -> int:
     """Run the scenario and print its timing (warnings on stderr for a troubled teardown)."""
     done = run_scenario(
-        args.scenario, args.vehicle, Path(args.bag) if args.bag else None, not args.no_bag,
-        graph_options(args), recording(args), progress=not args.quiet,
-    )  # fmt: skip
+        args.scenario,
+        vehicle_ref=args.vehicle,
+        bag=Path(args.bag) if args.bag else None,
+        record=not args.no_bag,
+        graph=graph_options(args),
+        recording=recording(args),
+        progress=not args.quiet,
+    )
     res = done.result
     for warning in res.teardown:
         print(f'warning: {warning}', file=sys.stderr)

@@ -72,6 +72,7 @@ class PurePursuit:
         self,
         path: Path,
         params: PurePursuitParams,
+        *,
         wheelbase: float,
         rear: float,
         max_steering_angle: float,

@@ -87,16 +87,16 @@ class ControllerSpec:
             return PurePursuit(
                 self.path.build(chassis.a + chassis.b),
                 self.params,
-                chassis.a + chassis.b,
-                chassis.b,
-                chassis.max_steering_angle,
-                self.name,
+                wheelbase=chassis.a + chassis.b,
+                rear=chassis.b,
+                max_steering_angle=chassis.max_steering_angle,
+                name=self.name,
             )
         assert self.profile is not None
         return SpeedController(self.profile, self.params, sample_time, self.name)
 
 
-def _points(raw: Any, where: str, closed: bool) -> tuple[tuple[float, float], ...]:
+def _points(raw: Any, where: str, *, closed: bool) -> tuple[tuple[float, float], ...]:
     ok = isinstance(raw, list) and len(raw) >= 2
     pts = []
     for p in raw if ok else ():
@@ -109,7 +109,7 @@ def _points(raw: Any, where: str, closed: bool) -> tuple[tuple[float, float], ..
             pts.append((float(p[0]), float(p[1])))
     if ok:
         try:
-            Path(pts, closed)
+            Path(pts, closed=closed)
         except ValueError as err:
             raise ScenarioError(f'{where} = {raw!r}: {err}') from err
         return tuple(pts)
@@ -147,7 +147,7 @@ def _path(raw: Any, where: str) -> PathSpec:
         if not isinstance(closed, bool):
             raise ScenarioError(f'{where}.closed = {closed!r}: must be true or false')
         values = {
-            'points': _points(raw.get('points'), f'{where}.points', closed),
+            'points': _points(raw.get('points'), f'{where}.points', closed=closed),
             'closed': closed,
         }
     return PathSpec(kind, tuple(values.items()))
@@ -160,7 +160,7 @@ def _profile(f: Fields) -> SpeedProfile:
     if 'target_speed' in f.data:
         return SpeedProfile.constant(f.number('target_speed', None, 0.0, 150.0))
     raw = f.data['profile']
-    pts = _points(raw, f'{where}.profile', False) if isinstance(raw, list) and raw else None
+    pts = _points(raw, f'{where}.profile', closed=False) if isinstance(raw, list) and raw else None
     if not pts or any(b[0] <= a[0] for a, b in zip(pts, pts[1:], strict=False)) or pts[0][0] < 0.0:
         raise ScenarioError(
             f'{where}.profile = {raw!r}: must be [t, u] points, t >= 0 increasing [s]'

@@ -13,7 +13,7 @@ from .processes import LaunchError
 
 
 def ros_environment(
-    network: bool = False, base: Mapping[str, str] | None = None
+    *, network: bool = False, base: Mapping[str, str] | None = None
 ) -> dict[str, str]:
     """Environment for the children: loopback discovery, a private domain and the graph's Fast
     DDS profile (vehicle_sim.graph.dds), each unless set."""

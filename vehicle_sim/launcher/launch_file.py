@@ -37,7 +37,15 @@ def launch_graph(
     log_dir = log_dir_for(loaded.name if loaded else 'live', into)
     options = GraphOptions(rate=rate)
     if loaded is None:
-        nodes = live_nodes(params, log_dir, initial_u, 0.0, into, options, Recording())
+        nodes = live_nodes(
+            params,
+            log_dir,
+            speed=initial_u,
+            duration=0.0,
+            bag=into,
+            graph=options,
+            recording=Recording(),
+        )
     else:
         nodes = scenario_nodes(
             loaded, params, log_dir, rate=rate, timeout=options.timeout, bag=into,

@@ -52,6 +52,7 @@ def graph_nodes(
     vehicle_file: Path,
     chassis: Mapping[str, Any],
     scenario: str | None,
+    *,
     tyre_models: Mapping[str, str] | None = None,
     recorder: Mapping[str, Any] | None = None,
     run_id: str | None = None,

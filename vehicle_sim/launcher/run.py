@@ -30,7 +30,7 @@ class Progress:
     On a terminal it redraws one bar; otherwise it prints a line every 10 % of the run.
     """
 
-    def __init__(self, total_s: float, enabled: bool) -> None:
+    def __init__(self, total_s: float, *, enabled: bool) -> None:
         self.total_s, self.enabled = total_s, enabled
         self.tty = sys.stderr.isatty()
         self.start = time.monotonic()
@@ -150,6 +150,7 @@ def loop_summary(log: Path) -> tuple[int, float]:
 
 def run_graph(
     scenario_ref: str,
+    *,
     vehicle_ref: str | None = None,
     rate: float = 0.0,
     bag: Path | None = None,
@@ -169,7 +170,7 @@ def run_graph(
     SIGINT, SIGTERM and SIGHUP stop the graph cleanly (the recorder finalizes the bag), then
     raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
     """
-    scenario = _graph_scenario(scenario_ref, bag, overwrite)
+    scenario = _graph_scenario(scenario_ref, bag, overwrite=overwrite)
     vehicle = scenario.load_vehicle(vehicle_ref)
     external = sync.names
     sync = sync.with_scenario(scenario)
@@ -181,9 +182,9 @@ def run_graph(
         rate=rate, timeout=timeout, bag=bag, overwrite=overwrite, recording=recording,
         sync=sync, controller_processes=controller_processes,
     )  # fmt: skip
-    env = ros_environment(network)
+    env = ros_environment(network=network)
     _announce(external, env)
-    bar = Progress(scenario.duration, progress)
+    bar = Progress(scenario.duration, enabled=progress)
     start = time.monotonic()
     with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
         graph.start()
@@ -218,7 +219,7 @@ def _announce(external: tuple[str, ...], env: Mapping[str, str]) -> None:
         )
 
 
-def _graph_scenario(scenario_ref: str, bag: Path | None, overwrite: bool) -> Scenario:
+def _graph_scenario(scenario_ref: str, bag: Path | None, *, overwrite: bool) -> Scenario:
     """The scenario, if the graph can run it into ``bag`` (ScenarioError if not)."""
     scenario = load_scenario(scenario_ref)
     if bag is not None and bag.exists() and not overwrite:
@@ -266,7 +267,7 @@ def scenario_nodes(
 
 
 def teardown_problems(
-    graph: Graph, codes: Mapping[str, int | None], raise_recorder: bool = True
+    graph: Graph, codes: Mapping[str, int | None], *, raise_recorder: bool = True
 ) -> tuple[str, ...]:
     """What went wrong stopping the nodes after the chassis finished a run.
 

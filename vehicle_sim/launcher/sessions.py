@@ -23,7 +23,7 @@ from .signals import Interrupted, StopSignals
 LIVE_VEHICLE = 'ex4_car'  # the live graph's vehicle unless told
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Recording:
     """Recorder options: MCAP compression, topic filters (regular expressions, '' for none) and
     split limits (bytes, sim seconds; 0: never); ``overwrite`` replaces an existing bag."""
@@ -45,7 +45,7 @@ class Recording:
         }  # fmt: skip
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class GraphOptions:
     """Pacing ``rate`` (0: as fast as possible, 1: real time), the seconds a node may take to
     answer one step, whether DDS discovery may leave this machine, the external
@@ -87,6 +87,7 @@ class ScenarioRun:
 
 def run_scenario(
     scenario_ref: str,
+    *,
     vehicle_ref: str | None = None,
     bag: Path | None = None,
     record: bool = True,
@@ -103,11 +104,18 @@ def run_scenario(
         bag = None
     try:
         result = run_graph(
-            scenario_ref, vehicle_ref, graph.rate, bag, recording.overwrite, graph.timeout,
-            graph.network, progress=progress,
-            recording=recording.parameters(bag) if bag is not None else None, sync=graph.sync,
+            scenario_ref,
+            vehicle_ref=vehicle_ref,
+            rate=graph.rate,
+            bag=bag,
+            overwrite=recording.overwrite,
+            timeout=graph.timeout,
+            network=graph.network,
+            progress=progress,
+            recording=recording.parameters(bag) if bag is not None else None,
+            sync=graph.sync,
             controller_processes=graph.controller_processes,
-        )  # fmt: skip
+        )
     except Interrupted as stop:
         kept = f'bag {bag}' if bag is not None else f'logs {stop.log_dir}'
         raise RunInterrupted(stop.signum, stop.log_dir, f'{name}: {stop}; {kept} kept') from stop
@@ -124,6 +132,7 @@ class LiveRun:
 
 
 def run_live(
+    *,
     vehicle_ref: str = LIVE_VEHICLE,
     speed: float = 20.0,
     duration: float = 0.0,
@@ -138,11 +147,13 @@ def run_live(
     vehicle = load_vehicle(vehicle_ref)
     if bag is not None and not recording.overwrite:
         refuse_existing_bag(bag, 'choose another --bag or --overwrite')
-    env = ros_environment(graph.network)
+    env = ros_environment(network=graph.network)
     if bag is not None:
         prepare_bag_parent(bag)
     log_dir = log_dir_for('live', bag)
-    nodes = live_nodes(vehicle, log_dir, speed, duration, bag, graph, recording)
+    nodes = live_nodes(
+        vehicle, log_dir, speed=speed, duration=duration, bag=bag, graph=graph, recording=recording
+    )
     if on_start is not None:
         on_start(env)
     start = time.monotonic()
@@ -160,6 +171,7 @@ def run_live(
 def live_nodes(
     vehicle: VehicleParams,
     log_dir: Path,
+    *,
     speed: float,
     duration: float,
     bag: Path | None,

@@ -82,7 +82,7 @@ class SteadyStateCircular:
 
 
 def steady_state_circular(
-    t: FloatArray, steer: FloatArray, ay: FloatArray, curvature: FloatArray | None = None,
+    t: FloatArray, steer: FloatArray, ay: FloatArray, *, curvature: FloatArray | None = None,
     wheelbase: float | None = None, ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
 ) -> SteadyStateCircular:  # fmt: skip
     """Steering angle against lateral acceleration of a quasi-steady run.
@@ -286,7 +286,7 @@ def deg_per_g(k: float) -> float:
 
 
 def constant_radius(
-    ts: TimeSeries, circle: Circle, wheelbase: float, vehicle: VehicleParams | None = None,
+    ts: TimeSeries, circle: Circle, wheelbase: float, *, vehicle: VehicleParams | None = None,
     mu: float | None = None,
     ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
 ) -> ConstantRadius:  # fmt: skip

@@ -118,7 +118,7 @@ def gate_clearance(corners: FloatArray, gate: Gate) -> FloatArray:
 
 
 def cones_hit(
-    t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, body: Body,
+    t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, *, body: Body,
     gates: Sequence[Gate],
 ) -> list[tuple[int, float]]:  # fmt: skip
     """(gate index, first time [s]) of every gate whose cone lines the body crosses."""
@@ -166,7 +166,7 @@ def path_deviation(
 
 
 def lane_change(
-    t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, u: FloatArray,
+    *, t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, u: FloatArray,
     v: FloatArray, r: FloatArray, ay: FloatArray, body: Body, gates: Sequence[Gate],
     reference: tuple[Path, float] | None = None,
 ) -> LaneChange:  # fmt: skip
@@ -175,7 +175,7 @@ def lane_change(
     path follower follows, the distance [m] from the CG back to its rear axle)."""
     arrays = [np.asarray(a, np.float64) for a in (t, x, y, yaw, u, v, r, ay)]
     t, x, y, yaw, u, v, r, ay = arrays
-    hits = cones_hit(t, x, y, yaw, body, gates)
+    hits = cones_hit(t, x, y, yaw, body=body, gates=gates)
     corners = body_corners(x, y, yaw, body)
     clearance = min(float(np.min(gate_clearance(corners, g))) for g in gates)
     return LaneChange(
@@ -227,7 +227,7 @@ def track_lane_change(
     track = track_of_path(path)
     c = columns
     return lane_change(
-        c['t'], c['x'], c['y'], c['yaw'], c['u'], c['v'], c['r'], c['ay'],
+        t=c['t'], x=c['x'], y=c['y'], yaw=c['yaw'], u=c['u'], v=c['v'], r=c['r'], ay=c['ay'],
         body=Body(track.width, front + rear, front),
         gates=track_gates(track),
         reference=(path.build(front + rear), rear),

@@ -88,7 +88,7 @@ def _yaw_peak(r: FloatArray, steer: FloatArray, begin: int, end: int) -> float:
 
 
 def sine_dwell(
-    t: FloatArray, steer: FloatArray, r: FloatArray, x: FloatArray | None = None,
+    t: FloatArray, steer: FloatArray, r: FloatArray, *, x: FloatArray | None = None,
     y: FloatArray | None = None, yaw: FloatArray | None = None,
 ) -> SineDwell:  # fmt: skip
     """Yaw-rate ratios of a sine with dwell run (t [s], steer [rad], r [rad/s]); with the pose

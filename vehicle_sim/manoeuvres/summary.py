@@ -39,7 +39,7 @@ def _chirp_rows(ts: TimeSeries, sweep: frequency.Sweep) -> list[Row]:
 
 def _sine_dwell_rows(ts: TimeSeries) -> list[Row]:
     result = sine_with_dwell.sine_dwell(
-        ts.t, ts['steering_angle'], ts['r'], ts['x'], ts['y'], ts['yaw']
+        ts.t, ts['steering_angle'], ts['r'], x=ts['x'], y=ts['y'], yaw=ts['yaw']
     )
     pct = [None if q is None else 100.0 * q for q in (result.ratio_1_0, result.ratio_1_75)]
     return [
@@ -103,7 +103,7 @@ def _constant_radius_rows(
     vehicle = run.params() if run is not None else None
     mu = friction(vehicle) if vehicle is not None else None
     try:
-        return iso4138.constant_radius(ts, circle, wheelbase, vehicle, mu).table()
+        return iso4138.constant_radius(ts, circle, wheelbase, vehicle=vehicle, mu=mu).table()
     except BagError:  # the steady part never reaches the fit range: no rows, as for a ramp
         return []
 

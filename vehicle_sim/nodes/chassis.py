@@ -125,7 +125,7 @@ class ChassisNode(Node):
             self.inputs.wait_recorder(
                 k - self.window,
                 f'progress to step {k - self.window}',
-                self.inputs.progress < 0,  # until the first report: the recorder may be starting
+                first=self.inputs.progress < 0,  # the recorder may still be starting
             )
 
     def run(self) -> int:
@@ -176,7 +176,7 @@ class ChassisNode(Node):
         """After the last step: wait for the recorder, announce the end, report."""
         dt = self.dt
         if self.window:
-            self.inputs.wait_recorder(last, f'progress to the last step {last}', False)
+            self.inputs.wait_recorder(last, f'progress to the last step {last}', first=False)
         wall = time.monotonic() - wall0
         self._end(last)
         self.get_logger().info(
@@ -195,7 +195,7 @@ class ChassisNode(Node):
             'publisher (node not started?)',
             topic,
             name,
-            True,
+            first=True,
         )
 
     def _start(self) -> None:
@@ -207,8 +207,10 @@ class ChassisNode(Node):
             self._wait_publisher(topic, name)
         for on, name, publishes in self.sync.peers() if self.sync else ():
 
-            def there(on: tuple[str, ...] = on, name: str = name, pub: bool = publishes) -> bool:
-                return any(name in self._endpoint_nodes(topic, pub) for topic in on)
+            def there(
+                *, on: tuple[str, ...] = on, name: str = name, pub: bool = publishes
+            ) -> bool:
+                return any(name in self._endpoint_nodes(topic, publishers=pub) for topic in on)
 
             what = 'publisher' if publishes else 'subscription'
             self.inputs.wait(
@@ -216,7 +218,7 @@ class ChassisNode(Node):
                 f'{what} (controller not started?)',
                 on,
                 name,
-                True,
+                first=True,
             )
         if self.window:
             self.inputs.wait(
@@ -224,11 +226,11 @@ class ChassisNode(Node):
                 f'report "every per-step topic matched" (run_id {self.run_id!r})',
                 topics.RECORDER_PROGRESS,
                 'recorder',
-                True,
+                first=True,
             )
         self._check_alone()
 
-    def _endpoint_nodes(self, topic: str, publishers: bool) -> set[str]:
+    def _endpoint_nodes(self, topic: str, *, publishers: bool) -> set[str]:
         """Names of the nodes with a publisher (or subscription) on ``topic``."""
         info = (
             self.get_publishers_info_by_topic
@@ -258,7 +260,7 @@ class ChassisNode(Node):
                 'confirmation that the bag is finalized',
                 topics.RECORDER_PROGRESS,
                 'recorder',
-                False,
+                first=False,
             )
             # and until it is gone, so that stopping the launch on our exit cannot cut its exit
             # short (a foreign recorder would keep the count up: then only the timeout ends it)

@@ -130,6 +130,7 @@ class ChassisInputs:
         what: str,
         topic: str | tuple[str, ...],
         node_name: str,
+        *,
         first: bool,
         quiet: bool = False,
     ) -> None:
@@ -137,7 +138,7 @@ class ChassisInputs:
         (the topics, if several would do) after ``timeout`` (``startup_timeout`` if
         ``first``). ``quiet``: also on the subscriptions that do not wake (``RawInbox``)."""
         limit = self.config.startup_timeout if first else self.config.timeout
-        if not self.inbox.poll_until(done, limit, quiet):
+        if not self.inbox.poll_until(done, limit, quiet=quiet):
             on = (topic,) if isinstance(topic, str) else topic
             topic = ' or '.join(on)
             get = self.node.get_publishers_info_by_topic
@@ -165,7 +166,7 @@ class ChassisInputs:
             f'step-{k} force',
             topics.tyre_force(wheel),
             f'{wheel}_tyre',
-            k == 0,
+            first=k == 0,
         )
 
     def wait_commands(self, k: int) -> Commands:
@@ -187,10 +188,16 @@ class ChassisInputs:
         if cmd is not None:  # the usual case: the batch arrived ahead of time
             return cmd
         self.wait(
-            lambda: k in cmds, f'command for step {k}', topics.PLAYER_COMMAND, 'player', k == 0
+            lambda: k in cmds,
+            f'command for step {k}',
+            topics.PLAYER_COMMAND,
+            'player',
+            first=k == 0,
         )
         return cmds.pop(k)
 
-    def wait_recorder(self, k: int, what: str, first: bool) -> None:
+    def wait_recorder(self, k: int, what: str, *, first: bool) -> None:
         """Wait until the recorder reported progress to step ``k``."""
-        self.wait(lambda: self.progress >= k, what, topics.RECORDER_PROGRESS, 'recorder', first)
+        self.wait(
+            lambda: self.progress >= k, what, topics.RECORDER_PROGRESS, 'recorder', first=first
+        )

@@ -126,7 +126,7 @@ class SyncControllers:
                     f'answer to tick {tick} (t = {tick * self.dt_ns / 1e9:.9g} s)',
                     topics.CMD_SYNC,
                     name,
-                    tick == 0,
+                    first=tick == 0,
                     quiet=True,
                 )
                 if self.problem:

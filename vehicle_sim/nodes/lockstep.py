@@ -184,6 +184,7 @@ class RawInbox:
         topic: str,
         qos: QoSProfile,
         handler: Callable[[bytes], None],
+        *,
         wakes: bool = True,
         node: Node | None = None,
     ) -> Any:
@@ -215,7 +216,7 @@ class RawInbox:
         house = Housekeeper(self._node)
         return WaitSet(len(self._subs), 1, 0, 0, 0, 0, context), house
 
-    def poll(self, timeout_s: float | None, quiet: bool = False) -> int:
+    def poll(self, timeout_s: float | None, *, quiet: bool = False) -> int:
         """Wait up to timeout_s and handle what arrived; returns the count of messages.
 
         First serves the node's services and ordinary subscriptions if they are due. Never
@@ -262,7 +263,9 @@ class RawInbox:
         with sub.handle:
             return _take_all(sub.handle, sub.msg_type, handler)
 
-    def poll_until(self, done: Callable[[], bool], timeout_s: float, quiet: bool = False) -> bool:
+    def poll_until(
+        self, done: Callable[[], bool], timeout_s: float, *, quiet: bool = False
+    ) -> bool:
         """Handle messages until ``done()`` or the timeout [s] runs out; returns ``done()``."""
         if done():
             return True
@@ -271,7 +274,7 @@ class RawInbox:
             left = deadline - time.monotonic()
             if left <= 0.0:
                 return done()
-            self.poll(left, quiet)
+            self.poll(left, quiet=quiet)
             if done():
                 return True
 
@@ -314,7 +317,7 @@ def _take_all(handle: Any, msg_type: type, handler: Callable[[bytes], None]) -> 
     """Hand every serialized message queued on a subscription ``handle`` to ``handler``; the
     count."""
     count = 0
-    while (taken := handle.take_message(msg_type, True)) is not None:
+    while (taken := handle.take_message(msg_type, True)) is not None:  # noqa: FBT003 (C API)
         handler(taken[0])
         count += 1
     return count

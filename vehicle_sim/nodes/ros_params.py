@@ -82,7 +82,7 @@ def declare_vehicle(
     return vehicle_params(flat, f'node {node.get_name()}')
 
 
-def check(name: str, value: Any, ok: bool, allowed: str) -> None:
+def check(name: str, value: Any, ok: bool, allowed: str) -> None:  # noqa: FBT001 (the condition)
     """Raise ParameterError for parameter ``name`` unless ``ok``."""
     if not ok:
         raise ParameterError(f'parameter {name} = {value!r}: must be {allowed}')

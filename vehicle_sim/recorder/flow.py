@@ -38,7 +38,12 @@ class FlowControl:
     """The recorder's progress reports; ``since`` counts messages since the last check."""
 
     def __init__(
-        self, node: Node, channels: Sequence[Channel], expect_per_step_topics: bool, run_id: str
+        self,
+        node: Node,
+        channels: Sequence[Channel],
+        *,
+        expect_per_step_topics: bool,
+        run_id: str,
     ) -> None:
         self._node = node
         self._tracked = [c for c in channels if c.kind is not None]

@@ -118,7 +118,10 @@ class Recorder(Node):
         )
         self.messages_written = 0
         self._flow = FlowControl(
-            self, self._channels, self.config.expect_per_step_topics, self.run_id
+            self,
+            self._channels,
+            expect_per_step_topics=self.config.expect_per_step_topics,
+            run_id=self.run_id,
         )
         self._wait_set = _rclpy.WaitSet(
             len(self._channels) + 1, 0, 0, 0, 0, 0, self.context.handle
@@ -185,7 +188,8 @@ class Recorder(Node):
         return all(c.latest_ns is not None and c.latest_ns >= last for c in self._per_step)
 
     def _take_end(self) -> None:
-        while (taken := self._end_sub.handle.take_message(Float64MultiArray, True)) is not None:
+        take = self._end_sub.handle.take_message  # (type, raw), positional only
+        while (taken := take(Float64MultiArray, True)) is not None:  # noqa: FBT003
             values = self._runs.decode(self._c_end, graph.RUN_END, taken[0])
             if values is not None:
                 last, dt_ns = values
@@ -236,7 +240,7 @@ class Recorder(Node):
         gaps, flow = self._gaps, self._flow
         count = 0
         while True:
-            taken = take(msg_type, True)
+            taken = take(msg_type, True)  # noqa: FBT003 (rclpy C API, positional only)
             if taken is None:
                 break
             data = taken[0]

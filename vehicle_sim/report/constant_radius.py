@@ -40,7 +40,9 @@ def circle_case(ts: TimeSeries, info: CaseInfo) -> CircleCase | None:
     circle = iso4138.circle_of(scenario)
     if circle is None:
         return None
-    result = iso4138.constant_radius(ts, circle, info.wheelbase, scenario.load_vehicle(), info.mu)
+    result = iso4138.constant_radius(
+        ts, circle, info.wheelbase, vehicle=scenario.load_vehicle(), mu=info.mu
+    )
     return CircleCase(info.name, circle, info.wheelbase, result)
 
 

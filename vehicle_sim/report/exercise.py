@@ -117,27 +117,27 @@ def balance_shift(ts: TimeSeries, event: TorqueEvent, wheelbase: float) -> Balan
     # The "before" window ends on the sample ahead of the event, not on it.
     b1 -= 0.5 * ts.dt
 
-    def mean(column: str, during: bool) -> float:
+    def mean(column: str, *, during: bool) -> float:
         return window_mean(ts, column, *((d0, d1) if during else (b0, b1)))
 
-    def angle(during: bool) -> float:
-        return mean('alpha_front', during) - mean('alpha_rear', during)
+    def angle(*, during: bool) -> float:
+        return mean('alpha_front', during=during) - mean('alpha_rear', during=during)
 
     return BalanceShift(
         event=event,
-        fz_front_before=mean('fz_front', False),
-        fz_front_during=mean('fz_front', True),
-        fz_rear_before=mean('fz_rear', False),
-        fz_rear_during=mean('fz_rear', True),
-        ax_during=mean('ax', True),
-        r_before=mean('r', False),
-        r_during=mean('r', True),
-        u_before=mean('u', False),
-        u_during=mean('u', True),
+        fz_front_before=mean('fz_front', during=False),
+        fz_front_during=mean('fz_front', during=True),
+        fz_rear_before=mean('fz_rear', during=False),
+        fz_rear_during=mean('fz_rear', during=True),
+        ax_during=mean('ax', during=True),
+        r_before=mean('r', during=False),
+        r_during=mean('r', during=True),
+        u_before=mean('u', during=False),
+        u_during=mean('u', during=True),
         ratio_before=neutral_ratio(ts, b0, b1, wheelbase),
         ratio_during=neutral_ratio(ts, d0, d1, wheelbase),
-        understeer_angle_before=angle(False),
-        understeer_angle_during=angle(True),
+        understeer_angle_before=angle(during=False),
+        understeer_angle_during=angle(during=True),
     )
 
 

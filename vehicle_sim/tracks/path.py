@@ -25,7 +25,7 @@ class Projection(NamedTuple):
 class Path:
     """A polyline through ``points`` (at least two, consecutive points distinct)."""
 
-    def __init__(self, points: Sequence[tuple[float, float]], closed: bool = False) -> None:
+    def __init__(self, points: Sequence[tuple[float, float]], *, closed: bool = False) -> None:
         pts = [(float(x), float(y)) for x, y in points]
         if closed:
             pts.append(pts[0])
