@@ -192,34 +192,3 @@ def test_compute_refuses_non_finite_samples_naming_the_first(name: str) -> None:
     data[name][2500:] = math.nan
     with pytest.raises(BagError, match=rf'^bad: metrics need finite samples; {name} = nan at '):
         metrics.compute(TimeSeries(data, 'bad'))
-
-
-# ------------------------------------------------------------------------- window statistics
-
-
-def _ramp() -> TimeSeries:
-    t = np.arange(0.0, 2.0005, 0.001)
-    torque = np.where(t >= 0.5, 3000.0, 0.0)
-    return TimeSeries({'t': t, 'y': 2.0 * t, 'drive_torque': torque, 'brake_torque': 0 * t})
-
-
-def test_window_mean_is_the_mean_over_the_half_open_window() -> None:
-    # y = 2 t over (0.5, 1.0]: samples 0.501 .. 1.000, mean 2 * 0.7505.
-    assert metrics.window_mean(_ramp(), 'y', 0.5, 1.0) == pytest.approx(1.501, rel=1e-12)
-    # An empty window (no sample in (1.0002, 1.0004]) gives the sample nearest its end, t = 1.
-    assert metrics.window_mean(_ramp(), 'y', 1.0002, 1.0004) == pytest.approx(2.0)
-
-
-def test_torque_event_onset_and_value() -> None:
-    event = metrics.torque_event(_ramp(), 'drive_torque')
-    assert event == metrics.TorqueEvent('drive_torque', pytest.approx(0.5), 3000.0)
-    assert metrics.torque_event(_ramp(), 'brake_torque') is None
-    assert metrics.torque_event(_ramp(), 'no_such_channel') is None
-
-
-def test_neutral_ratio_of_the_synthetic_step() -> None:
-    # synthetic: r settles at 5 * 0.02 = 0.1 rad/s, u = 20 m/s, L = 3 m: u delta / L = 0.1333.
-    ts = synthetic(duration=6.0)
-    ratio = metrics.neutral_ratio(ts, 5.0, 6.0, 3.0)
-    assert ratio == pytest.approx(0.1 / (20.0 * 0.02 / 3.0), rel=1e-6)
-    assert metrics.neutral_ratio(ts, 0.0, 0.5, 3.0) is None  # no steer yet

@@ -9,9 +9,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vehicle_sim.analysis.metrics import torque_event
 from vehicle_sim.analysis.timeseries import synthetic
-from vehicle_sim.report import course, exercise
+from vehicle_sim.analysis.torque_events import torque_event
+from vehicle_sim.report import balance, course, drive, exercise
 from vehicle_sim.report.case import CaseInfo, CaseResult
 
 M, A, B, H, L = 1500.0, 1.5, 1.5, 0.6, 3.0
@@ -33,50 +33,13 @@ def _understeer_gradient(fz_front: float, fz_rear: float) -> float:
     return M / L * (B / _cornering_stiffness(fz_front) - A / _cornering_stiffness(fz_rear))
 
 
-def test_rwd_3000_rear_saturates_first_and_spins(ex4_cases: dict[str, CaseResult]) -> None:
-    res = ex4_cases['ex4_rwd_3000']
-    m, t = res.metrics, res.ts.t
-    assert m.saturation_time_rear is not None and m.saturation_time_front is not None
-    assert m.saturation_time_rear < m.saturation_time_front
-    assert m.spin_time is not None and 5.0 < m.spin_time < t[-1]
-    assert m.saturation_time_rear < m.spin_time  # the rear lets go, then the car spins
-    text = _text(res)
-    assert 'rear axle saturates first' in text
-    assert 'oversteer' in text
-    assert 'spins' in text and f'{m.spin_time:.2f} s' in text
-    event = torque_event(res.ts, 'drive_torque')
-    assert event is not None and event.time == pytest.approx(5.0) and event.value == 3000.0
-    assert exercise.drive_effect(res.ts, event, res.info).driven == 'rear'
-
-
-def test_fwd_3000_front_saturates_and_pushes_wide(ex4_cases: dict[str, CaseResult]) -> None:
-    res = ex4_cases['ex4_fwd_3000']
-    m = res.metrics
-    assert m.saturation_time_front is not None and m.saturation_time_rear is None
-    assert m.spin_time is None
-    text = _text(res)
-    assert 'front axle saturates first' in text and 'pushes wide' in text
-    assert 'No spin' in text
-    event = torque_event(res.ts, 'drive_torque')
-    assert event is not None
-    effect = exercise.drive_effect(res.ts, event, res.info)
-    assert effect.driven == 'front'
-    # T/r = 3000 / 0.3 = 10 kN against mu Fz_front with Fz_front = (m g b - m ax h) / L.
-    ax = effect.shift.ax_during
-    fz_front = (M * 9.81 * B - M * ax * H) / L
-    assert effect.fx_required == pytest.approx(10000.0)
-    assert effect.grip == pytest.approx(1.2 * fz_front, rel=2e-3)
-    assert effect.fx_required > effect.grip  # the driven wheel must spin up
-    assert effect.fy_driven_during < 0.1 * effect.fy_driven_before  # combined slip: Fy lost
-
-
 def test_braking_moves_load_forward_and_toward_oversteer(
     ex4_cases: dict[str, CaseResult],
 ) -> None:
     res = ex4_cases['ex4_braking']
     event = torque_event(res.ts, 'brake_torque')
     assert event is not None and event.time == pytest.approx(5.0) and event.value == 1500.0
-    shift = exercise.balance_shift(res.ts, event, res.info.wheelbase)
+    shift = balance.balance_shift(res.ts, event, res.info.wheelbase)
     # Window means from the series itself.
     t, fz = res.ts.t, res.ts['fz_front']
     before = (t > 4.5) & (t < 5.0)
@@ -132,9 +95,9 @@ def test_braking_understeer_quotes_the_vehicles_brake_bias(
     res = ex4_cases['ex4_braking']
     event = torque_event(res.ts, 'brake_torque')
     assert event is not None
-    measured = exercise.balance_shift
+    measured = balance.balance_shift
 
-    def toward_understeer(*args: object) -> exercise.BalanceShift:
+    def toward_understeer(*args: object) -> balance.BalanceShift:
         return dataclasses.replace(measured(*args), ratio_before=1.0, ratio_during=0.9)
 
     monkeypatch.setattr(exercise, 'balance_shift', toward_understeer)
@@ -143,11 +106,48 @@ def test_braking_understeer_quotes_the_vehicles_brake_bias(
     assert 'moves toward understeer' in text and quoted in text
 
 
+def test_rwd_3000_rear_saturates_first_and_spins(ex4_cases: dict[str, CaseResult]) -> None:
+    res = ex4_cases['ex4_rwd_3000']
+    m, t = res.metrics, res.ts.t
+    assert m.saturation_time_rear is not None and m.saturation_time_front is not None
+    assert m.saturation_time_rear < m.saturation_time_front
+    assert m.spin_time is not None and 5.0 < m.spin_time < t[-1]
+    assert m.saturation_time_rear < m.spin_time  # the rear lets go, then the car spins
+    text = _text(res)
+    assert 'rear axle saturates first' in text
+    assert 'oversteer' in text
+    assert 'spins' in text and f'{m.spin_time:.2f} s' in text
+    event = torque_event(res.ts, 'drive_torque')
+    assert event is not None and event.time == pytest.approx(5.0) and event.value == 3000.0
+    assert drive.drive_effect(res.ts, event, res.info).driven == 'rear'
+
+
+def test_fwd_3000_front_saturates_and_pushes_wide(ex4_cases: dict[str, CaseResult]) -> None:
+    res = ex4_cases['ex4_fwd_3000']
+    m = res.metrics
+    assert m.saturation_time_front is not None and m.saturation_time_rear is None
+    assert m.spin_time is None
+    text = _text(res)
+    assert 'front axle saturates first' in text and 'pushes wide' in text
+    assert 'No spin' in text
+    event = torque_event(res.ts, 'drive_torque')
+    assert event is not None
+    effect = drive.drive_effect(res.ts, event, res.info)
+    assert effect.driven == 'front'
+    # T/r = 3000 / 0.3 = 10 kN against mu Fz_front with Fz_front = (m g b - m ax h) / L.
+    ax = effect.shift.ax_during
+    fz_front = (M * 9.81 * B - M * ax * H) / L
+    assert effect.fx_required == pytest.approx(10000.0)
+    assert effect.grip == pytest.approx(1.2 * fz_front, rel=2e-3)
+    assert effect.fx_required > effect.grip  # the driven wheel must spin up
+    assert effect.fy_driven_during < 0.1 * effect.fy_driven_before  # combined slip: Fy lost
+
+
 def test_rwd_fwd_comparison_claims_only_what_the_runs_show(
     ex4_cases: dict[str, CaseResult],
 ) -> None:
     results = list(ex4_cases.values())
-    low, high = exercise.compare_drive_text(results)
+    low, high = drive.compare_drive_text(results)
     assert low.startswith('1000 N m: ') and high.startswith('3000 N m: ')
     # At 1000 N m neither driven axle saturates: no axle "runs out of traction".
     for name in ('ex4_rwd_1000', 'ex4_fwd_1000'):

@@ -11,12 +11,10 @@ import numpy as np
 import pytest
 
 from vehicle_sim import runner
-from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
-from vehicle_sim.manoeuvres import frequency
-from vehicle_sim.physics import linear_bicycle
 from vehicle_sim.report import course, handling
 from vehicle_sim.report.case import CaseInfo, Section
+from vehicle_sim.report.handling_cases import HANDLING_VEHICLES
 
 # Document 001's table: m [kg], a, b [m], C_f, C_r [N/rad].
 TABLE = {'v1': (2000.0, 1.35, 1.85, 85.0e3, 75.0e3), 'v2': (1150.0, 1.05, 1.15, 120.0e3, 140.0e3)}
@@ -35,7 +33,7 @@ def _yaw_rate(label: str, u: float, steer: float) -> float:
 @pytest.mark.parametrize(('label', 'k_mrad'), [('v1', 2.353), ('v2', 1.089)])
 def test_vehicle_text_states_the_understeer_gradient(label: str, k_mrad: float) -> None:
     assert _k(label) * 1e3 == pytest.approx(k_mrad, abs=5e-4)
-    text = handling.vehicle_text(label, handling.HANDLING_VEHICLES[label])
+    text = handling.vehicle_text(label, HANDLING_VEHICLES[label])
     assert f'K = {k_mrad:.3f} mrad/(m/s^2) (understeer)' in text  # K > 0: understeer
     u_char = math.sqrt((TABLE[label][1] + TABLE[label][2]) / _k(label))
     assert f'sqrt(L/K) = {u_char:.1f} m/s' in text
@@ -73,34 +71,3 @@ def test_handling_step_matches_linear_bicycle_and_the_figure_plots_it(tmp_path: 
     handling.summarise(section, tmp_path)
     assert section.figures == [tmp_path / 'yaw_rate_vs_speed.png']
     assert section.figures[0].is_file()
-
-
-def test_handling_chirp_bode_section_draws_the_estimate(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    name = 'handling_v1_chirp_u20'
-    result = runner.simulate(name)
-    ts = TimeSeries({c: result.column(c) for c in COLUMNS}, name)
-    res = course.analyse_case(CaseInfo(name, wheelbase=3.2), ts)
-    (case,) = handling.bode_cases([res])
-    # Vehicle 1 at 20 m/s, 0.035 rad: ay <= 3.2 m/s^2, the Magic Formula tyres stay linear,
-    # so the estimate has the linear bicycle's 1 Hz lag within a degree.
-    assert case.measured.yaw_phase_lag_1hz == pytest.approx(
-        case.analytic.yaw_phase_lag_1hz, abs=1.0
-    )
-    drawn: list[list[plots.BodeRow]] = []
-    monkeypatch.setattr(
-        plots, 'bode_figure', lambda rows, title, path, ref: drawn.append(rows) or path
-    )
-    section = Section('handling', cases=[res])
-    handling.summarise(section, tmp_path)
-    assert tmp_path / f'bode_{name}.png' in section.figures
-    ((r_row, ay_row),) = drawn
-    for row, key in ((r_row, 'r'), (ay_row, 'ay')):
-        resp = case.responses[key]
-        np.testing.assert_array_equal(row.f, resp.f)
-        np.testing.assert_array_equal(row.gain, np.abs(resp.h))
-        np.testing.assert_array_equal(row.phase_deg, resp.phase_deg())
-        ref = frequency.analytic_response(linear_bicycle.VEHICLE_1, 20.0, row.f_ref)[key]
-        np.testing.assert_allclose(row.gain_ref, np.abs(ref), rtol=1e-12)
-    assert any(name in text and 'lags the steer' in text for text in section.paragraphs)

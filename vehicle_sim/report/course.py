@@ -16,6 +16,7 @@ from vehicle_sim.launcher.run import run_graph
 from vehicle_sim.params import VehicleParams
 from vehicle_sim.report import constant_radius, drag, exercise, handling, page
 from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS, CaseInfo, CaseResult, group_of
+from vehicle_sim.report.handling_cases import handling_key
 from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
 from vehicle_sim.studies.drag import DRIVES, SURFACES, drag_scenario_name
 from vehicle_sim.studies.handling import HANDLING_SPEEDS, step_scenario_name
@@ -106,7 +107,7 @@ def discuss(ts: TimeSeries, m: metrics.Metrics, info: CaseInfo) -> list[str]:
         return drag.discuss(ts, m, info)
     if info.group == 'iso4138':
         return constant_radius.discuss(ts, m, info)
-    if info.group == 'handling' and handling.handling_key(info.name) is not None:
+    if info.group == 'handling' and handling_key(info.name) is not None:
         return handling.discuss(ts, m, info)
     return exercise.discuss(ts, m, info)
 

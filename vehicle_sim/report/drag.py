@@ -12,8 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from vehicle_sim.analysis import plots
-from vehicle_sim.analysis.metrics import TORQUE_EVENT_MIN_NM, Metrics, window_mean
+from vehicle_sim.analysis.metrics import Metrics
 from vehicle_sim.analysis.timeseries import TimeSeries
+from vehicle_sim.analysis.torque_events import TORQUE_EVENT_MIN_NM, window_mean
 from vehicle_sim.report.case import CaseInfo, CaseResult, Section, cap, opt, pct
 
 # Drag-race times within this [s] are a tie (10 samples at the 1 ms step).

@@ -3,8 +3,7 @@ sine sweeps with and without lateral load transfer, for vehicles 1 and 2."""
 
 from __future__ import annotations
 
-import re
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,24 +13,15 @@ from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.metrics import Metrics
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.errors import ParameterError
-from vehicle_sim.manoeuvres import frequency
 from vehicle_sim.physics import linear_bicycle
 from vehicle_sim.physics.linear_bicycle import HandlingVehicle
 from vehicle_sim.report.case import CaseInfo, CaseResult, Section, opt, pct
 from vehicle_sim.report.exercise import saturation_text, steady_text
-from vehicle_sim.scenario import load_scenario
+from vehicle_sim.report.frequency import bode_summary
+from vehicle_sim.report.handling_cases import HANDLING_VEHICLES, handling_key, shipped_cases
 
 # Sweep peaks within 0.5 % with and without load transfer count as "no measurable effect".
 CHIRP_SAME_REL = 0.005
-HANDLING_VEHICLES = {'v1': linear_bicycle.VEHICLE_1, 'v2': linear_bicycle.VEHICLE_2}
-
-
-def handling_key(name: str) -> tuple[str, str, int, bool] | None:
-    """(vehicle 'v1'|'v2', 'step'|'chirp', speed [m/s], load transfer) from a handling name."""
-    match = re.fullmatch(r'handling_(v\d+)_(step|chirp)_u(\d+)(_lt)?', name)
-    if match is None:
-        return None
-    return match.group(1), match.group(2), int(match.group(3)), match.group(4) is not None
 
 
 @dataclass(frozen=True)
@@ -60,20 +50,10 @@ def analytic_yaw_rate(vehicle: HandlingVehicle, speed: float, steer: float) -> f
         return None
 
 
-def _shipped_cases(
-    results: Sequence[CaseResult], kind: str
-) -> Iterator[tuple[CaseResult, tuple[str, str, int, bool]]]:
-    """(result, handling key) of every ``kind`` ('step' | 'chirp') case of a shipped vehicle."""
-    for res in results:
-        key = handling_key(res.name)
-        if key is not None and key[1] == kind and key[0] in HANDLING_VEHICLES:
-            yield res, key
-
-
 def yaw_points(results: Sequence[CaseResult]) -> list[YawPoint]:
     """Steady yaw rate of every handling step case, with the analytic value of its vehicle."""
     points = []
-    for res, key in _shipped_cases(results, 'step'):
+    for res, key in shipped_cases(results, 'step'):
         m = res.metrics
         analytic = analytic_yaw_rate(HANDLING_VEHICLES[key[0]], m.speed, m.steering_angle)
         points.append(
@@ -278,100 +258,9 @@ def _chirp_summary(section: Section, summary: Path) -> None:
         ))  # fmt: skip
 
 
-@dataclass(frozen=True)
-class BodeCase:
-    """Frequency response of one sweep case: H1 estimates of r/delta and ay/delta, their metrics
-    and the linear bicycle's (vehicle and speed from the case name)."""
-
-    case: str
-    vehicle: HandlingVehicle
-    speed: float
-    sweep: frequency.Sweep
-    responses: dict[str, frequency.FrequencyResponse]
-    measured: frequency.ChirpMetrics
-    analytic: frequency.ChirpMetrics
-
-
-def bode_cases(results: Sequence[CaseResult]) -> list[BodeCase]:
-    """Every handling chirp case of a shipped vehicle whose scenario sweeps the steer."""
-    cases = []
-    for res, key in _shipped_cases(results, 'chirp'):
-        sweep = frequency.steer_sweep(load_scenario(res.name))
-        if sweep is None:
-            continue
-        vehicle, speed = HANDLING_VEHICLES[key[0]], float(key[2])
-        responses = frequency.sweep_responses(res.ts, sweep.t_start, sweep.f_lo, sweep.f_hi)
-        cases.append(BodeCase(
-            res.name, vehicle, speed, sweep, responses, frequency.chirp_metrics(responses),
-            frequency.analytic_metrics(vehicle, speed, sweep.f_lo, sweep.f_hi),
-        ))  # fmt: skip
-    return cases
-
-
-def bode_rows(case: BodeCase) -> list[plots.BodeRow]:
-    """The data of a case's Bode figure: estimate and linear bicycle over the swept band."""
-    f_ref = np.geomspace(case.sweep.f_lo, case.sweep.f_hi, 400)
-    ref = frequency.analytic_response(case.vehicle, case.speed, f_ref)
-    ref_resp = {
-        k: frequency.FrequencyResponse(f_ref, h, np.ones_like(f_ref)) for k, h in ref.items()
-    }
-    units = {'r': ('r/delta', '1/s'), 'ay': ('ay/delta', 'm/s^2/rad')}
-    return [
-        plots.BodeRow(
-            *units[name], resp.f, resp.gain, resp.phase_deg(), resp.coherence,
-            f_ref, ref_resp[name].gain, ref_resp[name].phase_deg(),
-        )
-        for name, resp in case.responses.items()
-    ]  # fmt: skip
-
-
-def bode_text(case: BodeCase) -> str:
-    """The yaw-rate gain peak and 1 Hz phase lag of a case against the linear bicycle."""
-    m, a = case.measured, case.analytic
-    if m.yaw_gain_peak_frequency is None:
-        return (f'{case.case}: the coherence of r/delta stays below '
-                f'{frequency.COHERENCE_MIN} over the sweep: the response is not linear '
-                'in the steer (saturated tyres), so no gain or phase is given.')  # fmt: skip
-    text = (f'{case.case}: yaw-rate gain peak {m.yaw_gain_peak:.2f} 1/s at '
-            f'{m.yaw_gain_peak_frequency:.2f} Hz (linear bicycle {a.yaw_gain_peak:.2f} 1/s '
-            f'at {a.yaw_gain_peak_frequency:.2f} Hz)')  # fmt: skip
-    if m.yaw_phase_lag_1hz is not None and a.yaw_phase_lag_1hz is not None:
-        text += (f'; r lags the steer by {m.yaw_phase_lag_1hz:.1f} deg at 1 Hz '
-                 f'(linear {a.yaw_phase_lag_1hz:.1f} deg)')  # fmt: skip
-    return text + '.'
-
-
-def _bode_summary(section: Section, summary: Path) -> None:
-    cases = bode_cases(section.cases)
-    if not cases:
-        return
-    section.paragraphs.append(
-        'Frequency response of the sweeps: H1 = Gxy/Gxx from the whole record (one rectangular '
-        f"segment, spectra averaged over {frequency.BAND_HZ} Hz), over the linear bicycle's "
-        f'transfer functions; values count where the coherence is at least '
-        f'{frequency.COHERENCE_MIN}.'
-    )
-    section.paragraphs += [bode_text(c) for c in cases]
-    section.tables.append((
-        'Sine sweeps: frequency response against the linear bicycle',
-        ['case', 'r gain peak [Hz]', 'linear [Hz]', 'peak [1/s]', 'linear [1/s]',
-         'r lag 1 Hz [deg]', 'linear [deg]', 'ay lag 1 Hz [deg]', 'linear [deg]'],
-        [[c.case, opt(c.measured.yaw_gain_peak_frequency), opt(c.analytic.yaw_gain_peak_frequency),
-          opt(c.measured.yaw_gain_peak), opt(c.analytic.yaw_gain_peak),
-          opt(c.measured.yaw_phase_lag_1hz, '.1f'), opt(c.analytic.yaw_phase_lag_1hz, '.1f'),
-          opt(c.measured.ay_phase_lag_1hz, '.1f'), opt(c.analytic.ay_phase_lag_1hz, '.1f')]
-         for c in cases],
-    ))  # fmt: skip
-    for c in cases:
-        section.figures.append(plots.bode_figure(
-            bode_rows(c), f'Frequency response, {c.case}', summary / f'bode_{c.case}.png',
-            'linear bicycle',
-        ))  # fmt: skip
-
-
 def summarise(section: Section, summary: Path) -> None:
     """Yaw rate over speed against the linear bicycle, the vehicles' K, the sweep pairs and
     their frequency response."""
     _step_summary(section, summary)
     _chirp_summary(section, summary)
-    _bode_summary(section, summary)
+    bode_summary(section, summary)
