@@ -184,7 +184,20 @@ def run_graph(
     )  # fmt: skip
     env = ros_environment(network=network)
     _announce(external, env)
-    bar = Progress(scenario.duration, enabled=progress)
+    return _play(nodes, env, log_dir, scenario.duration, progress=progress)
+
+
+def _play(
+    nodes: list[NodeSpec],
+    env: Mapping[str, str],
+    log_dir: Path,
+    duration: float,
+    *,
+    progress: bool,
+) -> GraphRun:
+    """Start the nodes, wait for the chassis to finish the run of ``duration`` sim seconds (a
+    progress bar with ``progress``) and stop them; Interrupted on a stop signal."""
+    bar = Progress(duration, enabled=progress)
     start = time.monotonic()
     with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
         graph.start()
@@ -205,7 +218,7 @@ def run_graph(
             raise Interrupted(signals.signum, log_dir)
         teardown = teardown_problems(graph, codes)
         steps, loop = loop_summary(log_dir / 'chassis.stdout')
-    return GraphRun(scenario.duration, wall, loop, steps, teardown, log_dir)
+    return GraphRun(duration, wall, loop, steps, teardown, log_dir)
 
 
 def _announce(external: tuple[str, ...], env: Mapping[str, str]) -> None:
