@@ -196,6 +196,12 @@ def _sine_dwell_event(f: Fields, channel: Channel, dt: float, index: int) -> Eve
     s0 = round(start / dt)
     s1 = s0 + math.ceil((1.0 / frequency + dwell) / dt - 1e-9)
     return Event(
-        channel, 'sine_dwell', s0, s1, amplitude=f.number('amplitude'), frequency=frequency,
-        dwell=dwell, index=index,
-    )  # fmt: skip
+        channel,
+        'sine_dwell',
+        s0,
+        s1,
+        amplitude=f.number('amplitude'),
+        frequency=frequency,
+        dwell=dwell,
+        index=index,
+    )

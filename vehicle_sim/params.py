@@ -188,10 +188,12 @@ def _build(default: Any, flat: Mapping[str, Any], prefix: str, source: str) -> A
         name = f'{prefix}{f.name}'
         value = getattr(default, f.name)
         if f.metadata.get(BLOCKS):
-            kwargs[f.name] = MappingProxyType({
-                key: _build(block, flat, f'{prefix}{key}.', source)
-                for key, block in value.items()
-            })  # fmt: skip
+            kwargs[f.name] = MappingProxyType(
+                {
+                    key: _build(block, flat, f'{prefix}{key}.', source)
+                    for key, block in value.items()
+                }
+            )
         elif dataclasses.is_dataclass(value):
             kwargs[f.name] = _build(value, flat, f'{name}.', source)
         elif name in flat:

@@ -99,8 +99,11 @@ def recovery_lines(report: RecoverReport) -> list[str]:
     """The ``bag recover`` lines: per file its count and state, each loss, then the total."""
     lines = []
     for file in report.files:
-        flags = (('truncated', file.truncated), ('corrupted', bool(file.damage or file.orphans)),
-                 ('rewritten', file.rewritten))  # fmt: skip
+        flags = (
+            ('truncated', file.truncated),
+            ('corrupted', bool(file.damage or file.orphans)),
+            ('rewritten', file.rewritten),
+        )
         states = [name for name, on in flags if on] or ['intact']
         lines.append(f'{file.path.name}: {file.message_count} messages ({", ".join(states)})')
         lines += [f'  {"lost" if d.chunk else "note"}: {d.describe()}' for d in file.damage]

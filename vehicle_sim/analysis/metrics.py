@@ -95,13 +95,26 @@ class Metrics:
 
 
 _UNITS = {
-    'duration': 's', 'steer_step_time': 's', 'response_end_time': 's', 'steering_angle': 'rad',
-    'speed': 'm/s', 'yaw_rate_steady': 'rad/s', 'yaw_gain': '1/s', 'yaw_rate_neutral': 'rad/s',
-    'rise_time': 's', 'overshoot_pct': '%', 'peak_abs_ay': 'm/s^2',
-    'peak_abs_alpha_front': 'rad', 'peak_abs_alpha_rear': 'rad', 'peak_abs_kappa_front': '-',
-    'peak_abs_kappa_rear': '-', 'time_to_100m': 's', 'spin_time': 's',
-    'saturation_time_front': 's', 'saturation_time_rear': 's',
-}  # fmt: skip
+    'duration': 's',
+    'steer_step_time': 's',
+    'response_end_time': 's',
+    'steering_angle': 'rad',
+    'speed': 'm/s',
+    'yaw_rate_steady': 'rad/s',
+    'yaw_gain': '1/s',
+    'yaw_rate_neutral': 'rad/s',
+    'rise_time': 's',
+    'overshoot_pct': '%',
+    'peak_abs_ay': 'm/s^2',
+    'peak_abs_alpha_front': 'rad',
+    'peak_abs_alpha_rear': 'rad',
+    'peak_abs_kappa_front': '-',
+    'peak_abs_kappa_rear': '-',
+    'time_to_100m': 's',
+    'spin_time': 's',
+    'saturation_time_front': 's',
+    'saturation_time_rear': 's',
+}
 
 
 def format_value(value: float | str | bool | None) -> str:  # noqa: FBT001 (a value, no flag)
@@ -163,9 +176,12 @@ def response_end_time(ts: TimeSeries, t_step: float | None) -> float:
 
 
 def step_response(
-    t: FloatArray, y: FloatArray, t_step: float, t_end: float | None = None,
+    t: FloatArray,
+    y: FloatArray,
+    t_step: float,
+    t_end: float | None = None,
     window: float = STEADY_WINDOW_S,
-) -> StepResponse:  # fmt: skip
+) -> StepResponse:
     """10-90 % rise time and overshoot of the response ``y(t)`` to a step at ``t_step`` [s].
 
     Initial value: the last sample before the step; steady value: mean over the final

@@ -193,10 +193,15 @@ def plot_compare(
 
 
 def overlay_figure(
-    runs: Sequence[tuple[TimeSeries, str]], columns: Sequence[tuple[str, str]], title: str,
-    path: Path, *, x: str = 't', xlabel: str = 't [s]',
+    runs: Sequence[tuple[TimeSeries, str]],
+    columns: Sequence[tuple[str, str]],
+    title: str,
+    path: Path,
+    *,
+    x: str = 't',
+    xlabel: str = 't [s]',
     ylims: dict[str, tuple[float, float]] | None = None,
-) -> Path:  # fmt: skip
+) -> Path:
     """One panel per (column, ylabel), every run overlaid, against ``x``; ``ylims`` fixes the
     y range of the named columns."""
     fig = _new_figure(len(columns), title)
@@ -235,13 +240,25 @@ def yaw_rate_figure(curves: Sequence[YawCurve], path: Path) -> Path:
     fig = _new_figure(1, 'Steady-state yaw rate against speed (step steer)')
     ax = fig.subplots()
     for c in curves:
-        ax.plot(c.speeds, c.analytic, '-', color=c.color, lw=1.2,
-                label=f'vehicle {c.label} analytic (delta = {c.steer:.3f} rad)')  # fmt: skip
-        ax.plot(c.sim_speeds, c.sim_yaw_rates, 'o', color=c.color,
-                label=f'vehicle {c.label} simulated')  # fmt: skip
+        ax.plot(
+            c.speeds,
+            c.analytic,
+            '-',
+            color=c.color,
+            lw=1.2,
+            label=f'vehicle {c.label} analytic (delta = {c.steer:.3f} rad)',
+        )
+        ax.plot(
+            c.sim_speeds, c.sim_yaw_rates, 'o', color=c.color, label=f'vehicle {c.label} simulated'
+        )
         if c.u_char is not None:
-            ax.axvline(c.u_char, color=c.color, ls=':', lw=1.0,
-                       label=f'vehicle {c.label} u_char = {c.u_char:.1f} m/s')  # fmt: skip
+            ax.axvline(
+                c.u_char,
+                color=c.color,
+                ls=':',
+                lw=1.0,
+                label=f'vehicle {c.label} u_char = {c.u_char:.1f} m/s',
+            )
     ax.set_xlabel('u [m/s]')
     ax.set_ylabel('steady yaw rate r [rad/s]')
     ax.grid(visible=True, alpha=0.3)

@@ -175,8 +175,9 @@ class TimeSeries(Mapping[str, FloatArray]):
         table = np.column_stack([self._data[n] for n in self._data])
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            np.savetxt(path, table, fmt='%.17g', delimiter=',', header=','.join(self._data),
-                       comments='')  # fmt: skip
+            np.savetxt(
+                path, table, fmt='%.17g', delimiter=',', header=','.join(self._data), comments=''
+            )
         except OSError as err:
             raise BagError(f'{path}: cannot write CSV: {err}') from err
         return path

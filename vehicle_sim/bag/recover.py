@@ -165,10 +165,15 @@ def recover(directory: str | Path) -> RecoverReport:
         rewrite = not scan.finalized or bool(scan.damage or scan.orphans)
         report.files.append(
             FileReport(
-                path, file.message_count, scan.truncated, rewrite, scan.error, scan.damage,
+                path,
+                file.message_count,
+                scan.truncated,
+                rewrite,
+                scan.error,
+                scan.damage,
                 scan.orphans,
             )
-        )  # fmt: skip
+        )
     report.info.custom_data = _custom_data(directory, files[0])
     serialized = metadata.dumps(report.info, wrapped=False)
     for path, scan, file_report in zip(files, scans, report.files, strict=True):

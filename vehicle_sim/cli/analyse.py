@@ -18,23 +18,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         'bag', type=Path, metavar='BAG', help='rosbag2 directory (or a runner CSV file *.csv)'
     )
     parser.add_argument(
-        '--out', type=Path, default=None,
+        '--out',
+        type=Path,
+        default=None,
         help='directory for the PNG figures (default: BAG/analysis; for a CSV, '
         '<name>_analysis next to it)',
-    )  # fmt: skip
+    )
     parser.add_argument(
         '--csv', type=Path, default=None, help='also write the uniformly resampled series here'
     )
     parser.add_argument(
-        '--wheelbase', type=float, default=None, metavar='L',
+        '--wheelbase',
+        type=float,
+        default=None,
+        metavar='L',
         help='wheelbase L [m] of the neutral-steer reference, finite and > 0 (default: the '
         f"recorded vehicle's a + b; a run without one: {DEFAULT_WHEELBASE_M})",
-    )  # fmt: skip
+    )
     parser.add_argument(
-        '--mu', type=float, default=None,
+        '--mu',
+        type=float,
+        default=None,
         help='friction coefficient for axle saturation (|F| near mu*Fz), finite and > 0; '
         "default: the recorded vehicle's, else detect slip beyond the force peak",
-    )  # fmt: skip
+    )
 
 
 def main(args: argparse.Namespace) -> int:

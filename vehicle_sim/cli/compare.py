@@ -13,17 +13,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('bag_a', type=Path, metavar='BAG_A', help='first bag (or runner CSV)')
     parser.add_argument('bag_b', type=Path, metavar='BAG_B', help='second bag (or runner CSV)')
     parser.add_argument(
-        '--out', type=Path, default=None,
+        '--out',
+        type=Path,
+        default=None,
         help='directory for the overlaid figures (default: compare_<A>_vs_<B> next to BAG_A)',
-    )  # fmt: skip
+    )
 
 
 def main(args: argparse.Namespace) -> int:
     """Compare two runs and print the notes and the max-difference table; 0 on success."""
     result = compare.compare_runs(args.bag_a, args.bag_b, args.out)
     a = result.a
-    print(f'A = {args.bag_a}, B = {args.bag_b}: {a.n_samples} common samples, '
-          f't = {a.t[0]:g} .. {a.t[-1]:g} s')  # fmt: skip
+    print(
+        f'A = {args.bag_a}, B = {args.bag_b}: {a.n_samples} common samples, '
+        f't = {a.t[0]:g} .. {a.t[-1]:g} s'
+    )
     for note in result.notes:
         print(f'note: {note}')
     print(compare.format_differences(result.rows))

@@ -25,18 +25,21 @@ MAX_RUNS = 100  # speeds per vehicle
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the dlc-sweep options to ``parser``."""
     parser.add_argument(
-        '--vehicle', action='append', metavar='PRESET|FILE',
+        '--vehicle',
+        action='append',
+        metavar='PRESET|FILE',
         help=f'vehicle preset or params file; repeat for several (default: '
         f'{", ".join(sweep.DLC_VEHICLES)})',
-    )  # fmt: skip
+    )
     parser.add_argument('--from', dest='first', type=float, default=60.0, help='km/h (60)')
     parser.add_argument('--to', dest='last', type=float, default=100.0, help='km/h (100)')
     parser.add_argument('--step', type=float, default=5.0, help='km/h (5)')
     parser.add_argument(
-        '--scenario', default=sweep.DLC_SCENARIO,
+        '--scenario',
+        default=sweep.DLC_SCENARIO,
         help='double lane change scenario (a path follower on an iso3888_2 path and a speed '
         'controller), name or file',
-    )  # fmt: skip
+    )
     parser.add_argument('--csv', metavar='OUT', type=Path, help='also write the table as CSV')
 
 

@@ -27,14 +27,22 @@ DEFAULT_OUT = Path('out') / 'report'
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the report options to ``parser``."""
-    parser.add_argument('--out', type=Path, default=DEFAULT_OUT,
-                        help=f'output directory (default: {DEFAULT_OUT})')  # fmt: skip
-    parser.add_argument('--engine', choices=course.ENGINES, default='graph',
-                        help='graph: each case through the ROS 2 node graph, recorded to a bag '
-                        '(default); inprocess: the same step function without ROS')  # fmt: skip
-    parser.add_argument('--only', metavar='GROUP,...',
-                        help=f'comma-separated groups among {", ".join(GROUPS)} '
-                        f'(default: {",".join(DEFAULT_GROUPS)})')  # fmt: skip
+    parser.add_argument(
+        '--out', type=Path, default=DEFAULT_OUT, help=f'output directory (default: {DEFAULT_OUT})'
+    )
+    parser.add_argument(
+        '--engine',
+        choices=course.ENGINES,
+        default='graph',
+        help='graph: each case through the ROS 2 node graph, recorded to a bag '
+        '(default); inprocess: the same step function without ROS',
+    )
+    parser.add_argument(
+        '--only',
+        metavar='GROUP,...',
+        help=f'comma-separated groups among {", ".join(GROUPS)} '
+        f'(default: {",".join(DEFAULT_GROUPS)})',
+    )
     parser.add_argument(
         '--cases',
         metavar='NAME,...',
@@ -46,15 +54,20 @@ def main(args: argparse.Namespace) -> int:
     """Run, analyse and plot every selected case, then write OUT/report.html."""
     names, skipped = course.select_cases(args.only, args.cases)
     if skipped:
-        print(f'report: {len(skipped)} default cases not shipped, skipped: {", ".join(skipped)}',
-              file=sys.stderr)  # fmt: skip
+        print(
+            f'report: {len(skipped)} default cases not shipped, skipped: {", ".join(skipped)}',
+            file=sys.stderr,
+        )
     if not names:
         raise ScenarioError('report: no case to run (none of the selected scenarios is shipped)')
     start = time.monotonic()
 
     def progress(index: int, name: str, wall_s: float) -> None:
-        print(f'[{index}/{len(names)}] {name}: {wall_s:.1f} s wall ({args.engine})',
-              file=sys.stderr, flush=True)  # fmt: skip
+        print(
+            f'[{index}/{len(names)}] {name}: {wall_s:.1f} s wall ({args.engine})',
+            file=sys.stderr,
+            flush=True,
+        )
 
     path = course.run_report(names, args.engine, args.out, skipped, on_case=progress)
     print(f'report: {path} ({len(names)} cases, {time.monotonic() - start:.1f} s)')

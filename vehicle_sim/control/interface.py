@@ -75,8 +75,16 @@ def odometry_fields(k: int, dt_ns: int, state: ChassisState) -> OdometryFields:
     sec, nsec = stamp_of_step(k, dt_ns)
     half = 0.5 * state.yaw
     return (
-        sec, nsec, state.x, state.y, math.sin(half), math.cos(half), state.u, state.v, state.r,
-    )  # fmt: skip
+        sec,
+        nsec,
+        state.x,
+        state.y,
+        math.sin(half),
+        math.cos(half),
+        state.u,
+        state.v,
+        state.r,
+    )
 
 
 def observation_of_odometry(

@@ -177,10 +177,16 @@ def _controller(raw: Any, where: str) -> ControllerSpec:
     allowed = {
         'path_follower': (*common, 'path', 'preview_time', 'min_lookahead', 'prediction_time'),
         'speed': (
-            *common, 'target_speed', 'profile', 'kp', 'ki', 'max_drive_torque',
-            'max_brake_torque', 'release_x',
+            *common,
+            'target_speed',
+            'profile',
+            'kp',
+            'ki',
+            'max_drive_torque',
+            'max_brake_torque',
+            'release_x',
         ),
-    }  # fmt: skip
+    }
     if kind not in allowed:
         raise ScenarioError(
             f'{where}.type = {kind!r}: must be one of {", ".join(CONTROLLER_TYPES)}'

@@ -48,9 +48,16 @@ def launch_graph(
         )
     else:
         nodes = scenario_nodes(
-            loaded, params, log_dir, rate=rate, timeout=options.timeout, bag=into,
-            overwrite=False, recording=None, sync=SyncControl().with_scenario(loaded),
-        )  # fmt: skip
+            loaded,
+            params,
+            log_dir,
+            rate=rate,
+            timeout=options.timeout,
+            bag=into,
+            overwrite=False,
+            recording=None,
+            sync=SyncControl().with_scenario(loaded),
+        )
     if run_id:
         for node in nodes:
             node.parameters['run_id'] = run_id

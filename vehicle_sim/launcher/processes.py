@@ -65,9 +65,13 @@ class Graph:
             out = (self.log_dir / f'{node.name}.stdout').open('wb')
             self._logs[node.name] = (out, err)
             self.procs[node.name] = subprocess.Popen(
-                command_line(node), env=env, stdout=out, stderr=err,
-                stdin=subprocess.DEVNULL, start_new_session=True,
-            )  # fmt: skip
+                command_line(node),
+                env=env,
+                stdout=out,
+                stderr=err,
+                stdin=subprocess.DEVNULL,
+                start_new_session=True,
+            )
 
     def echo_logs(self) -> None:
         """Echo the nodes' new warning and error lines to ``echo``, as ``<node>: <line>``."""

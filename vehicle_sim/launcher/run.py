@@ -178,10 +178,17 @@ def run_graph(
         prepare_bag_parent(bag)
     log_dir = log_dir_for(scenario.name, bag)
     nodes = scenario_nodes(
-        scenario, vehicle, log_dir,
-        rate=rate, timeout=timeout, bag=bag, overwrite=overwrite, recording=recording,
-        sync=sync, controller_processes=controller_processes,
-    )  # fmt: skip
+        scenario,
+        vehicle,
+        log_dir,
+        rate=rate,
+        timeout=timeout,
+        bag=bag,
+        overwrite=overwrite,
+        recording=recording,
+        sync=sync,
+        controller_processes=controller_processes,
+    )
     env = ros_environment(network=network)
     _announce(external, env)
     return _play(nodes, env, log_dir, scenario.duration, progress=progress)
@@ -259,19 +266,28 @@ def scenario_nodes(
     ``controller_processes``), and a recorder into ``bag`` unless None."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
-        'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
-        'use_player': True, 'timeout': float(timeout),
-        'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,
-        'initial_r': scenario.initial_r, 'report_progress': True,
-        'recorder_window': RECORDER_WINDOW if bag is not None else 0, **sync.parameters(),
-    }  # fmt: skip
+        'dt': scenario.dt,
+        'duration': scenario.duration,
+        'rate': float(rate),
+        'use_player': True,
+        'timeout': float(timeout),
+        'initial_u': scenario.initial_u,
+        'initial_v': scenario.initial_v,
+        'initial_r': scenario.initial_r,
+        'report_progress': True,
+        'recorder_window': RECORDER_WINDOW if bag is not None else 0,
+        **sync.parameters(),
+    }
     scenario_file = str(Path(scenario.source).resolve())
     recorder = None
     if bag is not None:
         recorder = {
-            'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {}),
-            'scenario': scenario_file, 'vehicle': str(params.resolve()),
-        }  # fmt: skip
+            'output': str(bag.resolve()),
+            'overwrite': overwrite,
+            **(recording or {}),
+            'scenario': scenario_file,
+            'vehicle': str(params.resolve()),
+        }
     controllers = [spec.name for spec in scenario.controllers]
     if controllers and not controller_processes:
         chassis['controllers_scenario'] = scenario_file

@@ -38,11 +38,14 @@ class Recording:
     def parameters(self, bag: Path) -> dict[str, object]:
         """Recorder node parameters for recording into ``bag``."""
         return {
-            'output': str(bag.resolve()), 'overwrite': bool(self.overwrite),
-            'compression': self.compression, 'topic_regex': self.topic_regex,
-            'exclude_regex': self.exclude_regex, 'max_bag_size': int(self.max_bag_size),
+            'output': str(bag.resolve()),
+            'overwrite': bool(self.overwrite),
+            'compression': self.compression,
+            'topic_regex': self.topic_regex,
+            'exclude_regex': self.exclude_regex,
+            'max_bag_size': int(self.max_bag_size),
             'max_bag_duration': float(self.max_bag_duration),
-        }  # fmt: skip
+        }
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -183,11 +186,13 @@ def live_nodes(
     (the launch file's too)."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
-        'duration': float(duration), 'rate': float(graph.rate),
-        'use_player': False, 'timeout': float(graph.timeout),
+        'duration': float(duration),
+        'rate': float(graph.rate),
+        'use_player': False,
+        'timeout': float(graph.timeout),
         'initial_u': float(speed),
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
-    }  # fmt: skip
+    }
     recorder = None
     if bag is not None:
         recorder = {**recording.parameters(bag), 'vehicle': str(params.resolve())}

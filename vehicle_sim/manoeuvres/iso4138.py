@@ -82,9 +82,14 @@ class SteadyStateCircular:
 
 
 def steady_state_circular(
-    t: FloatArray, steer: FloatArray, ay: FloatArray, *, curvature: FloatArray | None = None,
-    wheelbase: float | None = None, ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
-) -> SteadyStateCircular:  # fmt: skip
+    t: FloatArray,
+    steer: FloatArray,
+    ay: FloatArray,
+    *,
+    curvature: FloatArray | None = None,
+    wheelbase: float | None = None,
+    ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
+) -> SteadyStateCircular:
     """Steering angle against lateral acceleration of a quasi-steady run.
 
     Assumes every sample is a steady state (speed or steer changing slowly). Without
@@ -286,10 +291,14 @@ def deg_per_g(k: float) -> float:
 
 
 def constant_radius(
-    ts: TimeSeries, circle: Circle, wheelbase: float, *, vehicle: VehicleParams | None = None,
+    ts: TimeSeries,
+    circle: Circle,
+    wheelbase: float,
+    *,
+    vehicle: VehicleParams | None = None,
     mu: float | None = None,
     ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
-) -> ConstantRadius:  # fmt: skip
+) -> ConstantRadius:
     """Analyse a constant-radius run (left or right turn) over its :func:`steady_part`."""
     part, why = steady_part(ts, circle)
     t, steer, ay = ts.t[part], ts['steering_angle'][part], ts['ay'][part]
@@ -303,10 +312,14 @@ def constant_radius(
     peak = int(np.argmax(np.abs(mean))) + (window - 1) // 2
     steer_rows = tuple((g, steer_at(sign * ay, sign * steer, g * G)) for g in STEER_ROWS_G)
     return ConstantRadius(
-        fit, ay_range,
+        fit,
+        ay_range,
         None if vehicle is None else analytic_understeer_gradient(vehicle),
         float(np.mean(u[fitted] / np.abs(r[fitted]))),
-        float(ts.t[min(part.stop, ts.t.size - 1)]), why,
-        fit.limit_lateral_acceleration, float(u[peak]),
-        None if mu is None else mu * G, steer_rows,
-    )  # fmt: skip
+        float(ts.t[min(part.stop, ts.t.size - 1)]),
+        why,
+        fit.limit_lateral_acceleration,
+        float(u[peak]),
+        None if mu is None else mu * G,
+        steer_rows,
+    )

@@ -118,9 +118,14 @@ def gate_clearance(corners: FloatArray, gate: Gate) -> FloatArray:
 
 
 def cones_hit(
-    t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, *, body: Body,
+    t: FloatArray,
+    x: FloatArray,
+    y: FloatArray,
+    yaw: FloatArray,
+    *,
+    body: Body,
     gates: Sequence[Gate],
-) -> list[tuple[int, float]]:  # fmt: skip
+) -> list[tuple[int, float]]:
     """(gate index, first time [s]) of every gate whose cone lines the body crosses."""
     corners = body_corners(x, y, yaw, body)
     hits = []
@@ -166,10 +171,19 @@ def path_deviation(
 
 
 def lane_change(
-    *, t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, u: FloatArray,
-    v: FloatArray, r: FloatArray, ay: FloatArray, body: Body, gates: Sequence[Gate],
+    *,
+    t: FloatArray,
+    x: FloatArray,
+    y: FloatArray,
+    yaw: FloatArray,
+    u: FloatArray,
+    v: FloatArray,
+    r: FloatArray,
+    ay: FloatArray,
+    body: Body,
+    gates: Sequence[Gate],
     reference: tuple[Path, float] | None = None,
-) -> LaneChange:  # fmt: skip
+) -> LaneChange:
     """Every metric of a double lane change run (pose x, y [m], yaw [rad]; body velocities u, v
     [m/s]; yaw rate r [rad/s]; lateral acceleration ay [m/s^2]); ``reference`` = (the line the
     path follower follows, the distance [m] from the CG back to its rear axle)."""
@@ -227,8 +241,15 @@ def track_lane_change(
     track = track_of_path(path)
     c = columns
     return lane_change(
-        t=c['t'], x=c['x'], y=c['y'], yaw=c['yaw'], u=c['u'], v=c['v'], r=c['r'], ay=c['ay'],
+        t=c['t'],
+        x=c['x'],
+        y=c['y'],
+        yaw=c['yaw'],
+        u=c['u'],
+        v=c['v'],
+        r=c['r'],
+        ay=c['ay'],
         body=Body(track.width, front + rear, front),
         gates=track_gates(track),
         reference=(path.build(front + rear), rear),
-    )  # fmt: skip
+    )

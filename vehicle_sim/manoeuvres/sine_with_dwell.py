@@ -31,9 +31,11 @@ STEER_EPS_RAD = 1e-6
 
 
 def steer_at_lateral_acceleration(
-    steer: FloatArray, ay: FloatArray, target: float = SIS_TARGET,
+    steer: FloatArray,
+    ay: FloatArray,
+    target: float = SIS_TARGET,
     fit_range: tuple[float, float] = SIS_FIT,
-) -> float:  # fmt: skip
+) -> float:
     """|steer| [rad] that gives |ay| = ``target`` [m/s^2] in a slowly increasing steer: a
     straight line |steer| against |ay| fitted over ``fit_range`` [m/s^2], taken at the target.
     Only samples before the |ay| peak count (the rising part)."""
@@ -88,9 +90,14 @@ def _yaw_peak(r: FloatArray, steer: FloatArray, begin: int, end: int) -> float:
 
 
 def sine_dwell(
-    t: FloatArray, steer: FloatArray, r: FloatArray, *, x: FloatArray | None = None,
-    y: FloatArray | None = None, yaw: FloatArray | None = None,
-) -> SineDwell:  # fmt: skip
+    t: FloatArray,
+    steer: FloatArray,
+    r: FloatArray,
+    *,
+    x: FloatArray | None = None,
+    y: FloatArray | None = None,
+    yaw: FloatArray | None = None,
+) -> SineDwell:
     """Yaw-rate ratios of a sine with dwell run (t [s], steer [rad], r [rad/s]); with the pose
     (x, y [m], yaw [rad], odom) also the lateral displacement at BOS + 1.07 s, across the heading
     at the beginning of steer. Pass: both ratios within 35 % and 20 %."""

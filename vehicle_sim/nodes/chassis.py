@@ -298,12 +298,24 @@ def _non_finite(
     state: ChassisState, nxt: ChassisState, ff: TyreForces, rf: TyreForces
 ) -> list[tuple[str, float]]:
     """The non-finite quantities of a step the chassis sees, in the runner's column order."""
-    return non_finite((
-        ('u', state.u), ('v', state.v), ('r', state.r), ('ax', nxt.ax), ('ay', nxt.ay),
-        ('x', state.x), ('y', state.y), ('yaw', state.yaw),
-        ('fx_front', ff.fx), ('fy_front', ff.fy), ('mz_front', ff.mz),
-        ('fx_rear', rf.fx), ('fy_rear', rf.fy), ('mz_rear', rf.mz),
-    ))  # fmt: skip
+    return non_finite(
+        (
+            ('u', state.u),
+            ('v', state.v),
+            ('r', state.r),
+            ('ax', nxt.ax),
+            ('ay', nxt.ay),
+            ('x', state.x),
+            ('y', state.y),
+            ('yaw', state.yaw),
+            ('fx_front', ff.fx),
+            ('fy_front', ff.fy),
+            ('mz_front', ff.mz),
+            ('fx_rear', rf.fx),
+            ('fy_rear', rf.fy),
+            ('mz_rear', rf.mz),
+        )
+    )
 
 
 def main(args: list[str] | None = None) -> int:

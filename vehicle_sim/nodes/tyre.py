@@ -89,9 +89,11 @@ class TyreNode(Node):
         sec, nsec = stamp_of_step(k, round(dt * 1e9))
         self.pub_force.publish(self.c_force.encode((sec, nsec, f.fx, f.fy, inp.fz, f.mz)))
         self.pub_slip.publish(self.c_slip.encode((sec, nsec, f.kappa, f.alpha, 0.0)))
-        self.pub_joint.publish(self.c_joint.encode(
-            (sec, nsec, self.angle, self.omega, self.axle.inertia * upd.omega_dot)
-        ))  # fmt: skip
+        self.pub_joint.publish(
+            self.c_joint.encode(
+                (sec, nsec, self.angle, self.omega, self.axle.inertia * upd.omega_dot)
+            )
+        )
         self.angle += dt * self.omega
         self.omega = upd.omega_next
         self.next_k = k + 1

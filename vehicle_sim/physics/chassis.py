@@ -195,13 +195,16 @@ def chassis_step(
     v_dot = ay - u * r
     r_dot = (p.a * fy1 - p.b * rfy + front.mz + rear.mz) / p.izz
     cos_y, sin_y = math.cos(yaw), math.sin(yaw)
-    return new_tuple(ChassisState, (
-        u + dt * u_dot,
-        v + dt * v_dot,
-        r + dt * r_dot,
-        state.x + dt * (u * cos_y - v * sin_y),
-        state.y + dt * (u * sin_y + v * cos_y),
-        yaw + dt * r,
-        ax,
-        ay,
-    ))  # fmt: skip
+    return new_tuple(
+        ChassisState,
+        (
+            u + dt * u_dot,
+            v + dt * v_dot,
+            r + dt * r_dot,
+            state.x + dt * (u * cos_y - v * sin_y),
+            state.y + dt * (u * sin_y + v * cos_y),
+            yaw + dt * r,
+            ax,
+            ay,
+        ),
+    )

@@ -30,9 +30,16 @@ class Channel:
     written and the jumps in it."""
 
     __slots__ = (
-        'spec', 'subscription', 'msg_type', 'kind', 'latest_ns', 'has_publisher', 'seen',
-        'per_step', 'jumps',
-    )  # fmt: skip
+        'spec',
+        'subscription',
+        'msg_type',
+        'kind',
+        'latest_ns',
+        'has_publisher',
+        'seen',
+        'per_step',
+        'jumps',
+    )
 
     def __init__(self, spec: graph.TopicSpec, subscription: Any, kind: str | None) -> None:
         self.spec = spec

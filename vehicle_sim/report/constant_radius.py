@@ -146,7 +146,10 @@ def summarise(section: Section, summary: Path) -> None:
           f'{c.result.steady_end:.1f} s ({c.result.end_reason})'] for _, c in shown],
     ))  # fmt: skip
     for res, c in shown:
-        section.figures.append(plots.steer_figure(
-            steer_curve(c, res.ts), f'Steer against lateral acceleration, {c.case}',
-            summary / f'steer_ay_{c.case}.png',
-        ))  # fmt: skip
+        section.figures.append(
+            plots.steer_figure(
+                steer_curve(c, res.ts),
+                f'Steer against lateral acceleration, {c.case}',
+                summary / f'steer_ay_{c.case}.png',
+            )
+        )

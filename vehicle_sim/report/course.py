@@ -119,9 +119,12 @@ def analyse_case(info: CaseInfo, ts: TimeSeries, figures: Sequence[Path] = ()) -
 
 
 def run_report(
-    names: Sequence[str], engine: str, out: Path, skipped: Sequence[str] = (),
+    names: Sequence[str],
+    engine: str,
+    out: Path,
+    skipped: Sequence[str] = (),
     on_case: Callable[[int, str, float], None] | None = None,
-) -> Path:  # fmt: skip
+) -> Path:
     """Run, plot (``out/<case>/*.png``) and discuss every case of ``names``, then write
     ``out/report.html``; ``on_case(index, name, wall seconds)`` after each case (from 1),
     ``skipped`` are named in the page's notes. Returns the HTML path."""

@@ -58,11 +58,13 @@ def drag_rows(results: Sequence[CaseResult]) -> list[DragRow]:
     rows = []
     for surface in sorted(table, key=lambda s: (order.get(s, 9), s)):
         pair = table[surface]
-        rows.append(DragRow(
-            surface,
-            pair['fwd'].metrics.time_to_100m if 'fwd' in pair else None,
-            pair['rwd'].metrics.time_to_100m if 'rwd' in pair else None,
-        ))  # fmt: skip
+        rows.append(
+            DragRow(
+                surface,
+                pair['fwd'].metrics.time_to_100m if 'fwd' in pair else None,
+                pair['rwd'].metrics.time_to_100m if 'rwd' in pair else None,
+            )
+        )
     return rows
 
 
@@ -124,8 +126,11 @@ def drag_run(res: CaseResult) -> DragRun:
 def drag_case_text(res: CaseResult) -> str:
     """Time to 100 m and what the driven axle did on the way."""
     d = drag_run(res)
-    reach = (f'reaches 100 m in {d.time_to_100m:.3f} s' if d.time_to_100m is not None
-             else f'does not reach 100 m within {res.ts.t[-1]:.1f} s')  # fmt: skip
+    reach = (
+        f'reaches 100 m in {d.time_to_100m:.3f} s'
+        if d.time_to_100m is not None
+        else f'does not reach 100 m within {res.ts.t[-1]:.1f} s'
+    )
     text = (
         f'The car {reach}. Driven ({d.driven}) axle up to then: mean load {d.fz_driven:.0f} N '
         f'(static {d.fz_driven_static:.0f} N, {pct(d.fz_driven, d.fz_driven_static)}; '
@@ -133,8 +138,10 @@ def drag_case_text(res: CaseResult) -> str:
         f'm/s^2), mean slip {d.kappa:.3f}, mean Fx/Fz {d.fx_per_fz:.3f}'
     )
     if d.grip_limited_share is not None:
-        text += (f', grip-limited (Fx < {100 * GRIP_LIMITED_FRACTION:.0f} % of T/r) '
-                 f'{100 * d.grip_limited_share:.0f} % of the time')  # fmt: skip
+        text += (
+            f', grip-limited (Fx < {100 * GRIP_LIMITED_FRACTION:.0f} % of T/r) '
+            f'{100 * d.grip_limited_share:.0f} % of the time'
+        )
     return text + '.'
 
 
@@ -149,14 +156,17 @@ def drag_text(results: Sequence[CaseResult]) -> list[str]:
         rwd = drag_run(by_name[f'drag_rwd_{row.surface}'])
         text = (
             f'{cap(row.surface)}: FWD {row.fwd:.3f} s, RWD {row.rwd:.3f} s; '
-            + (f'equal within {DRAG_TIE_S:.2f} s. ' if row.faster == 'tie'
-               else f'{row.faster} is faster by {abs(row.fwd - row.rwd):.3f} s. ')
+            + (
+                f'equal within {DRAG_TIE_S:.2f} s. '
+                if row.faster == 'tie'
+                else f'{row.faster} is faster by {abs(row.fwd - row.rwd):.3f} s. '
+            )
             + f'Mean driven-axle load FWD {fwd.fz_driven:.0f} N, RWD {rwd.fz_driven:.0f} N '
             f'(static front {fwd.fz_front_static:.0f} N, rear {fwd.fz_rear_static:.0f} N; '
             f'acceleration moves {fwd.transfer_to_rear:+.0f} N (FWD) and '
             f'{rwd.transfer_to_rear:+.0f} N (RWD) to the rear); mean driven slip FWD '
             f'{fwd.kappa:.3f}, RWD {rwd.kappa:.3f}.'
-        )  # fmt: skip
+        )
         limited = [d.grip_limited_share for d in (fwd, rwd) if d.grip_limited_share is not None]
         if row.faster == 'tie':
             text += (
@@ -178,11 +188,15 @@ def drag_text(results: Sequence[CaseResult]) -> list[str]:
                     'transmits more force at the same friction coefficient.'
                 )
                 if row.faster == 'RWD':
-                    text += (' Load transfer to the rear under acceleration is what gives the '
-                             'RWD car that extra load.')  # fmt: skip
+                    text += (
+                        ' Load transfer to the rear under acceleration is what gives the '
+                        'RWD car that extra load.'
+                    )
                 elif win.fz_front_static > win.fz_rear_static:
-                    text += (' Load transfer to the rear under acceleration helps RWD, but the '
-                             'front-heavy static split outweighs it here.')  # fmt: skip
+                    text += (
+                        ' Load transfer to the rear under acceleration helps RWD, but the '
+                        'front-heavy static split outweighs it here.'
+                    )
             else:
                 text += (
                     f' {row.faster} is faster although its driven axle carries less load; '
@@ -199,8 +213,10 @@ def drag_saturation_text(res: CaseResult) -> str:
     t_sat = m.saturation_time_front if driven == 'front' else m.saturation_time_rear
     if t_sat is None:
         return f'The driven ({driven}) axle never reaches its friction limit.'
-    return (f'The driven ({driven}) axle first reaches its friction limit at t = {t_sat:.2f} s '
-            '(driven wheels spinning up).')  # fmt: skip
+    return (
+        f'The driven ({driven}) axle first reaches its friction limit at t = {t_sat:.2f} s '
+        '(driven wheels spinning up).'
+    )
 
 
 def discuss(ts: TimeSeries, m: Metrics, info: CaseInfo) -> list[str]:
@@ -230,8 +246,12 @@ def summarise(section: Section, summary: Path) -> None:
     # Show the race itself: up to a little past the slowest car's 100 m.
     times = [r.metrics.time_to_100m for r in cases if r.metrics.time_to_100m is not None]
     t_end = 1.15 * max(times) if times else None
-    section.figures.append(plots.overlay_figure(
-        [(distance_series(r.ts, t_end), r.name) for r in cases],
-        [('distance', 'x - x0 [m]'), ('u', 'u [m/s]')], 'Drag race (100 m)',
-        summary / 'drag_distance.png', ylims={'distance': (0.0, 120.0)},
-    ))  # fmt: skip
+    section.figures.append(
+        plots.overlay_figure(
+            [(distance_series(r.ts, t_end), r.name) for r in cases],
+            [('distance', 'x - x0 [m]'), ('u', 'u [m/s]')],
+            'Drag race (100 m)',
+            summary / 'drag_distance.png',
+            ylims={'distance': (0.0, 120.0)},
+        )
+    )

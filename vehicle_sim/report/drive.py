@@ -155,8 +155,11 @@ def _layout_text(label: str, e: DriveEffect, m: Metrics) -> str:
         f'{label}: driven-axle load {_driven_load(e):.0f} N, '
         f'r/(u delta/L) {opt(e.shift.ratio_during, ".3f")} just after the step'
     )
-    text += (f', driven axle saturates at {sat:.2f} s' if sat is not None
-             else ', driven axle does not saturate')  # fmt: skip
+    text += (
+        f', driven axle saturates at {sat:.2f} s'
+        if sat is not None
+        else ', driven axle does not saturate'
+    )
     return text + (f', spin at {m.spin_time:.2f} s' if m.spin_time is not None else ', no spin')
 
 
@@ -164,8 +167,10 @@ def _traction_text(rwd: Drive, fwd: Drive) -> str:
     """Which driven axle the load transfer favours and which one saturates first, if any."""
     if _driven_load(rwd[0]) <= _driven_load(fwd[0]):
         return ''
-    text = (" Load transfer to the rear under acceleration raises the RWD axle's load and "
-            "lowers the FWD axle's")  # fmt: skip
+    text = (
+        " Load transfer to the rear under acceleration raises the RWD axle's load and "
+        "lowers the FWD axle's"
+    )
     t_fwd, t_rwd = _driven_saturation(*fwd), _driven_saturation(*rwd)
     if t_fwd is not None and (t_rwd is None or t_fwd < t_rwd):
         return text + ', so at equal torque the FWD front runs out of traction first.'
@@ -184,9 +189,11 @@ def compare_drive_text(results: Sequence[CaseResult]) -> list[str]:
         r_rwd, r_fwd = rwd[0].shift.ratio_during, fwd[0].shift.ratio_during
         if r_rwd is not None and r_fwd is not None:
             if r_fwd < r_rwd:
-                text += (' FWD turns less for the same steer (more understeer): drive torque '
-                         'costs the driven axle lateral grip, which at the front reduces the '
-                         'yaw moment and at the rear increases it.')  # fmt: skip
+                text += (
+                    ' FWD turns less for the same steer (more understeer): drive torque '
+                    'costs the driven axle lateral grip, which at the front reduces the '
+                    'yaw moment and at the rear increases it.'
+                )
             else:
                 text += ' RWD turns less for the same steer (more understeer).'
         paragraphs.append(text + _traction_text(rwd, fwd))

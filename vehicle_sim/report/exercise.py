@@ -34,17 +34,27 @@ def saturation_text(m: Metrics, ts: TimeSeries) -> str:
         t_first = front if first == 'front' else rear
         other, t_other = ('rear', rear) if first == 'front' else ('front', front)
         text = f'The {first} axle saturates first, at t = {t_first:.2f} s'
-        text += (f'; the {other} follows at t = {t_other:.2f} s.' if t_other is not None
-                 else f'; the {other} axle never does.')  # fmt: skip
+        text += (
+            f'; the {other} follows at t = {t_other:.2f} s.'
+            if t_other is not None
+            else f'; the {other} axle never does.'
+        )
         if first == 'front':
-            text += (' With the front out of grip first the car cannot raise its yaw rate any '
-                     'further: it pushes wide (limit understeer)')  # fmt: skip
-            text += (f'; once the rear saturates too (t = {t_other:.2f} s) the balance tips '
-                     'into oversteer.' if t_other is not None and m.spin_time is not None
-                     else '.')  # fmt: skip
+            text += (
+                ' With the front out of grip first the car cannot raise its yaw rate any '
+                'further: it pushes wide (limit understeer)'
+            )
+            text += (
+                f'; once the rear saturates too (t = {t_other:.2f} s) the balance tips '
+                'into oversteer.'
+                if t_other is not None and m.spin_time is not None
+                else '.'
+            )
         else:
-            text += (' With the rear out of grip first the rear slides out: the car oversteers '
-                     'and the yaw rate diverges.')  # fmt: skip
+            text += (
+                ' With the rear out of grip first the rear slides out: the car oversteers '
+                'and the yaw rate diverges.'
+            )
         parts.append(text)
     if m.spin_time is not None:
         parts.append(
@@ -66,8 +76,10 @@ def steady_text(m: Metrics, ts: TimeSeries) -> str:
         f'u = {u_step:.1f} m/s: '
     )
     if m.spin_time is not None and m.spin_time <= m.response_end_time:
-        return text + (f'no steady state is reached: the car spins at t = {m.spin_time:.2f} s '
-                       f'and ends at u = {float(ts["u"][-1]):.1f} m/s.')  # fmt: skip
+        return text + (
+            f'no steady state is reached: the car spins at t = {m.spin_time:.2f} s '
+            f'and ends at u = {float(ts["u"][-1]):.1f} m/s.'
+        )
     ratio = m.yaw_rate_steady / m.yaw_rate_neutral
     text += (
         f'steady yaw rate {m.yaw_rate_steady:.4f} rad/s against the neutral-steer '
@@ -91,13 +103,18 @@ def braking_text(ts: TimeSeries, event: TorqueEvent, info: CaseInfo) -> str:
     )
     if s.ratio_before is not None and s.ratio_during is not None:
         if s.ratio_during > s.ratio_before:
-            text += (" The loaded front tyre gains cornering stiffness (a brush tyre's grows "
-                     'with Fz) while the unloaded rear loses it, so the rear needs a larger '
-                     'slip angle than before: braking in a bend makes the car more willing to '
-                     'turn in (lift-off/brake oversteer).')  # fmt: skip
+            text += (
+                " The loaded front tyre gains cornering stiffness (a brush tyre's grows "
+                'with Fz) while the unloaded rear loses it, so the rear needs a larger '
+                'slip angle than before: braking in a bend makes the car more willing to '
+                'turn in (lift-off/brake oversteer).'
+            )
         else:
-            share = (f' ({100 * info.brake_bias_front:.0f} % of the torque)'
-                     if info.brake_bias_front is not None else '')  # fmt: skip
+            share = (
+                f' ({100 * info.brake_bias_front:.0f} % of the torque)'
+                if info.brake_bias_front is not None
+                else ''
+            )
             text += (
                 f' The front, although more loaded, spends grip on the braking force{share} '
                 'and the balance moves toward understeer.'

@@ -42,10 +42,17 @@ def bode_cases(results: Sequence[CaseResult]) -> list[BodeCase]:
             continue
         vehicle, speed = HANDLING_VEHICLES[key[0]], float(key[2])
         responses = frequency.sweep_responses(res.ts, sweep.t_start, sweep.f_lo, sweep.f_hi)
-        cases.append(BodeCase(
-            res.name, vehicle, speed, sweep, responses, frequency.chirp_metrics(responses),
-            frequency.analytic_metrics(vehicle, speed, sweep.f_lo, sweep.f_hi),
-        ))  # fmt: skip
+        cases.append(
+            BodeCase(
+                res.name,
+                vehicle,
+                speed,
+                sweep,
+                responses,
+                frequency.chirp_metrics(responses),
+                frequency.analytic_metrics(vehicle, speed, sweep.f_lo, sweep.f_hi),
+            )
+        )
     return cases
 
 
@@ -59,26 +66,38 @@ def bode_rows(case: BodeCase) -> list[plots.BodeRow]:
     units = {'r': ('r/delta', '1/s'), 'ay': ('ay/delta', 'm/s^2/rad')}
     return [
         plots.BodeRow(
-            *units[name], resp.f, resp.gain, resp.phase_deg(), resp.coherence,
-            f_ref, ref_resp[name].gain, ref_resp[name].phase_deg(),
+            *units[name],
+            resp.f,
+            resp.gain,
+            resp.phase_deg(),
+            resp.coherence,
+            f_ref,
+            ref_resp[name].gain,
+            ref_resp[name].phase_deg(),
         )
         for name, resp in case.responses.items()
-    ]  # fmt: skip
+    ]
 
 
 def bode_text(case: BodeCase) -> str:
     """The yaw-rate gain peak and 1 Hz phase lag of a case against the linear bicycle."""
     m, a = case.measured, case.analytic
     if m.yaw_gain_peak_frequency is None:
-        return (f'{case.case}: the coherence of r/delta stays below '
-                f'{frequency.COHERENCE_MIN} over the sweep: the response is not linear '
-                'in the steer (saturated tyres), so no gain or phase is given.')  # fmt: skip
-    text = (f'{case.case}: yaw-rate gain peak {m.yaw_gain_peak:.2f} 1/s at '
-            f'{m.yaw_gain_peak_frequency:.2f} Hz (linear bicycle {a.yaw_gain_peak:.2f} 1/s '
-            f'at {a.yaw_gain_peak_frequency:.2f} Hz)')  # fmt: skip
+        return (
+            f'{case.case}: the coherence of r/delta stays below '
+            f'{frequency.COHERENCE_MIN} over the sweep: the response is not linear '
+            'in the steer (saturated tyres), so no gain or phase is given.'
+        )
+    text = (
+        f'{case.case}: yaw-rate gain peak {m.yaw_gain_peak:.2f} 1/s at '
+        f'{m.yaw_gain_peak_frequency:.2f} Hz (linear bicycle {a.yaw_gain_peak:.2f} 1/s '
+        f'at {a.yaw_gain_peak_frequency:.2f} Hz)'
+    )
     if m.yaw_phase_lag_1hz is not None and a.yaw_phase_lag_1hz is not None:
-        text += (f'; r lags the steer by {m.yaw_phase_lag_1hz:.1f} deg at 1 Hz '
-                 f'(linear {a.yaw_phase_lag_1hz:.1f} deg)')  # fmt: skip
+        text += (
+            f'; r lags the steer by {m.yaw_phase_lag_1hz:.1f} deg at 1 Hz '
+            f'(linear {a.yaw_phase_lag_1hz:.1f} deg)'
+        )
     return text + '.'
 
 
@@ -105,7 +124,11 @@ def bode_summary(section: Section, summary: Path) -> None:
          for c in cases],
     ))  # fmt: skip
     for c in cases:
-        section.figures.append(plots.bode_figure(
-            bode_rows(c), f'Frequency response, {c.case}', summary / f'bode_{c.case}.png',
-            'linear bicycle',
-        ))  # fmt: skip
+        section.figures.append(
+            plots.bode_figure(
+                bode_rows(c),
+                f'Frequency response, {c.case}',
+                summary / f'bode_{c.case}.png',
+                'linear bicycle',
+            )
+        )

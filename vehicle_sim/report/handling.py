@@ -69,8 +69,10 @@ def vehicle_text(label: str, vehicle: HandlingVehicle) -> str:
     u_char = linear_bicycle.characteristic_speed(vehicle)
     u_crit = linear_bicycle.critical_speed(vehicle)
     if u_char is not None:
-        text += (f'(understeer); characteristic speed sqrt(L/K) = {u_char:.1f} m/s, where the '
-                 'yaw gain u/(L + K u^2) peaks at half the neutral-steer value u/L.')  # fmt: skip
+        text += (
+            f'(understeer); characteristic speed sqrt(L/K) = {u_char:.1f} m/s, where the '
+            'yaw gain u/(L + K u^2) peaks at half the neutral-steer value u/L.'
+        )
     elif u_crit is not None:
         text += f'(oversteer); critical speed sqrt(-L/K) = {u_crit:.1f} m/s.'
     else:
@@ -127,10 +129,17 @@ def chirp_rows(results: Sequence[CaseResult]) -> list[ChirpRow]:
     rows = []
     for (vehicle, speed), pair in sorted(table.items()):
         plain, lt = pair.get(False), pair.get(True)
-        rows.append(ChirpRow(
-            vehicle, speed, peak(plain, 'ay'), peak(lt, 'ay'), peak(plain, 'r'), peak(lt, 'r'),
-            tuple(pair[k].name for k in sorted(pair)),
-        ))  # fmt: skip
+        rows.append(
+            ChirpRow(
+                vehicle,
+                speed,
+                peak(plain, 'ay'),
+                peak(lt, 'ay'),
+                peak(plain, 'r'),
+                peak(lt, 'r'),
+                tuple(pair[k].name for k in sorted(pair)),
+            )
+        )
     return rows
 
 
@@ -148,13 +157,17 @@ def chirp_text(rows: Sequence[ChirpRow]) -> list[str]:
         )
         change = abs(row.ay_lt - row.ay_plain) / max(abs(row.ay_plain), 1e-12)
         if change < CHIRP_SAME_REL:
-            text += (' No measurable effect: the axle force is the same when load moves from '
-                     'the inner to the outer tyre, i.e. the tyre force is proportional to its '
-                     'load (no load sensitivity), as long as no wheel lifts off.')  # fmt: skip
+            text += (
+                ' No measurable effect: the axle force is the same when load moves from '
+                'the inner to the outer tyre, i.e. the tyre force is proportional to its '
+                'load (no load sensitivity), as long as no wheel lifts off.'
+            )
         elif row.ay_lt < row.ay_plain:
-            text += (' Load transfer lowers the peaks: the outer tyre gains less lateral force '
-                     "than the inner one loses (degressive load sensitivity), so the axle's "
-                     'capacity drops.')  # fmt: skip
+            text += (
+                ' Load transfer lowers the peaks: the outer tyre gains less lateral force '
+                "than the inner one loses (degressive load sensitivity), so the axle's "
+                'capacity drops.'
+            )
         else:
             text += ' Load transfer raises the peaks here.'
         paragraphs.append(text)
@@ -203,11 +216,18 @@ def yaw_curves(points: Sequence[YawPoint]) -> list[plots.YawCurve]:
         speeds = np.linspace(0.5, max(60.0, max(p.speed for p in mine) * 1.1), 300)
         analytic = [analytic_yaw_rate(vehicle, float(u), steer) for u in speeds]
         curve = np.array([np.nan if a is None else a for a in analytic])
-        curves.append(plots.YawCurve(
-            label[1:], f'C{k}', steer, speeds, curve,
-            [p.speed for p in mine], [p.yaw_rate for p in mine],
-            linear_bicycle.characteristic_speed(vehicle),
-        ))  # fmt: skip
+        curves.append(
+            plots.YawCurve(
+                label[1:],
+                f'C{k}',
+                steer,
+                speeds,
+                curve,
+                [p.speed for p in mine],
+                [p.yaw_rate for p in mine],
+                linear_bicycle.characteristic_speed(vehicle),
+            )
+        )
     return curves
 
 
@@ -218,21 +238,45 @@ def _step_summary(section: Section, summary: Path) -> None:
         section.figures.append(
             plots.yaw_rate_figure(yaw_curves(points), summary / 'yaw_rate_vs_speed.png')
         )
-        section.tables.append((
-            'Steady yaw rate: simulation against the linear bicycle',
-            ['case', 'u [m/s]', 'delta [rad]', 'r sim [rad/s]', 'r analytic [rad/s]',
-             'error [%]'],
-            [[p.case, f'{p.speed:.1f}', f'{p.steer:.4f}', f'{p.yaw_rate:.4f}',
-              opt(p.yaw_rate_analytic, '.4f'), opt(p.error_pct, '.2f')] for p in points],
-        ))  # fmt: skip
-    section.tables.append((
-        'Handling vehicles (linear bicycle)',
-        ['vehicle', 'K [mrad/(m/s^2)]', 'u_char [m/s]', 'u_crit [m/s]'],
-        [[label, f'{1e3 * linear_bicycle.understeer_gradient(v):.3f}',
-          opt(linear_bicycle.characteristic_speed(v), '.1f'),
-          opt(linear_bicycle.critical_speed(v), '.1f')]
-         for label, v in HANDLING_VEHICLES.items()],
-    ))  # fmt: skip
+        section.tables.append(
+            (
+                'Steady yaw rate: simulation against the linear bicycle',
+                [
+                    'case',
+                    'u [m/s]',
+                    'delta [rad]',
+                    'r sim [rad/s]',
+                    'r analytic [rad/s]',
+                    'error [%]',
+                ],
+                [
+                    [
+                        p.case,
+                        f'{p.speed:.1f}',
+                        f'{p.steer:.4f}',
+                        f'{p.yaw_rate:.4f}',
+                        opt(p.yaw_rate_analytic, '.4f'),
+                        opt(p.error_pct, '.2f'),
+                    ]
+                    for p in points
+                ],
+            )
+        )
+    section.tables.append(
+        (
+            'Handling vehicles (linear bicycle)',
+            ['vehicle', 'K [mrad/(m/s^2)]', 'u_char [m/s]', 'u_crit [m/s]'],
+            [
+                [
+                    label,
+                    f'{1e3 * linear_bicycle.understeer_gradient(v):.3f}',
+                    opt(linear_bicycle.characteristic_speed(v), '.1f'),
+                    opt(linear_bicycle.critical_speed(v), '.1f'),
+                ]
+                for label, v in HANDLING_VEHICLES.items()
+            ],
+        )
+    )
 
 
 def _chirp_summary(section: Section, summary: Path) -> None:
@@ -249,13 +293,17 @@ def _chirp_summary(section: Section, summary: Path) -> None:
     ))  # fmt: skip
     by_name = {r.name: r for r in section.cases}
     for row in rows:
-        runs = [(by_name[c].ts, 'with LT' if c.endswith('_lt') else 'without LT')
-                for c in row.cases]  # fmt: skip
-        section.figures.append(plots.overlay_figure(
-            runs, [('r', 'r [rad/s]'), ('ay', 'ay [m/s^2]')],
-            f'Sine sweep, vehicle {row.vehicle[1:]}, u = {row.speed} m/s',
-            summary / f'chirp_{row.vehicle}_u{row.speed}.png',
-        ))  # fmt: skip
+        runs = [
+            (by_name[c].ts, 'with LT' if c.endswith('_lt') else 'without LT') for c in row.cases
+        ]
+        section.figures.append(
+            plots.overlay_figure(
+                runs,
+                [('r', 'r [rad/s]'), ('ay', 'ay [m/s^2]')],
+                f'Sine sweep, vehicle {row.vehicle[1:]}, u = {row.speed} m/s',
+                summary / f'chirp_{row.vehicle}_u{row.speed}.png',
+            )
+        )
 
 
 def summarise(section: Section, summary: Path) -> None:

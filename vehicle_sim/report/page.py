@@ -14,13 +14,21 @@ from vehicle_sim.report import constant_radius, drag, exercise, handling
 from vehicle_sim.report.case import GROUP_TITLES, GROUPS, CaseResult, Section
 
 INLINE_FIGURES = {
-    'exercise': ('slip_angle', 'longitudinal_slip', 'acceleration', 'yaw_rate', 'normal_load',
-                 'tyre_forces', 'body_side_slip', 'path'),
+    'exercise': (
+        'slip_angle',
+        'longitudinal_slip',
+        'acceleration',
+        'yaw_rate',
+        'normal_load',
+        'tyre_forces',
+        'body_side_slip',
+        'path',
+    ),
     'handling': ('yaw_rate', 'acceleration', 'slip_angle', 'normal_load'),
     'drag': ('longitudinal_velocity', 'longitudinal_slip', 'normal_load', 'tyre_forces'),
     'iso4138': ('path', 'longitudinal_velocity', 'acceleration', 'commands'),
     'other': ('slip_angle', 'longitudinal_slip', 'acceleration', 'yaw_rate'),
-}  # fmt: skip
+}
 # Each group's cross-case summary: tables, paragraphs and figures (under out_dir/summary).
 SUMMARIES: dict[str, Callable[[Section, Path], None]] = {
     'exercise': exercise.summarise,
@@ -46,17 +54,23 @@ def _img(path: Path, out_dir: Path) -> str:
 
 def _case_html(res: CaseResult, out_dir: Path) -> str:
     inline = INLINE_FIGURES.get(res.info.group, INLINE_FIGURES['other'])
-    shown = sorted((p for p in res.figures if p.stem in inline),
-                   key=lambda p: inline.index(p.stem))  # fmt: skip
+    shown = sorted(
+        (p for p in res.figures if p.stem in inline), key=lambda p: inline.index(p.stem)
+    )
     others = [p for p in res.figures if p.stem not in inline]
-    parts = [f'<section class="case" id="{html.escape(res.name)}">',
-             f'<h3>{html.escape(res.name)}</h3>']  # fmt: skip
+    parts = [
+        f'<section class="case" id="{html.escape(res.name)}">',
+        f'<h3>{html.escape(res.name)}</h3>',
+    ]
     if res.info.description:
         parts.append(f'<p class="desc">{html.escape(res.info.description)}</p>')
     parts += [f'<p>{html.escape(p)}</p>' for p in res.discussion]
     rows = [[n, format_value(v), u] for n, v, u in res.metrics.table()]
-    parts.append('<details><summary>metrics</summary>'
-                 + _table('', ['metric', 'value', 'unit'], rows) + '</details>')  # fmt: skip
+    parts.append(
+        '<details><summary>metrics</summary>'
+        + _table('', ['metric', 'value', 'unit'], rows)
+        + '</details>'
+    )
     parts.append('<div class="figs">' + ''.join(_img(p, out_dir) for p in shown) + '</div>')
     if others:
         links = ', '.join(
@@ -86,22 +100,31 @@ figure img { width: 540px; }
 def render_html(sections: Sequence[Section], out_dir: Path, title: str, notes: str = '') -> str:
     """The whole page; image paths relative to ``out_dir`` (where the HTML goes)."""
     parts = [
-        '<!DOCTYPE html>', '<html><head><meta charset="utf-8">',
+        '<!DOCTYPE html>',
+        '<html><head><meta charset="utf-8">',
         f'<title>{html.escape(title)}</title><style>{CSS}</style></head><body>',
         f'<h1>{html.escape(title)}</h1>',
-    ]  # fmt: skip
+    ]
     if notes:
         parts.append(f'<p>{html.escape(notes)}</p>')
-    parts.append('<ul>' + ''.join(
-        f'<li><a href="#group-{s.group}">{html.escape(GROUP_TITLES[s.group])}</a> '
-        f'({len(s.cases)} cases)</li>' for s in sections) + '</ul>')  # fmt: skip
+    parts.append(
+        '<ul>'
+        + ''.join(
+            f'<li><a href="#group-{s.group}">{html.escape(GROUP_TITLES[s.group])}</a> '
+            f'({len(s.cases)} cases)</li>'
+            for s in sections
+        )
+        + '</ul>'
+    )
     for section in sections:
-        parts.append(f'<h2 id="group-{section.group}">'
-                     f'{html.escape(GROUP_TITLES[section.group])}</h2>')  # fmt: skip
+        parts.append(
+            f'<h2 id="group-{section.group}">{html.escape(GROUP_TITLES[section.group])}</h2>'
+        )
         parts += [f'<p>{html.escape(p)}</p>' for p in section.paragraphs]
         parts += [_table(*t) for t in section.tables]
-        parts.append('<div class="figs">'
-                     + ''.join(_img(p, out_dir) for p in section.figures) + '</div>')  # fmt: skip
+        parts.append(
+            '<div class="figs">' + ''.join(_img(p, out_dir) for p in section.figures) + '</div>'
+        )
         parts += [_case_html(res, out_dir) for res in section.cases]
     parts.append('</body></html>')
     return '\n'.join(parts) + '\n'
@@ -122,9 +145,11 @@ def build_sections(results: Sequence[CaseResult], out_dir: Path) -> list[Section
 
 
 def write_report(
-    results: Sequence[CaseResult], out_dir: str | Path, title: str = 'vehicle_sim course report',
+    results: Sequence[CaseResult],
+    out_dir: str | Path,
+    title: str = 'vehicle_sim course report',
     notes: str = '',
-) -> Path:  # fmt: skip
+) -> Path:
     """Write ``out_dir/report.html`` (and the summary figures); returns the HTML path."""
     out = Path(out_dir)
     sections = build_sections(results, out)

@@ -62,9 +62,13 @@ def dlc_scenario(base: Scenario, vehicle: str, speed_kmh: float) -> Scenario:
     controllers = tuple(_at_speed(spec, path, u) for spec in base.controllers)
     duration = math.ceil(100.0 * (track.end + DLC_RUN_OUT_M) / u) / 100.0
     return replace(
-        base, vehicle=vehicle, parameters=parameters, initial_u=u, controllers=controllers,
+        base,
+        vehicle=vehicle,
+        parameters=parameters,
+        initial_u=u,
+        controllers=controllers,
         duration=duration,
-    )  # fmt: skip
+    )
 
 
 def _track_path(scenario: Scenario) -> PathSpec:
@@ -112,9 +116,17 @@ def highest_passing_speed(points: Sequence[DlcPoint], vehicle: str) -> float | N
 
 
 DLC_COLUMNS = (
-    'vehicle', 'width_m', 'speed_kmh', 'passed', 'cones_hit', 'peak_ay_mps2', 'peak_r_radps',
-    'peak_beta_deg', 'max_path_deviation_m', 'clearance_m',
-)  # fmt: skip
+    'vehicle',
+    'width_m',
+    'speed_kmh',
+    'passed',
+    'cones_hit',
+    'peak_ay_mps2',
+    'peak_r_radps',
+    'peak_beta_deg',
+    'max_path_deviation_m',
+    'clearance_m',
+)
 
 
 def dlc_row(point: DlcPoint) -> tuple[str | float | bool, ...]:
@@ -123,10 +135,17 @@ def dlc_row(point: DlcPoint) -> tuple[str | float | bool, ...]:
     hit = ' '.join(GATE_NAMES[i] for i in r.gates_hit) or '-'
     deviation = math.nan if r.max_path_deviation is None else r.max_path_deviation
     return (
-        point.vehicle, point.width, point.speed_kmh, r.passed, hit,
-        r.peak_lateral_acceleration, r.peak_yaw_rate, math.degrees(r.peak_body_slip), deviation,
+        point.vehicle,
+        point.width,
+        point.speed_kmh,
+        r.passed,
+        hit,
+        r.peak_lateral_acceleration,
+        r.peak_yaw_rate,
+        math.degrees(r.peak_body_slip),
+        deviation,
         r.clearance,
-    )  # fmt: skip
+    )
 
 
 def write_dlc_csv(path: str | Path, points: Sequence[DlcPoint]) -> None:

@@ -88,9 +88,12 @@ def _grid(x: FloatArray) -> float:
 
 
 def peak_curvature(
-    x: FloatArray, gates: Sequence[CorridorGate], wheelbase: float, half_width: float,
+    x: FloatArray,
+    gates: Sequence[CorridorGate],
+    wheelbase: float,
+    half_width: float,
     y_start: float = 0.0,
-) -> float:  # fmt: skip
+) -> float:
     """The least peak |y''| [1/m] any grid path (ends as :func:`smoothest_path`) with the body
     inside every gate can have: a linear programme (HiGHS, :func:`scipy.optimize.linprog`)."""
     h = _grid(x)
@@ -100,8 +103,14 @@ def peak_curvature(
     k = d.shape[0]
     dn, an = d @ null, a @ null
     ones, zeros = np.ones((k, 1)), np.zeros((an.shape[0], 1))
-    a_ub = np.vstack((np.hstack((dn, -ones)), np.hstack((-dn, -ones)),
-                      np.hstack((an, zeros)), np.hstack((-an, zeros))))  # fmt: skip
+    a_ub = np.vstack(
+        (
+            np.hstack((dn, -ones)),
+            np.hstack((-dn, -ones)),
+            np.hstack((an, zeros)),
+            np.hstack((-an, zeros)),
+        )
+    )
     b_ub = np.concatenate((-d @ fixed, d @ fixed, hi - a @ fixed, a @ fixed - lo))
     cost = np.zeros(a_ub.shape[1])
     cost[-1] = 1.0

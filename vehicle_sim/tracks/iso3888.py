@@ -143,9 +143,14 @@ class Iso3888Track:
 
 @functools.lru_cache(maxsize=64)
 def _optimal_points(
-    width: float, start: float, wheelbase: float, margin: float, spacing: float, lead: float,
+    width: float,
+    start: float,
+    wheelbase: float,
+    margin: float,
+    spacing: float,
+    lead: float,
     run: float,
-) -> tuple[tuple[float, float], ...]:  # fmt: skip
+) -> tuple[tuple[float, float], ...]:
     """The points of :meth:`Iso3888Track.optimal_line`. Cached: a sweep runs each vehicle's line
     (0.25 s of LP and QP) once per entry speed and measures each run against it again."""
     track = Iso3888Track(width, start)
