@@ -15,13 +15,18 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
+from vehicle_sim.analysis.step_response import (
+    STEADY_WINDOW_S,
+    first_crossing,
+    steady_mean,
+    step_response,
+)
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.errors import BagError
 from vehicle_sim.graph.topics import WHEELS
 
 FloatArray = NDArray[np.float64]
 
-STEADY_WINDOW_S = 1.0
 # A steering change below this is no step [rad] (0.001 deg; the exercise uses 0.02 rad).
 STEER_STEP_MIN_RAD = 1e-5
 # Relative dead band of the steer verdict: |r/r_neutral - 1| <= 5 % is neutral. The kinematic
@@ -44,16 +49,6 @@ SATURATION_PEAK_FRACTION = 0.99
 SATURATION_SLIP_MARGIN = 0.25
 # Wheel loads below this [N] are a lifted wheel: no utilisation is defined.
 FZ_MIN_N = 50.0
-
-
-@dataclass(frozen=True)
-class StepResponse:
-    """10-90 % rise time [s] and overshoot [%] of ``y`` after ``t_step`` (None if undefined)."""
-
-    initial: float
-    steady: float
-    rise_time: float | None
-    overshoot_pct: float | None
 
 
 @dataclass(frozen=True)
@@ -126,29 +121,6 @@ def format_value(value: float | str | bool | None) -> str:  # noqa: FBT001 (a va
     return f'{value:.6g}'
 
 
-def first_crossing(t: FloatArray, y: FloatArray, level: float, start: int = 0) -> float | None:
-    """First time [s] at or after index ``start`` where ``y`` reaches ``level`` (rising from
-    below), linearly interpolated between samples; None if never."""
-    above = np.nonzero(y[start:] >= level)[0]
-    if above.size == 0:
-        return None
-    i = start + int(above[0])
-    if i == start or y[i - 1] >= level:
-        return float(t[i])
-    frac = (level - y[i - 1]) / (y[i] - y[i - 1])
-    return float(t[i - 1] + frac * (t[i] - t[i - 1]))
-
-
-def steady_mean(
-    t: FloatArray, y: FloatArray, t_end: float, window: float = STEADY_WINDOW_S
-) -> float:
-    """Mean of ``y`` over ``(t_end - window, t_end]`` (at least the last sample before t_end)."""
-    mask = (t > t_end - window) & (t <= t_end)
-    if not np.any(mask):
-        mask = t == t[t <= t_end][-1]
-    return float(np.mean(y[mask]))
-
-
 def steer_step_time(ts: TimeSeries, min_step: float = STEER_STEP_MIN_RAD) -> float | None:
     """Onset [s] of the steer step: first sample where the steering angle has left its initial
     value by 5 % of its total change (initial -> final sample); None below ``min_step`` [rad]."""
@@ -173,36 +145,6 @@ def response_end_time(ts: TimeSeries, t_step: float | None) -> float:
             if changed.size:
                 end = min(end, float(t[max(start + int(changed[0]) - 1, 0)]))
     return end
-
-
-def step_response(
-    t: FloatArray,
-    y: FloatArray,
-    t_step: float,
-    t_end: float | None = None,
-    window: float = STEADY_WINDOW_S,
-) -> StepResponse:
-    """10-90 % rise time and overshoot of the response ``y(t)`` to a step at ``t_step`` [s].
-
-    Initial value: the last sample before the step; steady value: mean over the final
-    ``window`` [s] up to ``t_end``. Overshoot = max excursion beyond the steady value as a
-    percentage of the step change (0 if none). None for a change below 1e-12 in ``y`` units.
-    """
-    end = float(t[-1]) if t_end is None else t_end
-    i0 = int(np.searchsorted(t, t_step))
-    initial = float(y[max(i0 - 1, 0)])
-    steady = steady_mean(t, y, end, window)
-    change = steady - initial
-    if abs(change) < 1e-12:
-        return StepResponse(initial, steady, None, None)
-    inside = t <= end
-    normalised = (y[inside] - initial) / change
-    t_in = t[inside]
-    t10 = first_crossing(t_in, normalised, 0.1, i0)
-    t90 = first_crossing(t_in, normalised, 0.9, i0)
-    rise = None if t10 is None or t90 is None else t90 - t10
-    overshoot = max(float(np.max(normalised[i0:])) - 1.0, 0.0) * 100.0
-    return StepResponse(initial, steady, rise, overshoot)
 
 
 def neutral_yaw_rate(speed: float, steer: float, wheelbase: float) -> float:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ..analysis import metrics
+from ..analysis import metrics, step_response
 from ..analysis.timeseries import TimeSeries
 from ..runner import SimResult
 
@@ -24,4 +24,4 @@ def time_to_distance(result: SimResult, distance: float = 100.0) -> float | None
 def steady_state_yaw_rate(result: SimResult, window_s: float = 1.0) -> float:
     """Mean yaw rate r [rad/s] over the last ``window_s`` [s] of the run."""
     t = result.column('t')
-    return metrics.steady_mean(t, result.column('r'), float(t[-1]), window_s)
+    return step_response.steady_mean(t, result.column('r'), float(t[-1]), window_s)
