@@ -226,13 +226,7 @@ def compute(
 ) -> Metrics:
     """All metrics of a run; ``wheelbase`` L [m], ``mu`` [-] (None: detect saturation from the
     force peak), steady ``window`` [s], spin threshold on |beta| [rad], verdict dead band [-]."""
-    bad = ts.first_non_finite()
-    if bad is not None:
-        row, name = bad
-        raise BagError(
-            f'{ts.source}: metrics need finite samples; {name} = {float(ts[name][row])!r} at '
-            f't = {ts.t[row]:.9g} s (cut the run there: timeseries.until_non_finite)'
-        )
+    _require_finite(ts)
     t = ts.t
     t_step = steer_step_time(ts)
     t_end = response_end_time(ts, t_step)
@@ -273,6 +267,17 @@ def compute(
         saturation_time_front=saturation_time(ts, WHEELS[0], mu),
         saturation_time_rear=saturation_time(ts, WHEELS[1], mu),
     )
+
+
+def _require_finite(ts: TimeSeries) -> None:
+    """BagError naming the first non-finite sample of ``ts``, if it has one."""
+    bad = ts.first_non_finite()
+    if bad is not None:
+        row, name = bad
+        raise BagError(
+            f'{ts.source}: metrics need finite samples; {name} = {float(ts[name][row])!r} at '
+            f't = {ts.t[row]:.9g} s (cut the run there: timeseries.until_non_finite)'
+        )
 
 
 def _peak(y: FloatArray) -> float:
