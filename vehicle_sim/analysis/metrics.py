@@ -232,12 +232,7 @@ def compute(
     t_end = response_end_time(ts, t_step)
     delta = steady_mean(t, ts['steering_angle'], t_end, window)
     speed = steady_mean(t, ts['u'], t_end, window)
-    rise = overshoot = None
-    if t_step is not None:
-        response = step_response(t, ts['r'], t_step, t_end, window)
-        r_ss, rise, overshoot = response.steady, response.rise_time, response.overshoot_pct
-    else:
-        r_ss = steady_mean(t, ts['r'], t_end, window)
+    r_ss, rise, overshoot = _yaw_response(ts, t_step, t_end, window)
     has_steer = abs(delta) >= STEER_STEP_MIN_RAD
     r_neutral = neutral_yaw_rate(speed, delta, wheelbase) if has_steer else None
     t_spin = spin_time(ts, spin_threshold)
@@ -267,6 +262,16 @@ def compute(
         saturation_time_front=saturation_time(ts, WHEELS[0], mu),
         saturation_time_rear=saturation_time(ts, WHEELS[1], mu),
     )
+
+
+def _yaw_response(
+    ts: TimeSeries, t_step: float | None, t_end: float, window: float
+) -> tuple[float, float | None, float | None]:
+    """Steady yaw rate [rad/s], 10-90 % rise time [s] and overshoot [%] (None without a step)."""
+    if t_step is None:
+        return steady_mean(ts.t, ts['r'], t_end, window), None, None
+    response = step_response(ts.t, ts['r'], t_step, t_end, window)
+    return response.steady, response.rise_time, response.overshoot_pct
 
 
 def _require_finite(ts: TimeSeries) -> None:
