@@ -8,7 +8,8 @@ Bounds, in lines as ``wc -l`` counts them:
   package: "well under a fifth" taken as four fifths of a fifth (an even share of its eight
   folders would be 12.5 %);
 - no block of six or more identical lines (whitespace stripped; blank, comment-only and import
-  lines skipped) in two places of ``vehicle_sim`` and ``scenario_player``.
+  lines and docstrings' Args/Returns/Raises sections skipped) in two places of ``vehicle_sim``
+  and ``scenario_player``.
 Imports are read from the source (AST, every import statement wherever it stands, relative ones
 resolved) and must form no cycle between files nor between packages (the subpackages of
 ``vehicle_sim`` among themselves; ``vehicle_sim`` and ``scenario_player``);
@@ -202,3 +203,10 @@ def test_a_repeated_block_is_found_and_imports_comments_blanks_do_not_count(
     assert repeated_blocks(same) == {}
     twice = write(tmp_path, {'c.py': first + second}) / 'c.py'
     assert repeated_blocks([twice]) == {twice: [f'4-10 ~ {twice}:16', f'16-24 ~ {twice}:4']}
+    doc = '    """Doc.\n\n    Args:\n' + ''.join(f'        a{i}: A{i}.\n' for i in range(6))
+    documented = [
+        write(tmp_path, {f'{n}.py': f'def {n}(a0, a1, a2, a3, a4, a5):\n{doc}    """\n'})
+        / f'{n}.py'
+        for n in ('g', 'h')
+    ]
+    assert repeated_blocks(documented) == {}

@@ -20,6 +20,7 @@ MAX_FILE_LINES = 400
 MAX_FUNCTION_LINES = 60
 MAX_FOLDER_SHARE = 0.16
 MIN_BLOCK_LINES = 6
+SECTIONS = ('Args:', 'Returns:', 'Raises:', 'Yields:')  # Google docstring sections
 # The layers of README's Layout, lowest first: a module imports only from its own layer or lower
 # ones (a name stands for the module and everything below it).
 LAYERS = (
@@ -211,12 +212,22 @@ def folder_shares(repo: Path, package: str = PACKAGE) -> dict[str, float]:
 
 
 def code_lines(path: Path) -> list[tuple[int, str]]:
-    """(line number, stripped text) of the lines that count for repetition."""
+    """(line number, stripped text) of the lines that count for repetition: not imports, and
+    not a docstring's sections (``Args:`` on: those of one signature, e.g. a protocol's method
+    and its implementations, repeat by design)."""
     text = path.read_text()
+    lines = text.splitlines()
     skipped: set[int] = set()
     for node in ast.walk(ast.parse(text, str(path))):
         if isinstance(node, ast.Import | ast.ImportFrom):
             skipped.update(range(node.lineno, (node.end_lineno or node.lineno) + 1))
+        has_body = ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef
+        if isinstance(node, has_body) and ast.get_docstring(node, clean=False) is not None:
+            doc = node.body[0]
+            end = doc.end_lineno or doc.lineno
+            starts = [n for n in range(doc.lineno, end + 1) if lines[n - 1].strip() in SECTIONS]
+            if starts:
+                skipped.update(range(starts[0], end + 1))
     return [
         (number, line.strip())
         for number, line in enumerate(text.splitlines(), 1)
