@@ -94,7 +94,20 @@ class Fields:
         *,
         low_open: bool = False,
     ) -> float:
-        """The number at ``key`` (``default`` if absent and given) within the range."""
+        """The number at ``key`` (``default`` if absent and given) within the range.
+
+        Args:
+            key: The field.
+            default: Its value when absent (None: required).
+            low: Lowest value allowed.
+            high: Highest value allowed.
+            low_open: Whether ``low`` itself is excluded.
+
+        Returns:
+            The number, as a float.
+
+        Raises:
+            ScenarioError: Missing, not a number or out of range (naming the field)."""
         if key not in self.data:
             if default is None:
                 raise ScenarioError(f'{self.where}: missing field {key!r}')
@@ -111,7 +124,18 @@ class Fields:
         return float(value)
 
     def text(self, key: str, default: str | None = None, choices: tuple[str, ...] = ()) -> str:
-        """The string at ``key`` (``default`` if absent and given), one of ``choices`` if any."""
+        """The string at ``key`` (``default`` if absent and given), one of ``choices`` if any.
+
+        Args:
+            key: The field.
+            default: Its value when absent (None: required).
+            choices: The values allowed (empty: any string).
+
+        Returns:
+            The string.
+
+        Raises:
+            ScenarioError: Missing, not a string or not one of ``choices``."""
         value = self.data.get(key, default)
         if value is None:
             raise ScenarioError(f'{self.where}: missing field {key!r}')
@@ -122,7 +146,19 @@ class Fields:
 
 
 def parse_event(raw: Any, where: str, dt: float, index: int) -> Event:
-    """Event ``index`` of a scenario file (``where`` names it); times rounded to steps dt [s]."""
+    """Event ``index`` of a scenario file (``where`` names it); times rounded to steps dt [s].
+
+    Args:
+        raw: The event's mapping as read from YAML.
+        where: The file and event, for messages.
+        dt: Step [s].
+        index: The event's position in the file.
+
+    Returns:
+        The event.
+
+    Raises:
+        ScenarioError: The event is malformed (naming the field)."""
     if not isinstance(raw, Mapping):
         raise ScenarioError(f'{where} = {raw!r}: must be a mapping with channel, type, ...')
     kind = raw.get('type')
@@ -176,7 +212,16 @@ SINE_DWELL_MIN_FREQUENCY_HZ = 0.01
 def sine_dwell(amplitude: float, frequency: float, dwell: float, tau: float) -> float:
     """Sine with dwell at ``tau`` [s] after its start: A sin(2 pi f tau) up to the second peak
     (-A at 3/(4 f)), -A for ``dwell`` [s], then the last quarter period back to 0 at
-    1/f + dwell; 0 outside. ``amplitude`` A in the channel's unit, ``frequency`` f [Hz]."""
+    1/f + dwell; 0 outside. ``amplitude`` A in the channel's unit, ``frequency`` f [Hz].
+
+    Args:
+        amplitude: A, in the channel's unit.
+        frequency: f [Hz].
+        dwell: Length of the dwell [s].
+        tau: Time since the start [s].
+
+    Returns:
+        The command at ``tau``."""
     quarter = 0.25 / frequency
     if tau < 0.0 or tau >= 4.0 * quarter + dwell:
         return 0.0

@@ -27,7 +27,19 @@ def simulate_scenario(
 ) -> InProcessRun:
     """Run the scenario (with ``vehicle_ref`` instead of its own vehicle if given), one row per
     step into ``csv`` if given. A diverged run is a SimulationError naming the step; the CSV
-    then holds every step before it. A CSV that cannot be written is an OutputError."""
+    then holds every step before it. A CSV that cannot be written is an OutputError.
+
+    Args:
+        scenario_ref: Shipped scenario name or scenario file.
+        vehicle_ref: Preset or params file instead of the scenario's vehicle (None: its own).
+        csv: CSV file for the rows (None: none written).
+
+    Returns:
+        The scenario, the result and the wall time of the stepping.
+
+    Raises:
+        SimulationError: The run diverged.
+        OutputError: The CSV cannot be written."""
     scenario = load_scenario(scenario_ref)
     vehicle = scenario.load_vehicle(vehicle_ref) if vehicle_ref else None
     start = time.perf_counter()

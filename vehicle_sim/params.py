@@ -224,7 +224,18 @@ def flatten(
     tree: Mapping[str, Any], prefix: str = '', out: dict[str, Any] | None = None
 ) -> dict[str, Any]:
     """Nested mapping -> dotted names (how ROS reads nested keys of a params file), added to
-    ``out``; a name given twice (``chassis: {mass: ..}`` and ``chassis.mass``) is an error."""
+    ``out``; a name given twice (``chassis: {mass: ..}`` and ``chassis.mass``) is an error.
+
+    Args:
+        tree: The nested mapping.
+        prefix: Prefix of the names.
+        out: Mapping the names are added to (None: a new one).
+
+    Returns:
+        The dotted names and values.
+
+    Raises:
+        ParameterError: A name given twice."""
     out = {} if out is None else out
     for key, value in tree.items():
         name = f'{prefix}{key}'

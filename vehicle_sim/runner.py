@@ -93,7 +93,18 @@ def run(
 
     Memory: :data:`BYTES_PER_STEP` (240 bytes) per step. A row with a NaN or infinite value
     raises :class:`DivergedRun` naming the step, sim time and quantity, with the rows before.
-    """
+
+    Args:
+        scenario: The scenario.
+        vehicle: Its vehicle instead (None: the scenario's own).
+        progress: Called with (step, steps) as the run goes.
+        controllers: Controllers instead of the scenario's.
+
+    Returns:
+        Every step's row.
+
+    Raises:
+        DivergedRun: A step's row is not finite."""
     params = vehicle if vehicle is not None else scenario.load_vehicle()
     model: VehicleModel = params.build()
     dt, steps = scenario.dt, scenario.steps

@@ -191,7 +191,18 @@ def resolve_scenario(name_or_path: str | Path) -> Path:
 
 
 def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario:
-    """Validate a scenario mapping; ``source`` names the file in error messages."""
+    """Validate a scenario mapping; ``source`` names the file in error messages.
+
+    Args:
+        data: The mapping as read from YAML.
+        source: The file, named in messages.
+        base: Directory a relative vehicle file is looked up in first (None: as given).
+
+    Returns:
+        The scenario.
+
+    Raises:
+        ScenarioError: A field is missing or invalid (naming it)."""
     if not isinstance(data, Mapping):
         raise ScenarioError(f'{source}: a scenario must be a YAML mapping')
     top = Fields(

@@ -41,7 +41,18 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 
 
 def read_yaml(path: Path, error: type[VehicleSimError], what: str) -> Any:
-    """The YAML document in ``path``; ``error('<path>: cannot read <what>: ...')`` otherwise."""
+    """The YAML document in ``path``; ``error('<path>: cannot read <what>: ...')`` otherwise.
+
+    Args:
+        path: The file.
+        error: The error type raised.
+        what: What the file is, named in the message.
+
+    Returns:
+        The document.
+
+    Raises:
+        VehicleSimError: The file cannot be read or parsed (as ``error``)."""
     try:
         text = path.read_bytes().decode('utf-8')
         return yaml.load(text, Loader=_UniqueKeyLoader)

@@ -97,7 +97,16 @@ def yaw_as_recorded(
     a: TimeSeries, b: TimeSeries, *, csv_a: bool, csv_b: bool
 ) -> tuple[TimeSeries, TimeSeries, list[str]]:
     """A CSV's yaw put through the odometry quaternion when the other run is a bag, so the
-    same run compares to 0: the quaternion does not give back the float yaw exactly."""
+    same run compares to 0: the quaternion does not give back the float yaw exactly.
+
+    Args:
+        a: Run A.
+        b: Run B.
+        csv_a: Whether A is a runner CSV (else a bag).
+        csv_b: Whether B is a runner CSV.
+
+    Returns:
+        A and B (the CSV's yaw re-encoded if the other is a bag) and a note on each change."""
     if csv_a == csv_b:
         return a, b, []
     name = 'A' if csv_a else 'B'
@@ -117,7 +126,15 @@ def _span(ts: TimeSeries) -> str:
 
 def run_notes(run_a: TimeSeries, run_b: TimeSeries, base: TimeSeries) -> list[str]:
     """How the two runs differ in span and sampling and how they were put on one ``base``
-    (:func:`common_base`'s); scenario and vehicle: :func:`.run_diff.differences`."""
+    (:func:`common_base`'s); scenario and vehicle: :func:`.run_diff.differences`.
+
+    Args:
+        run_a: Run A as loaded.
+        run_b: Run B as loaded.
+        base: The common time base both were put on.
+
+    Returns:
+        One sentence per difference ([] if none)."""
     notes = []
     tol = STAMP_TOLERANCE_S
     ends = (run_a.t[0] - run_b.t[0], run_a.t[-1] - run_b.t[-1])
@@ -175,7 +192,16 @@ def compare_runs(
     path_a: Path, path_b: Path, out: Path | None = None, warn: Warn = warn_on_stderr
 ) -> Comparison:
     """Compare the runs (bags or runner CSVs) at ``path_a`` and ``path_b``; figures in ``out``
-    (default: :func:`default_out_dir`), labelled by the runs' names (A and B if those agree)."""
+    (default: :func:`default_out_dir`), labelled by the runs' names (A and B if those agree).
+
+    Args:
+        path_a: Bag directory, ``.mcap`` file or runner CSV of run A.
+        path_b: The same of run B.
+        out: Directory for the figures (None: :func:`default_out_dir`).
+        warn: Called with each warning while loading.
+
+    Returns:
+        The runs on their common base, their differences, notes and figure paths."""
     run_a, run_b, notes = yaw_as_recorded(
         load_run(path_a, warn), load_run(path_b, warn), csv_a=is_csv(path_a), csv_b=is_csv(path_b)
     )

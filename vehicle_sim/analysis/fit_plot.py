@@ -41,5 +41,16 @@ def fit_figure(data: SlipData, fit: FitResult) -> Figure:
 
 
 def plot_fit(path: Path, data: SlipData, fit: FitResult) -> Path:
-    """Write :func:`fit_figure` as PNG to ``path``; OutputError if it cannot."""
+    """Write :func:`fit_figure` as PNG to ``path``; OutputError if it cannot.
+
+    Args:
+        path: PNG file to write.
+        data: The measured slip points (slip [-], Fx/Fz [-]).
+        fit: The fitted Magic Formula coefficients.
+
+    Returns:
+        ``path``.
+
+    Raises:
+        OutputError: The figure cannot be written."""
     return save(fit_figure(data, fit), path)

@@ -148,7 +148,15 @@ def response_end_time(ts: TimeSeries, t_step: float | None) -> float:
 
 
 def neutral_yaw_rate(speed: float, steer: float, wheelbase: float) -> float:
-    """Kinematic (neutral-steer) yaw rate u*delta/L [rad/s] for speed [m/s], steer [rad], L [m]."""
+    """Kinematic (neutral-steer) yaw rate u*delta/L [rad/s] for speed [m/s], steer [rad], L [m].
+
+    Args:
+        speed: Forward speed u [m/s].
+        steer: Road-wheel steer delta [rad].
+        wheelbase: L [m].
+
+    Returns:
+        u delta / L [rad/s]."""
     return speed * steer / wheelbase
 
 
@@ -156,7 +164,15 @@ def steer_verdict(
     yaw_rate: float, yaw_rate_neutral: float | None, band: float = NEUTRAL_BAND
 ) -> str:
     """'understeer' if r/r_neutral < 1 - band, 'oversteer' if > 1 + band, else 'neutral';
-    'n/a' without a (non-zero) reference."""
+    'n/a' without a (non-zero) reference.
+
+    Args:
+        yaw_rate: Steady yaw rate r [rad/s].
+        yaw_rate_neutral: Kinematic reference u delta / L [rad/s] (None: no steer).
+        band: Relative dead band of 'neutral' [-].
+
+    Returns:
+        'understeer', 'oversteer', 'neutral' or 'n/a'."""
     if yaw_rate_neutral is None or abs(yaw_rate_neutral) < 1e-9:
         return 'n/a'
     ratio = yaw_rate / yaw_rate_neutral
@@ -182,7 +198,15 @@ def spin_time(
     ts: TimeSeries, threshold: float = SPIN_BETA_RAD, min_speed: float = SPIN_MIN_SPEED
 ) -> float | None:
     """First time [s] |beta| exceeds ``threshold`` [rad] while moving faster than
-    ``min_speed`` [m/s]; None if the car never spins."""
+    ``min_speed`` [m/s]; None if the car never spins.
+
+    Args:
+        ts: The run (u, v [m/s], body frame).
+        threshold: |beta| [rad] beyond which the car spins.
+        min_speed: Speed [m/s] below which no spin counts.
+
+    Returns:
+        The first spin time [s], or None."""
     beta = side_slip(ts)
     moving = np.hypot(ts['u'], ts['v']) > min_speed
     hits = np.nonzero(moving & (np.abs(beta) > threshold))[0]
@@ -197,7 +221,14 @@ def saturation_time(ts: TimeSeries, wheel: str, mu: float | None = None) -> floa
     SATURATION_SLIP_MARGIN beyond the slip at which the utilisation F/Fz first reached
     SATURATION_PEAK_FRACTION of its run maximum (slip beyond the force peak); the time
     reported is that first near-peak instant.
-    """
+
+    Args:
+        ts: The run (the axle's forces [N], slips [-] and loads [N]).
+        wheel: 'front' or 'rear'.
+        mu: Friction coefficient [-] (None: detect the force peak).
+
+    Returns:
+        The first saturation time [s], or None."""
     fz = ts[f'fz_{wheel}']
     loaded = fz > FZ_MIN_N
     force = np.hypot(ts[f'fx_{wheel}'], ts[f'fy_{wheel}'])
@@ -224,8 +255,21 @@ def compute(
     spin_threshold: float = SPIN_BETA_RAD,
     band: float = NEUTRAL_BAND,
 ) -> Metrics:
-    """All metrics of a run; ``wheelbase`` L [m], ``mu`` [-] (None: detect saturation from the
-    force peak), steady ``window`` [s], spin threshold on |beta| [rad], verdict dead band [-]."""
+    """All metrics of a run.
+
+    Args:
+        ts: The run, finite throughout.
+        wheelbase: L [m] of the neutral-steer reference.
+        mu: Friction coefficient [-] (None: saturation from the force peak).
+        window: Final window [s] of the steady values.
+        spin_threshold: |beta| [rad] of a spin.
+        band: Relative dead band of the steer verdict [-].
+
+    Returns:
+        Every metric of the run.
+
+    Raises:
+        BagError: A sample of ``ts`` is not finite."""
     _require_finite(ts)
     t = ts.t
     t_step = steer_step_time(ts)

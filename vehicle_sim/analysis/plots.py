@@ -79,7 +79,15 @@ SIDE_SLIP_FIGURE = 'body_side_slip'
 def decimate(
     x: NDArray[np.float64], y: NDArray[np.float64], max_points: int = MAX_POINTS
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """At most ~``max_points`` samples of (x, y): per bucket the min and max of y, in order."""
+    """At most ~``max_points`` samples of (x, y): per bucket the min and max of y, in order.
+
+    Args:
+        x: Abscissa, increasing.
+        y: Ordinate.
+        max_points: About how many points to keep.
+
+    Returns:
+        The decimated (x, y)."""
     n = y.size
     if n <= max_points:
         return x, y
@@ -186,7 +194,19 @@ def plot_all(ts: TimeSeries, out_dir: str | Path) -> list[Path]:
 def plot_compare(
     ts_a: TimeSeries, ts_b: TimeSeries, labels: Sequence[str], out_dir: str | Path
 ) -> list[Path]:
-    """Write every figure with both runs overlaid (A solid, B dashed); ``labels`` names them."""
+    """Write every figure with both runs overlaid (A solid, B dashed); ``labels`` names them.
+
+    Args:
+        ts_a: Run A.
+        ts_b: Run B, on A's time base.
+        labels: The two runs' legend names.
+        out_dir: Directory for the PNG files.
+
+    Returns:
+        The paths written.
+
+    Raises:
+        ValueError: Not two labels."""
     if len(labels) != 2:
         raise ValueError(f'labels must name the two runs, got {list(labels)!r}')
     return _plot_runs([(ts_a, labels[0]), (ts_b, labels[1])], out_dir)
@@ -203,7 +223,19 @@ def overlay_figure(
     ylims: dict[str, tuple[float, float]] | None = None,
 ) -> Path:
     """One panel per (column, ylabel), every run overlaid, against ``x``; ``ylims`` fixes the
-    y range of the named columns."""
+    y range of the named columns.
+
+    Args:
+        runs: (series, legend label) of each run.
+        columns: (column, y-axis label) of each panel.
+        title: Figure title.
+        path: PNG file to write.
+        x: Column of the abscissa.
+        xlabel: Abscissa label.
+        ylims: Fixed (low, high) y range by column name.
+
+    Returns:
+        ``path``."""
     fig = _new_figure(len(columns), title)
     axes = fig.subplots(len(columns), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (column, ylabel) in zip(axes, columns, strict=True):
@@ -283,7 +315,16 @@ class BodeRow(NamedTuple):
 
 def bode_figure(rows: Sequence[BodeRow], title: str, path: Path, ref_label: str) -> Path:
     """Gain and phase panels per row (estimate solid, reference dashed) and one coherence panel,
-    against frequency on a log axis."""
+    against frequency on a log axis.
+
+    Args:
+        rows: The responses (frequency [Hz], gain, phase [deg], coherence and the reference).
+        title: Figure title.
+        path: PNG file to write.
+        ref_label: Legend name of the reference.
+
+    Returns:
+        ``path``."""
     fig = _new_figure(2 * len(rows) + 1, title)
     axes = fig.subplots(2 * len(rows) + 1, 1, sharex=True, squeeze=False)[:, 0]
     for k, row in enumerate(rows):
@@ -324,7 +365,15 @@ class SteerCurve(NamedTuple):
 
 def steer_figure(curve: SteerCurve, title: str, path: Path) -> Path:
     """Steer against lateral acceleration: the run (solid), its fit (dashed) and the linear
-    model (dotted); the fit range shaded, the limit as a vertical line."""
+    model (dotted); the fit range shaded, the limit as a vertical line.
+
+    Args:
+        curve: Steer [rad] against ay [m/s^2]: the run, its fit, the model, range and limit.
+        title: Figure title.
+        path: PNG file to write.
+
+    Returns:
+        ``path``."""
     fig = _new_figure(1, title)
     ax = fig.subplots()
     x, y = decimate(curve.ay, curve.steer)

@@ -24,7 +24,15 @@ def reference(
     info: RunInfo | None, wheelbase_m: float | None = None, mu: float | None = None
 ) -> Reference:
     """Wheelbase and mu: the given ones, else the stored vehicle's, else the default wheelbase
-    (3.0 m, said in the note) and no mu."""
+    (3.0 m, said in the note) and no mu.
+
+    Args:
+        info: The run's recorded scenario and vehicle (None: none recorded).
+        wheelbase_m: Wheelbase L [m] given by the user, or None.
+        mu: Friction coefficient [-] given by the user, or None.
+
+    Returns:
+        The wheelbase [m] and mu [-] to use and a note on where they came from."""
     vehicle = info.params() if info is not None else None
     if vehicle is None:
         if wheelbase_m is not None:

@@ -72,7 +72,18 @@ def analyse(
 ) -> Analysis:
     """Figures in ``out`` (default: :func:`default_out_dir`), metrics with the recorded
     vehicle's L and mu unless given, and the resampled series in ``csv`` (with the run's
-    sidecar) if given."""
+    sidecar) if given.
+
+    Args:
+        path: Bag directory, ``.mcap`` file or runner CSV.
+        out: Directory for the figures (None: :func:`default_out_dir`).
+        csv: Write the resampled series here (None: do not).
+        wheelbase: L [m] (None: the recorded vehicle's, else the default).
+        mu: Friction coefficient [-] (None: the recorded vehicle's, else none).
+        warn: Called with each warning while loading.
+
+    Returns:
+        The series, metrics, reference, figures and the run's recorded info."""
     ts = load_run(path, warn).resample()
     run = run_info.of_run(path)
     out = out if out is not None else default_out_dir(path, 'analysis')

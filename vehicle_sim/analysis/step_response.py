@@ -27,7 +27,16 @@ class StepResponse:
 
 def first_crossing(t: FloatArray, y: FloatArray, level: float, start: int = 0) -> float | None:
     """First time [s] at or after index ``start`` where ``y`` reaches ``level`` (rising from
-    below), linearly interpolated between samples; None if never."""
+    below), linearly interpolated between samples; None if never.
+
+    Args:
+        t: Sample times [s].
+        y: Samples.
+        level: The level, in y's unit.
+        start: First index searched.
+
+    Returns:
+        The crossing time [s], or None."""
     above = np.nonzero(y[start:] >= level)[0]
     if above.size == 0:
         return None
@@ -41,7 +50,16 @@ def first_crossing(t: FloatArray, y: FloatArray, level: float, start: int = 0) -
 def steady_mean(
     t: FloatArray, y: FloatArray, t_end: float, window: float = STEADY_WINDOW_S
 ) -> float:
-    """Mean of ``y`` over ``(t_end - window, t_end]`` (at least the last sample before t_end)."""
+    """Mean of ``y`` over ``(t_end - window, t_end]`` (at least the last sample before t_end).
+
+    Args:
+        t: Sample times [s].
+        y: Samples.
+        t_end: End of the window [s].
+        window: Length of the window [s].
+
+    Returns:
+        The mean, in y's unit."""
     mask = (t > t_end - window) & (t <= t_end)
     if not np.any(mask):
         mask = t == t[t <= t_end][-1]
@@ -60,7 +78,16 @@ def step_response(
     Initial value: the last sample before the step; steady value: mean over the final
     ``window`` [s] up to ``t_end``. Overshoot = max excursion beyond the steady value as a
     percentage of the step change (0 if none). None for a change below 1e-12 in ``y`` units.
-    """
+
+    Args:
+        t: Sample times [s], increasing.
+        y: The response.
+        t_step: Time of the step [s].
+        t_end: End of the response [s] (None: the last sample).
+        window: Final window [s] of the steady value.
+
+    Returns:
+        Initial and steady value, rise time and overshoot."""
     end = float(t[-1]) if t_end is None else t_end
     i0 = int(np.searchsorted(t, t_step))
     initial = float(y[max(i0 - 1, 0)])

@@ -128,7 +128,17 @@ class TimeSeries(Mapping[str, FloatArray]):
 
         Defaults: this series' median spacing and its first and last sample. Samples outside
         the recorded span are not extrapolated (the window is clipped to it).
-        """
+
+        Args:
+            dt: Sample spacing [s] (None: the median spacing).
+            t_start: First sample time [s] (None: the first sample).
+            t_end: Last sample time [s] (None: the last sample).
+
+        Returns:
+            The series on the uniform base.
+
+        Raises:
+            BagError: The window is empty."""
         step = self.dt if dt is None else float(dt)
         t0 = float(self.t[0]) if t_start is None else max(float(t_start), float(self.t[0]))
         t1 = float(self.t[-1]) if t_end is None else min(float(t_end), float(self.t[-1]))
@@ -211,7 +221,18 @@ def synthetic(
     Steering steps from 0 to ``steer`` [rad] at ``t_step`` [s]; yaw rate follows a first-order
     lag (time constant ``tau`` [s]) to ``yaw_gain * steer`` [rad/s]; ``u = speed`` [m/s]
     constant; pose, accelerations and tyre columns are consistent closed-form signals.
-    """
+
+    Args:
+        duration: Length of the run [s].
+        dt: Sample spacing [s].
+        speed: Forward speed u [m/s].
+        steer: Steer step [rad].
+        t_step: Time of the step [s].
+        tau: Yaw-rate time constant [s].
+        yaw_gain: Steady r / delta [1/s].
+
+    Returns:
+        Every column of a run (SI units, odom frame for the pose)."""
     t = np.round(np.arange(int(round(duration / dt)) + 1) * dt, 12)
     on = t >= t_step
     s = np.where(on, t - t_step, 0.0)

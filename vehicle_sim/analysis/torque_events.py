@@ -20,7 +20,16 @@ MIN_TAN_ALPHA = 1e-4
 
 
 def window_mean(ts: TimeSeries, column: str, t0: float, t1: float) -> float:
-    """Mean of ``column`` over samples with t0 < t <= t1 [s] (the nearest sample if none)."""
+    """Mean of ``column`` over samples with t0 < t <= t1 [s] (the nearest sample if none).
+
+    Args:
+        ts: The run.
+        column: The column averaged.
+        t0: Start of the window [s] (excluded).
+        t1: End of the window [s] (included).
+
+    Returns:
+        The mean, in the column's unit."""
     t = ts.t
     mask = (t > t0) & (t <= t1)
     if not np.any(mask):
@@ -50,7 +59,16 @@ def torque_event(ts: TimeSeries, channel: str) -> TorqueEvent | None:
 
 
 def neutral_ratio(ts: TimeSeries, t0: float, t1: float, wheelbase: float) -> float | None:
-    """Mean yaw rate over (t0, t1] divided by the kinematic u delta / L over it [-]."""
+    """Mean yaw rate over (t0, t1] divided by the kinematic u delta / L over it [-].
+
+    Args:
+        ts: The run.
+        t0: Start of the window [s] (excluded).
+        t1: End of the window [s] (included).
+        wheelbase: L [m].
+
+    Returns:
+        r / (u delta / L) [-], or None without steer."""
     r = window_mean(ts, 'r', t0, t1)
     reference = neutral_yaw_rate(
         window_mean(ts, 'u', t0, t1), window_mean(ts, 'steering_angle', t0, t1), wheelbase
@@ -63,7 +81,15 @@ def lateral_stiffness(ts: TimeSeries, wheel: str, t0: float, t1: float) -> float
 
     For a brush tyre in its linear range this is 2 c_p a^2 / Fz, independent of the load, so a
     drop under drive torque is the combined-slip loss of lateral force. None for tiny alpha.
-    """
+
+    Args:
+        ts: The run.
+        wheel: 'front' or 'rear'.
+        t0: Start of the window [s] (excluded).
+        t1: End of the window [s] (included).
+
+    Returns:
+        The stiffness [1/rad], or None."""
     tan_alpha = math.tan(window_mean(ts, f'alpha_{wheel}', t0, t1))
     fz = window_mean(ts, f'fz_{wheel}', t0, t1)
     if abs(tan_alpha) < MIN_TAN_ALPHA or fz <= FZ_MIN_N:

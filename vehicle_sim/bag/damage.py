@@ -67,7 +67,16 @@ def count_index(body: bytes, lost: Damage) -> None:
 
 
 def indexed_loss(stream: BinaryIO, entry: ChunkIndex, why: str, size: int) -> Damage:
-    """A lost chunk as the chunk index lists it, counted from its message index records."""
+    """A lost chunk as the chunk index lists it, counted from its message index records.
+
+    Args:
+        stream: The open MCAP file.
+        entry: The chunk's index record.
+        why: Why the chunk does not read.
+        size: The file's size [bytes].
+
+    Returns:
+        The loss, with the messages its index records count."""
     lost = Damage(
         entry.chunk_start_offset,
         why,

@@ -147,7 +147,15 @@ class BagWriter(Closing):
         type_name: str,
         qos: Iterable[QoSProfile] | None = None,
     ) -> None:
-        """Register a topic (before its first message); ``qos`` defaults to GRAPH_QOS."""
+        """Register a topic (before its first message); ``qos`` defaults to GRAPH_QOS.
+
+        Args:
+            name: Topic name.
+            type_name: Message type, e.g. ``nav_msgs/msg/Odometry``.
+            qos: Offered QoS profiles (None: GRAPH_QOS).
+
+        Raises:
+            BagError: The topic was added with another type, or the writer is closed."""
         self._check_open()
         if name in self._topics:
             existing = self._topics[name].record.type_name
@@ -190,7 +198,15 @@ class BagWriter(Closing):
     # -- writing -------------------------------------------------------------------------
 
     def write(self, topic: str, log_time_ns: int, data: bytes) -> None:
-        """Append one serialized CDR message; ``log_time_ns`` is also its publish time."""
+        """Append one serialized CDR message; ``log_time_ns`` is also its publish time.
+
+        Args:
+            topic: A topic added before.
+            log_time_ns: Log (and publish) time [ns].
+            data: The serialized CDR message.
+
+        Raises:
+            BagError: The topic is unknown or the writer is closed."""
         entry = self._topics.get(topic)
         if entry is None:
             self._check_open()

@@ -54,6 +54,14 @@ def writable_file(path: Path, option: str) -> Path:
 
 
 def positive(value: float | None, option: str, unit: str = '') -> None:
-    """UsageError unless ``value`` (of ``option``, in ``unit``) is None or finite and > 0."""
+    """UsageError unless ``value`` (of ``option``, in ``unit``) is None or finite and > 0.
+
+    Args:
+        value: The option's value, or None.
+        option: The option's name, e.g. ``--mu``.
+        unit: Its unit, named in the message.
+
+    Raises:
+        UsageError: ``value`` is not None, finite and > 0."""
     if value is not None and not 0.0 < value < math.inf:
         raise UsageError(f'{option} must be a finite number > 0{unit}, got {value}')

@@ -44,7 +44,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def speeds(first: float, last: float, step: float) -> list[float]:
-    """first, first + step, ... <= last [km/h]; UsageError naming the option out of range."""
+    """first, first + step, ... <= last [km/h]; UsageError naming the option out of range.
+
+    Args:
+        first: First speed [km/h].
+        last: Highest speed [km/h].
+        step: Spacing [km/h].
+
+    Returns:
+        The speeds [km/h].
+
+    Raises:
+        UsageError: A bound or the step is out of range."""
     for option, value in (('--from', first), ('--to', last)):
         if not MIN_SPEED_KMH <= value <= MAX_SPEED_KMH:
             raise UsageError(

@@ -71,7 +71,15 @@ OdometryFields = tuple[int, int, float, float, float, float, float, float, float
 
 def odometry_fields(k: int, dt_ns: int, state: ChassisState) -> OdometryFields:
     """The values of ``/vehicle/odometry`` stamped t_k in the chassis' codec order: sec, nanosec,
-    x, y [m], q_z, q_w, u, v [m/s], r [rad/s]; ``state`` is the body state at step k."""
+    x, y [m], q_z, q_w, u, v [m/s], r [rad/s]; ``state`` is the body state at step k.
+
+    Args:
+        k: Step index.
+        dt_ns: Step [ns].
+        state: Body state at step k (odom frame).
+
+    Returns:
+        The odometry message's fields."""
     sec, nsec = stamp_of_step(k, dt_ns)
     half = 0.5 * state.yaw
     return (
@@ -90,14 +98,36 @@ def odometry_fields(k: int, dt_ns: int, state: ChassisState) -> OdometryFields:
 def observation_of_odometry(
     sec: int, nanosec: int, x: float, y: float, qz: float, qw: float, u: float, v: float, r: float
 ) -> Observation:
-    """What a controller takes from an odometry message (yaw from the planar quaternion)."""
+    """What a controller takes from an odometry message (yaw from the planar quaternion).
+
+    Args:
+        sec: Stamp seconds.
+        nanosec: Stamp nanoseconds.
+        x: Position x [m], odom frame.
+        y: Position y [m], odom frame.
+        qz: Orientation quaternion z.
+        qw: Orientation quaternion w.
+        u: Forward speed [m/s], body frame.
+        v: Lateral speed [m/s], body frame.
+        r: Yaw rate [rad/s].
+
+    Returns:
+        The controller's observation."""
     t = (sec * 1_000_000_000 + nanosec) / 1e9
     yaw = math.remainder(2.0 * math.atan2(qz, qw), 2.0 * math.pi)
     return Observation(t, x, y, yaw, u, v, r)
 
 
 def observe(k: int, dt_ns: int, state: ChassisState) -> Observation:
-    """The observation of tick k, through the odometry message's arithmetic."""
+    """The observation of tick k, through the odometry message's arithmetic.
+
+    Args:
+        k: Tick's step index.
+        dt_ns: Step [ns].
+        state: Body state at step k.
+
+    Returns:
+        The observation the controller node would get."""
     return observation_of_odometry(*odometry_fields(k, dt_ns, state))
 
 

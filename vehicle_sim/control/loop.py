@@ -16,7 +16,18 @@ def answer_problem(
 ) -> str:
     """Why a controller's answer is refused ('' if it is not): NaN is allowed (not commanding);
     any other value must lie within the command limits. ``via``: where it came from (a topic),
-    named in the message."""
+    named in the message.
+
+    Args:
+        name: The controller.
+        tick: Tick index.
+        dt_ns: Step [ns] (the tick's time in the message).
+        answer: The answer (steer [rad], drive and brake torque [N m]).
+        limits: The command limits.
+        via: Where the answer came from.
+
+    Returns:
+        The problem, '' if none."""
     for channel, value in zip(CHANNELS, answer, strict=True):
         if value != value:  # NaN: the channel is not commanded
             continue
@@ -46,7 +57,18 @@ class ClosedLoop:
             controller.reset()
 
     def commands(self, k: int, state: ChassisState, events: Commands) -> Commands:
-        """The commands of step k from the body state at k and the events' commands of k."""
+        """The commands of step k from the body state at k and the events' commands of k.
+
+        Args:
+            k: Step index.
+            state: Body state at step k.
+            events: The scenario events' commands of step k.
+
+        Returns:
+            The commands applied at step k.
+
+        Raises:
+            SimulationError: A controller's answer is out of the command limits."""
         if k % self.timing.period == 0:
             obs = observe(k, self.dt_ns, state)
             answers = []

@@ -69,7 +69,16 @@ class SpeedControllerParams:
 def pi_step(
     integral: float, error: float, p: SpeedControllerParams, sample_time: float
 ) -> tuple[float, float]:
-    """(limited torque tau [N m], next integral) of one tick with conditional integration."""
+    """(limited torque tau [N m], next integral) of one tick with conditional integration.
+
+    Args:
+        integral: The integral of the speed error [m].
+        error: Speed error [m/s].
+        p: The gains and torque limits.
+        sample_time: Tick [s].
+
+    Returns:
+        (Torque [N m], next integral [m])."""
     candidate = integral + p.ki * error * sample_time
     raw = p.kp * error + candidate
     if (raw > p.max_drive_torque and error > 0.0) or (raw < -p.max_brake_torque and error < 0.0):

@@ -186,7 +186,15 @@ class RunFilter:
         return True
 
     def decode(self, codec: FixedCodec, topic: str, data: bytes) -> tuple[Any, ...] | None:
-        """``codec``'s values of ``data`` if it is this run's message, else None (warned)."""
+        """``codec``'s values of ``data`` if it is this run's message, else None (warned).
+
+        Args:
+            codec: The topic's codec.
+            topic: The topic, named in the warning.
+            data: The serialized message.
+
+        Returns:
+            The decoded values, or None for another run's message."""
         values = codec.decode_exact(data)
         if values is not None:
             return values

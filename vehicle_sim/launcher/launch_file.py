@@ -24,7 +24,18 @@ def launch_graph(
     ``initial_u`` [m/s] until stopped), ``vehicle`` a preset or params file ('': the scenario's
     own, or LIVE_VEHICLE), paced by ``rate``, recording into ``bag`` unless ''; every node
     carries ``run_id`` ('': a fresh one, as for ``vehicle-sim run``). The scenario's
-    controllers are hosted in the chassis."""
+    controllers are hosted in the chassis.
+
+    Args:
+        scenario: Scenario name or file ('': live).
+        vehicle: Preset or params file ('': the scenario's own, or LIVE_VEHICLE).
+        rate: Pacing (0: as fast as possible, 1: real time).
+        bag: Bag directory ('': no recording).
+        initial_u: Live mode's start speed [m/s].
+        run_id: The nodes' run id ('': a fresh one).
+
+    Returns:
+        The nodes to launch."""
     into = Path(bag).resolve() if bag else None
     if into is not None:
         refuse_existing_bag(into, 'choose another bag:=')

@@ -60,7 +60,19 @@ def graph_nodes(
 ) -> list[NodeSpec]:
     """The node list of one graph (the launch file mirrors this); every node gets ``run_id``
     (default: a fresh one, ``vsim-<pid>-<n>``). ``controllers``: the node names of the
-    ``scenario``'s controllers (each runs its entry of the scenario file)."""
+    ``scenario``'s controllers (each runs its entry of the scenario file).
+
+    Args:
+        vehicle_file: The vehicle's params file.
+        chassis: The chassis node's parameters.
+        scenario: Scenario file of the player (None: no player, live).
+        tyre_models: Tyre node parameters by wheel (None: from the vehicle file).
+        recorder: The recorder's parameters (None: no recorder).
+        run_id: The run id (None: a fresh one).
+        controllers: Node names of the scenario's controller processes.
+
+    Returns:
+        The nodes, each with its parameters."""
     if run_id is None:
         run_id = f'vsim-{os.getpid()}-{next(_RUNS)}'
     nodes = []

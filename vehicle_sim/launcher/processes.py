@@ -126,7 +126,16 @@ class Graph:
         on_tick: Callable[[], None] | None = None,
         stop: Callable[[], bool] | None = None,
     ) -> None:
-        """Wait for ``main`` to exit 0; any node exiting non-zero first is a LaunchError."""
+        """Wait for ``main`` to exit 0; any node exiting non-zero first is a LaunchError.
+
+        Args:
+            main: The node whose exit ends the wait.
+            poll_s: Poll period [s].
+            on_tick: Called every poll (e.g. a progress bar).
+            stop: Ends the wait early when it returns True.
+
+        Raises:
+            LaunchError: A node exited non-zero first."""
         while True:
             for name, proc in self.procs.items():
                 code = proc.poll()

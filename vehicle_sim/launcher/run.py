@@ -162,14 +162,29 @@ def run_graph(
     sync: SyncControl = SyncControl(),
     controller_processes: bool = False,
 ) -> GraphRun:
-    """Run a scenario through the graph (recording into ``bag`` unless None), with the
-    external controllers of ``sync`` in the loop (they must join the run's ROS_DOMAIN_ID).
-    The scenario's own controllers run as nodes hosted in the chassis process, or each in a
-    process of its own with ``controller_processes``.
+    """Run a scenario through the graph; the external controllers of ``sync`` must join its
+    ROS_DOMAIN_ID. SIGINT, SIGTERM and SIGHUP stop it cleanly (the recorder finalizes the bag),
+    then raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
 
-    SIGINT, SIGTERM and SIGHUP stop the graph cleanly (the recorder finalizes the bag), then
-    raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
-    """
+    Args:
+        scenario_ref: Shipped scenario name or scenario file.
+        vehicle_ref: Preset or params file instead of the scenario's vehicle.
+        rate: Pacing (0: as fast as possible, 1: real time).
+        bag: Bag directory (None: no recording).
+        overwrite: Replace an existing bag.
+        timeout: Seconds a node may take to answer a step.
+        network: Let DDS discovery leave this machine.
+        progress: Show a progress line on stderr.
+        recording: The recorder's parameters.
+        sync: External synchronous controllers.
+        controller_processes: A process per scenario controller (else hosted in the chassis).
+
+    Returns:
+        The timing, teardown problems and log directory.
+
+    Raises:
+        ScenarioError: The bag exists (without ``overwrite``) or the scenario does not load.
+        Interrupted: A stop signal ended the run."""
     scenario = _graph_scenario(scenario_ref, bag, overwrite=overwrite)
     vehicle = scenario.load_vehicle(vehicle_ref)
     external = sync.names
@@ -260,10 +275,23 @@ def scenario_nodes(
     sync: SyncControl,
     controller_processes: bool = False,
 ) -> list[NodeSpec]:
-    """The graph of a scenario run (the launch file's too): its vehicle as a params file in
-    ``log_dir``, the chassis paced by ``rate`` and waiting for the controllers of ``sync``,
-    the controllers the scenario lists (hosted in the chassis, or a process each with
-    ``controller_processes``), and a recorder into ``bag`` unless None."""
+    """The graph of a scenario run (the launch file's too): chassis, tyres, player, the
+    scenario's controllers and a recorder.
+
+    Args:
+        scenario: The scenario.
+        vehicle: Its resolved vehicle.
+        log_dir: Where the nodes' logs and the vehicle's params file go.
+        rate: Pacing (0: as fast as possible, 1: real time).
+        timeout: Seconds a node may take to answer a step.
+        bag: Bag directory (None: no recorder).
+        overwrite: Replace an existing bag.
+        recording: The recorder's parameters.
+        sync: External synchronous controllers.
+        controller_processes: A process per scenario controller.
+
+    Returns:
+        The nodes of the run."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
         'dt': scenario.dt,
@@ -303,7 +331,17 @@ def teardown_problems(
     The recorder failing then is a LaunchError (its bag may be incomplete) unless not
     ``raise_recorder``; a tyre or the player failing is only reported, as the run's results are
     complete.
-    """
+
+    Args:
+        graph: The stopped graph.
+        codes: Exit code of each node (None: killed).
+        raise_recorder: Raise on a failed recorder.
+
+    Returns:
+        One sentence per node that failed.
+
+    Raises:
+        LaunchError: The recorder failed, with ``raise_recorder``."""
     problems = []
     for name, code in codes.items():
         if code in (0, None) or name == 'chassis':

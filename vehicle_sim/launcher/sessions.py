@@ -99,7 +99,22 @@ def run_scenario(
     progress: bool = False,
 ) -> ScenarioRun:
     """Run a scenario through the graph, recording into ``bag`` (default:
-    :func:`default_bag_dir`) unless not ``record``; RunInterrupted on a stop signal."""
+    :func:`default_bag_dir`) unless not ``record``; RunInterrupted on a stop signal.
+
+    Args:
+        scenario_ref: Shipped scenario name or scenario file.
+        vehicle_ref: Preset or params file instead of the scenario's vehicle.
+        bag: Bag directory (None: :func:`default_bag_dir`).
+        record: Record a bag.
+        graph: Pacing, timeout, discovery and controller options.
+        recording: Recorder options.
+        progress: Show a progress line on stderr.
+
+    Returns:
+        The scenario's name, the bag and the timing.
+
+    Raises:
+        RunInterrupted: A stop signal ended the run."""
     name = load_scenario(scenario_ref).name
     if record and bag is None:
         bag = default_bag_dir(name)
@@ -146,7 +161,22 @@ def run_live(
 ) -> LiveRun:
     """Run the graph without a player from ``speed`` [m/s] for ``duration`` sim seconds (0:
     until SIGINT, SIGTERM or SIGHUP, which stop it cleanly); ``on_start`` gets the nodes'
-    environment (their ROS_DOMAIN_ID) before they start."""
+    environment (their ROS_DOMAIN_ID) before they start.
+
+    Args:
+        vehicle_ref: Preset or params file.
+        speed: Start speed [m/s].
+        duration: Sim seconds to run (0: until stopped).
+        bag: Bag directory (None: no recording).
+        graph: Pacing, timeout and discovery options.
+        recording: Recorder options.
+        on_start: Called with the nodes' environment before they start.
+
+    Returns:
+        The wall time, the bag and the log directory.
+
+    Raises:
+        BagError: The bag exists (without ``recording.overwrite``)."""
     vehicle = load_vehicle(vehicle_ref)
     if bag is not None and not recording.overwrite:
         refuse_existing_bag(bag, 'choose another --bag or --overwrite')
@@ -183,7 +213,19 @@ def live_nodes(
 ) -> list[NodeSpec]:
     """The live graph (no player) from ``speed`` [m/s] for ``duration`` sim seconds (0: until
     stopped), its vehicle as a params file in ``log_dir``, a recorder into ``bag`` unless None
-    (the launch file's too)."""
+    (the launch file's too).
+
+    Args:
+        vehicle: The vehicle.
+        log_dir: Where the vehicle file goes.
+        speed: Start speed [m/s].
+        duration: Sim seconds to run (0: until stopped).
+        bag: Bag directory (None: no recorder).
+        graph: Pacing and timeout options.
+        recording: Recorder options.
+
+    Returns:
+        The nodes of the live graph."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
         'duration': float(duration),

@@ -77,7 +77,19 @@ def h1_estimate(
 
     Coherence |Gxy|^2 / (Gxx Gyy) of the band-averaged spectra. Frequencies where the input has
     no power give NaN.
-    """
+
+    Args:
+        x: Input samples (steer [rad]).
+        y: Output samples.
+        fs: Sample rate [Hz].
+        bandwidth: Band of the averaging [Hz].
+        pad: Zero-padding factor.
+
+    Returns:
+        Frequency [Hz], H1, coherence.
+
+    Raises:
+        BagError: x and y are not 1-D of one length >= 2."""
     x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
     if x.shape != y.shape or x.ndim != 1 or x.size < 2:
         raise BagError(
@@ -118,7 +130,15 @@ def linear_transfer_functions(
 def analytic_response(
     vehicle: HandlingVehicle, u: float, f: FloatArray
 ) -> dict[str, ComplexArray]:
-    """H(j 2 pi f) of r/delta and ay/delta of the linear bicycle at speed u [m/s], f [Hz]."""
+    """H(j 2 pi f) of r/delta and ay/delta of the linear bicycle at speed u [m/s], f [Hz].
+
+    Args:
+        vehicle: The linear bicycle.
+        u: Forward speed [m/s].
+        f: Frequencies [Hz].
+
+    Returns:
+        r/delta [1/s] and ay/delta [m/s^2/rad] by name."""
     out = {}
     for name, (num, den) in linear_transfer_functions(vehicle, u).items():
         _, h = signal.freqs(num, den, worN=2.0 * np.pi * np.asarray(f, np.float64))
@@ -150,7 +170,18 @@ def sweep_responses(
     The record is taken from ``t_start`` to the end of the run (the decay after the sweep is
     part of the response), as deviations from the values at ``t_start``; the run must have a
     uniform time base (``TimeSeries.resample``).
-    """
+
+    Args:
+        ts: The run, uniformly sampled.
+        t_start: Start of the sweep [s].
+        f_lo: Lowest frequency of the sweep [Hz].
+        f_hi: Highest frequency of the sweep [Hz].
+
+    Returns:
+        The responses by name ('r', 'ay').
+
+    Raises:
+        BagError: The band is not 0 < f_lo < f_hi, or no samples follow ``t_start``."""
     ts.require(('steering_angle', *OUTPUTS))
     t = ts.t
     if not 0.0 < f_lo < f_hi:
@@ -198,7 +229,16 @@ def chirp_metrics(responses: Mapping[str, FrequencyResponse]) -> ChirpMetrics:
 
 
 def analytic_metrics(vehicle: HandlingVehicle, u: float, f_lo: float, f_hi: float) -> ChirpMetrics:
-    """The same metrics of the linear bicycle's transfer functions over f_lo..f_hi [Hz]."""
+    """The same metrics of the linear bicycle's transfer functions over f_lo..f_hi [Hz].
+
+    Args:
+        vehicle: The linear bicycle.
+        u: Forward speed [m/s].
+        f_lo: Lowest frequency [Hz].
+        f_hi: Highest frequency [Hz].
+
+    Returns:
+        Peak gain, its frequency and the phase lags at 1 Hz."""
     f = np.linspace(f_lo, f_hi, 2001)
     h = analytic_response(vehicle, u, f)
     ones = np.ones_like(f)

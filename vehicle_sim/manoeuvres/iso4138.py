@@ -99,7 +99,20 @@ def steady_state_circular(
     ISO 4138's methods (constant radius, steer angle or speed), e.g. an open-loop run at constant
     steer and rising speed, whose radius grows. ``steer`` [rad] at the road wheel; sign-free
     (|ay| and the sign of ay carried to delta).
-    """
+
+    Args:
+        t: Sample times [s].
+        steer: Road-wheel steer [rad].
+        ay: Lateral acceleration [m/s^2].
+        curvature: Path curvature [1/m] of each sample (None: constant radius).
+        wheelbase: L [m], needed with ``curvature``.
+        ay_range: |ay| range of the fit [m/s^2].
+
+    Returns:
+        K, its intercept, the samples fitted and the limit |ay|.
+
+    Raises:
+        BagError: ``curvature`` without ``wheelbase``, or too few samples in the range."""
     t, steer, ay = (np.asarray(a, np.float64) for a in (t, steer, ay))
     ay_min, ay_max = ay_range
     turning = np.abs(ay) >= ay_min
@@ -119,7 +132,15 @@ def moving_mean(
     t: FloatArray, values: FloatArray, window: float = LIMIT_WINDOW_S
 ) -> tuple[FloatArray, int]:
     """Moving mean of ``values`` over ``window`` [s] (uniform samples t [s]), where the window
-    lies in the record ('valid': element i averages samples i .. i + n - 1), and n."""
+    lies in the record ('valid': element i averages samples i .. i + n - 1), and n.
+
+    Args:
+        t: Sample times [s], uniform.
+        values: Samples.
+        window: Window [s].
+
+    Returns:
+        The means and the samples per window."""
     dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
     n = max(1, min(values.size, int(round(window / dt)) if dt > 0 else 1))
     return np.convolve(values, np.ones(n) / n, mode='valid'), n
@@ -128,7 +149,15 @@ def moving_mean(
 def limit_lateral_acceleration(
     t: FloatArray, ay: FloatArray, window: float = LIMIT_WINDOW_S
 ) -> float:
-    """Largest |ay| [m/s^2] of its moving mean over ``window`` [s] (uniform samples)."""
+    """Largest |ay| [m/s^2] of its moving mean over ``window`` [s] (uniform samples).
+
+    Args:
+        t: Sample times [s], uniform.
+        ay: Lateral acceleration [m/s^2].
+        window: Window of the mean [s].
+
+    Returns:
+        The limit [m/s^2]."""
     return float(np.max(np.abs(moving_mean(t, ay, window)[0])))
 
 
@@ -210,7 +239,15 @@ def nominal_radius_steer(
     ts: TimeSeries, circle: Circle, wheelbase: float
 ) -> tuple[FloatArray, FloatArray]:
     """(ay [m/s^2], steer [rad]) of the steady part after SETTLE_S, the steer taken to the
-    nominal radius: delta - L r/u + L/R; a right turn mirrored to the left (ay > 0)."""
+    nominal radius: delta - L r/u + L/R; a right turn mirrored to the left (ay > 0).
+
+    Args:
+        ts: The constant-radius run.
+        circle: The circle it drives.
+        wheelbase: L [m].
+
+    Returns:
+        (ay [m/s^2], steer [rad]) of the steady part."""
     part, _ = steady_part(ts, circle)
     ay, u, r = ts['ay'][part], ts['u'][part], ts['r'][part]
     sign = float(np.sign(np.median(ay)))
@@ -219,7 +256,15 @@ def nominal_radius_steer(
 
 
 def steer_at(ay: FloatArray, steer: FloatArray, target: float) -> float | None:
-    """Mean steer [rad] of the samples with |ay - target| <= STEER_BIN (None: not reached)."""
+    """Mean steer [rad] of the samples with |ay - target| <= STEER_BIN (None: not reached).
+
+    Args:
+        ay: Lateral acceleration [m/s^2].
+        steer: Steer [rad].
+        target: The ay [m/s^2] the steer is taken at.
+
+    Returns:
+        The mean steer [rad], or None."""
     near = np.abs(ay - target) <= STEER_BIN
     return float(np.mean(steer[near])) if np.any(near) else None
 
@@ -299,7 +344,18 @@ def constant_radius(
     mu: float | None = None,
     ay_range: tuple[float, float] = (LINEAR_AY_MIN, LINEAR_AY_MAX),
 ) -> ConstantRadius:
-    """Analyse a constant-radius run (left or right turn) over its :func:`steady_part`."""
+    """Analyse a constant-radius run (left or right turn) over its :func:`steady_part`.
+
+    Args:
+        ts: The run.
+        circle: The circle it drives (radius [m], centre in odom).
+        wheelbase: L [m].
+        vehicle: The vehicle, for the analytic K (None: none).
+        mu: Friction coefficient [-] for the mu g bound (None: none).
+        ay_range: |ay| range of the fit [m/s^2].
+
+    Returns:
+        The fit, the analytic K, the steady part's end and the limit."""
     part, why = steady_part(ts, circle)
     t, steer, ay = ts.t[part], ts['steering_angle'][part], ts['ay'][part]
     u, r = ts['u'][part], ts['r'][part]

@@ -76,7 +76,16 @@ class LaneChange:
 
 def body_corners(x: FloatArray, y: FloatArray, yaw: FloatArray, body: Body) -> FloatArray:
     """Corners (n, 4, 2) [m] of the body at each pose, in order front-left, front-right,
-    rear-right, rear-left (odom frame)."""
+    rear-right, rear-left (odom frame).
+
+    Args:
+        x: CG x [m], odom frame.
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+        body: The body's rectangle.
+
+    Returns:
+        The corners (n, 4, 2) [m]."""
     rear = body.front - body.length
     half = body.width / 2.0
     local = np.array([[body.front, half], [body.front, -half], [rear, -half], [rear, half]])
@@ -91,7 +100,15 @@ def lateral_extent(
 ) -> tuple[FloatArray, FloatArray]:
     """Lowest and highest y [m] of each body outline (n, 4, 2) within x_start <= x <= x_end;
     NaN where the body does not reach into that strip. Exact for the rectangle: the extremes of
-    its part inside the strip lie at the ends of its edges clipped to the strip."""
+    its part inside the strip lie at the ends of its edges clipped to the strip.
+
+    Args:
+        corners: Body outlines (n, 4, 2) [m].
+        x_start: Start of the strip [m].
+        x_end: End of the strip [m].
+
+    Returns:
+        (lowest, highest) y [m] per pose."""
     p = corners
     q = np.roll(corners, -1, axis=1)
     px, py, dx, dy = p[..., 0], p[..., 1], q[..., 0] - p[..., 0], q[..., 1] - p[..., 1]
@@ -126,7 +143,18 @@ def cones_hit(
     body: Body,
     gates: Sequence[Gate],
 ) -> list[tuple[int, float]]:
-    """(gate index, first time [s]) of every gate whose cone lines the body crosses."""
+    """(gate index, first time [s]) of every gate whose cone lines the body crosses.
+
+    Args:
+        t: Sample times [s].
+        x: CG x [m], odom frame.
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+        body: The body's rectangle.
+        gates: The coned sections.
+
+    Returns:
+        (gate index, time [s]) of each gate hit, in gate order."""
     corners = body_corners(x, y, yaw, body)
     hits = []
     for i, gate in enumerate(gates):
@@ -139,7 +167,15 @@ def cones_hit(
 def line_distance(px: FloatArray, py: FloatArray, line: Path) -> FloatArray:
     """Distance [m] of each point (px, py) to the nearest point of the polyline ``line``, an
     open one extended straight past its ends as :meth:`~vehicle_sim.tracks.path.Path.project`
-    extends it (all segments searched)."""
+    extends it (all segments searched).
+
+    Args:
+        px: Point x [m], odom frame.
+        py: Point y [m], odom frame.
+        line: The polyline.
+
+    Returns:
+        The distance [m] of each point."""
     xs, ys = np.asarray(line.xs, np.float64), np.asarray(line.ys, np.float64)
     dx, dy = np.diff(xs), np.diff(ys)
     low, high = np.zeros(dx.size), np.ones(dx.size)
@@ -162,7 +198,20 @@ def path_deviation(
     """Largest distance [m] from the followed ``line`` of the rear axle centre, ``rear`` [m]
     behind the CG (pose x, y [m], yaw [rad]): the point pure pursuit steers onto the line
     (:mod:`vehicle_sim.control.path_follower`). The distance is the normal one to the polyline,
-    not |y - y_line(x)|, which overstates it by 1 / cos(heading) where the line is steep."""
+    not |y - y_line(x)|, which overstates it by 1 / cos(heading) where the line is steep.
+
+    Args:
+        x: CG x [m], odom frame.
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+        line: The followed line.
+        rear: CG to rear axle [m].
+
+    Returns:
+        The largest distance [m].
+
+    Raises:
+        BagError: The trajectory has no samples."""
     x, y, yaw = (np.asarray(a, np.float64) for a in (x, y, yaw))
     if x.size == 0:
         raise BagError('path_deviation: the trajectory has no samples')
@@ -186,7 +235,23 @@ def lane_change(
 ) -> LaneChange:
     """Every metric of a double lane change run (pose x, y [m], yaw [rad]; body velocities u, v
     [m/s]; yaw rate r [rad/s]; lateral acceleration ay [m/s^2]); ``reference`` = (the line the
-    path follower follows, the distance [m] from the CG back to its rear axle)."""
+    path follower follows, the distance [m] from the CG back to its rear axle).
+
+    Args:
+        t: Sample times [s].
+        x: CG x [m], odom frame.
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+        u: Forward speed [m/s], body frame.
+        v: Lateral speed [m/s], body frame.
+        r: Yaw rate [rad/s].
+        ay: Lateral acceleration [m/s^2].
+        body: The body's rectangle.
+        gates: The coned sections.
+        reference: (followed line, CG to rear axle [m]); None: no path deviation.
+
+    Returns:
+        Pass, gates hit, peaks, path deviation and clearance."""
     arrays = [np.asarray(a, np.float64) for a in (t, x, y, yaw, u, v, r, ay)]
     t, x, y, yaw, u, v, r, ay = arrays
     hits = cones_hit(t, x, y, yaw, body=body, gates=gates)
@@ -237,7 +302,16 @@ def track_lane_change(
     the path follower's ``iso3888_2`` path: the body the track's width wide, from ``front`` [m]
     ahead of the CG to ``rear`` [m] behind it (the axles: a, b); the reference is the line the
     follower follows, built as it builds it (:meth:`PathSpec.build` with the wheelbase
-    front + rear), at the rear axle."""
+    front + rear), at the rear axle.
+
+    Args:
+        columns: The run's columns by name.
+        path: The follower's ``iso3888_2`` path.
+        front: CG to front axle a [m].
+        rear: CG to rear axle b [m].
+
+    Returns:
+        The run's metrics."""
     track = track_of_path(path)
     c = columns
     return lane_change(

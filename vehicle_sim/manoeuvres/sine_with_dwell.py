@@ -38,7 +38,19 @@ def steer_at_lateral_acceleration(
 ) -> float:
     """|steer| [rad] that gives |ay| = ``target`` [m/s^2] in a slowly increasing steer: a
     straight line |steer| against |ay| fitted over ``fit_range`` [m/s^2], taken at the target.
-    Only samples before the |ay| peak count (the rising part)."""
+    Only samples before the |ay| peak count (the rising part).
+
+    Args:
+        steer: Road-wheel steer [rad].
+        ay: Lateral acceleration [m/s^2].
+        target: The |ay| [m/s^2] the steer is taken at.
+        fit_range: |ay| range of the fit [m/s^2].
+
+    Returns:
+        The |steer| [rad] at ``target``.
+
+    Raises:
+        BagError: |ay| stays below the fit range, or too few samples in it."""
     steer, ay = np.abs(np.asarray(steer, np.float64)), np.abs(np.asarray(ay, np.float64))
     rising = np.arange(ay.size) <= int(np.argmax(ay))
     if ay.max() < fit_range[1]:
@@ -68,7 +80,18 @@ class SineDwell:
 
 def steer_span(t: FloatArray, steer: FloatArray, eps: float = STEER_EPS_RAD) -> tuple[int, int]:
     """Indices of the first non-zero steer and of the first zero steer after the last
-    non-zero one (the beginning and completion of steer)."""
+    non-zero one (the beginning and completion of steer).
+
+    Args:
+        t: Sample times [s].
+        steer: Road-wheel steer [rad].
+        eps: |steer| [rad] below which it counts as zero.
+
+    Returns:
+        (begin, end) sample indices.
+
+    Raises:
+        BagError: The steer never leaves zero."""
     moving = np.flatnonzero(np.abs(steer) > eps)
     if moving.size == 0:
         raise BagError('sine_dwell: the steer never leaves zero')
@@ -100,7 +123,18 @@ def sine_dwell(
 ) -> SineDwell:
     """Yaw-rate ratios of a sine with dwell run (t [s], steer [rad], r [rad/s]); with the pose
     (x, y [m], yaw [rad], odom) also the lateral displacement at BOS + 1.07 s, across the heading
-    at the beginning of steer. Pass: both ratios within 35 % and 20 %."""
+    at the beginning of steer. Pass: both ratios within 35 % and 20 %.
+
+    Args:
+        t: Sample times [s].
+        steer: Road-wheel steer [rad].
+        r: Yaw rate [rad/s].
+        x: CG x [m], odom frame (None: no displacement).
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+
+    Returns:
+        Steer span, yaw-rate peak and ratios, verdict and displacement."""
     t, steer, r = (np.asarray(a, np.float64) for a in (t, steer, r))
     begin, end = steer_span(t, steer)
     peak = _yaw_peak(r, steer, begin, end)

@@ -110,7 +110,15 @@ def _constant_radius_rows(
 
 def rows(ts: TimeSeries, run: RunInfo | None, wheelbase: float) -> list[Row]:
     """(name, value, unit) of the manoeuvre the run's scenario is, [] for any other run;
-    ``wheelbase`` L [m] for the curvature term of K."""
+    ``wheelbase`` L [m] for the curvature term of K.
+
+    Args:
+        ts: The run.
+        run: Its recorded scenario and vehicle (None: not recorded).
+        wheelbase: L [m].
+
+    Returns:
+        (name, value, unit) rows."""
     scenario = recorded_scenario(run)
     if scenario is None:
         return []

@@ -136,7 +136,18 @@ class ChassisInputs:
     ) -> None:
         """Handle messages until ``done()``; TimeoutError naming ``node_name`` and ``topic``
         (the topics, if several would do) after ``timeout`` (``startup_timeout`` if
-        ``first``). ``quiet``: also on the subscriptions that do not wake (``RawInbox``)."""
+        ``first``). ``quiet``: also on the subscriptions that do not wake (``RawInbox``).
+
+        Args:
+            done: The condition waited for.
+            what: What is awaited, named in the error.
+            topic: The topic (or topics) it comes on.
+            node_name: The node that sends it.
+            first: Whether this is the run's first wait (the start-up timeout).
+            quiet: Also wait on the subscriptions that do not wake.
+
+        Raises:
+            TimeoutError: ``done()`` stayed false for the timeout."""
         limit = self.config.startup_timeout if first else self.config.timeout
         if not self.inbox.poll_until(done, limit, quiet=quiet):
             on = (topic,) if isinstance(topic, str) else topic
@@ -197,7 +208,12 @@ class ChassisInputs:
         return cmds.pop(k)
 
     def wait_recorder(self, k: int, what: str, *, first: bool) -> None:
-        """Wait until the recorder reported progress to step ``k``."""
+        """Wait until the recorder reported progress to step ``k``.
+
+        Args:
+            k: The step.
+            what: What is awaited, named in the error.
+            first: Whether the recorder may still be starting (the start-up timeout)."""
         self.wait(
             lambda: self.progress >= k, what, topics.RECORDER_PROGRESS, 'recorder', first=first
         )

@@ -52,12 +52,24 @@ class ChassisOutputs:
         self.pub_clock.publish(self.c_clock.encode(stamp_of_step(k, self.dt_ns)))
 
     def tyre_inputs(self, k: int, state: ChassisState, cmd: Commands, p: ChassisParams) -> None:
-        """Publish step k's axle inputs (the tyres compute step k on them)."""
+        """Publish step k's axle inputs (the tyres compute step k on them).
+
+        Args:
+            k: Step index.
+            state: Body state at step k.
+            cmd: Commands of step k.
+            p: Chassis parameters."""
         fin, rin = axle_inputs(state, cmd, p)
         self.pub_inputs.publish(self.c_inputs.encode((k, self.dt, *fin, *rin)))
 
     def step(self, k: int, state: ChassisState, nxt: ChassisState, cmd: Commands) -> None:
-        """Publish step k's odometry (state at t_k), acceleration and applied commands."""
+        """Publish step k's odometry (state at t_k), acceleration and applied commands.
+
+        Args:
+            k: Step index.
+            state: Body state at step k.
+            nxt: Body state at step k + 1 (its ax, ay).
+            cmd: Commands applied at step k."""
         fields = odometry_fields(k, self.dt_ns, state)  # what controllers observe in-process
         sec, nsec = fields[0], fields[1]
         odometry = self.c_odom.encode(fields)

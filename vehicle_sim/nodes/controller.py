@@ -45,7 +45,18 @@ MATCH_POLL_S = 0.01  # [s] how often the answer publisher's match is looked at b
 
 def controller_spec(scenario: Scenario, name: str, law: str | None) -> ControllerSpec:
     """The scenario's controller named ``name`` (of type ``law`` unless None); ParameterError
-    naming the scenario parameter if it has none."""
+    naming the scenario parameter if it has none.
+
+    Args:
+        scenario: The scenario.
+        name: The controller's name.
+        law: Its type (None: any).
+
+    Returns:
+        The controller's spec.
+
+    Raises:
+        ParameterError: The scenario has no such controller."""
     listed = {spec.name: spec for spec in scenario.controllers}
     spec = listed.get(name)
     if spec is None:

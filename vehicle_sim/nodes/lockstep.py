@@ -57,7 +57,14 @@ def run_node(label: str, factory: Callable[[], Any], args: list[str] | None) -> 
     SIGINT and SIGTERM, any number of them, only shut the context down (rclpy's handler, which
     wakes the WaitSet, then chains to ours): no KeyboardInterrupt can hit the teardown. A process
     entry point: it returns with both signals ignored, so that none can kill the exit.
-    """
+
+    Args:
+        label: The node, named in messages.
+        factory: Builds the node (after ``rclpy.init``).
+        args: Command-line arguments (None: sys.argv).
+
+    Returns:
+        The exit code."""
     use_profile()
     enable_stack_dumps()
     install_shutdown_signals()
@@ -158,7 +165,15 @@ def try_shutdown(context: Context | None = None) -> None:
 
 
 def step_of_stamp(sec: int, nanosec: int, dt_ns: int) -> int:
-    """Step index of a stamp (nearest step)."""
+    """Step index of a stamp (nearest step).
+
+    Args:
+        sec: Stamp seconds.
+        nanosec: Stamp nanoseconds.
+        dt_ns: Step [ns].
+
+    Returns:
+        The step index."""
     total = sec * 1_000_000_000 + nanosec
     return (total + dt_ns // 2) // dt_ns
 
@@ -194,7 +209,17 @@ class RawInbox:
         and read by ``drain``: its messages wait in the reader's history until asked for, so
         that their arrival does not interrupt a wait for something else. ``node``: another node
         of the same context that owns the subscription (default: the inbox's node).
-        """
+
+        Args:
+            msg_type: The message type.
+            topic: The topic.
+            qos: The QoS profile.
+            handler: Called with each serialized message.
+            wakes: Whether a message ends ``poll``'s wait.
+            node: The node owning the subscription (None: the inbox's).
+
+        Returns:
+            The subscription."""
         owner = self._node if node is None else node
         sub = owner.create_subscription(msg_type, topic, _ignore, qos, raw=True)
         self._subs.append((sub, handler, wakes))
@@ -266,7 +291,15 @@ class RawInbox:
     def poll_until(
         self, done: Callable[[], bool], timeout_s: float, *, quiet: bool = False
     ) -> bool:
-        """Handle messages until ``done()`` or the timeout [s] runs out; returns ``done()``."""
+        """Handle messages until ``done()`` or the timeout [s] runs out; returns ``done()``.
+
+        Args:
+            done: The condition waited for.
+            timeout_s: The limit [s].
+            quiet: Also wait on the subscriptions that do not wake.
+
+        Returns:
+            ``done()`` at the end."""
         if done():
             return True
         deadline = time.monotonic() + timeout_s

@@ -19,7 +19,18 @@ _KINDS = {bool: 'true or false', int: 'an integer', float: 'a number', str: 'a s
 
 def typed(name: str, value: Any, default: Any) -> Any:
     """``value`` of parameter ``name`` as the type of its ``default``; an integer given for a
-    float becomes that float (``-p rate:=0``, or ``rate:=0`` through ``ros2 launch``)."""
+    float becomes that float (``-p rate:=0``, or ``rate:=0`` through ``ros2 launch``).
+
+    Args:
+        name: The parameter.
+        value: Its value as given.
+        default: Its default (the type wanted).
+
+    Returns:
+        The value as that type.
+
+    Raises:
+        ParameterError: The value is of another type."""
     kind = type(default)
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
@@ -55,7 +66,14 @@ def declare_vehicle(
     """Declare the vehicle parameters under ``prefixes``, apply ``overrides``, validate.
 
     A params file with ``extends: <preset>`` gives the preset's values to what it leaves out.
-    """
+
+    Args:
+        node: The node.
+        prefixes: Parameter groups declared, e.g. ``('chassis.',)``.
+        overrides: Values over the declared ones (None: none).
+
+    Returns:
+        The validated vehicle."""
     default, description = EXTENDS_PARAM
     node.declare_parameter(
         EXTENDS,
@@ -83,6 +101,15 @@ def declare_vehicle(
 
 
 def check(name: str, value: Any, ok: bool, allowed: str) -> None:  # noqa: FBT001 (the condition)
-    """Raise ParameterError for parameter ``name`` unless ``ok``."""
+    """Raise ParameterError for parameter ``name`` unless ``ok``.
+
+    Args:
+        name: The parameter.
+        value: Its value, named in the message.
+        ok: Whether the value is allowed.
+        allowed: What is allowed, named in the message.
+
+    Raises:
+        ParameterError: Not ``ok``."""
     if not ok:
         raise ParameterError(f'parameter {name} = {value!r}: must be {allowed}')

@@ -73,7 +73,16 @@ class BrushTyre:
         return 2.0 * self.params.c_p * a * a
 
     def evaluate(self, vx: float, vsy: float, fz: float, omega: float) -> TyreForces:
-        """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s]."""
+        """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s].
+
+        Args:
+            vx: Wheel-frame longitudinal velocity [m/s].
+            vsy: Wheel-frame lateral velocity [m/s].
+            fz: Load [N].
+            omega: Wheel speed [rad/s].
+
+        Returns:
+            Forces [N], aligning moment [N m] and slips."""
         radius, v_eps = self.radius, self._v_eps
         vr = radius * omega
         vsx = vx - vr

@@ -131,7 +131,15 @@ def axle_loads(state: ChassisState, p: ChassisParams) -> tuple[float, float]:
 def axle_inputs(
     state: ChassisState, cmd: Commands, p: ChassisParams
 ) -> tuple[AxleInput, AxleInput]:
-    """Front and rear axle inputs for this step (wheel-frame velocities, loads, torques)."""
+    """Front and rear axle inputs for this step (wheel-frame velocities, loads, torques).
+
+    Args:
+        state: Body state (body frame velocities).
+        cmd: Steer [rad], drive and brake torque [N m].
+        p: Chassis parameters.
+
+    Returns:
+        Front and rear axle inputs."""
     delta = cmd.steering_angle
     fz1, fz2 = axle_loads(state, p)
     if p.lateral_load_transfer:
@@ -172,7 +180,18 @@ def chassis_step(
     p: ChassisParams,
     dt: float,
 ) -> ChassisState:
-    """State one step dt [s] later under the wheel-frame tyre forces; carries the new ax, ay."""
+    """State one step dt [s] later under the wheel-frame tyre forces; carries the new ax, ay.
+
+    Args:
+        state: Body state at the step's start.
+        cmd: Commands of the step.
+        front: Front axle forces [N] (wheel frame).
+        rear: Rear axle forces [N] (wheel frame).
+        p: Chassis parameters.
+        dt: Step [s].
+
+    Returns:
+        The state at the step's end."""
     delta = cmd.steering_angle
     ffx, ffy = front.fx, front.fy
     if p.model == 'linear':

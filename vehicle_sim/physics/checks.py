@@ -11,7 +11,18 @@ from ..errors import ParameterError
 def check_range(
     owner: str, name: str, value: float, low: float, high: float, *, low_open: bool = False
 ) -> None:
-    """Raise ParameterError naming ``owner.name``, its value and the allowed range."""
+    """Raise ParameterError naming ``owner.name``, its value and the allowed range.
+
+    Args:
+        owner: The parameter block, named in the message.
+        name: The field.
+        value: Its value.
+        low: Lowest value allowed.
+        high: Highest value allowed.
+        low_open: Whether ``low`` itself is excluded.
+
+    Raises:
+        ParameterError: ``value`` is not a finite number in range."""
     bracket = '(' if low_open else '['
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ParameterError(

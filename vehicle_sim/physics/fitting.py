@@ -125,7 +125,16 @@ def rms_error(
     fx_fz: npt.ArrayLike,
     k: float = K_DEFAULT,
 ) -> float:
-    """RMS of (model - measured) Fx/Fz [-] for coefficients ``params`` over the given points."""
+    """RMS of (model - measured) Fx/Fz [-] for coefficients ``params`` over the given points.
+
+    Args:
+        params: D, C, E of the surface.
+        slip: Longitudinal slip [-] of the points.
+        fx_fz: Measured Fx/Fz [-].
+        k: Document 002's K [-].
+
+    Returns:
+        The RMS error [-]."""
     s = np.asarray(slip, dtype=float)
     f = np.asarray(fx_fz, dtype=float)
     _check_data(s, f, 'rms_error')
@@ -144,7 +153,20 @@ def fit_magic_formula(
     """Fit D, C, E to (slip, fx_fz) with scipy least_squares within :data:`FIT_BOUNDS`.
 
     Starts from the document's fit by default, so the result's RMS is never worse than it.
-    """
+
+    Args:
+        slip: Longitudinal slip [-] of the points.
+        fx_fz: Measured Fx/Fz [-].
+        d_init: Start value of D [-].
+        c_init: Start value of C [-].
+        e_init: Start value of E [-].
+        k: Document 002's K [-].
+
+    Returns:
+        The fitted coefficients and their RMS error.
+
+    Raises:
+        ParameterError: A start value lies outside FIT_BOUNDS."""
     s = np.asarray(slip, dtype=float)
     f: npt.NDArray[np.float64] = np.asarray(fx_fz, dtype=float)
     _check_data(s, f, 'fit_magic_formula')

@@ -163,7 +163,20 @@ def simulate_step_steer(
     t_step by the exact discretisation over the partial interval, later samples by the exact
     zero-order-hold recursion x[k+1] = Ad x[k] + Bd delta (scipy.linalg.expm), so there is no
     integration error at any dt, even when t_step is not a multiple of dt.
-    """
+
+    Args:
+        vehicle: The linear bicycle.
+        u: Forward speed [m/s].
+        delta: Steer step [rad].
+        t_step: Time of the step [s].
+        duration: Length of the run [s].
+        dt: Sample spacing [s].
+
+    Returns:
+        t [s], v [m/s], r [rad/s], ay [m/s^2].
+
+    Raises:
+        ParameterError: A time, the steer or the sample count is out of range."""
     check_range('simulate_step_steer', 'dt', dt, 0.0, 10.0, low_open=True)
     check_range('simulate_step_steer', 'duration', duration, 0.0, 1.0e5)
     check_range('simulate_step_steer', 't_step', t_step, 0.0, 1.0e5)

@@ -59,7 +59,17 @@ class LinearTyre(SlipTyre):
     def loaded(
         self, fz: float, kappa: float, dkappa_dvr: float, alpha_report: float, alpha: float
     ) -> TyreForces:
-        """Linear forces at load fz > 0 [N], saturated if ``mu`` is set (slips: slip_state)."""
+        """Linear forces at load fz > 0 [N], saturated if ``mu`` is set (slips: slip_state).
+
+        Args:
+            fz: Load [N], > 0.
+            kappa: Longitudinal slip [-].
+            dkappa_dvr: d kappa / d V_r [s/m].
+            alpha_report: Slip angle reported [rad].
+            alpha: Slip angle of the force [rad].
+
+        Returns:
+            Forces [N], aligning moment [N m] and slips."""
         p = self.params
         fx = p.c_kappa * kappa
         fy = p.c_alpha * alpha

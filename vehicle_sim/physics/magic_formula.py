@@ -38,7 +38,15 @@ _S_SMALL = 1.0e-9
 
 
 def mf_stiffness_factor(d: float, c: float, k: float = K_DEFAULT) -> float:
-    """Document 002's B = 100 atan(K) / (C D) [-] (per unit slip)."""
+    """Document 002's B = 100 atan(K) / (C D) [-] (per unit slip).
+
+    Args:
+        d: Peak factor D [-].
+        c: Shape factor C [-].
+        k: Document 002's K [-].
+
+    Returns:
+        B [-]."""
     return 100.0 * math.atan(k) / (c * d)
 
 
@@ -51,14 +59,34 @@ def mf_curve(
 def mf_curve(
     s: npt.ArrayLike, d: float, c: float, e: float, b: float
 ) -> npt.NDArray[np.float64] | float:
-    """Magic Formula y = D sin(C atan(B s - E (B s - atan(B s)))) for slip ``s`` (odd in s)."""
+    """Magic Formula y = D sin(C atan(B s - E (B s - atan(B s)))) for slip ``s`` (odd in s).
+
+    Args:
+        s: Slip [-].
+        d: Peak factor D.
+        c: Shape factor C [-].
+        e: Curvature factor E [-].
+        b: Stiffness factor B [-].
+
+    Returns:
+        y, in D's unit."""
     x = b * np.asarray(s, dtype=float)
     y = d * np.sin(c * np.arctan(x - e * (x - np.arctan(x))))
     return float(y) if y.ndim == 0 else y
 
 
 def mf_curve_slope(s: float, d: float, c: float, e: float, b: float) -> float:
-    """Analytic derivative dy/ds of :func:`mf_curve` (even in s); equals B C D at s = 0."""
+    """Analytic derivative dy/ds of :func:`mf_curve` (even in s); equals B C D at s = 0.
+
+    Args:
+        s: Slip [-].
+        d: Peak factor D.
+        c: Shape factor C [-].
+        e: Curvature factor E [-].
+        b: Stiffness factor B [-].
+
+    Returns:
+        dy/ds, in D's unit."""
     x = b * s
     phi = x - e * (x - math.atan(x))
     dphi_ds = b * (1.0 - e + e / (1.0 + x * x))
@@ -68,7 +96,17 @@ def mf_curve_slope(s: float, d: float, c: float, e: float, b: float) -> float:
 def normalised_fx(
     s: npt.ArrayLike, d: float, c: float, e: float, k: float = K_DEFAULT
 ) -> npt.NDArray[np.float64] | float:
-    """Fx/Fz [-] of document 002 at longitudinal slip ``s`` [-], with B derived from D and C."""
+    """Fx/Fz [-] of document 002 at longitudinal slip ``s`` [-], with B derived from D and C.
+
+    Args:
+        s: Longitudinal slip [-].
+        d: Peak factor D [-].
+        c: Shape factor C [-].
+        e: Curvature factor E [-].
+        k: Document 002's K [-].
+
+    Returns:
+        Fx/Fz [-]."""
     return mf_curve(s, d, c, e, mf_stiffness_factor(d, c, k))
 
 
@@ -202,7 +240,17 @@ class MagicFormulaTyre(SlipTyre):
     def loaded(
         self, fz: float, kappa: float, dkappa_dvr: float, alpha_report: float, alpha: float
     ) -> TyreForces:
-        """Combined-slip Magic Formula forces at load fz > 0 [N] (slips: slip_state)."""
+        """Combined-slip Magic Formula forces at load fz > 0 [N] (slips: slip_state).
+
+        Args:
+            fz: Load [N], > 0.
+            kappa: Longitudinal slip [-].
+            dkappa_dvr: d kappa / d V_r [s/m].
+            alpha_report: Slip angle reported [rad].
+            alpha: Slip angle of the force [rad].
+
+        Returns:
+            Forces [N], aligning moment [N m] and slips."""
         p = self.params
         s = math.hypot(kappa, alpha)
         gx, dfx0 = self._x_curve(s)

@@ -24,7 +24,14 @@ def practical_slip(vx: float, omega_r: float, v_eps: float) -> tuple[float, floa
     (w R - v) / |w R| in traction, the usual (w R - v) / |v| in braking; v_eps keeps it finite
     at standstill. |kappa| <= 1 when Vr and Vx share a sign, <= 2 otherwise. At the kinks of
     the max() the one-sided derivative of the branch selected below is returned.
-    """
+
+    Args:
+        vx: Wheel-frame longitudinal velocity [m/s].
+        omega_r: Wheel circumferential speed omega R [m/s].
+        v_eps: Speed floor of the denominator [m/s].
+
+    Returns:
+        (kappa [-], d kappa / d (omega R) [s/m])."""
     den = max(abs(omega_r), abs(vx), v_eps)
     kappa = omega_r / den - vx / den
     if abs(omega_r) >= abs(vx) and abs(omega_r) >= v_eps:
@@ -46,7 +53,17 @@ def force_slip_angle(vx: float, vsy: float) -> float:
 def clamp_inputs(
     vx: float, vsy: float, fz: float, omega: float, radius: float
 ) -> tuple[float, float, float, float]:
-    """Clamp vx, vsy, omega*radius to +-V_LIMIT and fz to FZ_LIMIT; returns vx, vsy, fz, Vr."""
+    """Clamp vx, vsy, omega*radius to +-V_LIMIT and fz to FZ_LIMIT; returns vx, vsy, fz, Vr.
+
+    Args:
+        vx: Wheel-frame longitudinal velocity [m/s].
+        vsy: Wheel-frame lateral velocity [m/s].
+        fz: Load [N].
+        omega: Wheel speed [rad/s].
+        radius: Rolling radius [m].
+
+    Returns:
+        vx, vsy [m/s], fz [N], Vr [m/s], clamped."""
     omega_max = V_LIMIT / radius
     omega_r = max(-omega_max, min(omega_max, omega)) * radius
     return (
@@ -65,7 +82,14 @@ def slip_state(
     Returns (fz clamped [N], kappa [-], d kappa / d V_r [s/m], alpha reported = atan2(-Vsy, Vx)
     [rad], alpha for the force = atan2(-Vsy, |Vx|) [rad]), shared by the Magic Formula and the
     linear tyre (a plain tuple: both unpack it at once, on the hot path).
-    """
+
+    Args:
+        vx: Wheel-frame longitudinal velocity [m/s].
+        vsy: Wheel-frame lateral velocity [m/s].
+        fz: Load [N].
+        omega: Wheel speed [rad/s].
+        radius: Rolling radius [m].
+        v_eps: Speed floor of the slip's denominator [m/s]."""
     vx, vsy, fz, omega_r = clamp_inputs(vx, vsy, fz, omega, radius)
     kappa, dkappa_dvr = practical_slip(vx, omega_r, v_eps)
     return fz, kappa, dkappa_dvr, math.atan2(-vsy, vx), force_slip_angle(vx, vsy)
@@ -83,7 +107,16 @@ class SlipTyre:
     v_eps: float
 
     def evaluate(self, vx: float, vsy: float, fz: float, omega: float) -> TyreForces:
-        """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s]."""
+        """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s].
+
+        Args:
+            vx: Wheel-frame longitudinal velocity [m/s].
+            vsy: Wheel-frame lateral velocity [m/s].
+            fz: Load [N].
+            omega: Wheel speed [rad/s].
+
+        Returns:
+            Forces [N], aligning moment [N m] and slips."""
         fz, kappa, dkappa_dvr, alpha_report, alpha = slip_state(
             vx, vsy, fz, omega, self.radius, self.v_eps
         )
@@ -94,5 +127,18 @@ class SlipTyre:
     def loaded(
         self, fz: float, kappa: float, dkappa_dvr: float, alpha_report: float, alpha: float
     ) -> TyreForces:
-        """The forces at a load fz > 0 [N] and the slips as :func:`slip_state` returns them."""
+        """The forces at a load fz > 0 [N] and the slips as :func:`slip_state` returns them.
+
+        Args:
+            fz: Load [N], > 0.
+            kappa: Longitudinal slip [-].
+            dkappa_dvr: d kappa / d V_r [s/m].
+            alpha_report: Slip angle reported [rad].
+            alpha: Slip angle of the force [rad].
+
+        Returns:
+            Forces [N], aligning moment [N m] and slips.
+
+        Raises:
+            NotImplementedError: A subclass must say."""
         raise NotImplementedError

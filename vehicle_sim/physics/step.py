@@ -49,7 +49,17 @@ class SimState(NamedTuple):
 def initial_state(
     vehicle: VehicleModel, u: float, v: float = 0.0, r: float = 0.0, steering_angle: float = 0.0
 ) -> SimState:
-    """State with the given body velocities and wheel speeds for zero longitudinal slip."""
+    """State with the given body velocities and wheel speeds for zero longitudinal slip.
+
+    Args:
+        vehicle: The vehicle.
+        u: Forward speed [m/s], body frame.
+        v: Lateral speed [m/s], body frame.
+        r: Yaw rate [rad/s].
+        steering_angle: Road-wheel steer [rad].
+
+    Returns:
+        The state at t = 0, at the odom origin."""
     body = ChassisState(u, v, r)
     front, rear = axle_inputs(body, Commands(steering_angle), vehicle.chassis)
     return SimState(body, front.vx / vehicle.front.radius, rear.vx / vehicle.rear.radius)
@@ -58,7 +68,17 @@ def initial_state(
 def step(
     vehicle: VehicleModel, state: SimState, cmd: Commands, t: float, dt: float
 ) -> tuple[SimState, tuple[float, ...]]:
-    """Advance the whole vehicle one step dt [s]; returns the next state and the row of step k."""
+    """Advance the whole vehicle one step dt [s]; returns the next state and the row of step k.
+
+    Args:
+        vehicle: The vehicle.
+        state: State at step k.
+        cmd: Commands of step k.
+        t: Sim time of step k [s].
+        dt: Step [s].
+
+    Returns:
+        The state at step k + 1 and step k's row of COLUMNS."""
     c, omega_f, omega_r = state
     p = vehicle.chassis
     fin, rin = axle_inputs(c, cmd, p)
@@ -86,7 +106,15 @@ def non_finite(named: Iterable[tuple[str, float]]) -> list[tuple[str, float]]:
 
 
 def divergence_message(k: int, t: float, bad: list[tuple[str, float]]) -> str:
-    """What a runner reports when step k at sim time t [s] produced the non-finite ``bad``."""
+    """What a runner reports when step k at sim time t [s] produced the non-finite ``bad``.
+
+    Args:
+        k: Step index.
+        t: Sim time [s].
+        bad: (quantity, value) of each non-finite output.
+
+    Returns:
+        The message."""
     name, value = bad[0]
     others = ', '.join(n for n, _ in bad[1:])
     return (

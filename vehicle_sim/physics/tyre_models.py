@@ -59,7 +59,19 @@ def register(
     friction: Callable[[P], float | None] = _no_friction_limit,
 ) -> TyreModelSpec[P]:
     """Add a model to :data:`TYRE_MODELS` (fields as :class:`TyreModelSpec`); a name that is
-    taken or not a lower-case identifier is a programming error (ValueError)."""
+    taken or not a lower-case identifier is a programming error (ValueError).
+
+    Args:
+        name: The model's name in parameter files.
+        params: Its frozen params dataclass.
+        build: Builds the model from its params.
+        friction: Peak |F| / Fz [-] of the params (None: no limit).
+
+    Returns:
+        The registry entry.
+
+    Raises:
+        ValueError: The name is taken or not a lower-case identifier."""
     if not _NAME.fullmatch(name):
         raise ValueError(f'tyre model name {name!r}: must match {_NAME.pattern}')
     if name in TYRE_MODELS:

@@ -39,5 +39,14 @@ class TyreModel(Protocol):
     radius: float
 
     def evaluate(self, vx: float, vsy: float, fz: float, omega: float) -> TyreForces:
-        """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s]."""
+        """Forces at wheel-frame velocity vx, vsy [m/s], load fz [N], wheel speed omega [rad/s].
+
+        Args:
+            vx: Wheel-frame longitudinal velocity [m/s].
+            vsy: Wheel-frame lateral velocity [m/s].
+            fz: Load [N].
+            omega: Wheel speed [rad/s].
+
+        Returns:
+            Forces [N], aligning moment [N m] and slips."""
         ...

@@ -39,7 +39,20 @@ def wheel_step(
     radius: float,
     dt: float,
 ) -> WheelUpdate:
-    """Advance omega [rad/s] by dt [s] under drive and resisting torques [N m] (resist >= 0)."""
+    """Advance omega [rad/s] by dt [s] under drive and resisting torques [N m] (resist >= 0).
+
+    Args:
+        omega: Wheel speed [rad/s].
+        fx: Longitudinal tyre force [N].
+        dfx_domega: d fx / d omega [N s/rad].
+        drive_torque: Drive torque [N m].
+        resist_torque: Brake and rolling resistance torque [N m], >= 0.
+        inertia: Wheel inertia [kg m^2].
+        radius: Rolling radius [m].
+        dt: Step [s].
+
+    Returns:
+        The wheel speed dt later and its change."""
     jac = -radius * dfx_domega / inertia
     if jac > 0.0 or not math.isfinite(jac):
         jac = 0.0
@@ -105,7 +118,14 @@ class Axle:
         fx is the linearised force at the end of the step, fx(omega) + dfx/domega * d_omega,
         consistent with the backward-Euler wheel update (bounded by the exact end-of-step force
         when the change is large); fy, mz, kappa, alpha are at omega.
-        """
+
+        Args:
+            inp: The axle's input (wheel-frame velocities, load, torques).
+            omega: Wheel speed [rad/s].
+            dt: Step [s].
+
+        Returns:
+            The forces and the wheel update."""
         _, _, fz, _, drive, brake = inp
         fx0, fy, mz, kappa, alpha, dfx = self.forces(inp, omega)
         load = fz if fz > 0.0 else 0.0

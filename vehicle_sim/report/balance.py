@@ -43,7 +43,15 @@ class BalanceShift:
 
 
 def balance_shift(ts: TimeSeries, event: TorqueEvent, wheelbase: float) -> BalanceShift:
-    """Loads and yaw balance before and during ``event``."""
+    """Loads and yaw balance before and during ``event``.
+
+    Args:
+        ts: The run.
+        event: The torque step.
+        wheelbase: L [m].
+
+    Returns:
+        The window means before and during the step."""
     b0, b1 = (event.time + dt for dt in BEFORE_WINDOW_S)
     d0, d1 = (event.time + dt for dt in DURING_WINDOW_S)
     # The "before" window ends on the sample ahead of the event, not on it.

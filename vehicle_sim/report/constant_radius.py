@@ -99,7 +99,15 @@ def case_text(c: CircleCase, ts: TimeSeries) -> list[str]:
 
 
 def discuss(ts: TimeSeries, m: Metrics, info: CaseInfo) -> list[str]:
-    """Paragraphs of one constant-radius case."""
+    """Paragraphs of one constant-radius case.
+
+    Args:
+        ts: The run.
+        m: Its metrics.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraphs."""
     case = circle_case(ts, info)
     if case is None:
         return [f'{info.name}: not a constant-radius test (no circle path with a rising speed).']

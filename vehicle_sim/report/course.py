@@ -83,7 +83,18 @@ def case_info(scenario: Scenario, vehicle: VehicleParams | None = None) -> CaseI
 
 def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries, VehicleParams]:
     """Run one case with ``engine``: its series on a uniform time base and its vehicle (for the
-    graph, which records into ``out/bags/<case>``: the one its bag recorded)."""
+    graph, which records into ``out/bags/<case>``: the one its bag recorded).
+
+    Args:
+        name: Shipped scenario name.
+        engine: 'graph' or 'inprocess'.
+        out: The report's output directory.
+
+    Returns:
+        The scenario, its series and vehicle.
+
+    Raises:
+        BagError: The recorded bag holds no vehicle or does not read."""
     scenario = load_scenario(name)
     if engine == 'inprocess':
         result = runner.run(scenario)
@@ -102,7 +113,15 @@ def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries, V
 
 
 def discuss(ts: TimeSeries, m: metrics.Metrics, info: CaseInfo) -> list[str]:
-    """Discussion paragraphs of one case, chosen by its group."""
+    """Discussion paragraphs of one case, chosen by its group.
+
+    Args:
+        ts: The run.
+        m: Its metrics.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraphs."""
     if info.group == 'drag':
         return drag.discuss(ts, m, info)
     if info.group == 'iso4138':
@@ -113,7 +132,15 @@ def discuss(ts: TimeSeries, m: metrics.Metrics, info: CaseInfo) -> list[str]:
 
 
 def analyse_case(info: CaseInfo, ts: TimeSeries, figures: Sequence[Path] = ()) -> CaseResult:
-    """Metrics (with the case's wheelbase and mu) and discussion of one run."""
+    """Metrics (with the case's wheelbase and mu) and discussion of one run.
+
+    Args:
+        info: The case's vehicle facts.
+        ts: The run.
+        figures: Its figure files.
+
+    Returns:
+        The case's result."""
     m = metrics.compute(ts, wheelbase=info.wheelbase, mu=info.mu)
     return CaseResult(info, ts, m, tuple(discuss(ts, m, info)), tuple(figures))
 
@@ -127,7 +154,17 @@ def run_report(
 ) -> Path:
     """Run, plot (``out/<case>/*.png``) and discuss every case of ``names``, then write
     ``out/report.html``; ``on_case(index, name, wall seconds)`` after each case (from 1),
-    ``skipped`` are named in the page's notes. Returns the HTML path."""
+    ``skipped`` are named in the page's notes. Returns the HTML path.
+
+    Args:
+        names: Shipped scenario names.
+        engine: 'graph' or 'inprocess'.
+        out: Output directory.
+        skipped: Cases left out, named in the notes.
+        on_case: Called with (index, name, wall seconds) after each case.
+
+    Returns:
+        The HTML file."""
     results = []
     for index, name in enumerate(names, 1):
         t0 = time.monotonic()

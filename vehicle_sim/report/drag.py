@@ -220,7 +220,15 @@ def drag_saturation_text(res: CaseResult) -> str:
 
 
 def discuss(ts: TimeSeries, m: Metrics, info: CaseInfo) -> list[str]:
-    """Paragraphs of one drag case: the run to 100 m and the driven axle's traction limit."""
+    """Paragraphs of one drag case: the run to 100 m and the driven axle's traction limit.
+
+    Args:
+        ts: The run.
+        m: Its metrics.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraphs."""
     res = CaseResult(info, ts, m, ())
     return [drag_case_text(res), drag_saturation_text(res)]
 

@@ -49,7 +49,15 @@ class DriveEffect:
 
 
 def drive_effect(ts: TimeSeries, event: TorqueEvent, info: CaseInfo) -> DriveEffect:
-    """Driven axle, its slip, combined-slip loss of lateral force and traction margin."""
+    """Driven axle, its slip, combined-slip loss of lateral force and traction margin.
+
+    Args:
+        ts: The run.
+        event: The drive-torque step.
+        info: The case's vehicle facts.
+
+    Returns:
+        The effect on the driven axle."""
     shift = balance_shift(ts, event, info.wheelbase)
     b0, b1 = (event.time + dt for dt in BEFORE_WINDOW_S)
     b1 -= 0.5 * ts.dt
@@ -79,7 +87,15 @@ def drive_effect(ts: TimeSeries, event: TorqueEvent, info: CaseInfo) -> DriveEff
 
 
 def drive_text(ts: TimeSeries, event: TorqueEvent, info: CaseInfo) -> str:
-    """Drive step: load transfer, driven-axle slip, combined-slip loss, traction limit."""
+    """Drive step: load transfer, driven-axle slip, combined-slip loss, traction limit.
+
+    Args:
+        ts: The run.
+        event: The drive-torque step.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraph."""
     e = drive_effect(ts, event, info)
     layout = 'FWD' if e.driven == 'front' else 'RWD'
     other = 'rear' if e.driven == 'front' else 'front'

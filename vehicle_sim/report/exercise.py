@@ -92,7 +92,15 @@ def steady_text(m: Metrics, ts: TimeSeries) -> str:
 
 def braking_text(ts: TimeSeries, event: TorqueEvent, info: CaseInfo) -> str:
     """How braking load transfer moves the loads and the yaw balance (numbers from the series,
-    the front brake share from the vehicle)."""
+    the front brake share from the vehicle).
+
+    Args:
+        ts: The run.
+        event: The brake-torque step.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraph."""
     s = balance_shift(ts, event, info.wheelbase)
     kf = window_mean(ts, 'kappa_front', *(event.time + dt for dt in DURING_WINDOW_S))
     kr = window_mean(ts, 'kappa_rear', *(event.time + dt for dt in DURING_WINDOW_S))
@@ -123,7 +131,15 @@ def braking_text(ts: TimeSeries, event: TorqueEvent, info: CaseInfo) -> str:
 
 
 def discuss(ts: TimeSeries, m: Metrics, info: CaseInfo) -> list[str]:
-    """Paragraphs for one exercise-4 style case (step steer, braking or drive)."""
+    """Paragraphs for one exercise-4 style case (step steer, braking or drive).
+
+    Args:
+        ts: The run.
+        m: Its metrics.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraphs."""
     paragraphs = [steady_text(m, ts)]
     brake = torque_event(ts, 'brake_torque')
     drive = torque_event(ts, 'drive_torque')

@@ -43,7 +43,15 @@ class YawPoint:
 
 
 def analytic_yaw_rate(vehicle: HandlingVehicle, speed: float, steer: float) -> float | None:
-    """r = delta u / (L + K u^2) [rad/s]; None above an oversteering vehicle's critical speed."""
+    """r = delta u / (L + K u^2) [rad/s]; None above an oversteering vehicle's critical speed.
+
+    Args:
+        vehicle: The linear bicycle.
+        speed: Forward speed u [m/s].
+        steer: Steer delta [rad].
+
+    Returns:
+        The steady yaw rate [rad/s], or None."""
     try:
         return steer * linear_bicycle.steady_state_yaw_gain(vehicle, speed)
     except ParameterError:  # at or above the critical speed, or u <= 0: no steady state
@@ -175,7 +183,18 @@ def chirp_text(rows: Sequence[ChirpRow]) -> list[str]:
 
 
 def discuss(ts: TimeSeries, m: Metrics, info: CaseInfo) -> list[str]:
-    """Paragraphs of one handling case: step steer against the analytic bicycle, or a sweep."""
+    """Paragraphs of one handling case: step steer against the analytic bicycle, or a sweep.
+
+    Args:
+        ts: The run.
+        m: Its metrics.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraphs.
+
+    Raises:
+        ValueError: The case is not a handling case."""
     key = handling_key(info.name)
     if key is None:
         raise ValueError(f'{info.name!r}: not a handling case name')

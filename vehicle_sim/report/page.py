@@ -98,7 +98,16 @@ figure img { width: 540px; }
 
 
 def render_html(sections: Sequence[Section], out_dir: Path, title: str, notes: str = '') -> str:
-    """The whole page; image paths relative to ``out_dir`` (where the HTML goes)."""
+    """The whole page; image paths relative to ``out_dir`` (where the HTML goes).
+
+    Args:
+        sections: The report's sections.
+        out_dir: Where the HTML goes.
+        title: Page title.
+        notes: Text under the title.
+
+    Returns:
+        The HTML."""
     parts = [
         '<!DOCTYPE html>',
         '<html><head><meta charset="utf-8">',
@@ -150,7 +159,19 @@ def write_report(
     title: str = 'vehicle_sim course report',
     notes: str = '',
 ) -> Path:
-    """Write ``out_dir/report.html`` (and the summary figures); returns the HTML path."""
+    """Write ``out_dir/report.html`` (and the summary figures); returns the HTML path.
+
+    Args:
+        results: Every case's result.
+        out_dir: Output directory.
+        title: Page title.
+        notes: Text under the title.
+
+    Returns:
+        The HTML file.
+
+    Raises:
+        OutputError: A file cannot be written."""
     out = Path(out_dir)
     sections = build_sections(results, out)
     path = out / 'report.html'

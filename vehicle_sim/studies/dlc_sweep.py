@@ -52,7 +52,15 @@ def vehicle_width(params: VehicleParams) -> float:
 def dlc_scenario(base: Scenario, vehicle: str, speed_kmh: float) -> Scenario:
     """``base`` (a double lane change) for ``vehicle`` (preset or params file, its speed free)
     entered at ``speed_kmh``: lanes for the vehicle's width, target speed = entry speed, long
-    enough to run :data:`DLC_RUN_OUT_M` past the track."""
+    enough to run :data:`DLC_RUN_OUT_M` past the track.
+
+    Args:
+        base: The double lane change scenario.
+        vehicle: Preset or params file.
+        speed_kmh: Entry speed [km/h].
+
+    Returns:
+        The scenario of that run."""
     base_path = _track_path(base)
     track = track_of_path(base_path)
     parameters = {**base.parameters, 'chassis.constant_speed': False}
@@ -104,7 +112,15 @@ def dlc_sweep(
     speeds_kmh: Sequence[float] = DLC_SPEEDS_KMH,
     scenario: str = DLC_SCENARIO,
 ) -> list[DlcPoint]:
-    """The double lane change of ``scenario`` for each vehicle at each entry speed [km/h]."""
+    """The double lane change of ``scenario`` for each vehicle at each entry speed [km/h].
+
+    Args:
+        vehicles: Presets or params files.
+        speeds_kmh: Entry speeds [km/h].
+        scenario: The double lane change scenario (name or file).
+
+    Returns:
+        One point per vehicle and speed."""
     base = load_scenario(scenario)
     return [dlc_point(dlc_scenario(base, v, s)) for v in vehicles for s in speeds_kmh]
 

@@ -49,7 +49,16 @@ def body_bounds(
     x: FloatArray, gates: Sequence[CorridorGate], wheelbase: float, half_width: float
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Rows A (m, n) and bounds lo <= A y <= hi [m]: the body's centre line ``half_width``
-    inside each gate's cone lines, for the rear axle on every segment of the grid ``x``."""
+    inside each gate's cone lines, for the rear axle on every segment of the grid ``x``.
+
+    Args:
+        x: Grid [m], uniform and increasing.
+        gates: The coned sections.
+        wheelbase: Rear to front axle [m].
+        half_width: Half the body's width plus the margin [m].
+
+    Returns:
+        (A, lo, hi) of the bounds."""
     n = x.size
     rows, lo, hi = [], [], []
     for i in range(n - 1):
@@ -95,7 +104,20 @@ def peak_curvature(
     y_start: float = 0.0,
 ) -> float:
     """The least peak |y''| [1/m] any grid path (ends as :func:`smoothest_path`) with the body
-    inside every gate can have: a linear programme (HiGHS, :func:`scipy.optimize.linprog`)."""
+    inside every gate can have: a linear programme (HiGHS, :func:`scipy.optimize.linprog`).
+
+    Args:
+        x: Grid [m], uniform and increasing.
+        gates: The coned sections.
+        wheelbase: Rear to front axle [m].
+        half_width: Half the body's width plus the margin [m].
+        y_start: Entry y [m].
+
+    Returns:
+        The least peak curvature [1/m].
+
+    Raises:
+        ValueError: No path fits."""
     h = _grid(x)
     null, fixed = _ends(x.size, y_start)
     a, lo, hi = body_bounds(x, gates, wheelbase, half_width)
@@ -130,7 +152,21 @@ def smoothest_path(
 ) -> FloatArray:
     """y [m] at the grid ``x`` (uniform, increasing) of least curvature energy with the body
     (:func:`body_bounds`) inside every gate and |y''| <= ``max_curvature`` [1/m], starting at
-    ``y_start`` with heading 0 and ending with heading 0. ValueError if no path fits."""
+    ``y_start`` with heading 0 and ending with heading 0. ValueError if no path fits.
+
+    Args:
+        x: Grid [m], uniform and increasing.
+        gates: The coned sections.
+        wheelbase: Rear to front axle [m].
+        half_width: Half the body's width plus the margin [m].
+        y_start: Entry y [m].
+        max_curvature: Largest |y''| allowed [1/m].
+
+    Returns:
+        y [m] at ``x``.
+
+    Raises:
+        ValueError: No path fits."""
     h = _grid(x)
     null, fixed = _ends(x.size, y_start)
     second = np.diff(np.eye(x.size), 2, axis=0)  # (n - 2, n): y_{i-1} - 2 y_i + y_{i+1}

@@ -105,7 +105,15 @@ class Iso3888Track:
     ) -> Path:
         """Lane centres joined by half-cosine transitions over sections 2 and 4; straight
         ``run_in`` [m] before and ``run_out`` [m] after the track; points ``spacing`` [m] apart
-        in x within the transitions."""
+        in x within the transitions.
+
+        Args:
+            run_in: Straight before the track [m].
+            run_out: Straight after the track [m].
+            spacing: Point spacing in the transitions [m].
+
+        Returns:
+            The centreline (odom frame)."""
         first, middle, last = self.lanes
         pts = [(first.start - run_in, first.centre), (first.end, first.centre)]
         for a, b in ((first, middle), (middle, last)):
@@ -130,12 +138,30 @@ class Iso3888Track:
         vehicle's ``wheelbase`` [m] long, the track's width + 2 ``margin`` [m] wide) inside
         every lane (:func:`~vehicle_sim.tracks.corridor.smoothest_path`): on the entry
         lane's centre with heading 0 ``lead`` [m] before section 1, heading 0 again ``lead``
-        past section 5; grid ``spacing`` [m]; straight for ``run`` [m] before and after."""
+        past section 5; grid ``spacing`` [m]; straight for ``run`` [m] before and after.
+
+        Args:
+            wheelbase: Rear to front axle [m].
+            margin: Kept inside each cone line [m].
+            spacing: Grid spacing [m].
+            lead: Straight before section 1 and after section 5 [m].
+            run: Run-in and run-out [m].
+
+        Returns:
+            The rear axle's line (odom frame)."""
         return Path(_optimal_points(self.width, self.start, wheelbase, margin, spacing, lead, run))
 
     def line(self, kind: str, wheelbase: float, margin: float = LINE_MARGIN_M) -> Path:
         """The reference path ``kind`` (:data:`LINES`): :meth:`optimal_line` or
-        :meth:`centreline`."""
+        :meth:`centreline`.
+
+        Args:
+            kind: 'optimal' or 'centreline'.
+            wheelbase: Rear to front axle [m].
+            margin: Kept inside each cone line [m] (the optimal line).
+
+        Returns:
+            The path."""
         if kind == 'centreline':
             return self.centreline()
         return self.optimal_line(wheelbase, margin)

@@ -64,7 +64,15 @@ class Path:
         """The nearest point of the path to (px, py). With ``hint`` (the previous answer's
         segment) the nearest point is searched locally: from the hint's segment on to the next
         and back to the previous one for as long as they come nearer (a few segments per tick
-        instead of all of them; paths do not pass near themselves)."""
+        instead of all of them; paths do not pass near themselves).
+
+        Args:
+            px: Point x [m], odom frame.
+            py: Point y [m], odom frame.
+            hint: The previous answer's segment (None: search all).
+
+        Returns:
+            The segment, arc length [m] and signed offset [m]."""
         if hint is None:
             best = min(range(self.segments), key=lambda j: self._project_segment(j, px, py)[0])
         else:
@@ -95,7 +103,15 @@ class Path:
 
 
 def straight(heading: float = 0.0, y0: float = 0.0, x0: float = 0.0) -> Path:
-    """The straight line through (x0, y0) [m] with ``heading`` [rad] (extended both ways)."""
+    """The straight line through (x0, y0) [m] with ``heading`` [rad] (extended both ways).
+
+    Args:
+        heading: Direction [rad] from +x.
+        y0: y [m] of the point.
+        x0: x [m] of the point.
+
+    Returns:
+        The path."""
     c, s = math.cos(heading), math.sin(heading)
     return Path([(x0, y0), (x0 + 100.0 * c, y0 + 100.0 * s)])
 
