@@ -1,6 +1,6 @@
 """Type checking as a test, like test_lint: mypy over vehicle_sim and scenario_player (config in
 mypy.ini; strict for the physics, the parameters, the scenario model, the analysis, the
-manoeuvres, the bag format and the control laws)."""
+manoeuvres, the bag format, the control laws and the tracks)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,16 @@ from pathlib import Path
 
 import pytest
 
-STRICT = ('physics.*', 'params', 'scenario', 'analysis.*', 'manoeuvres.*', 'bag.*', 'control.*')
+STRICT = (
+    'physics.*',
+    'params',
+    'scenario',
+    'analysis.*',
+    'manoeuvres.*',
+    'bag.*',
+    'control.*',
+    'tracks.*',
+)
 STRICT_MODULES = ','.join(f'vehicle_sim.{name}' for name in STRICT)
 # What `mypy --strict` turns on beyond the global section (per-module sections cannot say strict).
 STRICT_FLAGS = {

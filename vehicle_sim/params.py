@@ -188,10 +188,12 @@ def _build(default: Any, flat: Mapping[str, Any], prefix: str, source: str) -> A
         name = f'{prefix}{f.name}'
         value = getattr(default, f.name)
         if f.metadata.get(BLOCKS):
-            kwargs[f.name] = MappingProxyType({
-                key: _build(block, flat, f'{prefix}{key}.', source)
-                for key, block in value.items()
-            })  # fmt: skip
+            kwargs[f.name] = MappingProxyType(
+                {
+                    key: _build(block, flat, f'{prefix}{key}.', source)
+                    for key, block in value.items()
+                }
+            )
         elif dataclasses.is_dataclass(value):
             kwargs[f.name] = _build(value, flat, f'{name}.', source)
         elif name in flat:
@@ -222,7 +224,18 @@ def flatten(
     tree: Mapping[str, Any], prefix: str = '', out: dict[str, Any] | None = None
 ) -> dict[str, Any]:
     """Nested mapping -> dotted names (how ROS reads nested keys of a params file), added to
-    ``out``; a name given twice (``chassis: {mass: ..}`` and ``chassis.mass``) is an error."""
+    ``out``; a name given twice (``chassis: {mass: ..}`` and ``chassis.mass``) is an error.
+
+    Args:
+        tree: The nested mapping.
+        prefix: Prefix of the names.
+        out: Mapping the names are added to (None: a new one).
+
+    Returns:
+        The dotted names and values.
+
+    Raises:
+        ParameterError: A name given twice."""
     out = {} if out is None else out
     for key, value in tree.items():
         name = f'{prefix}{key}'

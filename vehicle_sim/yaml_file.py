@@ -19,7 +19,8 @@ from .errors import VehicleSimError
 class _UniqueKeyLoader(yaml.SafeLoader):
     """SafeLoader that refuses a key appearing twice in one mapping."""
 
-    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:
+    # PyYAML calls it with deep positional: the override keeps its signature.
+    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:  # noqa: FBT001, FBT002
         first_line: dict[Any, int] = {}
         for key_node, _ in node.value:
             if key_node.tag == 'tag:yaml.org,2002:merge':
@@ -40,7 +41,18 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 
 
 def read_yaml(path: Path, error: type[VehicleSimError], what: str) -> Any:
-    """The YAML document in ``path``; ``error('<path>: cannot read <what>: ...')`` otherwise."""
+    """The YAML document in ``path``; ``error('<path>: cannot read <what>: ...')`` otherwise.
+
+    Args:
+        path: The file.
+        error: The error type raised.
+        what: What the file is, named in the message.
+
+    Returns:
+        The document.
+
+    Raises:
+        VehicleSimError: The file cannot be read or parsed (as ``error``)."""
     try:
         text = path.read_bytes().decode('utf-8')
         return yaml.load(text, Loader=_UniqueKeyLoader)

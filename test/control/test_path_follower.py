@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from vehicle_sim.control.interface import Observation
-from vehicle_sim.control.path import Path, circle, straight
 from vehicle_sim.control.path_follower import (
     PurePursuit,
     PurePursuitParams,
@@ -17,6 +16,7 @@ from vehicle_sim.control.path_follower import (
     pursuit_curvature,
 )
 from vehicle_sim.runner import run
+from vehicle_sim.tracks.path import Path, circle, straight
 
 from .conftest import scenario
 
@@ -27,7 +27,7 @@ def follower(
     path: Path, preview: float = 0.0, lookahead: float = 5.0, prediction: float = 0.0
 ) -> PurePursuit:
     params = PurePursuitParams(preview, lookahead, prediction)
-    return PurePursuit(path, params, WHEELBASE, REAR, 0.6)
+    return PurePursuit(path, params, wheelbase=WHEELBASE, rear=REAR, max_steering_angle=0.6)
 
 
 @pytest.mark.parametrize('lookahead', [4.0, 8.0, 12.0])

@@ -12,6 +12,7 @@ from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.recover import RecoverReport
 from vehicle_sim.errors import BagError
+from vehicle_sim.vehicle import friction
 
 
 def info_lines(path: str | Path) -> list[str]:
@@ -67,7 +68,7 @@ def run_lines(info: run_info.RunInfo | None) -> list[str]:
         loaded = info.params()
     except BagError:  # shown as stored; analyse names what does not load
         loaded = None
-    mu = run_info.friction(loaded) if loaded is not None else None
+    mu = friction(loaded) if loaded is not None else None
     if mu is not None:
         vehicle += f', mu = {mu:g}'
     return [f'scenario:  {scenario}', f'vehicle:   {vehicle}']
@@ -98,8 +99,11 @@ def recovery_lines(report: RecoverReport) -> list[str]:
     """The ``bag recover`` lines: per file its count and state, each loss, then the total."""
     lines = []
     for file in report.files:
-        flags = (('truncated', file.truncated), ('corrupted', bool(file.damage or file.orphans)),
-                 ('rewritten', file.rewritten))  # fmt: skip
+        flags = (
+            ('truncated', file.truncated),
+            ('corrupted', bool(file.damage or file.orphans)),
+            ('rewritten', file.rewritten),
+        )
         states = [name for name, on in flags if on] or ['intact']
         lines.append(f'{file.path.name}: {file.message_count} messages ({", ".join(states)})')
         lines += [f'  {"lost" if d.chunk else "note"}: {d.describe()}' for d in file.damage]

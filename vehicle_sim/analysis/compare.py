@@ -12,7 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from vehicle_sim import run_info
-from vehicle_sim.analysis import plots
+from vehicle_sim.analysis import plots, run_diff
 from vehicle_sim.analysis.bag_io import yaw_through_quaternion
 from vehicle_sim.analysis.runs import Warn, is_csv, load_run, warn_on_stderr
 from vehicle_sim.analysis.timeseries import UNITS, TimeSeries
@@ -94,10 +94,19 @@ def differences(a: TimeSeries, b: TimeSeries) -> list[Difference]:
 
 
 def yaw_as_recorded(
-    a: TimeSeries, b: TimeSeries, csv_a: bool, csv_b: bool
+    a: TimeSeries, b: TimeSeries, *, csv_a: bool, csv_b: bool
 ) -> tuple[TimeSeries, TimeSeries, list[str]]:
     """A CSV's yaw put through the odometry quaternion when the other run is a bag, so the
-    same run compares to 0: the quaternion does not give back the float yaw exactly."""
+    same run compares to 0: the quaternion does not give back the float yaw exactly.
+
+    Args:
+        a: Run A.
+        b: Run B.
+        csv_a: Whether A is a runner CSV (else a bag).
+        csv_b: Whether B is a runner CSV.
+
+    Returns:
+        A and B (the CSV's yaw re-encoded if the other is a bag) and a note on each change."""
     if csv_a == csv_b:
         return a, b, []
     name = 'A' if csv_a else 'B'
@@ -117,7 +126,15 @@ def _span(ts: TimeSeries) -> str:
 
 def run_notes(run_a: TimeSeries, run_b: TimeSeries, base: TimeSeries) -> list[str]:
     """How the two runs differ in span and sampling and how they were put on one ``base``
-    (:func:`common_base`'s); scenario and vehicle: :func:`run_info.differences`."""
+    (:func:`common_base`'s); scenario and vehicle: :func:`.run_diff.differences`.
+
+    Args:
+        run_a: Run A as loaded.
+        run_b: Run B as loaded.
+        base: The common time base both were put on.
+
+    Returns:
+        One sentence per difference ([] if none)."""
     notes = []
     tol = STAMP_TOLERANCE_S
     ends = (run_a.t[0] - run_b.t[0], run_a.t[-1] - run_b.t[-1])
@@ -175,13 +192,22 @@ def compare_runs(
     path_a: Path, path_b: Path, out: Path | None = None, warn: Warn = warn_on_stderr
 ) -> Comparison:
     """Compare the runs (bags or runner CSVs) at ``path_a`` and ``path_b``; figures in ``out``
-    (default: :func:`default_out_dir`), labelled by the runs' names (A and B if those agree)."""
+    (default: :func:`default_out_dir`), labelled by the runs' names (A and B if those agree).
+
+    Args:
+        path_a: Bag directory, ``.mcap`` file or runner CSV of run A.
+        path_b: The same of run B.
+        out: Directory for the figures (None: :func:`default_out_dir`).
+        warn: Called with each warning while loading.
+
+    Returns:
+        The runs on their common base, their differences, notes and figure paths."""
     run_a, run_b, notes = yaw_as_recorded(
-        load_run(path_a, warn), load_run(path_b, warn), is_csv(path_a), is_csv(path_b)
+        load_run(path_a, warn), load_run(path_b, warn), csv_a=is_csv(path_a), csv_b=is_csv(path_b)
     )
     a, b = common_base(run_a, run_b)
     infos = run_info.of_run(path_a), run_info.of_run(path_b)
-    notes = run_info.differences(*infos) + run_notes(run_a, run_b, a) + notes
+    notes = run_diff.differences(*infos) + run_notes(run_a, run_b, a) + notes
     out = out if out is not None else default_out_dir(path_a, path_b)
     labels = [path_a.name or str(path_a), path_b.name or str(path_b)]
     if labels[0] == labels[1]:

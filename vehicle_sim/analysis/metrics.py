@@ -15,13 +15,18 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
+from vehicle_sim.analysis.step_response import (
+    STEADY_WINDOW_S,
+    first_crossing,
+    steady_mean,
+    step_response,
+)
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.errors import AnalysisError
 from vehicle_sim.graph.topics import WHEELS
 
 FloatArray = NDArray[np.float64]
 
-STEADY_WINDOW_S = 1.0
 # A steering change below this is no step [rad] (0.001 deg; the exercise uses 0.02 rad).
 STEER_STEP_MIN_RAD = 1e-5
 # Relative dead band of the steer verdict: |r/r_neutral - 1| <= 5 % is neutral. The kinematic
@@ -44,16 +49,6 @@ SATURATION_PEAK_FRACTION = 0.99
 SATURATION_SLIP_MARGIN = 0.25
 # Wheel loads below this [N] are a lifted wheel: no utilisation is defined.
 FZ_MIN_N = 50.0
-
-
-@dataclass(frozen=True)
-class StepResponse:
-    """10-90 % rise time [s] and overshoot [%] of ``y`` after ``t_step`` (None if undefined)."""
-
-    initial: float
-    steady: float
-    rise_time: float | None
-    overshoot_pct: float | None
 
 
 @dataclass(frozen=True)
@@ -95,45 +90,35 @@ class Metrics:
 
 
 _UNITS = {
-    'duration': 's', 'steer_step_time': 's', 'response_end_time': 's', 'steering_angle': 'rad',
-    'speed': 'm/s', 'yaw_rate_steady': 'rad/s', 'yaw_gain': '1/s', 'yaw_rate_neutral': 'rad/s',
-    'rise_time': 's', 'overshoot_pct': '%', 'peak_abs_ay': 'm/s^2',
-    'peak_abs_alpha_front': 'rad', 'peak_abs_alpha_rear': 'rad', 'peak_abs_kappa_front': '-',
-    'peak_abs_kappa_rear': '-', 'time_to_100m': 's', 'spin_time': 's',
-    'saturation_time_front': 's', 'saturation_time_rear': 's',
-}  # fmt: skip
+    'duration': 's',
+    'steer_step_time': 's',
+    'response_end_time': 's',
+    'steering_angle': 'rad',
+    'speed': 'm/s',
+    'yaw_rate_steady': 'rad/s',
+    'yaw_gain': '1/s',
+    'yaw_rate_neutral': 'rad/s',
+    'rise_time': 's',
+    'overshoot_pct': '%',
+    'peak_abs_ay': 'm/s^2',
+    'peak_abs_alpha_front': 'rad',
+    'peak_abs_alpha_rear': 'rad',
+    'peak_abs_kappa_front': '-',
+    'peak_abs_kappa_rear': '-',
+    'time_to_100m': 's',
+    'spin_time': 's',
+    'saturation_time_front': 's',
+    'saturation_time_rear': 's',
+}
 
 
-def format_value(value: float | str | bool | None) -> str:
+def format_value(value: float | str | bool | None) -> str:  # noqa: FBT001 (a value, no flag)
     """A metric as text: '-' for None, true/false, strings as they are, numbers to 6 digits."""
     if value is None:
         return '-'
     if isinstance(value, bool | str):
         return str(value).lower() if isinstance(value, bool) else value
     return f'{value:.6g}'
-
-
-def first_crossing(t: FloatArray, y: FloatArray, level: float, start: int = 0) -> float | None:
-    """First time [s] at or after index ``start`` where ``y`` reaches ``level`` (rising from
-    below), linearly interpolated between samples; None if never."""
-    above = np.nonzero(y[start:] >= level)[0]
-    if above.size == 0:
-        return None
-    i = start + int(above[0])
-    if i == start or y[i - 1] >= level:
-        return float(t[i])
-    frac = (level - y[i - 1]) / (y[i] - y[i - 1])
-    return float(t[i - 1] + frac * (t[i] - t[i - 1]))
-
-
-def steady_mean(
-    t: FloatArray, y: FloatArray, t_end: float, window: float = STEADY_WINDOW_S
-) -> float:
-    """Mean of ``y`` over ``(t_end - window, t_end]`` (at least the last sample before t_end)."""
-    mask = (t > t_end - window) & (t <= t_end)
-    if not np.any(mask):
-        mask = t == t[t <= t_end][-1]
-    return float(np.mean(y[mask]))
 
 
 def steer_step_time(ts: TimeSeries, min_step: float = STEER_STEP_MIN_RAD) -> float | None:
@@ -162,35 +147,16 @@ def response_end_time(ts: TimeSeries, t_step: float | None) -> float:
     return end
 
 
-def step_response(
-    t: FloatArray, y: FloatArray, t_step: float, t_end: float | None = None,
-    window: float = STEADY_WINDOW_S,
-) -> StepResponse:  # fmt: skip
-    """10-90 % rise time and overshoot of the response ``y(t)`` to a step at ``t_step`` [s].
-
-    Initial value: the last sample before the step; steady value: mean over the final
-    ``window`` [s] up to ``t_end``. Overshoot = max excursion beyond the steady value as a
-    percentage of the step change (0 if none). None for a change below 1e-12 in ``y`` units.
-    """
-    end = float(t[-1]) if t_end is None else t_end
-    i0 = int(np.searchsorted(t, t_step))
-    initial = float(y[max(i0 - 1, 0)])
-    steady = steady_mean(t, y, end, window)
-    change = steady - initial
-    if abs(change) < 1e-12:
-        return StepResponse(initial, steady, None, None)
-    inside = t <= end
-    normalised = (y[inside] - initial) / change
-    t_in = t[inside]
-    t10 = first_crossing(t_in, normalised, 0.1, i0)
-    t90 = first_crossing(t_in, normalised, 0.9, i0)
-    rise = None if t10 is None or t90 is None else t90 - t10
-    overshoot = max(float(np.max(normalised[i0:])) - 1.0, 0.0) * 100.0
-    return StepResponse(initial, steady, rise, overshoot)
-
-
 def neutral_yaw_rate(speed: float, steer: float, wheelbase: float) -> float:
-    """Kinematic (neutral-steer) yaw rate u*delta/L [rad/s] for speed [m/s], steer [rad], L [m]."""
+    """Kinematic (neutral-steer) yaw rate u*delta/L [rad/s] for speed [m/s], steer [rad], L [m].
+
+    Args:
+        speed: Forward speed u [m/s].
+        steer: Road-wheel steer delta [rad].
+        wheelbase: L [m].
+
+    Returns:
+        u delta / L [rad/s]."""
     return speed * steer / wheelbase
 
 
@@ -198,7 +164,15 @@ def steer_verdict(
     yaw_rate: float, yaw_rate_neutral: float | None, band: float = NEUTRAL_BAND
 ) -> str:
     """'understeer' if r/r_neutral < 1 - band, 'oversteer' if > 1 + band, else 'neutral';
-    'n/a' without a (non-zero) reference."""
+    'n/a' without a (non-zero) reference.
+
+    Args:
+        yaw_rate: Steady yaw rate r [rad/s].
+        yaw_rate_neutral: Kinematic reference u delta / L [rad/s] (None: no steer).
+        band: Relative dead band of 'neutral' [-].
+
+    Returns:
+        'understeer', 'oversteer', 'neutral' or 'n/a'."""
     if yaw_rate_neutral is None or abs(yaw_rate_neutral) < 1e-9:
         return 'n/a'
     ratio = yaw_rate / yaw_rate_neutral
@@ -224,7 +198,15 @@ def spin_time(
     ts: TimeSeries, threshold: float = SPIN_BETA_RAD, min_speed: float = SPIN_MIN_SPEED
 ) -> float | None:
     """First time [s] |beta| exceeds ``threshold`` [rad] while moving faster than
-    ``min_speed`` [m/s]; None if the car never spins."""
+    ``min_speed`` [m/s]; None if the car never spins.
+
+    Args:
+        ts: The run (u, v [m/s], body frame).
+        threshold: |beta| [rad] beyond which the car spins.
+        min_speed: Speed [m/s] below which no spin counts.
+
+    Returns:
+        The first spin time [s], or None."""
     beta = side_slip(ts)
     moving = np.hypot(ts['u'], ts['v']) > min_speed
     hits = np.nonzero(moving & (np.abs(beta) > threshold))[0]
@@ -239,7 +221,14 @@ def saturation_time(ts: TimeSeries, wheel: str, mu: float | None = None) -> floa
     SATURATION_SLIP_MARGIN beyond the slip at which the utilisation F/Fz first reached
     SATURATION_PEAK_FRACTION of its run maximum (slip beyond the force peak); the time
     reported is that first near-peak instant.
-    """
+
+    Args:
+        ts: The run (the axle's forces [N], slips [-] and loads [N]).
+        wheel: 'front' or 'rear'.
+        mu: Friction coefficient [-] (None: detect the force peak).
+
+    Returns:
+        The first saturation time [s], or None."""
     fz = ts[f'fz_{wheel}']
     loaded = fz > FZ_MIN_N
     force = np.hypot(ts[f'fx_{wheel}'], ts[f'fy_{wheel}'])
@@ -259,32 +248,35 @@ def saturation_time(ts: TimeSeries, wheel: str, mu: float | None = None) -> floa
 
 def compute(
     ts: TimeSeries,
+    *,
     wheelbase: float = 3.0,
     mu: float | None = None,
     window: float = STEADY_WINDOW_S,
     spin_threshold: float = SPIN_BETA_RAD,
     band: float = NEUTRAL_BAND,
 ) -> Metrics:
-    """All metrics of a run; ``wheelbase`` L [m], ``mu`` [-] (None: detect saturation from the
-    force peak), steady ``window`` [s], spin threshold on |beta| [rad], verdict dead band [-]."""
-    bad = ts.first_non_finite()
-    if bad is not None:
-        row, name = bad
-        raise AnalysisError(
-            f'{ts.source}: metrics need finite samples; {name} = {float(ts[name][row])!r} at '
-            f't = {ts.t[row]:.9g} s (cut the run there: timeseries.until_non_finite)'
-        )
+    """All metrics of a run.
+
+    Args:
+        ts: The run, finite throughout.
+        wheelbase: L [m] of the neutral-steer reference.
+        mu: Friction coefficient [-] (None: saturation from the force peak).
+        window: Final window [s] of the steady values.
+        spin_threshold: |beta| [rad] of a spin.
+        band: Relative dead band of the steer verdict [-].
+
+    Returns:
+        Every metric of the run.
+
+    Raises:
+        AnalysisError: A sample of ``ts`` is not finite."""
+    _require_finite(ts)
     t = ts.t
     t_step = steer_step_time(ts)
     t_end = response_end_time(ts, t_step)
     delta = steady_mean(t, ts['steering_angle'], t_end, window)
     speed = steady_mean(t, ts['u'], t_end, window)
-    rise = overshoot = None
-    if t_step is not None:
-        response = step_response(t, ts['r'], t_step, t_end, window)
-        r_ss, rise, overshoot = response.steady, response.rise_time, response.overshoot_pct
-    else:
-        r_ss = steady_mean(t, ts['r'], t_end, window)
+    r_ss, rise, overshoot = _yaw_response(ts, t_step, t_end, window)
     has_steer = abs(delta) >= STEER_STEP_MIN_RAD
     r_neutral = neutral_yaw_rate(speed, delta, wheelbase) if has_steer else None
     t_spin = spin_time(ts, spin_threshold)
@@ -316,47 +308,30 @@ def compute(
     )
 
 
+def _yaw_response(
+    ts: TimeSeries, t_step: float | None, t_end: float, window: float
+) -> tuple[float, float | None, float | None]:
+    """Steady yaw rate [rad/s], 10-90 % rise time [s] and overshoot [%] (None without a step)."""
+    if t_step is None:
+        return steady_mean(ts.t, ts['r'], t_end, window), None, None
+    response = step_response(ts.t, ts['r'], t_step, t_end, window)
+    return response.steady, response.rise_time, response.overshoot_pct
+
+
+def _require_finite(ts: TimeSeries) -> None:
+    """AnalysisError naming the first non-finite sample of ``ts``, if it has one."""
+    bad = ts.first_non_finite()
+    if bad is not None:
+        row, name = bad
+        raise AnalysisError(
+            f'{ts.source}: metrics need finite samples; {name} = {float(ts[name][row])!r} at '
+            f't = {ts.t[row]:.9g} s (cut the run there: timeseries.until_non_finite)'
+        )
+
+
 def _peak(y: FloatArray) -> float:
     finite = y[np.isfinite(y)]
     return float(np.max(np.abs(finite))) if finite.size else math.nan
-
-
-# ------------------------------------------------------------------------- window statistics
-
-# A torque channel change below this is no event [N m].
-TORQUE_EVENT_MIN_NM = 1.0
-# Below this |tan(alpha)| the lateral stiffness Fy/(Fz tan(alpha)) is not defined [-].
-MIN_TAN_ALPHA = 1e-4
-
-
-def window_mean(ts: TimeSeries, column: str, t0: float, t1: float) -> float:
-    """Mean of ``column`` over samples with t0 < t <= t1 [s] (the nearest sample if none)."""
-    t = ts.t
-    mask = (t > t0) & (t <= t1)
-    if not np.any(mask):
-        return float(ts[column][int(np.argmin(np.abs(t - t1)))])
-    return float(np.mean(ts[column][mask]))
-
-
-@dataclass(frozen=True)
-class TorqueEvent:
-    """First change of a torque channel: onset time [s] and the value it settles at [N m]."""
-
-    channel: str
-    time: float
-    value: float
-
-
-def torque_event(ts: TimeSeries, channel: str) -> TorqueEvent | None:
-    """The first change of ``channel`` (drive_torque or brake_torque) by more than
-    :data:`TORQUE_EVENT_MIN_NM` from its initial value; None if it never changes."""
-    if channel not in ts:
-        return None
-    torque = ts[channel]
-    moved = np.nonzero(np.abs(torque - torque[0]) > TORQUE_EVENT_MIN_NM)[0]
-    if moved.size == 0:
-        return None
-    return TorqueEvent(channel, float(ts.t[int(moved[0])]), float(torque[-1]))
 
 
 def side_slip_peak(ts: TimeSeries) -> float:
@@ -364,25 +339,3 @@ def side_slip_peak(ts: TimeSeries) -> float:
     moving = np.hypot(ts['u'], ts['v']) > SPIN_MIN_SPEED
     beta = np.abs(side_slip(ts))[moving]
     return float(np.max(beta)) if beta.size else 0.0
-
-
-def neutral_ratio(ts: TimeSeries, t0: float, t1: float, wheelbase: float) -> float | None:
-    """Mean yaw rate over (t0, t1] divided by the kinematic u delta / L over it [-]."""
-    r = window_mean(ts, 'r', t0, t1)
-    reference = neutral_yaw_rate(
-        window_mean(ts, 'u', t0, t1), window_mean(ts, 'steering_angle', t0, t1), wheelbase
-    )
-    return r / reference if abs(reference) > 1e-9 else None
-
-
-def lateral_stiffness(ts: TimeSeries, wheel: str, t0: float, t1: float) -> float | None:
-    """Axle lateral force per unit load and slip, mean Fy / (mean Fz tan(mean alpha)) [1/rad].
-
-    For a brush tyre in its linear range this is 2 c_p a^2 / Fz, independent of the load, so a
-    drop under drive torque is the combined-slip loss of lateral force. None for tiny alpha.
-    """
-    tan_alpha = math.tan(window_mean(ts, f'alpha_{wheel}', t0, t1))
-    fz = window_mean(ts, f'fz_{wheel}', t0, t1)
-    if abs(tan_alpha) < MIN_TAN_ALPHA or fz <= FZ_MIN_N:
-        return None
-    return window_mean(ts, f'fy_{wheel}', t0, t1) / (fz * tan_alpha)

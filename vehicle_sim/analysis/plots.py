@@ -79,7 +79,15 @@ SIDE_SLIP_FIGURE = 'body_side_slip'
 def decimate(
     x: NDArray[np.float64], y: NDArray[np.float64], max_points: int = MAX_POINTS
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """At most ~``max_points`` samples of (x, y): per bucket the min and max of y, in order."""
+    """At most ~``max_points`` samples of (x, y): per bucket the min and max of y, in order.
+
+    Args:
+        x: Abscissa, increasing.
+        y: Ordinate.
+        max_points: About how many points to keep.
+
+    Returns:
+        The decimated (x, y)."""
     n = y.size
     if n <= max_points:
         return x, y
@@ -125,7 +133,7 @@ def _time_figures(runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec, out_
                 name = label if not run_label else f'{label} ({run_label})'
                 ax.plot(x, y, styles[k % len(styles)], color=f'C{j}', lw=1.2, label=name)
         ax.set_ylabel(panel.ylabel)
-        ax.grid(True, alpha=0.3)
+        ax.grid(visible=True, alpha=0.3)
         if len(panel.lines) > 1 or len(runs) > 1:
             ax.legend(loc='best', fontsize='small')
     axes[-1].set_xlabel('t [s]')
@@ -140,7 +148,7 @@ def _side_slip_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> 
         ax.plot(x, y, ('-', '--')[k % 2], lw=1.2, label=run_label or 'beta')
     ax.set_xlabel('t [s]')
     ax.set_ylabel('beta [rad]')
-    ax.grid(True, alpha=0.3)
+    ax.grid(visible=True, alpha=0.3)
     if len(runs) > 1:
         ax.legend(loc='best', fontsize='small')
     return save(fig, out_dir / f'{SIDE_SLIP_FIGURE}.png')
@@ -158,7 +166,7 @@ def _path_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')
     ax.set_aspect('equal', adjustable='datalim')
-    ax.grid(True, alpha=0.3)
+    ax.grid(visible=True, alpha=0.3)
     if len(runs) > 1:
         ax.legend(loc='best', fontsize='small')
     return save(fig, out_dir / f'{PATH_FIGURE}.png')
@@ -186,19 +194,48 @@ def plot_all(ts: TimeSeries, out_dir: str | Path) -> list[Path]:
 def plot_compare(
     ts_a: TimeSeries, ts_b: TimeSeries, labels: Sequence[str], out_dir: str | Path
 ) -> list[Path]:
-    """Write every figure with both runs overlaid (A solid, B dashed); ``labels`` names them."""
+    """Write every figure with both runs overlaid (A solid, B dashed); ``labels`` names them.
+
+    Args:
+        ts_a: Run A.
+        ts_b: Run B, on A's time base.
+        labels: The two runs' legend names.
+        out_dir: Directory for the PNG files.
+
+    Returns:
+        The paths written.
+
+    Raises:
+        ValueError: Not two labels."""
     if len(labels) != 2:
         raise ValueError(f'labels must name the two runs, got {list(labels)!r}')
     return _plot_runs([(ts_a, labels[0]), (ts_b, labels[1])], out_dir)
 
 
 def overlay_figure(
-    runs: Sequence[tuple[TimeSeries, str]], columns: Sequence[tuple[str, str]], title: str,
-    path: Path, x: str = 't', xlabel: str = 't [s]',
+    runs: Sequence[tuple[TimeSeries, str]],
+    columns: Sequence[tuple[str, str]],
+    title: str,
+    path: Path,
+    *,
+    x: str = 't',
+    xlabel: str = 't [s]',
     ylims: dict[str, tuple[float, float]] | None = None,
-) -> Path:  # fmt: skip
+) -> Path:
     """One panel per (column, ylabel), every run overlaid, against ``x``; ``ylims`` fixes the
-    y range of the named columns."""
+    y range of the named columns.
+
+    Args:
+        runs: (series, legend label) of each run.
+        columns: (column, y-axis label) of each panel.
+        title: Figure title.
+        path: PNG file to write.
+        x: Column of the abscissa.
+        xlabel: Abscissa label.
+        ylims: Fixed (low, high) y range by column name.
+
+    Returns:
+        ``path``."""
     fig = _new_figure(len(columns), title)
     axes = fig.subplots(len(columns), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (column, ylabel) in zip(axes, columns, strict=True):
@@ -208,7 +245,7 @@ def overlay_figure(
         ax.set_ylabel(ylabel)
         if ylims and column in ylims:
             ax.set_ylim(*ylims[column])
-        ax.grid(True, alpha=0.3)
+        ax.grid(visible=True, alpha=0.3)
         ax.legend(loc='best', fontsize='small')
     axes[-1].set_xlabel(xlabel)
     return save(fig, path)
@@ -235,16 +272,28 @@ def yaw_rate_figure(curves: Sequence[YawCurve], path: Path) -> Path:
     fig = _new_figure(1, 'Steady-state yaw rate against speed (step steer)')
     ax = fig.subplots()
     for c in curves:
-        ax.plot(c.speeds, c.analytic, '-', color=c.color, lw=1.2,
-                label=f'vehicle {c.label} analytic (delta = {c.steer:.3f} rad)')  # fmt: skip
-        ax.plot(c.sim_speeds, c.sim_yaw_rates, 'o', color=c.color,
-                label=f'vehicle {c.label} simulated')  # fmt: skip
+        ax.plot(
+            c.speeds,
+            c.analytic,
+            '-',
+            color=c.color,
+            lw=1.2,
+            label=f'vehicle {c.label} analytic (delta = {c.steer:.3f} rad)',
+        )
+        ax.plot(
+            c.sim_speeds, c.sim_yaw_rates, 'o', color=c.color, label=f'vehicle {c.label} simulated'
+        )
         if c.u_char is not None:
-            ax.axvline(c.u_char, color=c.color, ls=':', lw=1.0,
-                       label=f'vehicle {c.label} u_char = {c.u_char:.1f} m/s')  # fmt: skip
+            ax.axvline(
+                c.u_char,
+                color=c.color,
+                ls=':',
+                lw=1.0,
+                label=f'vehicle {c.label} u_char = {c.u_char:.1f} m/s',
+            )
     ax.set_xlabel('u [m/s]')
     ax.set_ylabel('steady yaw rate r [rad/s]')
-    ax.grid(True, alpha=0.3)
+    ax.grid(visible=True, alpha=0.3)
     ax.legend(loc='best', fontsize='small')
     return save(fig, path)
 
@@ -266,7 +315,16 @@ class BodeRow(NamedTuple):
 
 def bode_figure(rows: Sequence[BodeRow], title: str, path: Path, ref_label: str) -> Path:
     """Gain and phase panels per row (estimate solid, reference dashed) and one coherence panel,
-    against frequency on a log axis."""
+    against frequency on a log axis.
+
+    Args:
+        rows: The responses (frequency [Hz], gain, phase [deg], coherence and the reference).
+        title: Figure title.
+        path: PNG file to write.
+        ref_label: Legend name of the reference.
+
+    Returns:
+        ``path``."""
     fig = _new_figure(2 * len(rows) + 1, title)
     axes = fig.subplots(2 * len(rows) + 1, 1, sharex=True, squeeze=False)[:, 0]
     for k, row in enumerate(rows):
@@ -285,7 +343,7 @@ def bode_figure(rows: Sequence[BodeRow], title: str, path: Path, ref_label: str)
     axes[-1].legend(loc='best', fontsize='small')
     for ax in axes:
         ax.set_xscale('log')
-        ax.grid(True, which='both', alpha=0.3)
+        ax.grid(visible=True, which='both', alpha=0.3)
     axes[-1].set_xlabel('f [Hz]')
     return save(fig, path)
 
@@ -307,7 +365,15 @@ class SteerCurve(NamedTuple):
 
 def steer_figure(curve: SteerCurve, title: str, path: Path) -> Path:
     """Steer against lateral acceleration: the run (solid), its fit (dashed) and the linear
-    model (dotted); the fit range shaded, the limit as a vertical line."""
+    model (dotted); the fit range shaded, the limit as a vertical line.
+
+    Args:
+        curve: Steer [rad] against ay [m/s^2]: the run, its fit, the model, range and limit.
+        title: Figure title.
+        path: PNG file to write.
+
+    Returns:
+        ``path``."""
     fig = _new_figure(1, title)
     ax = fig.subplots()
     x, y = decimate(curve.ay, curve.steer)
@@ -320,6 +386,6 @@ def steer_figure(curve: SteerCurve, title: str, path: Path) -> Path:
         ax.axvline(curve.limit, color='C3', ls='-.', lw=1.0, label='limit')
     ax.set_xlabel('ay [m/s^2]')
     ax.set_ylabel('steer at the nominal radius [rad]')
-    ax.grid(True, alpha=0.3)
+    ax.grid(visible=True, alpha=0.3)
     ax.legend(loc='best', fontsize='small')
     return save(fig, path)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from vehicle_sim import run_info
 from vehicle_sim.analysis import bag_io, metrics, plots
+from vehicle_sim.analysis.reference import Reference, reference
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, until_non_finite
 
 
@@ -54,7 +55,7 @@ class Analysis:
 
     series: TimeSeries
     metrics: metrics.Metrics
-    reference: run_info.Reference
+    reference: Reference
     figures: list[Path]
     out: Path
     run: run_info.RunInfo | None  # the scenario and vehicle the run carries, if any
@@ -62,6 +63,7 @@ class Analysis:
 
 def analyse(
     path: Path,
+    *,
     out: Path | None = None,
     csv: Path | None = None,
     wheelbase: float | None = None,
@@ -70,7 +72,18 @@ def analyse(
 ) -> Analysis:
     """Figures in ``out`` (default: :func:`default_out_dir`), metrics with the recorded
     vehicle's L and mu unless given, and the resampled series in ``csv`` (with the run's
-    sidecar) if given."""
+    sidecar) if given.
+
+    Args:
+        path: Bag directory, ``.mcap`` file or runner CSV.
+        out: Directory for the figures (None: :func:`default_out_dir`).
+        csv: Write the resampled series here (None: do not).
+        wheelbase: L [m] (None: the recorded vehicle's, else the default).
+        mu: Friction coefficient [-] (None: the recorded vehicle's, else none).
+        warn: Called with each warning while loading.
+
+    Returns:
+        The series, metrics, reference, figures and the run's recorded info."""
     ts = load_run(path, warn).resample()
     run = run_info.of_run(path)
     out = out if out is not None else default_out_dir(path, 'analysis')
@@ -79,6 +92,6 @@ def analyse(
         ts.to_csv(csv)
         if run is not None:
             run.write_sidecar(csv)
-    ref = run_info.reference(run, wheelbase, mu)
+    ref = reference(run, wheelbase, mu)
     result = metrics.compute(ts, wheelbase=ref.wheelbase, mu=ref.mu)
     return Analysis(ts, result, ref, figures, out, run)

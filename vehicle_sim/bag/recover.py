@@ -20,9 +20,9 @@ from mcap.writer import Writer
 
 from vehicle_sim.bag import metadata
 from vehicle_sim.bag.damage import Damage
+from vehicle_sim.bag.mcap_writer import COMPRESSIONS, LIBRARY, PROFILE, McapWriter
 from vehicle_sim.bag.reader import storage_files
 from vehicle_sim.bag.scan import McapScan, start_record
-from vehicle_sim.bag.writer import COMPRESSIONS, LIBRARY, PROFILE, McapWriter
 from vehicle_sim.errors import BagError
 
 
@@ -165,10 +165,15 @@ def recover(directory: str | Path) -> RecoverReport:
         rewrite = not scan.finalized or bool(scan.damage or scan.orphans)
         report.files.append(
             FileReport(
-                path, file.message_count, scan.truncated, rewrite, scan.error, scan.damage,
+                path,
+                file.message_count,
+                scan.truncated,
+                rewrite,
+                scan.error,
+                scan.damage,
                 scan.orphans,
             )
-        )  # fmt: skip
+        )
     report.info.custom_data = _custom_data(directory, files[0])
     serialized = metadata.dumps(report.info, wrapped=False)
     for path, scan, file_report in zip(files, scans, report.files, strict=True):

@@ -19,56 +19,19 @@ import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Protocol
+from typing import IO
 
-from mcap import __version__ as mcap_version
-from mcap.writer import CompressionType, Writer
+from mcap.writer import Writer
 from rclpy.qos import QoSProfile
 
 from vehicle_sim.bag import NODE_LOG_DIR, metadata, schema
 from vehicle_sim.bag.closing import Closing
+from vehicle_sim.bag.mcap_writer import COMPRESSIONS, LIBRARY, PROFILE, McapWriter
 from vehicle_sim.errors import BagError
 from vehicle_sim.graph.qos import GRAPH_QOS
 
-PROFILE = 'ros2'
-LIBRARY = f'vehicle_sim bag writer (python mcap {mcap_version})'
-COMPRESSIONS = {
-    'zstd': CompressionType.ZSTD,
-    'lz4': CompressionType.LZ4,
-    'none': CompressionType.NONE,
-}
 # Chunks are cut by this class (size and time), never by the mcap Writer itself.
 _NEVER = 2**62
-
-
-class McapWriter(Protocol):
-    """What is used of mcap's ``Writer``, typed (mcap annotates neither ``flush``, ``finish``
-    nor what ``register_schema`` returns)."""
-
-    def start(self, profile: str, library: str) -> None:
-        """Write the magic and the header."""
-
-    def add_metadata(self, name: str, data: dict[str, str]) -> None:
-        """Add a metadata record."""
-
-    def register_schema(self, name: str, encoding: str, data: bytes) -> int:
-        """Add a schema; its id."""
-
-    def register_channel(
-        self, topic: str, message_encoding: str, schema_id: int, metadata: dict[str, str]
-    ) -> int:
-        """Add a channel; its id."""
-
-    def add_message(
-        self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int
-    ) -> None:
-        """Add a message (times in ns) to the current chunk."""
-
-    def flush(self) -> None:
-        """Write the current chunk out."""
-
-    def finish(self) -> None:
-        """Write the last chunk, the summary and the footer."""
 
 
 @dataclass
@@ -77,7 +40,7 @@ class _Topic:
     channel_id: int = 0
 
 
-def _prepare_directory(path: Path, overwrite: bool) -> None:
+def _prepare_directory(path: Path, *, overwrite: bool) -> None:
     """Create the bag directory; an existing non-empty one is emptied with ``overwrite``."""
     if path.exists():
         if not path.is_dir():
@@ -146,7 +109,7 @@ class BagWriter(Closing):
                 f'chunk_size={chunk_size}, flush_interval_s={flush_interval_s}: must be > 0'
             )
         self.path = Path(path)
-        _prepare_directory(self.path, overwrite)
+        _prepare_directory(self.path, overwrite=overwrite)
         self.name = name or self.path.resolve().name
         self._compression = COMPRESSIONS[compression]
         self._max_size = max_bag_size
@@ -177,7 +140,15 @@ class BagWriter(Closing):
         type_name: str,
         qos: Iterable[QoSProfile] | None = None,
     ) -> None:
-        """Register a topic (before its first message); ``qos`` defaults to GRAPH_QOS."""
+        """Register a topic (before its first message); ``qos`` defaults to GRAPH_QOS.
+
+        Args:
+            name: Topic name.
+            type_name: Message type, e.g. ``nav_msgs/msg/Odometry``.
+            qos: Offered QoS profiles (None: GRAPH_QOS).
+
+        Raises:
+            BagError: The topic was added with another type, or the writer is closed."""
         self._check_open()
         if name in self._topics:
             existing = self._topics[name].record.type_name
@@ -220,7 +191,15 @@ class BagWriter(Closing):
     # -- writing -------------------------------------------------------------------------
 
     def write(self, topic: str, log_time_ns: int, data: bytes) -> None:
-        """Append one serialized CDR message; ``log_time_ns`` is also its publish time."""
+        """Append one serialized CDR message; ``log_time_ns`` is also its publish time.
+
+        Args:
+            topic: A topic added before.
+            log_time_ns: Log (and publish) time [ns].
+            data: The serialized CDR message.
+
+        Raises:
+            BagError: The topic is unknown or the writer is closed."""
         entry = self._topics.get(topic)
         if entry is None:
             self._check_open()

@@ -6,8 +6,8 @@ import argparse
 from pathlib import Path
 
 from vehicle_sim.analysis import runs
+from vehicle_sim.analysis.reference import DEFAULT_WHEELBASE_M
 from vehicle_sim.manoeuvres import summary
-from vehicle_sim.run_info import DEFAULT_WHEELBASE_M
 
 from .checks import positive
 
@@ -18,30 +18,39 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         'bag', type=Path, metavar='BAG', help='rosbag2 directory (or a runner CSV file *.csv)'
     )
     parser.add_argument(
-        '--out', type=Path, default=None,
+        '--out',
+        type=Path,
+        default=None,
         help='directory for the PNG figures (default: BAG/analysis; for a CSV, '
         '<name>_analysis next to it)',
-    )  # fmt: skip
+    )
     parser.add_argument(
         '--csv', type=Path, default=None, help='also write the uniformly resampled series here'
     )
     parser.add_argument(
-        '--wheelbase', type=float, default=None, metavar='L',
+        '--wheelbase',
+        type=float,
+        default=None,
+        metavar='L',
         help='wheelbase L [m] of the neutral-steer reference, finite and > 0 (default: the '
         f"recorded vehicle's a + b; a run without one: {DEFAULT_WHEELBASE_M})",
-    )  # fmt: skip
+    )
     parser.add_argument(
-        '--mu', type=float, default=None,
+        '--mu',
+        type=float,
+        default=None,
         help='friction coefficient for axle saturation (|F| near mu*Fz), finite and > 0; '
         "default: the recorded vehicle's, else detect slip beyond the force peak",
-    )  # fmt: skip
+    )
 
 
 def main(args: argparse.Namespace) -> int:
     """Analyse one run and print its metrics table; 0 on success."""
     positive(args.wheelbase, '--wheelbase', ' m')
     positive(args.mu, '--mu')
-    result = runs.analyse(args.bag, args.out, args.csv, args.wheelbase, args.mu)
+    result = runs.analyse(
+        args.bag, out=args.out, csv=args.csv, wheelbase=args.wheelbase, mu=args.mu
+    )
     ts = result.series
     print(f'{args.bag}: {ts.n_samples} samples, t = {ts.t[0]:g} .. {ts.t[-1]:g} s')
     if result.reference.note:

@@ -31,8 +31,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..tracks.path import Path
 from .interface import ControlOutput, Observation
-from .path import Path
 
 
 @dataclass(frozen=True)
@@ -72,6 +72,7 @@ class PurePursuit:
         self,
         path: Path,
         params: PurePursuitParams,
+        *,
         wheelbase: float,
         rear: float,
         max_steering_angle: float,

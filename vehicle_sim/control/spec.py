@@ -36,9 +36,9 @@ from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM
 from ..errors import ScenarioError
 from ..events import Fields
 from ..physics.chassis import ChassisParams
+from ..tracks.iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
+from ..tracks.path import Path, circle, straight
 from .interface import Controller
-from .iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
-from .path import Path, circle, straight
 from .path_follower import PurePursuit, PurePursuitParams
 from .speed import SpeedController, SpeedControllerParams, SpeedProfile
 from .timing import ControlTiming
@@ -87,16 +87,16 @@ class ControllerSpec:
             return PurePursuit(
                 self.path.build(chassis.a + chassis.b),
                 self.params,
-                chassis.a + chassis.b,
-                chassis.b,
-                chassis.max_steering_angle,
-                self.name,
+                wheelbase=chassis.a + chassis.b,
+                rear=chassis.b,
+                max_steering_angle=chassis.max_steering_angle,
+                name=self.name,
             )
         assert self.profile is not None
         return SpeedController(self.profile, self.params, sample_time, self.name)
 
 
-def _points(raw: Any, where: str, closed: bool) -> tuple[tuple[float, float], ...]:
+def _points(raw: Any, where: str, *, closed: bool) -> tuple[tuple[float, float], ...]:
     ok = isinstance(raw, list) and len(raw) >= 2
     pts = []
     for p in raw if ok else ():
@@ -109,7 +109,7 @@ def _points(raw: Any, where: str, closed: bool) -> tuple[tuple[float, float], ..
             pts.append((float(p[0]), float(p[1])))
     if ok:
         try:
-            Path(pts, closed)
+            Path(pts, closed=closed)
         except ValueError as err:
             raise ScenarioError(f'{where} = {raw!r}: {err}') from err
         return tuple(pts)
@@ -147,7 +147,7 @@ def _path(raw: Any, where: str) -> PathSpec:
         if not isinstance(closed, bool):
             raise ScenarioError(f'{where}.closed = {closed!r}: must be true or false')
         values = {
-            'points': _points(raw.get('points'), f'{where}.points', closed),
+            'points': _points(raw.get('points'), f'{where}.points', closed=closed),
             'closed': closed,
         }
     return PathSpec(kind, tuple(values.items()))
@@ -160,7 +160,7 @@ def _profile(f: Fields) -> SpeedProfile:
     if 'target_speed' in f.data:
         return SpeedProfile.constant(f.number('target_speed', None, 0.0, 150.0))
     raw = f.data['profile']
-    pts = _points(raw, f'{where}.profile', False) if isinstance(raw, list) and raw else None
+    pts = _points(raw, f'{where}.profile', closed=False) if isinstance(raw, list) and raw else None
     if not pts or any(b[0] <= a[0] for a, b in zip(pts, pts[1:], strict=False)) or pts[0][0] < 0.0:
         raise ScenarioError(
             f'{where}.profile = {raw!r}: must be [t, u] points, t >= 0 increasing [s]'
@@ -177,10 +177,16 @@ def _controller(raw: Any, where: str) -> ControllerSpec:
     allowed = {
         'path_follower': (*common, 'path', 'preview_time', 'min_lookahead', 'prediction_time'),
         'speed': (
-            *common, 'target_speed', 'profile', 'kp', 'ki', 'max_drive_torque',
-            'max_brake_torque', 'release_x',
+            *common,
+            'target_speed',
+            'profile',
+            'kp',
+            'ki',
+            'max_drive_torque',
+            'max_brake_torque',
+            'release_x',
         ),
-    }  # fmt: skip
+    }
     if kind not in allowed:
         raise ScenarioError(
             f'{where}.type = {kind!r}: must be one of {", ".join(CONTROLLER_TYPES)}'

@@ -30,7 +30,7 @@ class Progress:
     On a terminal it redraws one bar; otherwise it prints a line every 10 % of the run.
     """
 
-    def __init__(self, total_s: float, enabled: bool) -> None:
+    def __init__(self, total_s: float, *, enabled: bool) -> None:
         self.total_s, self.enabled = total_s, enabled
         self.tty = sys.stderr.isatty()
         self.start = time.monotonic()
@@ -150,6 +150,7 @@ def loop_summary(log: Path) -> tuple[int, float]:
 
 def run_graph(
     scenario_ref: str,
+    *,
     vehicle_ref: str | None = None,
     rate: float = 0.0,
     bag: Path | None = None,
@@ -161,15 +162,30 @@ def run_graph(
     sync: SyncControl = SyncControl(),
     controller_processes: bool = False,
 ) -> GraphRun:
-    """Run a scenario through the graph (recording into ``bag`` unless None), with the
-    external controllers of ``sync`` in the loop (they must join the run's ROS_DOMAIN_ID).
-    The scenario's own controllers run as nodes hosted in the chassis process, or each in a
-    process of its own with ``controller_processes``.
+    """Run a scenario through the graph; the external controllers of ``sync`` must join its
+    ROS_DOMAIN_ID. SIGINT, SIGTERM and SIGHUP stop it cleanly (the recorder finalizes the bag),
+    then raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
 
-    SIGINT, SIGTERM and SIGHUP stop the graph cleanly (the recorder finalizes the bag), then
-    raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
-    """
-    scenario = _graph_scenario(scenario_ref, bag, overwrite)
+    Args:
+        scenario_ref: Shipped scenario name or scenario file.
+        vehicle_ref: Preset or params file instead of the scenario's vehicle.
+        rate: Pacing (0: as fast as possible, 1: real time).
+        bag: Bag directory (None: no recording).
+        overwrite: Replace an existing bag.
+        timeout: Seconds a node may take to answer a step.
+        network: Let DDS discovery leave this machine.
+        progress: Show a progress line on stderr.
+        recording: The recorder's parameters.
+        sync: External synchronous controllers.
+        controller_processes: A process per scenario controller (else hosted in the chassis).
+
+    Returns:
+        The timing, teardown problems and log directory.
+
+    Raises:
+        ScenarioError: The bag exists (without ``overwrite``) or the scenario does not load.
+        Interrupted: A stop signal ended the run."""
+    scenario = _graph_scenario(scenario_ref, bag, overwrite=overwrite)
     vehicle = scenario.load_vehicle(vehicle_ref)
     external = sync.names
     sync = sync.with_scenario(scenario)
@@ -177,13 +193,33 @@ def run_graph(
         prepare_bag_parent(bag)
     log_dir = log_dir_for(scenario.name, bag)
     nodes = scenario_nodes(
-        scenario, vehicle, log_dir,
-        rate=rate, timeout=timeout, bag=bag, overwrite=overwrite, recording=recording,
-        sync=sync, controller_processes=controller_processes,
-    )  # fmt: skip
-    env = ros_environment(network)
+        scenario,
+        vehicle,
+        log_dir,
+        rate=rate,
+        timeout=timeout,
+        bag=bag,
+        overwrite=overwrite,
+        recording=recording,
+        sync=sync,
+        controller_processes=controller_processes,
+    )
+    env = ros_environment(network=network)
     _announce(external, env)
-    bar = Progress(scenario.duration, progress)
+    return _play(nodes, env, log_dir, scenario.duration, progress=progress)
+
+
+def _play(
+    nodes: list[NodeSpec],
+    env: Mapping[str, str],
+    log_dir: Path,
+    duration: float,
+    *,
+    progress: bool,
+) -> GraphRun:
+    """Start the nodes, wait for the chassis to finish the run of ``duration`` sim seconds (a
+    progress bar with ``progress``) and stop them; Interrupted on a stop signal."""
+    bar = Progress(duration, enabled=progress)
     start = time.monotonic()
     with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
         graph.start()
@@ -204,7 +240,7 @@ def run_graph(
             raise Interrupted(signals.signum, log_dir)
         teardown = teardown_problems(graph, codes)
         steps, loop = loop_summary(log_dir / 'chassis.stdout')
-    return GraphRun(scenario.duration, wall, loop, steps, teardown, log_dir)
+    return GraphRun(duration, wall, loop, steps, teardown, log_dir)
 
 
 def _announce(external: tuple[str, ...], env: Mapping[str, str]) -> None:
@@ -218,7 +254,7 @@ def _announce(external: tuple[str, ...], env: Mapping[str, str]) -> None:
         )
 
 
-def _graph_scenario(scenario_ref: str, bag: Path | None, overwrite: bool) -> Scenario:
+def _graph_scenario(scenario_ref: str, bag: Path | None, *, overwrite: bool) -> Scenario:
     """The scenario, if the graph can run it into ``bag`` (ScenarioError if not)."""
     scenario = load_scenario(scenario_ref)
     if bag is not None and bag.exists() and not overwrite:
@@ -239,25 +275,47 @@ def scenario_nodes(
     sync: SyncControl,
     controller_processes: bool = False,
 ) -> list[NodeSpec]:
-    """The graph of a scenario run (the launch file's too): its vehicle as a params file in
-    ``log_dir``, the chassis paced by ``rate`` and waiting for the controllers of ``sync``,
-    the controllers the scenario lists (hosted in the chassis, or a process each with
-    ``controller_processes``), and a recorder into ``bag`` unless None."""
+    """The graph of a scenario run (the launch file's too): chassis, tyres, player, the
+    scenario's controllers and a recorder.
+
+    Args:
+        scenario: The scenario.
+        vehicle: Its resolved vehicle.
+        log_dir: Where the nodes' logs and the vehicle's params file go.
+        rate: Pacing (0: as fast as possible, 1: real time).
+        timeout: Seconds a node may take to answer a step.
+        bag: Bag directory (None: no recorder).
+        overwrite: Replace an existing bag.
+        recording: The recorder's parameters.
+        sync: External synchronous controllers.
+        controller_processes: A process per scenario controller.
+
+    Returns:
+        The nodes of the run."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
-        'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate),
-        'use_player': True, 'timeout': float(timeout),
-        'initial_u': scenario.initial_u, 'initial_v': scenario.initial_v,
-        'initial_r': scenario.initial_r, 'report_progress': True,
-        'recorder_window': RECORDER_WINDOW if bag is not None else 0, **sync.parameters(),
-    }  # fmt: skip
+        'dt': scenario.dt,
+        'duration': scenario.duration,
+        'rate': float(rate),
+        'use_player': True,
+        'timeout': float(timeout),
+        'initial_u': scenario.initial_u,
+        'initial_v': scenario.initial_v,
+        'initial_r': scenario.initial_r,
+        'report_progress': True,
+        'recorder_window': RECORDER_WINDOW if bag is not None else 0,
+        **sync.parameters(),
+    }
     scenario_file = str(Path(scenario.source).resolve())
     recorder = None
     if bag is not None:
         recorder = {
-            'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {}),
-            'scenario': scenario_file, 'vehicle': str(params.resolve()),
-        }  # fmt: skip
+            'output': str(bag.resolve()),
+            'overwrite': overwrite,
+            **(recording or {}),
+            'scenario': scenario_file,
+            'vehicle': str(params.resolve()),
+        }
     controllers = [spec.name for spec in scenario.controllers]
     if controllers and not controller_processes:
         chassis['controllers_scenario'] = scenario_file
@@ -266,14 +324,24 @@ def scenario_nodes(
 
 
 def teardown_problems(
-    graph: Graph, codes: Mapping[str, int | None], raise_recorder: bool = True
+    graph: Graph, codes: Mapping[str, int | None], *, raise_recorder: bool = True
 ) -> tuple[str, ...]:
     """What went wrong stopping the nodes after the chassis finished a run.
 
     The recorder failing then is a LaunchError (its bag may be incomplete) unless not
     ``raise_recorder``; a tyre or the player failing is only reported, as the run's results are
     complete.
-    """
+
+    Args:
+        graph: The stopped graph.
+        codes: Exit code of each node (None: killed).
+        raise_recorder: Raise on a failed recorder.
+
+    Returns:
+        One sentence per node that failed.
+
+    Raises:
+        LaunchError: The recorder failed, with ``raise_recorder``."""
     problems = []
     for name, code in codes.items():
         if code in (0, None) or name == 'chassis':

@@ -23,7 +23,7 @@ from .signals import Interrupted, StopSignals
 LIVE_VEHICLE = 'ex4_car'  # the live graph's vehicle unless told
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Recording:
     """Recorder options: MCAP compression, topic filters (regular expressions, '' for none) and
     split limits (bytes, sim seconds; 0: never); ``overwrite`` replaces an existing bag."""
@@ -38,14 +38,17 @@ class Recording:
     def parameters(self, bag: Path) -> dict[str, object]:
         """Recorder node parameters for recording into ``bag``."""
         return {
-            'output': str(bag.resolve()), 'overwrite': bool(self.overwrite),
-            'compression': self.compression, 'topic_regex': self.topic_regex,
-            'exclude_regex': self.exclude_regex, 'max_bag_size': int(self.max_bag_size),
+            'output': str(bag.resolve()),
+            'overwrite': bool(self.overwrite),
+            'compression': self.compression,
+            'topic_regex': self.topic_regex,
+            'exclude_regex': self.exclude_regex,
+            'max_bag_size': int(self.max_bag_size),
             'max_bag_duration': float(self.max_bag_duration),
-        }  # fmt: skip
+        }
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class GraphOptions:
     """Pacing ``rate`` (0: as fast as possible, 1: real time), the seconds a node may take to
     answer one step, whether DDS discovery may leave this machine, the external
@@ -87,6 +90,7 @@ class ScenarioRun:
 
 def run_scenario(
     scenario_ref: str,
+    *,
     vehicle_ref: str | None = None,
     bag: Path | None = None,
     record: bool = True,
@@ -95,7 +99,22 @@ def run_scenario(
     progress: bool = False,
 ) -> ScenarioRun:
     """Run a scenario through the graph, recording into ``bag`` (default:
-    :func:`default_bag_dir`) unless not ``record``; RunInterrupted on a stop signal."""
+    :func:`default_bag_dir`) unless not ``record``; RunInterrupted on a stop signal.
+
+    Args:
+        scenario_ref: Shipped scenario name or scenario file.
+        vehicle_ref: Preset or params file instead of the scenario's vehicle.
+        bag: Bag directory (None: :func:`default_bag_dir`).
+        record: Record a bag.
+        graph: Pacing, timeout, discovery and controller options.
+        recording: Recorder options.
+        progress: Show a progress line on stderr.
+
+    Returns:
+        The scenario's name, the bag and the timing.
+
+    Raises:
+        RunInterrupted: A stop signal ended the run."""
     name = load_scenario(scenario_ref).name
     if record and bag is None:
         bag = default_bag_dir(name)
@@ -103,11 +122,18 @@ def run_scenario(
         bag = None
     try:
         result = run_graph(
-            scenario_ref, vehicle_ref, graph.rate, bag, recording.overwrite, graph.timeout,
-            graph.network, progress=progress,
-            recording=recording.parameters(bag) if bag is not None else None, sync=graph.sync,
+            scenario_ref,
+            vehicle_ref=vehicle_ref,
+            rate=graph.rate,
+            bag=bag,
+            overwrite=recording.overwrite,
+            timeout=graph.timeout,
+            network=graph.network,
+            progress=progress,
+            recording=recording.parameters(bag) if bag is not None else None,
+            sync=graph.sync,
             controller_processes=graph.controller_processes,
-        )  # fmt: skip
+        )
     except Interrupted as stop:
         kept = f'bag {bag}' if bag is not None else f'logs {stop.log_dir}'
         raise RunInterrupted(stop.signum, stop.log_dir, f'{name}: {stop}; {kept} kept') from stop
@@ -124,6 +150,7 @@ class LiveRun:
 
 
 def run_live(
+    *,
     vehicle_ref: str = LIVE_VEHICLE,
     speed: float = 20.0,
     duration: float = 0.0,
@@ -134,15 +161,32 @@ def run_live(
 ) -> LiveRun:
     """Run the graph without a player from ``speed`` [m/s] for ``duration`` sim seconds (0:
     until SIGINT, SIGTERM or SIGHUP, which stop it cleanly); ``on_start`` gets the nodes'
-    environment (their ROS_DOMAIN_ID) before they start."""
+    environment (their ROS_DOMAIN_ID) before they start.
+
+    Args:
+        vehicle_ref: Preset or params file.
+        speed: Start speed [m/s].
+        duration: Sim seconds to run (0: until stopped).
+        bag: Bag directory (None: no recording).
+        graph: Pacing, timeout and discovery options.
+        recording: Recorder options.
+        on_start: Called with the nodes' environment before they start.
+
+    Returns:
+        The wall time, the bag and the log directory.
+
+    Raises:
+        BagError: The bag exists (without ``recording.overwrite``)."""
     vehicle = load_vehicle(vehicle_ref)
     if bag is not None and not recording.overwrite:
         refuse_existing_bag(bag, 'choose another --bag or --overwrite')
-    env = ros_environment(graph.network)
+    env = ros_environment(network=graph.network)
     if bag is not None:
         prepare_bag_parent(bag)
     log_dir = log_dir_for('live', bag)
-    nodes = live_nodes(vehicle, log_dir, speed, duration, bag, graph, recording)
+    nodes = live_nodes(
+        vehicle, log_dir, speed=speed, duration=duration, bag=bag, graph=graph, recording=recording
+    )
     if on_start is not None:
         on_start(env)
     start = time.monotonic()
@@ -160,6 +204,7 @@ def run_live(
 def live_nodes(
     vehicle: VehicleParams,
     log_dir: Path,
+    *,
     speed: float,
     duration: float,
     bag: Path | None,
@@ -168,14 +213,28 @@ def live_nodes(
 ) -> list[NodeSpec]:
     """The live graph (no player) from ``speed`` [m/s] for ``duration`` sim seconds (0: until
     stopped), its vehicle as a params file in ``log_dir``, a recorder into ``bag`` unless None
-    (the launch file's too)."""
+    (the launch file's too).
+
+    Args:
+        vehicle: The vehicle.
+        log_dir: Where the vehicle file goes.
+        speed: Start speed [m/s].
+        duration: Sim seconds to run (0: until stopped).
+        bag: Bag directory (None: no recorder).
+        graph: Pacing and timeout options.
+        recording: Recorder options.
+
+    Returns:
+        The nodes of the live graph."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
-        'duration': float(duration), 'rate': float(graph.rate),
-        'use_player': False, 'timeout': float(graph.timeout),
+        'duration': float(duration),
+        'rate': float(graph.rate),
+        'use_player': False,
+        'timeout': float(graph.timeout),
         'initial_u': float(speed),
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
-    }  # fmt: skip
+    }
     recorder = None
     if bag is not None:
         recorder = {**recording.parameters(bag), 'vehicle': str(params.resolve())}

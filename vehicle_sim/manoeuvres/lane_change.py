@@ -1,7 +1,7 @@
 """ISO 3888-2 double lane change metrics from a trajectory and the cone gates as plain data.
 
 The gates come from the caller as plain data (:func:`track_gates` makes them from the standard's
-geometry for a vehicle width, :class:`~vehicle_sim.control.iso3888.Iso3888Track`; a scenario's
+geometry for a vehicle width, :class:`~vehicle_sim.tracks.iso3888.Iso3888Track`; a scenario's
 own track is :func:`scenario_track`); each is a lane section x_start..x_end [m] along odom x
 with its left and right cone lines y_left > y_right [m]. A cone is hit when the body rectangle
 (width x length about the CG, seen from above, rotated by the yaw) reaches beyond a cone line
@@ -18,11 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vehicle_sim.control.iso3888 import Iso3888Track
-from vehicle_sim.control.path import Path
 from vehicle_sim.control.spec import PathSpec
 from vehicle_sim.errors import AnalysisError
 from vehicle_sim.scenario import Scenario
+from vehicle_sim.tracks.iso3888 import Iso3888Track
+from vehicle_sim.tracks.path import Path
 
 FloatArray = NDArray[np.float64]
 GATE_NAMES = ('entry', 'offset', 'exit')  # the gates of an ISO 3888-2 track, in order
@@ -76,7 +76,16 @@ class LaneChange:
 
 def body_corners(x: FloatArray, y: FloatArray, yaw: FloatArray, body: Body) -> FloatArray:
     """Corners (n, 4, 2) [m] of the body at each pose, in order front-left, front-right,
-    rear-right, rear-left (odom frame)."""
+    rear-right, rear-left (odom frame).
+
+    Args:
+        x: CG x [m], odom frame.
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+        body: The body's rectangle.
+
+    Returns:
+        The corners (n, 4, 2) [m]."""
     rear = body.front - body.length
     half = body.width / 2.0
     local = np.array([[body.front, half], [body.front, -half], [rear, -half], [rear, half]])
@@ -91,7 +100,15 @@ def lateral_extent(
 ) -> tuple[FloatArray, FloatArray]:
     """Lowest and highest y [m] of each body outline (n, 4, 2) within x_start <= x <= x_end;
     NaN where the body does not reach into that strip. Exact for the rectangle: the extremes of
-    its part inside the strip lie at the ends of its edges clipped to the strip."""
+    its part inside the strip lie at the ends of its edges clipped to the strip.
+
+    Args:
+        corners: Body outlines (n, 4, 2) [m].
+        x_start: Start of the strip [m].
+        x_end: End of the strip [m].
+
+    Returns:
+        (lowest, highest) y [m] per pose."""
     p = corners
     q = np.roll(corners, -1, axis=1)
     px, py, dx, dy = p[..., 0], p[..., 1], q[..., 0] - p[..., 0], q[..., 1] - p[..., 1]
@@ -118,10 +135,26 @@ def gate_clearance(corners: FloatArray, gate: Gate) -> FloatArray:
 
 
 def cones_hit(
-    t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, body: Body,
+    t: FloatArray,
+    x: FloatArray,
+    y: FloatArray,
+    yaw: FloatArray,
+    *,
+    body: Body,
     gates: Sequence[Gate],
-) -> list[tuple[int, float]]:  # fmt: skip
-    """(gate index, first time [s]) of every gate whose cone lines the body crosses."""
+) -> list[tuple[int, float]]:
+    """(gate index, first time [s]) of every gate whose cone lines the body crosses.
+
+    Args:
+        t: Sample times [s].
+        x: CG x [m], odom frame.
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+        body: The body's rectangle.
+        gates: The coned sections.
+
+    Returns:
+        (gate index, time [s]) of each gate hit, in gate order."""
     corners = body_corners(x, y, yaw, body)
     hits = []
     for i, gate in enumerate(gates):
@@ -133,8 +166,16 @@ def cones_hit(
 
 def line_distance(px: FloatArray, py: FloatArray, line: Path) -> FloatArray:
     """Distance [m] of each point (px, py) to the nearest point of the polyline ``line``, an
-    open one extended straight past its ends as :meth:`~vehicle_sim.control.path.Path.project`
-    extends it (all segments searched)."""
+    open one extended straight past its ends as :meth:`~vehicle_sim.tracks.path.Path.project`
+    extends it (all segments searched).
+
+    Args:
+        px: Point x [m], odom frame.
+        py: Point y [m], odom frame.
+        line: The polyline.
+
+    Returns:
+        The distance [m] of each point."""
     xs, ys = np.asarray(line.xs, np.float64), np.asarray(line.ys, np.float64)
     dx, dy = np.diff(xs), np.diff(ys)
     low, high = np.zeros(dx.size), np.ones(dx.size)
@@ -157,7 +198,20 @@ def path_deviation(
     """Largest distance [m] from the followed ``line`` of the rear axle centre, ``rear`` [m]
     behind the CG (pose x, y [m], yaw [rad]): the point pure pursuit steers onto the line
     (:mod:`vehicle_sim.control.path_follower`). The distance is the normal one to the polyline,
-    not |y - y_line(x)|, which overstates it by 1 / cos(heading) where the line is steep."""
+    not |y - y_line(x)|, which overstates it by 1 / cos(heading) where the line is steep.
+
+    Args:
+        x: CG x [m], odom frame.
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+        line: The followed line.
+        rear: CG to rear axle [m].
+
+    Returns:
+        The largest distance [m].
+
+    Raises:
+        AnalysisError: The trajectory has no samples."""
     x, y, yaw = (np.asarray(a, np.float64) for a in (x, y, yaw))
     if x.size == 0:
         raise AnalysisError('path_deviation: the trajectory has no samples')
@@ -166,16 +220,41 @@ def path_deviation(
 
 
 def lane_change(
-    t: FloatArray, x: FloatArray, y: FloatArray, yaw: FloatArray, u: FloatArray,
-    v: FloatArray, r: FloatArray, ay: FloatArray, body: Body, gates: Sequence[Gate],
+    *,
+    t: FloatArray,
+    x: FloatArray,
+    y: FloatArray,
+    yaw: FloatArray,
+    u: FloatArray,
+    v: FloatArray,
+    r: FloatArray,
+    ay: FloatArray,
+    body: Body,
+    gates: Sequence[Gate],
     reference: tuple[Path, float] | None = None,
-) -> LaneChange:  # fmt: skip
+) -> LaneChange:
     """Every metric of a double lane change run (pose x, y [m], yaw [rad]; body velocities u, v
     [m/s]; yaw rate r [rad/s]; lateral acceleration ay [m/s^2]); ``reference`` = (the line the
-    path follower follows, the distance [m] from the CG back to its rear axle)."""
+    path follower follows, the distance [m] from the CG back to its rear axle).
+
+    Args:
+        t: Sample times [s].
+        x: CG x [m], odom frame.
+        y: CG y [m], odom frame.
+        yaw: Heading [rad].
+        u: Forward speed [m/s], body frame.
+        v: Lateral speed [m/s], body frame.
+        r: Yaw rate [rad/s].
+        ay: Lateral acceleration [m/s^2].
+        body: The body's rectangle.
+        gates: The coned sections.
+        reference: (followed line, CG to rear axle [m]); None: no path deviation.
+
+    Returns:
+        Pass, gates hit, peaks, path deviation and clearance."""
     arrays = [np.asarray(a, np.float64) for a in (t, x, y, yaw, u, v, r, ay)]
     t, x, y, yaw, u, v, r, ay = arrays
-    hits = cones_hit(t, x, y, yaw, body, gates)
+    hits = cones_hit(t, x, y, yaw, body=body, gates=gates)
     corners = body_corners(x, y, yaw, body)
     clearance = min(float(np.min(gate_clearance(corners, g))) for g in gates)
     return LaneChange(
@@ -223,12 +302,28 @@ def track_lane_change(
     the path follower's ``iso3888_2`` path: the body the track's width wide, from ``front`` [m]
     ahead of the CG to ``rear`` [m] behind it (the axles: a, b); the reference is the line the
     follower follows, built as it builds it (:meth:`PathSpec.build` with the wheelbase
-    front + rear), at the rear axle."""
+    front + rear), at the rear axle.
+
+    Args:
+        columns: The run's columns by name.
+        path: The follower's ``iso3888_2`` path.
+        front: CG to front axle a [m].
+        rear: CG to rear axle b [m].
+
+    Returns:
+        The run's metrics."""
     track = track_of_path(path)
     c = columns
     return lane_change(
-        c['t'], c['x'], c['y'], c['yaw'], c['u'], c['v'], c['r'], c['ay'],
+        t=c['t'],
+        x=c['x'],
+        y=c['y'],
+        yaw=c['yaw'],
+        u=c['u'],
+        v=c['v'],
+        r=c['r'],
+        ay=c['ay'],
         body=Body(track.width, front + rear, front),
         gates=track_gates(track),
         reference=(path.build(front + rear), rear),
-    )  # fmt: skip
+    )

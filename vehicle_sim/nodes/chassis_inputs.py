@@ -130,14 +130,26 @@ class ChassisInputs:
         what: str,
         topic: str | tuple[str, ...],
         node_name: str,
+        *,
         first: bool,
         quiet: bool = False,
     ) -> None:
         """Handle messages until ``done()``; TimeoutError naming ``node_name`` and ``topic``
         (the topics, if several would do) after ``timeout`` (``startup_timeout`` if
-        ``first``). ``quiet``: also on the subscriptions that do not wake (``RawInbox``)."""
+        ``first``). ``quiet``: also on the subscriptions that do not wake (``RawInbox``).
+
+        Args:
+            done: The condition waited for.
+            what: What is awaited, named in the error.
+            topic: The topic (or topics) it comes on.
+            node_name: The node that sends it.
+            first: Whether this is the run's first wait (the start-up timeout).
+            quiet: Also wait on the subscriptions that do not wake.
+
+        Raises:
+            TimeoutError: ``done()`` stayed false for the timeout."""
         limit = self.config.startup_timeout if first else self.config.timeout
-        if not self.inbox.poll_until(done, limit, quiet):
+        if not self.inbox.poll_until(done, limit, quiet=quiet):
             on = (topic,) if isinstance(topic, str) else topic
             topic = ' or '.join(on)
             get = self.node.get_publishers_info_by_topic
@@ -165,7 +177,7 @@ class ChassisInputs:
             f'step-{k} force',
             topics.tyre_force(wheel),
             f'{wheel}_tyre',
-            k == 0,
+            first=k == 0,
         )
 
     def wait_commands(self, k: int) -> Commands:
@@ -187,10 +199,21 @@ class ChassisInputs:
         if cmd is not None:  # the usual case: the batch arrived ahead of time
             return cmd
         self.wait(
-            lambda: k in cmds, f'command for step {k}', topics.PLAYER_COMMAND, 'player', k == 0
+            lambda: k in cmds,
+            f'command for step {k}',
+            topics.PLAYER_COMMAND,
+            'player',
+            first=k == 0,
         )
         return cmds.pop(k)
 
-    def wait_recorder(self, k: int, what: str, first: bool) -> None:
-        """Wait until the recorder reported progress to step ``k``."""
-        self.wait(lambda: self.progress >= k, what, topics.RECORDER_PROGRESS, 'recorder', first)
+    def wait_recorder(self, k: int, what: str, *, first: bool) -> None:
+        """Wait until the recorder reported progress to step ``k``.
+
+        Args:
+            k: The step.
+            what: What is awaited, named in the error.
+            first: Whether the recorder may still be starting (the start-up timeout)."""
+        self.wait(
+            lambda: self.progress >= k, what, topics.RECORDER_PROGRESS, 'recorder', first=first
+        )

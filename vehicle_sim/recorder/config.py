@@ -8,8 +8,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from vehicle_sim.bag.mcap_writer import COMPRESSIONS
 from vehicle_sim.bag.output import MIN_SPLIT_BYTES
-from vehicle_sim.bag.writer import COMPRESSIONS
 from vehicle_sim.errors import ParameterError, VehicleSimError
 from vehicle_sim.graph import fields, messages
 from vehicle_sim.graph import topics as graph

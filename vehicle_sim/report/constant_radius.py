@@ -12,7 +12,7 @@ import numpy as np
 from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.metrics import Metrics
 from vehicle_sim.analysis.timeseries import TimeSeries
-from vehicle_sim.manoeuvres import iso4138, standard
+from vehicle_sim.manoeuvres import iso4138, linear_fit
 from vehicle_sim.report.case import CaseInfo, CaseResult, Section, opt
 from vehicle_sim.scenario import load_scenario
 
@@ -40,7 +40,9 @@ def circle_case(ts: TimeSeries, info: CaseInfo) -> CircleCase | None:
     circle = iso4138.circle_of(scenario)
     if circle is None:
         return None
-    result = iso4138.constant_radius(ts, circle, info.wheelbase, scenario.load_vehicle(), info.mu)
+    result = iso4138.constant_radius(
+        ts, circle, info.wheelbase, vehicle=scenario.load_vehicle(), mu=info.mu
+    )
     return CircleCase(info.name, circle, info.wheelbase, result)
 
 
@@ -75,7 +77,7 @@ def limit_text(r: iso4138.ConstantRadius) -> str:
             'no limit within it.'
         )
     text = (
-        f'Limit lateral acceleration {r.limit:.2f} m/s^2 ({r.limit / standard.G:.2f} g) at '
+        f'Limit lateral acceleration {r.limit:.2f} m/s^2 ({r.limit / linear_fit.G:.2f} g) at '
         f'u = {r.limit_speed:.1f} m/s: the car {ENDS[r.end_reason]} at t = {r.steady_end:.1f} s'
     )
     if r.friction_bound is not None:
@@ -97,7 +99,15 @@ def case_text(c: CircleCase, ts: TimeSeries) -> list[str]:
 
 
 def discuss(ts: TimeSeries, m: Metrics, info: CaseInfo) -> list[str]:
-    """Paragraphs of one constant-radius case."""
+    """Paragraphs of one constant-radius case.
+
+    Args:
+        ts: The run.
+        m: Its metrics.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraphs."""
     case = circle_case(ts, info)
     if case is None:
         return [f'{info.name}: not a constant-radius test (no circle path with a rising speed).']
@@ -127,10 +137,10 @@ def summarise(section: Section, summary: Path) -> None:
     section.paragraphs.append(
         'A path follower holds a circle while the speed rises slowly; every sample is taken as a '
         f'steady state delta = L/R + K ay, with R = u/r of the sample. K is fitted at {lo:g} to '
-        f"{hi:g} m/s^2 ({lo / standard.G:.1f} to {hi / standard.G:.1f} g: the tyres' linear "
+        f"{hi:g} m/s^2 ({lo / linear_fit.G:.1f} to {hi / linear_fit.G:.1f} g: the tyres' linear "
         'range, document 001) and compared with the linear model of the same vehicle (its axle '
         'cornering stiffnesses at the static loads). The limit lateral acceleration is the '
-        f'largest {standard.LIMIT_WINDOW_S} s mean |ay| before the car leaves the circle by '
+        f'largest {iso4138.LIMIT_WINDOW_S} s mean |ay| before the car leaves the circle by '
         f'{100 * iso4138.PATH_TOLERANCE:.0f} % of R (position or u/r) or loses '
         f'{iso4138.SPEED_DROP} m/s of speed.'
     )
@@ -140,11 +150,14 @@ def summarise(section: Section, summary: Path) -> None:
          'limit [g]', 'u at limit [m/s]', 'steady part ends'],
         [[c.case, f'{c.result.k_deg_per_g:.3f}', opt(c.result.k_analytic_deg_per_g, '.3f'),
           opt(c.result.k_error_pct, '+.2f'), f'{c.result.limit:.2f}',
-          f'{c.result.limit / standard.G:.2f}', f'{c.result.limit_speed:.1f}',
+          f'{c.result.limit / linear_fit.G:.2f}', f'{c.result.limit_speed:.1f}',
           f'{c.result.steady_end:.1f} s ({c.result.end_reason})'] for _, c in shown],
     ))  # fmt: skip
     for res, c in shown:
-        section.figures.append(plots.steer_figure(
-            steer_curve(c, res.ts), f'Steer against lateral acceleration, {c.case}',
-            summary / f'steer_ay_{c.case}.png',
-        ))  # fmt: skip
+        section.figures.append(
+            plots.steer_figure(
+                steer_curve(c, res.ts),
+                f'Steer against lateral acceleration, {c.case}',
+                summary / f'steer_ay_{c.case}.png',
+            )
+        )

@@ -8,7 +8,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from vehicle_sim import run_info, runner, studies
+from vehicle_sim import run_info, runner
 from vehicle_sim.analysis import bag_io, metrics, plots
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
 from vehicle_sim.errors import BagError, ScenarioError
@@ -16,7 +16,11 @@ from vehicle_sim.launcher.run import run_graph
 from vehicle_sim.params import VehicleParams
 from vehicle_sim.report import constant_radius, drag, exercise, handling, page
 from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS, CaseInfo, CaseResult, group_of
+from vehicle_sim.report.handling_cases import handling_key
 from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
+from vehicle_sim.studies.drag import DRIVES, SURFACES, drag_scenario_name
+from vehicle_sim.studies.handling import HANDLING_SPEEDS, step_scenario_name
+from vehicle_sim.vehicle import friction, wheelbase
 
 ENGINES = ('graph', 'inprocess')
 CASES: dict[str, tuple[str, ...]] = {
@@ -25,11 +29,11 @@ CASES: dict[str, tuple[str, ...]] = {
         'ex4_rwd_1000', 'ex4_rwd_3000', 'ex4_fwd_1000', 'ex4_fwd_3000',
     ),
     'handling': (
-        *(studies.step_scenario_name(v, u) for v in (1, 2) for u in studies.HANDLING_SPEEDS),
+        *(step_scenario_name(v, u) for v in (1, 2) for u in HANDLING_SPEEDS),
         *(f'handling_v{v}_chirp_u{u}{lt}' for v in (1, 2) for u in (20, 50) for lt in ('', '_lt')),
     ),
     'drag': tuple(
-        studies.drag_scenario_name(d, s) for d in studies.DRIVES for s in studies.SURFACES
+        drag_scenario_name(d, s) for d in DRIVES for s in SURFACES
     ),
     'iso4138': (
         'iso4138_constant_radius', 'iso4138_v1_lt', 'iso4138_v1_linear',
@@ -69,8 +73,8 @@ def case_info(scenario: Scenario, vehicle: VehicleParams | None = None) -> CaseI
     return CaseInfo(
         name=scenario.name,
         description=scenario.description,
-        wheelbase=run_info.wheelbase(vehicle),
-        mu=run_info.friction(vehicle),
+        wheelbase=wheelbase(vehicle),
+        mu=friction(vehicle),
         radius_front=float(front.tyre_params.radius),
         radius_rear=float(rear.tyre_params.radius),
         brake_bias_front=vehicle.chassis.brake_bias_front,
@@ -79,7 +83,18 @@ def case_info(scenario: Scenario, vehicle: VehicleParams | None = None) -> CaseI
 
 def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries, VehicleParams]:
     """Run one case with ``engine``: its series on a uniform time base and its vehicle (for the
-    graph, which records into ``out/bags/<case>``: the one its bag recorded)."""
+    graph, which records into ``out/bags/<case>``: the one its bag recorded).
+
+    Args:
+        name: Shipped scenario name.
+        engine: 'graph' or 'inprocess'.
+        out: The report's output directory.
+
+    Returns:
+        The scenario, its series and vehicle.
+
+    Raises:
+        BagError: The recorded bag holds no vehicle or does not read."""
     scenario = load_scenario(name)
     if engine == 'inprocess':
         result = runner.run(scenario)
@@ -98,29 +113,58 @@ def run_case(name: str, engine: str, out: Path) -> tuple[Scenario, TimeSeries, V
 
 
 def discuss(ts: TimeSeries, m: metrics.Metrics, info: CaseInfo) -> list[str]:
-    """Discussion paragraphs of one case, chosen by its group."""
+    """Discussion paragraphs of one case, chosen by its group.
+
+    Args:
+        ts: The run.
+        m: Its metrics.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraphs."""
     if info.group == 'drag':
         return drag.discuss(ts, m, info)
     if info.group == 'iso4138':
         return constant_radius.discuss(ts, m, info)
-    if info.group == 'handling' and handling.handling_key(info.name) is not None:
+    if info.group == 'handling' and handling_key(info.name) is not None:
         return handling.discuss(ts, m, info)
     return exercise.discuss(ts, m, info)
 
 
 def analyse_case(info: CaseInfo, ts: TimeSeries, figures: Sequence[Path] = ()) -> CaseResult:
-    """Metrics (with the case's wheelbase and mu) and discussion of one run."""
+    """Metrics (with the case's wheelbase and mu) and discussion of one run.
+
+    Args:
+        info: The case's vehicle facts.
+        ts: The run.
+        figures: Its figure files.
+
+    Returns:
+        The case's result."""
     m = metrics.compute(ts, wheelbase=info.wheelbase, mu=info.mu)
     return CaseResult(info, ts, m, tuple(discuss(ts, m, info)), tuple(figures))
 
 
 def run_report(
-    names: Sequence[str], engine: str, out: Path, skipped: Sequence[str] = (),
+    names: Sequence[str],
+    engine: str,
+    out: Path,
+    skipped: Sequence[str] = (),
     on_case: Callable[[int, str, float], None] | None = None,
-) -> Path:  # fmt: skip
+) -> Path:
     """Run, plot (``out/<case>/*.png``) and discuss every case of ``names``, then write
     ``out/report.html``; ``on_case(index, name, wall seconds)`` after each case (from 1),
-    ``skipped`` are named in the page's notes. Returns the HTML path."""
+    ``skipped`` are named in the page's notes. Returns the HTML path.
+
+    Args:
+        names: Shipped scenario names.
+        engine: 'graph' or 'inprocess'.
+        out: Output directory.
+        skipped: Cases left out, named in the notes.
+        on_case: Called with (index, name, wall seconds) after each case.
+
+    Returns:
+        The HTML file."""
     results = []
     for index, name in enumerate(names, 1):
         t0 = time.monotonic()

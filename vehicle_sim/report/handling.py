@@ -3,8 +3,7 @@ sine sweeps with and without lateral load transfer, for vehicles 1 and 2."""
 
 from __future__ import annotations
 
-import re
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,24 +13,15 @@ from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.metrics import Metrics
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.errors import ParameterError
-from vehicle_sim.manoeuvres import frequency
 from vehicle_sim.physics import linear_bicycle
 from vehicle_sim.physics.linear_bicycle import HandlingVehicle
 from vehicle_sim.report.case import CaseInfo, CaseResult, Section, opt, pct
 from vehicle_sim.report.exercise import saturation_text, steady_text
-from vehicle_sim.scenario import load_scenario
+from vehicle_sim.report.frequency import bode_summary
+from vehicle_sim.report.handling_cases import HANDLING_VEHICLES, handling_key, shipped_cases
 
 # Sweep peaks within 0.5 % with and without load transfer count as "no measurable effect".
 CHIRP_SAME_REL = 0.005
-HANDLING_VEHICLES = {'v1': linear_bicycle.VEHICLE_1, 'v2': linear_bicycle.VEHICLE_2}
-
-
-def handling_key(name: str) -> tuple[str, str, int, bool] | None:
-    """(vehicle 'v1'|'v2', 'step'|'chirp', speed [m/s], load transfer) from a handling name."""
-    match = re.fullmatch(r'handling_(v\d+)_(step|chirp)_u(\d+)(_lt)?', name)
-    if match is None:
-        return None
-    return match.group(1), match.group(2), int(match.group(3)), match.group(4) is not None
 
 
 @dataclass(frozen=True)
@@ -53,27 +43,25 @@ class YawPoint:
 
 
 def analytic_yaw_rate(vehicle: HandlingVehicle, speed: float, steer: float) -> float | None:
-    """r = delta u / (L + K u^2) [rad/s]; None above an oversteering vehicle's critical speed."""
+    """r = delta u / (L + K u^2) [rad/s]; None above an oversteering vehicle's critical speed.
+
+    Args:
+        vehicle: The linear bicycle.
+        speed: Forward speed u [m/s].
+        steer: Steer delta [rad].
+
+    Returns:
+        The steady yaw rate [rad/s], or None."""
     try:
         return steer * linear_bicycle.steady_state_yaw_gain(vehicle, speed)
     except ParameterError:  # at or above the critical speed, or u <= 0: no steady state
         return None
 
 
-def _shipped_cases(
-    results: Sequence[CaseResult], kind: str
-) -> Iterator[tuple[CaseResult, tuple[str, str, int, bool]]]:
-    """(result, handling key) of every ``kind`` ('step' | 'chirp') case of a shipped vehicle."""
-    for res in results:
-        key = handling_key(res.name)
-        if key is not None and key[1] == kind and key[0] in HANDLING_VEHICLES:
-            yield res, key
-
-
 def yaw_points(results: Sequence[CaseResult]) -> list[YawPoint]:
     """Steady yaw rate of every handling step case, with the analytic value of its vehicle."""
     points = []
-    for res, key in _shipped_cases(results, 'step'):
+    for res, key in shipped_cases(results, 'step'):
         m = res.metrics
         analytic = analytic_yaw_rate(HANDLING_VEHICLES[key[0]], m.speed, m.steering_angle)
         points.append(
@@ -89,8 +77,10 @@ def vehicle_text(label: str, vehicle: HandlingVehicle) -> str:
     u_char = linear_bicycle.characteristic_speed(vehicle)
     u_crit = linear_bicycle.critical_speed(vehicle)
     if u_char is not None:
-        text += (f'(understeer); characteristic speed sqrt(L/K) = {u_char:.1f} m/s, where the '
-                 'yaw gain u/(L + K u^2) peaks at half the neutral-steer value u/L.')  # fmt: skip
+        text += (
+            f'(understeer); characteristic speed sqrt(L/K) = {u_char:.1f} m/s, where the '
+            'yaw gain u/(L + K u^2) peaks at half the neutral-steer value u/L.'
+        )
     elif u_crit is not None:
         text += f'(oversteer); critical speed sqrt(-L/K) = {u_crit:.1f} m/s.'
     else:
@@ -147,10 +137,17 @@ def chirp_rows(results: Sequence[CaseResult]) -> list[ChirpRow]:
     rows = []
     for (vehicle, speed), pair in sorted(table.items()):
         plain, lt = pair.get(False), pair.get(True)
-        rows.append(ChirpRow(
-            vehicle, speed, peak(plain, 'ay'), peak(lt, 'ay'), peak(plain, 'r'), peak(lt, 'r'),
-            tuple(pair[k].name for k in sorted(pair)),
-        ))  # fmt: skip
+        rows.append(
+            ChirpRow(
+                vehicle,
+                speed,
+                peak(plain, 'ay'),
+                peak(lt, 'ay'),
+                peak(plain, 'r'),
+                peak(lt, 'r'),
+                tuple(pair[k].name for k in sorted(pair)),
+            )
+        )
     return rows
 
 
@@ -168,13 +165,17 @@ def chirp_text(rows: Sequence[ChirpRow]) -> list[str]:
         )
         change = abs(row.ay_lt - row.ay_plain) / max(abs(row.ay_plain), 1e-12)
         if change < CHIRP_SAME_REL:
-            text += (' No measurable effect: the axle force is the same when load moves from '
-                     'the inner to the outer tyre, i.e. the tyre force is proportional to its '
-                     'load (no load sensitivity), as long as no wheel lifts off.')  # fmt: skip
+            text += (
+                ' No measurable effect: the axle force is the same when load moves from '
+                'the inner to the outer tyre, i.e. the tyre force is proportional to its '
+                'load (no load sensitivity), as long as no wheel lifts off.'
+            )
         elif row.ay_lt < row.ay_plain:
-            text += (' Load transfer lowers the peaks: the outer tyre gains less lateral force '
-                     "than the inner one loses (degressive load sensitivity), so the axle's "
-                     'capacity drops.')  # fmt: skip
+            text += (
+                ' Load transfer lowers the peaks: the outer tyre gains less lateral force '
+                "than the inner one loses (degressive load sensitivity), so the axle's "
+                'capacity drops.'
+            )
         else:
             text += ' Load transfer raises the peaks here.'
         paragraphs.append(text)
@@ -182,7 +183,18 @@ def chirp_text(rows: Sequence[ChirpRow]) -> list[str]:
 
 
 def discuss(ts: TimeSeries, m: Metrics, info: CaseInfo) -> list[str]:
-    """Paragraphs of one handling case: step steer against the analytic bicycle, or a sweep."""
+    """Paragraphs of one handling case: step steer against the analytic bicycle, or a sweep.
+
+    Args:
+        ts: The run.
+        m: Its metrics.
+        info: The case's vehicle facts.
+
+    Returns:
+        The paragraphs.
+
+    Raises:
+        ValueError: The case is not a handling case."""
     key = handling_key(info.name)
     if key is None:
         raise ValueError(f'{info.name!r}: not a handling case name')
@@ -223,11 +235,18 @@ def yaw_curves(points: Sequence[YawPoint]) -> list[plots.YawCurve]:
         speeds = np.linspace(0.5, max(60.0, max(p.speed for p in mine) * 1.1), 300)
         analytic = [analytic_yaw_rate(vehicle, float(u), steer) for u in speeds]
         curve = np.array([np.nan if a is None else a for a in analytic])
-        curves.append(plots.YawCurve(
-            label[1:], f'C{k}', steer, speeds, curve,
-            [p.speed for p in mine], [p.yaw_rate for p in mine],
-            linear_bicycle.characteristic_speed(vehicle),
-        ))  # fmt: skip
+        curves.append(
+            plots.YawCurve(
+                label[1:],
+                f'C{k}',
+                steer,
+                speeds,
+                curve,
+                [p.speed for p in mine],
+                [p.yaw_rate for p in mine],
+                linear_bicycle.characteristic_speed(vehicle),
+            )
+        )
     return curves
 
 
@@ -238,21 +257,45 @@ def _step_summary(section: Section, summary: Path) -> None:
         section.figures.append(
             plots.yaw_rate_figure(yaw_curves(points), summary / 'yaw_rate_vs_speed.png')
         )
-        section.tables.append((
-            'Steady yaw rate: simulation against the linear bicycle',
-            ['case', 'u [m/s]', 'delta [rad]', 'r sim [rad/s]', 'r analytic [rad/s]',
-             'error [%]'],
-            [[p.case, f'{p.speed:.1f}', f'{p.steer:.4f}', f'{p.yaw_rate:.4f}',
-              opt(p.yaw_rate_analytic, '.4f'), opt(p.error_pct, '.2f')] for p in points],
-        ))  # fmt: skip
-    section.tables.append((
-        'Handling vehicles (linear bicycle)',
-        ['vehicle', 'K [mrad/(m/s^2)]', 'u_char [m/s]', 'u_crit [m/s]'],
-        [[label, f'{1e3 * linear_bicycle.understeer_gradient(v):.3f}',
-          opt(linear_bicycle.characteristic_speed(v), '.1f'),
-          opt(linear_bicycle.critical_speed(v), '.1f')]
-         for label, v in HANDLING_VEHICLES.items()],
-    ))  # fmt: skip
+        section.tables.append(
+            (
+                'Steady yaw rate: simulation against the linear bicycle',
+                [
+                    'case',
+                    'u [m/s]',
+                    'delta [rad]',
+                    'r sim [rad/s]',
+                    'r analytic [rad/s]',
+                    'error [%]',
+                ],
+                [
+                    [
+                        p.case,
+                        f'{p.speed:.1f}',
+                        f'{p.steer:.4f}',
+                        f'{p.yaw_rate:.4f}',
+                        opt(p.yaw_rate_analytic, '.4f'),
+                        opt(p.error_pct, '.2f'),
+                    ]
+                    for p in points
+                ],
+            )
+        )
+    section.tables.append(
+        (
+            'Handling vehicles (linear bicycle)',
+            ['vehicle', 'K [mrad/(m/s^2)]', 'u_char [m/s]', 'u_crit [m/s]'],
+            [
+                [
+                    label,
+                    f'{1e3 * linear_bicycle.understeer_gradient(v):.3f}',
+                    opt(linear_bicycle.characteristic_speed(v), '.1f'),
+                    opt(linear_bicycle.critical_speed(v), '.1f'),
+                ]
+                for label, v in HANDLING_VEHICLES.items()
+            ],
+        )
+    )
 
 
 def _chirp_summary(section: Section, summary: Path) -> None:
@@ -269,104 +312,17 @@ def _chirp_summary(section: Section, summary: Path) -> None:
     ))  # fmt: skip
     by_name = {r.name: r for r in section.cases}
     for row in rows:
-        runs = [(by_name[c].ts, 'with LT' if c.endswith('_lt') else 'without LT')
-                for c in row.cases]  # fmt: skip
-        section.figures.append(plots.overlay_figure(
-            runs, [('r', 'r [rad/s]'), ('ay', 'ay [m/s^2]')],
-            f'Sine sweep, vehicle {row.vehicle[1:]}, u = {row.speed} m/s',
-            summary / f'chirp_{row.vehicle}_u{row.speed}.png',
-        ))  # fmt: skip
-
-
-@dataclass(frozen=True)
-class BodeCase:
-    """Frequency response of one sweep case: H1 estimates of r/delta and ay/delta, their metrics
-    and the linear bicycle's (vehicle and speed from the case name)."""
-
-    case: str
-    vehicle: HandlingVehicle
-    speed: float
-    sweep: frequency.Sweep
-    responses: dict[str, frequency.FrequencyResponse]
-    measured: frequency.ChirpMetrics
-    analytic: frequency.ChirpMetrics
-
-
-def bode_cases(results: Sequence[CaseResult]) -> list[BodeCase]:
-    """Every handling chirp case of a shipped vehicle whose scenario sweeps the steer."""
-    cases = []
-    for res, key in _shipped_cases(results, 'chirp'):
-        sweep = frequency.steer_sweep(load_scenario(res.name))
-        if sweep is None:
-            continue
-        vehicle, speed = HANDLING_VEHICLES[key[0]], float(key[2])
-        responses = frequency.sweep_responses(res.ts, sweep.t_start, sweep.f_lo, sweep.f_hi)
-        cases.append(BodeCase(
-            res.name, vehicle, speed, sweep, responses, frequency.chirp_metrics(responses),
-            frequency.analytic_metrics(vehicle, speed, sweep.f_lo, sweep.f_hi),
-        ))  # fmt: skip
-    return cases
-
-
-def bode_rows(case: BodeCase) -> list[plots.BodeRow]:
-    """The data of a case's Bode figure: estimate and linear bicycle over the swept band."""
-    f_ref = np.geomspace(case.sweep.f_lo, case.sweep.f_hi, 400)
-    ref = frequency.analytic_response(case.vehicle, case.speed, f_ref)
-    ref_resp = {
-        k: frequency.FrequencyResponse(f_ref, h, np.ones_like(f_ref)) for k, h in ref.items()
-    }
-    units = {'r': ('r/delta', '1/s'), 'ay': ('ay/delta', 'm/s^2/rad')}
-    return [
-        plots.BodeRow(
-            *units[name], resp.f, resp.gain, resp.phase_deg(), resp.coherence,
-            f_ref, ref_resp[name].gain, ref_resp[name].phase_deg(),
+        runs = [
+            (by_name[c].ts, 'with LT' if c.endswith('_lt') else 'without LT') for c in row.cases
+        ]
+        section.figures.append(
+            plots.overlay_figure(
+                runs,
+                [('r', 'r [rad/s]'), ('ay', 'ay [m/s^2]')],
+                f'Sine sweep, vehicle {row.vehicle[1:]}, u = {row.speed} m/s',
+                summary / f'chirp_{row.vehicle}_u{row.speed}.png',
+            )
         )
-        for name, resp in case.responses.items()
-    ]  # fmt: skip
-
-
-def bode_text(case: BodeCase) -> str:
-    """The yaw-rate gain peak and 1 Hz phase lag of a case against the linear bicycle."""
-    m, a = case.measured, case.analytic
-    if m.yaw_gain_peak_frequency is None:
-        return (f'{case.case}: the coherence of r/delta stays below '
-                f'{frequency.COHERENCE_MIN} over the sweep: the response is not linear '
-                'in the steer (saturated tyres), so no gain or phase is given.')  # fmt: skip
-    text = (f'{case.case}: yaw-rate gain peak {m.yaw_gain_peak:.2f} 1/s at '
-            f'{m.yaw_gain_peak_frequency:.2f} Hz (linear bicycle {a.yaw_gain_peak:.2f} 1/s '
-            f'at {a.yaw_gain_peak_frequency:.2f} Hz)')  # fmt: skip
-    if m.yaw_phase_lag_1hz is not None and a.yaw_phase_lag_1hz is not None:
-        text += (f'; r lags the steer by {m.yaw_phase_lag_1hz:.1f} deg at 1 Hz '
-                 f'(linear {a.yaw_phase_lag_1hz:.1f} deg)')  # fmt: skip
-    return text + '.'
-
-
-def _bode_summary(section: Section, summary: Path) -> None:
-    cases = bode_cases(section.cases)
-    if not cases:
-        return
-    section.paragraphs.append(
-        'Frequency response of the sweeps: H1 = Gxy/Gxx from the whole record (one rectangular '
-        f"segment, spectra averaged over {frequency.BAND_HZ} Hz), over the linear bicycle's "
-        f'transfer functions; values count where the coherence is at least '
-        f'{frequency.COHERENCE_MIN}.'
-    )
-    section.paragraphs += [bode_text(c) for c in cases]
-    section.tables.append((
-        'Sine sweeps: frequency response against the linear bicycle',
-        ['case', 'r gain peak [Hz]', 'linear [Hz]', 'peak [1/s]', 'linear [1/s]',
-         'r lag 1 Hz [deg]', 'linear [deg]', 'ay lag 1 Hz [deg]', 'linear [deg]'],
-        [[c.case, opt(c.measured.yaw_gain_peak_frequency), opt(c.analytic.yaw_gain_peak_frequency),
-          opt(c.measured.yaw_gain_peak), opt(c.analytic.yaw_gain_peak),
-          opt(c.measured.yaw_phase_lag_1hz, '.1f'), opt(c.analytic.yaw_phase_lag_1hz, '.1f'),
-          opt(c.measured.ay_phase_lag_1hz, '.1f'), opt(c.analytic.ay_phase_lag_1hz, '.1f')]
-         for c in cases],
-    ))  # fmt: skip
-    for c in cases:
-        section.figures.append(plots.bode_figure(
-            bode_rows(c), f'Frequency response, {c.case}', summary / f'bode_{c.case}.png',
-            'linear bicycle',
-        ))  # fmt: skip
 
 
 def summarise(section: Section, summary: Path) -> None:
@@ -374,4 +330,4 @@ def summarise(section: Section, summary: Path) -> None:
     their frequency response."""
     _step_summary(section, summary)
     _chirp_summary(section, summary)
-    _bode_summary(section, summary)
+    bode_summary(section, summary)

@@ -27,7 +27,7 @@ follower with a long preview cuts its corners.
 
 :meth:`Iso3888Track.optimal_line` uses the width of every lane, as a driver does: the rear
 axle's path of least curvature with the vehicle's axle rectangle a margin inside every lane
-(:mod:`vehicle_sim.control.corridor`). First the least possible peak curvature (a linear
+(:mod:`vehicle_sim.tracks.corridor`). First the least possible peak curvature (a linear
 programme: 0.025 1/m at W = 1.8 m, l = 3 m), then the least curvature energy with the peak
 allowed :data:`CURVATURE_SLACK` more (0.026 1/m): the least energy alone (0.040 1/m) bends hard
 where the body's rear leaves the entry lane. Its heading is continuous, its curvature changes by
@@ -105,7 +105,15 @@ class Iso3888Track:
     ) -> Path:
         """Lane centres joined by half-cosine transitions over sections 2 and 4; straight
         ``run_in`` [m] before and ``run_out`` [m] after the track; points ``spacing`` [m] apart
-        in x within the transitions."""
+        in x within the transitions.
+
+        Args:
+            run_in: Straight before the track [m].
+            run_out: Straight after the track [m].
+            spacing: Point spacing in the transitions [m].
+
+        Returns:
+            The centreline (odom frame)."""
         first, middle, last = self.lanes
         pts = [(first.start - run_in, first.centre), (first.end, first.centre)]
         for a, b in ((first, middle), (middle, last)):
@@ -128,14 +136,32 @@ class Iso3888Track:
     ) -> Path:
         """The rear axle's path of least curvature energy with the axles' rectangle (the
         vehicle's ``wheelbase`` [m] long, the track's width + 2 ``margin`` [m] wide) inside
-        every lane (:func:`~vehicle_sim.control.corridor.smoothest_path`): on the entry
+        every lane (:func:`~vehicle_sim.tracks.corridor.smoothest_path`): on the entry
         lane's centre with heading 0 ``lead`` [m] before section 1, heading 0 again ``lead``
-        past section 5; grid ``spacing`` [m]; straight for ``run`` [m] before and after."""
+        past section 5; grid ``spacing`` [m]; straight for ``run`` [m] before and after.
+
+        Args:
+            wheelbase: Rear to front axle [m].
+            margin: Kept inside each cone line [m].
+            spacing: Grid spacing [m].
+            lead: Straight before section 1 and after section 5 [m].
+            run: Run-in and run-out [m].
+
+        Returns:
+            The rear axle's line (odom frame)."""
         return Path(_optimal_points(self.width, self.start, wheelbase, margin, spacing, lead, run))
 
     def line(self, kind: str, wheelbase: float, margin: float = LINE_MARGIN_M) -> Path:
         """The reference path ``kind`` (:data:`LINES`): :meth:`optimal_line` or
-        :meth:`centreline`."""
+        :meth:`centreline`.
+
+        Args:
+            kind: 'optimal' or 'centreline'.
+            wheelbase: Rear to front axle [m].
+            margin: Kept inside each cone line [m] (the optimal line).
+
+        Returns:
+            The path."""
         if kind == 'centreline':
             return self.centreline()
         return self.optimal_line(wheelbase, margin)
@@ -143,9 +169,14 @@ class Iso3888Track:
 
 @functools.lru_cache(maxsize=64)
 def _optimal_points(
-    width: float, start: float, wheelbase: float, margin: float, spacing: float, lead: float,
+    width: float,
+    start: float,
+    wheelbase: float,
+    margin: float,
+    spacing: float,
+    lead: float,
     run: float,
-) -> tuple[tuple[float, float], ...]:  # fmt: skip
+) -> tuple[tuple[float, float], ...]:
     """The points of :meth:`Iso3888Track.optimal_line`. Cached: a sweep runs each vehicle's line
     (0.25 s of LP and QP) once per entry speed and measures each run against it again."""
     track = Iso3888Track(width, start)

@@ -1,0 +1,175 @@
+"""The ISO 3888-2 double lane change entry-speed sweep: each vehicle at each entry speed on lanes
+laid out for its width, run in-process and measured. Speeds in km/h, widths in m.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from ..control.spec import ControllerSpec, PathSpec
+from ..control.speed import SpeedProfile
+from ..errors import OutputError, ScenarioError
+from ..manoeuvres.lane_change import (
+    GATE_NAMES,
+    LaneChange,
+    scenario_track_path,
+    track_lane_change,
+    track_of_path,
+)
+from ..params import VehicleParams, load_vehicle
+from ..runner import run as run_scenario
+from ..scenario import Scenario, load_scenario
+
+DLC_SCENARIO = 'iso3888_double_lane_change'
+DLC_VEHICLES = ('ex4_car', 'handling_vehicle1', 'handling_vehicle2')
+DLC_SPEEDS_KMH = tuple(float(s) for s in range(60, 101, 5))
+TYRE_WIDTH_M = 0.2
+"""Vehicle width = track + one tyre width (0.1 m outside each wheel centre): an assumption, the
+presets give the track only; it makes the 1.8 m the shipped DLC assumes for the exercise car."""
+DLC_RUN_OUT_M = 30.0  # driven past the track's end [m]
+
+
+@dataclass(frozen=True)
+class DlcPoint:
+    """One run of the entry-speed sweep: vehicle preset, entry speed [km/h], vehicle and lane
+    design width [m] and the run's metrics."""
+
+    vehicle: str
+    speed_kmh: float
+    width: float
+    result: LaneChange
+
+
+def vehicle_width(params: VehicleParams) -> float:
+    """The width [m] the ISO 3888-2 lanes are laid out for: ``chassis.track`` + the tyre."""
+    return params.chassis.track + TYRE_WIDTH_M
+
+
+def dlc_scenario(base: Scenario, vehicle: str, speed_kmh: float) -> Scenario:
+    """``base`` (a double lane change) for ``vehicle`` (preset or params file, its speed free)
+    entered at ``speed_kmh``: lanes for the vehicle's width, target speed = entry speed, long
+    enough to run :data:`DLC_RUN_OUT_M` past the track.
+
+    Args:
+        base: The double lane change scenario.
+        vehicle: Preset or params file.
+        speed_kmh: Entry speed [km/h].
+
+    Returns:
+        The scenario of that run."""
+    base_path = _track_path(base)
+    track = track_of_path(base_path)
+    parameters = {**base.parameters, 'chassis.constant_speed': False}
+    width = vehicle_width(load_vehicle(vehicle, parameters))
+    u = speed_kmh / 3.6
+    path = PathSpec('iso3888_2', tuple({**dict(base_path.values), 'vehicle_width': width}.items()))
+    controllers = tuple(_at_speed(spec, path, u) for spec in base.controllers)
+    duration = math.ceil(100.0 * (track.end + DLC_RUN_OUT_M) / u) / 100.0
+    return replace(
+        base,
+        vehicle=vehicle,
+        parameters=parameters,
+        initial_u=u,
+        controllers=controllers,
+        duration=duration,
+    )
+
+
+def _track_path(scenario: Scenario) -> PathSpec:
+    """The scenario's ISO 3888-2 path; ScenarioError if it has none."""
+    path = scenario_track_path(scenario)
+    if path is None:
+        raise ScenarioError(f'{scenario.source}: no path follower on an iso3888_2 path')
+    return path
+
+
+def _at_speed(spec: ControllerSpec, path: PathSpec, u: float) -> ControllerSpec:
+    """The path follower on ``path``, the speed controller holding ``u`` [m/s]."""
+    if spec.path is not None:
+        return replace(spec, path=path)
+    if spec.profile is not None:
+        return replace(spec, profile=SpeedProfile.constant(u))
+    return spec
+
+
+def dlc_point(scenario: Scenario) -> DlcPoint:
+    """Run a double lane change in-process and measure it (body: the axles, a ahead and b
+    behind the CG, the lane design width wide)."""
+    path = _track_path(scenario)
+    result = run_scenario(scenario)
+    chassis = result.vehicle.chassis
+    metrics = track_lane_change(result.columns, path, chassis.a, chassis.b)
+    speed_kmh = round(scenario.initial_u * 3.6, 6)  # 60.0 km/h back, not 60.00000000000001
+    return DlcPoint(scenario.vehicle, speed_kmh, track_of_path(path).width, metrics)
+
+
+def dlc_sweep(
+    vehicles: Sequence[str] = DLC_VEHICLES,
+    speeds_kmh: Sequence[float] = DLC_SPEEDS_KMH,
+    scenario: str = DLC_SCENARIO,
+) -> list[DlcPoint]:
+    """The double lane change of ``scenario`` for each vehicle at each entry speed [km/h].
+
+    Args:
+        vehicles: Presets or params files.
+        speeds_kmh: Entry speeds [km/h].
+        scenario: The double lane change scenario (name or file).
+
+    Returns:
+        One point per vehicle and speed."""
+    base = load_scenario(scenario)
+    return [dlc_point(dlc_scenario(base, v, s)) for v in vehicles for s in speeds_kmh]
+
+
+def highest_passing_speed(points: Sequence[DlcPoint], vehicle: str) -> float | None:
+    """The highest entry speed [km/h] at which ``vehicle`` passed; None if it passed none."""
+    passed = [p.speed_kmh for p in points if p.vehicle == vehicle and p.result.passed]
+    return max(passed, default=None)
+
+
+DLC_COLUMNS = (
+    'vehicle',
+    'width_m',
+    'speed_kmh',
+    'passed',
+    'cones_hit',
+    'peak_ay_mps2',
+    'peak_r_radps',
+    'peak_beta_deg',
+    'max_path_deviation_m',
+    'clearance_m',
+)
+
+
+def dlc_row(point: DlcPoint) -> tuple[str | float | bool, ...]:
+    """The :data:`DLC_COLUMNS` of one run (cones hit: the gates' names, '-' for none)."""
+    r = point.result
+    hit = ' '.join(GATE_NAMES[i] for i in r.gates_hit) or '-'
+    deviation = math.nan if r.max_path_deviation is None else r.max_path_deviation
+    return (
+        point.vehicle,
+        point.width,
+        point.speed_kmh,
+        r.passed,
+        hit,
+        r.peak_lateral_acceleration,
+        r.peak_yaw_rate,
+        math.degrees(r.peak_body_slip),
+        deviation,
+        r.clearance,
+    )
+
+
+def write_dlc_csv(path: str | Path, points: Sequence[DlcPoint]) -> None:
+    """The sweep as CSV: a :data:`DLC_COLUMNS` header, one row per run (floats as repr)."""
+    try:
+        with Path(path).open('w', newline='') as fh:
+            writer = csv.writer(fh)
+            writer.writerow(DLC_COLUMNS)
+            writer.writerows(dlc_row(p) for p in points)
+    except OSError as err:
+        raise OutputError(f'{path}: cannot write the sweep CSV: {err.strerror}') from err
