@@ -11,6 +11,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+import tiers
 
 from vehicle_sim.graph.dds import use_profile
 
@@ -21,6 +22,11 @@ _first, _, _count = os.environ.get('VEHICLE_SIM_TEST_DOMAINS', '1:101').partitio
 os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_TEST_DOMAIN_ID') or str(
     int(_first) + os.getpid() % int(_count)
 )
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Check the tiers: a test not marked ``graph`` that starts DDS or a node fails by name."""
+    tiers.register(config)
 
 
 @pytest.fixture(scope='session')
