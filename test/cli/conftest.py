@@ -7,10 +7,13 @@ import io
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
+from matplotlib.figure import Figure
 from nodes.graph_helpers import fresh_domain_id
 
+from vehicle_sim.analysis import plots
 from vehicle_sim.cli.main import main
 
 STEER_RAD = 0.035
@@ -54,3 +57,34 @@ def handling_v2_run(tmp_path_factory: pytest.TempPathFactory) -> RecordedRun:
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
             code = main(['run', str(scenario), '--bag', str(bag), '--quiet'])
     return RecordedRun(scenario, bag, code, err.getvalue())
+
+
+@pytest.fixture
+def saved_figures(monkeypatch: pytest.MonkeyPatch) -> dict[Path, Figure]:
+    """Every figure written through ``plots.save`` (still written), by its path."""
+    saved: dict[Path, Figure] = {}
+    save = plots.save
+
+    def recording(fig: Figure, path: Path) -> Path:
+        saved[path] = fig
+        return save(fig, path)
+
+    monkeypatch.setattr(plots, 'save', recording)
+    return saved
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    """(width, height) [px] from a PNG's IHDR chunk; fails unless ``path`` is a PNG."""
+    head = path.read_bytes()[:24]
+    assert head[:8] == b'\x89PNG\r\n\x1a\n' and head[12:16] == b'IHDR', f'{path}: not a PNG'
+    return int.from_bytes(head[16:20], 'big'), int.from_bytes(head[20:24], 'big')
+
+
+def assert_drawn(path: Path, fig: Figure) -> None:
+    """``path`` is ``fig`` as written: a PNG of the figure's pixel size, with data in every
+    panel (a line of at least two finite points on each axes)."""
+    width, height = fig.get_size_inches() * fig.dpi
+    assert png_size(path) == (round(width), round(height)), path
+    for ax in fig.axes:
+        points = [np.isfinite(line.get_ydata()).sum() for line in ax.get_lines()]
+        assert max(points, default=0) >= 2, f'{path}: nothing drawn in {ax.get_ylabel()!r}'

@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
 import pytest
+from matplotlib.figure import Figure
 
 from vehicle_sim.analysis import bag_io, plots
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, synthetic
@@ -14,7 +16,7 @@ from vehicle_sim.cli import compare
 from vehicle_sim.cli.main import main
 from vehicle_sim.runner import simulate, write_csv
 
-from .conftest import RecordedRun
+from .conftest import RecordedRun, assert_drawn
 
 
 def parse(*argv: str) -> argparse.Namespace:
@@ -41,16 +43,35 @@ def table(text: str) -> dict[str, float]:
 
 
 def test_compare_with_itself_is_all_zero(
-    bags: tuple[Path, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    bags: tuple[Path, Path],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    saved_figures: dict[Path, Figure],
 ) -> None:
     small, _ = bags
-    assert compare.main(parse(str(small), str(small), '--out', str(tmp_path / 'c'))) == 0
+    out = tmp_path / 'c'
+    assert compare.main(parse(str(small), str(small), '--out', str(out))) == 0
     rows = table(capsys.readouterr().out)
     assert set(rows) == set(COLUMNS) - {'t'}
     assert all(value == 0.0 for value in rows.values())
-    pngs = list((tmp_path / 'c').glob('*.png'))
-    assert pngs
-    assert all(p.stat().st_size > 1000 for p in pngs)
+    names = [spec.name for spec in plots.FIGURES] + [plots.SIDE_SLIP_FIGURE, plots.PATH_FIGURE]
+    expected = sorted(out / f'{name}.png' for name in names)
+    assert sorted(out.glob('*.png')) == sorted(saved_figures) == expected
+    for path, fig in saved_figures.items():
+        assert_drawn(path, fig)
+    # The yaw rate as drawn, A solid and B dashed: synthetic()'s first-order lag to
+    # yaw_gain * steer = 5 * 0.02 rad/s from t = 1 s (tau 0.15 s), as written to the bag.
+    (ax,) = saved_figures[out / 'yaw_rate.png'].axes
+    a, b = ax.get_lines()
+    assert [(line.get_label(), line.get_linestyle()) for line in (a, b)] == [
+        ('r (A)', '-'),
+        ('r (B)', '--'),
+    ]
+    t = a.get_xdata()
+    r = np.where(t >= 1.0, 0.1 * (1.0 - np.exp(-(t - 1.0) / 0.15)), 0.0)
+    np.testing.assert_allclose(a.get_ydata(), r, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(b.get_ydata(), a.get_ydata())
+    assert t[0] == 0.0 and t[-1] == 2.0
 
 
 def test_compare_reports_the_steer_difference(
@@ -214,6 +235,7 @@ def test_runs_with_shifted_stamps_are_interpolated_and_say_so(
     ]
 
 
+@pytest.mark.graph
 def test_runs_of_other_vehicles_or_scenarios_are_named_above_the_table(
     no_figures: None,
     handling_v2_run: RecordedRun,

@@ -8,10 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 from nodes.graph_helpers import fresh_domain_id
 
 from vehicle_sim.analysis import bag_io
-from vehicle_sim.analysis.timeseries import synthetic
+from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.bag import metadata
 from vehicle_sim.cli import report
 from vehicle_sim.errors import ScenarioError
@@ -19,6 +20,8 @@ from vehicle_sim.params import load_vehicle
 from vehicle_sim.report import course
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import load_scenario
+
+from .conftest import assert_drawn
 
 
 def parse(*argv: str) -> argparse.Namespace:
@@ -36,7 +39,28 @@ def test_defaults() -> None:
     assert args.engine == 'graph' and args.out == Path('out') / 'report'
 
 
-def test_inprocess_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def assert_figures(out: Path, images: list[str], saved: dict[Path, Figure]) -> None:
+    """Each figure the page shows was written as drawn: a PNG of its size with data."""
+    shown = [out / src for src in images]
+    assert shown and set(shown) <= set(saved)
+    for path in shown:
+        assert_drawn(path, saved[path])
+
+
+def assert_yaw_rate_drawn(fig: Figure, ts: TimeSeries) -> None:
+    """The yaw-rate figure's line is the run's r: decimated, each point a sample (t, r)."""
+    (ax,) = fig.axes
+    (line,) = ax.get_lines()
+    t, r = line.get_xdata(), line.get_ydata()
+    index = np.searchsorted(ts.t, t)
+    np.testing.assert_array_equal(ts.t[index], t)
+    np.testing.assert_array_equal(ts['r'][index], r)
+    assert (t[0], t[-1]) == (ts.t[0], ts.t[-1]) and np.ptp(r) > 0
+
+
+def test_inprocess_report(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], saved_figures: dict[Path, Figure]
+) -> None:
     out = tmp_path / 'tmp'
     args = parse('--engine', 'inprocess', '--cases', 'ex4_step_steer_small,ex4_braking',
                  '--out', str(out))  # fmt: skip
@@ -44,8 +68,9 @@ def test_inprocess_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     page = (out / 'report.html').read_text()
     assert 'ex4_step_steer_small' in page and 'ex4_braking' in page
     images = _images(page)
-    assert images
-    assert all((out / src).is_file() for src in images)
+    assert_figures(out, images, saved_figures)
+    _, inprocess, _ = course.run_case('ex4_step_steer_small', 'inprocess', out)
+    assert_yaw_rate_drawn(saved_figures[out / 'ex4_step_steer_small' / 'yaw_rate.png'], inprocess)
     assert {Path(src).parts[0] for src in images} == {'ex4_step_steer_small', 'ex4_braking'}
     captured = capsys.readouterr()
     assert re.search(r'\[1/2\] ex4_step_steer_small: [\d.]+ s wall', captured.err)
@@ -65,8 +90,12 @@ def test_bad_selection_raises(argv: tuple[str, ...], match: str, tmp_path: Path)
         report.main(args)
 
 
+@pytest.mark.graph
 def test_graph_report_from_bag(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    saved_figures: dict[Path, Figure],
 ) -> None:
     # A domain of our own: no cross-talk with other graph tests running at the same time.
     monkeypatch.setenv('ROS_DOMAIN_ID', str(fresh_domain_id()))
@@ -78,14 +107,14 @@ def test_graph_report_from_bag(
     assert list(bag.glob('*.mcap'))
     page = (out / 'report.html').read_text()
     assert 'ex4_step_steer_small' in page
-    images = _images(page)
-    assert images and all((out / src).is_file() for src in images)
+    assert_figures(out, _images(page), saved_figures)
     assert '[1/1] ex4_step_steer_small' in capsys.readouterr().err
     # The graph runs the same step function: the recorded yaw rate is the in-process one.
     _, inprocess, _ = course.run_case('ex4_step_steer_small', 'inprocess', out)
     recorded = bag_io.read_bag(bag).resample()
     assert recorded.n_samples == inprocess.n_samples
     np.testing.assert_allclose(recorded['r'], inprocess['r'], rtol=0, atol=1e-12)
+    assert_yaw_rate_drawn(saved_figures[out / 'ex4_step_steer_small' / 'yaw_rate.png'], recorded)
 
 
 def test_a_graph_case_takes_the_vehicle_its_bag_recorded(

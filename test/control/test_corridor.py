@@ -38,21 +38,43 @@ CLAMPED = [
 ]
 
 
+# What the lanes' 1 um of room leaves free: y within 1 um and the end headings within
+# THETA = 2 um / H = 8e-6 rad.
+THETA = 2e-6 / H
+
+
 def test_an_offset_between_clamped_lanes_is_the_cubic() -> None:
     # The least integral of y''^2 with y and y' given at both ends is the cubic
-    # D (3 s^2 - 2 s^3), s = (x - START) / L: its peak |y''| is 6 D / L^2 (0.03 1/m).
+    # D (3 s^2 - 2 s^3), s = (x - START) / L: its peak |y''| is 6 D / L^2 (0.03 1/m). On the
+    # grid, the least sum of squared second differences with y = 0 up to node 0 and y = D from
+    # node N = L / H on is the cubic in the node index through (-1, 0), (0, 0), (N, D),
+    # (N + 1, D): its peak second difference is 3.6 % below 6 D / L^2 (O(h / L)).
     x = grid(0.0, START + L + 10.0)
     y = smoothest_path(x, CLAMPED, 0.0, HALF)
-    s = np.clip((x - START) / L, 0.0, 1.0)
-    assert np.max(np.abs(y - D * (3 * s**2 - 2 * s**3))) < 0.01
-    peak = np.max(np.abs(np.diff(y, 2))) / H**2
-    assert peak == pytest.approx(6.0 * D / L**2, rel=0.05)  # the grid: O(h / L) = 1.25 %
+    n = round(L / H)
+    cubic = np.poly1d(np.polyfit([-1, 0, n, n + 1], [0.0, 0.0, D, D], 3))
+    i = np.round((x - START) / H)
+    expected = np.where(i <= 0, 0.0, np.where(i >= n, D, cubic(i)))
+    peak, expected_peak = (np.max(np.abs(np.diff(v, 2))) / H**2 for v in (y, expected))
+    assert expected_peak == pytest.approx(6.0 * D / L**2 * (1 - 0.0364), rel=1e-3)
+    # The room moves each end heading by THETA at most: the Hermite cubic by (4/27) L THETA
+    # per end (2.4e-5 m; measured 1.6e-5 m for both) and its peak |y''| by (4 + 2) THETA / L
+    # (8.3e-5 of it; measured 8.1e-5).
+    assert np.max(np.abs(y - expected)) < 1e-6 + 2 * 4 / 27 * L * THETA
+    assert peak == pytest.approx(expected_peak, rel=6 * THETA / L / expected_peak)
 
 
 def test_the_least_peak_curvature_of_an_offset_is_bang_bang() -> None:
-    # min max |y''|: +k over the first half, -k over the second, D = k L^2 / 4.
+    # min max |y''|: +k over the first half, -k over the second, D = k L^2 / 4. On the grid:
+    # second differences +k h^2 at nodes 0 .. N/2 - 1, 0 at N/2, -k h^2 after, sum to
+    # D = k h^2 N (N + 2) / 4, so k = 4 D / (L (L + 2 H)), 2.4 % below 4 D / L^2. The room's
+    # end headings (THETA each) carry the path THETA L / 2 closer: k by THETA L / D less
+    # (8e-5; measured 8.1e-5 with the 1 um of offset).
     x = grid(0.0, START + L + 10.0)
-    assert peak_curvature(x, CLAMPED, 0.0, HALF) == pytest.approx(4.0 * D / L**2, rel=0.05)
+    k = 4.0 * D / (L * (L + 2 * H))
+    assert peak_curvature(x, CLAMPED, 0.0, HALF) == pytest.approx(
+        k, rel=THETA * L / D + 2e-6 / D + 1e-6
+    )
 
 
 def test_a_curvature_cap_is_kept_and_costs_smoothness() -> None:

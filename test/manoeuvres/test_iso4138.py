@@ -83,7 +83,8 @@ def test_car_running_wide_ends_the_steady_part_at_its_limit() -> None:
     off = np.hypot(ts['x'], ts['y'] - 100.0) - 100.0
     end = int(np.argmax(off > 5.0))
     assert result.steady_end == pytest.approx(ts.t[end])
-    assert result.limit == pytest.approx(float(np.max(ts['ay'][:end])), abs=0.01)
+    # ay grows to the end: the largest 0.5 s mean is that of the last 50 samples (10 ms).
+    assert result.limit == pytest.approx(float(np.mean(ts['ay'][end - 50 : end])), rel=1e-12)
 
 
 def test_speed_drop_ends_the_steady_part() -> None:
@@ -125,7 +126,7 @@ def test_linear_tyre_run_gives_the_analytic_k(
     # Linear tyres on the single-track chassis: delta = L/R + K ay up to terms of second order
     # in the angles (cos delta, atan of the slip, v/u: delta <= 0.045 rad, beta <= 0.03 rad up
     # to 0.4 g, so 0.2 % at most), the ramp adds nothing measurable (K changed by 0.003 % at
-    # half the ramp rate): 0.5 %.
+    # half the ramp rate): 0.21 % (measured: 0.18 % and 0.19 %).
     result = runner.simulate(name)
     ts = TimeSeries({c: result.column(c) for c in COLUMNS}, name)
     circle = iso4138.circle_of(result.scenario)
@@ -133,8 +134,8 @@ def test_linear_tyre_run_gives_the_analytic_k(
     res = iso4138.constant_radius(ts, circle, vehicle.wheelbase, result.vehicle)
     k = linear_bicycle.understeer_gradient(vehicle)
     assert res.k_analytic == pytest.approx(k, rel=1e-9)
-    assert res.fit.understeer_gradient == pytest.approx(k, rel=5e-3)
-    assert abs(res.k_error_pct) < 0.5
+    assert res.fit.understeer_gradient == pytest.approx(k, rel=2.1e-3)
+    assert abs(res.k_error_pct) < 0.21
     # No friction limit: the car holds the circle to the end, past mu g of a real tyre.
     assert res.end_reason == 'run end' and res.limit > G
 
@@ -149,8 +150,11 @@ def test_limit_of_the_magic_formula_car_is_below_mu_g() -> None:
     # drive force (combined slip), so the car leaves the circle (spins) below it.
     assert res.limit_reached and res.friction_bound == pytest.approx(mu * G)
     assert 0.8 * mu * G < res.limit < mu * G
-    # At the limit the car is still on its circle: the speed there is sqrt(ay R) within 5 %.
-    assert res.limit_speed == pytest.approx(math.sqrt(res.limit * CIRCLE.radius), rel=0.05)
+    # At the limit the car is still on its circle: its path and turning radius R' within
+    # PATH_TOLERANCE (5 %) of R, so the speed there, sqrt(ay R'), is sqrt(ay R) within
+    # sqrt(1.05) - 1 = 2.5 % (measured: 0.5 %).
+    assert iso4138.PATH_TOLERANCE == 0.05
+    assert res.limit_speed == pytest.approx(math.sqrt(res.limit * CIRCLE.radius), rel=0.025)
 
 
 def test_circle_of_other_scenarios_is_none() -> None:

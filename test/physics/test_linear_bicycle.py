@@ -12,7 +12,6 @@ from vehicle_sim.errors import ParameterError
 from vehicle_sim.physics.linear_bicycle import (
     VEHICLE_1,
     VEHICLE_2,
-    HandlingVehicle,
     characteristic_speed,
     critical_speed,
     simulate_step_steer,
@@ -127,4 +126,4 @@ def test_invalid_speed(u: float) -> None:
 def test_vehicle_is_frozen() -> None:
     with pytest.raises(AttributeError):
         VEHICLE_1.m = 1.0  # type: ignore[misc]
-    assert isinstance(VEHICLE_1, HandlingVehicle)
+    assert VEHICLE_1.m == 2000.0  # document 001's vehicle 1, unchanged by the refused write
