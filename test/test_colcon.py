@@ -15,6 +15,8 @@ from pathlib import Path
 import pytest
 from nodes.graph_helpers import fresh_domain_id
 
+pytestmark = pytest.mark.graph
+
 PACKAGE = 'vehicle_sim'
 SOURCES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'vehicle_sim', 'scenario_player',
            'launch')  # fmt: skip

@@ -34,6 +34,8 @@ from vehicle_sim.bag.recover import recover
 from vehicle_sim.graph import messages, topics
 from vehicle_sim.graph.qos import GRAPH_QOS
 
+pytestmark = pytest.mark.graph
+
 NS = 1_000_000_000
 # The bound: no child of a dead launcher may be alive this long after its death.
 ORPHAN_DEADLINE_S = 3.0
@@ -71,6 +73,7 @@ LAUNCHERS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     'sig', [signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGKILL], ids=lambda s: s.name
 )

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.static
+
 
 def _ruff() -> str:
     local = Path(sys.executable).with_name('ruff')

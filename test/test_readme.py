@@ -99,6 +99,8 @@ def started(
             reap(proc)
 
 
+@pytest.mark.slow
+@pytest.mark.graph
 def test_recipe_runs_to_the_end_by_itself_and_records_every_step(
     started: tuple[dict[str, subprocess.Popen[bytes]], Path, Path],
 ) -> None:

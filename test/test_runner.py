@@ -144,6 +144,7 @@ def test_a_sum_that_only_overflows_is_no_divergence(monkeypatch: pytest.MonkeyPa
     assert (result.column('u') == 1e308).all()
 
 
+@pytest.mark.slow
 def test_run_keeps_bytes_per_step_only() -> None:
     """Peak allocation of a 30 s run stays near BYTES_PER_STEP (240 B) per step: the rows live
     in one preallocated float64 array, not as Python tuples (about 1 kB each)."""

@@ -201,6 +201,7 @@ def drag_table(run: studies.Simulate) -> dict[tuple[str, str], float | None]:
     return studies.drag_race_table(run)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('key', [(d, s) for d in studies.DRIVES for s in studies.SURFACES])
 def test_every_drag_race_passes_100_m(
     run: studies.Simulate, drag_table: dict[tuple[str, str], float | None], key: tuple[str, str]

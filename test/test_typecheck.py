@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.static
+
 STRICT_MODULES = 'vehicle_sim.physics.*,vehicle_sim.params,vehicle_sim.scenario'
 # What `mypy --strict` turns on beyond the global section (per-module sections cannot say strict).
 STRICT_FLAGS = {
@@ -32,6 +34,7 @@ def config(repo_root: Path) -> configparser.ConfigParser:
     return parser
 
 
+@pytest.mark.slow
 def test_mypy(repo_root: Path) -> None:
     result = subprocess.run(
         [sys.executable, '-m', 'mypy'], cwd=repo_root, capture_output=True, text=True, check=False

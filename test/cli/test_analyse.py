@@ -123,6 +123,7 @@ def metric(text: str, name: str) -> str:
     return line.split()[1]
 
 
+@pytest.mark.graph
 def test_analyse_takes_the_recorded_vehicle(
     handling_v2_run: RecordedRun, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -29,6 +29,8 @@ from std_msgs.msg import Float64, Float64MultiArray
 from vehicle_sim.bag.reader import read_messages
 from vehicle_sim.graph import messages, topics
 
+pytestmark = [pytest.mark.graph, pytest.mark.slow]
+
 
 def test_node_warnings_reach_the_terminal_and_the_logs_stay(tmp_path: Path) -> None:
     domain = fresh_domain_id()

@@ -90,6 +90,7 @@ def test_bad_selection_raises(argv: tuple[str, ...], match: str, tmp_path: Path)
         report.main(args)
 
 
+@pytest.mark.slow
 @pytest.mark.graph
 def test_graph_report_from_bag(
     tmp_path: Path,

@@ -54,6 +54,8 @@ def first_run(tmp_path_factory: pytest.TempPathFactory) -> Run:
     return Run(code, out.getvalue(), err.getvalue(), bag)
 
 
+@pytest.mark.slow
+@pytest.mark.graph
 def test_run_succeeds_with_a_one_line_summary(first_run: Run) -> None:
     assert first_run.code == 0, first_run.err
     lines = first_run.out.strip().splitlines()
@@ -73,6 +75,8 @@ def test_run_succeeds_with_a_one_line_summary(first_run: Run) -> None:
     assert list(first_run.bag.glob('*.mcap'))
 
 
+@pytest.mark.slow
+@pytest.mark.graph
 def test_run_into_an_existing_bag_fails(
     first_run: Run, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -97,6 +101,8 @@ def test_unknown_scenario_fails(
     assert out == '' and not (tmp_path / 'b').exists()
 
 
+@pytest.mark.slow
+@pytest.mark.graph
 def test_a_scenario_with_controllers_runs_them_as_nodes_bit_for_bit(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -136,6 +142,7 @@ def test_a_control_period_contradicting_the_scenario_is_refused(
     assert out == '' and not bag.exists()
 
 
+@pytest.mark.graph
 def test_the_bag_records_scenario_and_vehicle(handling_v2_run: RecordedRun) -> None:
     """In metadata.yaml's custom_data (as rosbags reads it) and in the MCAP metadata record of
     its file (as the mcap library reads it): the scenario file and every vehicle parameter."""

@@ -63,6 +63,7 @@ def _start_node(profile: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize(
     ('good', 'bad'),
     [('<sec>0</sec>', '<sec>soon</sec>'), ('heartbeat_piggyback>', 'heartbeat_piggybak>')],
@@ -78,6 +79,7 @@ def test_rmw_reports_a_broken_profile(tmp_path: Path, good: str, bad: str) -> No
     assert 'XMLPARSER' in run.stdout + run.stderr  # Fast DDS logs to stdout
 
 
+@pytest.mark.graph
 def test_rmw_reads_the_profile_without_errors() -> None:
     run = _start_node(dds.PROFILE)
     output = run.stdout + run.stderr

@@ -33,10 +33,12 @@ def test_port_formula_is_fast_dds_participant_0s_discovery_port() -> None:
     assert participant_port(140, 1) == 42412
 
 
+@pytest.mark.graph
 def test_a_domain_with_a_participant_is_in_use(occupied: int) -> None:
     assert domain_in_use(occupied)
 
 
+@pytest.mark.graph
 def test_free_domain_skips_the_domain_in_use(occupied: int) -> None:
     empty = fresh_domain_id()
     assert empty != occupied and not domain_in_use(empty)
@@ -50,5 +52,6 @@ def test_launcher_environment_gets_a_domain_without_participants() -> None:
     assert domain in DOMAINS and not domain_in_use(domain)
 
 
+@pytest.mark.graph
 def test_a_domain_the_user_set_is_kept(occupied: int) -> None:
     assert ros_environment(base={'ROS_DOMAIN_ID': str(occupied)})['ROS_DOMAIN_ID'] == str(occupied)

@@ -140,6 +140,7 @@ def test_linear_tyre_run_gives_the_analytic_k(
     assert res.end_reason == 'run end' and res.limit > G
 
 
+@pytest.mark.slow
 def test_limit_of_the_magic_formula_car_is_below_mu_g() -> None:
     result = runner.simulate('iso4138_constant_radius')
     ts = TimeSeries({c: result.column(c) for c in COLUMNS}, result.scenario.name)

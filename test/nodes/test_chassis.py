@@ -17,6 +17,8 @@ from vehicle_sim.params import load_vehicle
 
 from .graph_helpers import DEADLINE_S, Probe, file_contains, fresh_domain_id, ros_env
 
+pytestmark = pytest.mark.graph
+
 FOREIGN = 'ignoring messages of run'
 NS = 1_000_000_000
 
@@ -42,6 +44,7 @@ def probe(domain: int) -> Iterator[Probe]:
         p.close()
 
 
+@pytest.mark.slow
 def test_chassis_told_of_a_recorder_takes_no_step_before_it_is_ready(
     tmp_path: Path, domain: int, probe: Probe
 ) -> None:

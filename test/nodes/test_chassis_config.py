@@ -11,6 +11,8 @@ from rclpy.parameter import Parameter
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes.chassis_config import ChassisConfig, declare_config
 
+pytestmark = pytest.mark.graph
+
 
 def config_with(context: Context, **overrides: object) -> ChassisConfig:
     params = [Parameter(name, value=value) for name, value in overrides.items()]

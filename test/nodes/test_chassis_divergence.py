@@ -23,6 +23,8 @@ from vehicle_sim.scenario import load_scenario, resolve_scenario
 
 from .graph_helpers import children_of, fresh_domain_id
 
+pytestmark = pytest.mark.graph
+
 DIVERGE_STEP = 1034  # izz = 1e-6 kg m^2: the yaw equation explodes soon after the 1 s steer step
 
 

@@ -124,6 +124,7 @@ def expected_steer(bag: Path, series: TimeSeries, period: int, delay: int) -> np
     return steer
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize(('period', 'delay'), [(10, 0), (7, 1), (4, 10)])
 def test_answers_apply_from_tick_plus_delay(
     scenario: Path,
@@ -146,6 +147,8 @@ def test_answers_apply_from_tick_plus_delay(
     assert steer[300] != 0.02  # the controller wins over the step steer from 0.2 s
 
 
+@pytest.mark.slow
+@pytest.mark.graph
 def test_the_same_closed_loop_twice_under_load_and_slow_gives_the_same_numbers(
     scenario: Path, tmp_path: Path, domain: int, controllers: list[subprocess.Popen[bytes]]
 ) -> None:
@@ -165,6 +168,7 @@ def test_the_same_closed_loop_twice_under_load_and_slow_gives_the_same_numbers(
         np.testing.assert_array_equal(slow.series[name], first.series[name], err_msg=name)
 
 
+@pytest.mark.graph
 def test_an_answer_out_of_range_stops_the_run(
     scenario: Path, tmp_path: Path, domain: int, controllers: list[subprocess.Popen[bytes]]
 ) -> None:
@@ -180,6 +184,7 @@ def test_an_answer_out_of_range_stops_the_run(
     BagReader(tmp_path / 'run' / 'bag').scan()  # finalized: readable without recovery
 
 
+@pytest.mark.graph
 def test_a_controller_killed_mid_run_is_named(
     scenario: Path, tmp_path: Path, domain: int, controllers: list[subprocess.Popen[bytes]]
 ) -> None:
@@ -247,6 +252,7 @@ def serve_ticks(probe: Probe, ticks: list[bytes], done: threading.Event) -> None
         probe.close()
 
 
+@pytest.mark.graph
 def test_a_controller_on_the_tick_topic_gets_each_ticks_odometry_there(
     scenario: Path, tmp_path: Path, domain: int
 ) -> None:

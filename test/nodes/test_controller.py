@@ -24,9 +24,12 @@ from vehicle_sim.runner import simulate
 
 from .graph_helpers import Probe, children_of, differences_to_runner, fresh_domain_id, ros_env
 
+pytestmark = pytest.mark.graph
+
 DLC = 'iso3888_double_lane_change'
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('processes', [False, True], ids=['hosted', 'processes'])
 def test_the_closed_loop_under_cpu_load_equals_the_in_process_run(
     tmp_path: Path, domain: int, processes: bool

@@ -50,6 +50,8 @@ from .graph_helpers import (
     still_running,
 )
 
+pytestmark = [pytest.mark.graph, pytest.mark.slow]
+
 # Like `ros2 topic pub`: reliable, volatile.
 PUB_QOS = QoSProfile(
     depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE

@@ -24,6 +24,8 @@ from vehicle_sim.nodes.hosted_controllers import HostedControllers
 from vehicle_sim.nodes.lockstep import RawInbox
 from vehicle_sim.scenario import load_scenario
 
+pytestmark = pytest.mark.graph
+
 DLC = 'iso3888_double_lane_change'
 NAMES = ['path_follower', 'speed_controller']
 

@@ -33,6 +33,7 @@ def entry_point_signals() -> Iterator[None]:
             signal.signal(sig, handler)
 
 
+@pytest.mark.graph
 def test_poll_after_shutdown_raises_shutdown(context: Context) -> None:
     node = Node('inbox_probe', context=context)
     inbox = RawInbox(node)
@@ -63,12 +64,14 @@ class _FailsWhileRunning:
         raise RCLError('a genuine rcl failure')
 
 
+@pytest.mark.graph
 @pytest.mark.usefixtures('entry_point_signals')
 def test_run_node_treats_rcl_error_after_shutdown_as_shutdown() -> None:
     assert run_node('probe', _FailsAfterShutdown, []) == EXIT_OK
     assert not rclpy.ok()
 
 
+@pytest.mark.graph
 @pytest.mark.usefixtures('entry_point_signals')
 def test_run_node_reraises_rcl_error_while_context_is_ok() -> None:
     with pytest.raises(RCLError, match='genuine'):
@@ -102,6 +105,7 @@ def test_try_shutdown_reraises_an_rcl_error_while_the_context_is_ok() -> None:
         lockstep.try_shutdown(_RacedContext(ok_after=True))  # type: ignore[arg-type]
 
 
+@pytest.mark.graph
 def test_try_shutdown_shuts_a_live_context_down_and_is_safe_twice(context: Context) -> None:
     lockstep.try_shutdown(context)
     assert not context.ok()
@@ -114,6 +118,7 @@ def test_stamp_round_trip(k: int) -> None:
     assert lockstep.step_of_stamp(*stamp_of_step(k, dt_ns), dt_ns) == k
 
 
+@pytest.mark.graph
 def test_poll_serves_the_time_source_so_the_node_clock_follows_clock(context: Context) -> None:
     node = Node(
         'clock_probe', context=context, parameter_overrides=[Parameter('use_sim_time', value=True)]
@@ -137,6 +142,7 @@ def test_poll_serves_the_time_source_so_the_node_clock_follows_clock(context: Co
         node.destroy_node()
 
 
+@pytest.mark.graph
 def test_a_subscription_that_does_not_wake_is_read_only_when_asked(context: Context) -> None:
     """Its messages wait in the reader's history: ``poll`` neither wakes on nor hands them on,
     ``drain`` and ``poll(..., quiet=True)`` do."""

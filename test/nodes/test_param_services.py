@@ -17,6 +17,8 @@ from rclpy.parameter_client import AsyncParameterClient
 
 from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, reap, ros_env
 
+pytestmark = pytest.mark.graph
+
 PRESET = 'vehicle_sim/presets/ex4_car.yaml'
 
 CASES = {

@@ -26,6 +26,8 @@ from vehicle_sim.params import load_vehicle
 
 from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, reap, ros_env
 
+pytestmark = pytest.mark.graph
+
 FLOATS = sorted(
     name for name, (default, _) in chassis_config.NODE_PARAMS.items() if type(default) is float
 )

@@ -26,6 +26,8 @@ from vehicle_sim.graph.qos import GRAPH_QOS
 
 from .graph_helpers import DEADLINE_S, Probe, fresh_domain_id, reap, ros_env
 
+pytestmark = pytest.mark.graph
+
 PRESET = 'vehicle_sim/presets/ex4_car.yaml'
 
 

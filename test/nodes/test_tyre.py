@@ -10,6 +10,8 @@ from rclpy.parameter import Parameter
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes.tyre import TyreNode
 
+pytestmark = pytest.mark.graph
+
 
 def tyre_node(context: Context, **overrides: object) -> TyreNode:
     params = [Parameter(name, value=value) for name, value in overrides.items()]

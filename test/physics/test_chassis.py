@@ -167,7 +167,14 @@ def test_1000_drive_keeps_grip(name: str) -> None:
     assert np.max(np.abs(c['kappa_rear'][after])) < 0.05
 
 
-@pytest.mark.parametrize('name', scenario_names())
+# The constant-radius runs on non-linear tyres: 10-25 s each.
+SLOW_RUNS = {'iso4138_constant_radius', 'iso4138_v2', 'iso4138_v1_lt', 'iso4138_v2_lt'}
+
+
+@pytest.mark.parametrize(
+    'name',
+    [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_RUNS else n for n in scenario_names()],
+)
 def test_every_column_is_finite(name: str) -> None:
     res = result(name)
     data = res.data

@@ -33,6 +33,8 @@ from vehicle_sim.params import load_vehicle
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import load_scenario
 
+pytestmark = pytest.mark.graph
+
 DT_NS = 10_000_000
 WINDOW_STEPS = 20  # like the chassis: never more than this ahead of the recorder
 DEADLINE_S = 60.0
@@ -218,6 +220,7 @@ def test_sigkill_then_recover_keeps_all_but_the_last_second(
         assert counts.get(name, 0) >= published - one_second, (name, counts, published)
 
 
+@pytest.mark.slow
 def test_a_gap_in_a_per_step_topic_is_warned_written_and_shown(
     tmp_path: Path, ros_env: dict[str, str], driver: _Driver
 ) -> None:

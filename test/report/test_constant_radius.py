@@ -70,6 +70,7 @@ def test_section_draws_the_steady_part_fit_and_linear_model(
     assert 'limit oversteer' not in ' '.join(linear_case.discussion)
 
 
+@pytest.mark.slow
 def test_magic_formula_case_names_its_limit() -> None:
     name = 'iso4138_v2'
     result = runner.simulate(name)
