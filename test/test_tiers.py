@@ -139,6 +139,34 @@ def test_a_hung_test_fails_by_name_and_the_run_goes_on(inner: pytest.Pytester) -
     result.stdout.fnmatch_lines(['FAILED test_hang.py::test_hangs - Failed: Timeout (>1.0s)*'])
 
 
+def test_a_long_test_not_marked_slow_is_named(
+    inner: pytest.Pytester, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    inner.makepyfile(
+        test_long="""
+        import threading
+
+        import pytest
+
+        def test_long():
+            threading.Event().wait(0.5)
+
+        @pytest.mark.slow
+        def test_long_and_marked():
+            threading.Event().wait(0.5)
+
+        def test_short():
+            pass
+        """
+    )
+    inner.makeini(INNER_INI + '    slow: over about 10 s\n')
+    monkeypatch.setenv('VEHICLE_SIM_TEST_SLOW_REPORT_S', '0.4')
+    result = inner.runpytest_subprocess('-p', 'no:cacheprovider')
+    result.assert_outcomes(passed=3)
+    result.stdout.fnmatch_lines(['tiers: test_long.py::test_long took * s, over 0.4 s, and is *'])
+    assert result.stdout.str().count('tiers: ') == 1
+
+
 @pytest.mark.graph
 def test_a_test_hung_in_c_is_named_and_its_processes_killed(
     inner: pytest.Pytester, monkeypatch: pytest.MonkeyPatch

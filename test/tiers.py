@@ -8,7 +8,8 @@ It also backs pytest-timeout's signal method: a test that hangs in C code (an rc
 no timeout never returns to Python, so the SIGALRM handler never runs) is named on stderr once
 its limit plus ``BACKSTOP_GRACE_S`` has passed, its stacks are dumped, every process it started
 is killed and the run exits with 1. At the end of the session any process the tests left
-running is killed too.
+running is killed too, and the tests not marked ``slow`` that took over ``SLOW_REPORT_S`` are
+named (a warning: timings vary with the machine's load).
 """
 
 from __future__ import annotations
@@ -32,6 +33,10 @@ from rclpy.context import Context
 # failure to unwind and the test's teardown (a graph's close escalates over a few seconds).
 # The tests of the backstop shorten it (environment variable).
 BACKSTOP_GRACE_S = float(os.environ.get('VEHICLE_SIM_TEST_BACKSTOP_GRACE_S', '30'))
+
+# A test not marked slow that takes this long [s] (setup, call and teardown) is named at the
+# end: 3 times the ~10 s of the marker's definition, so a loaded machine alone does not do it.
+SLOW_REPORT_S = float(os.environ.get('VEHICLE_SIM_TEST_SLOW_REPORT_S', '30'))
 
 # What starts node processes: the package's node entry points (setup.py), their modules, and
 # the `vehicle-sim` subcommands that start a graph (`report` runs the course study's graph).
@@ -87,6 +92,8 @@ class TierCheck:
     def __init__(self) -> None:
         self.item: pytest.Item | None = None
         self.violations: dict[str, list[str]] = {}
+        self.durations: dict[str, float] = {}
+        self.unmarked_slow: set[str] = set()
         self._undo: list[Callable[[], None]] = []
 
     def install(self) -> None:
@@ -135,11 +142,22 @@ class TierCheck:
         self, item: pytest.Item, call: pytest.CallInfo[None]
     ) -> Generator[None, pytest.TestReport, pytest.TestReport]:
         report = yield
+        self.durations[item.nodeid] = self.durations.get(item.nodeid, 0.0) + report.duration
+        if call.when == 'teardown' and item.get_closest_marker('slow') is None:
+            if self.durations[item.nodeid] > SLOW_REPORT_S:
+                self.unmarked_slow.add(item.nodeid)
         # A TierError the test's own code caught still fails it.
         if call.when == 'call' and item.nodeid in self.violations and report.passed:
             report.outcome = 'failed'
             report.longrepr = '\n'.join(self.violations[item.nodeid])
         return report
+
+    def pytest_terminal_summary(self, terminalreporter: Any) -> None:
+        for nodeid in sorted(self.unmarked_slow):
+            terminalreporter.write_line(
+                f'tiers: {nodeid} took {self.durations[nodeid]:.0f} s, over '
+                f'{SLOW_REPORT_S:g} s, and is not marked slow: mark it @pytest.mark.slow'
+            )
 
     def pytest_sessionfinish(self, session: pytest.Session) -> None:
         left = _kill_descendants()
