@@ -202,7 +202,7 @@ def test_a_test_hung_in_c_is_named_and_its_processes_killed(
         [
             '+++ TIMEOUT: test_c_hang.py::test_hangs_in_c still running 3 s after it started*',
             'killed * sleep 600',
-            '+++ TIMEOUT: test_c_hang.py::test_hangs_in_c: the test run ends here (exit 1) +++',
+            '+++ TIMEOUT: test_c_hang.py::test_hangs_in_c: this pytest process ends here*',
         ]
     )
     stat = Path(f'/proc/{pid_file.read_text()}/stat')

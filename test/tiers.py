@@ -7,9 +7,10 @@ raises ``TierError`` naming the test, and the test fails even if its code caught
 It also backs pytest-timeout's signal method: a test that hangs in C code (an rclpy wait with
 no timeout never returns to Python, so the SIGALRM handler never runs) is named on stderr once
 its limit plus ``BACKSTOP_GRACE_S`` has passed, its stacks are dumped, every process it started
-is killed and the run exits with 1. At the end of the session any process the tests left
-running is killed too, and the tests not marked ``slow`` that took over ``SLOW_REPORT_S`` are
-named (a warning: timings vary with the machine's load).
+is killed and the pytest process exits with 1 (under pytest-xdist: the worker, which xdist
+replaces, naming the test, and the run goes on). At the end of the session any process the
+tests left running is killed too, and the tests not marked ``slow`` that took over
+``SLOW_REPORT_S`` are named (a warning: timings vary with the machine's load).
 """
 
 from __future__ import annotations
@@ -160,6 +161,8 @@ class TierCheck:
             )
 
     def pytest_sessionfinish(self, session: pytest.Session) -> None:
+        if session.config.pluginmanager.has_plugin('dsession'):
+            return  # pytest-xdist's controller: its children are the workers, each checks its own
         left = _kill_descendants()
         if left:
             print(f'\ntiers: killed {len(left)} process(es) the tests left running:', *left,
@@ -201,7 +204,9 @@ def _hung(item: pytest.Item, limit: float) -> None:
     faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
     for line in _kill_descendants():
         print(f'killed {line}', file=sys.stderr)
-    print(f'+++ TIMEOUT: {item.nodeid}: the test run ends here (exit 1) +++', file=sys.stderr)
+    print(
+        f'+++ TIMEOUT: {item.nodeid}: this pytest process ends here (exit 1) +++', file=sys.stderr
+    )
     sys.stderr.flush()
     os._exit(1)
 
