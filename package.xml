@@ -30,6 +30,13 @@
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>
+  <!-- pytest plugins, named in pytest.ini and .ci/run, imported by no file -->
+  <test_depend>python3-pytest-timeout</test_depend>
+  <test_depend>python3-pytest-xdist</test_depend>
+
+  <!-- the Sphinx site in docs/ (rosdoc2.yaml) -->
+  <doc_depend>python3-sphinx</doc_depend>
+  <doc_depend>python3-myst-parser-pip</doc_depend>
 
   <export>
     <build_type>ament_python</build_type>

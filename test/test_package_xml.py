@@ -45,7 +45,10 @@ IMPORTS = {
 }
 # A depend that no file imports: its key and why it is one (a pytest plugin, a tool run as a
 # command); it may be an exec_depend or a test_depend.
-UNIMPORTED: dict[str, str] = {}
+UNIMPORTED = {
+    'python3-pytest-timeout': 'a pytest plugin (pytest.ini: timeout)',
+    'python3-pytest-xdist': 'a pytest plugin (vsim test --fast, .ci/run: -n auto)',
+}
 OWN = frozenset({'vehicle_sim', 'scenario_player'})
 PIP_COMMENT = re.compile(r'\s*no rosdep key: (\w+) pip (\S+)\s*')
 EXEC_TAGS = ('exec_depend', 'depend')
@@ -248,14 +251,14 @@ def test_a_depend_without_an_import_needs_its_row(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     """A pytest plugin is declared, never imported: UNIMPORTED names it and says why."""
-    plugin = '<test_depend>python3-pytest-timeout</test_depend>'
+    plugin = '<test_depend>python3-pytest-cov</test_depend>'
     pytest_line = '<test_depend>python3-pytest</test_depend>'
     with_plugin = _edited(package_xml, pytest_line, pytest_line + plugin)
     assert problems(with_plugin, runtime, tests) == [
-        'test_depend python3-pytest-timeout is imported by no test only'
+        'test_depend python3-pytest-cov is imported by no test only'
     ]
-    monkeypatch.setitem(UNIMPORTED, 'python3-pytest-timeout', 'a pytest plugin')
+    monkeypatch.setitem(UNIMPORTED, 'python3-pytest-cov', 'a pytest plugin')
     assert problems(with_plugin, runtime, tests) == []
     assert problems(package_xml, runtime, tests) == [
-        'UNIMPORTED row python3-pytest-timeout is declared nowhere'
+        'UNIMPORTED row python3-pytest-cov is declared nowhere'
     ]

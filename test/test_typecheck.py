@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.static
+
 STRICT = (
     'physics.*',
     'params',
@@ -43,6 +45,7 @@ def config(repo_root: Path) -> configparser.ConfigParser:
     return parser
 
 
+@pytest.mark.slow
 def test_mypy(repo_root: Path) -> None:
     result = subprocess.run(
         [sys.executable, '-m', 'mypy'], cwd=repo_root, capture_output=True, text=True, check=False

@@ -20,6 +20,7 @@ def drag_table(run: results.Simulate) -> dict[tuple[str, str], float | None]:
     return drag.drag_race_table(run)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('key', [(d, s) for d in drag.DRIVES for s in drag.SURFACES])
 def test_every_drag_race_passes_100_m(
     run: results.Simulate, drag_table: dict[tuple[str, str], float | None], key: tuple[str, str]
