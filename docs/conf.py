@@ -7,6 +7,7 @@ paths are taken from this file's location, not from the working directory.
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 from pathlib import Path
 
@@ -24,6 +25,11 @@ extensions = [
     'sphinx.ext.mathjax',
     'vsim_docs',
 ]
+# MathJax ships with the site (the sphinx-mathjax-offline wheel, in requirements-test.txt), so
+# the equations render without network; where the package is missing (a rosdoc2 run on the
+# buildfarm), Sphinx's default CDN copy is used.
+if importlib.util.find_spec('sphinx-mathjax-offline') is not None:
+    extensions.append('sphinx-mathjax-offline')
 source_suffix = {'.md': 'markdown'}
 root_doc = 'index'
 exclude_patterns = ['_build']

@@ -159,3 +159,13 @@ def test_no_internal_link_of_the_built_site_is_broken(site: Path) -> None:
             if not re.match(r'\w+:', target) and not (page.parent / target).exists():
                 broken.append(f'{page.relative_to(site)} -> {target}')
     assert broken == []
+
+
+@pytest.mark.slow
+def test_the_equations_render_without_network(site: Path) -> None:
+    """The physics page loads MathJax from the site itself, not from a CDN."""
+    scripts = re.findall(r'<script[^>]*src="([^"]+)"', (site / 'physics.html').read_text())
+    mathjax = [s for s in scripts if 'mathjax' in s.lower()]
+    assert mathjax, scripts
+    assert [s for s in mathjax if re.match(r'\w+:|//', s)] == []
+    assert all((site / s.split('?')[0]).is_file() for s in mathjax)
