@@ -37,6 +37,7 @@
   <!-- the Sphinx site in docs/ (rosdoc2.yaml) -->
   <doc_depend>python3-sphinx</doc_depend>
   <doc_depend>python3-myst-parser-pip</doc_depend>
+  <!-- no rosdep key: doc_depend pip sphinx-mathjax-offline -->
 
   <export>
     <build_type>ament_python</build_type>
