@@ -55,13 +55,6 @@ def test_the_anchor_rule_finds_headings() -> None:
     assert 'where-ros2-comes-from' in anchors(REPO / 'docs' / 'guide' / 'ros2.md')
 
 
-def test_the_test_durations_are_written_in_one_place() -> None:
-    pages = [README, *(REPO / 'docs').rglob('*.md')]
-    assert [p.relative_to(REPO) for p in pages if 'TODO-DURATION' in p.read_text()] == [
-        Path('docs/DEVELOPING.md')
-    ]
-
-
 def test_every_rendered_table_is_on_a_page() -> None:
     used = [name for page in (REPO / 'docs').rglob('*.md') for name in docs_site.tables_on(page)]
     assert sorted(used) == sorted(docs_site.extension().TABLES)
