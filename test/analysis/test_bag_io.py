@@ -159,10 +159,14 @@ def _tyre_inputs_maker(T: Any, ts: TimeSeries) -> Any:
 
 
 def write_reference_bag(
-    path: Path, ts: TimeSeries, skip: tuple[str, ...] = (), offset: dict[str, float] | None = None
+    path: Path,
+    ts: TimeSeries,
+    skip: tuple[str, ...] = (),
+    offset: dict[str, float] | None = None,
+    missing: dict[str, range] | None = None,
 ) -> None:
     """A bag written by rosbags (independent writer) from ``ts``; ``offset`` shifts a topic's
-    stamps [s]; ``skip`` leaves topics out."""
+    stamps [s]; ``skip`` leaves topics out, ``missing`` a topic's rows."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -211,6 +215,8 @@ def write_reference_bag(
         }
         for i, t in enumerate(ts.t):
             for topic, connection in connections.items():
+                if i in (missing or {}).get(topic, ()):
+                    continue
                 stamp = t + offset.get(topic, 0.0)
                 msg = makers[topic][1](i, header(stamp))
                 data = store.serialize_cdr(msg, makers[topic][0])
@@ -236,6 +242,23 @@ def test_topics_on_other_stamps_are_interpolated(tmp_path: Path) -> None:
         # the acceleration values were written at stamps 0.5 ms late
         shift = 0.0005 if name in ('ax', 'ay') else 0.0
         np.testing.assert_allclose(back[name], 0.5 * (back.t - shift) + 0.1 * k, atol=1e-9)
+
+
+def test_a_hole_in_one_topic_is_not_interpolated_across(tmp_path: Path) -> None:
+    """Rows 50..69 of the acceleration topic are missing (a recorder gap) and the other topics
+    are stamped half a step apart (so they are interpolated): no odometry stamp inside the hole
+    is kept, so no acceleration value is invented there."""
+    t = np.round(np.arange(201) * 1e-3, 12)
+    ts = TimeSeries({n: 0.5 * t + 0.1 * k for k, n in enumerate(COLUMNS)} | {'t': t})
+    write_reference_bag(
+        tmp_path / 'hole',
+        ts,
+        offset={topics.CMD_APPLIED: 0.0005},
+        missing={topics.ACCELERATION: range(50, 70)},
+    )
+    back = bag_io.read_bag(tmp_path / 'hole')
+    assert not np.any((back.t > 0.049 + 1e-9) & (back.t < 0.070 - 1e-9))
+    assert np.any(np.isclose(back.t, 0.049)) and np.any(np.isclose(back.t, 0.070))
 
 
 def test_missing_topics_are_named(run: TimeSeries, tmp_path: Path) -> None:

@@ -73,3 +73,20 @@ def test_compare_runs_labels_runs_by_name(tmp_path: Path, monkeypatch: pytest.Mo
     assert drawn == [['a.csv', 'b.csv']]
     steer = next(row for row in result.rows if row.signal == 'steering_angle')
     assert steer.max_abs == pytest.approx(0.01)
+
+
+def test_compare_runs_never_interpolates_across_a_hole(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Run A misses its rows 0.551 .. 1.103 s: compared on its longest intact piece only."""
+    monkeypatch.setattr(plots, 'plot_compare', lambda a, b, labels, out: [])
+    clean = synthetic(duration=2.0)
+    b = clean.to_csv(tmp_path / 'b.csv')
+    keep = (clean.t < 0.5505) | (clean.t > 1.1035)
+    a = TimeSeries({n: v[keep] for n, v in clean.items()}, 'a').to_csv(tmp_path / 'a.csv')
+    notes: list[str] = []
+    result = compare.compare_runs(a, b, tmp_path / 'out', warn=notes.append)
+    assert result.a.t[0] == pytest.approx(1.104) and result.b.t[0] == pytest.approx(1.104)
+    assert not np.any((result.a.t > 0.5505) & (result.a.t < 1.1035))
+    assert [note for note in notes if 'not interpolated across' in note] == notes
+    assert len(notes) == 1

@@ -40,6 +40,22 @@ def test_load_run_hands_the_non_finite_note_to_warn(tmp_path: Path) -> None:
     assert notes == [f'{path}: non-finite from t = 1 s on (u = nan); using t = 0 .. 0.999 s only']
 
 
+def test_load_run_of_a_csv_with_missing_rows_keeps_its_longest_intact_piece(
+    tmp_path: Path,
+) -> None:
+    """Rows 0.551 .. 1.103 s missing: the run is not interpolated across them."""
+    clean = synthetic(duration=2.0)
+    keep = (clean.t < 0.5505) | (clean.t > 1.1035)
+    path = TimeSeries({n: v[keep] for n, v in clean.items()}, 'x').to_csv(tmp_path / 'x.csv')
+    notes: list[str] = []
+    ts = runs.load_run(path, notes.append)
+    assert (ts.t[0], ts.t[-1], ts.n_samples) == (1.104, 2.0, 897)
+    assert notes == [
+        f'{path}: no samples between t = 0.55 .. 1.104 s (spacing 0.001 s); not interpolated '
+        'across: using t = 1.104 .. 2 s only, the longest of 2 intact pieces'
+    ]
+
+
 def test_load_run_of_a_csv_missing_columns_is_a_bag_error(tmp_path: Path) -> None:
     path = tmp_path / 'short.csv'
     path.write_text('t,u\n0,20\n0.001,20\n')

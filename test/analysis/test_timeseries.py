@@ -118,3 +118,33 @@ def test_until_non_finite_refuses_a_bad_first_sample() -> None:
         AnalysisError, match=r'^bad: non-finite from t = 0 s on \(fy_front = inf\)'
     ):
         timeseries.until_non_finite(with_bad({'fy_front': (0, math.inf)}))
+
+
+# -- holes (samples lost in a recovery, a recorder gap, CSV rows missing) -------------------------
+
+
+def with_holes(*cut: range) -> TimeSeries:
+    """The 2 s synthetic run (1 ms steps) without the rows of ``cut``."""
+    ts = synthetic(duration=2.0)
+    keep = np.ones(ts.n_samples, dtype=bool)
+    for rows in cut:
+        keep[rows.start : rows.stop] = False
+    return TimeSeries({name: values[keep] for name, values in ts.items()}, 'holed')
+
+
+def test_longest_intact_keeps_the_longest_piece_and_names_the_holes() -> None:
+    ts = with_holes(range(551, 1104), range(1500, 1501))
+    piece, note = timeseries.longest_intact(ts)
+    # pieces: 0 .. 0.55 (551 rows), 1.104 .. 1.499 (396), 1.501 .. 2.0 (500)
+    assert (piece.t[0], piece.t[-1], piece.n_samples) == (0.0, 0.55, 551)
+    for name in ts:
+        np.testing.assert_array_equal(piece[name], ts[name][:551])
+    assert note == (
+        'holed: no samples between t = 0.55 .. 1.104 s, 1.499 .. 1.501 s (spacing 0.001 s); '
+        'not interpolated across: using t = 0 .. 0.55 s only, the longest of 3 intact pieces'
+    )
+
+
+def test_longest_intact_keeps_a_whole_series() -> None:
+    ts = synthetic(duration=1.0)
+    assert timeseries.longest_intact(ts) == (ts, None)

@@ -6,10 +6,13 @@ import os
 from argparse import ArgumentParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
 from vehicle_sim import run_info
+from vehicle_sim.analysis import bag_info, bag_io, runs
+from vehicle_sim.analysis.timeseries import synthetic
 from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.recover import recover
@@ -18,7 +21,17 @@ from vehicle_sim.cli import bag as bag_cli
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import load_scenario
 
-from .conftest import SAMPLE_TOPICS, STEPS, FillBag, Twins, corrupt_records, flip, lost_span
+from .conftest import (
+    SAMPLE_TOPICS,
+    STEPS,
+    ChunkInfo,
+    FillBag,
+    Twins,
+    chunks_of,
+    corrupt_records,
+    flip,
+    lost_span,
+)
 
 
 def _rosbags_count(path: Path) -> int:
@@ -51,16 +64,27 @@ def test_recover_truncated_file(tmp_path: Path, fill_bag: FillBag, cut: int) -> 
     assert report.files[0].rewritten
     assert (path / 'killed_0.mcap.orig').exists()
     assert report.message_count == before
+    losses = metadata.losses_of(metadata.read(path))
     if cut == 0:
         assert before == 200 * len(SAMPLE_TOPICS)
+        assert losses == []  # cut between two records: nothing lost but the summary
     else:
         assert before >= (200 - 30) * len(SAMPLE_TOPICS)  # at most a few chunks lost
+        (loss,) = losses
+        last = max(f.starting_time_ns + f.duration_ns for f in metadata.read(path).files)
+        assert loss == metadata.Loss(
+            'killed_0.mcap',
+            f'truncated ({report.files[0].note}): what was recorded after log time '
+            f'{last / 1e9:.9g} s',
+            start_ns=last,
+        )
     assert _rosbags_count(path) == before
     assert metadata.read(path).message_count == before
-    # Idempotent: a second run finds finalized files and the same counts.
+    # Idempotent: a second run finds finalized files and the same counts (and losses).
     again = recover(path)
     assert not again.files[0].rewritten
     assert again.message_count == before
+    assert metadata.losses_of(metadata.read(path)) == losses
 
 
 def test_reader_and_recover_without_metadata_yaml(tmp_path: Path, fill_bag: FillBag) -> None:
@@ -187,3 +211,47 @@ def test_recover_keeps_the_run_info(
     assert report.files[0].rewritten
     assert metadata.read(path).custom_data == run.strings()
     assert run_info.of_bag(path) == run
+
+
+@pytest.fixture
+def recovered(tmp_path: Path) -> tuple[Path, ChunkInfo]:
+    """A 2 s step-steer run (1 ms steps) whose second chunk is corrupted, then recovered."""
+    path = tmp_path / 'step'
+    bag_io.write_bag(synthetic(duration=2.0, steer=0.1, t_step=0.5), path)
+    chunks = chunks_of(path / 'step_0.mcap')
+    assert len(chunks) >= 3
+    corrupt_records(path / 'step_0.mcap', chunks[1])
+    recover(path)
+    return path, chunks[1]
+
+
+def test_a_recovered_bag_records_what_it_lost(recovered: tuple[Path, ChunkInfo]) -> None:
+    path, bad = recovered
+    (loss,) = metadata.losses_of(metadata.read(path))
+    assert (loss.file, loss.start_ns, loss.end_ns) == ('step_0.mcap', bad.start_ns, bad.end_ns)
+    assert loss.messages == len(bad.messages)
+    assert lost_span(bad) in loss.what
+    lost_lines = [line for line in bag_info.info_lines(path) if line.startswith('lost:')]
+    assert lost_lines == [f'lost:      step_0.mcap: {loss.what} (by bag recover)']
+    # a second recovery, even without metadata.yaml, keeps what the first one lost
+    (path / 'metadata.yaml').unlink()
+    assert [line for line in bag_info.info_lines(path) if line.startswith('lost:')] == lost_lines
+    recover(path)
+    assert metadata.losses_of(metadata.read(path)) == [loss]
+
+
+def test_a_recovered_bag_is_not_interpolated_across_its_loss(
+    recovered: tuple[Path, ChunkInfo],
+) -> None:
+    path, bad = recovered
+    notes: list[str] = []
+    ts = runs.load_run(path, notes.append)
+    start, end = bad.start_ns / 1e9, bad.end_ns / 1e9
+    assert not np.any((ts.t >= start) & (ts.t <= end))
+    # the piece kept is the longest run of samples 1 ms apart, and the warning says why
+    np.testing.assert_allclose(np.diff(ts.t), 0.001, atol=1e-9)
+    (note,) = notes
+    assert 'not interpolated across' in note
+    recorded = 'the bag records lost by bag recover: step_0.mcap: corrupted chunk at offset'
+    assert f'{recorded} {bad.offset}' in note
+    assert lost_span(bad) in note

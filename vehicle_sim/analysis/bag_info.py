@@ -11,6 +11,7 @@ from vehicle_sim import run_info
 from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.recover import RecoverReport
+from vehicle_sim.bag.scan import start_record
 from vehicle_sim.errors import BagError
 from vehicle_sim.vehicle import friction
 
@@ -38,10 +39,20 @@ def info_lines(path: str | Path) -> list[str]:
     gaps = metadata.gaps_of(reader.metadata) if reader.metadata is not None else {}
     for name, spans in sorted(gaps.items()):
         lines += [f'gap:       {name} misses {metadata.describe_gap(gap)}' for gap in spans]
+    lines += [f'lost:      {loss.describe()} (by bag recover)' for loss in recorded_losses(reader)]
     width = max((len(n) for n in topics), default=0)
     for name, topic in sorted(topics.items()):
         lines.append(f'  {name:<{width}}  {topic.message_count:>8}  {topic.type_name}')
     return lines
+
+
+def recorded_losses(reader: BagReader) -> list[metadata.Loss]:
+    """What recovering the bag lost, as its metadata.yaml records it (without one: the first
+    file's record of it)."""
+    if reader.metadata is not None:
+        return metadata.losses_of(reader.metadata)
+    record = start_record(reader.files[0], metadata.LOST_KEY) or {}
+    return metadata.parse_lost(record.get(metadata.LOST_KEY), f'{reader.files[0]} record')
 
 
 def damage_lines(reader: BagReader) -> list[str]:

@@ -14,14 +14,15 @@ from pathlib import Path
 from typing import TextIO
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
+from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.errors import BagError
 from vehicle_sim.graph import fields, messages
 from vehicle_sim.graph.codec import FixedCodec
 
-from .timeseries import COLUMNS, FloatArray, TimeSeries
+from .timeseries import COLUMNS, FloatArray, TimeSeries, holes
 
 _PROGRESS_AFTER_S = 2.0
 _PROGRESS_MANY_MESSAGES = 200_000
@@ -246,13 +247,17 @@ def _decode(topic: str, stream: _Stream) -> tuple[FloatArray, dict[str, FloatArr
 def _align(
     decoded: dict[str, tuple[FloatArray, dict[str, FloatArray]]], bag_path: Path
 ) -> dict[str, FloatArray]:
-    """Columns on the odometry stamps; interpolated where a topic's stamps differ."""
+    """Columns on the odometry stamps; interpolated where a topic's stamps differ, but never
+    across a hole in a topic's stamps (odometry stamps inside one are dropped: the series then
+    has a hole there too, see :func:`~vehicle_sim.analysis.timeseries.longest_intact`)."""
     base, _ = decoded[fields.ODOMETRY.topic]
     identical = all(np.array_equal(s, base) for s, _ in decoded.values())
     if not identical:
         lo = max(float(s[0]) for s, _ in decoded.values())
         hi = min(float(s[-1]) for s, _ in decoded.values())
         base = base[(base >= lo) & (base <= hi)]
+        for stamps, _ in decoded.values():
+            base = base[~_inside_holes(base, stamps)]
         if base.size == 0:
             raise BagError(f'{bag_path}: the topics share no common time span')
     merged: dict[str, FloatArray] = {'t': base}
@@ -260,6 +265,29 @@ def _align(
         for name, values in columns.items():
             merged[name] = values if identical else np.interp(base, stamps, values)
     return {name: merged[name] for name in COLUMNS}
+
+
+def _inside_holes(base: FloatArray, stamps: FloatArray) -> NDArray[np.bool_]:
+    """Which of ``base`` lie strictly inside a hole of ``stamps`` (``timeseries.holes``)."""
+    at = holes(stamps)
+    if at.size == 0 or base.size == 0:
+        return np.zeros(base.shape, dtype=np.bool_)
+    before = np.clip(np.searchsorted(stamps, base, side='right') - 1, 0, stamps.size - 1)
+    return np.isin(before, at) & (base > stamps[before])
+
+
+def recorded_holes(bag_path: Path) -> list[str]:
+    """What a bag directory's metadata.yaml says is missing: what ``bag recover`` lost and the
+    recorder's gaps (empty without metadata.yaml, for a ``.mcap`` file or a CSV)."""
+    if not (bag_path / metadata.METADATA_FILE).is_file():
+        return []
+    info = metadata.read(bag_path)
+    gaps = metadata.gaps_of(info)
+    return [f'lost by bag recover: {loss.describe()}' for loss in metadata.losses_of(info)] + [
+        f'recorder gap: {topic} misses {metadata.describe_gap(gap)}'
+        for topic, spans in sorted(gaps.items())
+        for gap in spans
+    ]
 
 
 def yaw_through_quaternion(yaw: ArrayLike) -> FloatArray:

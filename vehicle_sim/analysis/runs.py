@@ -13,7 +13,12 @@ from pathlib import Path
 from vehicle_sim import run_info
 from vehicle_sim.analysis import bag_io, metrics, plots
 from vehicle_sim.analysis.reference import Reference, reference
-from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, until_non_finite
+from vehicle_sim.analysis.timeseries import (
+    COLUMNS,
+    TimeSeries,
+    longest_intact,
+    until_non_finite,
+)
 
 
 def warn_on_stderr(text: str) -> None:
@@ -31,7 +36,9 @@ def is_csv(path: Path) -> bool:
 
 def load_run(path: Path, warn: Warn = warn_on_stderr) -> TimeSeries:
     """The run at ``path``: a runner CSV (``*.csv``) or a bag, with every analysis column, up
-    to its first non-finite sample (``warn`` gets the sentence naming it)."""
+    to its first non-finite sample, and of a run with samples missing (lost in a recovery, a
+    recorder gap) its longest intact piece: nothing is interpolated across a hole (``warn``
+    gets the sentences naming them)."""
     if is_csv(path):
         ts = TimeSeries.from_csv(path)
         ts.require(COLUMNS)
@@ -40,6 +47,10 @@ def load_run(path: Path, warn: Warn = warn_on_stderr) -> TimeSeries:
     ts, note = until_non_finite(ts)
     if note:
         warn(note)
+    ts, note = longest_intact(ts)
+    if note:
+        recorded = [] if is_csv(path) else bag_io.recorded_holes(path)
+        warn('; '.join([note, *(f'the bag records {text}' for text in recorded)]))
     return ts
 
 

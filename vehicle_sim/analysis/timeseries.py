@@ -207,6 +207,39 @@ def until_non_finite(ts: TimeSeries) -> tuple[TimeSeries, str | None]:
     return ts.head(row), f'{where}; using t = {ts.t[0]:.9g} .. {ts.t[row - 1]:.9g} s only'
 
 
+# A spacing over 1.5 median spacings is a hole of at least one sample (a run steps at fixed dt).
+GAP_FACTOR = 1.5
+
+
+def holes(t: FloatArray) -> NDArray[np.intp]:
+    """Indices i of every hole: ``t[i + 1] - t[i]`` over :data:`GAP_FACTOR` median spacings."""
+    if t.size < 3:
+        return np.array([], dtype=np.intp)
+    steps = np.diff(t)
+    return np.flatnonzero(steps > GAP_FACTOR * float(np.median(steps)))
+
+
+def longest_intact(ts: TimeSeries) -> tuple[TimeSeries, str | None]:
+    """``ts`` cut to its longest piece without a hole (samples missing: lost in a recovery, a
+    recorder gap, rows missing from a CSV), so nothing is interpolated across one; with a note
+    naming the holes and the piece kept (None if there is no hole). Of equal pieces the first.
+    """
+    at = holes(ts.t)
+    if at.size == 0:
+        return ts, None
+    bounds = [0, *(int(i) + 1 for i in at), ts.n_samples]
+    pieces = list(zip(bounds[:-1], bounds[1:], strict=True))
+    first, end = max(pieces, key=lambda piece: piece[1] - piece[0])
+    t = ts.t
+    spans = ', '.join(f'{t[i]:.9g} .. {t[i + 1]:.9g} s' for i in at.tolist())
+    note = (
+        f'{ts.source}: no samples between t = {spans} (spacing {ts.dt:.9g} s); not interpolated '
+        f'across: using t = {t[first]:.9g} .. {t[end - 1]:.9g} s only, the longest of '
+        f'{len(pieces)} intact pieces'
+    )
+    return TimeSeries({name: v[first:end] for name, v in ts.items()}, ts.source), note
+
+
 def synthetic(
     duration: float = 10.0,
     dt: float = 0.001,

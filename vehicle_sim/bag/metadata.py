@@ -286,3 +286,72 @@ def describe_gap(gap: Gap) -> str:
     """``0.000000-0.499000 s (500 steps)``: the missing span in sim seconds."""
     first, last, count = gap
     return f'{first / 1e9:.6f}-{last / 1e9:.6f} s ({count} steps)'
+
+
+# custom_data entry ``bag recover`` writes (and the MCAP metadata record of that name at the
+# start of each file it rewrites): YAML of a list of what recovery could not keep, each
+# {file, what, start_ns, end_ns, messages} (None where unknown). Kept by later recoveries.
+LOST_KEY = 'vehicle_sim.lost'
+
+
+@dataclass(frozen=True)
+class Loss:
+    """What ``bag recover`` could not keep of one storage file: ``what`` says it in words, the
+    log-time span [ns] and the message count where they are known."""
+
+    file: str
+    what: str
+    start_ns: int | None = None
+    end_ns: int | None = None
+    messages: int | None = None
+
+    def describe(self) -> str:
+        """``bag_0.mcap: corrupted chunk at offset N (...): log time a .. b s, M messages``."""
+        return f'{self.file}: {self.what}'
+
+
+def lost_text(losses: Sequence[Loss]) -> str:
+    """The ``custom_data[LOST_KEY]`` value of ``losses``."""
+    return yaml.safe_dump(
+        [
+            {
+                'file': loss.file,
+                'what': loss.what,
+                'start_ns': loss.start_ns,
+                'end_ns': loss.end_ns,
+                'messages': loss.messages,
+            }
+            for loss in losses
+        ],
+        default_flow_style=True,
+        width=1_000_000,
+    ).strip()
+
+
+def parse_lost(text: str | None, where: str = LOST_KEY) -> list[Loss]:
+    """Inverse of :func:`lost_text` (None or '': nothing lost)."""
+    if not text:
+        return []
+    try:
+        doc = yaml.safe_load(text)
+        return [
+            Loss(
+                str(entry['file']),
+                str(entry['what']),
+                _optional_int(entry.get('start_ns')),
+                _optional_int(entry.get('end_ns')),
+                _optional_int(entry.get('messages')),
+            )
+            for entry in doc
+        ]
+    except (yaml.YAMLError, KeyError, TypeError, ValueError) as err:
+        raise BagError(f'{where} malformed: {text!r}') from err
+
+
+def _optional_int(value: Any) -> int | None:
+    return None if value is None else int(value)
+
+
+def losses_of(info: BagInfo) -> list[Loss]:
+    """What recovery of the bag lost, as ``info`` records it (empty: nothing, or not recovered)."""
+    return parse_lost((info.custom_data or {}).get(LOST_KEY), f'custom_data {LOST_KEY!r}')

@@ -5,7 +5,9 @@ cleanly at the truncation and skips corrupted chunks, noting their log-time span
 count). A file without its footer or with a corrupted chunk is rewritten as a valid finalized MCAP
 (same schemas, channels, messages and chunk compression, plus summary and the ``rosbag2``
 metadata record) into a temporary file that atomically replaces it; the original is kept as
-``<file>.orig``. Then ``metadata.yaml`` is written with the real per-file and per-topic counts.
+``<file>.orig``. Then ``metadata.yaml`` is written with the real per-file and per-topic counts
+and what was lost (``custom_data[metadata.LOST_KEY]``, also a metadata record at the start of
+each rewritten file), added to what earlier recoveries lost: a recovered bag never reads as whole.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from vehicle_sim.bag import metadata
 from vehicle_sim.bag.damage import Damage
 from vehicle_sim.bag.mcap_writer import COMPRESSIONS, LIBRARY, PROFILE, McapWriter
 from vehicle_sim.bag.reader import storage_files
-from vehicle_sim.bag.scan import McapScan, start_record
+from vehicle_sim.bag.scan import CLEAN_END, McapScan, start_record
 from vehicle_sim.errors import BagError
 
 
@@ -91,8 +93,29 @@ def _survey(
     return scan, file
 
 
-def _rewrite(path: Path, tmp: Path, compression: str, serialized_metadata: str) -> None:
-    """Copy what is readable of ``path`` to a finalized MCAP at ``tmp``."""
+def _losses(scan: McapScan, file: metadata.FileRecord) -> list[metadata.Loss]:
+    """What of one file does not survive recovery: lost chunks, orphans, a cut tail (a file that
+    ends between two records, as a killed recorder leaves it after a flush, lost no message)."""
+    name = file.path
+    losses = [
+        metadata.Loss(name, d.describe(), d.start_ns, d.end_ns, d.message_count)
+        for d in scan.damage
+        if d.chunk
+    ]
+    if scan.orphans:
+        what = f'{scan.orphans} messages on unknown channels (channel records lost)'
+        losses.append(metadata.Loss(name, what, messages=scan.orphans))
+    if scan.truncated and scan.error != CLEAN_END:
+        last = file.starting_time_ns + file.duration_ns if file.message_count else None
+        after = 'the last readable record' if last is None else f'log time {last / 1e9:.9g} s'
+        what = f'truncated ({scan.error}): what was recorded after {after}'
+        losses.append(metadata.Loss(name, what, start_ns=last))
+    return losses
+
+
+def _rewrite(path: Path, tmp: Path, compression: str, info: metadata.BagInfo) -> None:
+    """Copy what is readable of ``path`` to a finalized MCAP at ``tmp`` (``info``: the bag's
+    rebuilt metadata, its losses and the ``rosbag2`` record)."""
     scan = McapScan(path)
     with open(tmp, 'wb') as stream:
         writer: McapWriter = Writer(stream, compression=COMPRESSIONS[compression])
@@ -103,6 +126,7 @@ def _rewrite(path: Path, tmp: Path, compression: str, serialized_metadata: str) 
             if not started:
                 library = scan.header.library if scan.header is not None else ''
                 writer.start(profile=PROFILE, library=library or LIBRARY)
+                _add_lost_record(writer, info)
                 started = True
             if isinstance(record, Schema) and record.id not in schema_ids:
                 schema_ids[record.id] = writer.register_schema(
@@ -124,27 +148,55 @@ def _rewrite(path: Path, tmp: Path, compression: str, serialized_metadata: str) 
                 writer.add_message(
                     channel_id, record.log_time, record.data, record.publish_time, record.sequence
                 )
-            elif isinstance(record, Metadata) and record.name != 'rosbag2':
+            elif isinstance(record, Metadata) and record.name not in _OWN_RECORDS:
                 writer.add_metadata(record.name, dict(record.metadata))
         if not started:
             writer.start(profile=PROFILE, library=LIBRARY)
-        writer.add_metadata('rosbag2', {'serialized_metadata': serialized_metadata})
+            _add_lost_record(writer, info)
+        serialized = metadata.dumps(info, wrapped=False)
+        writer.add_metadata('rosbag2', {'serialized_metadata': serialized})
         writer.finish()
         stream.flush()
         os.fsync(stream.fileno())
 
 
+# Records a rewrite writes itself (not copied from the file it rewrites).
+_OWN_RECORDS = ('rosbag2', metadata.LOST_KEY)
+
+
+def _add_lost_record(writer: McapWriter, info: metadata.BagInfo) -> None:
+    """The bag's losses as a metadata record before the first message (kept without
+    metadata.yaml: read back by :func:`_custom_data`)."""
+    text = (info.custom_data or {}).get(metadata.LOST_KEY)
+    if text:
+        writer.add_metadata(metadata.LOST_KEY, {metadata.LOST_KEY: text})
+
+
 def _custom_data(directory: Path, first: Path) -> dict[str, str] | None:
-    """What the old metadata.yaml's ``custom_data`` held (the run, gaps), else the run's strings
-    in the first file's MCAP record (``metadata.RUN_RECORD``)."""
+    """What the old metadata.yaml's ``custom_data`` held (the run, gaps, losses), else the run's
+    strings in the first file's MCAP record (``metadata.RUN_RECORD``) and the losses its own
+    record holds."""
     with contextlib.suppress(BagError):
         if (directory / metadata.METADATA_FILE).exists():
             old = metadata.read(directory).custom_data
             if old:
                 return dict(old)
-    with contextlib.suppress(BagError):
-        return start_record(first, metadata.RUN_RECORD)
-    return None
+    found: dict[str, str] = {}
+    for name in (metadata.RUN_RECORD, metadata.LOST_KEY):
+        with contextlib.suppress(BagError):
+            found.update(start_record(first, name) or {})
+    return found or None
+
+
+def _with_losses(
+    custom: dict[str, str] | None, losses: list[metadata.Loss]
+) -> dict[str, str] | None:
+    """``custom`` with ``losses`` added to the losses it records already (none repeated)."""
+    earlier = metadata.parse_lost((custom or {}).get(metadata.LOST_KEY))
+    every = earlier + [loss for loss in losses if loss not in earlier]
+    if not every:
+        return custom
+    return {**(custom or {}), metadata.LOST_KEY: metadata.lost_text(every)}
 
 
 def recover(directory: str | Path) -> RecoverReport:
@@ -159,9 +211,11 @@ def recover(directory: str | Path) -> RecoverReport:
     report = RecoverReport(directory)
     topics: dict[str, metadata.TopicRecord] = {}
     scans: list[McapScan] = []
+    losses: list[metadata.Loss] = []
     for path in files:
         scan, file = _survey(path, report.info, topics)
         scans.append(scan)
+        losses += _losses(scan, file)
         rewrite = not scan.finalized or bool(scan.damage or scan.orphans)
         report.files.append(
             FileReport(
@@ -174,15 +228,14 @@ def recover(directory: str | Path) -> RecoverReport:
                 scan.orphans,
             )
         )
-    report.info.custom_data = _custom_data(directory, files[0])
-    serialized = metadata.dumps(report.info, wrapped=False)
+    report.info.custom_data = _with_losses(_custom_data(directory, files[0]), losses)
     for path, scan, file_report in zip(files, scans, report.files, strict=True):
         if not file_report.rewritten:
             continue
         compression = scan.compression if scan.compression in COMPRESSIONS else 'zstd'
         tmp = path.with_name(f'.{path.name}.recover.tmp')
         try:
-            _rewrite(path, tmp, compression, serialized)
+            _rewrite(path, tmp, compression, report.info)
             os.replace(path, path.with_name(path.name + '.orig'))
             os.replace(tmp, path)
         except OSError as err:

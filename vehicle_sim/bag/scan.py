@@ -52,6 +52,7 @@ from vehicle_sim.bag.damage import (
 from vehicle_sim.errors import BagError
 
 MAGIC = b'\x89MCAP0\r\n'
+CLEAN_END = 'file ends before footer'  # McapScan.error of a file cut between two records
 # Keyed by Opcode, an IntEnum: a record head's plain int opcode finds its parser.
 _PARSERS: Mapping[int, Callable[[ReadDataStream], McapRecord]] = {
     Opcode.HEADER: Header.read,
@@ -133,7 +134,7 @@ class McapScan:
             offset = stream.tell()
             head = stream.read(9)
             if len(head) < 9:
-                self._stop('file ends between records' if head else 'file ends before footer')
+                self._stop('file ends between records' if head else CLEAN_END)
                 return
             opcode, length = struct.unpack('<BQ', head)
             if offset == len(MAGIC) and opcode != Opcode.HEADER:
