@@ -9,8 +9,10 @@ import yaml
 from mcap.reader import make_reader
 
 from vehicle_sim import run_info
+from vehicle_sim.analysis import bag_info, runs
 from vehicle_sim.bag import metadata
 from vehicle_sim.bag.writer import BagWriter
+from vehicle_sim.errors import BagError
 from vehicle_sim.params import param_specs
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import load_scenario
@@ -33,7 +35,7 @@ def test_of_a_scenario_holds_its_file_and_every_vehicle_parameter(braking: RunIn
 
 def test_strings_read_back_equal(braking: RunInfo) -> None:
     strings = braking.strings()
-    assert set(strings) == set(run_info.KEYS)
+    assert set(strings) == set(run_info.RECORD_KEYS)
     assert all(isinstance(v, str) for v in strings.values())
     assert RunInfo.from_strings(strings, 'x') == braking
 
@@ -73,3 +75,78 @@ def test_the_mcap_record_is_read_when_metadata_yaml_lacks_it(
     metadata.write(bag, info)
     assert run_info.of_bag(bag) == braking
     assert run_info.of_bag(w.files[1]) == braking
+
+
+# -- the digest: MCAP metadata records carry no CRC ----------------------------------------------
+
+
+def write_bag(path: Path, records: RunInfo, custom: RunInfo | None = None) -> Path:
+    """A bag of 3 /clock messages with ``records``'s strings in its MCAP record and ``custom``'s
+    (default: the same) in metadata.yaml."""
+    custom = records if custom is None else custom
+    with BagWriter(
+        path, records={run_info.RECORD: records.strings()}, custom_data=custom.strings()
+    ) as w:
+        w.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+        for k in range(3):
+            w.write('/clock', k, bytes(8))
+    return w.files[0]
+
+
+def test_a_flipped_bit_in_the_run_record_is_an_error(braking: RunInfo, tmp_path: Path) -> None:
+    """``chassis.a: 1.5`` becomes ``9.5`` (one bit, 0x31 ^ 0x08 = 0x39) in the MCAP record."""
+    bag = tmp_path / 'bag'
+    mcap = write_bag(bag, braking)
+    data = bytearray(mcap.read_bytes())
+    at = data.index(b'chassis.a: 1.5\n') + len('chassis.a: ')
+    data[at] ^= 0x08
+    mcap.write_bytes(bytes(data))
+    corrupted = (
+        rf'^{mcap} record vehicle_sim.run: the run record \(scenario and vehicle\) is corrupted'
+    )
+    for path in (bag, mcap):
+        with pytest.raises(BagError, match=corrupted):
+            run_info.of_bag(path)
+    (bag / 'metadata.yaml').unlink()
+    with pytest.raises(BagError, match=corrupted):
+        run_info.of_bag(bag)
+
+
+def test_metadata_yaml_and_the_record_must_agree(braking: RunInfo, tmp_path: Path) -> None:
+    """Each copy is whole (its digest holds), but they hold different vehicles."""
+    other = RunInfo(braking.scenario, braking.scenario_yaml, {**braking.vehicle, 'chassis.a': 1.6})
+    bag = tmp_path / 'bag'
+    mcap = write_bag(bag, braking, custom=other)
+    with pytest.raises(
+        BagError,
+        match=rf'^{bag}: the run in {bag}/metadata.yaml and in {mcap} record vehicle_sim.run '
+        r'differ \(chassis.a: 1.6 vs 1.5\): one copy is corrupted$',
+    ):
+        run_info.of_bag(bag)
+
+
+def test_an_older_bag_without_a_digest_reads_with_a_warning(
+    braking: RunInfo, tmp_path: Path
+) -> None:
+    bag = tmp_path / 'bag'
+    mcap = write_bag(bag, braking)
+    info = metadata.read(bag)
+    old = {k: v for k, v in braking.strings().items() if k != run_info.DIGEST_KEY}
+    info.custom_data = old
+    metadata.write(bag, info)
+    (bag / 'metadata.yaml').rename(tmp_path / 'kept.yaml')
+    mcap.unlink()
+    with BagWriter(bag, records={run_info.RECORD: old}) as w:  # a writer before the digest
+        w.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+        w.write('/clock', 0, bytes(8))
+    (tmp_path / 'kept.yaml').replace(bag / 'metadata.yaml')
+    notes: list[str] = []
+    run = runs.recorded_run(bag, notes.append)
+    assert run == braking and run is not None and run.unchecked
+    assert notes == [
+        f'{bag}: the recorded run has no vehicle_sim.run_sha256 (a bag recorded before run '
+        'records were checksummed): its scenario and vehicle are used unchecked'
+    ]
+    assert 'run:       no vehicle_sim.run_sha256 (an older bag): not checked' in (
+        bag_info.info_lines(bag)
+    )

@@ -5,10 +5,17 @@ In a bag the same three strings (:data:`KEYS`) are stored twice: in ``metadata.y
 ``.mcap`` file (so a file on its own, or a bag whose metadata.yaml was rebuilt, keeps them).
 Beside a CSV they are in the sidecar ``<name>.run.yaml`` (:func:`sidecar_path`). A run without
 them (older bags and CSVs, a recorder started without ``scenario`` / ``vehicle``) reads as None.
+
+MCAP metadata records carry no CRC, so a bag's copies carry their own: :data:`DIGEST_KEY`, the
+sha256 of the three strings (:func:`digest`), checked on every read; a mismatch, or
+metadata.yaml and a file's record holding different runs, is a BagError. A bag recorded before
+the digest reads with :attr:`RunInfo.unchecked` set (the analysis warns).
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,17 +36,21 @@ SCENARIO_KEY = 'vehicle_sim.scenario'  # scenario name ('' for a live run)
 SCENARIO_FILE_KEY = 'vehicle_sim.scenario_file'  # the scenario file's text
 VEHICLE_KEY = 'vehicle_sim.vehicle'  # YAML mapping: dotted parameter name -> value
 KEYS = (SCENARIO_KEY, SCENARIO_FILE_KEY, VEHICLE_KEY)
+DIGEST_KEY = 'vehicle_sim.run_sha256'  # sha256 (hex) of the KEYS strings: digest()
+RECORD_KEYS = (*KEYS, DIGEST_KEY)  # what strings() writes
 SIDECAR_SUFFIX = '.run.yaml'
 
 
 @dataclass(frozen=True)
 class RunInfo:
     """Scenario name and file text ('' for none, e.g. a live run) and the vehicle as every
-    dotted parameter with its value (empty: not known)."""
+    dotted parameter with its value (empty: not known); ``unchecked``: read from a bag's copy
+    without a digest (recorded before there was one), so a corruption would go unseen."""
 
     scenario: str = ''
     scenario_yaml: str = ''
     vehicle: Mapping[str, Any] = field(default_factory=dict)
+    unchecked: bool = field(default=False, compare=False)
 
     @classmethod
     def of(cls, scenario: Scenario | None, vehicle: VehicleParams | None) -> RunInfo:
@@ -67,18 +78,27 @@ class RunInfo:
     # -- storage -------------------------------------------------------------------------
 
     def strings(self) -> dict[str, str]:
-        """The :data:`KEYS` entries (custom_data and the MCAP record)."""
-        return {
+        """The :data:`RECORD_KEYS` entries (custom_data and the MCAP record): the three
+        :data:`KEYS` and their digest."""
+        strings = {
             SCENARIO_KEY: self.scenario,
             SCENARIO_FILE_KEY: self.scenario_yaml,
             VEHICLE_KEY: _dump(dict(self.vehicle)) if self.vehicle else '',
         }
+        return {**strings, DIGEST_KEY: digest(strings)}
 
     @classmethod
     def from_strings(cls, data: Mapping[str, str], where: str) -> RunInfo | None:
-        """Inverse of :meth:`strings`; None if ``data`` holds none of the keys."""
-        if not any(key in data for key in KEYS):
+        """Inverse of :meth:`strings`; None if ``data`` holds none of the keys; BagError (naming
+        ``where``) if the digest does not match the strings."""
+        if not any(key in data for key in RECORD_KEYS):
             return None
+        stored = data.get(DIGEST_KEY)
+        if stored is not None and stored != digest(data):
+            raise BagError(
+                f'{where}: the run record (scenario and vehicle) is corrupted: its {DIGEST_KEY} '
+                f'is {stored!r}, its strings give {digest(data)!r}'
+            )
         text = data.get(VEHICLE_KEY) or ''
         try:
             vehicle = yaml.safe_load(text) if text else {}
@@ -86,7 +106,12 @@ class RunInfo:
             raise BagError(f'{where}: {VEHICLE_KEY} is not YAML: {err}') from err
         if not isinstance(vehicle, dict):
             raise BagError(f'{where}: {VEHICLE_KEY} is {type(vehicle).__name__}, not a mapping')
-        return cls(data.get(SCENARIO_KEY) or '', data.get(SCENARIO_FILE_KEY) or '', vehicle)
+        return cls(
+            data.get(SCENARIO_KEY) or '',
+            data.get(SCENARIO_FILE_KEY) or '',
+            vehicle,
+            unchecked=stored is None,
+        )
 
     def write_sidecar(self, csv_path: str | Path) -> Path:
         """Write the sidecar of ``csv_path``; returns its path."""
@@ -144,23 +169,49 @@ def of_csv(csv_path: str | Path) -> RunInfo | None:
     )
 
 
+def digest(data: Mapping[str, str]) -> str:
+    """The sha256 (hex) of the :data:`KEYS` strings of ``data`` (a missing one as '')."""
+    text = json.dumps([data.get(key) or '' for key in KEYS], ensure_ascii=False)
+    return hashlib.sha256(text.encode('utf-8')).hexdigest()
+
+
 def of_bag(bag: str | Path) -> RunInfo | None:
-    """The run of a bag directory (metadata.yaml, else its first file's record) or of one
-    ``.mcap`` file; None if neither holds it."""
+    """The run of a bag directory (metadata.yaml and each file's record) or of one ``.mcap``
+    file; None if none holds it. Every copy is checked against its digest and the copies
+    against each other: BagError naming the bag and the copies that disagree."""
     path = Path(bag)
+    copies: list[tuple[str, RunInfo]] = []
+    files = [path]
     if path.is_dir():
-        if (path / metadata.METADATA_FILE).exists():
-            info = RunInfo.from_strings(
-                metadata.read(path).custom_data or {}, str(path / metadata.METADATA_FILE)
-            )
-            if info is not None:
-                return info
+        meta = path / metadata.METADATA_FILE
+        if meta.exists():
+            info = RunInfo.from_strings(metadata.read(path).custom_data or {}, str(meta))
+            copies += [(str(meta), info)] if info is not None else []
         files = storage_files(path)
-        if not files:
-            return None
-        path = files[0]
-    data = start_record(path, RECORD)
-    return None if data is None else RunInfo.from_strings(data, f'{path} record {RECORD}')
+    for file in files:
+        data = start_record(file, RECORD)
+        where = f'{file} record {RECORD}'
+        info = None if data is None else RunInfo.from_strings(data, where)
+        copies += [(where, info)] if info is not None else []
+    if not copies:
+        return None
+    first_where, first = copies[0]
+    for where, info in copies[1:]:
+        if info != first:
+            raise BagError(
+                f'{path}: the run in {first_where} and in {where} differ '
+                f'({_differences(first, info)}): one copy is corrupted'
+            )
+    return first
+
+
+def _differences(a: RunInfo, b: RunInfo) -> str:
+    """What differs between two runs: the scenario, its file, the first vehicle values."""
+    found = ['scenario'] if a.scenario != b.scenario else []
+    found += ['scenario file'] if a.scenario_yaml != b.scenario_yaml else []
+    names = [n for n in {**a.vehicle, **b.vehicle} if a.vehicle.get(n) != b.vehicle.get(n)]
+    found += [f'{n}: {a.vehicle.get(n)!r} vs {b.vehicle.get(n)!r}' for n in names[:4]]
+    return ', '.join(found)
 
 
 def of_run(path: str | Path) -> RunInfo | None:

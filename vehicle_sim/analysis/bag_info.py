@@ -82,7 +82,10 @@ def run_lines(info: run_info.RunInfo | None) -> list[str]:
     mu = friction(loaded) if loaded is not None else None
     if mu is not None:
         vehicle += f', mu = {mu:g}'
-    return [f'scenario:  {scenario}', f'vehicle:   {vehicle}']
+    lines = [f'scenario:  {scenario}', f'vehicle:   {vehicle}']
+    if info.unchecked:
+        lines.append(f'run:       no {run_info.DIGEST_KEY} (an older bag): not checked')
+    return lines
 
 
 def _stored(vehicle: Mapping[str, Any], name: str, unit: str = '') -> str:

@@ -11,10 +11,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vehicle_sim import run_info
 from vehicle_sim.analysis import plots, run_diff
 from vehicle_sim.analysis.bag_io import yaw_through_quaternion
-from vehicle_sim.analysis.runs import Warn, is_csv, load_run, warn_on_stderr
+from vehicle_sim.analysis.runs import Warn, is_csv, load_run, recorded_run, warn_on_stderr
 from vehicle_sim.analysis.timeseries import UNITS, TimeSeries
 from vehicle_sim.errors import AnalysisError
 
@@ -206,7 +205,7 @@ def compare_runs(
         load_run(path_a, warn), load_run(path_b, warn), csv_a=is_csv(path_a), csv_b=is_csv(path_b)
     )
     a, b = common_base(run_a, run_b)
-    infos = run_info.of_run(path_a), run_info.of_run(path_b)
+    infos = recorded_run(path_a, warn), recorded_run(path_b, warn)
     notes = run_diff.differences(*infos) + run_notes(run_a, run_b, a) + notes
     out = out if out is not None else default_out_dir(path_a, path_b)
     labels = [path_a.name or str(path_a), path_b.name or str(path_b)]

@@ -54,6 +54,18 @@ def load_run(path: Path, warn: Warn = warn_on_stderr) -> TimeSeries:
     return ts
 
 
+def recorded_run(path: Path, warn: Warn = warn_on_stderr) -> run_info.RunInfo | None:
+    """The run (scenario, vehicle) ``path`` records (:func:`vehicle_sim.run_info.of_run`);
+    ``warn`` is told when a bag's copy has no digest, so it is used unchecked."""
+    run = run_info.of_run(path)
+    if run is not None and run.unchecked:
+        warn(
+            f'{path}: the recorded run has no {run_info.DIGEST_KEY} (a bag recorded before run '
+            'records were checksummed): its scenario and vehicle are used unchecked'
+        )
+    return run
+
+
 def default_out_dir(path: Path, suffix: str) -> Path:
     """``path/<suffix>`` for a bag directory, ``<stem>_<suffix>`` next to a file."""
     return path / suffix if path.is_dir() else path.with_name(f'{path.stem}_{suffix}')
@@ -96,7 +108,7 @@ def analyse(
     Returns:
         The series, metrics, reference, figures and the run's recorded info."""
     ts = load_run(path, warn).resample()
-    run = run_info.of_run(path)
+    run = recorded_run(path, warn)
     out = out if out is not None else default_out_dir(path, 'analysis')
     figures = plots.plot_all(ts, out)
     if csv is not None:
