@@ -3,6 +3,7 @@ is a BagError."""
 
 from __future__ import annotations
 
+import os
 import struct
 from pathlib import Path
 
@@ -10,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from vehicle_sim.analysis import bag_io
+from vehicle_sim.analysis import bag_info, bag_io
 from vehicle_sim.analysis.timeseries import synthetic
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.scan import MAGIC, McapScan
@@ -246,3 +247,31 @@ def test_any_bytes_after_the_magic_read_or_raise_bag_error(
     else:
         assert scan.truncated or scan.finalized or scan.damage
         assert scan.problem() == '' or scan.problem().startswith(str(path))
+
+
+@pytest.mark.timeout(60)  # stepping through the zeros took minutes: fail by name instead
+@pytest.mark.parametrize('into', [0, 100], ids=['between-chunks', 'inside-a-chunk'])
+def test_a_tail_of_zeros_is_read_as_cut_where_they_start(twins: Twins, into: int) -> None:
+    """A crash leftover: the file cut, then extended with zeros to 1 GB (sparse: no disk used).
+    Reading stops at the first zero record head and says so; the chunks before it are kept (a
+    chunk the cut goes through is lost, named as corrupted)."""
+    mcap = twins.killed / 'bag_0.mcap'
+    cut = twins.chunks[3]
+    os.truncate(mcap, cut.offset + into)
+    os.truncate(mcap, 1 << 30)
+    zeros = cut.offset + (cut.length if into else 0)
+    reader = BagReader(twins.killed)
+    assert messages_of(twins.killed) == [m for c in twins.chunks[:3] for m in c.messages]
+    list(reader.messages())
+    assert reader.truncated == [mcap]
+    problem = reader.problem()
+    assert problem.endswith(
+        f'truncated MCAP file (zero-filled from offset {zeros}, read as cut there); the '
+        'recording was interrupted'
+    )
+    assert ('corrupted chunk at offset' in problem) == bool(into)
+    assert f'truncated: bag_0.mcap: zero-filled from offset {zeros}, read as cut there' in (
+        bag_info.info_lines(twins.killed)
+    )
+    with pytest.raises(BagError, match=f'zero-filled from offset {zeros}'):
+        bag_io.read_bag(twins.killed)

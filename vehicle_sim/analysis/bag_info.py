@@ -25,8 +25,9 @@ def info_lines(path: str | Path) -> list[str]:
     lines = [f'bag:       {reader.path}', f'files:     {", ".join(p.name for p in reader.files)}']
     if reader.metadata is None:
         lines.append('metadata:  metadata.yaml missing (run `vehicle-sim bag recover`)')
-    if reader.truncated:
-        lines.append(f'truncated: {", ".join(p.name for p in reader.truncated)}')
+    lines += [
+        f'truncated: {scan.path.name}: {scan.error}' for scan in reader.scans if scan.truncated
+    ]
     lines += damage_lines(reader)
     try:
         lines += run_lines(run_info.of_bag(path))

@@ -1,12 +1,12 @@
 """McapScan: a sequential read of one MCAP file, record by record (no summary needed).
 
 Reading stops cleanly before the first incomplete record or chunk of a file cut short by a
-crash (:attr:`McapScan.truncated`). A chunk whose data does not read (CRC or decompression
-error) is skipped by its length and listed in :attr:`McapScan.damage` with its log-time span and
-message count. In a finished file the summary's chunk index finds chunks behind a damaged header
-(opcode or length) and bounds a damaged length; such a chunk is kept if its CRC holds. A length
-beyond the end of an unfinished file is a truncation. Input that is not an MCAP ros2 / cdr file
-raises BagError.
+crash, or at zeros a crash appended (:attr:`McapScan.truncated`). A chunk whose data does not
+read (CRC or decompression error) is skipped by its length and listed in :attr:`McapScan.damage`
+with its log-time span and message count. In a finished file the summary's chunk index finds
+chunks behind a damaged header (opcode or length) and bounds a damaged length; such a chunk is
+kept if its CRC holds. A length beyond the end of an unfinished file is a truncation. Input that
+is not an MCAP ros2 / cdr file raises BagError.
 """
 
 from __future__ import annotations
@@ -182,13 +182,20 @@ class McapScan:
             # a damaged chunk header: the chunk index knows where it ends (read at the end)
             stream.seek(offset + indexed.chunk_length)
             return _Step.NEXT
-        if length > left:
+        # No record is nine zero bytes (opcode 0x00 is reserved): zeros a crash left appended
+        # (1 GB of them took minutes, 9 bytes at a time). An unfinished file is cut there.
+        zeros = (opcode, length) == (0, 0)
+        if length > left or zeros:
             # A killed recorder cuts the last record; with the end magic in place the
             # file was finished, so the length itself is damaged.
             if not self._tail_magic:
-                self._stop(f'record 0x{opcode:02x} cut short ({left} of {length} bytes)')
+                cut = f'record 0x{opcode:02x} cut short ({left} of {length} bytes)'
+                self._stop(
+                    f'zero-filled from offset {offset}, read as cut there' if zeros else cut
+                )
                 return _Step.END
-            lost = self._lost_at(stream, offset, opcode, f'length {length} > {left} left')
+            why = 'zero-filled' if zeros else f'length {length} > {left} left'
+            lost = self._lost_at(stream, offset, opcode, why)
             later = [c for c in self._chunk_at(stream) if c > offset]
             if not later:
                 lost.why += '; nothing after it is readable'
