@@ -24,7 +24,7 @@ SECTIONS = ('Args:', 'Returns:', 'Raises:', 'Yields:')  # Google docstring secti
 # The layers of docs/architecture.md, lowest first: a module imports only from its own layer or
 # lower ones (a name stands for the module and everything below it).
 LAYERS = (
-    ('vehicle_sim', 'vehicle_sim.errors', 'scenario_player'),
+    ('vehicle_sim', 'vehicle_sim.errors', 'vehicle_sim.input_files', 'scenario_player'),
     ('vehicle_sim.physics',),
     ('vehicle_sim.tracks',),
     (

@@ -25,6 +25,7 @@ from types import MappingProxyType
 from typing import Any, Literal
 
 from .errors import ParameterError
+from .input_files import regular_file
 from .physics.chassis import ChassisParams
 from .physics.step import VehicleModel
 from .physics.tyre_models import TYRE_MODELS
@@ -261,9 +262,7 @@ def resolve_preset(name_or_path: str | Path) -> Path:
     """A preset name (``ex4_car``) or a path to a params file -> its path."""
     path = Path(name_or_path)
     if path.suffix in ('.yaml', '.yml') or path.exists():
-        if not path.is_file():
-            raise ParameterError(f'{path}: no such vehicle parameter file')
-        return path
+        return regular_file(path, ParameterError, 'vehicle parameter file')
     candidate = _preset_folder() / f'{name_or_path}.yaml'
     if not candidate.is_file():
         raise ParameterError(

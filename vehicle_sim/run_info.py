@@ -27,6 +27,7 @@ from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import storage_files
 from vehicle_sim.bag.scan import start_record
 from vehicle_sim.errors import BagError, ParameterError, ScenarioError
+from vehicle_sim.input_files import regular_file
 from vehicle_sim.params import VehicleParams, param_specs, vehicle_params
 from vehicle_sim.scenario import Scenario, load_scenario
 from vehicle_sim.vehicle import node_vehicle
@@ -154,10 +155,10 @@ def sidecar_path(csv_path: str | Path) -> Path:
 def of_csv(csv_path: str | Path) -> RunInfo | None:
     """The run in the sidecar of ``csv_path``; None without one."""
     path = sidecar_path(csv_path)
-    if not path.is_file():
+    if not path.exists():
         return None
     try:
-        doc = yaml.safe_load(path.read_text(encoding='utf-8'))
+        doc = yaml.safe_load(regular_file(path, BagError, 'run info').read_text('utf-8'))
     except (OSError, yaml.YAMLError) as err:
         raise BagError(f'{path}: cannot read run info: {err}') from err
     if not isinstance(doc, dict) or not isinstance(doc.get('vehicle', {}), dict):

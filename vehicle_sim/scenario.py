@@ -47,6 +47,7 @@ from .events import (
     parse_event,
 )
 from .events import sine_dwell as sine_dwell
+from .input_files import regular_file
 from .params import VehicleParams, load_vehicle
 from .physics.chassis import Commands
 from .yaml_file import read_yaml
@@ -178,9 +179,7 @@ def resolve_scenario(name_or_path: str | Path) -> Path:
     """A shipped scenario name or a path -> the file path."""
     path = Path(name_or_path)
     if path.suffix in ('.yaml', '.yml') or path.exists():
-        if not path.is_file():
-            raise ScenarioError(f'{path}: no such scenario file')
-        return path
+        return regular_file(path, ScenarioError, 'scenario file')
     candidate = shipped_scenario_dir() / f'{name_or_path}.yaml'
     if not candidate.is_file():
         names = scenario_names()

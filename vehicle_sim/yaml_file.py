@@ -14,6 +14,7 @@ from yaml.constructor import ConstructorError
 from yaml.nodes import MappingNode
 
 from .errors import VehicleSimError
+from .input_files import regular_file
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -54,7 +55,7 @@ def read_yaml(path: Path, error: type[VehicleSimError], what: str) -> Any:
     Raises:
         VehicleSimError: The file cannot be read or parsed (as ``error``)."""
     try:
-        text = path.read_bytes().decode('utf-8')
+        text = regular_file(path, error, what).read_bytes().decode('utf-8')
         return yaml.load(text, Loader=_UniqueKeyLoader)
     except UnicodeDecodeError as err:
         raise error(

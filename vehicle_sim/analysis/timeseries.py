@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vehicle_sim.errors import AnalysisError, BagError
 from vehicle_sim.graph import fields
+from vehicle_sim.input_files import regular_file
 from vehicle_sim.physics.step import COLUMNS as STEP_COLUMNS
 
 FloatArray = NDArray[np.float64]
@@ -164,7 +165,7 @@ class TimeSeries(Mapping[str, FloatArray]):
         """Read a CSV with a header row of column names (``t`` among them), one row per step."""
         path = Path(path)
         try:
-            with path.open(newline='') as handle:
+            with regular_file(path, BagError, 'CSV').open(newline='') as handle:
                 rows = [row for row in csv.reader(handle) if row and not row[0].startswith('#')]
         except (OSError, UnicodeDecodeError, csv.Error) as err:
             raise BagError(f'{path}: cannot read CSV: {err}') from err

@@ -17,6 +17,7 @@ import yaml
 from rclpy.qos import QoSProfile
 
 from vehicle_sim.errors import BagError
+from vehicle_sim.input_files import regular_file
 
 METADATA_FILE = 'metadata.yaml'
 VERSION = 9
@@ -241,7 +242,7 @@ def read(directory: Path) -> BagInfo:
     """Parse ``directory/metadata.yaml``."""
     path = Path(directory) / METADATA_FILE
     try:
-        doc = yaml.safe_load(path.read_text(encoding='utf-8'))
+        doc = yaml.safe_load(regular_file(path, BagError, 'bag metadata').read_text('utf-8'))
     except OSError as err:
         raise BagError(f'cannot read {path}: {err}') from err
     except yaml.YAMLError as err:

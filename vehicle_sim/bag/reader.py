@@ -16,6 +16,7 @@ from vehicle_sim.bag import metadata
 from vehicle_sim.bag.closing import Closing
 from vehicle_sim.bag.scan import McapScan
 from vehicle_sim.errors import BagError
+from vehicle_sim.input_files import regular_file
 
 _SUFFIX = re.compile(r'_(\d+)\.mcap$')
 
@@ -62,8 +63,8 @@ class BagReader(Closing):
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        if self.path.is_file():
-            self.files = [self.path]
+        if self.path.exists() and not self.path.is_dir():
+            self.files = [regular_file(self.path, BagError, 'bag (a .mcap file or a directory)')]
             self.metadata: metadata.BagInfo | None = None
         elif self.path.is_dir():
             meta_path = self.path / metadata.METADATA_FILE

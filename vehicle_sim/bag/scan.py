@@ -50,6 +50,7 @@ from vehicle_sim.bag.damage import (
     uncounted,
 )
 from vehicle_sim.errors import BagError
+from vehicle_sim.input_files import regular_file
 
 MAGIC = b'\x89MCAP0\r\n'
 CLEAN_END = 'file ends before footer'  # McapScan.error of a file cut between two records
@@ -109,7 +110,7 @@ class McapScan:
     def records(self) -> Iterator[McapRecord]:
         """The file's records in order; BagError if it cannot be opened or is not MCAP."""
         try:
-            stream: BinaryIO = open(self.path, 'rb')
+            stream: BinaryIO = open(regular_file(self.path, BagError, 'MCAP file'), 'rb')
         except OSError as err:
             raise BagError(f'cannot open {self.path}: {err}') from err
         with stream:

@@ -19,6 +19,7 @@ import numpy.typing as npt
 from scipy.optimize import least_squares
 
 from vehicle_sim.errors import ParameterError
+from vehicle_sim.input_files import regular_file
 from vehicle_sim.physics.magic_formula import (
     K_DEFAULT,
     MagicFormulaSurface,
@@ -91,7 +92,7 @@ def parse_slip_csv(text: str, source: str) -> SlipData:
 def read_slip_csv(path: str | Path) -> SlipData:
     """Read a ``slip,fx_fz`` CSV file (see :func:`parse_slip_csv`)."""
     try:
-        text = Path(path).read_text(encoding='utf-8')
+        text = regular_file(path, ParameterError, 'slip CSV').read_text(encoding='utf-8')
     except (OSError, UnicodeDecodeError) as err:
         raise ParameterError(f'{path}: cannot read slip CSV ({err})') from err
     return parse_slip_csv(text, str(path))
