@@ -1,12 +1,12 @@
 """McapScan: a sequential read of one MCAP file, record by record (no summary needed).
 
 Reading stops cleanly before the first incomplete record or chunk of a file cut short by a
-crash (:attr:`McapScan.truncated`). A chunk whose data does not read (CRC or decompression
-error) is skipped by its length and listed in :attr:`McapScan.damage` with its log-time span and
-message count. In a finished file the summary's chunk index finds chunks behind a damaged header
-(opcode or length) and bounds a damaged length; such a chunk is kept if its CRC holds. A length
-beyond the end of an unfinished file is a truncation. Input that is not an MCAP ros2 / cdr file
-raises BagError.
+crash, or at zeros a crash appended (:attr:`McapScan.truncated`). A chunk whose data does not
+read (CRC or decompression error) is skipped by its length and listed in :attr:`McapScan.damage`
+with its log-time span and message count. In a finished file the summary's chunk index finds
+chunks behind a damaged header (opcode or length) and bounds a damaged length; such a chunk is
+kept if its CRC holds. A length beyond the end of an unfinished file is a truncation. Input that
+is not an MCAP ros2 / cdr file raises BagError.
 """
 
 from __future__ import annotations
@@ -50,8 +50,10 @@ from vehicle_sim.bag.damage import (
     uncounted,
 )
 from vehicle_sim.errors import BagError
+from vehicle_sim.input_files import regular_file
 
 MAGIC = b'\x89MCAP0\r\n'
+CLEAN_END = 'file ends before footer'  # McapScan.error of a file cut between two records
 # Keyed by Opcode, an IntEnum: a record head's plain int opcode finds its parser.
 _PARSERS: Mapping[int, Callable[[ReadDataStream], McapRecord]] = {
     Opcode.HEADER: Header.read,
@@ -108,7 +110,7 @@ class McapScan:
     def records(self) -> Iterator[McapRecord]:
         """The file's records in order; BagError if it cannot be opened or is not MCAP."""
         try:
-            stream: BinaryIO = open(self.path, 'rb')
+            stream: BinaryIO = open(regular_file(self.path, BagError, 'MCAP file'), 'rb')
         except OSError as err:
             raise BagError(f'cannot open {self.path}: {err}') from err
         with stream:
@@ -133,7 +135,7 @@ class McapScan:
             offset = stream.tell()
             head = stream.read(9)
             if len(head) < 9:
-                self._stop('file ends between records' if head else 'file ends before footer')
+                self._stop('file ends between records' if head else CLEAN_END)
                 return
             opcode, length = struct.unpack('<BQ', head)
             if offset == len(MAGIC) and opcode != Opcode.HEADER:
@@ -181,13 +183,20 @@ class McapScan:
             # a damaged chunk header: the chunk index knows where it ends (read at the end)
             stream.seek(offset + indexed.chunk_length)
             return _Step.NEXT
-        if length > left:
+        # No record is nine zero bytes (opcode 0x00 is reserved): zeros a crash left appended
+        # (1 GB of them took minutes, 9 bytes at a time). An unfinished file is cut there.
+        zeros = (opcode, length) == (0, 0)
+        if length > left or zeros:
             # A killed recorder cuts the last record; with the end magic in place the
             # file was finished, so the length itself is damaged.
             if not self._tail_magic:
-                self._stop(f'record 0x{opcode:02x} cut short ({left} of {length} bytes)')
+                cut = f'record 0x{opcode:02x} cut short ({left} of {length} bytes)'
+                self._stop(
+                    f'zero-filled from offset {offset}, read as cut there' if zeros else cut
+                )
                 return _Step.END
-            lost = self._lost_at(stream, offset, opcode, f'length {length} > {left} left')
+            why = 'zero-filled' if zeros else f'length {length} > {left} left'
+            lost = self._lost_at(stream, offset, opcode, why)
             later = [c for c in self._chunk_at(stream) if c > offset]
             if not later:
                 lost.why += '; nothing after it is readable'
