@@ -1,5 +1,7 @@
 """One exception type per boundary; the CLI turns each into an ``error: ...`` line."""
 
+import reprlib
+
 
 class VehicleSimError(Exception):
     """Base of every error this package reports to a user."""
@@ -30,3 +32,21 @@ class SimulationError(VehicleSimError):
 
 class OutputError(VehicleSimError):
     """An output file the analysis writes (a figure, the report page) cannot be written."""
+
+
+# What a message shows of a value read from a file: a file's value can be megabytes long, a
+# 400-digit number or, through YAML aliases, a structure of billions of elements.
+MAX_SHOWN_CHARS = 80
+_SHOWN = reprlib.Repr()
+_SHOWN.maxlevel = 3
+_SHOWN.maxlist = _SHOWN.maxtuple = _SHOWN.maxset = _SHOWN.maxdict = 4
+_SHOWN.maxstring = _SHOWN.maxlong = _SHOWN.maxother = 40
+
+
+def shown(value: object) -> str:
+    """``repr(value)`` as an error message shows it: at most :data:`MAX_SHOWN_CHARS`
+    characters (long strings, numbers and collections cut with ``...``), in bounded time."""
+    text = _SHOWN.repr(value)
+    if len(text) > MAX_SHOWN_CHARS:
+        return f'{text[: MAX_SHOWN_CHARS - 3]}...'
+    return text

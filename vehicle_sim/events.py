@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, cast, get_args
 
-from .errors import ScenarioError
+from .errors import ScenarioError, shown
 
 Channel = Literal['steering_angle', 'drive_torque', 'brake_torque']
 EventType = Literal['step', 'ramp', 'sine', 'chirp', 'sine_dwell']
@@ -77,12 +77,14 @@ class Fields:
 
     def __init__(self, data: Any, where: str, allowed: tuple[str, ...]) -> None:
         if not isinstance(data, Mapping):
-            raise ScenarioError(f'{where} = {data!r}: must be a mapping of {", ".join(allowed)}')
+            raise ScenarioError(
+                f'{where} = {shown(data)}: must be a mapping of {", ".join(allowed)}'
+            )
         self.data, self.where = data, where
         unknown = sorted(set(data) - set(allowed), key=str)  # YAML keys need not be strings
         if unknown:
             raise ScenarioError(
-                f'{where}: unknown field {unknown[0]!r}; allowed: {", ".join(allowed)}'
+                f'{where}: unknown field {shown(unknown[0])}; allowed: {", ".join(allowed)}'
             )
 
     def number(
@@ -119,7 +121,7 @@ class Fields:
         if not ok:
             lo = '(' if low_open else '['
             raise ScenarioError(
-                f'{self.where}.{key} = {value!r}: must be a number in {lo}{low}, {high}]'
+                f'{self.where}.{key} = {shown(value)}: must be a number in {lo}{low}, {high}]'
             )
         return float(value)
 
@@ -141,7 +143,7 @@ class Fields:
             raise ScenarioError(f'{self.where}: missing field {key!r}')
         if not isinstance(value, str) or (choices and value not in choices):
             allowed = f'one of {", ".join(choices)}' if choices else 'a string'
-            raise ScenarioError(f'{self.where}.{key} = {value!r}: must be {allowed}')
+            raise ScenarioError(f'{self.where}.{key} = {shown(value)}: must be {allowed}')
         return value
 
 
@@ -160,7 +162,7 @@ def parse_event(raw: Any, where: str, dt: float, index: int) -> Event:
     Raises:
         ScenarioError: The event is malformed (naming the field)."""
     if not isinstance(raw, Mapping):
-        raise ScenarioError(f'{where} = {raw!r}: must be a mapping with channel, type, ...')
+        raise ScenarioError(f'{where} = {shown(raw)}: must be a mapping with channel, type, ...')
     kind = raw.get('type')
     allowed: dict[EventType, tuple[str, ...]] = {
         'step': ('channel', 'type', 'time', 'value'),
@@ -169,8 +171,10 @@ def parse_event(raw: Any, where: str, dt: float, index: int) -> Event:
         'chirp': ('channel', 'type', 'start', 'end', 'amplitude', 'f0', 'f1'),
         'sine_dwell': ('channel', 'type', 'start', 'amplitude', 'frequency', 'dwell'),
     }
-    if kind not in allowed:
-        raise ScenarioError(f'{where}.type = {kind!r}: must be one of {", ".join(EVENT_TYPES)}')
+    if not isinstance(kind, str) or kind not in allowed:
+        raise ScenarioError(
+            f'{where}.type = {shown(kind)}: must be one of {", ".join(EVENT_TYPES)}'
+        )
     f = Fields(raw, where, allowed[kind])
     channel = cast(Channel, f.text('channel', choices=CHANNELS))
     if kind == 'step':

@@ -24,7 +24,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Literal
 
-from .errors import ParameterError
+from .errors import ParameterError, shown
 from .physics.chassis import ChassisParams
 from .physics.step import VehicleModel
 from .physics.tyre_models import TYRE_MODELS
@@ -70,7 +70,7 @@ class AxleParams:
     def __post_init__(self) -> None:
         if self.model not in TYRE_MODELS:
             raise ParameterError(
-                f'tyre.model = {self.model!r}: must be one of {", ".join(TYRE_MODELS)}'
+                f'tyre.model = {shown(self.model)}: must be one of {", ".join(TYRE_MODELS)}'
             )
         spec = TYRE_MODELS[self.model]
         if not isinstance(self.blocks.get(self.model), spec.params):
@@ -81,7 +81,7 @@ class AxleParams:
         if not isinstance(self.blocks, MappingProxyType):
             object.__setattr__(self, 'blocks', MappingProxyType(dict(self.blocks)))
         if self.tyres not in (1, 2):
-            raise ParameterError(f'tyre.tyres = {self.tyres!r}: must be 1 or 2')
+            raise ParameterError(f'tyre.tyres = {shown(self.tyres)}: must be 1 or 2')
         if not (math.isfinite(self.inertia) and self.inertia > 0.0):
             raise ParameterError(f'tyre.inertia = {self.inertia!r}: must be a finite number > 0')
         e = self.rolling_resistance_offset
@@ -162,21 +162,21 @@ def _coerce(value: Any, kind: type, name: str, source: str) -> Any:
     if kind is bool:
         if isinstance(value, bool):
             return value
-        raise ParameterError(f'{where} = {value!r}: must be true or false')
+        raise ParameterError(f'{where} = {shown(value)}: must be true or false')
     if kind is int:
         if isinstance(value, int) and not isinstance(value, bool):
             return value
-        raise ParameterError(f'{where} = {value!r}: must be an integer')
+        raise ParameterError(f'{where} = {shown(value)}: must be an integer')
     if kind is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             value = float(value)
             if math.isfinite(value):
                 return value
-        raise ParameterError(f'{where} = {value!r}: must be a finite number')
+        raise ParameterError(f'{where} = {shown(value)}: must be a finite number')
     if kind is str:
         if isinstance(value, str):
             return value
-        raise ParameterError(f'{where} = {value!r}: must be a string')
+        raise ParameterError(f'{where} = {shown(value)}: must be a string')
     return value
 
 
@@ -214,7 +214,7 @@ def vehicle_params(flat: Mapping[str, Any], source: str = '') -> VehicleParams:
     if unknown:
         where = f'{source}: ' if source else ''
         raise ParameterError(
-            f'{where}unknown parameter {unknown[0]!r}; allowed: {", ".join(sorted(known))}'
+            f'{where}unknown parameter {shown(unknown[0])}; allowed: {", ".join(sorted(known))}'
         )
     params: VehicleParams = _build(VehicleParams(), flat, '', source)
     return params
@@ -242,7 +242,9 @@ def flatten(
         if isinstance(value, Mapping):
             flatten(value, f'{name}.', out)
         elif name in out:
-            raise ParameterError(f'parameter {name} given twice ({out[name]!r} and {value!r})')
+            raise ParameterError(
+                f'parameter {name} given twice ({shown(out[name])} and {shown(value)})'
+            )
         else:
             out[name] = value
     return out
@@ -283,7 +285,7 @@ def read_params_file(path: str | Path) -> dict[str, Any]:
     for node, section in tree.items():
         if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
             raise ParameterError(
-                f'{path}: section {node!r} must contain a "ros__parameters" mapping'
+                f'{path}: section {shown(node)} must contain a "ros__parameters" mapping'
             )
         try:
             flatten(section['ros__parameters'], out=flat)
@@ -297,7 +299,7 @@ def _extended_preset(name: Any, source: str) -> Path:
     if not isinstance(name, str) or name not in preset_names():
         where = f'{source}: ' if source else ''
         raise ParameterError(
-            f'{where}{EXTENDS} = {name!r}: must name a shipped preset, one of '
+            f'{where}{EXTENDS} = {shown(name)}: must name a shipped preset, one of '
             f'{", ".join(preset_names())}'
         )
     return resolve_preset(name)

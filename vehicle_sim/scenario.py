@@ -36,7 +36,7 @@ from typing import Any
 from .command_limits import CommandLimits
 from .control.spec import ControllerSpec, parse_controllers
 from .control.timing import ControlTiming
-from .errors import ParameterError, ScenarioError
+from .errors import ParameterError, ScenarioError, shown
 from .events import CHANNELS as CHANNELS
 from .events import EVENT_TYPES as EVENT_TYPES
 from .events import Channel as Channel
@@ -222,17 +222,13 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
             vehicle = str(candidate)
     params = data.get('parameters') or {}
     if not isinstance(params, Mapping):
-        raise ScenarioError(f'{source}.parameters = {params!r}: must be a mapping of dotted names')
+        raise ScenarioError(
+            f'{source}.parameters = {shown(params)}: must be a mapping of dotted names'
+        )
     initial = data.get('initial') or {}
     if not isinstance(initial, Mapping):
-        raise ScenarioError(f'{source}.initial = {initial!r}: must be a mapping of u, v, r')
+        raise ScenarioError(f'{source}.initial = {shown(initial)}: must be a mapping of u, v, r')
     init = Fields(initial, f'{source}.initial', ('u', 'v', 'r'))
-    raw_events = data.get('events') or []
-    if not isinstance(raw_events, list):
-        raise ScenarioError(f'{source}.events = {raw_events!r}: must be a list of events')
-    events = tuple(
-        parse_event(e, f'{source}.events[{i}]', dt, i) for i, e in enumerate(raw_events)
-    )
     name = top.text('name', Path(source).stem)
     controllers, control = parse_controllers(data, source)
     return Scenario(
@@ -245,11 +241,18 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
         initial_u=init.number('u', 20.0, low=-100.0, high=150.0),
         initial_v=init.number('v', 0.0, low=-100.0, high=100.0),
         initial_r=init.number('r', 0.0, low=-10.0, high=10.0),
-        events=events,
+        events=_events(data.get('events') or [], source, dt),
         source=source,
         controllers=controllers,
         control=control,
     )
+
+
+def _events(raw: Any, source: str, dt: float) -> tuple[Event, ...]:
+    """The ``events:`` list parsed."""
+    if not isinstance(raw, list):
+        raise ScenarioError(f'{source}.events = {shown(raw)}: must be a list of events')
+    return tuple(parse_event(e, f'{source}.events[{i}]', dt, i) for i, e in enumerate(raw))
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:

@@ -2,6 +2,12 @@
 
 ``yaml.safe_load`` silently keeps the last of two equal keys and a file that is not UTF-8 raises
 UnicodeDecodeError; here both are errors of the caller's type naming the file (and the line).
+
+It also bounds what a hostile file can cost before anything reads it: its nesting
+(:data:`MAX_YAML_DEPTH`: PyYAML composes a document recursively, so a deep one would end in a
+RecursionError) and what its aliases expand to
+(:data:`MAX_ALIAS_NODES`: ``*a`` shares the anchored node, so nine aliases of nine aliases ...
+read as 9^9 elements in a 1 kB file, and whatever walks or prints the document takes that long).
 """
 
 from __future__ import annotations
@@ -10,14 +16,71 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from yaml.composer import ComposerError
 from yaml.constructor import ConstructorError
-from yaml.nodes import MappingNode
+from yaml.events import AliasEvent
+from yaml.nodes import MappingNode, Node, SequenceNode
 
 from .errors import VehicleSimError
 
+# Deepest nesting [levels] (the shipped files nest 7); far below Python's recursion limit, as
+# the composer and every reader walking the document recurse once or twice per level.
+MAX_YAML_DEPTH = 50
+# Most nodes all aliases of a file may expand to, together: room for anchors of repeated event
+# or controller settings; 9^9 is far beyond.
+MAX_ALIAS_NODES = 10_000
+
 
 class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that refuses a key appearing twice in one mapping."""
+    """SafeLoader that refuses a key appearing twice in one mapping, nesting deeper than
+    MAX_YAML_DEPTH, recursive aliases and aliases expanding past MAX_ALIAS_NODES."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0  # nodes being composed, the current one included
+        self._alias_nodes = 0  # nodes the aliases so far expand to
+        self._shapes: dict[int, tuple[int, int]] = {}  # id(node): (nodes, depth) expanded
+
+    def compose_node(self, parent: Node | None, index: Any) -> Node | None:
+        """The next node; the bounds checked before composing (and recursing into) it."""
+        if self.check_event(AliasEvent):
+            mark = self.peek_event().start_mark
+            node = super().compose_node(parent, index)
+            shape = self._shapes.get(id(node))
+            if shape is None:  # its anchor is still being composed: the alias is inside it
+                raise ComposerError(None, None, 'an alias inside its own anchor', mark)
+            self._alias_nodes += shape[0]
+            if self._alias_nodes > MAX_ALIAS_NODES:
+                raise ComposerError(
+                    None,
+                    None,
+                    f'aliases expand to more than {MAX_ALIAS_NODES} nodes (the most allowed)',
+                    mark,
+                )
+            self._check_depth(self._depth + shape[1], mark)
+            return node
+        self._check_depth(self._depth + 1, self.peek_event().start_mark)
+        self._depth += 1
+        node = super().compose_node(parent, index)
+        self._depth -= 1
+        children: list[Node] = []
+        if isinstance(node, SequenceNode):
+            children = node.value
+        elif isinstance(node, MappingNode):
+            children = [child for pair in node.value for child in pair]
+        shapes = [self._shapes[id(child)] for child in children]
+        self._shapes[id(node)] = (
+            1 + sum(n for n, _ in shapes),
+            1 + max((d for _, d in shapes), default=0),
+        )
+        return node
+
+    @staticmethod
+    def _check_depth(depth: int, mark: Any) -> None:
+        if depth > MAX_YAML_DEPTH:
+            raise ComposerError(
+                None, None, f'nested deeper than {MAX_YAML_DEPTH} levels (the most allowed)', mark
+            )
 
     # PyYAML calls it with deep positional: the override keeps its signature.
     def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:  # noqa: FBT001, FBT002

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM
-from ..errors import ScenarioError
+from ..errors import ScenarioError, shown
 from ..events import Fields
 from ..physics.chassis import ChassisParams
 from ..tracks.iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
@@ -111,9 +111,9 @@ def _points(raw: Any, where: str, *, closed: bool) -> tuple[tuple[float, float],
         try:
             Path(pts, closed=closed)
         except ValueError as err:
-            raise ScenarioError(f'{where} = {raw!r}: {err}') from err
+            raise ScenarioError(f'{where} = {shown(raw)}: {err}') from err
         return tuple(pts)
-    raise ScenarioError(f'{where} = {raw!r}: must be a list of at least two [x, y] numbers')
+    raise ScenarioError(f'{where} = {shown(raw)}: must be a list of at least two [x, y] numbers')
 
 
 def _path(raw: Any, where: str) -> PathSpec:
@@ -124,8 +124,10 @@ def _path(raw: Any, where: str) -> PathSpec:
         'iso3888_2': ('type', 'vehicle_width', 'start', 'line', 'margin'),
         'polyline': ('type', 'points', 'closed'),
     }
-    if kind not in allowed:
-        raise ScenarioError(f'{where}.type = {kind!r}: must be one of {", ".join(PATH_TYPES)}')
+    if not isinstance(kind, str) or kind not in allowed:
+        raise ScenarioError(
+            f'{where}.type = {shown(kind)}: must be one of {", ".join(PATH_TYPES)}'
+        )
     f = Fields(raw, where, allowed[kind])
     if kind == 'straight':
         values: dict[str, Any] = {
@@ -145,7 +147,7 @@ def _path(raw: Any, where: str) -> PathSpec:
     else:
         closed = raw.get('closed', False)
         if not isinstance(closed, bool):
-            raise ScenarioError(f'{where}.closed = {closed!r}: must be true or false')
+            raise ScenarioError(f'{where}.closed = {shown(closed)}: must be true or false')
         values = {
             'points': _points(raw.get('points'), f'{where}.points', closed=closed),
             'closed': closed,
@@ -163,7 +165,7 @@ def _profile(f: Fields) -> SpeedProfile:
     pts = _points(raw, f'{where}.profile', closed=False) if isinstance(raw, list) and raw else None
     if not pts or any(b[0] <= a[0] for a, b in zip(pts, pts[1:], strict=False)) or pts[0][0] < 0.0:
         raise ScenarioError(
-            f'{where}.profile = {raw!r}: must be [t, u] points, t >= 0 increasing [s]'
+            f'{where}.profile = {shown(raw)}: must be [t, u] points, t >= 0 increasing [s]'
         )
     bad = [u for _, u in pts if not 0.0 <= u <= 150.0]
     if bad:
@@ -187,14 +189,16 @@ def _controller(raw: Any, where: str) -> ControllerSpec:
             'release_x',
         ),
     }
-    if kind not in allowed:
+    if not isinstance(kind, str) or kind not in allowed:
         raise ScenarioError(
-            f'{where}.type = {kind!r}: must be one of {", ".join(CONTROLLER_TYPES)}'
+            f'{where}.type = {shown(kind)}: must be one of {", ".join(CONTROLLER_TYPES)}'
         )
     f = Fields(raw, where, allowed[kind])
     name = raw.get('name', DEFAULT_NAMES[kind])
     if not isinstance(name, str) or not name.isidentifier():
-        raise ScenarioError(f'{where}.name = {name!r}: must be a node name (letters, digits, _)')
+        raise ScenarioError(
+            f'{where}.name = {shown(name)}: must be a node name (letters, digits, _)'
+        )
     if kind == 'path_follower':
         if 'path' not in raw:
             raise ScenarioError(f'{where}: missing field {"path"!r}')
@@ -221,7 +225,7 @@ def parse_controllers(
     """The controllers and the timing of a scenario mapping (``source`` names the file)."""
     raw = data.get('controllers') or []
     if not isinstance(raw, list):
-        raise ScenarioError(f'{source}.controllers = {raw!r}: must be a list of controllers')
+        raise ScenarioError(f'{source}.controllers = {shown(raw)}: must be a list of controllers')
     specs = tuple(_controller(c, f'{source}.controllers[{i}]') for i, c in enumerate(raw))
     owner: dict[str, str] = {}
     for i, spec in enumerate(specs):
