@@ -104,6 +104,8 @@ INVALID = [
     ('chassis.model', 'twin_track', ["'twin_track'", 'single_track, linear']),
     ('front_tyre.tyres', 1.5, ['1.5', 'integer']),
     ('chassis.grade', 2.0, ['2.0', 'pi/2']),
+    ('chassis.mass', 10**400, ['10000000', '...', 'finite number, within +-1.79769e+308']),
+    ('chassis.mass', -(10**400), ['-10000000', '...', 'finite number']),
 ]
 
 
@@ -276,3 +278,15 @@ def test_non_utf8_file_is_an_error(tmp_path: Path, capsys: pytest.CaptureFixture
     code, err = run_cli(['simulate', 'ex4_braking', '--vehicle', str(path)], capsys)
     assert code == 2 and 'Traceback' not in err
     assert err.startswith(f'error: {path}: cannot read parameter file: not UTF-8')
+
+
+def test_a_400_digit_mass_in_a_params_file_is_an_error_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / 'car.yaml'
+    path.write_text(f'/**:\n  ros__parameters:\n    extends: ex4_car\n    chassis:\n'
+                    f'      mass: {"9" * 400}\n')  # fmt: skip
+    assert main(['simulate', 'ex4_braking', '--vehicle', str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f'error: {path}: chassis.mass = 99999999') and len(err) < 300
+    assert 'finite number, within +-1.79769e+308' in err and 'Traceback' not in err

@@ -84,3 +84,10 @@ def test_aliases_cannot_nest_past_the_bound(tmp_path: Path) -> None:
     lines = ['l0: &l0 [1]'] + [f'l{i}: &l{i} [*l{i - 1}]' for i in range(1, MAX_YAML_DEPTH + 2)]
     with pytest.raises(ScenarioError, match=f'nested deeper than {MAX_YAML_DEPTH} levels'):
         read(tmp_path, '\n'.join(lines) + '\n')
+
+
+def test_integer_too_long_for_python_is_an_error_at_its_line(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError) as info:
+        read(tmp_path, 'name: x\nduration: ' + '1' * 5000 + '\n')
+    message = str(info.value)
+    assert 'digits at line 2' in message and len(message) < 300

@@ -71,6 +71,18 @@ class Event:
         return self.amplitude * math.sin(2.0 * math.pi * (self.f0 * tau + 0.5 * rate * tau * tau))
 
 
+def finite(value: Any) -> float | None:
+    """``value`` as a float if it is a finite number (not a bool), else None; an integer too
+    large for a float (a 400-digit one) is None too, not an OverflowError."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return None
+    try:
+        number = float(value)
+    except OverflowError:
+        return None
+    return number if math.isfinite(number) else None
+
+
 class Fields:
     """Typed access to one mapping of a scenario file (its events, controllers, paths); errors
     name file, field and range."""
@@ -115,15 +127,13 @@ class Fields:
                 raise ScenarioError(f'{self.where}: missing field {key!r}')
             return default
         value = self.data[key]
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-        ok = ok and math.isfinite(value) and value <= high
-        ok = ok and (value > low if low_open else value >= low)
-        if not ok:
+        number = finite(value)
+        if number is None or number > high or (number <= low if low_open else number < low):
             lo = '(' if low_open else '['
             raise ScenarioError(
                 f'{self.where}.{key} = {shown(value)}: must be a number in {lo}{low}, {high}]'
             )
-        return float(value)
+        return number
 
     def text(self, key: str, default: str | None = None, choices: tuple[str, ...] = ()) -> str:
         """The string at ``key`` (``default`` if absent and given), one of ``choices`` if any.

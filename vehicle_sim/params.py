@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import sys
 import typing
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -169,10 +170,15 @@ def _coerce(value: Any, kind: type, name: str, source: str) -> Any:
         raise ParameterError(f'{where} = {shown(value)}: must be an integer')
     if kind is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            value = float(value)
-            if math.isfinite(value):
-                return value
-        raise ParameterError(f'{where} = {shown(value)}: must be a finite number')
+            try:
+                number = float(value)
+            except OverflowError:  # an integer of over 308 digits
+                number = math.inf
+            if math.isfinite(number):
+                return number
+        raise ParameterError(
+            f'{where} = {shown(value)}: must be a finite number, within +-{sys.float_info.max:g}'
+        )
     if kind is str:
         if isinstance(value, str):
             return value

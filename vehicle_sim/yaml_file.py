@@ -12,6 +12,7 @@ read as 9^9 elements in a 1 kB file, and whatever walks or prints the document t
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +22,7 @@ from yaml.constructor import ConstructorError
 from yaml.events import AliasEvent
 from yaml.nodes import MappingNode, Node, SequenceNode
 
-from .errors import VehicleSimError
+from .errors import VehicleSimError, shown
 
 # Deepest nesting [levels] (the shipped files nest 7); far below Python's recursion limit, as
 # the composer and every reader walking the document recurse once or twice per level.
@@ -81,6 +82,18 @@ class _UniqueKeyLoader(yaml.SafeLoader):
             raise ComposerError(
                 None, None, f'nested deeper than {MAX_YAML_DEPTH} levels (the most allowed)', mark
             )
+
+    def construct_object(self, node: Node, deep: bool = False) -> Any:  # noqa: FBT001, FBT002
+        """The node's value; a value Python refuses (an integer of over 4300 digits, a date
+        of month 13) is an error at its line."""
+        try:
+            return super().construct_object(node, deep=deep)
+        except ValueError as err:
+            problem = str(err)
+            if node.tag == 'tag:yaml.org,2002:int':  # not Python's advice to raise the limit
+                limit = sys.get_int_max_str_digits()
+                problem = f'integer {shown(node.value)} has over {limit} digits'
+            raise ConstructorError(None, None, problem, node.start_mark) from err
 
     # PyYAML calls it with deep positional: the override keeps its signature.
     def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:  # noqa: FBT001, FBT002

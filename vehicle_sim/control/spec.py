@@ -34,7 +34,7 @@ from typing import Any
 
 from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM
 from ..errors import ScenarioError, shown
-from ..events import Fields
+from ..events import Fields, finite
 from ..physics.chassis import ChassisParams
 from ..tracks.iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
 from ..tracks.path import Path, circle, straight
@@ -98,22 +98,24 @@ class ControllerSpec:
 
 def _points(raw: Any, where: str, *, closed: bool) -> tuple[tuple[float, float], ...]:
     ok = isinstance(raw, list) and len(raw) >= 2
-    pts = []
+    pts: list[tuple[float, float]] = []
     for p in raw if ok else ():
-        good = isinstance(p, list) and len(p) == 2
-        good = good and all(
-            isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in p
+        x, y = (
+            (finite(p[0]), finite(p[1])) if isinstance(p, list) and len(p) == 2 else (None, None)
         )
-        ok = ok and good
-        if good:
-            pts.append((float(p[0]), float(p[1])))
+        if x is None or y is None:
+            ok = False
+        else:
+            pts.append((x, y))
     if ok:
         try:
             Path(pts, closed=closed)
         except ValueError as err:
             raise ScenarioError(f'{where} = {shown(raw)}: {err}') from err
         return tuple(pts)
-    raise ScenarioError(f'{where} = {shown(raw)}: must be a list of at least two [x, y] numbers')
+    raise ScenarioError(
+        f'{where} = {shown(raw)}: must be a list of at least two [x, y] finite numbers'
+    )
 
 
 def _path(raw: Any, where: str) -> PathSpec:
