@@ -9,9 +9,13 @@ from typing import Any
 
 import pytest
 import yaml
+from rclpy.exceptions import InvalidNodeNameException, InvalidTopicNameException
+from rclpy.validate_full_topic_name import validate_full_topic_name
+from rclpy.validate_node_name import validate_node_name
 
 from vehicle_sim.cli.main import main
 from vehicle_sim.control.path_follower import PurePursuit, PurePursuitParams
+from vehicle_sim.control.spec import MAX_NODE_NAME_LENGTH, node_name_problem
 from vehicle_sim.control.speed import SpeedController, SpeedProfile
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.params import load_vehicle
@@ -111,7 +115,7 @@ def test_an_iso3888_path_is_the_line_chosen_for_the_vehicles_wheelbase(
         ),
         ([SPEED, {**SPEED, 'name': 'b'}], r'controllers\[1\] \(b\): drive_torque is already'),
         ([FOLLOWER, {**FOLLOWER, 'name': 'path_follower'}], r'steering_angle is already'),
-        ([{**SPEED, 'name': 'my node'}], r"name = 'my node': must be a node name"),
+        ([{**SPEED, 'name': 'my node'}], r"name = 'my node': must be a ROS node name"),
         (
             [{**FOLLOWER, 'path': {**DLC_PATH, 'line': 'racing'}}],
             r"path\.line = 'racing': must be one of optimal, centreline",
@@ -145,3 +149,44 @@ def test_simulate_prints_one_error_line(
     err = capsys.readouterr().err
     assert err.startswith(f'error: {path}.controllers[0].ki = ')
     assert 'Traceback' not in err
+
+
+# -- controller names: the node names ROS accepts, checked when the scenario loads ----------
+
+SERVICES = ('describe_parameters', 'get_parameters', 'get_parameter_types', 'list_parameters',
+            'set_parameters', 'set_parameters_atomically', 'get_type_description')  # fmt: skip
+LONGEST = MAX_NODE_NAME_LENGTH
+NAMES = ['path_follower', '_x', 'A9', 'ñandú', 'a' * 300, '1abc', 'my-node', 'a b', '', 'café',
+         'x\n', 'ǅ', 'x' * (LONGEST - 1), 'x' * LONGEST, 'x' * (LONGEST + 1)]  # fmt: skip
+
+
+def ros_accepts(name: str) -> bool:
+    """Whether rclpy takes ``name`` for a node in the root namespace, with its services."""
+    try:
+        validate_node_name(name)
+        for service in SERVICES:
+            validate_full_topic_name(f'/{name}/{service}')
+    except (InvalidNodeNameException, InvalidTopicNameException):
+        return False
+    return True
+
+
+@pytest.mark.parametrize('name', NAMES, ids=[repr(n[:12]) + f'({len(n)})' for n in NAMES])
+def test_node_names_are_checked_by_ros_rules(name: str) -> None:
+    assert (node_name_problem(name) == '') == ros_accepts(name)
+    if node_name_problem(name):
+        with pytest.raises(ScenarioError, match=r'controllers\[0\]\.name = .*ROS node name'):
+            scenario(controllers=[{**SPEED, 'name': name}])
+    else:
+        assert scenario(controllers=[{**SPEED, 'name': name}]).controllers[0].name == name
+
+
+def test_a_name_ros_refuses_is_an_error_line_not_a_chassis_traceback(
+    tmp_path: FilePath, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / 'names.yaml'
+    data = {'duration': 0.2, 'controllers': [{**SPEED, 'name': 'ñandú'}]}
+    path.write_text(yaml.safe_dump(data, allow_unicode=True), encoding='utf-8')
+    assert main(['simulate', str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {path}.controllers[0].name = 'ñandú': must be a ROS node name")

@@ -28,6 +28,7 @@ Two controllers may not command the same channel.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -47,6 +48,22 @@ CONTROLLER_TYPES = ('path_follower', 'speed')
 DEFAULT_NAMES = {'path_follower': 'path_follower', 'speed': 'speed_controller'}  # node names
 PATH_TYPES = ('straight', 'circle', 'iso3888_2', 'polyline')
 CHANNELS_OF = {'path_follower': ('steering_angle',), 'speed': ('drive_torque', 'brake_torque')}
+# A node name as ROS accepts it (rmw_validate_node_name): ASCII letters, digits and '_', not
+# starting with a digit.
+NODE_NAME = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
+# Longest controller name [characters]. rmw allows 255, but the node's own services must be
+# valid names too, at most 247 characters (rmw's RMW_TOPIC_MAX_NAME_LENGTH): the longest,
+# /<name>/set_parameters_atomically, leaves 247 - 2 - 25 = 220 in the root namespace.
+MAX_NODE_NAME_LENGTH = 220
+
+
+def node_name_problem(name: Any) -> str:
+    """Why ROS would refuse ``name`` as a controller's node name ('' if it would not)."""
+    if not isinstance(name, str) or not NODE_NAME.fullmatch(name):
+        return "must be a ROS node name: ASCII letters, digits and '_', not starting with a digit"
+    if len(name) > MAX_NODE_NAME_LENGTH:
+        return f'must be a ROS node name of at most {MAX_NODE_NAME_LENGTH} characters'
+    return ''
 
 
 @dataclass(frozen=True)
@@ -197,10 +214,9 @@ def _controller(raw: Any, where: str) -> ControllerSpec:
         )
     f = Fields(raw, where, allowed[kind])
     name = raw.get('name', DEFAULT_NAMES[kind])
-    if not isinstance(name, str) or not name.isidentifier():
-        raise ScenarioError(
-            f'{where}.name = {shown(name)}: must be a node name (letters, digits, _)'
-        )
+    problem = node_name_problem(name)
+    if problem:
+        raise ScenarioError(f'{where}.name = {shown(name)}: {problem}')
     if kind == 'path_follower':
         if 'path' not in raw:
             raise ScenarioError(f'{where}: missing field {"path"!r}')
