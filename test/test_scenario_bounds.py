@@ -11,7 +11,8 @@ import yaml
 
 from vehicle_sim.cli.main import main
 from vehicle_sim.errors import ScenarioError
-from vehicle_sim.scenario import parse_scenario
+from vehicle_sim.events import Event
+from vehicle_sim.scenario import MAX_EVENTS, parse_scenario
 
 HUGE = 10**400  # a 401-digit integer: YAML reads it, float() overflows
 
@@ -32,6 +33,50 @@ def simulate(tmp_path: Path, capsys: pytest.CaptureFixture[str], data: Any) -> s
     err = capsys.readouterr().err
     assert err.startswith(f'error: {path}') and 'Traceback' not in err
     return err
+
+
+# -- linear loading: each event evaluated over its own changing steps, not steps x events ----
+
+
+def test_load_work_is_linear_in_the_events(monkeypatch: pytest.MonkeyPatch) -> None:
+    events = 2000
+    raw = [{'channel': 'steering_angle', 'type': 'sine', 'start': 0.0, 'end': 3.0,
+            'amplitude': 0.01, 'frequency': 0.5}]  # fmt: skip
+    raw += [step('drive_torque', 2.0 * i / events, (-1.0) ** i) for i in range(events)]
+    s = parse_scenario(base(events=raw, duration=3.0), 'bounds.yaml')
+    calls = 0
+    at = Event.at
+
+    def counted(self: Event, k: int, dt: float) -> float:
+        nonlocal calls
+        calls += 1
+        return at(self, k, dt)
+
+    monkeypatch.setattr(Event, 'at', counted)
+    commands = s.command_list()
+    # The sine on each of its 3001 steps, each step event once: today's sum would evaluate
+    # every started event at every changing step (about 3001 x 2000 / 2).
+    assert calls <= (s.steps + 1) + 2 * events
+    monkeypatch.setattr(Event, 'at', at)
+    assert commands == [s.commands(k) for k in range(s.steps + 1)]
+
+
+def test_command_sums_are_exact_whatever_the_events_order() -> None:
+    terms = [0.5, 1e-17, -0.5]  # in float arithmetic (0.5 + 1e-17) - 0.5 is 0, 1e-17 exact
+    for order in ([0, 1, 2], [0, 2, 1], [1, 2, 0]):
+        raw = [step('steering_angle', 1.0, terms[i]) for i in order]
+        s = parse_scenario(base(events=raw), 'bounds.yaml')
+        assert s.command_list()[-1].steering_angle == 1e-17
+        assert s.commands(s.steps).steering_angle == 1e-17
+
+
+def test_more_events_than_the_bound_are_refused() -> None:
+    raw = [step('drive_torque', 1.0, 1.0)] * (MAX_EVENTS + 1)
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(base(events=raw), 'bounds.yaml')
+    assert str(info.value) == (
+        f'bounds.yaml.events: {MAX_EVENTS + 1} events; at most {MAX_EVENTS} are allowed'
+    )
 
 
 # -- numbers too large for a float ------------------------------------------------------------

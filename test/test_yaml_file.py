@@ -8,7 +8,7 @@ import pytest
 
 from vehicle_sim.cli.main import main
 from vehicle_sim.errors import ScenarioError
-from vehicle_sim.yaml_file import MAX_ALIAS_NODES, MAX_YAML_DEPTH, read_yaml
+from vehicle_sim.yaml_file import MAX_ALIAS_NODES, MAX_YAML_BYTES, MAX_YAML_DEPTH, read_yaml
 
 
 def alias_bomb(levels: int = 9) -> str:
@@ -84,6 +84,12 @@ def test_aliases_cannot_nest_past_the_bound(tmp_path: Path) -> None:
     lines = ['l0: &l0 [1]'] + [f'l{i}: &l{i} [*l{i - 1}]' for i in range(1, MAX_YAML_DEPTH + 2)]
     with pytest.raises(ScenarioError, match=f'nested deeper than {MAX_YAML_DEPTH} levels'):
         read(tmp_path, '\n'.join(lines) + '\n')
+
+
+def test_file_larger_than_the_bound_is_refused_unparsed(tmp_path: Path) -> None:
+    text = 'description: ' + 'x' * MAX_YAML_BYTES + '\n'
+    with pytest.raises(ScenarioError, match=f'larger than {MAX_YAML_BYTES} bytes'):
+        read(tmp_path, text)
 
 
 def test_integer_too_long_for_python_is_an_error_at_its_line(tmp_path: Path) -> None:

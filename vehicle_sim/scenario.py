@@ -27,9 +27,11 @@ the limits live commands get (:mod:`vehicle_sim.command_limits`); that is checke
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from importlib.util import find_spec
+from itertools import chain
 from pathlib import Path
 from typing import Any
 
@@ -50,6 +52,11 @@ from .events import sine_dwell as sine_dwell
 from .params import VehicleParams, load_vehicle
 from .physics.chassis import Commands
 from .yaml_file import read_yaml
+
+# Most events a scenario may list: an event per 0.36 s over the longest run (3600 s), far more
+# than any manoeuvre needs; loading one such file takes about a second (all of it linear in the
+# events: benchmarks/bench_scenario_load.py), its file is under 1 MiB.
+MAX_EVENTS = 10_000
 
 
 @dataclass(frozen=True)
@@ -76,18 +83,13 @@ class Scenario:
         return round(self.duration / self.dt)
 
     def commands(self, k: int) -> Commands:
-        """Commands in force at step k: per channel, the sum of its events."""
-        steer = drive = brake = 0.0
+        """Commands in force at step k: per channel, the sum of its events (exact, rounded
+        once: the same whatever the events' order)."""
+        terms: dict[str, list[float]] = {channel: [] for channel in CHANNELS}
         for ev in self.events:
             if k >= ev.start_step:
-                value = ev.at(k, self.dt)
-                if ev.channel == 'steering_angle':
-                    steer += value
-                elif ev.channel == 'drive_torque':
-                    drive += value
-                else:
-                    brake += value
-        return Commands(steer, drive, brake)
+                terms[ev.channel].append(ev.at(k, self.dt))
+        return Commands(*(_ExactSum().plus(terms[channel]) for channel in CHANNELS))
 
     def _changing(self) -> list[tuple[int, int]]:
         """Disjoint sorted step ranges [first, last] (within 0..steps) where a command changes.
@@ -109,11 +111,40 @@ class Scenario:
         return merged
 
     def iter_commands(self) -> Iterator[tuple[int, Commands]]:
-        """(k, commands(k)) for k = 0 and every step where a command may change, in order."""
-        yield 0, self.commands(0)
-        for first, last in self._changing():
-            for k in range(max(first, 1), last + 1):
-                yield k, self.commands(k)
+        """(k, commands(k)) for k = 0 and every step where a command may change, in order.
+
+        One sweep: an event is evaluated only from its start to its last change, then its
+        constant value joins its channel's exact sum of settled events, so the work is the
+        events' changing steps within the run, not steps x events.
+        """
+        channel = {name: i for i, name in enumerate(CHANNELS)}
+        pending = sorted(
+            (
+                (ev, channel[ev.channel], ev.last_change)
+                for ev in self.events
+                if ev.start_step <= self.steps
+            ),
+            key=lambda item: item[0].start_step,
+            reverse=True,
+        )
+        settled = tuple(_ExactSum() for _ in CHANNELS)
+        active: list[tuple[Event, int, int]] = []
+        dt = self.dt
+        steps = chain([0], (k for a, b in self._changing() for k in range(max(a, 1), b + 1)))
+        for k in steps:
+            while pending and pending[-1][0].start_step <= k:
+                active.append(pending.pop())
+            terms: tuple[list[float], ...] = ([], [], [])
+            changing = []
+            for item in active:
+                ev, c, last = item
+                if last <= k:  # constant from here on: at(k) = at(last_change)
+                    settled[c].add(ev.at(k, dt))
+                else:
+                    changing.append(item)
+                    terms[c].append(ev.at(k, dt))
+            active = changing
+            yield k, Commands(*(total.plus(t) for total, t in zip(settled, terms, strict=True)))
 
     def command_list(self) -> list[Commands]:
         """``commands(k)`` for every step k = 0..steps (computed only where an event changes)."""
@@ -155,6 +186,57 @@ class Scenario:
             params = load_vehicle(vehicle, self.parameters)
         self.check_commands(CommandLimits.of(params.chassis))
         return params
+
+
+class _ExactSum:
+    """A sum of floats kept exact: the finite terms as one integer in units of 2**-1074 (every
+    finite float is a whole number of them), inf and nan apart. ``value`` rounds it once to the
+    nearest float, so a sum does not depend on the order of its terms."""
+
+    __slots__ = ('cached', 'other', 'units')
+
+    def __init__(self, units: int = 0, other: float = 0.0) -> None:
+        self.units, self.other = units, other
+        self.cached: float | None = None
+
+    def add(self, x: float) -> None:
+        """Add the term ``x``."""
+        self.cached = None
+        if math.isfinite(x):
+            numerator, denominator = x.as_integer_ratio()  # denominator: a power of two
+            self.units += numerator << (_UNIT_BITS + 1 - denominator.bit_length())
+        else:
+            self.other += x
+
+    def plus(self, terms: list[float]) -> float:
+        """The float nearest this sum plus ``terms`` (the sum itself unchanged)."""
+        if not terms:
+            return self.value
+        if self.units == 0 and self.other == 0.0 and len(terms) <= 2:
+            # 0 + a + b rounded once is the float sum (IEEE 754 rounds each operation), and
+            # adding 0.0 turns -0.0 into the exact sum's 0.0.
+            return 0.0 + terms[0] + (terms[1] if len(terms) == 2 else 0.0)
+        total = _ExactSum(self.units, self.other)
+        for x in terms:
+            total.add(x)
+        return total.value
+
+    @property
+    def value(self) -> float:
+        """The float nearest the sum (ties to even; +-inf past the float range)."""
+        if self.cached is None:
+            if self.other != 0.0 or math.isnan(self.other):
+                self.cached = self.other
+            else:
+                try:
+                    self.cached = self.units / _UNIT  # int / int: correctly rounded
+                except OverflowError:
+                    self.cached = math.copysign(math.inf, self.units)
+        return self.cached
+
+
+_UNIT_BITS = 1074
+_UNIT = 1 << _UNIT_BITS
 
 
 def shipped_scenario_dir() -> Path:
@@ -249,9 +331,13 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
 
 
 def _events(raw: Any, source: str, dt: float) -> tuple[Event, ...]:
-    """The ``events:`` list parsed."""
+    """The ``events:`` list parsed, at most MAX_EVENTS."""
     if not isinstance(raw, list):
         raise ScenarioError(f'{source}.events = {shown(raw)}: must be a list of events')
+    if len(raw) > MAX_EVENTS:
+        raise ScenarioError(
+            f'{source}.events: {len(raw)} events; at most {MAX_EVENTS} are allowed'
+        )
     return tuple(parse_event(e, f'{source}.events[{i}]', dt, i) for i, e in enumerate(raw))
 
 

@@ -3,9 +3,9 @@
 ``yaml.safe_load`` silently keeps the last of two equal keys and a file that is not UTF-8 raises
 UnicodeDecodeError; here both are errors of the caller's type naming the file (and the line).
 
-It also bounds what a hostile file can cost before anything reads it: its nesting
-(:data:`MAX_YAML_DEPTH`: PyYAML composes a document recursively, so a deep one would end in a
-RecursionError) and what its aliases expand to
+It also bounds what a hostile file can cost before anything reads it: its size
+(:data:`MAX_YAML_BYTES`), its nesting (:data:`MAX_YAML_DEPTH`: PyYAML composes a document
+recursively, so a deep one would end in a RecursionError) and what its aliases expand to
 (:data:`MAX_ALIAS_NODES`: ``*a`` shares the anchored node, so nine aliases of nine aliases ...
 read as 9^9 elements in a 1 kB file, and whatever walks or prints the document takes that long).
 """
@@ -24,6 +24,9 @@ from yaml.nodes import MappingNode, Node, SequenceNode
 
 from .errors import VehicleSimError, shown
 
+# Largest file read [bytes]: PyYAML parses about 1 MB/s here, so 4 MiB is a few seconds; a
+# scenario of the most events allowed (scenario.MAX_EVENTS) is under 1 MiB.
+MAX_YAML_BYTES = 4 * 1024 * 1024
 # Deepest nesting [levels] (the shipped files nest 7); far below Python's recursion limit, as
 # the composer and every reader walking the document recurse once or twice per level.
 MAX_YAML_DEPTH = 50
@@ -130,8 +133,14 @@ def read_yaml(path: Path, error: type[VehicleSimError], what: str) -> Any:
     Raises:
         VehicleSimError: The file cannot be read or parsed (as ``error``)."""
     try:
-        text = path.read_bytes().decode('utf-8')
-        return yaml.load(text, Loader=_UniqueKeyLoader)
+        with path.open('rb') as fh:
+            raw = fh.read(MAX_YAML_BYTES + 1)
+        if len(raw) > MAX_YAML_BYTES:
+            raise error(
+                f'{path}: cannot read {what}: larger than {MAX_YAML_BYTES} bytes '
+                f'({MAX_YAML_BYTES // 1024 // 1024} MiB, the most allowed)'
+            )
+        return yaml.load(raw.decode('utf-8'), Loader=_UniqueKeyLoader)
     except UnicodeDecodeError as err:
         raise error(
             f'{path}: cannot read {what}: not UTF-8 text (byte {err.start}: {err.reason})'
