@@ -12,7 +12,8 @@ import yaml
 from vehicle_sim.cli.main import main
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.events import Event
-from vehicle_sim.scenario import MAX_EVENTS, parse_scenario
+from vehicle_sim.physics.step import BYTES_PER_STEP, COLUMNS
+from vehicle_sim.scenario import MAX_EVENTS, MAX_RUN_BYTES, parse_scenario
 
 HUGE = 10**400  # a 401-digit integer: YAML reads it, float() overflows
 
@@ -77,6 +78,24 @@ def test_more_events_than_the_bound_are_refused() -> None:
     assert str(info.value) == (
         f'bounds.yaml.events: {MAX_EVENTS + 1} events; at most {MAX_EVENTS} are allowed'
     )
+
+
+# -- memory: the rows a run needs are checked before it starts -------------------------------
+
+
+def test_a_run_needing_80_gb_is_refused_with_the_number(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    err = simulate(tmp_path, capsys, base(duration=3600.0, dt=1e-5))
+    assert BYTES_PER_STEP == 8 * len(COLUMNS)
+    rows = 360_000_001
+    assert f'is {rows} steps, which need {rows * BYTES_PER_STEP / 1e9:.1f} GB' in err
+    assert f'({BYTES_PER_STEP} bytes per step)' in err
+    assert f'at most {MAX_RUN_BYTES / 1e9:.1f} GB' in err
+
+
+def test_the_longest_run_at_the_default_step_fits() -> None:
+    parse_scenario(base(duration=3600.0), 'bounds.yaml')  # 0.81 GB
 
 
 # -- numbers too large for a float ------------------------------------------------------------

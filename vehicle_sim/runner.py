@@ -18,6 +18,7 @@ from .control.loop import ClosedLoop
 from .errors import SimulationError
 from .params import VehicleParams
 from .physics.chassis import Commands
+from .physics.step import BYTES_PER_STEP as BYTES_PER_STEP
 from .physics.step import (
     COLUMNS,
     SimState,
@@ -32,8 +33,6 @@ from .run_info import RunInfo
 # Rows converted from Python tuples to the preallocated array at a time: bounds the Python
 # objects alive (about 1 kB per row) to one chunk, whatever the run's length.
 CHUNK_ROWS = 1000
-# Memory a run keeps per step: one float64 per column.
-BYTES_PER_STEP = 8 * len(COLUMNS)
 Rows = list[tuple[float, ...]]  # rows of COLUMNS
 Bad = list[tuple[str, float]]  # the non-finite (quantity, value) pairs of a row
 

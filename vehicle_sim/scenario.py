@@ -51,12 +51,17 @@ from .events import (
 from .events import sine_dwell as sine_dwell
 from .params import VehicleParams, load_vehicle
 from .physics.chassis import Commands
+from .physics.step import BYTES_PER_STEP
 from .yaml_file import read_yaml
 
 # Most events a scenario may list: an event per 0.36 s over the longest run (3600 s), far more
 # than any manoeuvre needs; loading one such file takes about a second (all of it linear in the
 # events: benchmarks/bench_scenario_load.py), its file is under 1 MiB.
 MAX_EVENTS = 10_000
+# Most memory the rows of a run may need (BYTES_PER_STEP per step, steps + 1 rows): the
+# in-process runner keeps them all. 4 GiB holds 3600 s at dt = 0.2 ms; the longest run at the
+# default 1 ms needs 0.81 GB.
+MAX_RUN_BYTES = 4 * 1024**3
 
 
 @dataclass(frozen=True)
@@ -297,6 +302,7 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
     if abs(round(dt * 1e9) - dt * 1e9) > 1e-3:
         raise ScenarioError(f'{source}.dt = {dt!r}: must be a whole number of nanoseconds')
     duration = top.number('duration', low=0.0, high=3600.0, low_open=True)
+    _check_memory(duration, dt, source)
     vehicle = top.text('vehicle', 'ex4_car')
     if base is not None and vehicle.endswith(('.yaml', '.yml')):
         candidate = base / vehicle
@@ -328,6 +334,17 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
         controllers=controllers,
         control=control,
     )
+
+
+def _check_memory(duration: float, dt: float, source: str) -> None:
+    """ScenarioError unless the rows of a run of ``duration`` at ``dt`` [s] fit MAX_RUN_BYTES."""
+    rows = round(duration / dt) + 1
+    if rows * BYTES_PER_STEP > MAX_RUN_BYTES:
+        raise ScenarioError(
+            f'{source}: duration {duration:g} s at dt = {dt:g} s is {rows} steps, which need '
+            f'{rows * BYTES_PER_STEP / 1e9:.1f} GB ({BYTES_PER_STEP} bytes per step); at most '
+            f'{MAX_RUN_BYTES / 1e9:.1f} GB ({MAX_RUN_BYTES // BYTES_PER_STEP} steps) are allowed'
+        )
 
 
 def _events(raw: Any, source: str, dt: float) -> tuple[Event, ...]:

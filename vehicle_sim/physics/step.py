@@ -29,6 +29,8 @@ COLUMNS = (
     'fx_front', 'fy_front', 'fz_front', 'mz_front', 'fx_rear', 'fy_rear', 'fz_rear', 'mz_rear',
     'steering_angle', 'drive_torque', 'brake_torque', 'dfz_front', 'dfz_rear',
 )  # fmt: skip
+#: Memory a run keeps per step [bytes]: one float64 per column of :data:`COLUMNS`.
+BYTES_PER_STEP = 8 * len(COLUMNS)
 
 
 class VehicleModel(NamedTuple):
