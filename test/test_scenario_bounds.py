@@ -13,7 +13,7 @@ from vehicle_sim.cli.main import main
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.events import Event
 from vehicle_sim.physics.step import BYTES_PER_STEP, COLUMNS
-from vehicle_sim.scenario import MAX_EVENTS, MAX_RUN_BYTES, parse_scenario
+from vehicle_sim.scenario import MAX_EVENTS, MAX_RUN_BYTES, load_scenario, parse_scenario
 
 HUGE = 10**400  # a 401-digit integer: YAML reads it, float() overflows
 
@@ -138,3 +138,38 @@ def test_a_structure_is_never_shown_whole() -> None:
         parse_scenario(base(initial=shared), 'bounds.yaml')
     message = str(info.value)
     assert message.startswith('bounds.yaml.initial = [[[[') and len(message) < 200
+
+
+# -- nested parameters: accepted as the presets write them ----------------------------------
+
+
+def test_nested_parameters_are_the_dotted_ones(tmp_path: Path) -> None:
+    path = tmp_path / 'nested.yaml'
+    nested = {'chassis': {'mass': 1500.0}, 'rear_tyre': {'brush': {'mu': 0.9}}}
+    path.write_text(yaml.safe_dump(base(parameters=nested)))
+    s = load_scenario(path)
+    assert s.parameters == {'chassis.mass': 1500.0, 'rear_tyre.brush.mu': 0.9}
+    vehicle = s.load_vehicle()
+    assert (vehicle.chassis.mass, vehicle.rear_tyre.brush.mu) == (1500.0, 0.9)
+
+
+NESTED_ERRORS = {
+    'unknown nested key': (
+        {'chassis': {'weight': 1500.0}},
+        ".parameters: unknown vehicle parameter 'chassis.weight'; allowed: ",
+    ),
+    'nested and dotted': (
+        {'chassis': {'mass': 1500.0}, 'chassis.mass': 1600.0},
+        '.parameters: parameter chassis.mass given twice (1500.0 and 1600.0)',
+    ),
+}
+
+
+@pytest.mark.parametrize('case', NESTED_ERRORS)
+def test_nested_parameter_errors_name_the_scenario_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str
+) -> None:
+    parameters, words = NESTED_ERRORS[case]
+    err = simulate(tmp_path, capsys, base(parameters=parameters))
+    assert err.startswith(f'error: {tmp_path / "bounds.yaml"}{words}'), err
+    assert 'presets' not in err

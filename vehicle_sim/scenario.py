@@ -7,7 +7,8 @@ A scenario is YAML::
     duration: 10.0            # [s] of sim time
     dt: 0.001                 # [s] fixed step
     vehicle: ex4_car          # preset name or params-file path (relative to the scenario file)
-    parameters: {chassis.brake_bias_front: 0.75}   # dotted overrides of the vehicle
+    parameters: {chassis.brake_bias_front: 0.75}   # overrides of the vehicle: dotted, or nested
+                                                   # as in the presets ({chassis: {mass: ..}})
     initial: {u: 20.0, v: 0.0, r: 0.0}              # wheel speeds: zero longitudinal slip
     events:
       - {channel: steering_angle, type: step, time: 1.0, value: 0.02}
@@ -49,7 +50,7 @@ from .events import (
     parse_event,
 )
 from .events import sine_dwell as sine_dwell
-from .params import VehicleParams, load_vehicle
+from .params import VehicleParams, flatten, load_vehicle, param_specs
 from .physics.chassis import Commands
 from .physics.step import BYTES_PER_STEP
 from .yaml_file import read_yaml
@@ -308,11 +309,6 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
         candidate = base / vehicle
         if candidate.is_file():
             vehicle = str(candidate)
-    params = data.get('parameters') or {}
-    if not isinstance(params, Mapping):
-        raise ScenarioError(
-            f'{source}.parameters = {shown(params)}: must be a mapping of dotted names'
-        )
     initial = data.get('initial') or {}
     if not isinstance(initial, Mapping):
         raise ScenarioError(f'{source}.initial = {shown(initial)}: must be a mapping of u, v, r')
@@ -325,7 +321,7 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
         duration=duration,
         dt=dt,
         vehicle=vehicle,
-        parameters=dict(params),
+        parameters=_parameters(data.get('parameters') or {}, source),
         initial_u=init.number('u', 20.0, low=-100.0, high=150.0),
         initial_v=init.number('v', 0.0, low=-100.0, high=100.0),
         initial_r=init.number('r', 0.0, low=-10.0, high=10.0),
@@ -345,6 +341,25 @@ def _check_memory(duration: float, dt: float, source: str) -> None:
             f'{rows * BYTES_PER_STEP / 1e9:.1f} GB ({BYTES_PER_STEP} bytes per step); at most '
             f'{MAX_RUN_BYTES / 1e9:.1f} GB ({MAX_RUN_BYTES // BYTES_PER_STEP} steps) are allowed'
         )
+
+
+def _parameters(raw: Any, source: str) -> dict[str, Any]:
+    """The vehicle overrides of ``parameters:`` as dotted names; nested mappings
+    (``chassis: {mass: ..}``, as in the presets) are flattened."""
+    if not isinstance(raw, Mapping):
+        raise ScenarioError(f'{source}.parameters = {shown(raw)}: must be a mapping of names')
+    try:
+        flat = flatten(raw)
+    except ParameterError as err:
+        raise ScenarioError(f'{source}.parameters: {err}') from err
+    known = {spec.name for spec in param_specs()}
+    unknown = sorted(set(flat) - known)
+    if unknown:
+        raise ScenarioError(
+            f'{source}.parameters: unknown vehicle parameter {shown(unknown[0])}; allowed: '
+            f'{", ".join(sorted(known))}'
+        )
+    return flat
 
 
 def _events(raw: Any, source: str, dt: float) -> tuple[Event, ...]:
