@@ -173,3 +173,20 @@ def test_nested_parameter_errors_name_the_scenario_file(
     err = simulate(tmp_path, capsys, base(parameters=parameters))
     assert err.startswith(f'error: {tmp_path / "bounds.yaml"}{words}'), err
     assert 'presets' not in err
+
+
+def test_the_running_guide_states_the_bounds() -> None:
+    from vehicle_sim.yaml_file import MAX_ALIAS_NODES, MAX_YAML_BYTES, MAX_YAML_DEPTH
+
+    page = (Path(__file__).parents[1] / 'docs' / 'guide' / 'running.md').read_text()
+    rows = {
+        'MAX_YAML_BYTES': f'{MAX_YAML_BYTES // 1024**2} MiB',
+        'MAX_YAML_DEPTH': f'{MAX_YAML_DEPTH} levels',
+        'MAX_ALIAS_NODES': f'{MAX_ALIAS_NODES:,} nodes',
+        'MAX_EVENTS': f'{MAX_EVENTS:,}',
+        'MAX_RUN_BYTES': f'{MAX_RUN_BYTES // 1024**3} GiB',
+    }
+    for name, value in rows.items():
+        row = next(line for line in page.splitlines() if f'(`{name}`)' in line)
+        assert f'| {value}' in row, row
+    assert f'{BYTES_PER_STEP} bytes per step' in page
