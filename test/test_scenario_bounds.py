@@ -108,6 +108,7 @@ HUGE_FIELDS = {
         ['.events[0].value = 10000000', '...', 'must be a number in [-inf, inf]'],
     ),
     'initial speed': (base(initial={'u': -HUGE}), ['.initial.u = -10000000', '150.0]']),
+    'control period': (base(control_period=HUGE), ['.control_period = 10000000', '[1, 1000]']),
     'polyline point': (
         base(controllers=[POLYLINE]),
         ['.controllers[0].path.points = [[0, 0], [10000000', 'finite numbers'],

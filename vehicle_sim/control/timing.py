@@ -20,7 +20,7 @@ from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from ..errors import ScenarioError
+from ..errors import ScenarioError, shown
 from ..physics.chassis import Commands
 from .interface import NOTHING, ControlOutput
 
@@ -45,7 +45,7 @@ class ControlTiming:
                 or not 1 <= value <= MAX_STEPS
             ):
                 raise ScenarioError(
-                    f'{name} = {value!r}: must be a whole number of steps in [1, {MAX_STEPS}]'
+                    f'{name} = {shown(value)}: must be a whole number of steps in [1, {MAX_STEPS}]'
                 )
 
     @property
