@@ -56,8 +56,8 @@ from .physics.step import BYTES_PER_STEP
 from .yaml_file import read_yaml
 
 # Most events a scenario may list: an event per 0.36 s over the longest run (3600 s), far more
-# than any manoeuvre needs; loading one such file takes about a second (all of it linear in the
-# events: benchmarks/bench_scenario_load.py), its file is under 1 MiB.
+# than any manoeuvre needs; such a file (0.8 MB) loads in about 3 s here, linear in the events
+# (benchmarks/bench_scenario_load.py).
 MAX_EVENTS = 10_000
 # Most memory the rows of a run may need (BYTES_PER_STEP per step, steps + 1 rows): the
 # in-process runner keeps them all. 4 GiB holds 3600 s at dt = 0.2 ms; the longest run at the
