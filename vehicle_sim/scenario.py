@@ -7,7 +7,8 @@ A scenario is YAML::
     duration: 10.0            # [s] of sim time
     dt: 0.001                 # [s] fixed step
     vehicle: ex4_car          # preset name or params-file path (relative to the scenario file)
-    parameters: {chassis.brake_bias_front: 0.75}   # dotted overrides of the vehicle
+    parameters: {chassis.brake_bias_front: 0.75}   # overrides of the vehicle: dotted, or nested
+                                                   # as in the presets ({chassis: {mass: ..}})
     initial: {u: 20.0, v: 0.0, r: 0.0}              # wheel speeds: zero longitudinal slip
     events:
       - {channel: steering_angle, type: step, time: 1.0, value: 0.02}
@@ -27,16 +28,18 @@ the limits live commands get (:mod:`vehicle_sim.command_limits`); that is checke
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from importlib.util import find_spec
+from itertools import chain
 from pathlib import Path
 from typing import Any
 
 from .command_limits import CommandLimits
 from .control.spec import ControllerSpec, parse_controllers
 from .control.timing import ControlTiming
-from .errors import ParameterError, ScenarioError
+from .errors import ParameterError, ScenarioError, shown
 from .events import CHANNELS as CHANNELS
 from .events import EVENT_TYPES as EVENT_TYPES
 from .events import Channel as Channel
@@ -48,9 +51,19 @@ from .events import (
 )
 from .events import sine_dwell as sine_dwell
 from .input_files import regular_file
-from .params import VehicleParams, load_vehicle
+from .params import VehicleParams, flatten, load_vehicle, param_specs
 from .physics.chassis import Commands
+from .physics.step import BYTES_PER_STEP
 from .yaml_file import read_yaml
+
+# Most events a scenario may list: an event per 0.36 s over the longest run (3600 s), far more
+# than any manoeuvre needs; such a file (0.8 MB) loads in about 3 s here, linear in the events
+# (benchmarks/bench_scenario_load.py).
+MAX_EVENTS = 10_000
+# Most memory the rows of a run may need (BYTES_PER_STEP per step, steps + 1 rows): the
+# in-process runner keeps them all. 4 GiB holds 3600 s at dt = 0.2 ms; the longest run at the
+# default 1 ms needs 0.81 GB.
+MAX_RUN_BYTES = 4 * 1024**3
 
 
 @dataclass(frozen=True)
@@ -77,18 +90,13 @@ class Scenario:
         return round(self.duration / self.dt)
 
     def commands(self, k: int) -> Commands:
-        """Commands in force at step k: per channel, the sum of its events."""
-        steer = drive = brake = 0.0
+        """Commands in force at step k: per channel, the sum of its events (exact, rounded
+        once: the same whatever the events' order)."""
+        terms: dict[str, list[float]] = {channel: [] for channel in CHANNELS}
         for ev in self.events:
             if k >= ev.start_step:
-                value = ev.at(k, self.dt)
-                if ev.channel == 'steering_angle':
-                    steer += value
-                elif ev.channel == 'drive_torque':
-                    drive += value
-                else:
-                    brake += value
-        return Commands(steer, drive, brake)
+                terms[ev.channel].append(ev.at(k, self.dt))
+        return Commands(*(_ExactSum().plus(terms[channel]) for channel in CHANNELS))
 
     def _changing(self) -> list[tuple[int, int]]:
         """Disjoint sorted step ranges [first, last] (within 0..steps) where a command changes.
@@ -110,11 +118,40 @@ class Scenario:
         return merged
 
     def iter_commands(self) -> Iterator[tuple[int, Commands]]:
-        """(k, commands(k)) for k = 0 and every step where a command may change, in order."""
-        yield 0, self.commands(0)
-        for first, last in self._changing():
-            for k in range(max(first, 1), last + 1):
-                yield k, self.commands(k)
+        """(k, commands(k)) for k = 0 and every step where a command may change, in order.
+
+        One sweep: an event is evaluated only from its start to its last change, then its
+        constant value joins its channel's exact sum of settled events, so the work is the
+        events' changing steps within the run, not steps x events.
+        """
+        channel = {name: i for i, name in enumerate(CHANNELS)}
+        pending = sorted(
+            (
+                (ev, channel[ev.channel], ev.last_change)
+                for ev in self.events
+                if ev.start_step <= self.steps
+            ),
+            key=lambda item: item[0].start_step,
+            reverse=True,
+        )
+        settled = tuple(_ExactSum() for _ in CHANNELS)
+        active: list[tuple[Event, int, int]] = []
+        dt = self.dt
+        steps = chain([0], (k for a, b in self._changing() for k in range(max(a, 1), b + 1)))
+        for k in steps:
+            while pending and pending[-1][0].start_step <= k:
+                active.append(pending.pop())
+            terms: tuple[list[float], ...] = ([], [], [])
+            changing = []
+            for item in active:
+                ev, c, last = item
+                if last <= k:  # constant from here on: at(k) = at(last_change)
+                    settled[c].add(ev.at(k, dt))
+                else:
+                    changing.append(item)
+                    terms[c].append(ev.at(k, dt))
+            active = changing
+            yield k, Commands(*(total.plus(t) for total, t in zip(settled, terms, strict=True)))
 
     def command_list(self) -> list[Commands]:
         """``commands(k)`` for every step k = 0..steps (computed only where an event changes)."""
@@ -156,6 +193,57 @@ class Scenario:
             params = load_vehicle(vehicle, self.parameters)
         self.check_commands(CommandLimits.of(params.chassis))
         return params
+
+
+class _ExactSum:
+    """A sum of floats kept exact: the finite terms as one integer in units of 2**-1074 (every
+    finite float is a whole number of them), inf and nan apart. ``value`` rounds it once to the
+    nearest float, so a sum does not depend on the order of its terms."""
+
+    __slots__ = ('cached', 'other', 'units')
+
+    def __init__(self, units: int = 0, other: float = 0.0) -> None:
+        self.units, self.other = units, other
+        self.cached: float | None = None
+
+    def add(self, x: float) -> None:
+        """Add the term ``x``."""
+        self.cached = None
+        if math.isfinite(x):
+            numerator, denominator = x.as_integer_ratio()  # denominator: a power of two
+            self.units += numerator << (_UNIT_BITS + 1 - denominator.bit_length())
+        else:
+            self.other += x
+
+    def plus(self, terms: list[float]) -> float:
+        """The float nearest this sum plus ``terms`` (the sum itself unchanged)."""
+        if not terms:
+            return self.value
+        if self.units == 0 and self.other == 0.0 and len(terms) <= 2:
+            # 0 + a + b rounded once is the float sum (IEEE 754 rounds each operation), and
+            # adding 0.0 turns -0.0 into the exact sum's 0.0.
+            return 0.0 + terms[0] + (terms[1] if len(terms) == 2 else 0.0)
+        total = _ExactSum(self.units, self.other)
+        for x in terms:
+            total.add(x)
+        return total.value
+
+    @property
+    def value(self) -> float:
+        """The float nearest the sum (ties to even; +-inf past the float range)."""
+        if self.cached is None:
+            if self.other != 0.0 or math.isnan(self.other):
+                self.cached = self.other
+            else:
+                try:
+                    self.cached = self.units / _UNIT  # int / int: correctly rounded
+                except OverflowError:
+                    self.cached = math.copysign(math.inf, self.units)
+        return self.cached
+
+
+_UNIT_BITS = 1074
+_UNIT = 1 << _UNIT_BITS
 
 
 def shipped_scenario_dir() -> Path:
@@ -214,24 +302,16 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
     if abs(round(dt * 1e9) - dt * 1e9) > 1e-3:
         raise ScenarioError(f'{source}.dt = {dt!r}: must be a whole number of nanoseconds')
     duration = top.number('duration', low=0.0, high=3600.0, low_open=True)
+    _check_memory(duration, dt, source)
     vehicle = top.text('vehicle', 'ex4_car')
     if base is not None and vehicle.endswith(('.yaml', '.yml')):
         candidate = base / vehicle
         if candidate.is_file():
             vehicle = str(candidate)
-    params = data.get('parameters') or {}
-    if not isinstance(params, Mapping):
-        raise ScenarioError(f'{source}.parameters = {params!r}: must be a mapping of dotted names')
     initial = data.get('initial') or {}
     if not isinstance(initial, Mapping):
-        raise ScenarioError(f'{source}.initial = {initial!r}: must be a mapping of u, v, r')
+        raise ScenarioError(f'{source}.initial = {shown(initial)}: must be a mapping of u, v, r')
     init = Fields(initial, f'{source}.initial', ('u', 'v', 'r'))
-    raw_events = data.get('events') or []
-    if not isinstance(raw_events, list):
-        raise ScenarioError(f'{source}.events = {raw_events!r}: must be a list of events')
-    events = tuple(
-        parse_event(e, f'{source}.events[{i}]', dt, i) for i, e in enumerate(raw_events)
-    )
     name = top.text('name', Path(source).stem)
     controllers, control = parse_controllers(data, source)
     return Scenario(
@@ -240,15 +320,56 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
         duration=duration,
         dt=dt,
         vehicle=vehicle,
-        parameters=dict(params),
+        parameters=_parameters(data.get('parameters') or {}, source),
         initial_u=init.number('u', 20.0, low=-100.0, high=150.0),
         initial_v=init.number('v', 0.0, low=-100.0, high=100.0),
         initial_r=init.number('r', 0.0, low=-10.0, high=10.0),
-        events=events,
+        events=_events(data.get('events') or [], source, dt),
         source=source,
         controllers=controllers,
         control=control,
     )
+
+
+def _check_memory(duration: float, dt: float, source: str) -> None:
+    """ScenarioError unless the rows of a run of ``duration`` at ``dt`` [s] fit MAX_RUN_BYTES."""
+    rows = round(duration / dt) + 1
+    if rows * BYTES_PER_STEP > MAX_RUN_BYTES:
+        raise ScenarioError(
+            f'{source}: duration {duration:g} s at dt = {dt:g} s is {rows} steps, which need '
+            f'{rows * BYTES_PER_STEP / 1e9:.1f} GB ({BYTES_PER_STEP} bytes per step); at most '
+            f'{MAX_RUN_BYTES / 1e9:.1f} GB ({MAX_RUN_BYTES // BYTES_PER_STEP} steps) are allowed'
+        )
+
+
+def _parameters(raw: Any, source: str) -> dict[str, Any]:
+    """The vehicle overrides of ``parameters:`` as dotted names; nested mappings
+    (``chassis: {mass: ..}``, as in the presets) are flattened."""
+    if not isinstance(raw, Mapping):
+        raise ScenarioError(f'{source}.parameters = {shown(raw)}: must be a mapping of names')
+    try:
+        flat = flatten(raw)
+    except ParameterError as err:
+        raise ScenarioError(f'{source}.parameters: {err}') from err
+    known = {spec.name for spec in param_specs()}
+    unknown = sorted(set(flat) - known)
+    if unknown:
+        raise ScenarioError(
+            f'{source}.parameters: unknown vehicle parameter {shown(unknown[0])}; allowed: '
+            f'{", ".join(sorted(known))}'
+        )
+    return flat
+
+
+def _events(raw: Any, source: str, dt: float) -> tuple[Event, ...]:
+    """The ``events:`` list parsed, at most MAX_EVENTS."""
+    if not isinstance(raw, list):
+        raise ScenarioError(f'{source}.events = {shown(raw)}: must be a list of events')
+    if len(raw) > MAX_EVENTS:
+        raise ScenarioError(
+            f'{source}.events: {len(raw)} events; at most {MAX_EVENTS} are allowed'
+        )
+    return tuple(parse_event(e, f'{source}.events[{i}]', dt, i) for i, e in enumerate(raw))
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:

@@ -28,13 +28,14 @@ Two controllers may not command the same channel.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM
-from ..errors import ScenarioError
-from ..events import Fields
+from ..errors import ScenarioError, shown
+from ..events import Fields, finite
 from ..physics.chassis import ChassisParams
 from ..tracks.iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
 from ..tracks.path import Path, circle, straight
@@ -47,6 +48,22 @@ CONTROLLER_TYPES = ('path_follower', 'speed')
 DEFAULT_NAMES = {'path_follower': 'path_follower', 'speed': 'speed_controller'}  # node names
 PATH_TYPES = ('straight', 'circle', 'iso3888_2', 'polyline')
 CHANNELS_OF = {'path_follower': ('steering_angle',), 'speed': ('drive_torque', 'brake_torque')}
+# A node name as ROS accepts it (rmw_validate_node_name): ASCII letters, digits and '_', not
+# starting with a digit.
+NODE_NAME = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
+# Longest controller name [characters]. rmw allows 255, but the node's own services must be
+# valid names too, at most 247 characters (rmw's RMW_TOPIC_MAX_NAME_LENGTH): the longest,
+# /<name>/set_parameters_atomically, leaves 247 - 2 - 25 = 220 in the root namespace.
+MAX_NODE_NAME_LENGTH = 220
+
+
+def node_name_problem(name: Any) -> str:
+    """Why ROS would refuse ``name`` as a controller's node name ('' if it would not)."""
+    if not isinstance(name, str) or not NODE_NAME.fullmatch(name):
+        return "must be a ROS node name: ASCII letters, digits and '_', not starting with a digit"
+    if len(name) > MAX_NODE_NAME_LENGTH:
+        return f'must be a ROS node name of at most {MAX_NODE_NAME_LENGTH} characters'
+    return ''
 
 
 @dataclass(frozen=True)
@@ -98,22 +115,24 @@ class ControllerSpec:
 
 def _points(raw: Any, where: str, *, closed: bool) -> tuple[tuple[float, float], ...]:
     ok = isinstance(raw, list) and len(raw) >= 2
-    pts = []
+    pts: list[tuple[float, float]] = []
     for p in raw if ok else ():
-        good = isinstance(p, list) and len(p) == 2
-        good = good and all(
-            isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in p
+        x, y = (
+            (finite(p[0]), finite(p[1])) if isinstance(p, list) and len(p) == 2 else (None, None)
         )
-        ok = ok and good
-        if good:
-            pts.append((float(p[0]), float(p[1])))
+        if x is None or y is None:
+            ok = False
+        else:
+            pts.append((x, y))
     if ok:
         try:
             Path(pts, closed=closed)
         except ValueError as err:
-            raise ScenarioError(f'{where} = {raw!r}: {err}') from err
+            raise ScenarioError(f'{where} = {shown(raw)}: {err}') from err
         return tuple(pts)
-    raise ScenarioError(f'{where} = {raw!r}: must be a list of at least two [x, y] numbers')
+    raise ScenarioError(
+        f'{where} = {shown(raw)}: must be a list of at least two [x, y] finite numbers'
+    )
 
 
 def _path(raw: Any, where: str) -> PathSpec:
@@ -124,8 +143,10 @@ def _path(raw: Any, where: str) -> PathSpec:
         'iso3888_2': ('type', 'vehicle_width', 'start', 'line', 'margin'),
         'polyline': ('type', 'points', 'closed'),
     }
-    if kind not in allowed:
-        raise ScenarioError(f'{where}.type = {kind!r}: must be one of {", ".join(PATH_TYPES)}')
+    if not isinstance(kind, str) or kind not in allowed:
+        raise ScenarioError(
+            f'{where}.type = {shown(kind)}: must be one of {", ".join(PATH_TYPES)}'
+        )
     f = Fields(raw, where, allowed[kind])
     if kind == 'straight':
         values: dict[str, Any] = {
@@ -145,7 +166,7 @@ def _path(raw: Any, where: str) -> PathSpec:
     else:
         closed = raw.get('closed', False)
         if not isinstance(closed, bool):
-            raise ScenarioError(f'{where}.closed = {closed!r}: must be true or false')
+            raise ScenarioError(f'{where}.closed = {shown(closed)}: must be true or false')
         values = {
             'points': _points(raw.get('points'), f'{where}.points', closed=closed),
             'closed': closed,
@@ -163,7 +184,7 @@ def _profile(f: Fields) -> SpeedProfile:
     pts = _points(raw, f'{where}.profile', closed=False) if isinstance(raw, list) and raw else None
     if not pts or any(b[0] <= a[0] for a, b in zip(pts, pts[1:], strict=False)) or pts[0][0] < 0.0:
         raise ScenarioError(
-            f'{where}.profile = {raw!r}: must be [t, u] points, t >= 0 increasing [s]'
+            f'{where}.profile = {shown(raw)}: must be [t, u] points, t >= 0 increasing [s]'
         )
     bad = [u for _, u in pts if not 0.0 <= u <= 150.0]
     if bad:
@@ -187,14 +208,15 @@ def _controller(raw: Any, where: str) -> ControllerSpec:
             'release_x',
         ),
     }
-    if kind not in allowed:
+    if not isinstance(kind, str) or kind not in allowed:
         raise ScenarioError(
-            f'{where}.type = {kind!r}: must be one of {", ".join(CONTROLLER_TYPES)}'
+            f'{where}.type = {shown(kind)}: must be one of {", ".join(CONTROLLER_TYPES)}'
         )
     f = Fields(raw, where, allowed[kind])
     name = raw.get('name', DEFAULT_NAMES[kind])
-    if not isinstance(name, str) or not name.isidentifier():
-        raise ScenarioError(f'{where}.name = {name!r}: must be a node name (letters, digits, _)')
+    problem = node_name_problem(name)
+    if problem:
+        raise ScenarioError(f'{where}.name = {shown(name)}: {problem}')
     if kind == 'path_follower':
         if 'path' not in raw:
             raise ScenarioError(f'{where}: missing field {"path"!r}')
@@ -221,7 +243,7 @@ def parse_controllers(
     """The controllers and the timing of a scenario mapping (``source`` names the file)."""
     raw = data.get('controllers') or []
     if not isinstance(raw, list):
-        raise ScenarioError(f'{source}.controllers = {raw!r}: must be a list of controllers')
+        raise ScenarioError(f'{source}.controllers = {shown(raw)}: must be a list of controllers')
     specs = tuple(_controller(c, f'{source}.controllers[{i}]') for i, c in enumerate(raw))
     owner: dict[str, str] = {}
     for i, spec in enumerate(specs):
