@@ -9,12 +9,14 @@ import numpy as np
 import pytest
 
 from vehicle_sim.control.interface import Observation
+from vehicle_sim.control.loop import tick_answer
 from vehicle_sim.control.path_follower import (
     PurePursuit,
     PurePursuitParams,
     predicted_pose,
     pursuit_curvature,
 )
+from vehicle_sim.errors import SimulationError
 from vehicle_sim.runner import run
 from vehicle_sim.tracks.path import Path, circle, straight
 
@@ -144,3 +146,25 @@ def test_at_low_speed_on_a_circle_the_steady_steer_tends_to_l_over_r() -> None:
     rx = c['x'][last] - REAR * np.cos(c['yaw'][last])  # the rear axle follows the path
     ry = c['y'][last] - REAR * np.sin(c['yaw'][last])
     assert np.max(np.abs(np.hypot(rx, ry - radius) - radius)) < 0.01
+
+
+OVERFLOWS = (
+    r'no finite steer toward the goal point \(inf, nan\) 5 m ahead on the path from the rear '
+    r'axle at \(1e\+308, 1\.0\)'
+)
+
+
+@pytest.mark.parametrize(  # finite poses where the geometry overflows
+    ('x', 'why'), [(1e308, OVERFLOWS), (-1e308, r'no finite steer toward .* \(-inf, nan\)')]
+)
+def test_a_steer_that_cannot_be_computed_is_an_error_naming_controller_and_tick(
+    x: float, why: str
+) -> None:
+    """Not NaN: that reads as "not commanding", and the events' steer would stay on."""
+    law = follower(straight())
+    obs = Observation(0.02, x, 1.0, 0.0, 10.0, 0.0, 0.0)
+    with pytest.raises(SimulationError, match=why):
+        law.update(obs)
+    pattern = rf"controller 'path_follower' could not answer tick 20 \(t = 0\.02 s\): {why}"
+    with pytest.raises(SimulationError, match=pattern):
+        tick_answer(law, 20, 1_000_000, obs)

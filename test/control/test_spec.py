@@ -113,6 +113,16 @@ def test_an_iso3888_path_is_the_line_chosen_for_the_vehicles_wheelbase(
             [{**FOLLOWER, 'path': {'type': 'polyline', 'points': [[0, 0]]}}],
             r'points = \[\[0, 0\]\]: must be a list of at least two \[x, y\]',
         ),
+        (  # finite, but the follower's geometry overflowed: NaN, "not commanding", every tick
+            [{**FOLLOWER, 'path': {'type': 'polyline', 'points': [[-1e308, 10], [1e308, 10]]}}],
+            r'path\.points: path point 0 = \(-1e\+308, 10\.0\): \|x\| and \|y\| must be at '
+            r'most 1e\+07 m',
+        ),
+        (  # was a ZeroDivisionError at the first tick
+            [{**FOLLOWER, 'path': {'type': 'polyline', 'points': [[0, 0], [1e-200, 0]]}}],
+            r'path\.points: path points 0 and 1 are 1e-200 m apart: segments must be at least '
+            r'0\.001 m long',
+        ),
         ([SPEED, {**SPEED, 'name': 'b'}], r'controllers\[1\] \(b\): drive_torque is already'),
         ([FOLLOWER, {**FOLLOWER, 'name': 'path_follower'}], r'steering_angle is already'),
         ([{**SPEED, 'name': 'my node'}], r"name = 'my node': must be a ROS node name"),

@@ -47,6 +47,26 @@ def test_a_local_search_from_a_hint_finds_the_global_nearest_point() -> None:
         hint = near.segment
 
 
-def test_coinciding_points_are_refused() -> None:
-    with pytest.raises(ValueError, match='points 0 and 1 coincide'):
-        Path([(0.0, 0.0), (0.0, 0.0), (1.0, 0.0)])
+@pytest.mark.parametrize(
+    ('points', 'closed', 'message'),
+    [
+        ([(0.0, 0.0), (0.0, 0.0), (1.0, 0.0)], False, r'points 0 and 1 are 0 m apart'),
+        # 1e-200 m squared underflows to 0: the projection divided by it (ZeroDivisionError)
+        ([(0.0, 0.0), (1e-200, 0.0)], False, r'points 0 and 1 are 1e-200 m apart: .* 0\.001 m'),
+        ([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 5e-4)], True, r'points 3 and 0 are 0\.0005'),
+        # finite, but the projection's squares overflow: every steer was NaN
+        ([(-1e308, 10.0), (1e308, 10.0)], False, r'point 0 = \(-1e\+308, 10\.0\): .* 1e\+07 m'),
+        ([(0.0, 0.0), (1.0, math.inf)], False, r'point 1 = \(1\.0, inf\)'),
+        ([(0.0, 0.0), (math.nan, 1.0)], False, r'point 1 = \(nan, 1\.0\)'),
+    ],
+)
+def test_points_out_of_bounds_and_short_segments_are_refused(
+    points: list[tuple[float, float]], *, closed: bool, message: str
+) -> None:
+    with pytest.raises(ValueError, match=message):
+        Path(points, closed=closed)
+
+
+def test_the_bounds_themselves_are_allowed() -> None:
+    path = Path([(-1e7, 1e7), (-1e7 + 1e-3, 1e7)])
+    assert path.length == pytest.approx(1e-3, rel=1e-6)

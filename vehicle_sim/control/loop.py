@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from ..command_limits import CommandLimits
 from ..errors import SimulationError
 from ..physics.chassis import ChassisState, Commands
-from .interface import CHANNELS, Controller, ControlOutput, dt_ns_of, observe
+from .interface import CHANNELS, Controller, ControlOutput, Observation, dt_ns_of, observe
 from .timing import ControlTiming, Schedule, merge
 
 
@@ -40,6 +40,31 @@ def answer_problem(
     return ''
 
 
+def tick_answer(controller: Controller, tick: int, dt_ns: int, obs: Observation) -> ControlOutput:
+    """``controller``'s answer to the tick whose odometry is ``obs``: the one place a shipped
+    law's failure (SimulationError, or arithmetic that failed) becomes an error naming the
+    controller, the tick and why, in both runners.
+
+    Args:
+        controller: The controller.
+        tick: Tick's step index.
+        dt_ns: Step [ns] (the tick's time in the message).
+        obs: The tick's observation.
+
+    Returns:
+        The answer.
+
+    Raises:
+        SimulationError: The controller could not compute its answer."""
+    try:
+        return controller.update(obs)
+    except (SimulationError, ArithmeticError) as err:
+        raise SimulationError(
+            f'controller {controller.name!r} could not answer tick {tick} '
+            f'(t = {tick * dt_ns / 1e9:.9g} s): {err}'
+        ) from err
+
+
 class ClosedLoop:
     """Runs ``controllers`` on the ticks of ``timing``; :meth:`commands` per step, in order."""
 
@@ -68,12 +93,13 @@ class ClosedLoop:
             The commands applied at step k.
 
         Raises:
-            SimulationError: A controller's answer is out of the command limits."""
+            SimulationError: A controller's answer is out of the command limits, or it could
+                not compute one."""
         if k % self.timing.period == 0:
             obs = observe(k, self.dt_ns, state)
             answers = []
             for controller in self.controllers:
-                answer = controller.update(obs)
+                answer = tick_answer(controller, k, self.dt_ns, obs)
                 problem = answer_problem(controller.name, k, self.dt_ns, answer, self.limits)
                 if problem:
                     raise SimulationError(problem)

@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..errors import SimulationError
 from ..tracks.path import Path
 from .interface import ControlOutput, Observation
 
@@ -87,7 +88,11 @@ class PurePursuit:
         self.hint = None
 
     def update(self, obs: Observation) -> ControlOutput:
-        """Steering angle [rad] toward the lookahead point; drive and brake left NaN."""
+        """Steering angle [rad] toward the lookahead point; drive and brake left NaN.
+
+        Raises:
+            SimulationError: No finite steer (the pose so far off the path that the geometry
+                overflows, or the goal point on the rear axle): never NaN, "not commanding"."""
         p = self.params
         x, y, yaw = obs.x, obs.y, obs.yaw
         if p.prediction_time > 0.0:
@@ -100,6 +105,14 @@ class PurePursuit:
         gx, gy = self.path.point_at(near.s + lookahead)
         dx, dy = gx - rx, gy - ry
         alpha = math.atan2(dy * c - dx * s, dx * c + dy * s)  # bearing in the body frame
-        kappa = pursuit_curvature(alpha, math.hypot(dx, dy))
-        steer = math.atan(self.wheelbase * kappa)
+        distance = math.hypot(dx, dy)
+        steer = math.nan
+        if distance > 0.0:
+            steer = math.atan(self.wheelbase * pursuit_curvature(alpha, distance))
+        if not math.isfinite(steer):
+            # NaN would read as "not commanding": the events' steer would silently stay on.
+            raise SimulationError(
+                f'no finite steer toward the goal point ({gx!r}, {gy!r}) {lookahead:g} m ahead '
+                f'on the path from the rear axle at ({rx!r}, {ry!r})'
+            )
         return ControlOutput(steering_angle=min(max(steer, -self.max_steer), self.max_steer))

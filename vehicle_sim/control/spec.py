@@ -20,7 +20,9 @@ Paths: ``{type: straight, heading, y0, x0}``, ``{type: circle, radius}`` (throug
 tangent to +x, turning left), ``{type: iso3888_2, vehicle_width, start, line, margin}``
 (section 1 entered at x = start; ``line: optimal``, the default, is the track's optimal line
 for the follower's wheelbase with the body ``margin`` [m] inside the cones, default 0.1;
-``line: centreline`` the lane centres), ``{type: polyline, points: [[x, y], ...], closed}``. Each
+``line: centreline`` the lane centres), ``{type: polyline, points: [[x, y], ...], closed}``
+(within the bounds of :class:`~vehicle_sim.tracks.path.Path`: |x|, |y| <= 1e7 m, segments
+>= 1 mm). Each
 controller has a ``name`` (default its type; unique: the graph runs it as a node of that name).
 Two controllers may not command the same channel.
 """
@@ -113,7 +115,7 @@ class ControllerSpec:
         return SpeedController(self.profile, self.params, sample_time, self.name)
 
 
-def _points(raw: Any, where: str, *, closed: bool) -> tuple[tuple[float, float], ...]:
+def _points(raw: Any, where: str) -> tuple[tuple[float, float], ...]:
     ok = isinstance(raw, list) and len(raw) >= 2
     pts: list[tuple[float, float]] = []
     for p in raw if ok else ():
@@ -125,14 +127,21 @@ def _points(raw: Any, where: str, *, closed: bool) -> tuple[tuple[float, float],
         else:
             pts.append((x, y))
     if ok:
-        try:
-            Path(pts, closed=closed)
-        except ValueError as err:
-            raise ScenarioError(f'{where} = {shown(raw)}: {err}') from err
         return tuple(pts)
     raise ScenarioError(
         f'{where} = {shown(raw)}: must be a list of at least two [x, y] finite numbers'
     )
+
+
+def _polyline(raw: Any, where: str, *, closed: bool) -> tuple[tuple[float, float], ...]:
+    """The points of a polyline path, within the bounds of :class:`Path` (coordinates, segment
+    lengths): checked here, when the scenario loads, not at the first tick."""
+    pts = _points(raw, where)
+    try:
+        Path(pts, closed=closed)
+    except ValueError as err:
+        raise ScenarioError(f'{where}: {err}') from err
+    return pts
 
 
 def _path(raw: Any, where: str) -> PathSpec:
@@ -168,7 +177,7 @@ def _path(raw: Any, where: str) -> PathSpec:
         if not isinstance(closed, bool):
             raise ScenarioError(f'{where}.closed = {shown(closed)}: must be true or false')
         values = {
-            'points': _points(raw.get('points'), f'{where}.points', closed=closed),
+            'points': _polyline(raw.get('points'), f'{where}.points', closed=closed),
             'closed': closed,
         }
     return PathSpec(kind, tuple(values.items()))
@@ -181,7 +190,7 @@ def _profile(f: Fields) -> SpeedProfile:
     if 'target_speed' in f.data:
         return SpeedProfile.constant(f.number('target_speed', None, 0.0, 150.0))
     raw = f.data['profile']
-    pts = _points(raw, f'{where}.profile', closed=False) if isinstance(raw, list) and raw else None
+    pts = _points(raw, f'{where}.profile') if isinstance(raw, list) and raw else None
     if not pts or any(b[0] <= a[0] for a, b in zip(pts, pts[1:], strict=False)) or pts[0][0] < 0.0:
         raise ScenarioError(
             f'{where}.profile = {shown(raw)}: must be [t, u] points, t >= 0 increasing [s]'

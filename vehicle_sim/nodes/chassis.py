@@ -30,7 +30,7 @@ import time
 
 from rclpy.node import Node
 
-from vehicle_sim.errors import VehicleSimError
+from vehicle_sim.errors import SimulationError, VehicleSimError
 
 from ..graph import topics
 from ..physics.chassis import ChassisState, Commands, chassis_step
@@ -130,10 +130,10 @@ class ChassisNode(Node):
 
     def run(self) -> int:
         """Step the chassis until the last step (for ever without one); the exit code (1: a
-        synchronous controller's answer was refused)."""
+        synchronous controller's answer was refused, or a hosted one could not answer)."""
         try:
             return self._loop()
-        except ControllerError as err:
+        except (ControllerError, SimulationError) as err:  # (a hosted law failing a tick)
             self.get_logger().error(str(err))
             print(f'error: chassis: {err}', file=sys.stderr, flush=True)
             return EXIT_FAILED

@@ -25,13 +25,14 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
 from ..control.interface import dt_ns_of, observation_of_odometry
+from ..control.loop import tick_answer
 from ..control.spec import DEFAULT_NAMES, ControllerSpec
-from ..errors import ParameterError
+from ..errors import ParameterError, SimulationError
 from ..graph import messages, topics
 from ..graph.qos import COMMAND_QOS, GRAPH_QOS
 from ..physics.chassis import ChassisParams
 from ..scenario import Scenario, load_scenario
-from .lockstep import EXIT_OK, RawInbox, RunEnd, run_node, step_of_stamp
+from .lockstep import EXIT_FAILED, EXIT_OK, RawInbox, RunEnd, run_node, step_of_stamp
 from .ros_params import check, declare, declare_vehicle
 
 NODE_PARAMS = {
@@ -102,7 +103,8 @@ class Answerer:
             return
         if k != self.next_tick:
             raise RuntimeError(f'{self.node.get_name()}: got tick {k}, expected {self.next_tick}')
-        answer = self.controller.update(observation_of_odometry(*values))
+        obs = observation_of_odometry(*values)
+        answer = tick_answer(self.controller, k, self.dt_ns, obs)
         self.pub.publish(self.c_answer.encode((values[0], values[1], *answer)))
         self.next_tick = k + self.period
 
@@ -128,7 +130,7 @@ class ControllerNode(Node):
 
     def run(self) -> int:
         """Subscribe to the ticks once the chassis takes the answers, answer until the run
-        ends; the exit code."""
+        ends; the exit code (1: the law could not answer a tick)."""
         # The chassis starts once it sees our tick subscription: create it only when our
         # answers reach the chassis, or tick 0's answer could be lost. Transient-local (the
         # chassis' tick topic is): a tick written before our reader matched still arrives, and
@@ -136,7 +138,12 @@ class ControllerNode(Node):
         while not self.end.ended and self.answerer.pub.get_subscription_count() == 0:
             self.inbox.poll(MATCH_POLL_S)
         self.inbox.subscribe(Odometry, topics.CONTROL_TICK, GRAPH_QOS, self.answerer.on_tick)
-        self.end.wait()
+        try:
+            self.end.wait()
+        except SimulationError as err:  # the law could not answer a tick: a failed run
+            self.get_logger().error(str(err))
+            print(f'error: {self.get_name()}: {err}', file=sys.stderr, flush=True)
+            return EXIT_FAILED
         self.get_logger().info(
             f'run over; answered the ticks before step {self.answerer.next_tick}'
         )

@@ -13,6 +13,15 @@ from bisect import bisect_right
 from collections.abc import Sequence
 from typing import NamedTuple
 
+# Bounds of a polyline, checked when it is built (so when a scenario loads). |x|, |y| at most
+# 1e7 m: ten times the scenario's position fields (1e6 m) and beyond any track, where float64
+# still resolves 2e-9 m and the projection's squared distances (< 1e15 m^2) cannot overflow
+# (at 1e308 they do, and every tick's steer came out NaN). Segments at least 1 mm long: the
+# projection divides by a segment's squared length (1e-200 m squared underflows to 0), and a
+# shorter segment has no direction worth steering by.
+MAX_COORDINATE_M = 1e7
+MIN_SEGMENT_M = 1e-3
+
 
 class Projection(NamedTuple):
     """The nearest point of a path to a position (odom frame)."""
@@ -23,10 +32,18 @@ class Projection(NamedTuple):
 
 
 class Path:
-    """A polyline through ``points`` (at least two, consecutive points distinct)."""
+    """A polyline through ``points``: at least two, finite, |x| and |y| at most
+    ``MAX_COORDINATE_M``, consecutive points at least ``MIN_SEGMENT_M`` apart (ValueError
+    naming the point otherwise)."""
 
     def __init__(self, points: Sequence[tuple[float, float]], *, closed: bool = False) -> None:
         pts = [(float(x), float(y)) for x, y in points]
+        for i, (x, y) in enumerate(pts):
+            if not (abs(x) <= MAX_COORDINATE_M and abs(y) <= MAX_COORDINATE_M):
+                raise ValueError(
+                    f'path point {i} = ({x!r}, {y!r}): |x| and |y| must be at most '
+                    f'{MAX_COORDINATE_M:g} m'
+                )
         if closed:
             pts.append(pts[0])
         if len(pts) < 2:
@@ -37,8 +54,12 @@ class Path:
         self.cum = [0.0]
         for i in range(len(pts) - 1):
             seg = math.hypot(self.xs[i + 1] - self.xs[i], self.ys[i + 1] - self.ys[i])
-            if seg <= 0.0:
-                raise ValueError(f'path points {i} and {i + 1} coincide')
+            if not seg >= MIN_SEGMENT_M:
+                j = (i + 1) % (len(pts) - 1) if closed else i + 1
+                raise ValueError(
+                    f'path points {i} and {j} are {seg:.3g} m apart: segments must be at least '
+                    f'{MIN_SEGMENT_M:g} m long'
+                )
             self.cum.append(self.cum[-1] + seg)
         self.segments = len(pts) - 1
 
