@@ -2,7 +2,9 @@
 deterministically (the same numbers twice, once under CPU load, and when it takes 50 ms per
 tick), its answers apply exactly from tick + control_delay on; a controller killed mid-run or
 answering out of range stops the run with an error naming it, the tick and the topic, the bag
-finalized. Then the chassis' bookkeeping of answers without a graph."""
+finalized; a controller answering a tick twice with different values (at once or a tick
+late) or two of one name give the same error in two runs, an identical repeat the same
+numbers. Then the chassis' bookkeeping of answers without a graph."""
 
 from __future__ import annotations
 
@@ -277,6 +279,152 @@ def test_a_controller_on_the_tick_topic_gets_each_ticks_odometry_there(
     assert ticks == [odometry[k * 1_000_000] for k in range(0, len(odometry), period)]
 
 
+# A controller that answers a tick twice, or two of one name: the same error in two runs --------
+
+STEER, SECOND = 0.1, 0.3  # [rad] the first answer's steer, a different second one's
+
+
+def answer_message(name: str, tick: int, steer: float) -> Vector3Stamped:
+    msg = Vector3Stamped()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(tick * 1_000_000, 1_000_000_000)
+    msg.header.frame_id = name
+    msg.vector.x, msg.vector.y, msg.vector.z = steer, DRIVE, math.nan
+    return msg
+
+
+def serve_answers(
+    probe: Probe, answers: Callable[[int], list[tuple[int, float]]], done: threading.Event
+) -> None:
+    """A plain-rclpy controller on the tick topic: tick k answered with ``answers(k)``, each
+    (tick, steer) one message (drive DRIVE, brake NaN), until ``done``. Driven by the ticks
+    alone: a late answer is one sent on a later tick, never after a sleep."""
+    pub = probe.node.create_publisher(Vector3Stamped, topics.CMD_SYNC, 10)
+    name = probe.node.get_name()
+
+    def on_tick(data: bytes) -> None:
+        stamp = deserialize_message(data, Odometry).header.stamp
+        k = round((stamp.sec * 1_000_000_000 + stamp.nanosec) / 1e6)
+        for tick, steer in answers(k):
+            pub.publish(answer_message(name, tick, steer))
+
+    try:
+        probe.spin_until(lambda: pub.get_subscription_count() > 0, 'the chassis')
+        probe.node.create_subscription(Odometry, topics.CONTROL_TICK, on_tick, 10, raw=True)
+        probe.spin_until(done.is_set, 'the end of the run', timeout_s=600.0)
+    finally:
+        probe.close()
+
+
+def twice(k: int) -> list[tuple[int, float]]:
+    return [(k, STEER), (k, SECOND)]  # the second right after the first
+
+
+def twice_identical(k: int) -> list[tuple[int, float]]:
+    return [(k, STEER), (k, STEER)]
+
+
+def second_one_tick_late(k: int) -> list[tuple[int, float]]:
+    """Tick 0's second answer goes out with tick 10's: after tick 0 was applied (at step 10,
+    before the odometry of step 10 is out)."""
+    return [(k, STEER)] + ([(0, SECOND)] if k == 10 else [])
+
+
+def once(k: int) -> list[tuple[int, float]]:
+    return [(k, STEER)]
+
+
+def once_second(k: int) -> list[tuple[int, float]]:
+    return [(k, SECOND)]
+
+
+def run_with_answerers(
+    scenario: Path, tmp: Path, domain: int, answerers: list[Callable[[int], list[Any]]]
+) -> str | TimeSeries:
+    """One graph run with a controller NAME per answerer; the series, or the chassis' error
+    line if the run failed."""
+    done = threading.Event()
+    probes = [Probe(NAME, domain) for _ in answerers]
+    threads = [
+        threading.Thread(target=serve_answers, args=(probe, how, done))
+        for probe, how in zip(probes, answerers, strict=True)
+    ]
+    for thread in threads:
+        thread.start()
+    observer = Probe('observer', domain)
+    try:
+        # Every writer of the name discovered before the chassis starts.
+        observer.spin_until(
+            lambda: (
+                len(observer.node.get_publishers_info_by_topic(topics.CMD_SYNC)) == len(answerers)
+            ),
+            'the answer publishers',
+        )
+        run_graph(str(scenario), bag=tmp / 'bag', sync=SyncControl((NAME,)))
+        return bag_io.read_bag(tmp / 'bag')
+    except LaunchError as err:
+        lines = [line for line in str(err).splitlines() if 'error: chassis:' in line]
+        assert lines, str(err)
+        BagReader(tmp / 'bag').scan()  # finalized: readable without recovery
+        return lines[0].strip()
+    finally:
+        observer.close()
+        done.set()
+        for thread in threads:
+            thread.join()
+
+
+TWICE = (
+    f"error: chassis: controller '{NAME}' answered tick 0 (t = 0 s) on /vehicle/cmd/sync twice "
+    f'with different values, ({STEER}, {DRIVE}, nan) then ({SECOND}, {DRIVE}, nan) '
+    '(steering_angle, drive_torque, brake_torque): the first answer to a tick is the answer; '
+    'a second one with other values is refused'
+)
+SAME_NAME = (
+    f"error: chassis: controller '{NAME}': 2 publishers on /vehicle/cmd/sync answer as node "
+    f"'{NAME}' (two processes of that name?): two live writers of one controller name are "
+    'refused, their answers would mix by timing; one publisher per controller'
+)
+
+
+@pytest.mark.slow
+@pytest.mark.graph
+@pytest.mark.parametrize(
+    ('answerers', 'expected'),
+    [
+        ([twice], TWICE),  # the second answer won, on 1991 of 2001 steps
+        ([second_one_tick_late], TWICE),  # ignored, "warned once": or won, 12 ms late
+        ([once, once_second], SAME_NAME),  # two processes of one name: a mix by timing
+    ],
+    ids=['twice', 'late', 'two_writers'],
+)
+def test_a_second_answer_or_writer_is_the_same_error_in_two_runs(
+    scenario: Path,
+    tmp_path: Path,
+    domain: int,
+    answerers: list[Callable[[int], list[Any]]],
+    expected: str,
+) -> None:
+    runs = [run_with_answerers(scenario, tmp_path / f'run{i}', domain, answerers) for i in (0, 1)]
+    print(f'\nerrors: {runs}')
+    assert runs == [expected, expected]
+
+
+@pytest.mark.slow
+@pytest.mark.graph
+def test_an_identical_second_answer_is_ignored_the_same_in_two_runs(
+    scenario: Path, tmp_path: Path, domain: int
+) -> None:
+    runs = [
+        run_with_answerers(scenario, tmp_path / f'run{i}', domain, [twice_identical])
+        for i in (0, 1)
+    ]
+    first, again = runs
+    assert isinstance(first, TimeSeries) and isinstance(again, TimeSeries), runs
+    assert np.all(first['steering_angle'][10:] == STEER)  # the first answer (both the same)
+    for name in COLUMNS:
+        np.testing.assert_array_equal(again[name], first[name], err_msg=name)
+
+
 # -- the chassis' bookkeeping, without a graph ---------------------------------------------------
 
 
@@ -291,6 +439,7 @@ class FakeInputs:
         self.warnings: list[str] = []
         self.inbox = self
         self.node = self
+        self.publishers = ['steer', 'speed']  # node names of the answer topic's publishers
 
     def subscribe(
         self, msg_type: type, topic: str, qos: object, handler: Any, *, wakes: bool = True
@@ -323,6 +472,13 @@ class FakeInputs:
 
     def get_logger(self) -> FakeInputs:
         return self
+
+    def get_publisher_count(self) -> int:
+        return len(self.publishers)
+
+    def get_publishers_info_by_topic(self, topic: str) -> list[SimpleNamespace]:
+        assert topic == topics.CMD_SYNC
+        return [SimpleNamespace(node_name=name) for name in self.publishers]
 
     def warning(self, text: str) -> None:
         self.warnings.append(text)
@@ -375,7 +531,7 @@ def test_answers_wait_in_the_reader_until_a_step_needs_them(
     assert control.commands(5, EVENTS) == Commands(0.1, 1.0, 0.0) and not inputs.queued
 
 
-def test_unlisted_and_stale_answers_are_ignored_with_one_warning(
+def test_unlisted_and_off_tick_answers_are_ignored_with_one_warning(
     sync: tuple[SyncControllers, FakeInputs],
 ) -> None:
     control, inputs = sync
@@ -384,7 +540,7 @@ def test_unlisted_and_stale_answers_are_ignored_with_one_warning(
     control.commands(5, EVENTS)
     for _ in range(2):
         answer(inputs, 'other', 10, (0.5, 0.0, 0.0))
-        answer(inputs, 'steer', 0, (0.5, 0.0, 0.0))  # tick 0 was applied
+        answer(inputs, 'steer', 3, (0.5, 0.0, 0.0))  # step 3 is no tick
     assert control.commands(6, EVENTS) == Commands(0.01, 100.0, 50.0)
     for name in ('steer', 'speed'):
         answer(inputs, name, 10, (NAN, NAN, 60.0))
@@ -392,7 +548,118 @@ def test_unlisted_and_stale_answers_are_ignored_with_one_warning(
     assert control.commands(15, EVENTS) == Commands(0.01, 100.0, 60.0)
     assert len(inputs.warnings) == 2
     assert "from 'other', not in sync_controllers" in inputs.warnings[0]
-    assert "from 'steer' for step 0 (a tick already applied)" in inputs.warnings[1]
+    assert "from 'steer' for step 3 (not a tick)" in inputs.warnings[1]
+
+
+# A controller answering a tick twice: when the second answer comes (the same drain as the
+# first, or once the tick was applied) decided which won; now the first is the answer, and a
+# different second one an error naming the controller, whenever it comes. Each case runs twice
+# (a fresh chassis bookkeeping each time): the same commands, or the same error.
+DIFFERENT = (
+    "controller 'steer' answered tick 10 (t = 0.01 s) on /vehicle/cmd/sync twice with "
+    'different values, (0.1, nan, nan) then (0.3, nan, nan) (steering_angle, drive_torque, '
+    'brake_torque): the first answer to a tick is the answer; a second one with other values '
+    'is refused'
+)
+TWO_WRITERS = (
+    "controller 'steer': 2 publishers on /vehicle/cmd/sync answer as node 'steer' (two "
+    'processes of that name?): two live writers of one controller name are refused, their '
+    'answers would mix by timing; one publisher per controller'
+)
+
+
+def replay(script: list[tuple[str, int, float] | int], publishers: list[str]) -> list[Any]:
+    """Run a script through a fresh SyncControllers: ``(name, tick, steer)`` queues an answer
+    (speed answers NaN steer alongside 'steer'), an int k takes step k's commands. Returns the
+    steer of each step taken, ending with the error's text if one stopped it."""
+    config = SimpleNamespace(
+        sync_controllers=('steer', 'speed'), control_period=10, control_delay=5,
+        dt_ns=1_000_000, limits=CommandLimits(0.6),
+    )  # fmt: skip
+    inputs = FakeInputs()
+    inputs.publishers = publishers
+    control = SyncControllers(inputs, config)  # type: ignore[arg-type]
+    seen: list[Any] = []
+    try:
+        for entry in script:
+            if isinstance(entry, int):
+                seen.append(control.commands(entry, EVENTS).steering_angle)
+            else:
+                name, tick, steer = entry
+                answer(inputs, name, tick, (steer, NAN, NAN))
+        control.finish()
+    except ControllerError as err:
+        seen.append(str(err))
+    return seen
+
+
+BOTH_0 = [('steer', 0, 0.1), ('speed', 0, NAN)]
+BOTH_10 = [('steer', 10, 0.1), ('speed', 10, NAN)]
+
+
+@pytest.mark.parametrize(
+    ('script', 'expected'),
+    [
+        # the second answer in the same drain as the first: it won (steer 0.3 from step 15)
+        ([*BOTH_0, 5, *BOTH_10, ('steer', 10, 0.3), 15], [0.1, DIFFERENT]),
+        # the second answer after the tick was applied: it was ignored (warned once)
+        ([*BOTH_0, 5, *BOTH_10, 15, ('steer', 10, 0.3), 16, 25], [0.1, 0.1, 0.1, DIFFERENT]),
+        # ... after the last step: still refused, by finish()
+        ([*BOTH_0, 5, *BOTH_10, 15, ('steer', 10, 0.3)], [0.1, 0.1, DIFFERENT]),
+        # an identical repeat, before or after the tick was applied: ignored
+        ([*BOTH_0, ('steer', 0, 0.1), 5, ('steer', 0, 0.1), *BOTH_10, 15], [0.1, 0.1]),
+    ],
+)
+def test_the_first_answer_to_a_tick_is_the_answer_and_a_different_second_one_an_error(
+    script: list[tuple[str, int, float] | int], expected: list[Any]
+) -> None:
+    runs = [replay(script, ['steer', 'speed']) for _ in range(2)]
+    assert runs == [expected, expected]
+
+
+def test_a_second_answer_older_than_the_kept_ticks_is_an_error() -> None:
+    script: list[tuple[str, int, float] | int] = []
+    for tick in range(0, 10_020, 10):
+        script += [('steer', tick, 0.1), ('speed', tick, NAN), tick + 5]
+    script += [('steer', 0, 0.1), 10_025]
+    (error,) = replay(script, ['steer', 'speed'])[-1:]
+    assert error == (
+        "controller 'steer' answered tick 0 (t = 0 s) on /vehicle/cmd/sync again, 1001 ticks "
+        'after it was applied (the answers of the last 1000 ticks are kept to compare): the '
+        'first answer to a tick is the answer; a second one with other values is refused'
+    )
+
+
+@pytest.mark.parametrize(
+    'publishers',
+    [
+        ['steer', 'speed', 'steer'],
+        ['steer', 'speed', '_NODE_NAME_UNKNOWN_', 'steer'],
+    ],
+)
+def test_two_writers_of_one_controller_name_are_refused(publishers: list[str]) -> None:
+    """Two processes named 'steer', answering different values: their answers mixed by
+    arrival; now refused at the first step that applies answers, in both runs."""
+    script: list[tuple[str, int, float] | int] = [*BOTH_0, ('steer', 0, 0.2), 5]
+    runs = [replay(script, publishers) for _ in range(2)]
+    assert runs == [[TWO_WRITERS], [TWO_WRITERS]]
+
+
+def test_a_second_writer_is_refused_once_the_graph_names_it(
+    sync: tuple[SyncControllers, FakeInputs],
+) -> None:
+    control, inputs = sync
+    control.check_writers()  # (the chassis' start)
+    for tick in (0, 10):
+        for name in ('steer', 'speed'):
+            answer(inputs, name, tick, (NAN, NAN, 1.0))
+    control.commands(5, EVENTS)
+    inputs.publishers = ['steer', 'speed', '_NODE_NAME_UNKNOWN_']  # matched, not yet named
+    control.commands(6, EVENTS)
+    control.commands(15, EVENTS)
+    inputs.publishers = ['steer', 'speed', 'steer']
+    with pytest.raises(ControllerError, match=r"^controller 'steer': 2 publishers"):
+        control.commands(25, EVENTS)
 
 
 def test_an_answer_out_of_range_is_refused_when_due(

@@ -170,6 +170,8 @@ class ChassisNode(Node):
                 break
             state, cmd = nxt, next_cmd
             k += 1
+        if sync is not None:
+            sync.finish()
         return self._finish(k, wall0)  # the loop only ends at the last step: k == self.steps
 
     def _finish(self, last: int, wall0: float) -> int:
@@ -220,6 +222,8 @@ class ChassisNode(Node):
                 name,
                 first=True,
             )
+        if self.sync:
+            self.sync.check_writers()  # two processes of one controller's name
         if self.window:
             self.inputs.wait(
                 lambda: self.inputs.recorder_ready,

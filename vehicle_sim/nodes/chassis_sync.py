@@ -16,14 +16,24 @@ not every step. A listed controller must publish on ``/vehicle/cmd/sync`` and re
 topic before step 0. The answers wait in the reader's history until a step needs them (the
 subscription does not wake the chassis' other waits): one arriving while the chassis waits for
 the tyres' forces would otherwise interrupt that wait, twice a tick with two controllers.
+
+The numbers depend only on what the controllers answer, never on when: the first answer of a
+controller to a tick is its answer. A second one with other values (whenever it comes, before
+or after the tick was applied) stops the run with an error naming the controller; a repeated
+identical one (the same three doubles, bit for bit) is ignored with one warning. Two
+publishers answering as one listed node (two processes of one name) are refused before step 0
+or as soon as the answer reader matches the second one.
 """
 
 from __future__ import annotations
 
+import struct
+from collections import Counter
+
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import deserialize_message
 
-from ..control.interface import NOTHING, ControlOutput
+from ..control.interface import CHANNELS, NOTHING, ControlOutput
 from ..control.loop import answer_problem
 from ..control.timing import merge, override
 from ..errors import VehicleSimError
@@ -34,9 +44,25 @@ from .chassis_config import ChassisConfig
 from .chassis_inputs import ChassisInputs
 from .lockstep import step_of_stamp
 
+# Applied ticks whose answers are kept to compare a repeated answer with (10 s at 100 Hz).
+KEPT_TICKS = 1000
+# The node name rmw gives an endpoint whose node is not discovered yet (rmw_dds_common).
+UNKNOWN_NODE = '_NODE_NAME_UNKNOWN_'
+RULE = 'the first answer to a tick is the answer; a second one with other values is refused'
+
 
 class ControllerError(VehicleSimError):
-    """A listed controller answered a tick with a value outside the command limits."""
+    """A listed controller answered a tick with a value outside the command limits, answered
+    a tick twice with different values, or two writers answer as one controller."""
+
+
+def _values(answer: ControlOutput) -> str:
+    return f'({", ".join(repr(v) for v in answer)})'
+
+
+def _identical(a: ControlOutput, b: ControlOutput) -> bool:
+    """The same three doubles, bit for bit (NaN equal to NaN)."""
+    return struct.pack('<3d', *a) == struct.pack('<3d', *b)
 
 
 class SyncControllers:
@@ -48,10 +74,12 @@ class SyncControllers:
         self.period, self.delay = config.control_period, config.control_delay
         self.dt_ns = config.dt_ns
         self.limits = config.limits
+        # by tick: the first answer of each controller (applied ticks' kept for KEPT_TICKS)
         self.answers: dict[int, dict[str, ControlOutput]] = {}
         self.applied = -1  # the last tick whose answers are in force
         self.active: ControlOutput = NOTHING
         self.problem = ''  # the first refused answer: the run stops on it
+        self.writers = -1  # the answer reader's matched publishers when last checked
         self.warned: set[tuple[str, str]] = set()
         # A codec per listed name (its frame_id fixes the layout): an answer decodes in ~5 us
         # instead of rclpy's ~35 us, on the chassis' thread twice a tick.
@@ -92,15 +120,67 @@ class SyncControllers:
         if name not in self.names:
             self._warn(name, 'unlisted', f'from {name!r}, not in sync_controllers')
             return
-        if tick % self.period or tick <= self.applied:
-            why = 'not a tick' if tick % self.period else 'a tick already applied'
-            self._warn(name, 'stale', f'from {name!r} for step {tick} ({why})')
+        if tick % self.period:
+            self._warn(name, 'stale', f'from {name!r} for step {tick} (not a tick)')
             return
-        if not self.problem:
-            self.problem = answer_problem(
-                name, tick, self.dt_ns, answer, self.limits, via=topics.CMD_SYNC
+        first = self.answers.get(tick, {}).get(name)
+        if first is None and tick <= self.applied:  # every listed one answered it: a repeat
+            ago = (self.applied - tick) // self.period
+            self._refuse(
+                f'{self._answered(name, tick)} again, {ago} ticks after it was applied (the '
+                f'answers of the last {KEPT_TICKS} ticks are kept to compare): {RULE}'
             )
-        self.answers.setdefault(tick, {})[name] = answer
+        elif first is not None:
+            if _identical(first, answer):
+                self._warn(name, 'repeat', f'from {name!r} repeating its answer to a tick')
+            else:
+                self._refuse(
+                    self.writers_problem()[0]
+                    or f'{self._answered(name, tick)} twice with different values, '
+                    f'{_values(first)} then {_values(answer)} ({", ".join(CHANNELS)}): {RULE}'
+                )
+        else:
+            self._refuse(
+                answer_problem(name, tick, self.dt_ns, answer, self.limits, via=topics.CMD_SYNC)
+            )
+            self.answers.setdefault(tick, {})[name] = answer
+
+    def _answered(self, name: str, tick: int) -> str:
+        t = tick * self.dt_ns / 1e9
+        return f'controller {name!r} answered tick {tick} (t = {t:.9g} s) on {topics.CMD_SYNC}'
+
+    def _refuse(self, problem: str) -> None:
+        """Note a refused answer (the first one counts): the run stops on it when a step
+        applies answers next."""
+        if problem and not self.problem:
+            self.problem = problem
+
+    def writers_problem(self) -> tuple[str, bool]:
+        """(why the answer topic's publishers are refused, '' if they are not; whether every
+        publisher's node is known): two publishers answering as one listed controller."""
+        found = self.inputs.node.get_publishers_info_by_topic(topics.CMD_SYNC)
+        count = Counter(i.node_name for i in found)
+        for name in self.names:
+            if count[name] > 1:
+                return (
+                    f'controller {name!r}: {count[name]} publishers on {topics.CMD_SYNC} '
+                    f'answer as node {name!r} (two processes of that name?): two live writers '
+                    'of one controller name are refused, their answers would mix by timing; '
+                    'one publisher per controller',
+                    True,
+                )
+        return '', UNKNOWN_NODE not in count
+
+    def check_writers(self) -> None:
+        """ControllerError if two publishers answer as one listed controller; the graph is
+        looked at only when the answer reader's count of matched publishers changed."""
+        count = self.sub.get_publisher_count()
+        if count != self.writers:
+            problem, known = self.writers_problem()
+            if problem:
+                raise ControllerError(problem)
+            if known:  # else look again next time: a node's name may follow its endpoint
+                self.writers = count
 
     def _warn(self, name: str, kind: str, what: str) -> None:
         if (name, kind) not in self.warned:
@@ -111,10 +191,11 @@ class SyncControllers:
 
     def commands(self, k: int, events: Commands) -> Commands:
         """Step k's commands from the events' ``events``: waits for a tick's answers first
-        where step k applies them; ControllerError for a refused answer."""
+        where step k applies them; ControllerError for a refused answer (or writer)."""
         if self.needs_answer(k):
             tick = k - self.delay
             self.inputs.inbox.drain(self.sub)
+            self.check_writers()
             got = self.answers.setdefault(tick, {})
             for name in self.names:
 
@@ -131,7 +212,15 @@ class SyncControllers:
                 )
                 if self.problem:
                     raise ControllerError(self.problem)
-            got = self.answers.pop(tick)
             self.active = merge(got[n] for n in self.names)
             self.applied = tick
+            self.answers.pop(tick - KEPT_TICKS * self.period, None)
         return override(events, self.active)
+
+    def finish(self) -> None:
+        """After the last step: ControllerError for a refused answer that came since the last
+        tick was applied (a later one is not seen: the run is over)."""
+        self.inputs.inbox.drain(self.sub)
+        self.check_writers()
+        if self.problem:
+            raise ControllerError(self.problem)
