@@ -25,6 +25,7 @@ import pytest
 import yaml
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 
 from vehicle_sim.analysis import bag_io
@@ -293,12 +294,15 @@ def answer_message(name: str, tick: int, steer: float) -> Vector3Stamped:
 
 
 def serve_answers(
-    probe: Probe, answers: Callable[[int], list[tuple[int, float]]], done: threading.Event
+    probe: Probe,
+    answers: Callable[[int], list[tuple[int, float]]],
+    done: threading.Event,
+    qos: QoSProfile | int = 10,
 ) -> None:
     """A plain-rclpy controller on the tick topic: tick k answered with ``answers(k)``, each
     (tick, steer) one message (drive DRIVE, brake NaN), until ``done``. Driven by the ticks
     alone: a late answer is one sent on a later tick, never after a sleep."""
-    pub = probe.node.create_publisher(Vector3Stamped, topics.CMD_SYNC, 10)
+    pub = probe.node.create_publisher(Vector3Stamped, topics.CMD_SYNC, qos)
     name = probe.node.get_name()
 
     def on_tick(data: bytes) -> None:
@@ -307,8 +311,8 @@ def serve_answers(
         for tick, steer in answers(k):
             pub.publish(answer_message(name, tick, steer))
 
-    try:
-        probe.spin_until(lambda: pub.get_subscription_count() > 0, 'the chassis')
+    try:  # (a publisher the chassis cannot match never sees it: then only ``done`` ends this)
+        probe.spin_until(lambda: done.is_set() or pub.get_subscription_count() > 0, 'the chassis')
         probe.node.create_subscription(Odometry, topics.CONTROL_TICK, on_tick, 10, raw=True)
         probe.spin_until(done.is_set, 'the end of the run', timeout_s=600.0)
     finally:
@@ -338,14 +342,18 @@ def once_second(k: int) -> list[tuple[int, float]]:
 
 
 def run_with_answerers(
-    scenario: Path, tmp: Path, domain: int, answerers: list[Callable[[int], list[Any]]]
+    scenario: Path,
+    tmp: Path,
+    domain: int,
+    answerers: list[Callable[[int], list[Any]]],
+    qos: QoSProfile | int = 10,
 ) -> str | TimeSeries:
-    """One graph run with a controller NAME per answerer; the series, or the chassis' error
-    line if the run failed."""
+    """One graph run with a controller NAME per answerer (its answer publisher's ``qos``); the
+    series, or the chassis' error line if the run failed."""
     done = threading.Event()
     probes = [Probe(NAME, domain) for _ in answerers]
     threads = [
-        threading.Thread(target=serve_answers, args=(probe, how, done))
+        threading.Thread(target=serve_answers, args=(probe, how, done, qos))
         for probe, how in zip(probes, answerers, strict=True)
     ]
     for thread in threads:
@@ -423,6 +431,22 @@ def test_an_identical_second_answer_is_ignored_the_same_in_two_runs(
     assert np.all(first['steering_angle'][10:] == STEER)  # the first answer (both the same)
     for name in COLUMNS:
         np.testing.assert_array_equal(again[name], first[name], err_msg=name)
+
+
+@pytest.mark.graph
+def test_a_best_effort_controller_is_refused_at_once_naming_node_topic_and_policy(
+    scenario: Path, tmp_path: Path, domain: int
+) -> None:
+    """Its answers can never reach the chassis' reliable subscription: it was diagnosed, after
+    the 60 s start-up timeout, as "hung, or died before DDS noticed"."""
+    best_effort = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+    error = run_with_answerers(scenario, tmp_path / 'run', domain, [once], best_effort)
+    assert error == (
+        f"error: chassis: controller '{NAME}' publishes on /vehicle/cmd/sync with incompatible "
+        'QoS, policy reliability (Best effort publisher and reliable subscription): the '
+        "chassis' subscription is reliable, volatile (rclpy's default), so none of its answers "
+        'can arrive'
+    )
 
 
 # -- the chassis' bookkeeping, without a graph ---------------------------------------------------

@@ -9,7 +9,14 @@ example `ros2 topic pub`, reliable + volatile by default) matches.
 
 from __future__ import annotations
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSCompatibility,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_check_compatible,
+)
 
 from . import topics
 
@@ -36,3 +43,27 @@ COMMAND_TOPICS = topics.COMMAND_TOPICS
 def subscription_qos(topic: str) -> QoSProfile:
     """QoS to subscribe ``topic`` with: volatile for the public command topics."""
     return COMMAND_QOS if topic in COMMAND_TOPICS else GRAPH_QOS
+
+
+# The policy each of rcl's incompatibility reasons is about (words of its reason text).
+_POLICY_WORDS = (
+    ('best effort', 'reliability'),
+    ('volatile', 'durability'),
+    ('deadline', 'deadline'),
+    ('liveliness', 'liveliness'),
+    ('lease', 'liveliness'),
+)
+
+
+def qos_mismatch(offered: QoSProfile, requested: QoSProfile) -> str:
+    """Why a publisher offering ``offered`` never matches a subscription requesting
+    ``requested``, naming the policies ('' if they match): rcl's check, the rules DDS applies
+    when it reports the incompatible-QoS event (``rclpy.qos.qos_check_compatible``)."""
+    compatibility, reason = qos_check_compatible(offered, requested)
+    if compatibility != QoSCompatibility.ERROR:
+        return ''
+    parts = [p.strip().removeprefix('ERROR:').strip() for p in reason.split(';') if p.strip()]
+    policies = sorted(
+        {policy for p in parts for word, policy in _POLICY_WORDS if word in p.lower()}
+    )
+    return f'incompatible QoS, policy {", ".join(policies) or "unknown"} ({"; ".join(parts)})'

@@ -212,6 +212,8 @@ class ChassisNode(Node):
             def there(
                 *, on: tuple[str, ...] = on, name: str = name, pub: bool = publishes
             ) -> bool:
+                assert self.sync is not None
+                self.sync.check_qos(name)  # at once: no waiting for what cannot arrive
                 return any(name in self._endpoint_nodes(topic, publishers=pub) for topic in on)
 
             what = 'publisher' if publishes else 'subscription'
@@ -221,6 +223,7 @@ class ChassisNode(Node):
                 on,
                 name,
                 first=True,
+                subscription=not publishes,
             )
         if self.sync:
             self.sync.check_writers()  # two processes of one controller's name

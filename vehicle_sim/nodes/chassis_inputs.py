@@ -12,16 +12,42 @@ from collections.abc import Callable
 
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray
 
 from ..control.interface import stamp_of_step
 from ..graph import messages, topics
-from ..graph.qos import COMMAND_QOS, GRAPH_QOS
+from ..graph.qos import COMMAND_QOS, GRAPH_QOS, qos_mismatch
 from ..physics.chassis import Commands
 from ..physics.tyre_types import TyreForces
 from .chassis_config import ChassisConfig
 from .lockstep import RawInbox, Throttle, step_of_stamp
+
+
+def own_qos(node: Node, topic: str, *, publisher: bool) -> QoSProfile | None:
+    """The QoS of ``node``'s publisher (or subscription) on ``topic`` as the graph has it (None:
+    it has none): compared with another endpoint's from the graph, both went through the same
+    conversion (the profile given to rclpy says "default" where the graph says "infinite" for
+    deadline and lease duration, which rcl's check then takes for a mismatch).
+
+    Args:
+        node: The node.
+        topic: The topic.
+        publisher: The publisher (else the subscription).
+
+    Returns:
+        Its QoS, None if it has no such endpoint."""
+    info = node.get_publishers_info_by_topic if publisher else node.get_subscriptions_info_by_topic
+    name, namespace = node.get_name(), node.get_namespace()
+    return next(
+        (
+            i.qos_profile
+            for i in info(topic)
+            if i.node_name == name and i.node_namespace == namespace
+        ),
+        None,
+    )
 
 
 class ChassisInputs:
@@ -133,10 +159,13 @@ class ChassisInputs:
         *,
         first: bool,
         quiet: bool = False,
+        subscription: bool = False,
     ) -> None:
         """Handle messages until ``done()``; TimeoutError naming ``node_name`` and ``topic``
         (the topics, if several would do) after ``timeout`` (``startup_timeout`` if
         ``first``). ``quiet``: also on the subscriptions that do not wake (``RawInbox``).
+        ``subscription``: what is awaited is a subscription of ``node_name`` (the error names
+        the nodes subscribed there, not the publishers).
 
         Args:
             done: The condition waited for.
@@ -145,6 +174,7 @@ class ChassisInputs:
             node_name: The node that sends it.
             first: Whether this is the run's first wait (the start-up timeout).
             quiet: Also wait on the subscriptions that do not wake.
+            subscription: Whether a subscription of ``node_name`` is awaited.
 
         Raises:
             TimeoutError: ``done()`` stayed false for the timeout."""
@@ -152,16 +182,31 @@ class ChassisInputs:
         if not self.inbox.poll_until(done, limit, quiet=quiet):
             on = (topic,) if isinstance(topic, str) else topic
             topic = ' or '.join(on)
-            get = self.node.get_publishers_info_by_topic
-            matched = [i.node_name for t in on for i in get(t)]
-            state = (
-                f'still matched to {", ".join(matched)}: hung, or died before DDS noticed'
-                if matched
-                else 'no publisher left on the topic'
-            )
+            if subscription:
+                get = self.node.get_subscriptions_info_by_topic
+                there = sorted({i.node_name for t in on for i in get(t)})
+                state = f'subscribed there: {", ".join(there) or "no node"}'
+            else:
+                state = self._publishers_state(on)
             raise TimeoutError(
                 f'no {what} from node {node_name!r} on {topic} within {limit:g} s ({state})'
             )
+
+    def _publishers_state(self, on: tuple[str, ...]) -> str:
+        """What the publishers on the topics ``on`` are doing, for a timeout's message."""
+        found = [(t, i) for t in on for i in self.node.get_publishers_info_by_topic(t)]
+        refused = []
+        for t, info in found:
+            ours = own_qos(self.node, t, publisher=False)
+            why = '' if ours is None else qos_mismatch(info.qos_profile, ours)
+            if why:
+                refused.append(f'node {info.node_name!r} publishes on {t} with {why}')
+        if refused:
+            return f'{"; ".join(refused)}: nothing it publishes can arrive'
+        if found:
+            matched = ', '.join(i.node_name for _, i in found)
+            return f'still matched to {matched}: hung, or died before DDS noticed'
+        return 'no publisher left on the topic'
 
     def wait_forces(self, k: int) -> tuple[tuple[int, TyreForces], tuple[int, TyreForces]]:
         """Wait until both tyres answered step ``k`` (or later); their latest (step, forces)."""

@@ -38,10 +38,10 @@ from ..control.loop import answer_problem
 from ..control.timing import merge, override
 from ..errors import VehicleSimError
 from ..graph import messages, topics
-from ..graph.qos import COMMAND_QOS
+from ..graph.qos import COMMAND_QOS, GRAPH_QOS, qos_mismatch
 from ..physics.chassis import Commands
 from .chassis_config import ChassisConfig
-from .chassis_inputs import ChassisInputs
+from .chassis_inputs import ChassisInputs, own_qos
 from .lockstep import step_of_stamp
 
 # Applied ticks whose answers are kept to compare a repeated answer with (10 s at 100 Hz).
@@ -170,6 +170,30 @@ class SyncControllers:
                     True,
                 )
         return '', UNKNOWN_NODE not in count
+
+    def check_qos(self, name: str) -> None:
+        """ControllerError if controller ``name``'s answer publisher or its odometry (or tick)
+        subscription cannot match the chassis' QoS (a best-effort answer publisher, say): its
+        answers, or the ticks, would never arrive, and the run would wait for them in vain."""
+        node = self.inputs.node
+        ours = own_qos(node, topics.CMD_SYNC, publisher=False) or COMMAND_QOS
+        for info in node.get_publishers_info_by_topic(topics.CMD_SYNC):
+            why = qos_mismatch(info.qos_profile, ours)
+            if info.node_name == name and why:
+                raise ControllerError(
+                    f'controller {name!r} publishes on {topics.CMD_SYNC} with {why}: the '
+                    "chassis' subscription is reliable, volatile (rclpy's default), so none of "
+                    'its answers can arrive'
+                )
+        for topic in (topics.ODOMETRY, topics.CONTROL_TICK):
+            offered = own_qos(node, topic, publisher=True) or GRAPH_QOS
+            for info in node.get_subscriptions_info_by_topic(topic):
+                why = qos_mismatch(offered, info.qos_profile)
+                if info.node_name == name and why:
+                    raise ControllerError(
+                        f'controller {name!r} subscribes to {topic} with {why}: the chassis '
+                        'publishes it reliable, transient local, so no tick can reach it'
+                    )
 
     def check_writers(self) -> None:
         """ControllerError if two publishers answer as one listed controller; the graph is
