@@ -30,7 +30,7 @@ import time
 
 from rclpy.node import Node
 
-from vehicle_sim.errors import VehicleSimError
+from vehicle_sim.errors import SimulationError, VehicleSimError
 
 from ..graph import topics
 from ..physics.chassis import ChassisState, Commands, chassis_step
@@ -130,10 +130,10 @@ class ChassisNode(Node):
 
     def run(self) -> int:
         """Step the chassis until the last step (for ever without one); the exit code (1: a
-        synchronous controller's answer was refused)."""
+        synchronous controller's answer was refused, or a hosted one could not answer)."""
         try:
             return self._loop()
-        except ControllerError as err:
+        except (ControllerError, SimulationError) as err:  # (a hosted law failing a tick)
             self.get_logger().error(str(err))
             print(f'error: chassis: {err}', file=sys.stderr, flush=True)
             return EXIT_FAILED
@@ -170,6 +170,8 @@ class ChassisNode(Node):
                 break
             state, cmd = nxt, next_cmd
             k += 1
+        if sync is not None:
+            sync.finish()
         return self._finish(k, wall0)  # the loop only ends at the last step: k == self.steps
 
     def _finish(self, last: int, wall0: float) -> int:
@@ -210,6 +212,8 @@ class ChassisNode(Node):
             def there(
                 *, on: tuple[str, ...] = on, name: str = name, pub: bool = publishes
             ) -> bool:
+                assert self.sync is not None
+                self.sync.check_qos(name)  # at once: no waiting for what cannot arrive
                 return any(name in self._endpoint_nodes(topic, publishers=pub) for topic in on)
 
             what = 'publisher' if publishes else 'subscription'
@@ -219,7 +223,10 @@ class ChassisNode(Node):
                 on,
                 name,
                 first=True,
+                subscription=not publishes,
             )
+        if self.sync:
+            self.sync.check_writers()  # two processes of one controller's name
         if self.window:
             self.inputs.wait(
                 lambda: self.inputs.recorder_ready,
