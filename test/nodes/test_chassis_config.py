@@ -42,8 +42,10 @@ def test_the_delay_defaults_to_the_period(context: Context) -> None:
         ('control_period', 1001, 'an integer in [1, 1000] steps'),
         ('control_period', 2.5, 'an integer'),
         ('control_delay', -1, 'an integer in [1, 1000] steps (0: equal to control_period)'),
-        ('sync_controllers', ['ok', '9lives'], 'ROS node names (letters, digits, _; no '
-         'leading digit)'),
+        ('sync_controllers', ['ok', '9lives'], 'ROS node names (1 to 255 ASCII letters, '
+         'digits or "_", not starting with a digit)'),
+        ('sync_controllers', ['ñandú'], 'ROS node names (1 to 255 ASCII letters, digits or '
+         '"_", not starting with a digit)'),
         ('sync_controllers', ['a', 'a'], 'names listed once each'),
     ],
 )  # fmt: skip

@@ -24,7 +24,10 @@ def test_config_defaults_take_every_graph_topic() -> None:
         ({}, 'output: required'),
         ({'output': 'x', 'compression': 'gzip'}, 'compression'),
         ({'output': 'x', 'topics': ['/nope']}, 'unknown topic'),
-        ({'output': 'x', 'topic_regex': '('}, 'invalid regex'),
+        (
+            {'output': 'x', 'topic_regex': '('},
+            r"topic_regex: '\(': not a valid regular expression",
+        ),
         ({'output': 'x', 'exclude_regex': '.'}, 'select no topic'),
         ({'output': 'x', 'max_bag_size': -1}, 'max_bag_size'),
         (

@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 from ..bag.output import MIN_SPLIT_BYTES
 from ..errors import VehicleSimError
+from ..graph import limits
 
 
 class UsageError(VehicleSimError):
@@ -35,6 +37,41 @@ def split_size(text: str) -> int:
             f'{text!r}: must be 0 (no split) or an integer >= {MIN_SPLIT_BYTES} bytes'
         )
     return size
+
+
+def in_range(limit: limits.Range) -> Callable[[str], float]:
+    """argparse type of an option the nodes take as a parameter: a number in ``limit``, the
+    range the node checks it against (:mod:`vehicle_sim.graph.limits`), checked at parse time
+    so that nothing starts with a value a node would refuse."""
+
+    def parse(text: str) -> float:
+        try:
+            value: float = int(text) if limit.integer else float(text)
+        except ValueError:
+            value = math.nan
+        if not limit.allows(value):
+            raise argparse.ArgumentTypeError(f'{text!r}: must be {limit.allowed}')
+        return value
+
+    return parse
+
+
+def node_name(text: str) -> str:
+    """argparse type of a ROS node name (:func:`vehicle_sim.graph.limits.is_node_name`)."""
+    if not limits.is_node_name(text):
+        raise argparse.ArgumentTypeError(
+            f'{text!r}: must be a ROS node name ({limits.NODE_NAME_RULE})'
+        )
+    return text
+
+
+def topic_regex(text: str) -> str:
+    """argparse type of a recorder topic filter: a valid regular expression (``re.search``)."""
+    try:
+        limits.topic_filter(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from err
+    return text
 
 
 def writable_file(path: Path, option: str) -> Path:

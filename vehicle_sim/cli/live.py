@@ -17,7 +17,9 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
+from ..graph import limits
 from ..launcher.sessions import LIVE_VEHICLE, run_live
+from .checks import in_range
 from .run import add_recording_arguments, graph_options, recording
 
 
@@ -31,14 +33,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         '--rate',
-        type=float,
+        type=in_range(limits.RATE),
         default=1.0,
         help='pacing: 1 = real time (default), 0 = as fast as possible',
     )
-    parser.add_argument('--speed', type=float, default=20.0, help='initial speed u [m/s]')
+    parser.add_argument(
+        '--speed',
+        type=in_range(limits.INITIAL_U),
+        default=20.0,
+        help=f'initial speed u [m/s], in [{limits.INITIAL_U.low:g}, {limits.INITIAL_U.high:g}]',
+    )
     parser.add_argument(
         '--duration',
-        type=float,
+        type=in_range(limits.DURATION),
         default=0.0,
         help='stop after this much sim time [s] (default: run until Ctrl-C)',
     )

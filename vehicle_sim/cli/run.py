@@ -15,9 +15,10 @@ from pathlib import Path
 
 from ..bag.mcap_writer import COMPRESSIONS
 from ..bag.output import MIN_SPLIT_BYTES
+from ..graph import limits
 from ..launcher.run import SyncControl
 from ..launcher.sessions import GraphOptions, Recording, run_scenario
-from .checks import add_vehicle_option, split_size
+from .checks import add_vehicle_option, in_range, node_name, split_size, topic_regex
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -28,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_vehicle_option(parser)
     parser.add_argument(
         '--rate',
-        type=float,
+        type=in_range(limits.RATE),
         default=0.0,
         help='pacing: 0 = as fast as possible (default), 1 = real time, or any positive factor',
     )
@@ -42,6 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         '--sync-controller',
         action='append',
+        type=node_name,
         default=[],
         metavar='NAME',
         help='node name of an external controller the chassis waits for on every control tick '
@@ -75,7 +77,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     """Graph and recorder options shared by `run` and `live`."""
     parser.add_argument(
         '--timeout',
-        type=float,
+        type=in_range(limits.TIMEOUT),
         default=5.0,
         help='seconds a node may take to answer one step before the run fails',
     )
@@ -94,12 +96,17 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         '--topic-regex',
+        type=topic_regex,
         default='',
         metavar='RE',
         help='record only topics matching RE (default: every graph topic)',
     )
     group.add_argument(
-        '--exclude-regex', default='', metavar='RE', help='do not record topics matching RE'
+        '--exclude-regex',
+        type=topic_regex,
+        default='',
+        metavar='RE',
+        help='do not record topics matching RE',
     )
     group.add_argument(
         '--max-bag-size',
@@ -111,7 +118,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         '--max-bag-duration',
-        type=float,
+        type=in_range(limits.MAX_BAG_DURATION),
         default=0.0,
         metavar='S',
         help='split after this much sim time [s] (0: never)',

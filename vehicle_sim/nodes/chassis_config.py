@@ -9,7 +9,7 @@ from typing import Any
 from rclpy.node import Node
 
 from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM, CommandLimits
-from ..graph import messages
+from ..graph import limits, messages
 from ..params import VehicleParams
 from ..physics.chassis import ChassisState
 from .ros_params import check, declare, declare_vehicle
@@ -38,7 +38,6 @@ NODE_PARAMS = {
         '(each listed in sync_controllers); empty: none',
     ),
 }
-MAX_CONTROL_STEPS = 1000  # largest control_period or control_delay [steps]
 
 
 @dataclass(frozen=True)
@@ -71,12 +70,19 @@ def declare_config(node: Node) -> ChassisConfig:
     dt = values['dt']
     check('dt', dt, isinstance(dt, float) and 1e-5 <= dt <= 0.01, 'in [1e-5, 0.01] s')
     check('dt', dt, abs(dt * 1e9 - round(dt * 1e9)) < 1e-3, 'a whole number of ns')
-    for name in ('duration', 'rate', 'initial_v', 'initial_r'):
+    for name in ('initial_v', 'initial_r'):
         v = values[name]
         check(name, v, isinstance(v, float) and math.isfinite(v), 'a finite number')
-    check('duration', values['duration'], values['duration'] >= 0.0, '>= 0 s')
-    check('rate', values['rate'], values['rate'] >= 0.0, '>= 0 (0 = as fast as possible)')
-    for name in ('timeout', 'startup_timeout', 'max_drive_torque', 'max_brake_torque'):
+    # The ranges `run` and `live` check their options against too (graph/limits.py).
+    ranged = (
+        ('duration', limits.DURATION),
+        ('rate', limits.RATE),
+        ('timeout', limits.TIMEOUT),
+        ('initial_u', limits.INITIAL_U),
+    )
+    for name, limit in ranged:
+        check(name, values[name], limit.allows(values[name]), limit.allowed)
+    for name in ('startup_timeout', 'max_drive_torque', 'max_brake_torque'):
         v = values[name]
         check(name, v, isinstance(v, float) and v > 0.0 and math.isfinite(v), '> 0')
     check(
@@ -88,7 +94,6 @@ def declare_config(node: Node) -> ChassisConfig:
     problem = messages.run_id_problem(values['run_id'])
     check('run_id', values['run_id'], not problem, problem)
     u0 = values['initial_u']
-    check('initial_u', u0, isinstance(u0, float) and abs(u0) <= 150.0, 'in [-150, 150] m/s')
     controllers, period, delay = _control(values)
     return ChassisConfig(
         vehicle=vehicle,
@@ -118,19 +123,17 @@ def declare_config(node: Node) -> ChassisConfig:
 def _control(values: dict[str, Any]) -> tuple[tuple[str, ...], int, int]:
     """The validated (sync_controllers, control_period, control_delay [steps])."""
     names = values['sync_controllers']
-    ok = all(
-        n and (n[0].isalpha() or n[0] == '_') and n.replace('_', 'a').isalnum() for n in names
-    )
-    check('sync_controllers', names, ok, 'ROS node names (letters, digits, _; no leading digit)')
+    ok = all(limits.is_node_name(n) for n in names)
+    check('sync_controllers', names, ok, f'ROS node names ({limits.NODE_NAME_RULE})')
     check('sync_controllers', names, len(set(names)) == len(names), 'names listed once each')
-    allowed = f'an integer in [1, {MAX_CONTROL_STEPS}] steps'
+    steps = limits.CONTROL_STEPS
     period = values['control_period']
-    check('control_period', period, 1 <= period <= MAX_CONTROL_STEPS, allowed)
+    check('control_period', period, steps.allows(period), steps.allowed)
     delay = values['control_delay'] or period
     check(
         'control_delay',
         values['control_delay'],
-        1 <= delay <= MAX_CONTROL_STEPS,
-        f'{allowed} (0: equal to control_period)',
+        steps.allows(delay),
+        f'{steps.allowed} (0: equal to control_period)',
     )
     return tuple(names), period, delay

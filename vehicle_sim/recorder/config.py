@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -11,7 +10,7 @@ from typing import Any
 from vehicle_sim.bag.mcap_writer import COMPRESSIONS
 from vehicle_sim.bag.output import MIN_SPLIT_BYTES
 from vehicle_sim.errors import ParameterError, VehicleSimError
-from vehicle_sim.graph import fields, messages
+from vehicle_sim.graph import fields, limits, messages
 from vehicle_sim.graph import topics as graph
 from vehicle_sim.run_info import RunInfo
 
@@ -71,12 +70,10 @@ _DESCRIPTIONS = {
 
 
 def _regex(name: str, pattern: str) -> re.Pattern[str] | None:
-    if not pattern:
-        return None
     try:
-        return re.compile(pattern)
-    except re.error as err:
-        raise ParameterError(f'parameter {name}: invalid regex {pattern!r}: {err}') from err
+        return limits.topic_filter(pattern)
+    except ValueError as err:
+        raise ParameterError(f'parameter {name}: {err}') from err
 
 
 def declarations() -> dict[str, tuple[Any, str]]:
@@ -150,11 +147,9 @@ def _split_limits(merged: Mapping[str, Any]) -> tuple[int, float]:
             f'{MIN_SPLIT_BYTES} [bytes]'
         )
     duration = merged['max_bag_duration']
-    number = isinstance(duration, (int, float)) and not isinstance(duration, bool)
-    if not number or not 0 <= duration < math.inf:
+    if not limits.MAX_BAG_DURATION.allows(duration):
         raise ParameterError(
-            f'parameter max_bag_duration: {duration!r}, must be a finite number >= 0 '
-            '[s of sim time]'
+            f'parameter max_bag_duration: {duration!r}, must be {limits.MAX_BAG_DURATION.allowed}'
         )
     return size, duration
 

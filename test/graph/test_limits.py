@@ -1,0 +1,44 @@
+"""The allowed values of the node parameters the CLI also takes (``graph/limits.py``)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from vehicle_sim.graph import limits
+
+
+@pytest.mark.parametrize(
+    ('limit', 'good', 'bad', 'allowed'),
+    [
+        (limits.RATE, [0, 0.5, 1e6], [-1, math.nan, math.inf, True, '1'],
+         'a finite number >= 0 (0 = as fast as possible, 1 = real time)'),
+        (limits.TIMEOUT, [1e-3, 5.0], [0.0, -5, math.nan], 'a finite number > 0 s'),
+        (limits.INITIAL_U, [-150, 0.0, 150.0], [150.1, -1e9, math.nan],
+         'a finite number in [-150, 150] m/s'),
+        (limits.CONTROL_STEPS, [1, 1000], [0, 1001, 2.0], 'an integer in [1, 1000] steps'),
+    ],
+)  # fmt: skip
+def test_a_range_allows_its_values_only(
+    limit: limits.Range, good: list[object], bad: list[object], allowed: str
+) -> None:
+    assert all(limit.allows(v) for v in good)
+    assert not any(limit.allows(v) for v in bad)
+    assert limit.allowed == allowed
+
+
+@pytest.mark.parametrize('name', ['chassis', '_x', 'a1_b', 'x' * 255])
+def test_node_names_by_ros_rules(name: str) -> None:
+    assert limits.is_node_name(name)
+
+
+@pytest.mark.parametrize('name', ['', '9lives', 'bad name!', 'ñandú', 'a-b', 'x' * 256, None])
+def test_names_ros_refuses(name: object) -> None:
+    assert not limits.is_node_name(name)
+
+
+def test_a_topic_filter_names_a_bad_pattern() -> None:
+    assert limits.topic_filter('') is None
+    with pytest.raises(ValueError, match=r"'\(': not a valid regular expression"):
+        limits.topic_filter('(')
