@@ -38,6 +38,11 @@ BAD_OPTIONS = [
     ('run', '--sync-controller', 'bad name!', 'a ROS node name (1 to 255 ASCII letters'),
     ('run', '--sync-controller', 'ñandú', 'a ROS node name'),
     ('run', '--sync-controller', 'x' * 256, 'a ROS node name'),
+    ('run', '--control-period', '0', 'an integer in [1, 1000] steps'),
+    ('run', '--control-period', '1001', 'an integer in [1, 1000] steps'),
+    ('run', '--control-period', '2.5', 'an integer in [1, 1000] steps'),
+    ('run', '--control-delay', '5000', 'an integer in [1, 1000] steps'),
+    ('run', '--control-delay', '0', 'an integer in [1, 1000] steps'),
     ('live', '--duration', '-1', 'a finite number >= 0 s'),
     ('live', '--duration', 'nan', 'a finite number >= 0 s'),
     ('live', '--rate', '-2', 'a finite number >= 0'),
@@ -80,6 +85,8 @@ def test_a_bad_value_is_refused_before_anything_starts(
         ('run', '--max-bag-duration', '0', 0.0),
         ('run', '--topic-regex', '^/vehicle/odometry$', '^/vehicle/odometry$'),
         ('run', '--sync-controller', 'my_controller_2', ['my_controller_2']),
+        ('run', '--control-period', '1000', 1000),
+        ('run', '--control-delay', '1', 1),
         ('live', '--speed', '-150', -150.0),
         ('live', '--duration', '0', 0.0),
     ],
@@ -87,3 +94,13 @@ def test_a_bad_value_is_refused_before_anything_starts(
 def test_a_good_value_is_passed_on(command: str, option: str, value: str, parsed: object) -> None:
     args = build_parser().parse_args(argv(command, option, value))
     assert getattr(args, option.lstrip('-').replace('-', '_')) == parsed
+
+
+def test_no_bag_and_a_bag_directory_are_refused_together(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(argv('run', '--no-bag', '--bag', str(tmp_path / 'bag')))
+    assert stop.value.code == 2
+    assert 'argument --bag: not allowed with argument --no-bag' in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

@@ -33,10 +33,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=0.0,
         help='pacing: 0 = as fast as possible (default), 1 = real time, or any positive factor',
     )
-    parser.add_argument(
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
         '--bag', metavar='DIR', help='bag directory (default: bags/<scenario>-<timestamp>)'
     )
-    parser.add_argument('--no-bag', action='store_true', help='do not record')
+    where.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     group = parser.add_argument_group('synchronous controllers (docs/guide/controllers.md)')
@@ -51,19 +52,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         '--control-period',
-        type=int,
+        type=in_range(limits.CONTROL_STEPS),
         default=None,
         metavar='N',
-        help="steps from one control tick to the next (default 10, or the scenario's when it "
-        'lists controllers: a different N is refused)',
+        help=f'steps from one control tick to the next, in [1, {limits.CONTROL_STEPS.high:g}] '
+        "(default 10, or the scenario's when it lists controllers: a different N is refused)",
     )
     group.add_argument(
         '--control-delay',
-        type=int,
+        type=in_range(limits.CONTROL_STEPS),
         default=None,
         metavar='N',
-        help='steps from a tick to the step its answer applies from (default: the period, or '
-        "the scenario's when it lists controllers: a different N is refused)",
+        help='steps from a tick to the step its answer applies from, in '
+        f'[1, {limits.CONTROL_STEPS.high:g}] (default: the period, or the scenario'
+        "'s when it lists controllers: a different N is refused)",
     )
     group.add_argument(
         '--controller-processes',
