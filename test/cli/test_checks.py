@@ -4,22 +4,28 @@ and nothing is started or written."""
 
 from __future__ import annotations
 
+import argparse
+import importlib
 from pathlib import Path
 
 import pytest
 
 from vehicle_sim.cli import live as cli_live
 from vehicle_sim.cli import run as cli_run
-from vehicle_sim.cli.main import build_parser, main
+from vehicle_sim.cli.checks import output_path
+from vehicle_sim.cli.main import SUBCOMMANDS, build_parser, main
 
 
 @pytest.fixture(autouse=True)
 def nothing_starts(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A graph start is a test failure (and these tests start no DDS)."""
+    """A command that gets past its options is a test failure: no graph, run or report starts
+    (and these tests start no DDS)."""
 
     def started(*_args: object, **_kwargs: object) -> None:
-        pytest.fail('the graph was started')
+        pytest.fail('the command started its work')
 
+    for module_name, _ in SUBCOMMANDS.values():
+        monkeypatch.setattr(importlib.import_module(module_name), 'main', started)
     monkeypatch.setattr(cli_run, 'run_scenario', started)
     monkeypatch.setattr(cli_live, 'run_live', started)
 
@@ -104,3 +110,51 @@ def test_no_bag_and_a_bag_directory_are_refused_together(
     assert stop.value.code == 2
     assert 'argument --bag: not allowed with argument --no-bag' in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+# Every option that names a file or folder to write: (command, option).
+OUTPUT_OPTIONS = [
+    (['run', 'ex4_braking'], '--bag'),
+    (['live'], '--bag'),
+    (['simulate', 'ex4_braking'], '--csv'),
+    (['analyse', 'bag'], '--out'),
+    (['analyse', 'bag'], '--csv'),
+    (['compare', 'a', 'b'], '--out'),
+    (['report'], '--out'),
+    (['dlc-sweep'], '--csv'),
+    (['fit-tyre'], '--plot'),
+]
+INPUT_OPTIONS = {('fit-tyre', 'csv')}  # options of those names that name a file to read
+
+
+@pytest.mark.parametrize(('command', 'option'), OUTPUT_OPTIONS, ids=lambda v: str(v))
+@pytest.mark.parametrize('char', ['\n', '\r', '\t', '\x1b', '\x00', '\x7f', '\x85'])
+def test_a_control_character_in_an_output_path_is_refused(
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path: Path,
+    command: list[str],
+    option: str,
+    char: str,
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    path = f'out{char}put'
+    with pytest.raises(SystemExit) as stop:
+        main([*command, option, path])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert f'argument {option}: {path!r}: control character {char!r} at position 3' in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_every_output_option_takes_the_output_path_check() -> None:
+    """An option named bag, csv, out or plot (a place to write) is checked by output_path."""
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    seen = set()
+    for name, parser in sub.choices.items():
+        for action in parser._actions:
+            if action.dest in ('bag', 'csv', 'out', 'plot') and action.option_strings:
+                if (name, action.dest) not in INPUT_OPTIONS:
+                    assert action.type is output_path, (name, action.option_strings)
+                    seen.add((name, action.option_strings[0]))
+    assert seen == {(c[0], o) for c, o in OUTPUT_OPTIONS}

@@ -22,6 +22,7 @@ def test_config_defaults_take_every_graph_topic() -> None:
     ('values', 'match'),
     [
         ({}, 'output: required'),
+        ({'output': 'a\nb'}, r"output = 'a\\nb': control character '\\n' at position 1"),
         ({'output': 'x', 'compression': 'gzip'}, 'compression'),
         ({'output': 'x', 'topics': ['/nope']}, 'unknown topic'),
         (

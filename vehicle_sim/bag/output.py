@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import unicodedata
 from pathlib import Path
 
 from ..errors import BagError
@@ -10,6 +11,20 @@ from ..errors import BagError
 # Smallest split size [bytes] (--max-bag-size, recorder max_bag_size): one default MCAP chunk.
 # Below it every few messages start a file and rewrite metadata.yaml, quadratic in the files.
 MIN_SPLIT_BYTES = 1024 * 1024
+
+
+def output_path_problem(text: str) -> str:
+    """'' if ``text`` may name a file or folder to write, else what is wrong with it: a control
+    character (newline, tab, escape), which no log line or error message shows unchanged."""
+    if not text:
+        return 'an output path may not be empty'
+    for where, char in enumerate(text):
+        if unicodedata.category(char) == 'Cc':
+            return (
+                f'control character {char!r} at position {where}; an output path may hold no '
+                'control characters'
+            )
+    return ''
 
 
 def refuse_existing_bag(bag: Path, choose: str) -> None:

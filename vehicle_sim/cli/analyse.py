@@ -9,7 +9,7 @@ from vehicle_sim.analysis import runs
 from vehicle_sim.analysis.reference import DEFAULT_WHEELBASE_M
 from vehicle_sim.manoeuvres import summary
 
-from .checks import positive
+from .checks import output_path, positive
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -19,13 +19,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         '--out',
-        type=Path,
+        type=output_path,
         default=None,
         help='directory for the PNG figures (default: BAG/analysis; for a CSV, '
         '<name>_analysis next to it)',
     )
     parser.add_argument(
-        '--csv', type=Path, default=None, help='also write the uniformly resampled series here'
+        '--csv',
+        type=output_path,
+        default=None,
+        help='also write the uniformly resampled series here',
     )
     parser.add_argument(
         '--wheelbase',

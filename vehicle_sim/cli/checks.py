@@ -8,7 +8,7 @@ import os
 from collections.abc import Callable
 from pathlib import Path
 
-from ..bag.output import MIN_SPLIT_BYTES
+from ..bag.output import MIN_SPLIT_BYTES, output_path_problem
 from ..errors import VehicleSimError
 from ..graph import limits
 
@@ -72,6 +72,15 @@ def topic_regex(text: str) -> str:
     except ValueError as err:
         raise argparse.ArgumentTypeError(str(err)) from err
     return text
+
+
+def output_path(text: str) -> Path:
+    """argparse type of every option that names a file or folder to write (``--bag``,
+    ``--csv``, ``--out``, ``--plot``): :func:`~vehicle_sim.bag.output.output_path_problem`."""
+    problem = output_path_problem(text)
+    if problem:
+        raise argparse.ArgumentTypeError(f'{text!r}: {problem}')
+    return Path(text)
 
 
 def writable_file(path: Path, option: str) -> Path:

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from vehicle_sim.analysis import compare
+from vehicle_sim.cli.checks import output_path
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -14,7 +15,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('bag_b', type=Path, metavar='BAG_B', help='second bag (or runner CSV)')
     parser.add_argument(
         '--out',
-        type=Path,
+        type=output_path,
         default=None,
         help='directory for the overlaid figures (default: compare_<A>_vs_<B> next to BAG_A)',
     )

@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
 from ..studies import dlc_sweep as sweep
-from .checks import UsageError, writable_file
+from .checks import UsageError, output_path, writable_file
 
 MIN_SPEED_KMH, MAX_SPEED_KMH = 5.0, 250.0
 MAX_RUNS = 100  # speeds per vehicle
@@ -40,7 +39,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help='double lane change scenario (a path follower on an iso3888_2 path and a speed '
         'controller), name or file',
     )
-    parser.add_argument('--csv', metavar='OUT', type=Path, help='also write the table as CSV')
+    parser.add_argument(
+        '--csv', metavar='OUT', type=output_path, help='also write the table as CSV'
+    )
 
 
 def speeds(first: float, last: float, step: float) -> list[float]:

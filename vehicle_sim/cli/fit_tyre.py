@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from vehicle_sim.analysis.fit_plot import plot_fit
+from vehicle_sim.cli.checks import output_path
 from vehicle_sim.physics.fitting import (
     DOCUMENT_FIT,
     fit_magic_formula,
@@ -25,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         'measured table of document 002',
     )
     parser.add_argument(
-        '--plot', type=Path, default=None, help='write a PNG of data, fit and document fit'
+        '--plot', type=output_path, default=None, help='write a PNG of data, fit and document fit'
     )
 
 

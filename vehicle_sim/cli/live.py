@@ -19,7 +19,7 @@ from pathlib import Path
 
 from ..graph import limits
 from ..launcher.sessions import LIVE_VEHICLE, run_live
-from .checks import in_range
+from .checks import in_range, output_path
 from .run import add_recording_arguments, graph_options, recording
 
 
@@ -49,7 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=0.0,
         help='stop after this much sim time [s] (default: run until Ctrl-C)',
     )
-    parser.add_argument('--bag', metavar='DIR', help='record into this bag directory')
+    parser.add_argument(
+        '--bag', type=output_path, metavar='DIR', help='record into this bag directory'
+    )
     add_recording_arguments(parser)
 
 

@@ -22,13 +22,18 @@ from vehicle_sim.errors import ScenarioError
 from vehicle_sim.report import course
 from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS
 
+from .checks import output_path
+
 DEFAULT_OUT = Path('out') / 'report'
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the report options to ``parser``."""
     parser.add_argument(
-        '--out', type=Path, default=DEFAULT_OUT, help=f'output directory (default: {DEFAULT_OUT})'
+        '--out',
+        type=output_path,
+        default=DEFAULT_OUT,
+        help=f'output directory (default: {DEFAULT_OUT})',
     )
     parser.add_argument(
         '--engine',

@@ -18,7 +18,14 @@ from ..bag.output import MIN_SPLIT_BYTES
 from ..graph import limits
 from ..launcher.run import SyncControl
 from ..launcher.sessions import GraphOptions, Recording, run_scenario
-from .checks import add_vehicle_option, in_range, node_name, split_size, topic_regex
+from .checks import (
+    add_vehicle_option,
+    in_range,
+    node_name,
+    output_path,
+    split_size,
+    topic_regex,
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -35,7 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
-        '--bag', metavar='DIR', help='bag directory (default: bags/<scenario>-<timestamp>)'
+        '--bag',
+        type=output_path,
+        metavar='DIR',
+        help='bag directory (default: bags/<scenario>-<timestamp>)',
     )
     where.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)

@@ -10,11 +10,10 @@ the quantity; the CSV then holds every step before it.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from ..inprocess import simulate_scenario
 from ..studies.results import time_to_distance
-from .checks import add_vehicle_option, writable_file
+from .checks import add_vehicle_option, output_path, writable_file
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,7 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help='shipped scenario name (see `vehicle-sim scenarios`) or path to a scenario YAML file',
     )
     parser.add_argument(
-        '--csv', metavar='OUT', type=Path, help='write one row per step to this CSV file'
+        '--csv', metavar='OUT', type=output_path, help='write one row per step to this CSV file'
     )
     add_vehicle_option(parser)
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from vehicle_sim.bag.mcap_writer import COMPRESSIONS
-from vehicle_sim.bag.output import MIN_SPLIT_BYTES
+from vehicle_sim.bag.output import MIN_SPLIT_BYTES, output_path_problem
 from vehicle_sim.errors import ParameterError, VehicleSimError
 from vehicle_sim.graph import fields, limits, messages
 from vehicle_sim.graph import topics as graph
@@ -87,6 +87,9 @@ def parse_config(values: Mapping[str, Any]) -> RecorderConfig:
     output = merged['output']
     if not isinstance(output, str) or not output:
         raise ParameterError('parameter output: required (the bag directory to create)')
+    problem = output_path_problem(output)
+    if problem:
+        raise ParameterError(f'parameter output = {output!r}: {problem}')
     selected = _selected_topics(merged)
     compression = merged['compression']
     if compression not in COMPRESSIONS:
