@@ -18,6 +18,11 @@ class BagError(VehicleSimError):
     or is malformed (a required topic or column missing, a message that does not decode)."""
 
 
+class BagWriteError(BagError):
+    """Writing a recording failed (a full disk, an I/O error): the work failed, not its input;
+    what was there before is left as it was."""
+
+
 class AnalysisError(VehicleSimError):
     """A run that was read cannot be analysed as asked: no finite sample, two runs that do not
     overlap, a manoeuvre the run does not contain, or analysis arguments out of range."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 from argparse import ArgumentParser
 from pathlib import Path
@@ -11,10 +12,12 @@ from rosbags.highlevel import AnyReader
 
 from vehicle_sim import run_info
 from vehicle_sim.bag import metadata
+from vehicle_sim.bag import recover as recover_module
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.recover import recover
 from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.cli import bag as bag_cli
+from vehicle_sim.cli.main import main as cli_main
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.scenario import load_scenario
 
@@ -187,3 +190,45 @@ def test_recover_keeps_the_run_info(
     assert report.files[0].rewritten
     assert metadata.read(path).custom_data == run.strings()
     assert run_info.of_bag(path) == run
+
+
+class FullDisk:
+    """``open`` for recover's module whose files take ``room`` bytes, then raise ENOSPC."""
+
+    def __init__(self, room: int) -> None:
+        self.room = room
+
+    def __call__(self, file: Path, mode: str = 'r', **kwargs: object) -> object:
+        stream = open(file, mode, **kwargs)
+        real_write, room = stream.write, self
+
+        def write(data: bytes) -> int:
+            if len(data) > room.room:
+                real_write(data[: room.room])
+                room.room = 0
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+            room.room -= len(data)
+            return real_write(data)
+
+        stream.write = write  # type: ignore[method-assign]
+        return stream
+
+
+@pytest.mark.parametrize('room', [0, 10_000])
+def test_recover_on_a_full_disk_leaves_the_bag_as_it_was(
+    tmp_path: Path,
+    fill_bag: FillBag,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    room: int,
+) -> None:
+    """The rewrite fails part way (ENOSPC): exit 1 (the work failed, docs' exit-code table),
+    one error line, no temporary file left, the damaged file and metadata.yaml untouched."""
+    path, _ = _killed_bag(tmp_path, fill_bag, 50)
+    before = {p.name: p.read_bytes() for p in path.iterdir()}
+    monkeypatch.setattr(recover_module, 'open', FullDisk(room), raising=False)
+    assert cli_main(['bag', 'recover', str(path)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith('error: cannot rewrite ') and err.count('\n') == 1, err
+    assert 'No space left on device' in err
+    assert {p.name: p.read_bytes() for p in path.iterdir()} == before

@@ -16,7 +16,7 @@ from typing import Any
 import yaml
 from rclpy.qos import QoSProfile
 
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import BagError, BagWriteError
 
 METADATA_FILE = 'metadata.yaml'
 VERSION = 9
@@ -181,7 +181,7 @@ def write(directory: Path, info: BagInfo) -> Path:
         os.replace(tmp, path)
     except OSError as err:
         tmp.unlink(missing_ok=True)  # a full disk leaves it empty or cut short
-        raise BagError(f'cannot write {path}: {err}') from err
+        raise BagWriteError(f'cannot write {path}: {err}') from err
     return path
 
 

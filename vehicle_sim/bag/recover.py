@@ -23,7 +23,7 @@ from vehicle_sim.bag.damage import Damage
 from vehicle_sim.bag.mcap_writer import COMPRESSIONS, LIBRARY, PROFILE, McapWriter
 from vehicle_sim.bag.reader import storage_files
 from vehicle_sim.bag.scan import McapScan, start_record
-from vehicle_sim.errors import BagError
+from vehicle_sim.errors import BagError, BagWriteError
 
 
 @dataclass
@@ -180,12 +180,28 @@ def recover(directory: str | Path) -> RecoverReport:
         if not file_report.rewritten:
             continue
         compression = scan.compression if scan.compression in COMPRESSIONS else 'zstd'
-        tmp = path.with_name(f'.{path.name}.recover.tmp')
-        try:
-            _rewrite(path, tmp, compression, serialized)
-            os.replace(path, path.with_name(path.name + '.orig'))
-            os.replace(tmp, path)
-        except OSError as err:
-            raise BagError(f'cannot rewrite {path} (via {tmp}): {err}') from err
+        _replace(path, compression, serialized)
     metadata.write(directory, report.info)
     return report
+
+
+def _replace(path: Path, compression: str, serialized_metadata: str) -> None:
+    """Rewrite ``path`` via a temporary file and keep the original as ``<file>.orig``; on any
+    failure the temporary file is removed and ``path`` is left as it was (BagWriteError for a
+    write that failed: a full disk, an I/O error)."""
+    tmp = path.with_name(f'.{path.name}.recover.tmp')
+    orig = path.with_name(path.name + '.orig')
+    try:
+        _rewrite(path, tmp, compression, serialized_metadata)
+        os.replace(path, orig)
+        try:
+            os.replace(tmp, path)
+        except OSError:
+            os.replace(orig, path)
+            raise
+    except OSError as err:
+        raise BagWriteError(
+            f'cannot rewrite {path} (via {tmp}): {err}; {path} is unchanged'
+        ) from err
+    finally:
+        tmp.unlink(missing_ok=True)

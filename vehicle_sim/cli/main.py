@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from ..errors import (
     AnalysisError,
     BagError,
+    BagWriteError,
     OutputError,
     ParameterError,
     ScenarioError,
@@ -34,6 +35,7 @@ EXIT_CODES: tuple[tuple[type[VehicleSimError], int], ...] = (
     (UsageError, BAD_INPUT),
     (ParameterError, BAD_INPUT),
     (ScenarioError, BAD_INPUT),
+    (BagWriteError, FAILED),  # before BagError: the disk, not the bag, is at fault
     (BagError, BAD_INPUT),
     (AnalysisError, BAD_INPUT),  # the input run, not the work, is at fault: as bad as a bag
     (SimulationError, FAILED),
