@@ -91,7 +91,7 @@ def run(
     the run is a closed loop sampled with the scenario's control period and delay
     (:mod:`vehicle_sim.control.timing`).
 
-    Memory: :data:`BYTES_PER_STEP` (240 bytes) per step. A row with a NaN or infinite value
+    Memory: :data:`BYTES_PER_STEP` per step (8 a column). A row with a NaN or infinite value
     raises :class:`DivergedRun` naming the step, sim time and quantity, with the rows before.
 
     Args:

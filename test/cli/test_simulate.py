@@ -4,6 +4,7 @@ cannot write (the CSV itself: test/test_runner.py)."""
 
 from __future__ import annotations
 
+import re
 import tracemalloc
 from pathlib import Path
 
@@ -15,9 +16,11 @@ from diverging import DIVERGE_STEP, write_diverging
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.cli.main import build_parser, main
 from vehicle_sim.params import param_specs
+from vehicle_sim.physics.step import COLUMNS
 from vehicle_sim.runner import BYTES_PER_STEP
 from vehicle_sim.scenario import load_scenario, resolve_scenario
 
+REPO = Path(__file__).resolve().parents[2]
 SCENARIO = 'ex4_step_steer_small'
 MESSAGE = (
     'error: diverging: the simulation diverged at step 1034 (t = 1.034 s): ax = nan, the first '
@@ -52,12 +55,46 @@ def test_diverging_run_without_csv(diverging: Path, capsys: pytest.CaptureFixtur
 def test_help_states_the_memory_per_step(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         build_parser().parse_args(['simulate', '--help'])
-    assert '240 bytes per step' in capsys.readouterr().out
+    help_text = ' '.join(capsys.readouterr().out.split())
+    assert BYTES_PER_STEP == 8 * len(COLUMNS)
+    assert f'{BYTES_PER_STEP} bytes per step ({len(COLUMNS)} float64 columns)' in help_text
+    assert f'{BYTES_PER_STEP * 3.6e6 / 1e9:.2f} GB for 3600 s at 1 ms' in help_text
+
+
+# A figure of the memory per step, a column count or a 3600 s run's size, wherever it is stated.
+FIGURES = re.compile(
+    r'(?P<bytes>\d+) bytes per step|(?P<columns>\d+) float64 columns|(?P<gb>\d+\.\d+) GB for '
+    r'3600 s at 1 ms|(?P<parens>\d+) B\s+per step'
+)
+
+
+def test_the_docs_state_the_memory_per_step_derived_from_the_columns() -> None:
+    """Every page (and docstring) that gives the memory per step gives 8 x len(COLUMNS)."""
+    want = {
+        'bytes': str(BYTES_PER_STEP),
+        'parens': str(BYTES_PER_STEP),
+        'columns': str(len(COLUMNS)),
+        'gb': f'{BYTES_PER_STEP * 3.6e6 / 1e9:.2f}',
+    }
+    files = [
+        REPO / 'README.md',
+        *(REPO / 'docs').rglob('*.md'),
+        *(REPO / 'vehicle_sim').rglob('*.py'),
+    ]
+    found = []
+    for path in files:
+        text = ' '.join(path.read_text(encoding='utf-8').split())
+        for match in FIGURES.finditer(text):
+            kind, value = next((k, v) for k, v in match.groupdict().items() if v is not None)
+            found.append((path.relative_to(REPO).as_posix(), kind, value))
+    assert any(where == 'docs/guide/running.md' for where, _, _ in found)
+    assert [f for f in found if f[2] != want[f[1]]] == []
 
 
 def test_simulate_keeps_bytes_per_step_only(tmp_path: Path) -> None:
-    """Peak allocation of `simulate --csv` on a 30 s run: the result's float64 array (240 B
-    per step) plus chunks; no per-row Python objects, no second copy for the summary."""
+    """Peak allocation of `simulate --csv` on a 30 s run: the result's float64 array
+    (BYTES_PER_STEP per step) plus chunks; no per-row Python objects, no second copy for the
+    summary."""
     data = yaml.safe_load(resolve_scenario('ex4_step_steer_small').read_text())
     path = tmp_path / 'long.yaml'
     path.write_text(yaml.safe_dump({**data, 'duration': 0.1}))

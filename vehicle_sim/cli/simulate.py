@@ -2,9 +2,8 @@
 
 Example: vehicle-sim simulate ex4_braking --csv out/ex4_braking.csv
 
-Memory: 240 bytes per step (30 float64 columns), e.g. 0.86 GB for 3600 s at 1 ms. A step that
-produces a NaN or infinite value stops the run with an error naming the step, the sim time and
-the quantity; the CSV then holds every step before it.
+A step that produces a NaN or infinite value stops the run with an error naming the step, the
+sim time and the quantity; the CSV then holds every step before it. (Memory: below.)
 """
 
 from __future__ import annotations
@@ -12,12 +11,23 @@ from __future__ import annotations
 import argparse
 
 from ..inprocess import simulate_scenario
+from ..runner import BYTES_PER_STEP
 from ..studies.results import time_to_distance
 from .checks import add_vehicle_option, output_path, writable_file
 
 
+def memory_note() -> str:
+    """What a run keeps per step, from the step's columns (``physics/step.py`` COLUMNS)."""
+    hour_gb = BYTES_PER_STEP * 3_600_000 / 1e9  # 3600 s at 1 ms
+    return (
+        f'Memory: {BYTES_PER_STEP} bytes per step ({BYTES_PER_STEP // 8} float64 columns), '
+        f'e.g. {hour_gb:.2f} GB for 3600 s at 1 ms.'
+    )
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the simulate options to ``parser``."""
+    parser.epilog = memory_note()
     parser.add_argument(
         'scenario',
         help='shipped scenario name (see `vehicle-sim scenarios`) or path to a scenario YAML file',
