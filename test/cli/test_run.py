@@ -12,14 +12,17 @@ import numpy as np
 import pytest
 import yaml
 from mcap.reader import make_reader
-from nodes.graph_helpers import differences_to_runner, fresh_domain_id
+from nodes.graph_helpers import Probe, differences_to_runner, fresh_domain_id, ros_env
 from rosbags.rosbag2 import Reader
+from rosgraph_msgs.msg import Clock
 
 from vehicle_sim import run_info
 from vehicle_sim.analysis import bag_io
 from vehicle_sim.analysis.timeseries import COLUMNS
 from vehicle_sim.cli.main import build_parser, main
 from vehicle_sim.cli.run import graph_options
+from vehicle_sim.graph import messages, topics
+from vehicle_sim.launcher import Graph, graph_nodes, write_params_file
 from vehicle_sim.launcher.run import SyncControl
 from vehicle_sim.params import load_vehicle, param_specs
 from vehicle_sim.runner import simulate
@@ -186,3 +189,44 @@ def test_the_scenario_s_controllers_are_hosted_unless_asked_for_processes(
 ) -> None:
     args = build_parser().parse_args(['run', 'iso3888_double_lane_change', *argv])
     assert graph_options(args).controller_processes is processes
+
+
+@pytest.mark.slow
+@pytest.mark.graph
+def test_a_run_refused_by_another_graph_in_its_domain_leaves_no_bag(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A live graph runs in the domain; `run` there is refused by its chassis (exit 1) and its
+    recorder, which saw only the other graph's messages, leaves no bag: the same --bag can be
+    used again, and the refused run's logs are named."""
+    domain = fresh_domain_id()
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+    monkeypatch.setenv('ROS_LOG_DIR', str(tmp_path / 'ros'))
+    params = write_params_file(load_vehicle('ex4_car'), tmp_path / 'vehicle.yaml')
+    chassis = {'duration': 0.0, 'rate': 1.0, 'use_player': False, 'initial_u': 20.0}
+    (tmp_path / 'first').mkdir()
+    first = Graph(
+        graph_nodes(params, chassis, None, run_id='first'), ros_env(domain), tmp_path / 'first'
+    )
+    probe = Probe('test_run_probe', domain)
+    clock = probe.subscribe(Clock, topics.CLOCK, messages.clock_codec())
+    bag = tmp_path / 'bag'
+    try:
+        with first:
+            first.start()
+            probe.spin_until(lambda: bool(clock), 'the first graph stepping', alive=first.procs)
+            code = main(['run', 'ex4_braking', '--bag', str(bag), '--quiet'])
+            assert all(p.poll() is None for p in first.procs.values()), first.procs
+    finally:
+        probe.close()
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert f'ROS_DOMAIN_ID={domain} already holds a running graph' in err, err
+    assert (
+        f'nothing of this run was recorded, so no bag is left at {bag}; the logs are in ' in err
+    ), err
+    assert not bag.exists(), err
+    logs = Path(err.rpartition('the logs are in ')[2].split(')')[0])
+    assert (logs / 'chassis.stderr').exists(), err
+    assert logs.parent.parent == tmp_path / 'ros'

@@ -24,7 +24,12 @@ _ECHOED = re.compile(r'\[(WARN|ERROR|FATAL)\]|(error|warning): |Traceback \(most
 
 
 class LaunchError(VehicleSimError):
-    """A node of the graph failed; the message names it, its exit code and its stderr tail."""
+    """A node of the graph failed; the message names it, its exit code and its stderr tail
+    (``node`` and ``code`` too: '' and None for a failure of no node)."""
+
+    def __init__(self, message: str, node: str = '', code: int | None = None) -> None:
+        super().__init__(message)
+        self.node, self.code = node, code
 
 
 class Graph:
@@ -116,7 +121,9 @@ class Graph:
         return LaunchError(
             f'node {name!r} exited with code {code}'
             + (' after ignoring SIGINT' if name in self.escalated else '')
-            + (f'; last lines of its stderr:\n{indented}' if tail else ' (no stderr output)')
+            + (f'; last lines of its stderr:\n{indented}' if tail else ' (no stderr output)'),
+            name,
+            code,
         )
 
     def wait(

@@ -10,12 +10,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..bag.output import prepare_bag_parent
 from ..control.timing import DEFAULT_PERIOD
 from ..errors import ScenarioError
 from ..params import VehicleParams
 from ..scenario import Scenario, load_scenario
 from .environment import ros_environment
+from .leftovers import prepare_bag, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
 from .processes import Graph
@@ -189,8 +189,7 @@ def run_graph(
     vehicle = scenario.load_vehicle(vehicle_ref)
     external = sync.names
     sync = sync.with_scenario(scenario)
-    if bag is not None:
-        prepare_bag_parent(bag)
+    new_bag = prepare_bag(bag)
     log_dir = log_dir_for(scenario.name, bag)
     nodes = scenario_nodes(
         scenario,
@@ -206,7 +205,8 @@ def run_graph(
     )
     env = ros_environment(network=network)
     _announce(external, env)
-    return _play(nodes, env, log_dir, scenario.duration, progress=progress)
+    with unless_recorded(new_bag, scenario.name, log_dir):
+        return _play(nodes, env, log_dir, scenario.duration, progress=progress)
 
 
 def _play(

@@ -10,10 +10,11 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..bag.output import prepare_bag_parent, refuse_existing_bag
+from ..bag.output import refuse_existing_bag
 from ..params import VehicleParams, load_vehicle
 from ..scenario import load_scenario
 from .environment import ros_environment
+from .leftovers import prepare_bag, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
 from .processes import Graph
@@ -181,8 +182,7 @@ def run_live(
     if bag is not None and not recording.overwrite:
         refuse_existing_bag(bag, 'choose another --bag or --overwrite')
     env = ros_environment(network=graph.network)
-    if bag is not None:
-        prepare_bag_parent(bag)
+    new_bag = prepare_bag(bag)
     log_dir = log_dir_for('live', bag)
     nodes = live_nodes(
         vehicle, log_dir, speed=speed, duration=duration, bag=bag, graph=graph, recording=recording
@@ -191,6 +191,7 @@ def run_live(
         on_start(env)
     start = time.monotonic()
     with (
+        unless_recorded(new_bag, 'live', log_dir),
         StopSignals() as signals,
         Graph(nodes, env, log_dir, echo=sys.stderr) as running,
     ):
@@ -234,6 +235,7 @@ def live_nodes(
         'timeout': float(graph.timeout),
         'initial_u': float(speed),
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
+        'report_progress': True,  # into its log: a failed run tells whether it stepped
     }
     recorder = None
     if bag is not None:

@@ -9,10 +9,11 @@ them. Every stamped type starts with its stamp, so the stamp is read with one
 ``struct.unpack_from`` after the 4-byte CDR encapsulation header.
 
 Run: with ``run_id`` the recorder belongs to the run of that id. Lockstep messages of another
-run (tyre inputs, player batches) are not written (one warning per topic). Once every selected
-per-step topic has a publisher it reports ``RECORDER_READY`` (the chassis does not step before);
-on the chassis' ``/vehicle/run_end`` it writes what is queued, finalizes the bag, reports
-``RECORDER_CLOSED`` and returns from :meth:`Recorder.run`.
+run (tyre inputs, player batches) are not written (one warning per topic), nor anything before
+its run's step 0 (:mod:`.run_start`: another graph's). Once every selected per-step topic has a
+publisher it reports ``RECORDER_READY`` (the chassis does not step before); on the chassis'
+``/vehicle/run_end`` it writes what is queued, finalizes the bag, reports ``RECORDER_CLOSED``
+and returns from :meth:`Recorder.run`.
 
 Gaps (:mod:`.gaps`): the log times of each per-step topic must advance by one step
 from step 0; a jump is warned about and, at close, written to metadata.yaml's ``custom_data``
@@ -71,6 +72,7 @@ from vehicle_sim.recorder.channel import Channel, message_class, stamp_ns
 from vehicle_sim.recorder.config import RecorderConfig, declarations, parse_config
 from vehicle_sim.recorder.flow import PROGRESS_EVERY, FlowControl
 from vehicle_sim.recorder.gaps import StepGaps
+from vehicle_sim.recorder.run_start import RunStart
 
 NODE_NAME = 'recorder'
 WAIT_TIMEOUT_S = SERVICE_PERIOD_S  # the Housekeeper's period bounds every wait
@@ -110,6 +112,7 @@ class Recorder(Node):
         self._c_end = messages.end_codec(self.run_id)
         self._gaps = StepGaps(self.get_logger())
         self._per_step = [c for c in self._channels if c.per_step]
+        self._start = RunStart(self, self.run_id, self._channels, on_begin=self._begin)
         self.ended = False
         self._end_deadline = math.inf
         self._last_ns: int | None = None  # the run's last step [ns], from its end
@@ -124,7 +127,7 @@ class Recorder(Node):
             run_id=self.run_id,
         )
         self._wait_set = _rclpy.WaitSet(
-            len(self._channels) + 1, 0, 0, 0, 0, 0, self.context.handle
+            len(self._channels) + 2, 0, 0, 0, 0, 0, self.context.handle
         )
         self._house = Housekeeper(self)
         self._closed = False
@@ -166,12 +169,17 @@ class Recorder(Node):
         for channel in self._channels:
             ws.add_subscription(channel.subscription.handle)
         ws.add_subscription(self._end_sub.handle)
+        start = self._start.subscription
+        if start is not None:
+            ws.add_subscription(start.handle)
         ws.wait(int(min(timeout_s, SERVICE_PERIOD_S) * 1e9))
         written = 0
         end = self._end_sub.handle.pointer
         for pointer in ws.get_ready_entities('subscription'):
             if pointer == end:
                 self._take_end()
+            elif start is not None and pointer == start.handle.pointer:
+                self._start.take_start()
             else:
                 written += self._drain(self._by_pointer[pointer])
         self._housekeeping(written)
@@ -229,7 +237,13 @@ class Recorder(Node):
         """Missing spans of every per-step topic, from step 0 to the last step written."""
         return self._gaps.gaps(self._per_step, self._last_ns)
 
-    def _drain(self, channel: Channel) -> int:
+    def _begin(self, held: list[tuple[Channel, bytes]]) -> None:
+        """The run began: write what was held for it (:mod:`.run_start`)."""
+        for channel, data in held:
+            self._drain(channel, [data])
+
+    def _drain(self, channel: Channel, held: Sequence[bytes] = ()) -> int:
+        """Write what ``channel`` has queued (or the ``held`` messages of it instead)."""
         take = channel.subscription.handle.take_message
         msg_type = channel.msg_type
         write = self.bag.write
@@ -237,13 +251,21 @@ class Recorder(Node):
         kind = channel.kind
         is_clock = name == graph.CLOCK
         per_step = channel.per_step
-        gaps, flow = self._gaps, self._flow
+        gaps, flow, start = self._gaps, self._flow, self._start
+        pending = iter(held) if held else None
         count = 0
         while True:
-            taken = take(msg_type, True)  # noqa: FBT003 (rclpy C API, positional only)
-            if taken is None:
-                break
-            data = taken[0]
+            if pending is not None:
+                data = next(pending, b'')
+                if not data:
+                    break
+            else:
+                taken = take(msg_type, True)  # noqa: FBT003 (rclpy C API, positional only)
+                if taken is None:
+                    break
+                data = taken[0]
+                if not start.begun and not start.admit(channel, data):
+                    continue
             if kind is None:
                 log_ns = self._log_time(channel, data)
                 if log_ns is None:
@@ -291,6 +313,7 @@ class Recorder(Node):
         if self._closed:
             return
         self._closed = True
+        self._start.never_begun()
         gaps = self.gaps()
         if gaps:
             self.bag.set_custom_data(metadata.GAPS_KEY, metadata.gaps_text(gaps))
