@@ -15,10 +15,10 @@ from rclpy.validate_node_name import validate_node_name
 
 from vehicle_sim.cli.main import main
 from vehicle_sim.control.path_follower import PurePursuit, PurePursuitParams
-from vehicle_sim.control.spec import MAX_NODE_NAME_LENGTH, node_name_problem
 from vehicle_sim.control.speed import SpeedController, SpeedProfile
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.params import load_vehicle
+from vehicle_sim.ros_names import MAX_NODE_NAME_LENGTH, node_name_problem
 from vehicle_sim.tracks.iso3888 import Iso3888Track
 from vehicle_sim.tracks.path import Path
 

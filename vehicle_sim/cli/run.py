@@ -15,9 +15,17 @@ from pathlib import Path
 
 from ..bag.mcap_writer import COMPRESSIONS
 from ..bag.output import MIN_SPLIT_BYTES
+from ..graph import limits
 from ..launcher.run import SyncControl
 from ..launcher.sessions import GraphOptions, Recording, run_scenario
-from .checks import add_vehicle_option, split_size
+from .checks import (
+    add_vehicle_option,
+    in_range,
+    node_name,
+    output_path,
+    split_size,
+    topic_regex,
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -28,20 +36,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_vehicle_option(parser)
     parser.add_argument(
         '--rate',
-        type=float,
+        type=in_range(limits.RATE),
         default=0.0,
         help='pacing: 0 = as fast as possible (default), 1 = real time, or any positive factor',
     )
-    parser.add_argument(
-        '--bag', metavar='DIR', help='bag directory (default: bags/<scenario>-<timestamp>)'
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
+        '--bag',
+        type=output_path,
+        metavar='DIR',
+        help='bag directory (default: bags/<scenario>-<timestamp>)',
     )
-    parser.add_argument('--no-bag', action='store_true', help='do not record')
+    where.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     group = parser.add_argument_group('synchronous controllers (docs/guide/controllers.md)')
     group.add_argument(
         '--sync-controller',
         action='append',
+        type=node_name,
         default=[],
         metavar='NAME',
         help='node name of an external controller the chassis waits for on every control tick '
@@ -49,19 +62,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         '--control-period',
-        type=int,
+        type=in_range(limits.CONTROL_STEPS),
         default=None,
         metavar='N',
-        help="steps from one control tick to the next (default 10, or the scenario's when it "
-        'lists controllers: a different N is refused)',
+        help=f'steps from one control tick to the next, in [1, {limits.CONTROL_STEPS.high:g}] '
+        "(default 10, or the scenario's when it lists controllers: a different N is refused)",
     )
     group.add_argument(
         '--control-delay',
-        type=int,
+        type=in_range(limits.CONTROL_STEPS),
         default=None,
         metavar='N',
-        help='steps from a tick to the step its answer applies from (default: the period, or '
-        "the scenario's when it lists controllers: a different N is refused)",
+        help='steps from a tick to the step its answer applies from, in '
+        f'[1, {limits.CONTROL_STEPS.high:g}] (default: the period, or the scenario'
+        "'s when it lists controllers: a different N is refused)",
     )
     group.add_argument(
         '--controller-processes',
@@ -75,7 +89,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     """Graph and recorder options shared by `run` and `live`."""
     parser.add_argument(
         '--timeout',
-        type=float,
+        type=in_range(limits.TIMEOUT),
         default=5.0,
         help='seconds a node may take to answer one step before the run fails',
     )
@@ -94,12 +108,17 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         '--topic-regex',
+        type=topic_regex,
         default='',
         metavar='RE',
         help='record only topics matching RE (default: every graph topic)',
     )
     group.add_argument(
-        '--exclude-regex', default='', metavar='RE', help='do not record topics matching RE'
+        '--exclude-regex',
+        type=topic_regex,
+        default='',
+        metavar='RE',
+        help='do not record topics matching RE',
     )
     group.add_argument(
         '--max-bag-size',
@@ -111,7 +130,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     )
     group.add_argument(
         '--max-bag-duration',
-        type=float,
+        type=in_range(limits.MAX_BAG_DURATION),
         default=0.0,
         metavar='S',
         help='split after this much sim time [s] (0: never)',

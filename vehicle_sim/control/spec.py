@@ -30,7 +30,6 @@ Two controllers may not command the same channel.
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -39,6 +38,7 @@ from ..command_limits import MAX_BRAKE_TORQUE_NM, MAX_DRIVE_TORQUE_NM
 from ..errors import ScenarioError, shown
 from ..events import Fields, finite
 from ..physics.chassis import ChassisParams
+from ..ros_names import node_name_problem
 from ..tracks.iso3888 import LINE_MARGIN_M, LINES, Iso3888Track
 from ..tracks.path import Path, circle, straight
 from .interface import Controller
@@ -50,22 +50,6 @@ CONTROLLER_TYPES = ('path_follower', 'speed')
 DEFAULT_NAMES = {'path_follower': 'path_follower', 'speed': 'speed_controller'}  # node names
 PATH_TYPES = ('straight', 'circle', 'iso3888_2', 'polyline')
 CHANNELS_OF = {'path_follower': ('steering_angle',), 'speed': ('drive_torque', 'brake_torque')}
-# A node name as ROS accepts it (rmw_validate_node_name): ASCII letters, digits and '_', not
-# starting with a digit.
-NODE_NAME = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
-# Longest controller name [characters]. rmw allows 255, but the node's own services must be
-# valid names too, at most 247 characters (rmw's RMW_TOPIC_MAX_NAME_LENGTH): the longest,
-# /<name>/set_parameters_atomically, leaves 247 - 2 - 25 = 220 in the root namespace.
-MAX_NODE_NAME_LENGTH = 220
-
-
-def node_name_problem(name: Any) -> str:
-    """Why ROS would refuse ``name`` as a controller's node name ('' if it would not)."""
-    if not isinstance(name, str) or not NODE_NAME.fullmatch(name):
-        return "must be a ROS node name: ASCII letters, digits and '_', not starting with a digit"
-    if len(name) > MAX_NODE_NAME_LENGTH:
-        return f'must be a ROS node name of at most {MAX_NODE_NAME_LENGTH} characters'
-    return ''
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,161 @@
+"""Option checks made before a command starts anything (``vehicle_sim/cli/checks.py``): a bad
+value is argparse's usage error naming the option, the value and the allowed range, exit 2,
+and nothing is started or written."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from pathlib import Path
+
+import pytest
+
+from vehicle_sim.cli import live as cli_live
+from vehicle_sim.cli import run as cli_run
+from vehicle_sim.cli.checks import output_path
+from vehicle_sim.cli.main import SUBCOMMANDS, build_parser, main
+from vehicle_sim.ros_names import MAX_NODE_NAME_LENGTH, NODE_NAME_RULE
+
+
+@pytest.fixture(autouse=True)
+def nothing_starts(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A command that gets past its options is a test failure: no graph, run or report starts
+    (and these tests start no DDS)."""
+
+    def started(*_args: object, **_kwargs: object) -> None:
+        pytest.fail('the command started its work')
+
+    for module_name, _ in SUBCOMMANDS.values():
+        monkeypatch.setattr(importlib.import_module(module_name), 'main', started)
+    monkeypatch.setattr(cli_run, 'run_scenario', started)
+    monkeypatch.setattr(cli_live, 'run_live', started)
+
+
+# command, option, value, what the message names as allowed
+BAD_OPTIONS = [
+    ('run', '--rate', '-1', 'a finite number >= 0'),
+    ('run', '--rate', 'nan', 'a finite number >= 0'),
+    ('run', '--rate', 'inf', 'a finite number >= 0'),
+    ('run', '--timeout', '0', 'a finite number > 0 s'),
+    ('run', '--timeout', '-5', 'a finite number > 0 s'),
+    ('run', '--timeout', 'nan', 'a finite number > 0 s'),
+    ('run', '--max-bag-duration', '-1', 'a finite number >= 0 s of sim time'),
+    ('run', '--topic-regex', '(', 'not a valid regular expression'),
+    ('run', '--exclude-regex', '[', 'not a valid regular expression'),
+    ('run', '--sync-controller', 'bad name!', f'a ROS node name ({NODE_NAME_RULE}'),
+    ('run', '--sync-controller', 'ñandú', 'a ROS node name'),
+    ('run', '--sync-controller', 'x' * (MAX_NODE_NAME_LENGTH + 1), 'a ROS node name'),
+    ('run', '--control-period', '0', 'an integer in [1, 1000] steps'),
+    ('run', '--control-period', '1001', 'an integer in [1, 1000] steps'),
+    ('run', '--control-period', '2.5', 'an integer in [1, 1000] steps'),
+    ('run', '--control-delay', '5000', 'an integer in [1, 1000] steps'),
+    ('run', '--control-delay', '0', 'an integer in [1, 1000] steps'),
+    ('live', '--duration', '-1', 'a finite number >= 0 s'),
+    ('live', '--duration', 'nan', 'a finite number >= 0 s'),
+    ('live', '--rate', '-2', 'a finite number >= 0'),
+    ('live', '--speed', 'nan', 'a finite number in [-150, 150] m/s'),
+    ('live', '--speed', '1e9', 'a finite number in [-150, 150] m/s'),
+    ('live', '--timeout', '0', 'a finite number > 0 s'),
+]
+
+
+def argv(command: str, *options: str) -> list[str]:
+    """``command`` (``run`` with a scenario) and its options."""
+    return [command, *(['ex4_braking'] if command == 'run' else []), *options]
+
+
+@pytest.mark.parametrize(('command', 'option', 'value', 'allowed'), BAD_OPTIONS)
+def test_a_bad_value_is_refused_before_anything_starts(
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    command: str,
+    option: str,
+    value: str,
+    allowed: str,
+) -> None:
+    bag = tmp_path / 'bag'
+    with pytest.raises(SystemExit) as stop:
+        main(argv(command, '--bag', str(bag), option, value))
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert f'argument {option}: {value!r}' in err, err
+    assert allowed in err, err
+    assert 'Traceback' not in err
+    assert not bag.exists() and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ('command', 'option', 'value', 'parsed'),
+    [
+        ('run', '--rate', '2.5', 2.5),
+        ('run', '--timeout', '0.5', 0.5),
+        ('run', '--max-bag-duration', '0', 0.0),
+        ('run', '--topic-regex', '^/vehicle/odometry$', '^/vehicle/odometry$'),
+        ('run', '--sync-controller', 'my_controller_2', ['my_controller_2']),
+        ('run', '--control-period', '1000', 1000),
+        ('run', '--control-delay', '1', 1),
+        ('live', '--speed', '-150', -150.0),
+        ('live', '--duration', '0', 0.0),
+    ],
+)
+def test_a_good_value_is_passed_on(command: str, option: str, value: str, parsed: object) -> None:
+    args = build_parser().parse_args(argv(command, option, value))
+    assert getattr(args, option.lstrip('-').replace('-', '_')) == parsed
+
+
+def test_no_bag_and_a_bag_directory_are_refused_together(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(argv('run', '--no-bag', '--bag', str(tmp_path / 'bag')))
+    assert stop.value.code == 2
+    assert 'argument --bag: not allowed with argument --no-bag' in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+# Every option that names a file or folder to write: (command, option).
+OUTPUT_OPTIONS = [
+    (['run', 'ex4_braking'], '--bag'),
+    (['live'], '--bag'),
+    (['simulate', 'ex4_braking'], '--csv'),
+    (['analyse', 'bag'], '--out'),
+    (['analyse', 'bag'], '--csv'),
+    (['compare', 'a', 'b'], '--out'),
+    (['report'], '--out'),
+    (['dlc-sweep'], '--csv'),
+    (['fit-tyre'], '--plot'),
+]
+INPUT_OPTIONS = {('fit-tyre', 'csv')}  # options of those names that name a file to read
+
+
+@pytest.mark.parametrize(('command', 'option'), OUTPUT_OPTIONS, ids=lambda v: str(v))
+@pytest.mark.parametrize('char', ['\n', '\r', '\t', '\x1b', '\x00', '\x7f', '\x85'])
+def test_a_control_character_in_an_output_path_is_refused(
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path: Path,
+    command: list[str],
+    option: str,
+    char: str,
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    path = f'out{char}put'
+    with pytest.raises(SystemExit) as stop:
+        main([*command, option, path])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert f'argument {option}: {path!r}: control character {char!r} at position 3' in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_every_output_option_takes_the_output_path_check() -> None:
+    """An option named bag, csv, out or plot (a place to write) is checked by output_path."""
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    seen = set()
+    for name, parser in sub.choices.items():
+        for action in parser._actions:
+            if action.dest in ('bag', 'csv', 'out', 'plot') and action.option_strings:
+                if (name, action.dest) not in INPUT_OPTIONS:
+                    assert action.type is output_path, (name, action.option_strings)
+                    seen.add((name, action.option_strings[0]))
+    assert seen == {(c[0], o) for c, o in OUTPUT_OPTIONS}
