@@ -159,7 +159,8 @@ class Graph:
     def stop(self, names: Sequence[str] | None = None, grace_s: float = 10.0) -> dict[str, int]:
         """SIGINT, wait, then SIGTERM, then SIGKILL; returns the exit codes.
 
-        A node still running after the SIGINT grace first gets SIGUSR1, on which every node
+        Each signal comes with a SIGCONT, so that a stopped node gets it too. A node still
+        running after the SIGINT grace first gets SIGUSR1, on which every node
         prints its threads' stacks to stderr, so that its stderr tail shows where it hung; the
         names of such nodes are kept in ``escalated``.
         """
@@ -178,6 +179,8 @@ class Graph:
             for n in alive:
                 try:
                     os.killpg(self.procs[n].pid, sig)
+                    # A stopped node (SIGSTOP) acts on the signal only once continued.
+                    os.killpg(self.procs[n].pid, signal.SIGCONT)
                 except ProcessLookupError:
                     pass
             deadline = time.monotonic() + wait_s

@@ -20,6 +20,7 @@ from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
 from .processes import Graph
 from .signals import Interrupted, StopSignals
+from .watch import Watch, last_progress
 
 RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
 
@@ -55,25 +56,6 @@ class Progress:
         """End the redrawn bar's line, if one was shown."""
         if self.shown:
             print(file=sys.stderr)
-
-
-def sim_progress(log: Path) -> float:
-    """Latest sim time the chassis reported on stdout (``progress <t>`` lines)."""
-    try:
-        with log.open('rb') as fh:
-            fh.seek(0, 2)
-            size = fh.tell()
-            fh.seek(max(size - 200, 0))
-            lines = fh.read().decode(errors='replace').splitlines()
-    except OSError:
-        return 0.0
-    for line in reversed(lines):
-        if line.startswith('progress '):
-            try:
-                return float(line.split()[1])
-            except (IndexError, ValueError):
-                return 0.0
-    return 0.0
 
 
 @dataclass(frozen=True)
@@ -206,7 +188,8 @@ def run_graph(
     )
     env = ros_environment(network=network)
     _announce(external, env)
-    return _play(nodes, env, log_dir, scenario.duration, progress=progress)
+    watch = Watch(timeout, step_wall_s=scenario.dt / rate if rate > 0 else 0.0)
+    return _play(nodes, env, log_dir, scenario.duration, progress=progress, watch=watch)
 
 
 def _play(
@@ -216,19 +199,23 @@ def _play(
     duration: float,
     *,
     progress: bool,
+    watch: Watch,
 ) -> GraphRun:
     """Start the nodes, wait for the chassis to finish the run of ``duration`` sim seconds (a
-    progress bar with ``progress``) and stop them; Interrupted on a stop signal."""
+    progress bar with ``progress``; ``watch`` fails a stopped or stuck node) and stop them;
+    Interrupted on a stop signal."""
     bar = Progress(duration, enabled=progress)
     start = time.monotonic()
     with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
+
+        def tick() -> None:
+            sim = last_progress(log_dir / 'chassis.stdout')
+            bar.update(sim or 0.0)
+            watch.check(graph.procs, sim)
+
         graph.start()
         try:
-            graph.wait(
-                'chassis',
-                on_tick=lambda: bar.update(sim_progress(log_dir / 'chassis.stdout')),
-                stop=signals,
-            )
+            graph.wait('chassis', on_tick=tick, stop=signals)
         finally:
             bar.done()
         wall = time.monotonic() - start

@@ -19,8 +19,10 @@ from .nodes import NodeSpec, graph_nodes, write_params_file
 from .processes import Graph
 from .run import RECORDER_WINDOW, GraphRun, SyncControl, run_graph
 from .signals import Interrupted, StopSignals
+from .watch import Watch, last_progress
 
 LIVE_VEHICLE = 'ex4_car'  # the live graph's vehicle unless told
+LIVE_DT_S = 0.001  # the live chassis' step [s]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -194,8 +196,14 @@ def run_live(
         StopSignals() as signals,
         Graph(nodes, env, log_dir, echo=sys.stderr) as running,
     ):
+        watch = Watch(graph.timeout, step_wall_s=LIVE_DT_S / graph.rate if graph.rate else 0.0)
+        chassis_log = log_dir / 'chassis.stdout'
         running.start()
-        running.wait('chassis', stop=signals)
+        running.wait(
+            'chassis',
+            on_tick=lambda: watch.check(running.procs, last_progress(chassis_log)),
+            stop=signals,
+        )
         running.stop(['chassis'])
         running.stop()
     return LiveRun(time.monotonic() - start, bag, log_dir)
@@ -228,11 +236,13 @@ def live_nodes(
         The nodes of the live graph."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
+        'dt': LIVE_DT_S,
         'duration': float(duration),
         'rate': float(graph.rate),
         'use_player': False,
         'timeout': float(graph.timeout),
         'initial_u': float(speed),
+        'report_progress': True,  # for the launcher's watch
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
     }
     recorder = None

@@ -43,6 +43,10 @@ from .chassis_sync import ControllerError, SyncControllers
 from .hosted_controllers import HostedControllers
 from .lockstep import EXIT_FAILED, EXIT_OK, run_node
 
+# With report_progress: a progress line every this many steps, and at least every this long [s].
+PROGRESS_STEPS = 250
+PROGRESS_WALL_S = 1.0
+
 
 class GraphConflict(VehicleSimError):
     """The domain already holds another graph (another chassis); this one refuses to run."""
@@ -76,6 +80,7 @@ class ChassisNode(Node):
         self.inbox = self.inputs.inbox  # run_node closes it
         self.sync = SyncControllers(self.inputs, config) if config.sync_controllers else None
         self.hosted = None
+        self._report_due = 0.0  # time.monotonic() of the next progress line at the latest
         if config.controllers_scenario:
             self.hosted = HostedControllers(self, self.inbox, config)
 
@@ -128,6 +133,14 @@ class ChassisNode(Node):
                 first=self.inputs.progress < 0,  # the recorder may still be starting
             )
 
+    def _report(self, k: int) -> None:
+        """Print step k's sim time every 250 steps and at least once a second of wall time,
+        however slow the steps: the launcher fails a chassis whose sim time stands still."""
+        now = time.monotonic()
+        if k % PROGRESS_STEPS == 0 or now >= self._report_due:
+            print(f'progress {k * self.dt:.6f}', flush=True)
+            self._report_due = now + PROGRESS_WALL_S
+
     def run(self) -> int:
         """Step the chassis until the last step (for ever without one); the exit code (1: a
         synchronous controller's answer was refused)."""
@@ -164,8 +177,8 @@ class ChassisNode(Node):
             if not early:
                 self.outputs.step(k, state, nxt, cmd)
             self._follow_recorder(k)
-            if self.config.report_progress and k % 250 == 0:
-                print(f'progress {k * dt:.3f}', flush=True)
+            if self.config.report_progress:
+                self._report(k)
             if not more:
                 break
             state, cmd = nxt, next_cmd

@@ -27,7 +27,11 @@ NODE_PARAMS = {
     'initial_r': (0.0, 'initial yaw rate r [rad/s]'),
     'max_drive_torque': (MAX_DRIVE_TORQUE_NM, 'largest accepted |drive torque| command [N m]'),
     'max_brake_torque': (MAX_BRAKE_TORQUE_NM, 'largest accepted brake torque command [N m]'),
-    'report_progress': (False, 'print "progress <sim time>" lines on stdout (for launchers)'),
+    'report_progress': (
+        False,
+        'print "progress <sim time>" lines on stdout every 250 steps and at least once a '
+        'second (for launchers)',
+    ),
     'run_id': messages.RUN_ID_PARAM,
     'sync_controllers': ([], 'node names of the synchronous controllers; empty: none'),
     'control_period': (10, 'steps from one control tick to the next (>= 1)'),
