@@ -10,6 +10,7 @@ from rclpy.parameter import Parameter
 
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.nodes.chassis_config import ChassisConfig, declare_config
+from vehicle_sim.ros_names import MAX_NODE_NAME_LENGTH, NODE_NAME_RULE
 
 pytestmark = pytest.mark.graph
 
@@ -42,10 +43,9 @@ def test_the_delay_defaults_to_the_period(context: Context) -> None:
         ('control_period', 1001, 'an integer in [1, 1000] steps'),
         ('control_period', 2.5, 'an integer'),
         ('control_delay', -1, 'an integer in [1, 1000] steps (0: equal to control_period)'),
-        ('sync_controllers', ['ok', '9lives'], 'ROS node names (1 to 255 ASCII letters, '
-         'digits or "_", not starting with a digit)'),
-        ('sync_controllers', ['ñandú'], 'ROS node names (1 to 255 ASCII letters, digits or '
-         '"_", not starting with a digit)'),
+        ('sync_controllers', ['ok', '9lives'], f'ROS node names ({NODE_NAME_RULE})'),
+        ('sync_controllers', ['ñandú'], f'ROS node names ({NODE_NAME_RULE})'),
+        ('sync_controllers', ['x' * (MAX_NODE_NAME_LENGTH + 1)], f'ROS node names ({NODE_NAME_RULE})'),
         ('sync_controllers', ['a', 'a'], 'names listed once each'),
     ],
 )  # fmt: skip
