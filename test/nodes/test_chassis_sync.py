@@ -372,7 +372,10 @@ def run_with_answerers(
     except LaunchError as err:
         lines = [line for line in str(err).splitlines() if 'error: chassis:' in line]
         assert lines, str(err)
-        BagReader(tmp / 'bag').scan()  # finalized: readable without recovery
+        if f'so no bag is left at {tmp / "bag"}' in str(err):
+            assert not (tmp / 'bag').exists()  # refused before its first step: nothing kept
+        else:
+            BagReader(tmp / 'bag').scan()  # finalized: readable without recovery
         return lines[0].strip()
     finally:
         observer.close()
