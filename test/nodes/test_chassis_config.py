@@ -45,7 +45,8 @@ def test_the_delay_defaults_to_the_period(context: Context) -> None:
         ('control_delay', -1, 'an integer in [1, 1000] steps (0: equal to control_period)'),
         ('sync_controllers', ['ok', '9lives'], f'ROS node names ({NODE_NAME_RULE})'),
         ('sync_controllers', ['ñandú'], f'ROS node names ({NODE_NAME_RULE})'),
-        ('sync_controllers', ['x' * (MAX_NODE_NAME_LENGTH + 1)], f'ROS node names ({NODE_NAME_RULE})'),
+        ('sync_controllers', ['x' * (MAX_NODE_NAME_LENGTH + 1)],
+         f'ROS node names ({NODE_NAME_RULE})'),
         ('sync_controllers', ['a', 'a'], 'names listed once each'),
     ],
 )  # fmt: skip

@@ -243,9 +243,9 @@ def live_nodes(
         'use_player': False,
         'timeout': float(graph.timeout),
         'initial_u': float(speed),
-        'report_progress': True,  # for the launcher's watch
+        # into its log: for the launcher's watch, and a failed run tells whether it stepped
+        'report_progress': True,
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
-        'report_progress': True,  # into its log: a failed run tells whether it stepped
     }
     recorder = None
     if bag is not None:
