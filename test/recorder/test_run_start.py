@@ -93,13 +93,13 @@ def test_the_runs_own_step_0_messages_are_handed_on_in_order(node: FakeNode) -> 
     clk, odo, inputs = channel(graph.CLOCK), channel(graph.ODOMETRY), channel(graph.TYRE_INPUTS)
     steer = channel(graph.CMD_STEERING)
     command = serialize_message(Float64(data=0.1))
-    assert not start.admit(odo, odometry(5_000_000))  # another graph's
+    assert not start.admit(odo, odometry(1_000_000))  # ours at step 1, before step 0's inputs
     assert not start.admit(clk, clock(0))  # ours, before our first tyre inputs
     assert not start.admit(steer, command)
     assert start.admit(inputs, tyre_inputs('mine', 0))
     assert start.begun
-    assert begun == [[(clk, clock(0)), (steer, command)]]
-    assert len(node.warnings) == 1 and node.warnings[0].startswith('1 messages from before')
+    assert begun == [[(odo, odometry(1_000_000)), (clk, clock(0)), (steer, command)]]
+    assert node.warnings == []  # nothing dropped
 
 
 def test_without_a_run_id_everything_is_recorded_from_the_start(node: FakeNode) -> None:

@@ -3,10 +3,11 @@
 
 With a ``run_id`` the recorder belongs to the run of that id, and the run begins with its
 chassis' step-0 tyre inputs (a lockstep message labelled with the run id). Until then no
-message is written. A stamped message after t = 0 is another run's (ours has not stepped) and is
-dropped at once; another run's lockstep message goes the usual way (dropped, one warning); the
-rest (step 0's ``/clock``, the player's first batches and requests, commands) are held and
-written, in the order they came, when the run begins. Without a ``run_id`` (a recorder started
+message is written. Another run's lockstep message goes the usual way (dropped, one warning);
+the rest are held and written, in the order they came, when the run begins: stamped messages
+too, since under CPU load this run's own step 1, 2, ... outputs can reach the recorder before
+its step-0 tyre inputs do (a run refused before its first step leaves no bag at all:
+``launcher/leftovers``). Without a ``run_id`` (a recorder started
 by hand on its own) everything is recorded from the start, as before.
 """
 
@@ -21,7 +22,7 @@ from std_msgs.msg import Float64MultiArray
 from vehicle_sim.graph import messages
 from vehicle_sim.graph import topics as graph
 from vehicle_sim.graph.qos import subscription_qos
-from vehicle_sim.recorder.channel import Channel, stamp_ns
+from vehicle_sim.recorder.channel import Channel
 
 MAX_HELD = 10_000  # messages held before the run begins; any further one is dropped
 _LOCKSTEP = (graph.TYRE_INPUTS, graph.PLAYER_COMMAND)
@@ -69,9 +70,6 @@ class RunStart:
             if name == graph.TYRE_INPUTS:
                 self._begin()
                 return True
-        elif channel.kind is not None and stamp_ns(data) != 0:
-            self.dropped += 1
-            return False
         if len(self.held) < MAX_HELD:
             self.held.append((channel, data))
         else:
