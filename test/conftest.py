@@ -15,11 +15,13 @@ import pytest
 import tiers
 
 from vehicle_sim.graph.dds import use_profile
+from vehicle_sim.graph.domain import TEST_DOMAINS
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 # The test's own publishers and probes use the graph's Fast DDS profile, as the nodes do.
 use_profile()
-_first, _, _count = os.environ.get('VEHICLE_SIM_TEST_DOMAINS', '1:101').partition(':')
+_DEFAULT_RANGE = f'{TEST_DOMAINS.start}:{len(TEST_DOMAINS)}'
+_first, _, _count = os.environ.get('VEHICLE_SIM_TEST_DOMAINS', _DEFAULT_RANGE).partition(':')
 os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_TEST_DOMAIN_ID') or str(
     int(_first) + os.getpid() % int(_count)
 )

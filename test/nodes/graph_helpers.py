@@ -31,6 +31,7 @@ from vehicle_sim.analysis.timeseries import COLUMNS
 from vehicle_sim.bag.reader import read_messages
 from vehicle_sim.graph import messages, topics
 from vehicle_sim.graph.codec import FixedCodec
+from vehicle_sim.graph.domain import TEST_DOMAINS
 from vehicle_sim.graph.qos import GRAPH_QOS
 from vehicle_sim.launcher import ros_environment
 from vehicle_sim.runner import SimResult
@@ -39,10 +40,14 @@ DEADLINE_S = 60.0  # generous: a loaded machine may take seconds to discover or 
 _DOMAINS = itertools.count()
 
 
+_DEFAULT_RANGE = f'{TEST_DOMAINS.start}:{len(TEST_DOMAINS)}'
+
+
 def domain_range() -> tuple[int, int]:
     """(first, count) of the domain ids tests may use: ``VEHICLE_SIM_TEST_DOMAINS=FIRST:COUNT``
-    (so that test sessions running side by side never share a domain), else 1..101."""
-    first, _, count = os.environ.get('VEHICLE_SIM_TEST_DOMAINS', '1:101').partition(':')
+    (so that test sessions running side by side never share a domain), else
+    :data:`vehicle_sim.graph.domain.TEST_DOMAINS`."""
+    first, _, count = os.environ.get('VEHICLE_SIM_TEST_DOMAINS', _DEFAULT_RANGE).partition(':')
     return int(first), int(count)
 
 

@@ -33,6 +33,11 @@ DEFAULT_RANGE = 'SUBNET'  # rmw's, for an unset or empty ROS_AUTOMATIC_DISCOVERY
 # The largest domain whose participant 0 has every port: 232 (Fast DDS: "Probably the domainId
 # is over 232").
 DOMAIN_ID_MAX = (MAX_PORT - PORT_BASE - USER_UNICAST_OFFSET) // DOMAIN_GAIN
+# The split of the domains: the test suite's default range (``VEHICLE_SIM_TEST_DOMAINS`` names
+# another), and the range a launcher picks a free domain from when ``ROS_DOMAIN_ID`` is unset,
+# so that a user's run and a test session on one machine never reach for the same domain.
+TEST_DOMAINS = range(1, 102)
+LAUNCHER_DOMAINS = range(TEST_DOMAINS.stop, DOMAIN_ID_MAX + 1)
 
 _DECIMAL = re.compile(r'0|[1-9][0-9]{0,2}')  # no leading zero, at most 3 digits
 _OCTAL = re.compile(r'0[0-7]{1,3}')  # what strtoul(value, NULL, 0) reads as octal

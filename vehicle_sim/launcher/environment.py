@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import fcntl
 import os
 import socket
 import sys
+import tempfile
 import time
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 from ..graph.dds import use_profile
-from ..graph.domain import DOMAIN_ENV, domain_id, participant_port
+from ..graph.domain import DOMAIN_ENV, LAUNCHER_DOMAINS, domain_id, participant_port
 from .processes import LaunchError
 
 
@@ -39,7 +42,9 @@ def ros_environment(
 
 
 PARTICIPANTS_CHECKED = 20  # a participant that left frees its id; later ones keep theirs
-DOMAINS = range(1, 101)
+DOMAINS = LAUNCHER_DOMAINS
+RESERVATIONS = Path(tempfile.gettempdir()) / 'vehicle_sim-domains'
+_held: dict[int, int] = {}  # domain -> the descriptor whose lock reserves it, in this process
 
 
 def domain_in_use(domain: int) -> bool:
@@ -54,18 +59,47 @@ def domain_in_use(domain: int) -> bool:
     return False
 
 
+def _reserve(domain: int) -> bool:
+    """Take ``domain``'s lock file (:data:`RESERVATIONS`), held until :func:`release_domain` or
+    this process ends (the kernel drops the lock of a process that died: nothing goes stale);
+    False when another launcher holds it."""
+    if domain in _held:
+        return False
+    RESERVATIONS.mkdir(mode=0o1777, exist_ok=True)
+    fd = os.open(RESERVATIONS / f'{domain}.lock', os.O_RDONLY | os.O_CREAT | os.O_CLOEXEC, 0o444)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return False
+    _held[domain] = fd
+    return True
+
+
+def release_domain(domain: int) -> None:
+    """Give back a domain :func:`free_domain` reserved (no-op for one it did not)."""
+    fd = _held.pop(domain, None)
+    if fd is not None:
+        os.close(fd)
+
+
 def free_domain(domains: Sequence[int] = DOMAINS) -> int:
-    """A domain id in which no ROS participant is present on this host.
+    """A domain id in which no ROS participant is present on this host, reserved for this
+    process: launchers started together never pick the same one, however close their starts
+    (each holds a lock file the others see before they look at the DDS ports, which fill only
+    once the nodes run).
 
     The search starts at a place of its own per process, so that launchers started together
-    seldom pick the same domain; LaunchError when every domain is in use.
+    seldom contend for one lock; LaunchError when every domain is in use.
     """
     start = (os.getpid() * 7919 + time.monotonic_ns()) % len(domains)
     for i in range(len(domains)):
         domain = domains[(start + i) % len(domains)]
-        if not domain_in_use(domain):
-            return domain
+        if _reserve(domain):
+            if not domain_in_use(domain):
+                return domain
+            release_domain(domain)
     raise LaunchError(
-        f'every ROS domain {domains[0]}..{domains[-1]} has a DDS participant on this host; '
-        'set ROS_DOMAIN_ID yourself'
+        f'every ROS domain {domains[0]}..{domains[-1]} has a DDS participant on this host, or '
+        'another launcher reserved it; set ROS_DOMAIN_ID yourself'
     )
