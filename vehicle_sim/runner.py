@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from array import array
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from math import isfinite
@@ -17,7 +18,7 @@ from .control.interface import Controller
 from .control.loop import ClosedLoop
 from .errors import SimulationError
 from .params import VehicleParams
-from .physics import constant_speed
+from .physics import constant_speed, fused
 from .physics.chassis import Commands
 from .physics.step import BYTES_PER_STEP as BYTES_PER_STEP
 from .physics.step import (
@@ -134,11 +135,15 @@ def run(
         limits = CommandLimits.of(params.chassis)
         loop = ClosedLoop(controllers, scenario.control, dt, limits)
     data = np.empty((len(commands), len(COLUMNS)))
+    plan = fused.plan(model, dt) if loop is None else None
     for start in range(0, len(commands), CHUNK_ROWS):
         if progress is not None:
             progress(start, steps)
         rows: Rows = []
         stop = min(start + CHUNK_ROWS, len(commands))
+        if plan is not None and (nxt := _fused_block(plan, state, commands, start, stop, data)):
+            state = nxt
+            continue
         if loop is None:
             state, bad = _open_loop_rows(model, state, commands, start, stop, dt, rows)
         else:
@@ -150,6 +155,29 @@ def run(
             partial = SimResult(scenario, params, data[:k])
             raise DivergedRun(divergence_message(k, k * dt, bad), partial)
     return SimResult(scenario, params, data)
+
+
+def _fused_block(
+    plan: fused.Plan,
+    state: SimState,
+    commands: list[Commands],
+    start: int,
+    stop: int,
+    data: np.ndarray,
+) -> SimState | None:
+    """Steps start..stop-1 by the fused loop into ``data``; the state of step ``stop``, or None
+    when a row is not finite or a step raised (the reference loop then steps them again, to stop
+    at the first non-finite row as it always did)."""
+    buf = array('d')
+    try:
+        nxt = fused.run_chunk(plan, state, commands, start, stop, buf)
+    except (ArithmeticError, ValueError):
+        return None
+    block = np.frombuffer(buf, dtype=np.float64).reshape(stop - start, len(COLUMNS))
+    if not np.isfinite(block).all():
+        return None
+    data[start:stop] = block
+    return nxt
 
 
 def _open_loop_rows(
