@@ -16,7 +16,10 @@ Three runs of the same 10 s step steer at 1 ms (10001 steps), alternating, N rou
   rate, acceleration) zero, the steer state set to 0.02 rad at t = 1 s (the model steers through a
   rate-limited state, so the step is applied to the state), every state kept.
 
-Prints each one's median wall time and steps/s, and the ratios of the medians.
+Prints each one's median wall and CPU time and steps/s, and the throughput ratios: the median of
+each round's ratio of CPU times (the CPU time of this process: on a machine shared with other
+jobs, the wall time also counts the time the process waited for a core) and the ratio of the
+median wall times.
 """
 
 from __future__ import annotations
@@ -104,24 +107,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not np.array_equal(run(scenario, vehicle).data, ref):
         sys.exit('error: the runner differs from the reference step')
     walls: dict[str, list[float]] = {name: [] for name in runs}
+    cpus: dict[str, list[float]] = {name: [] for name in runs}
     for _ in range(args.rounds):
         for name, go in runs.items():
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             go()
+            cpus[name].append(time.process_time() - cpu)
             walls[name].append(time.perf_counter() - start)
-    median = {name: statistics.median(w) for name, w in walls.items()}
+    wall = {name: statistics.median(w) for name, w in walls.items()}
+    cpu = {name: statistics.median(c) for name, c in cpus.items()}
     print(
         f'{SCENARIO} and CommonRoad STD (vehicle {args.vehicle}): {steps + 1} steps of '
         f'{scenario.dt * 1e3:g} ms, {args.rounds} alternating rounds, medians'
     )
-    for name, wall in median.items():
+    for name in runs:
         print(
-            f'  {name:9s} {wall * 1e3:8.1f} ms  {(steps + 1) / wall:9.0f} steps/s  '
-            f'(best {min(walls[name]) * 1e3:.1f} ms)'
+            f'  {name:9s} wall {wall[name] * 1e3:7.1f} ms, cpu {cpu[name] * 1e3:7.1f} ms: '
+            f'{(steps + 1) / cpu[name]:7.0f} steps/s of CPU ({(steps + 1) / wall[name]:.0f} of wall)'
         )
-    print(f'  runner / std throughput:    {median["std"] / median["runner"]:.2f}x')
-    print(f'  reference / std throughput: {median["std"] / median["reference"]:.2f}x')
-    print(f'  runner / reference:         {median["reference"] / median["runner"]:.2f}x')
+    for a, b in (('runner', 'std'), ('reference', 'std'), ('runner', 'reference')):
+        ratios = [cb / ca for ca, cb in zip(cpus[a], cpus[b], strict=True)]
+        print(
+            f'  {a} / {b} throughput: {statistics.median(ratios):.2f}x CPU (rounds '
+            f'{min(ratios):.2f}-{max(ratios):.2f}), {wall[b] / wall[a]:.2f}x wall'
+        )
     return 0
 
 

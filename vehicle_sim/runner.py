@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-from array import array
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from math import isfinite
@@ -168,12 +167,12 @@ def _fused_block(
     """Steps start..stop-1 by the fused loop into ``data``; the state of step ``stop``, or None
     when a row is not finite or a step raised (the reference loop then steps them again, to stop
     at the first non-finite row as it always did)."""
-    buf = array('d')
+    values: list[float] = []
     try:
-        nxt = fused.run_chunk(plan, state, commands, start, stop, buf)
+        nxt = fused.run_chunk(plan, state, commands, start, stop, values)
     except (ArithmeticError, ValueError):
         return None
-    block = np.frombuffer(buf, dtype=np.float64).reshape(stop - start, len(COLUMNS))
+    block = np.fromiter(values, np.float64, len(values)).reshape(stop - start, len(COLUMNS))
     if not np.isfinite(block).all():
         return None
     data[start:stop] = block

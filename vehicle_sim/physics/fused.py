@@ -5,8 +5,10 @@ runner's fast path for open-loop runs.
 bit: the same float operations on the same values in the same order, inlined, with the
 parameters read once into locals (a constant that the reference computes the same way every step,
 such as ``1.0 - drive_split_front``, is computed once: the same float). No object is created per
-step but the row's tuple; rows go into a flat ``array('d')`` buffer (row-major, the order of
-:data:`~vehicle_sim.physics.step.COLUMNS`).
+step but the row's tuple; rows go into one flat list (row-major, the order of
+:data:`~vehicle_sim.physics.step.COLUMNS`: ``list.extend`` of a tuple copies pointers, where
+``array('d').extend`` converts item by item and costs about five times more; the runner turns
+the list into float64 at once with ``np.fromiter``).
 
 Each axle is an :data:`AxleKernel`: the brush tyre on a one-tyre axle has an inlined kernel for
 its common case (loaded, rolling, adhesion region, small wheel-speed change); every other case,
@@ -22,7 +24,6 @@ at the first non-finite row as before.
 from __future__ import annotations
 
 import math
-from array import array
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
@@ -138,12 +139,12 @@ def brush_kernel(axle: Axle, dt: float) -> AxleKernel:
         vx: float, vsy: float, fz: float, dfz: float, drive: float, brake: float, omega: float
     ) -> tuple[float, float, float, float, float, float]:
         vr = radius * omega
-        vsx = vx - vr
-        abs_vx, abs_vr = abs(vx), abs(vr)
+        nvsx, nvsy = -(vx - vr), -vsy  # not vr - vx: that is +0.0 where this is -0.0
+        abs_vr = abs(vr)
         mu_fz = mu * fz
         if not (mu_fz > 0.0 and abs_vr >= v_eps):  # off the ground, or regularised slip
             return ref(vx, vsy, fz, dfz, drive, brake, omega)
-        sx, sy = -vsx / abs_vr, -vsy / abs_vr
+        sx, sy = nvsx / abs_vr, nvsy / abs_vr
         s = hypot(sx, sy)
         rho = fz / c_z
         if radius < rho:
@@ -154,8 +155,9 @@ def brush_kernel(axle: Axle, dt: float) -> AxleKernel:
         lam = theta * s
         if not lam < 1.0:  # full sliding
             return ref(vx, vsy, fz, dfz, drive, brake, omega)
-        g = three_mu_fz * theta * (1.0 - lam + lam * lam / 3.0)
-        dg_ds = three_mu_fz * theta * theta * (2.0 * lam / 3.0 - 1.0)
+        g_theta = three_mu_fz * theta
+        g = g_theta * (1.0 - lam + lam * lam / 3.0)
+        dg_ds = g_theta * theta * (2.0 * lam / 3.0 - 1.0)
         one_minus = 1.0 - lam
         mz = -mu_fz * sqrt(a2) * theta * sy * one_minus * one_minus * one_minus
         inv = (1.0 if vr > 0.0 else -1.0) / (vr * vr)
@@ -167,25 +169,34 @@ def brush_kernel(axle: Axle, dt: float) -> AxleKernel:
         jac = neg_radius * dfx / inertia
         if not -inf < jac <= 0.0:  # jac > 0 or not finite: the reference drops it
             return ref(vx, vsy, fz, dfz, drive, brake, omega)
-        den = 1.0 - dt * jac
-        free = omega + dt * (drive - fx0 * radius) / (inertia * den)
-        hold = dt * (brake + fz * offset) / (inertia * den)
-        omega_next = 0.0 if abs(free) <= hold else free - copysign(hold, free)
+        inertia_den = inertia * (1.0 - dt * jac)
+        free = omega + dt * (drive - fx0 * radius) / inertia_den
+        resist = brake + fz * offset
+        if resist == 0.0:  # hold = +-0: free itself (0.0 for +-0)
+            omega_next = free if free else 0.0
+        else:
+            hold = dt * resist / inertia_den
+            omega_next = 0.0 if abs(free) <= hold else free - copysign(hold, free)
         change = dfx * (omega_next - omega)
         if abs(change) > LINEARISATION_CHECK * fz:  # bounded by the end-of-step force
             return ref(vx, vsy, fz, dfz, drive, brake, omega)
-        alpha = atan2(-vsy, vx)
-        kappa = -vsx / (v_eps if v_eps > abs_vx else abs_vx)  # max(abs_vx, v_eps)
-        return fx0 + change, g * sy, mz, kappa, alpha, omega_next
+        abs_vx = abs(vx)
+        kappa = nvsx / (v_eps if v_eps > abs_vx else abs_vx)  # max(abs_vx, v_eps)
+        return fx0 + change, g * sy, mz, kappa, atan2(nvsy, vx), omega_next
 
     return kernel
 
 
 def run_chunk(
-    pl: Plan, state: SimState, commands: Sequence[Commands], start: int, stop: int, out: array
+    pl: Plan,
+    state: SimState,
+    commands: Sequence[Commands],
+    start: int,
+    stop: int,
+    out: list[float],
 ) -> SimState:
-    """Steps start..stop-1 from ``state`` (step ``start``'s): their rows appended to ``out``
-    (float64, row-major), the state of step ``stop`` returned. Rows are not checked."""
+    """Steps start..stop-1 from ``state`` (step ``start``'s): their rows' values appended to
+    ``out`` (row-major), the state of step ``stop`` returned. Rows are not checked."""
     (u, v, r, x, y, yaw, ax, ay), omega_f, omega_r = state
     dt, linear, holds, transfer_on, lateral, m, izz, a, b, h, track_l, wheelbase = pl[:12]
     weight_sin, weight_cos, g_sin, static_front, cd, h_air = pl[12:18]
@@ -193,13 +204,17 @@ def run_chunk(
     cos, sin = math.cos, math.sin
     add = out.extend
     last: Commands | None = None
-    c = s = 0.0
+    c = s = delta = drive = brake = drive_front = drive_rear = brake_front = brake_rear = 0.0
     fz1, fz2, dfz1, dfz2 = static_front, weight_cos - static_front, 0.0, 0.0
     for k in range(start, stop):
         cmd = commands[k]
-        delta, drive, brake = cmd
-        if cmd is not last and not linear:  # the same command object: the same delta
-            c, s, last = cos(delta), sin(delta), cmd
+        if cmd is not last:  # (a command object repeats over the steps it holds)
+            last = cmd
+            delta, drive, brake = cmd
+            drive_front, drive_rear = drive * drive_f, drive * drive_r
+            brake_front, brake_rear = brake * brake_f, brake * brake_r
+            if not linear:
+                c, s = cos(delta), sin(delta)
         drag = cd * u * abs(u)
         if transfer_on:
             fz1 = static_front - (h * (m * ax + weight_sin) + drag * h_air) / wheelbase
@@ -213,10 +228,10 @@ def run_chunk(
         else:
             vx1, vsy1 = u * c + vy1 * s, -u * s + vy1 * c
         fxf, fyf, mzf, kappa_f, alpha_f, next_f = front(
-            vx1, vsy1, fz1, dfz1, drive * drive_f, brake * brake_f, omega_f
+            vx1, vsy1, fz1, dfz1, drive_front, brake_front, omega_f
         )
         fxr, fyr, mzr, kappa_r, alpha_r, next_r = rear(
-            u, v - b * r, fz2, dfz2, drive * drive_r, brake * brake_r, omega_r
+            u, v - b * r, fz2, dfz2, drive_rear, brake_rear, omega_r
         )
         if linear:
             fx1, fy1 = fxf, fyf
