@@ -6,7 +6,9 @@ import csv
 import dataclasses
 import math
 import tracemalloc
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -15,9 +17,13 @@ import yaml
 from vehicle_sim import runner
 from vehicle_sim.cli.main import main
 from vehicle_sim.graph import fields
+from vehicle_sim.physics import fused
 from vehicle_sim.physics.step import COLUMNS, initial_state, step
 from vehicle_sim.runner import DivergedRun, run, simulate, write_csv
 from vehicle_sim.scenario import load_scenario, resolve_scenario
+
+
+Row = tuple[float, ...]
 
 
 @pytest.fixture(scope='module')
@@ -117,15 +123,31 @@ def steer_small() -> np.ndarray:
     return simulate('ex4_step_steer_small').data
 
 
+def edit_rows(monkeypatch: pytest.MonkeyPatch, edit: Callable[[Row], Row]) -> None:
+    """Every row ``edit``-ed on both paths of the runner: the fused loop's and the reference
+    step's (which steps a chunk again whose rows are not all finite)."""
+    fused_chunk = fused.run_chunk
+
+    def chunk(*args: Any) -> object:
+        values: list[float] = []
+        state = fused_chunk(*args[:-1], values)
+        for i in range(0, len(values), len(COLUMNS)):
+            args[-1].extend(edit(tuple(values[i : i + len(COLUMNS)])))
+        return state
+
+    def one(*args: Any) -> tuple[object, Row]:
+        state, out = step(*args)
+        return state, edit(out)
+
+    monkeypatch.setattr(fused, 'run_chunk', chunk)
+    monkeypatch.setattr(runner, 'step', one)
+
+
 @pytest.mark.parametrize('bad_step', [0, 999, 1000, 10000])  # chunk edges, the last row
 def test_a_nan_in_any_column_stops_the_run(
     bad_step: int, steer_small: np.ndarray, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    def nan_at(*args: object) -> tuple[object, tuple[float, ...]]:
-        state, out = step(*args)
-        return state, ((*out[:-1], math.nan) if out[0] == bad_step * 0.001 else out)
-
-    monkeypatch.setattr(runner, 'step', nan_at)
+    edit_rows(monkeypatch, lambda out: (*out[:-1], math.nan) if out[0] == bad_step * 0.001 else out)
     with pytest.raises(DivergedRun, match=rf'at step {bad_step} .*: {COLUMNS[-1]} = nan,') as info:
         simulate('ex4_step_steer_small')
     assert np.array_equal(info.value.result.data, steer_small[:bad_step])
@@ -134,11 +156,7 @@ def test_a_nan_in_any_column_stops_the_run(
 def test_a_sum_that_only_overflows_is_no_divergence(monkeypatch: pytest.MonkeyPatch) -> None:
     """Two finite rows' values summing past the largest float do not stop the run."""
 
-    def huge(*args: object) -> tuple[object, tuple[float, ...]]:
-        state, out = step(*args)
-        return state, (out[0], 1e308, 1e308, *out[3:])
-
-    monkeypatch.setattr(runner, 'step', huge)
+    edit_rows(monkeypatch, lambda out: (out[0], 1e308, 1e308, *out[3:]))
     result = simulate('ex4_step_steer_small')
     assert result.data.shape == (10001, len(COLUMNS))
     assert (result.column('u') == 1e308).all()
