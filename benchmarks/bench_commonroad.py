@@ -123,7 +123,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name in runs:
         print(
             f'  {name:9s} wall {wall[name] * 1e3:7.1f} ms, cpu {cpu[name] * 1e3:7.1f} ms: '
-            f'{(steps + 1) / cpu[name]:7.0f} steps/s of CPU ({(steps + 1) / wall[name]:.0f} of wall)'
+            f'{(steps + 1) / cpu[name]:7.0f} steps/s of CPU '
+            f'({(steps + 1) / wall[name]:.0f} of wall)'
         )
     for a, b in (('runner', 'std'), ('reference', 'std'), ('runner', 'reference')):
         ratios = [cb / ca for ca, cb in zip(cpus[a], cpus[b], strict=True)]

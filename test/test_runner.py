@@ -22,7 +22,6 @@ from vehicle_sim.physics.step import COLUMNS, initial_state, step
 from vehicle_sim.runner import DivergedRun, run, simulate, write_csv
 from vehicle_sim.scenario import load_scenario, resolve_scenario
 
-
 Row = tuple[float, ...]
 
 
@@ -147,7 +146,9 @@ def edit_rows(monkeypatch: pytest.MonkeyPatch, edit: Callable[[Row], Row]) -> No
 def test_a_nan_in_any_column_stops_the_run(
     bad_step: int, steer_small: np.ndarray, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    edit_rows(monkeypatch, lambda out: (*out[:-1], math.nan) if out[0] == bad_step * 0.001 else out)
+    edit_rows(
+        monkeypatch, lambda out: (*out[:-1], math.nan) if out[0] == bad_step * 0.001 else out
+    )
     with pytest.raises(DivergedRun, match=rf'at step {bad_step} .*: {COLUMNS[-1]} = nan,') as info:
         simulate('ex4_step_steer_small')
     assert np.array_equal(info.value.result.data, steer_small[:bad_step])
@@ -155,7 +156,6 @@ def test_a_nan_in_any_column_stops_the_run(
 
 def test_a_sum_that_only_overflows_is_no_divergence(monkeypatch: pytest.MonkeyPatch) -> None:
     """Two finite rows' values summing past the largest float do not stop the run."""
-
     edit_rows(monkeypatch, lambda out: (out[0], 1e308, 1e308, *out[3:]))
     result = simulate('ex4_step_steer_small')
     assert result.data.shape == (10001, len(COLUMNS))

@@ -127,12 +127,7 @@ def run(
         scenario.commands(0).steering_angle,
     )
     commands = scenario.command_list()
-    if controllers is None and scenario.controllers:
-        controllers = _build_controllers(scenario, params)
-    loop = None
-    if controllers:
-        limits = CommandLimits.of(params.chassis)
-        loop = ClosedLoop(controllers, scenario.control, dt, limits)
+    loop = _closed_loop(scenario, params, controllers)
     data = np.empty((len(commands), len(COLUMNS)))
     plan = fused.plan(model, dt) if loop is None else None
     for start in range(0, len(commands), CHUNK_ROWS):
@@ -169,7 +164,7 @@ def _fused_block(
     at the first non-finite row as it always did)."""
     values: list[float] = []
     try:
-        nxt = fused.run_chunk(plan, state, commands, start, stop, values)
+        nxt = fused.run_chunk(plan, state, commands, range(start, stop), values)
     except (ArithmeticError, ValueError):
         return None
     block = np.fromiter(values, np.float64, len(values)).reshape(stop - start, len(COLUMNS))
@@ -220,6 +215,19 @@ def _closed_loop_rows(
             return state, bad
         append(out)
     return state, []
+
+
+def _closed_loop(
+    scenario: Scenario, params: VehicleParams, controllers: Sequence[Controller] | None
+) -> ClosedLoop | None:
+    """The closed loop of ``controllers`` (None: the scenario's own), or None for an open-loop
+    run (no controllers)."""
+    if controllers is None and scenario.controllers:
+        controllers = _build_controllers(scenario, params)
+    if not controllers:
+        return None
+    limits = CommandLimits.of(params.chassis)
+    return ClosedLoop(controllers, scenario.control, scenario.dt, limits)
 
 
 def _build_controllers(scenario: Scenario, params: VehicleParams) -> list[Controller]:

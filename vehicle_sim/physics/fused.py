@@ -146,9 +146,7 @@ def brush_kernel(axle: Axle, dt: float) -> AxleKernel:
             return ref(vx, vsy, fz, dfz, drive, brake, omega)
         sx, sy = nvsx / abs_vr, nvsy / abs_vr
         s = hypot(sx, sy)
-        rho = fz / c_z
-        if radius < rho:
-            rho = radius
+        rho = radius if radius < (rho := fz / c_z) else rho  # min(fz / c_z, radius)
         a2 = rho * (diameter - rho)
         three_mu_fz = 3.0 * mu_fz
         theta = two_cp * a2 / three_mu_fz
@@ -180,41 +178,29 @@ def brush_kernel(axle: Axle, dt: float) -> AxleKernel:
         change = dfx * (omega_next - omega)
         if abs(change) > LINEARISATION_CHECK * fz:  # bounded by the end-of-step force
             return ref(vx, vsy, fz, dfz, drive, brake, omega)
-        abs_vx = abs(vx)
-        kappa = nvsx / (v_eps if v_eps > abs_vx else abs_vx)  # max(abs_vx, v_eps)
+        kappa = nvsx / (v_eps if v_eps > (abs_vx := abs(vx)) else abs_vx)  # max(|vx|, v_eps)
         return fx0 + change, g * sy, mz, kappa, atan2(nvsy, vx), omega_next
 
     return kernel
 
 
 def run_chunk(
-    pl: Plan,
-    state: SimState,
-    commands: Sequence[Commands],
-    start: int,
-    stop: int,
-    out: list[float],
+    pl: Plan, state: SimState, commands: Sequence[Commands], steps: range, out: list[float]
 ) -> SimState:
-    """Steps start..stop-1 from ``state`` (step ``start``'s): their rows' values appended to
-    ``out`` (row-major), the state of step ``stop`` returned. Rows are not checked."""
+    """The ``steps`` (consecutive, from ``state``'s): their rows' values appended to ``out``
+    (row-major), the state after the last returned. Rows are not checked."""
     (u, v, r, x, y, yaw, ax, ay), omega_f, omega_r = state
     dt, linear, holds, transfer_on, lateral, m, izz, a, b, h, track_l, wheelbase = pl[:12]
     weight_sin, weight_cos, g_sin, static_front, cd, h_air = pl[12:18]
-    drive_f, drive_r, brake_f, brake_r, front, rear = pl[18:]
-    cos, sin = math.cos, math.sin
-    add = out.extend
+    front, rear = pl.front, pl.rear
+    cos, sin, add = math.cos, math.sin, out.extend
     last: Commands | None = None
-    c = s = delta = drive = brake = drive_front = drive_rear = brake_front = brake_rear = 0.0
     fz1, fz2, dfz1, dfz2 = static_front, weight_cos - static_front, 0.0, 0.0
-    for k in range(start, stop):
+    for k in steps:
         cmd = commands[k]
         if cmd is not last:  # (a command object repeats over the steps it holds)
             last = cmd
-            delta, drive, brake = cmd
-            drive_front, drive_rear = drive * drive_f, drive * drive_r
-            brake_front, brake_rear = brake * brake_f, brake * brake_r
-            if not linear:
-                c, s = cos(delta), sin(delta)
+            delta, drive, brake, d_front, d_rear, b_front, b_rear, c, s = _terms(pl, cmd)
         drag = cd * u * abs(u)
         if transfer_on:
             fz1 = static_front - (h * (m * ax + weight_sin) + drag * h_air) / wheelbase
@@ -227,12 +213,8 @@ def run_chunk(
             vx1, vsy1 = u, vy1 - u * delta
         else:
             vx1, vsy1 = u * c + vy1 * s, -u * s + vy1 * c
-        fxf, fyf, mzf, kappa_f, alpha_f, next_f = front(
-            vx1, vsy1, fz1, dfz1, drive_front, brake_front, omega_f
-        )
-        fxr, fyr, mzr, kappa_r, alpha_r, next_r = rear(
-            u, v - b * r, fz2, dfz2, drive_rear, brake_rear, omega_r
-        )
+        fxf, fyf, mzf, kf, af, nf = front(vx1, vsy1, fz1, dfz1, d_front, b_front, omega_f)
+        fxr, fyr, mzr, kr, ar, nr = rear(u, v - b * r, fz2, dfz2, d_rear, b_rear, omega_r)
         if linear:
             fx1, fy1 = fxf, fyf
         else:
@@ -247,14 +229,36 @@ def run_chunk(
         r_dot = (a * fy1 - b * fyr + mzf + mzr) / izz
         # fmt: off
         add((
-            k * dt, u, v, r, ax, ay, x, y, yaw, alpha_f, alpha_r, kappa_f, kappa_r,
-            omega_f, omega_r, fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr,
-            delta, drive, brake, dfz1, dfz2,
+            k * dt, u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r,
+            fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2,
         ))
         # fmt: on
         cos_y, sin_y = cos(yaw), sin(yaw)
-        x, y, yaw = x + dt * (u * cos_y - v * sin_y), y + dt * (u * sin_y + v * cos_y), yaw + dt * r
+        x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
+        y += dt * (u * sin_y + v * cos_y)
+        yaw += dt * r
         u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
-        omega_f, omega_r = next_f, next_r
+        omega_f, omega_r = nf, nr
     chassis = new_tuple(ChassisState, (u, v, r, x, y, yaw, ax, ay))
     return new_tuple(SimState, (chassis, omega_f, omega_r))
+
+
+def _terms(
+    pl: Plan, cmd: Commands
+) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """What a command gives every step it holds: steer [rad], drive, brake [N m], the axles'
+    drive and brake torques [N m] (front, rear, front, rear) and cos, sin of the steer (0.0 for
+    the linear chassis, which uses neither)."""
+    delta, drive, brake = cmd
+    linear = pl.linear
+    return (
+        delta,
+        drive,
+        brake,
+        drive * pl.drive_front,
+        drive * pl.drive_rear,
+        brake * pl.brake_front,
+        brake * pl.brake_rear,
+        0.0 if linear else math.cos(delta),
+        0.0 if linear else math.sin(delta),
+    )
