@@ -7,7 +7,9 @@ One step k (t_k = k dt):
   3. chassis: :func:`~vehicle_sim.physics.chassis.chassis_step` to the state of k+1.
 
 The nodes call exactly these functions with exactly these floats, so the graph reproduces the
-in-process numbers bit for bit.
+in-process numbers bit for bit. The in-process runner's open-loop runs go through
+:mod:`~vehicle_sim.physics.fused`, these same steps inlined into one loop (the same float
+operations in the same order; ``test/physics/test_fused.py`` checks it against :func:`step`).
 """
 
 from __future__ import annotations
