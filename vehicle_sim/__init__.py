@@ -1,7 +1,5 @@
 """Live ROS 2 vehicle-dynamics simulation (physics core, nodes, recorder, analysis)."""
 
-import xml.etree.ElementTree as ET
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 UNKNOWN_VERSION = '0+unknown'
@@ -10,6 +8,9 @@ UNKNOWN_VERSION = '0+unknown'
 def _version() -> str:
     """The installed distribution's version (pip, editable or colcon: package.xml's, which
     setup.py reads); from the source tree's package.xml when not installed."""
+    import xml.etree.ElementTree as ET
+    from importlib.metadata import PackageNotFoundError, version
+
     try:
         return version('vehicle_sim')
     except PackageNotFoundError:
@@ -20,4 +21,10 @@ def _version() -> str:
             return UNKNOWN_VERSION
 
 
-__version__ = _version()
+def __getattr__(name: str) -> str:
+    """``__version__``, found on first use: finding the distribution costs every process that
+    imports the package (the CLI's ``--help`` among them) tens of ms otherwise."""
+    if name != '__version__':
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    globals()['__version__'] = found = _version()
+    return found

@@ -39,6 +39,16 @@ class OutputError(VehicleSimError):
     """An output file the analysis writes (a figure, the report page) cannot be written."""
 
 
+class LaunchError(VehicleSimError):
+    """A node of the graph failed; the message names it, its exit code and its stderr tail
+    (``node`` and ``code`` too: '' and None for a failure of no node). Raised by
+    :mod:`vehicle_sim.launcher`."""
+
+    def __init__(self, message: str, node: str = '', code: int | None = None) -> None:
+        super().__init__(message)
+        self.node, self.code = node, code
+
+
 # What a message shows of a value read from a file: a file's value can be megabytes long, a
 # 400-digit number or, through YAML aliases, a structure of billions of elements.
 MAX_SHOWN_CHARS = 80

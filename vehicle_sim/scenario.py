@@ -388,11 +388,13 @@ def _file_name_part(name: str, source: str) -> str:
     return name
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
+def load_scenario(name_or_path: str | Path, *, check_vehicle: bool = True) -> Scenario:
     """Load and validate a scenario by shipped name or path; its vehicle and its commands (against
-    that vehicle's limits) are validated too."""
+    that vehicle's limits) are validated too, unless ``check_vehicle`` is False (a listing: they
+    take most of the time)."""
     path = resolve_scenario(name_or_path)
     data = read_yaml(path, ScenarioError, 'scenario')
     scenario = parse_scenario(data, str(path), path.parent)
-    scenario.load_vehicle()
+    if check_vehicle:
+        scenario.load_vehicle()
     return scenario

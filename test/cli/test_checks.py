@@ -10,10 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from vehicle_sim.cli import live as cli_live
-from vehicle_sim.cli import run as cli_run
 from vehicle_sim.cli.checks import output_path
 from vehicle_sim.cli.main import SUBCOMMANDS, build_parser, main
+from vehicle_sim.launcher import sessions
 from vehicle_sim.ros_names import GRAPH_NODE_NAMES, MAX_NODE_NAME_LENGTH, NODE_NAME_RULE
 
 
@@ -27,8 +26,8 @@ def nothing_starts(monkeypatch: pytest.MonkeyPatch) -> None:
 
     for module_name, _ in SUBCOMMANDS.values():
         monkeypatch.setattr(importlib.import_module(module_name), 'main', started)
-    monkeypatch.setattr(cli_run, 'run_scenario', started)
-    monkeypatch.setattr(cli_live, 'run_live', started)
+    monkeypatch.setattr(sessions, 'run_scenario', started)  # what run and live call
+    monkeypatch.setattr(sessions, 'run_live', started)
 
 
 # command, option, value, what the message names as allowed

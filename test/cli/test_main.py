@@ -15,10 +15,10 @@ from vehicle_sim import errors
 from vehicle_sim.analysis import bag_io
 from vehicle_sim.analysis.timeseries import synthetic
 from vehicle_sim.cli import main as cli_main
-from vehicle_sim.cli import run as cli_run
 from vehicle_sim.cli.checks import UsageError
 from vehicle_sim.cli.main import main
 from vehicle_sim.launcher import LaunchError
+from vehicle_sim.launcher import sessions
 from vehicle_sim.launcher.sessions import RunInterrupted
 
 CLI_DIR = Path(cli_main.__file__).parent
@@ -136,7 +136,7 @@ def test_an_interrupted_run_prints_what_was_kept_and_exits_128_plus_the_signal(
     def interrupted(*args: object, **kwargs: object) -> None:
         raise RunInterrupted(sig, None, message)
 
-    monkeypatch.setattr(cli_run, 'run_scenario', interrupted)
+    monkeypatch.setattr(sessions, 'run_scenario', interrupted)  # `run` imports it when it runs
     assert main(['run', 'ex4_braking', '--bag', 'b']) == 128 + sig
     assert capsys.readouterr().err == message + '\n'
 

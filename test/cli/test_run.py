@@ -35,7 +35,7 @@ from vehicle_sim.cli import run as cli_run
 from vehicle_sim.cli.main import build_parser, main
 from vehicle_sim.cli.run import graph_options, recording
 from vehicle_sim.graph import messages, topics
-from vehicle_sim.launcher import Graph, graph_nodes, write_params_file
+from vehicle_sim.launcher import Graph, graph_nodes, sessions, write_params_file
 from vehicle_sim.launcher.run import SyncControl
 from vehicle_sim.params import load_vehicle, param_specs
 from vehicle_sim.runner import simulate
@@ -328,8 +328,8 @@ def test_topic_filters_that_select_nothing_are_refused_before_anything_starts(
     def started(*_args: object, **_kwargs: object) -> None:
         pytest.fail('the graph started')
 
-    monkeypatch.setattr(cli_run, 'run_scenario', started)
-    monkeypatch.setattr(cli_live, 'run_live', started)
+    monkeypatch.setattr(sessions, 'run_scenario', started)  # what run and live call
+    monkeypatch.setattr(sessions, 'run_live', started)
     bag = tmp_path / 'bag'
     assert main([*command, '--bag', str(bag), *filters]) == 2
     err = capsys.readouterr().err

@@ -6,10 +6,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from vehicle_sim.analysis.defaults import DEFAULT_WHEELBASE_M as DEFAULT_WHEELBASE_M
 from vehicle_sim.run_info import RunInfo
 from vehicle_sim.vehicle import friction, wheelbase
-
-DEFAULT_WHEELBASE_M = 3.0  # the exercise vehicle: analyse's wheelbase for a run without one
 
 
 class Reference(NamedTuple):

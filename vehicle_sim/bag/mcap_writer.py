@@ -8,13 +8,11 @@ from typing import Protocol
 from mcap import __version__ as mcap_version
 from mcap.writer import CompressionType
 
+from vehicle_sim.bag.compressions import COMPRESSION_NAMES
+
 PROFILE = 'ros2'
 LIBRARY = f'vehicle_sim bag writer (python mcap {mcap_version})'
-COMPRESSIONS = {
-    'zstd': CompressionType.ZSTD,
-    'lz4': CompressionType.LZ4,
-    'none': CompressionType.NONE,
-}
+COMPRESSIONS = {name: CompressionType[name.upper()] for name in COMPRESSION_NAMES}
 
 
 class McapWriter(Protocol):

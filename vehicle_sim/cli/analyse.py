@@ -5,9 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from vehicle_sim.analysis import runs
-from vehicle_sim.analysis.reference import DEFAULT_WHEELBASE_M
-from vehicle_sim.manoeuvres import kinds, summary
+from vehicle_sim.analysis.defaults import DEFAULT_WHEELBASE_M
 
 from .checks import output_path, positive
 
@@ -51,6 +49,9 @@ def main(args: argparse.Namespace) -> int:
     """Analyse one run and print its metrics table; 0 on success."""
     positive(args.wheelbase, '--wheelbase', ' m')
     positive(args.mu, '--mu')
+    from vehicle_sim.analysis import runs
+    from vehicle_sim.manoeuvres import kinds, summary
+
     result = runs.analyse(
         args.bag, out=args.out, csv=args.csv, wheelbase=args.wheelbase, mu=args.mu
     )

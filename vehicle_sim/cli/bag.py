@@ -7,9 +7,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..analysis import bag_info as info
-from ..bag.recover import recover
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``info`` and ``recover`` actions to ``parser``."""
@@ -30,6 +27,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Print the bag's description (``info``) or recover it and print what was kept."""
+    from ..analysis import bag_info as info
+    from ..bag.recover import recover
+
     if args.bag_command == 'info':
         lines = info.info_lines(args.dir)
     else:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from vehicle_sim.analysis import compare
 from vehicle_sim.cli.checks import output_path
 
 
@@ -23,6 +22,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Compare two runs and print the notes and the max-difference table; 0 on success."""
+    from vehicle_sim.analysis import compare
+
     result = compare.compare_runs(args.bag_a, args.bag_b, args.out)
     a = result.a
     print(

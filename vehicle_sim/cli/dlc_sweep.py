@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..studies import dlc_sweep as sweep
+from ..studies import dlc_defaults
 from .checks import UsageError, output_path, vehicle_ref, writable_file
 
 MIN_SPEED_KMH, MAX_SPEED_KMH = 5.0, 250.0
@@ -32,20 +32,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=vehicle_ref,
         metavar='PRESET|FILE',
         help=f'vehicle preset or params file; repeat for several (default: '
-        f'{", ".join(sweep.DLC_VEHICLES)})',
+        f'{", ".join(dlc_defaults.DLC_VEHICLES)})',
     )
     parser.add_argument('--from', dest='first', type=float, default=60.0, help='km/h (60)')
     parser.add_argument('--to', dest='last', type=float, default=100.0, help='km/h (100)')
     parser.add_argument('--step', type=float, default=5.0, help='km/h (5)')
     parser.add_argument(
         '--scenario',
-        default=sweep.DLC_SCENARIO,
+        default=dlc_defaults.DLC_SCENARIO,
         help='double lane change scenario (a path follower on an iso3888_2 path and a speed '
         'controller), name or file',
     )
     parser.add_argument(
         '--driver',
-        choices=(*sweep.DRIVERS, 'both'),
+        choices=(*dlc_defaults.DRIVERS, 'both'),
         default='both',
         help='pure pursuit, the optimal preview driver, or both (default)',
     )
@@ -98,6 +98,7 @@ def main(args: argparse.Namespace) -> int:
     if args.csv:
         writable_file(args.csv, '--csv')  # before the runs, not after them
     from ..studies import dlc_summary
+    from ..studies import dlc_sweep as sweep
 
     vehicles = args.vehicle or list(sweep.DLC_VEHICLES)
     drivers = list(sweep.DRIVERS) if args.driver == 'both' else [args.driver]

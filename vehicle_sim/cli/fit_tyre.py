@@ -5,15 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from vehicle_sim.analysis.fit_plot import plot_fit
 from vehicle_sim.cli.checks import output_path, writable_file
-from vehicle_sim.physics.fitting import (
-    DOCUMENT_FIT,
-    fit_magic_formula,
-    load_measured,
-    read_slip_csv,
-    rms_error,
-)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -34,6 +26,14 @@ def main(args: argparse.Namespace) -> int:
     """Fit, print D, C, E and RMS next to the document fit's RMS; returns the exit code."""
     if args.plot is not None:  # before the fit; a folder was written as <folder>.png
         writable_file(args.plot, '--plot')
+    from vehicle_sim.physics.fitting import (
+        DOCUMENT_FIT,
+        fit_magic_formula,
+        load_measured,
+        read_slip_csv,
+        rms_error,
+    )
+
     data = load_measured() if args.csv is None else read_slip_csv(args.csv)
     source = 'document 002 measured table' if args.csv is None else str(args.csv)
     fit = fit_magic_formula(data.slip, data.fx_fz)
@@ -49,5 +49,7 @@ def main(args: argparse.Namespace) -> int:
     if not fit.success:
         print(f'warning: least_squares did not converge: {fit.message}')
     if args.plot is not None:
+        from vehicle_sim.analysis.fit_plot import plot_fit
+
         print(f'plot: {plot_fit(args.plot, data, fit)}')
     return 0

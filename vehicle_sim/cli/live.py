@@ -19,14 +19,17 @@ import dataclasses
 import sys
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..foxglove_bridge.channels import DEFAULT_PORT, DEFAULT_RATE_HZ, HOST
 from ..graph import limits
-from ..launcher.foxglove import FoxgloveOptions
-from ..launcher.sessions import LIVE_VEHICLE, LiveRun, run_live
+from ..launcher.defaults import LIVE_VEHICLE
 from .checks import in_range, output_path, vehicle_ref
 from .run import add_recording_arguments, graph_options, recording, start_line
+
+if TYPE_CHECKING:
+    from ..launcher.foxglove import FoxgloveOptions
+    from ..launcher.sessions import LiveRun
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -92,6 +95,8 @@ def foxglove_options(args: argparse.Namespace) -> FoxgloveOptions | None:
     """The bridge's options of ``--foxglove`` (None: no bridge)."""
     if args.foxglove is None:
         return None
+    from ..launcher.foxglove import FoxgloveOptions
+
     return FoxgloveOptions(port=int(args.foxglove), rate_hz=float(args.foxglove_rate))
 
 
@@ -125,6 +130,7 @@ def start_lines(args: argparse.Namespace, env: Mapping[str, str]) -> list[str]:
 
 def main(args: argparse.Namespace) -> int:
     """Run until ``--duration`` or a stop signal (SIGINT, SIGTERM, SIGHUP): exit code 0."""
+    from ..launcher.sessions import run_live
 
     def started(env: Mapping[str, str]) -> None:
         for line in start_lines(args, env):

@@ -1,4 +1,10 @@
-"""``vehicle-sim``: the command-line entry point; one module per subcommand."""
+"""``vehicle-sim``: the command-line entry point; one module per subcommand.
+
+Building the parser imports every subcommand's module, so each imports at its top only what
+its options need (argparse, the checks of :mod:`.checks`, constants of modules that import
+nothing heavy) and its work when it runs: ``--help``, ``scenarios`` and a refused option load
+no numpy, scipy, matplotlib, ROS or mcap (``test/cli/test_startup.py``).
+"""
 
 from __future__ import annotations
 
@@ -13,13 +19,14 @@ from ..errors import (
     AnalysisError,
     BagError,
     BagWriteError,
+    LaunchError,
     OutputError,
     ParameterError,
     ScenarioError,
     SimulationError,
     VehicleSimError,
 )
-from ..launcher import Interrupted, LaunchError
+from ..launcher.signals import Interrupted
 from .checks import UsageError
 
 # Exit codes (docs/interfaces.md renders them from EXIT_CODES). A node's own codes

@@ -19,8 +19,7 @@ import time
 from pathlib import Path
 
 from vehicle_sim.errors import ScenarioError
-from vehicle_sim.report import course
-from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS
+from vehicle_sim.report.choices import DEFAULT_GROUPS, ENGINES, GROUPS
 
 from .checks import output_path
 
@@ -37,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         '--engine',
-        choices=course.ENGINES,
+        choices=ENGINES,
         default='graph',
         help='graph: each case through the ROS 2 node graph, recorded to a bag '
         '(default); inprocess: the same step function without ROS',
@@ -57,6 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run, analyse and plot every selected case, then write OUT/report.html."""
+    from vehicle_sim.report import course
+
     names, skipped = course.select_cases(args.only, args.cases)
     if skipped:
         print(

@@ -14,12 +14,11 @@ import os
 import sys
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..bag.mcap_writer import COMPRESSIONS
+from ..bag.compressions import COMPRESSION_NAMES
 from ..bag.output import MIN_SPLIT_BYTES
 from ..graph import limits
-from ..launcher.run import SyncControl
-from ..launcher.sessions import GraphOptions, Recording, run_scenario
 from .checks import (
     UsageError,
     add_vehicle_option,
@@ -29,6 +28,9 @@ from .checks import (
     split_size,
     topic_regex,
 )
+
+if TYPE_CHECKING:
+    from ..launcher.sessions import GraphOptions, Recording
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -105,7 +107,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument('--overwrite', action='store_true', help='replace an existing bag DIR')
     group.add_argument(
         '--compression',
-        choices=tuple(COMPRESSIONS),
+        choices=COMPRESSION_NAMES,
         default='zstd',
         help='MCAP chunk compression (default zstd)',
     )
@@ -144,6 +146,7 @@ def recording(args: argparse.Namespace) -> Recording:
     """The recorder options of ``args`` (of :func:`add_recording_arguments`); UsageError if its
     topic filters select no topic (the recorder would refuse them once the graph is up)."""
     from ..graph.fields import graph_topics
+    from ..launcher.sessions import Recording
     from ..recorder.config import select_topics
 
     if not select_topics([t.name for t in graph_topics()], args.topic_regex, args.exclude_regex):
@@ -163,6 +166,9 @@ def recording(args: argparse.Namespace) -> Recording:
 
 def graph_options(args: argparse.Namespace) -> GraphOptions:
     """The pacing, timeout and discovery options of ``args``."""
+    from ..launcher.run import SyncControl
+    from ..launcher.sessions import GraphOptions
+
     sync = SyncControl(
         tuple(getattr(args, 'sync_controller', ())),
         getattr(args, 'control_period', None),
@@ -189,6 +195,7 @@ def start_line(command: str, env: Mapping[str, str]) -> str:
 
 def main(args: argparse.Namespace) -> int:
     """Run the scenario and print its timing (warnings on stderr for a troubled teardown)."""
+    from ..launcher.sessions import run_scenario
 
     def started(env: Mapping[str, str]) -> None:
         print(start_line('run', env), file=sys.stderr, flush=True)

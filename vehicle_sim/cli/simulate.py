@@ -11,9 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..inprocess import simulate_scenario
-from ..runner import BYTES_PER_STEP
-from ..studies.results import time_to_distance
+from ..physics.step import BYTES_PER_STEP
 from .checks import add_vehicle_option, output_path, writable_file
 
 
@@ -48,6 +46,9 @@ def main(args: argparse.Namespace) -> int:
     """Run the scenario in-process and print its timing and final state."""
     if args.csv:
         writable_file(args.csv, '--csv')  # before the run, not after it
+    from ..inprocess import simulate_scenario
+    from ..studies.results import time_to_distance
+
     done = simulate_scenario(args.scenario, args.vehicle, args.csv, warn=warn_on_stderr)
     scenario, wall, cols = done.scenario, done.wall_s, done.result.columns
     t100 = time_to_distance(done.result)

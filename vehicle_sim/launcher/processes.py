@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
-from ..errors import VehicleSimError
+from ..errors import LaunchError as LaunchError
 from ..graph.process import LAUNCHER_PID_ENV
 from ..nodes.live_status import Progress
 from .nodes import NodeSpec, command_line
@@ -30,15 +30,6 @@ _ERROR = 'error: '
 # Terminal colour codes (Fast DDS colours its log lines): not for an error message.
 _ANSI = re.compile(r'\x1b\[[0-9;]*[A-Za-z]')
 TAIL_LINES, DUMP_TAIL_LINES = 15, 60  # a failure's tail per stream; with a stack dump
-
-
-class LaunchError(VehicleSimError):
-    """A node of the graph failed; the message names it, its exit code and its stderr tail
-    (``node`` and ``code`` too: '' and None for a failure of no node)."""
-
-    def __init__(self, message: str, node: str = '', code: int | None = None) -> None:
-        super().__init__(message)
-        self.node, self.code = node, code
 
 
 class Graph:

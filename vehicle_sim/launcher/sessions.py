@@ -15,6 +15,7 @@ from ..bag.output import refuse_existing_bag
 from ..params import VehicleParams, load_vehicle
 from ..scenario import load_scenario
 from .cmd_vel import with_cmd_vel
+from .defaults import LIVE_VEHICLE as LIVE_VEHICLE
 from .environment import ros_environment
 from .feedback import LiveFeedback
 from .foxglove import FoxgloveOptions, check_options, with_bridge
@@ -26,7 +27,6 @@ from .run import RECORDER_WINDOW, GraphRun, SyncControl, run_graph
 from .signals import Interrupted, StopSignals
 from .watch import Watch
 
-LIVE_VEHICLE = 'ex4_car'  # the live graph's vehicle unless told
 LIVE_DT_S = 0.001  # the live chassis' step [s]
 
 

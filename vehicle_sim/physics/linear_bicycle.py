@@ -16,7 +16,6 @@ from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
-from scipy.linalg import expm
 
 from vehicle_sim.errors import ParameterError
 from vehicle_sim.physics.checks import check_range
@@ -143,6 +142,8 @@ def _discretise(
     mat_a: npt.NDArray[np.float64], vec_b: npt.NDArray[np.float64], tau: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Exact zero-order-hold (Ad, Bd) over tau [s], from expm of the augmented [[A, B], [0, 0]]."""
+    from scipy.linalg import expm  # here, not above: loading a vehicle needs no scipy
+
     aug = np.zeros((3, 3))
     aug[:2, :2] = mat_a
     aug[:2, 2] = vec_b

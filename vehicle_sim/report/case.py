@@ -8,11 +8,9 @@ from pathlib import Path
 
 from vehicle_sim.analysis.metrics import Metrics
 from vehicle_sim.analysis.timeseries import TimeSeries
+from vehicle_sim.report.choices import DEFAULT_GROUPS as DEFAULT_GROUPS
+from vehicle_sim.report.choices import GROUPS as GROUPS
 
-GROUPS = ('exercise', 'handling', 'drag', 'iso4138')
-# The course's three studies; iso4138 (1,200 s of sim time, about three times the rest through
-# the graph) only when asked for with --only.
-DEFAULT_GROUPS = ('exercise', 'handling', 'drag')
 GROUP_TITLES = {
     'exercise': 'Exercise 4: non-linear bicycle model (document 000)',
     'handling': 'Handling study: linear and non-linear bicycle, vehicles 1 and 2 (document 001)',

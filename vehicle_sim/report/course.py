@@ -17,13 +17,12 @@ from vehicle_sim.manoeuvres import kinds
 from vehicle_sim.params import VehicleParams
 from vehicle_sim.report import constant_radius, drag, exercise, handling, page
 from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS, CaseInfo, CaseResult, group_of
+from vehicle_sim.report.choices import ENGINES as ENGINES
 from vehicle_sim.report.handling_cases import handling_key
 from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
 from vehicle_sim.studies.drag import DRIVES, SURFACES, drag_scenario_name
 from vehicle_sim.studies.handling import HANDLING_SPEEDS, step_scenario_name
 from vehicle_sim.vehicle import friction, wheelbase
-
-ENGINES = ('graph', 'inprocess')
 CASES: dict[str, tuple[str, ...]] = {
     'exercise': (
         'ex4_step_steer_small', 'ex4_step_steer_large', 'ex4_braking',

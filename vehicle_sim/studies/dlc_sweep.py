@@ -25,13 +25,13 @@ from ..manoeuvres.lane_change import (
 from ..params import VehicleParams, load_vehicle
 from ..runner import run as run_scenario
 from ..scenario import Scenario, load_scenario
+from .dlc_defaults import DLC_SCENARIO as DLC_SCENARIO
+from .dlc_defaults import DLC_VEHICLES as DLC_VEHICLES
+from .dlc_defaults import DRIVERS as DRIVERS
 
-DLC_SCENARIO = 'iso3888_double_lane_change'
-DRIVERS = ('pursuit', 'preview')
 DRIVER_SCENARIOS = {'pursuit': DLC_SCENARIO, 'preview': 'iso3888_double_lane_change_preview'}
 """Each driver's steering controller as shipped: the one of its scenario."""
 DRIVER_TYPES = {'pursuit': 'path_follower', 'preview': 'preview_driver'}
-DLC_VEHICLES = ('ex4_car', 'handling_vehicle1', 'handling_vehicle2')
 DLC_SPEEDS_KMH = tuple(float(s) for s in range(60, 101, 5))
 TYRE_WIDTH_M = 0.2
 """Vehicle width = track + one tyre width (0.1 m outside each wheel centre): an assumption, the

@@ -40,8 +40,6 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import qr, solve_triangular
-from scipy.optimize import linprog, nnls
 
 FloatArray = NDArray[np.float64]
 
@@ -187,6 +185,8 @@ def peak_curvature(
 
     Raises:
         ValueError: No path fits."""
+    from scipy.optimize import linprog  # here, not above: loading a scenario needs no scipy
+
     h = _grid(x)
     null, fixed = _ends(x.size, y_start)
     a, lo, hi = body_bounds(x, gates, wheelbase, half_width)
@@ -244,6 +244,9 @@ def smoothest_path(
 
     Raises:
         ValueError: No path fits."""
+    from scipy.linalg import qr, solve_triangular  # as in peak_curvature
+    from scipy.optimize import nnls
+
     h = _grid(x)
     null, fixed = _ends(x.size, y_start)
     second = np.diff(np.eye(x.size), 2, axis=0)  # (n - 2, n): y_{i-1} - 2 y_i + y_{i+1}
