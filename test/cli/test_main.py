@@ -17,8 +17,7 @@ from vehicle_sim.analysis.timeseries import synthetic
 from vehicle_sim.cli import main as cli_main
 from vehicle_sim.cli.checks import UsageError
 from vehicle_sim.cli.main import main
-from vehicle_sim.launcher import LaunchError
-from vehicle_sim.launcher import sessions
+from vehicle_sim.launcher import LaunchError, sessions
 from vehicle_sim.launcher.sessions import RunInterrupted
 
 CLI_DIR = Path(cli_main.__file__).parent

@@ -23,6 +23,7 @@ from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
 from vehicle_sim.studies.drag import DRIVES, SURFACES, drag_scenario_name
 from vehicle_sim.studies.handling import HANDLING_SPEEDS, step_scenario_name
 from vehicle_sim.vehicle import friction, wheelbase
+
 CASES: dict[str, tuple[str, ...]] = {
     'exercise': (
         'ex4_step_steer_small', 'ex4_step_steer_large', 'ex4_braking',
