@@ -21,7 +21,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..foxglove_bridge.channels import DEFAULT_PORT, DEFAULT_RATE_HZ, HOST
+from ..foxglove_bridge.defaults import DEFAULT_PORT, DEFAULT_RATE_HZ, HOST
 from ..graph import limits
 from ..launcher.defaults import LIVE_VEHICLE
 from .checks import in_range, output_path, vehicle_ref

@@ -11,13 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from vehicle_sim.bag import schema
+from vehicle_sim.foxglove_bridge.defaults import DEFAULT_PORT as DEFAULT_PORT
+from vehicle_sim.foxglove_bridge.defaults import DEFAULT_RATE_HZ as DEFAULT_RATE_HZ
+from vehicle_sim.foxglove_bridge.defaults import HOST as HOST
 from vehicle_sim.graph import fields, topics
 from vehicle_sim.recorder.channel import stamp_ns
 
 MESSAGE_ENCODING = 'cdr'  # the bytes as the graph publishes them (rosbag2's name for it)
-HOST = '127.0.0.1'  # the server's only interface: the viewer runs on this machine
-DEFAULT_PORT = 8765  # Foxglove's default
-DEFAULT_RATE_HZ = 50.0  # most messages forwarded per topic and wall second
 
 
 def forwarded_topics() -> list[topics.TopicSpec]:
