@@ -50,7 +50,7 @@ def test_not_installed_the_version_is_the_source_tree_s(
     def not_installed(name: str) -> str:
         raise importlib.metadata.PackageNotFoundError(name)
 
-    monkeypatch.setattr(vehicle_sim, 'version', not_installed)
+    monkeypatch.setattr(importlib.metadata, 'version', not_installed)  # _version imports it
     assert vehicle_sim._version() == version
 
 
