@@ -1,9 +1,11 @@
 """A run's bag as a :class:`~vehicle_sim.analysis.timeseries.TimeSeries`, and back.
 
 Which message field carries which column is the topic table
-:mod:`vehicle_sim.graph.fields`; the messages are read and written with the graph's own codecs
-(:mod:`vehicle_sim.graph.messages`), so a bag decodes as the nodes encoded it. Sample time =
-header stamp [s] (``tyre_inputs``, which has none: its log time t_k); ``yaw`` is unwrapped.
+:mod:`vehicle_sim.graph.fields`. Reading needs no ROS: each topic is decoded at once by
+:class:`vehicle_sim.graph.cdr.TopicDecoder` from the message definitions the bag itself carries
+(its MCAP schemas). Writing encodes with the graph's own codecs
+(:mod:`vehicle_sim.graph.messages`, rclpy), as the nodes do. Sample time = header stamp [s]
+(``tyre_inputs``, which has none: its log time t_k); ``yaw`` is unwrapped.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,11 +21,13 @@ from numpy.typing import ArrayLike, NDArray
 from vehicle_sim.bag import metadata
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.errors import BagError
-from vehicle_sim.graph import fields, messages
-from vehicle_sim.graph.codec import FixedCodec
+from vehicle_sim.graph import cdr, fields
 from vehicle_sim.run_info import RECORD, RunInfo
 
 from .timeseries import COLUMNS, FloatArray, TimeSeries, holes
+
+if TYPE_CHECKING:
+    from vehicle_sim.graph.codec import FixedCodec
 
 _PROGRESS_AFTER_S = 2.0
 _PROGRESS_MANY_MESSAGES = 200_000
@@ -169,6 +173,7 @@ class _Stream:
         self.file = file
         self.payloads: list[bytes] = []
         self.log_ns: list[int] = []
+        self.definition = ''  # the ros2msg schema text the bag carries for the type
 
 
 def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Stream]:
@@ -192,6 +197,8 @@ def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Strea
             done += 1
             meter.update(done)
     meter.close(done)
+    for topic, stream in streams.items():
+        stream.definition = reader.definition(topic)[1]
     problem = reader.problem()
     if problem:
         bag_dir = reader.path if reader.path.is_dir() else reader.path.parent
@@ -202,6 +209,8 @@ def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Strea
 
 
 def _codec(layout: fields.Layout | fields.ArrayLayout, run_id: str) -> FixedCodec:
+    from vehicle_sim.graph import messages  # rclpy: writing only
+
     if isinstance(layout, fields.ArrayLayout):
         return messages.tyre_inputs_codec(run_id)
     return messages.codec_of(layout)
@@ -215,26 +224,13 @@ def _decode(topic: str, stream: _Stream) -> tuple[FloatArray, dict[str, FloatArr
             f'{stream.file}: topic {topic} has type {stream.type_name}; expected '
             f'{layout.type_name}'
         )
-    payloads = stream.payloads
-    codec = _codec(layout, messages.label_run(payloads[0]) or '')
     if isinstance(layout, fields.ArrayLayout):
-        named = [(f.column, index) for index, f in layout.columns()]
+        named = [(f.column, f'data[{index}]') for index, f in layout.columns()]
     else:
-        named = [(f.column, j) for j, f in enumerate(layout.fields) if f.column]
-        named += [
-            (path, layout.paths.index(path)) for path in _ORIENTATION if path in layout.paths
-        ]
-        named += [('sec', 0), ('nanosec', 1)]
-    indices = [j for _, j in named]
-    table = np.empty((len(payloads), len(indices)))
-    for i, payload in enumerate(payloads):
-        try:
-            table[i] = codec.decode_some(payload, indices)
-        except Exception as err:  # rclpy raises its own C-extension types; report any as corrupt
-            raise BagError(
-                f'{stream.file}: cannot deserialize message {i} on {topic} as '
-                f'{layout.type_name}: {err}'
-            ) from err
+        named = [(f.column, f.path) for f in layout.fields if f.column]
+        named += [(path, path) for path in _ORIENTATION if path in layout.paths]
+        named += [('sec', layout.fields[0].path), ('nanosec', layout.fields[1].path)]
+    table = _table(stream, layout, [path for _, path in named])
     if isinstance(layout, fields.ArrayLayout):
         sec, nanosec = np.divmod(np.array(stream.log_ns, dtype=np.int64), 10**9)
         stamps = sec + nanosec * 1e-9
@@ -252,6 +248,24 @@ def _decode(topic: str, stream: _Stream) -> tuple[FloatArray, dict[str, FloatArr
     columns.pop('sec', None)
     columns.pop('nanosec', None)
     return stamps[keep], columns
+
+
+def _table(
+    stream: _Stream, layout: fields.Layout | fields.ArrayLayout, paths: list[str]
+) -> NDArray[np.float64]:
+    """``paths``' values in every message of ``stream`` (rows), decoded without ROS."""
+    text = stream.definition
+    if not text:  # a bag without schemas: the definitions installed here, if any
+        from vehicle_sim.bag.schema import message_definition
+
+        text = message_definition(layout.type_name)
+    try:
+        defs = cdr.parse(text, layout.type_name)
+        return cdr.TopicDecoder(defs, layout.type_name, paths).decode(stream.payloads)
+    except cdr.CdrError as err:
+        raise BagError(
+            f'{stream.file}: cannot deserialize {layout.topic} as {layout.type_name}: {err}'
+        ) from err
 
 
 def _align(

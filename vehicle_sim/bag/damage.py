@@ -17,8 +17,9 @@ from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
 from mcap.records import Chunk, ChunkIndex, McapRecord, MessageIndex
-from mcap.stream_reader import breakup_chunk
 from mcap.summary import Summary
+
+from vehicle_sim.bag.chunks import breakup
 
 
 @dataclass
@@ -113,7 +114,7 @@ def read_indexed(stream: BinaryIO, entry: ChunkIndex) -> tuple[list[McapRecord] 
         chunk = Chunk.read(ReadDataStream(BytesIO(body)))
         if why and chunk.uncompressed_crc == 0:
             return None, f'{why}; no CRC to check its data'
-        return breakup_chunk(chunk, validate_crc=True), why
+        return breakup(chunk), why
     except Exception as err:  # any decode failure loses the chunk
         return None, '; '.join(filter(None, (why, f'{type(err).__name__}: {err}')))
 

@@ -11,13 +11,15 @@ import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
-from rclpy.qos import QoSProfile
 
 from vehicle_sim.errors import BagError, BagWriteError
 from vehicle_sim.yaml_file import parse_yaml, read_yaml
+
+if TYPE_CHECKING:  # reading a bag needs no rclpy
+    from rclpy.qos import QoSProfile
 
 METADATA_FILE = 'metadata.yaml'
 VERSION = 9

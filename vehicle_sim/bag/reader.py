@@ -96,6 +96,17 @@ class BagReader(Closing):
             if scan.damage or scan.orphans:
                 self.damaged.append(path)
 
+    def definition(self, topic: str) -> tuple[str, str]:
+        """(type name, ``ros2msg`` schema text) of ``topic`` in the files read so far (the
+        first file that has its channel; '' for a part the bag lacks) [after reading]."""
+        for scan in self.scans:
+            for channel in scan.channels.values():
+                if channel.topic == topic:
+                    schema = scan.schemas.get(channel.schema_id)
+                    if schema is not None:
+                        return schema.name, schema.data.decode('utf-8', 'replace')
+        return '', ''
+
     def problem(self) -> str:
         """'' if every file read completely, else what is wrong (first damaged file) [after
         reading]."""

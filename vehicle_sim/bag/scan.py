@@ -36,10 +36,10 @@ from mcap.records import (
     Metadata,
     Schema,
 )
-from mcap.stream_reader import breakup_chunk
 from mcap.summary import Summary
 
 from vehicle_sim.bag import metadata
+from vehicle_sim.bag.chunks import breakup
 from vehicle_sim.bag.damage import (
     FOOTER_RECORD,
     Damage,
@@ -249,7 +249,7 @@ class McapScan:
         if self.compression is None:
             self.compression = record.compression or 'none'
         try:
-            inner = breakup_chunk(record, validate_crc=True)
+            inner = breakup(record)
         except Exception as err:
             name = type(err).__name__
             self.damage.append(

@@ -15,8 +15,6 @@ import re
 from pathlib import Path
 from typing import Literal
 
-from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-
 from vehicle_sim.errors import BagError
 
 SEPARATOR = '=' * 80
@@ -57,6 +55,13 @@ def _split(type_name: str) -> tuple[str, str]:
 
 def _msg_dir(type_name: str) -> tuple[Path, str]:
     package, name = _split(type_name)
+    try:  # a ROS package: only writing a bag (or reading one without schemas) needs it
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    except ModuleNotFoundError as err:
+        raise BagError(
+            f'message type {type_name!r}: its definition needs ament_index_python (a ROS 2 '
+            'install), which is not installed here'
+        ) from err
     try:
         share = Path(get_package_share_directory(package))
     except (PackageNotFoundError, ValueError) as err:
