@@ -82,6 +82,7 @@ def inner(pytester: pytest.Pytester, monkeypatch: pytest.MonkeyPatch) -> pytest.
         [sys.executable, '-m', 'vehicle_sim.cli.main', 'live'],
         ['vehicle-sim', 'run', 'ex4_braking', '--bag', 'b'],
         ['/venv/bin/vehicle-sim', '--verbose', 'report'],
+        ['vehicle-sim', 'report', '--engine', 'graph'],
         'vehicle-sim run ex4_braking',
     ],
 )
@@ -98,6 +99,8 @@ def test_node_commands_are_recognised(argv: list[str] | str) -> None:
         [sys.executable, '-m', 'vehicle_sim.cli.main', 'simulate', 'ex4_braking'],
         ['vehicle-sim', 'run', '--help'],
         ['vehicle-sim', 'analyse', 'run.csv'],
+        ['vehicle-sim', 'report', '--engine', 'inprocess', '--cases', 'ex4_braking'],
+        ['vehicle-sim', 'report', '--engine=inprocess'],
         ['mount', '-t', 'tmpfs', 'tmpfs', '/mnt'],
         [],
     ],

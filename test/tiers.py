@@ -100,6 +100,10 @@ def node_command(args: Any) -> str | None:
     elif module != CLI_MODULE:
         return None
     positional = [a for a in rest if not a.startswith('-')]
+    pairs = zip(rest, rest[1:], strict=False)
+    inprocess = '--engine=inprocess' in rest or ('--engine', 'inprocess') in pairs
+    if positional[:1] == ['report'] and inprocess:  # the in-process engine starts no graph
+        return None
     if positional and positional[0] in GRAPH_SUBCOMMANDS and not {'-h', '--help'} & set(rest):
         return f'it runs `vehicle-sim {positional[0]}`, which starts a graph'
     return None

@@ -62,7 +62,9 @@ def _assert_walk_is_rclpy(type_name: str, data: bytes) -> cdr.Walk:
 
 
 def _recorded() -> list[tuple[str, str, bytes]]:
-    return [(topic, type_name, data) for topic, type_name, _, data in BagReader(RECORDED).messages()]
+    return [
+        (topic, type_name, data) for topic, type_name, _, data in BagReader(RECORDED).messages()
+    ]
 
 
 def test_the_recorded_sample_has_every_topic_the_graph_publishes() -> None:
@@ -152,7 +154,11 @@ def test_messages_of_another_length_are_decoded_one_by_one() -> None:
     other = messages.tyre_inputs_codec('another-run')
     payloads = [codec.encode([float(i)] * len(codec.fields)) for i in range(3)]
     payloads.insert(1, other.encode([math.nan] * len(other.fields)))
-    decoder = cdr.TopicDecoder(_defs(fields.TYRE_INPUTS.type_name), 'std_msgs/msg/Float64MultiArray', ['data[0]', 'data[13]'])
+    decoder = cdr.TopicDecoder(
+        _defs(fields.TYRE_INPUTS.type_name),
+        'std_msgs/msg/Float64MultiArray',
+        ['data[0]', 'data[13]'],
+    )
     table = decoder.decode(payloads)
     assert table[[0, 2, 3]].tolist() == [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]
     assert np.isnan(table[1]).all()
@@ -160,7 +166,9 @@ def test_messages_of_another_length_are_decoded_one_by_one() -> None:
 
 def test_a_field_a_message_lacks_is_an_error() -> None:
     short = messages.progress_codec().encode([1.0])
-    decoder = cdr.TopicDecoder(_defs('std_msgs/msg/Float64MultiArray'), 'std_msgs/msg/Float64MultiArray', ['data[3]'])
+    decoder = cdr.TopicDecoder(
+        _defs('std_msgs/msg/Float64MultiArray'), 'std_msgs/msg/Float64MultiArray', ['data[3]']
+    )
     with pytest.raises(cdr.CdrError, match=r'data\[3\]'):
         decoder.decode([short])
 
@@ -170,12 +178,14 @@ def test_a_cut_message_is_an_error(cut: int) -> None:
     codec = CODECS['clock']
     raw = codec.encode([1, 2])
     with pytest.raises(cdr.CdrError):
-        cdr.walk(_defs('rosgraph_msgs/msg/Clock'), 'rosgraph_msgs/msg/Clock', raw[:-cut - 3])
+        cdr.walk(_defs('rosgraph_msgs/msg/Clock'), 'rosgraph_msgs/msg/Clock', raw[: -cut - 3])
 
 
 def test_a_big_endian_or_foreign_payload_is_an_error() -> None:
     with pytest.raises(cdr.CdrError, match='little-endian'):
-        cdr.walk(_defs('std_msgs/msg/Float64'), 'std_msgs/msg/Float64', b'\x00\x00\x00\x00' + bytes(8))
+        cdr.walk(
+            _defs('std_msgs/msg/Float64'), 'std_msgs/msg/Float64', b'\x00\x00\x00\x00' + bytes(8)
+        )
 
 
 def test_constants_defaults_comments_and_array_forms_parse() -> None:
@@ -197,7 +207,7 @@ def test_constants_defaults_comments_and_array_forms_parse() -> None:
     defs = cdr.parse(text, 'pkg/msg/Thing')
     assert defs['pkg/Thing'] == (
         cdr.FieldDef('x', 'float64'),
-        cdr.FieldDef('fixed', 'float64', count=3),
+        cdr.FieldDef('fixed', 'float64', length=3),
         cdr.FieldDef('seq', 'int8', sequence=True),
         cdr.FieldDef('bounded', 'int8', sequence=True),
         cdr.FieldDef('name', 'string'),

@@ -47,7 +47,7 @@ class FieldDef(NamedTuple):
 
     name: str
     base: str  # a primitive, 'string', or a message type 'pkg/Type'
-    count: int | None = None  # fixed array length; None: not a fixed array
+    length: int | None = None  # of a fixed array; None: not one (not `count`: tuple.count)
     sequence: bool = False  # a sequence (bounded or not): a uint32 length, then the items
 
 
@@ -88,7 +88,7 @@ def _field(line: str, package: str) -> FieldDef | None:
         return FieldDef(parts[1], base)
     if match[2] or not match[3]:
         return FieldDef(parts[1], base, sequence=True)
-    return FieldDef(parts[1], base, count=int(match[3]))
+    return FieldDef(parts[1], base, length=int(match[3]))
 
 
 def parse(text: str, type_name: str) -> dict[str, tuple[FieldDef, ...]]:
@@ -181,10 +181,10 @@ class _Reader:
             raise CdrError(f'{prefix or "message"}: type {type_name} is not defined')
         for f in fields:
             path = prefix + f.name
-            if f.count is None and not f.sequence:
+            if f.length is None and not f.sequence:
                 self.one(f.base, path)
                 continue
-            n = self.count(path) if f.sequence else f.count or 0
+            n = self.count(path) if f.sequence else f.length or 0
             if f.sequence and n > len(self.data):
                 raise CdrError(f'{path}: sequence of {n} items does not fit the message')
             for i in range(n):
@@ -249,7 +249,7 @@ class TopicDecoder:
         size = len(payloads[0])
         lengths = np.fromiter(map(len, payloads), dtype=np.int64, count=len(payloads))
         rows = np.flatnonzero(lengths == size)
-        same = payloads if rows.size == len(payloads) else [payloads[i] for i in rows]
+        same = payloads if rows.size == len(payloads) else [payloads[i] for i in rows.tolist()]
         raw = np.frombuffer(b''.join(same), dtype=np.uint8).reshape(rows.size, size)
         # what fixes the layout: string and sequence lengths, string bytes (not numbers, padding)
         constant = np.ones(size, dtype=np.bool_)
