@@ -63,15 +63,18 @@ def test_overlay_figure_draws_each_run(drawn: Drawn, tmp_path: Path) -> None:
 
 def test_plot_all_draws_the_series(drawn: Drawn, tmp_path: Path) -> None:
     # Step steer 0.02 rad at 1 s, first-order yaw lag tau = 0.15 s to 5 * 0.02 = 0.1 rad/s;
-    # 3001 samples, below MAX_POINTS: drawn as they are.
+    # 3001 samples, more than 4 per pixel column: decimated, every point drawn a sample.
     ts = synthetic(duration=3.0)
     paths = plots.plot_all(ts, tmp_path)
     assert {p.stem for p in paths} == set(drawn)
     ((x, y, _),) = drawn['yaw_rate'][0]
     t = np.arange(3001) * 0.001
     expected = np.where(t >= 1.0, 0.1 * (1.0 - np.exp(-(t - 1.0) / 0.15)), 0.0)
-    np.testing.assert_allclose(x, t, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(y, expected, rtol=0, atol=1e-12)
+    assert 2 * plots.COLUMNS <= len(x) <= 4 * plots.COLUMNS < t.size
+    index = np.searchsorted(t, np.asarray(x) - 1e-9)
+    np.testing.assert_allclose(x, t[index], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(y, expected[index], rtol=0, atol=1e-12)
+    assert (index[0], index[-1]) == (0, t.size - 1)
     (front, rear) = drawn['normal_load'][0]
     assert (front[2], rear[2]) == ('front', 'rear')
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from vehicle_sim.analysis import render
 from vehicle_sim.analysis.plots import save
 from vehicle_sim.physics.fitting import DOCUMENT_FIT, FitResult, SlipData
 from vehicle_sim.physics.magic_formula import normalised_fx
@@ -17,8 +17,7 @@ from vehicle_sim.physics.magic_formula import normalised_fx
 def fit_figure(data: SlipData, fit: FitResult) -> Figure:
     """Data (dots), ``fit`` and the document fit (dashed) over slip 0 .. max(1, data) [-]."""
     s = np.linspace(0.0, max(1.0, float(np.max(data.slip))), 400)
-    fig = Figure(figsize=(7, 4.5), dpi=120)
-    FigureCanvasAgg(fig)
+    fig = render.new_figure(7.0, 4.5, 120)  # laid out by render.arrange when saved
     ax = fig.add_subplot()
     ax.plot(data.slip, data.fx_fz, 'ko', label='measured')
     ax.plot(
@@ -36,7 +35,6 @@ def fit_figure(data: SlipData, fit: FitResult) -> Figure:
     ax.set_ylabel('Fx/Fz [-]')
     ax.grid(visible=True)
     ax.legend()
-    fig.tight_layout()
     return fig
 
 

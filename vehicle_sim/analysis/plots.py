@@ -1,8 +1,9 @@
 """PNG figures of a run (matplotlib Agg, no pyplot state): the exercise's four groups plus the
 signals that explain them. SI units on every axis, sim time [s] on the x axis.
 
-Series longer than :data:`MAX_POINTS` are decimated for drawing only, keeping each bucket's
-minimum and maximum so peaks survive.
+Drawn the cheap way of :mod:`vehicle_sim.analysis.render`: no layout engine, and series longer
+than four points per pixel column decimated for drawing only, keeping each column's first,
+minimum, maximum and last sample, so the line looks as the whole series would.
 """
 
 from __future__ import annotations
@@ -12,16 +13,17 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
+from vehicle_sim.analysis import render
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.errors import OutputError
 
-MAX_POINTS = 4000
+MAX_POINTS = 4000  # of a path (x, y) figure: every k-th sample beyond it
 DPI = 100
 SIZE_IN = (8.0, 4.5)
+COLUMNS = int(SIZE_IN[0] * DPI * 0.8)  # pixel columns of a time axis' data span
 
 
 class Panel(NamedTuple):
@@ -77,47 +79,31 @@ SIDE_SLIP_FIGURE = 'body_side_slip'
 
 
 def decimate(
-    x: NDArray[np.float64], y: NDArray[np.float64], max_points: int = MAX_POINTS
+    x: NDArray[np.float64], y: NDArray[np.float64], columns: int = COLUMNS
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """At most ~``max_points`` samples of (x, y): per bucket the min and max of y, in order.
+    """(x, y) for drawing over ``columns`` pixel columns: each column's first, minimum, maximum
+    and last sample (:func:`vehicle_sim.analysis.render.minmax_decimate`).
 
     Args:
         x: Abscissa, increasing.
         y: Ordinate.
-        max_points: About how many points to keep.
+        columns: Pixel columns the line spans.
 
     Returns:
         The decimated (x, y)."""
-    n = y.size
-    if n <= max_points:
-        return x, y
-    bucket = int(np.ceil(2 * n / max_points))
-    m = n // bucket * bucket
-    blocks = y[:m].reshape(-1, bucket)
-    base = np.arange(blocks.shape[0]) * bucket
-    picks = np.sort(
-        np.concatenate((base + np.argmin(blocks, axis=1), base + np.argmax(blocks, axis=1)))
-    )
-    picks = np.unique(np.concatenate((picks, np.arange(m, n), [0, n - 1])))
-    return x[picks], y[picks]
+    return render.minmax_decimate(x, y, columns)
 
 
 def _new_figure(rows: int, title: str) -> Figure:
     height = SIZE_IN[1] if rows == 1 else 2.4 * rows + 0.6
-    fig = Figure(figsize=(SIZE_IN[0], height), dpi=DPI, layout='constrained')
-    FigureCanvasAgg(fig)
-    fig.suptitle(title)
-    return fig
+    return render.new_figure(SIZE_IN[0], height, DPI, title)
 
 
 def save(fig: Figure, path: Path) -> Path:
-    """Write ``fig`` as PNG to ``path`` (creating its directory); OutputError if it cannot."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, format='png')  # exactly at path: without format, 'x' became 'x.png'
-    except OSError as err:
-        raise OutputError(f'{path}: cannot write figure: {err}') from err
-    return path
+    """Write ``fig`` as PNG to ``path`` (creating its directory; laid out by
+    :func:`vehicle_sim.analysis.render.arrange` unless it has a layout engine); OutputError if
+    it cannot."""
+    return render.write_png(fig, path)
 
 
 def _time_figures(runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec, out_dir: Path) -> Path:

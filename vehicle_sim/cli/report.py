@@ -5,6 +5,7 @@ Examples:
   vehicle-sim report --engine inprocess --out /tmp/rep  # same numbers, no ROS, much faster
   vehicle-sim report --only exercise,drag
   vehicle-sim report --cases ex4_braking,ex4_rwd_3000 --engine inprocess
+  vehicle-sim report --engine inprocess --jobs 2           # two cases at a time, same page
 
 Each case is recorded to OUT/bags/<case> (graph engine), plotted to OUT/<case>/*.png and
 discussed in OUT/report.html. Cases of the default lists that are not shipped are skipped with a
@@ -53,6 +54,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar='NAME,...',
         help='comma-separated scenario names instead of the default lists',
     )
+    parser.add_argument(
+        '--jobs',
+        type=int,
+        default=1,
+        metavar='N',
+        help='worker processes for the cases, >= 0 (0: one per CPU; default 1: none); '
+        '--engine inprocess only; the page and figures are the same for any N',
+    )
 
 
 def main(args: argparse.Namespace) -> int:
@@ -74,6 +83,8 @@ def main(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    path = course.run_report(names, args.engine, args.out, skipped, on_case=progress)
+    path = course.run_report(
+        names, args.engine, args.out, skipped, on_case=progress, jobs=args.jobs
+    )
     print(f'report: {path} ({len(names)} cases, {time.monotonic() - start:.1f} s)')
     return 0

@@ -11,11 +11,11 @@ from pathlib import Path
 from vehicle_sim import run_info, runner
 from vehicle_sim.analysis import bag_io, metrics, plots
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, describe_holes
-from vehicle_sim.errors import BagError, BagWriteError, ScenarioError
+from vehicle_sim.errors import BagError, BagWriteError, ParameterError, ScenarioError
 from vehicle_sim.launcher.run import run_graph
 from vehicle_sim.manoeuvres import kinds
 from vehicle_sim.params import VehicleParams
-from vehicle_sim.report import constant_radius, drag, exercise, handling, page
+from vehicle_sim.report import constant_radius, drag, exercise, handling, page, pool
 from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS, CaseInfo, CaseResult, group_of
 from vehicle_sim.report.handling_cases import handling_key
 from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
@@ -166,12 +166,26 @@ def analyse_case(info: CaseInfo, ts: TimeSeries, figures: Sequence[Path] = ()) -
     return CaseResult(info, ts, m, tuple(discuss(ts, m, info)), tuple(figures))
 
 
+def case_result(task: tuple[str, str, Path]) -> tuple[CaseResult, float]:
+    """Run, plot (``out/<case>/*.png``) and analyse one case ``(name, engine, out)``; returns
+    its result and the wall time it took [s]. A module-level function of picklable values: a
+    worker process of :func:`vehicle_sim.report.pool.ordered_map` runs it."""
+    name, engine, out = task
+    t0 = time.monotonic()
+    scenario, ts, vehicle = run_case(name, engine, out)
+    figures = plots.plot_all(ts, out / scenario.name)
+    return analyse_case(case_info(scenario, vehicle), ts, figures), time.monotonic() - t0
+
+
 def run_report(
     names: Sequence[str],
     engine: str,
     out: Path,
     skipped: Sequence[str] = (),
     on_case: Callable[[int, str, float], None] | None = None,
+    *,
+    jobs: int = 1,
+    stamp: str | None = None,
 ) -> Path:
     """Run, plot (``out/<case>/*.png``) and discuss every case of ``names``, then write
     ``out/report.html``; ``on_case(index, name, wall seconds)`` after each case (from 1),
@@ -182,19 +196,30 @@ def run_report(
         engine: 'graph' or 'inprocess'.
         out: Output directory.
         skipped: Cases left out, named in the notes.
-        on_case: Called with (index, name, wall seconds) after each case.
+        on_case: Called with (index, name, wall seconds) after each case, in the cases' order.
+        jobs: Worker processes for the cases (1: none; 0: one per CPU); in-process engine
+            only, the same page and figures as one.
+        stamp: The page's "Generated" time (None: now, ISO 8601 to the second).
 
     Returns:
-        The HTML file."""
+        The HTML file.
+
+    Raises:
+        ParameterError: ``jobs`` asks for workers with the graph engine, or is negative."""
+    workers = pool.worker_count(jobs, len(names))
+    if jobs != 1 and engine != 'inprocess':
+        raise ParameterError(
+            f'--jobs {jobs}: the graph engine runs one case at a time (one graph per ROS '
+            'domain); allowed: 1, or --engine inprocess'
+        )
     results = []
-    for index, name in enumerate(names, 1):
-        t0 = time.monotonic()
-        scenario, ts, vehicle = run_case(name, engine, out)
-        figures = plots.plot_all(ts, out / scenario.name)
-        results.append(analyse_case(case_info(scenario, vehicle), ts, figures))
+    tasks = [(name, engine, out) for name in names]
+    for index, (result, wall_s) in enumerate(pool.ordered_map(case_result, tasks, workers), 1):
+        results.append(result)
         if on_case is not None:
-            on_case(index, scenario.name, time.monotonic() - t0)
-    stamp = datetime.datetime.now().isoformat(timespec='seconds')
+            on_case(index, result.name, wall_s)
+    if stamp is None:
+        stamp = datetime.datetime.now().isoformat(timespec='seconds')
     notes = f'Generated {stamp} with the {engine} engine, {len(results)} cases.'
     if skipped:
         notes += f' Not shipped, skipped: {", ".join(skipped)}.'
