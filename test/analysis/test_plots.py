@@ -11,6 +11,8 @@ from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.errors import OutputError
 
+from .test_render import assert_fits
+
 Line = tuple[list[float], list[float], str]
 Drawn = dict[str, list[list[Line]]]
 
@@ -150,3 +152,30 @@ def test_path_figure_has_equal_axis_scales(
     y0, y1 = ax.get_ylim()
     assert x0 <= ts['x'].min() and x1 >= ts['x'].max()  # the whole path is shown
     assert y0 <= ts['y'].min() and y1 >= ts['y'].max()
+
+
+def test_every_figure_fits_its_page(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """The fixed layout of each figure kind, as drawn: tick labels (a log axis' 10^k among
+    them), labels, offset texts and titles inside the page, panels not overlapping."""
+    saved: dict[str, plots.Figure] = {}
+    original = plots.save
+
+    def keep(fig: plots.Figure, path: Path) -> Path:
+        saved[path.stem] = fig
+        return original(fig, path)
+
+    monkeypatch.setattr(plots, 'save', keep)
+    ts = synthetic(duration=3.0)
+    plots.plot_compare(ts, ts, ['A', 'B'], tmp_path)
+    f = np.geomspace(0.1, 4.0, 30)
+    plots.bode_figure(
+        [plots.BodeRow('r/delta', '1/s', f, 5.0 / (1 + f), -40.0 * f, 0.99 + 0 * f, f,
+                       5.0 / (1 + f), -40.0 * f)] * 2, 'Bode', tmp_path / 'bode.png', 'linear',
+    )  # fmt: skip
+    ay = np.linspace(0.0, 8.0, 5000)
+    plots.steer_figure(plots.SteerCurve(ay, 1e-5 * ay + 0.03, ay[:2], ay[:2], None, (1.0, 4.0),
+                                        7.5), 'Steer', tmp_path / 'steer.png')  # fmt: skip
+    assert len(saved) == len(plots.FIGURES) + 4
+    for name, fig in saved.items():
+        assert fig.get_layout_engine() is None, name
+        assert_fits(fig)

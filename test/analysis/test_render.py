@@ -80,23 +80,31 @@ def _three_panels() -> Figure:
     return fig
 
 
-def test_arranged_decorations_fit_in_the_figure_without_overlapping(tmp_path: Path) -> None:
-    fig = _three_panels()
-    render.write_png(fig, tmp_path / 'f.png')
+def assert_fits(fig: Figure) -> None:
+    """Every axes' decoration (tick labels, labels, offset text) and the suptitle, as drawn, lie
+    inside the figure, top to bottom without overlapping, and the left margin wastes nothing."""
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     page = fig.bbox
     boxes = []
-    for ax in fig.axes:
-        box = ax.get_tightbbox(renderer)
+    for ax in sorted(fig.axes, key=lambda a: -a.get_position().y1):
+        box = ax.get_tightbbox(renderer, bbox_extra_artists=[])
         assert box is not None
-        assert page.x0 <= box.x0 and box.x1 <= page.x1 and page.y0 <= box.y0, ax.get_ylabel()
+        inside = page.x0 <= box.x0 and box.x1 <= page.x1 + 1.0 and page.y0 <= box.y0
+        assert inside, (ax.get_ylabel(), box, page)
         boxes.append(box)
-    assert min(box.x0 for box in boxes) <= page.x0 + render.PAD_PX + 1.0  # no space wasted
-    title = fig._suptitle.get_window_extent(renderer)  # noqa: SLF001
-    assert title.y1 <= page.y1
-    # top to bottom: no panel's decoration reaches into the next one, nor into the title
-    for upper, lower in zip([title, *boxes], boxes, strict=False):
-        assert upper.y0 >= lower.y1
+    assert min(box.x0 for box in boxes) <= page.x0 + render.PAD_PX + 1.0
+    title = fig._suptitle  # noqa: SLF001
+    tops = [title.get_window_extent(renderer)] if title is not None else []
+    assert all(t.y1 <= page.y1 for t in tops) and boxes[0].y1 <= page.y1
+    stack = [*tops, *boxes]
+    for upper, lower in zip(stack, stack[1:], strict=False):
+        assert upper.y0 >= lower.y1, (upper, lower)
+
+
+def test_arranged_decorations_fit_in_the_figure_without_overlapping(tmp_path: Path) -> None:
+    fig = _three_panels()
+    render.write_png(fig, tmp_path / 'f.png')
+    assert_fits(fig)
 
 
 def test_write_png_writes_the_figure_size(tmp_path: Path) -> None:

@@ -10,7 +10,7 @@ import pytest
 from physics.constant_tyre import NAME, constant_model  # noqa: F401
 
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
-from vehicle_sim.errors import BagWriteError, ScenarioError
+from vehicle_sim.errors import BagWriteError, ParameterError, ScenarioError
 from vehicle_sim.report import course
 from vehicle_sim.scenario import load_scenario
 
@@ -97,3 +97,36 @@ def test_an_option_naming_nothing_is_refused(only: str | None, cases: str | None
     option, given = ('--only', only) if only is not None else ('--cases', cases)
     with pytest.raises(ScenarioError, match=f'^{option} {given!r}: names nothing'):
         course.select_cases(only, cases)
+
+
+def _files(root: Path) -> dict[str, bytes]:
+    return {p.relative_to(root).as_posix(): p.read_bytes() for p in root.rglob('*') if p.is_file()}
+
+
+@pytest.mark.slow
+def test_two_workers_write_the_report_one_writes(tmp_path: Path) -> None:
+    """The page, every case's figures and the summary figures (a step case's yaw rate over
+    speed, a sweep pair's overlay and Bode figures) byte for byte, and the progress in order."""
+    names = ['ex4_braking', 'handling_v1_step_u20', 'handling_v1_chirp_u20',
+             'handling_v1_chirp_u20_lt']  # fmt: skip
+    seen: dict[int, list[tuple[int, str]]] = {1: [], 2: []}
+    for jobs in (1, 2):
+        course.run_report(
+            names, 'inprocess', tmp_path / str(jobs), jobs=jobs, stamp='2026-01-01T00:00:00',
+            on_case=lambda index, name, wall_s, jobs=jobs: seen[jobs].append((index, name)),
+        )  # fmt: skip
+    sequential, parallel = _files(tmp_path / '1'), _files(tmp_path / '2')
+    assert 'report.html' in sequential and 'summary/yaw_rate_vs_speed.png' in sequential
+    assert 'summary/bode_handling_v1_chirp_u20.png' in sequential
+    assert len([f for f in sequential if f.startswith('ex4_braking/')]) == 12
+    assert sorted(parallel) == sorted(sequential)
+    assert [f for f in sequential if parallel[f] != sequential[f]] == []
+    assert seen[1] == seen[2] == list(enumerate(names, 1))
+
+
+def test_workers_are_refused_with_the_graph_engine(tmp_path: Path) -> None:
+    with pytest.raises(ParameterError, match=r'^--jobs 2: the graph engine runs one case at a'):
+        course.run_report(['ex4_braking'], 'graph', tmp_path, jobs=2)
+    with pytest.raises(ParameterError, match=r'^--jobs -1: must be >= 0'):
+        course.run_report(['ex4_braking'], 'inprocess', tmp_path, jobs=-1)
+    assert not any(tmp_path.iterdir())  # refused before any work

@@ -1,12 +1,12 @@
 """The cheap way to a PNG: a matplotlib Figure on its own Agg canvas (no pyplot state), laid out
-once by measuring its axes' decorations instead of by a layout engine, lines decimated to the
+once from its texts' font metrics instead of by a layout engine, lines decimated to the
 axes' pixel columns, and written with fast PNG compression.
 
 A layout engine (``constrained``, ``tight_layout``, ``bbox_inches='tight'``) draws a figure
 once more before the real draw, and ``constrained`` measures every text of it twice: most of
-the cost of a figure. :func:`arrange` measures only what sets the margins (the suptitle, the
-y axes' tick labels, labels and offset texts, the bottom axes' x decoration) and places the
-axes in one step. All sizes in display pixels at the figure's dpi unless they say otherwise.
+the cost of a figure. :func:`arrange` measures only the texts that set the margins (the
+suptitle, the y axes' tick labels, labels and offset texts, the bottom axes' x tick labels and
+label), as the locators and formatters will give them, and places the axes in one step. All sizes in display pixels at the figure's dpi unless they say otherwise.
 """
 
 from __future__ import annotations
@@ -14,9 +14,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib import rcParams
 from matplotlib.axes import Axes
+from matplotlib.axis import Axis
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
+from matplotlib.cbook import is_math_text
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties
 from numpy.typing import NDArray
 
 from vehicle_sim.errors import OutputError
@@ -41,9 +45,78 @@ def _grid_axes(fig: Figure) -> list[Axes]:
     return sorted(fig.axes, key=lambda ax: -ax.get_position().y1)
 
 
+class _Metrics:
+    """Text extents [px] on ``fig``'s renderer, as matplotlib's Text measures them (a line is
+    at least as tall as 'lp' in its font)."""
+
+    def __init__(self, fig: Figure) -> None:
+        self.renderer: RendererAgg = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+        self.pt = fig.dpi / 72.0  # px per point
+
+    def size(self, text: str, prop: FontProperties) -> tuple[float, float]:
+        """(width, height) of one line of ``text`` in ``prop``."""
+        math = 'TeX' if rcParams['text.usetex'] else is_math_text(text)
+        width, height, _ = self.renderer.get_text_width_height_descent(text, prop, ismath=math)
+        _, line, _ = self.renderer.get_text_width_height_descent('lp', prop, ismath=False)
+        return width, max(height, line)
+
+
+def _tick_labels(axis: Axis) -> tuple[list[str], str]:
+    """The labels ``axis`` will draw at its major ticks inside the view, and its offset text:
+    the locator and formatter as the draw calls them, without making Tick artists."""
+    locs = axis.get_majorticklocs()
+    labels = axis.get_major_formatter().format_ticks(locs)
+    low, high = sorted(axis.get_view_interval())
+    span = 1e-10 * max(high - low, 1e-300)
+    shown = [t for loc, t in zip(locs, labels, strict=True) if low - span <= loc <= high + span]
+    return [t for t in shown if t], axis.get_major_formatter().get_offset()
+
+
+def _label_prop(axis: Axis) -> FontProperties:
+    return FontProperties(size=rcParams[f'{axis.axis_name}tick.labelsize'])
+
+
+def _reach(axis: Axis, metrics: _Metrics, *, across: bool) -> float:
+    """How far ``axis``' decoration reaches out of the axes [px]: tick, pad, the tick labels'
+    widest (``across``: y, their width) or tallest (x, their height) one, label pad and label."""
+    name = axis.axis_name
+    labels, _ = _tick_labels(axis)
+    sizes = [metrics.size(t, _label_prop(axis)) for t in labels]
+    extent = max((w if across else h for w, h in sizes), default=0.0)
+    reach = (rcParams[f'{name}tick.major.size'] + rcParams[f'{name}tick.major.pad']) * metrics.pt
+    reach += extent
+    text = axis.label.get_text()
+    if text and axis.label.get_visible():
+        reach += axis.labelpad * metrics.pt + metrics.size(text, axis.label.get_fontproperties())[1]
+    return reach
+
+
+def _offset_reach(axis: Axis, metrics: _Metrics) -> float:
+    """How far the y axis' offset text (e.g. '1e-5') reaches above the axes [px] (0: none)."""
+    _, offset = _tick_labels(axis)
+    if not offset:
+        return 0.0
+    return axis.OFFSETTEXTPAD * metrics.pt + metrics.size(offset, _label_prop(axis))[1]
+
+
+def _right_reach(ax: Axes, metrics: _Metrics) -> float:
+    """How far the last x tick label reaches right of the axes [px] (its half width beyond its
+    tick)."""
+    labels, _ = _tick_labels(ax.xaxis)
+    if not labels:
+        return 0.0
+    low, high = ax.get_xlim()
+    locs = [loc for loc in ax.xaxis.get_majorticklocs() if min(low, high) <= loc <= max(low, high)]
+    if not locs or ax.get_xscale() != 'linear':
+        return metrics.size(labels[-1], _label_prop(ax.xaxis))[0] / 2.0
+    inside = (high - locs[-1]) / (high - low) * ax.bbox.width
+    return max(0.0, metrics.size(labels[-1], _label_prop(ax.xaxis))[0] / 2.0 - inside)
+
+
 def arrange(fig: Figure) -> None:
-    """Place the axes of ``fig`` (one column of subplots) so that every tick label, axis
-    label, offset text and the suptitle fit: one measurement of those texts, no layout engine.
+    """Place the axes of ``fig`` (one column of subplots; below the bottom one only, x tick
+    labels) so that every tick label, axis label, offset text and the suptitle fit, from the
+    texts' font metrics: no layout engine, no Tick artists made for it.
 
     The vertical margins are set first (they fix the axes' heights and so their y ticks), then
     the left margin from the widest y decoration and the right from the x tick labels'
@@ -51,48 +124,25 @@ def arrange(fig: Figure) -> None:
     axes = _grid_axes(fig)
     if not axes:
         return
-    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    metrics = _Metrics(fig)
     width, height = fig.bbox.width, fig.bbox.height
     title = fig._suptitle  # noqa: SLF001 (the one handle matplotlib gives to the suptitle)
     title_px = 0.0
     if title is not None and title.get_text():
         title_px = (1.0 - title.get_position()[1]) * height
-        title_px += title.get_window_extent(renderer).height
-    bottom_px = _below(axes[-1], renderer) + PAD_PX
-    over = [_y_overhang(ax, renderer) for ax in axes]
+        title_px += metrics.size(title.get_text(), title.get_fontproperties())[1]
+    bottom_px = _reach(axes[-1].xaxis, metrics, across=False) + PAD_PX
+    over = [_offset_reach(ax.yaxis, metrics) for ax in axes]
     top_px = title_px + over[0] + PAD_PX
     gap_px = 2.0 * PAD_PX + max(over[1:], default=0.0)
     panel_px = (height - top_px - bottom_px - gap_px * (len(axes) - 1)) / len(axes)
     fig.subplots_adjust(
         top=1.0 - top_px / height, bottom=bottom_px / height, hspace=gap_px / max(panel_px, 1.0)
     )
-    left_px = max(_left_of(ax, renderer) for ax in axes) + PAD_PX
-    right_px = max(_right_overhang(ax, renderer) for ax in axes) + PAD_PX
-    fig.subplots_adjust(left=left_px / width, right=1.0 - right_px / width)
-
-
-def _left_of(ax: Axes, renderer: RendererAgg) -> float:
-    """How far the y axis' decoration (tick labels, label) reaches left of the axes [px]."""
-    box = ax.yaxis.get_tightbbox(renderer)
-    return 0.0 if box is None else max(0.0, ax.bbox.x0 - box.x0)
-
-
-def _y_overhang(ax: Axes, renderer: RendererAgg) -> float:
-    """How far the y axis' decoration (its offset text, a top tick label) reaches above [px]."""
-    box = ax.yaxis.get_tightbbox(renderer)
-    return 0.0 if box is None else max(0.0, box.y1 - ax.bbox.y1)
-
-
-def _below(ax: Axes, renderer: RendererAgg) -> float:
-    """How far the x axis' decoration (tick labels, label) reaches below the axes [px]."""
-    box = ax.xaxis.get_tightbbox(renderer)
-    return 0.0 if box is None else max(0.0, ax.bbox.y0 - box.y0)
-
-
-def _right_overhang(ax: Axes, renderer: RendererAgg) -> float:
-    """How far the x tick labels reach right of the axes [px] (the last one's half width)."""
-    box = ax.xaxis.get_tightbbox(renderer)
-    return 0.0 if box is None else max(0.0, box.x1 - ax.bbox.x1)
+    left_px = max(_reach(ax.yaxis, metrics, across=True) for ax in axes) + PAD_PX
+    fig.subplots_adjust(left=left_px / width)
+    right_px = max(_right_reach(ax, metrics) for ax in axes) + PAD_PX
+    fig.subplots_adjust(right=1.0 - right_px / width)
 
 
 def write_png(fig: Figure, path: Path) -> Path:

@@ -2,16 +2,16 @@
 a worker, and the results come back in the order of the cases, so the page, its tables and
 every figure are those of a sequential run (each case is a pure function of its scenario).
 
-Workers are forked from a single-threaded parent where the platform can (they start with the
-parent's modules imported, in milliseconds; forking a process with threads can deadlock the
-child), else started by a fork server or spawned (each imports the package once).
+Workers are forked where the platform can: they start in milliseconds with the parent's modules
+imported, and leave no helper process behind when the pool closes (a fork server and the
+resource tracker of ``forkserver`` and ``spawn`` outlive it); elsewhere they are spawned (each
+imports the package once). ``vehicle-sim report`` forks from a single thread.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
-import threading
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
@@ -34,10 +34,8 @@ def worker_count(jobs: int, cases: int) -> int:
 
 
 def _context() -> multiprocessing.context.BaseContext:
-    methods = multiprocessing.get_all_start_methods()
-    if 'fork' in methods and threading.active_count() == 1:
-        return multiprocessing.get_context('fork')
-    return multiprocessing.get_context('forkserver' if 'forkserver' in methods else 'spawn')
+    fork = 'fork' in multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context('fork' if fork else 'spawn')
 
 
 def ordered_map(work: Callable[[T], R], items: Sequence[T], workers: int) -> Iterator[R]:

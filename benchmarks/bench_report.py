@@ -1,0 +1,74 @@
+"""The full in-process report (every default case: run, figures, analysis, page), with one
+process and with a pool of workers, alternating in one run.
+
+Usage: ./vsim python benchmarks/bench_report.py [--jobs N] [--repeat R] [--cases A,B,...]
+
+Prints per go the wall seconds and the CPU seconds (this process and its workers), then the
+medians and the ratio sequential / parallel. Each go writes into a fresh temporary directory,
+and the pages of the two ways are compared file for file (they must be equal).
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import statistics
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from vehicle_sim.report import course
+
+
+def _cpu_s() -> float:
+    """CPU seconds (user + system) of this process and its finished children."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def _files(root: Path) -> dict[str, bytes]:
+    return {p.relative_to(root).as_posix(): p.read_bytes() for p in root.rglob('*') if p.is_file()}
+
+
+def _go(names: Sequence[str], jobs: int, out: Path) -> tuple[float, float]:
+    cpu, wall = _cpu_s(), time.perf_counter()
+    course.run_report(names, 'inprocess', out, jobs=jobs, stamp='bench')
+    return time.perf_counter() - wall, _cpu_s() - cpu
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument('--jobs', type=int, default=2)
+    parser.add_argument('--repeat', type=int, default=1)
+    parser.add_argument('--cases', help='comma-separated case names (default: the default list)')
+    args = parser.parse_args(argv)
+    names, _ = course.select_cases(None, args.cases)
+    ways = {'sequential': 1, f'{args.jobs} workers': args.jobs}
+    times: dict[str, list[tuple[float, float]]] = {name: [] for name in ways}
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(args.repeat):
+            pages = {}
+            for name, jobs in ways.items():
+                out = Path(tmp) / f'{k}-{jobs}'
+                wall, cpu = _go(names, jobs, out)
+                times[name].append((wall, cpu))
+                print(f'go {k + 1} {name:12s}: wall {wall:7.1f} s, CPU {cpu:7.1f} s', flush=True)
+                pages[name] = _files(out)
+            same = len({tuple(sorted(p.items())) for p in pages.values()}) == 1
+            print(f'go {k + 1}: pages, figures identical: {same}', flush=True)
+    print(f'{len(names)} cases, {args.repeat} alternating goes (medians):')
+    medians = {}
+    for name, goes in times.items():
+        medians[name] = (statistics.median(w for w, _ in goes),
+                         statistics.median(c for _, c in goes))  # fmt: skip
+        print(f'  {name:12s}: wall {medians[name][0]:7.1f} s, CPU {medians[name][1]:7.1f} s')
+    (wall_s, cpu_s), (wall_p, cpu_p) = medians.values()
+    print(f'  sequential / parallel: wall {wall_s / wall_p:.2f}x, CPU {cpu_s / cpu_p:.2f}x')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
