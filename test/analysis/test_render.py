@@ -93,7 +93,7 @@ def assert_fits(fig: Figure) -> None:
         assert inside, (ax.get_ylabel(), box, page)
         boxes.append(box)
     assert min(box.x0 for box in boxes) <= page.x0 + render.PAD_PX + 1.0
-    title = fig._suptitle  # noqa: SLF001
+    title = fig._suptitle
     tops = [title.get_window_extent(renderer)] if title is not None else []
     assert all(t.y1 <= page.y1 for t in tops) and boxes[0].y1 <= page.y1
     stack = [*tops, *boxes]

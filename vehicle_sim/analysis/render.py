@@ -6,7 +6,8 @@ A layout engine (``constrained``, ``tight_layout``, ``bbox_inches='tight'``) dra
 once more before the real draw, and ``constrained`` measures every text of it twice: most of
 the cost of a figure. :func:`arrange` measures only the texts that set the margins (the
 suptitle, the y axes' tick labels, labels and offset texts, the bottom axes' x tick labels and
-label), as the locators and formatters will give them, and places the axes in one step. All sizes in display pixels at the figure's dpi unless they say otherwise.
+label), as the locators and formatters will give them, and places the axes in one step. All
+sizes in display pixels at the figure's dpi unless they say otherwise.
 """
 
 from __future__ import annotations
@@ -16,11 +17,12 @@ from pathlib import Path
 import numpy as np
 from matplotlib import rcParams
 from matplotlib.axes import Axes
-from matplotlib.axis import Axis
+from matplotlib.axis import Axis, XAxis
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.cbook import is_math_text
 from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
+from matplotlib.text import Text
 from numpy.typing import NDArray
 
 from vehicle_sim.errors import OutputError
@@ -56,38 +58,51 @@ class _Metrics:
     def size(self, text: str, prop: FontProperties) -> tuple[float, float]:
         """(width, height) of one line of ``text`` in ``prop``."""
         math = 'TeX' if rcParams['text.usetex'] else is_math_text(text)
-        width, height, _ = self.renderer.get_text_width_height_descent(text, prop, ismath=math)
-        _, line, _ = self.renderer.get_text_width_height_descent('lp', prop, ismath=False)
-        return width, max(height, line)
+        measure = self.renderer.get_text_width_height_descent
+        width, height, _ = measure(text, prop, ismath=math)  # type: ignore[no-untyped-call]
+        _, line, _ = measure('lp', prop, ismath=False)  # type: ignore[no-untyped-call]
+        return float(width), float(max(height, line))
 
 
 def _tick_labels(axis: Axis) -> tuple[list[str], str]:
     """The labels ``axis`` will draw at its major ticks inside the view, and its offset text:
     the locator and formatter as the draw calls them, without making Tick artists."""
     locs = axis.get_majorticklocs()
-    labels = axis.get_major_formatter().format_ticks(locs)
+    labels = axis.get_major_formatter().format_ticks(list(locs))
     low, high = sorted(axis.get_view_interval())
     span = 1e-10 * max(high - low, 1e-300)
     shown = [t for loc, t in zip(locs, labels, strict=True) if low - span <= loc <= high + span]
     return [t for t in shown if t], axis.get_major_formatter().get_offset()
 
 
+def _tick_rc(axis: Axis) -> tuple[float, float, FontProperties]:
+    """The tick length and pad [pt] and the tick labels' font of ``axis`` (rcParams)."""
+    if isinstance(axis, XAxis):
+        size, pad, font = (rcParams['xtick.major.size'], rcParams['xtick.major.pad'],
+                           rcParams['xtick.labelsize'])  # fmt: skip
+    else:
+        size, pad, font = (rcParams['ytick.major.size'], rcParams['ytick.major.pad'],
+                           rcParams['ytick.labelsize'])  # fmt: skip
+    return float(size), float(pad), FontProperties(size=font)
+
+
 def _label_prop(axis: Axis) -> FontProperties:
-    return FontProperties(size=rcParams[f'{axis.axis_name}tick.labelsize'])
+    return _tick_rc(axis)[2]
 
 
 def _reach(axis: Axis, metrics: _Metrics, *, across: bool) -> float:
     """How far ``axis``' decoration reaches out of the axes [px]: tick, pad, the tick labels'
     widest (``across``: y, their width) or tallest (x, their height) one, label pad and label."""
-    name = axis.axis_name
+    size, pad, font = _tick_rc(axis)
     labels, _ = _tick_labels(axis)
-    sizes = [metrics.size(t, _label_prop(axis)) for t in labels]
+    sizes = [metrics.size(t, font) for t in labels]
     extent = max((w if across else h for w, h in sizes), default=0.0)
-    reach = (rcParams[f'{name}tick.major.size'] + rcParams[f'{name}tick.major.pad']) * metrics.pt
-    reach += extent
+    reach = (size + pad) * metrics.pt + extent
     text = axis.label.get_text()
     if text and axis.label.get_visible():
-        reach += axis.labelpad * metrics.pt + metrics.size(text, axis.label.get_fontproperties())[1]
+        reach += (
+            axis.labelpad * metrics.pt + metrics.size(text, axis.label.get_fontproperties())[1]
+        )
     return reach
 
 
@@ -126,7 +141,7 @@ def arrange(fig: Figure) -> None:
         return
     metrics = _Metrics(fig)
     width, height = fig.bbox.width, fig.bbox.height
-    title = fig._suptitle  # noqa: SLF001 (the one handle matplotlib gives to the suptitle)
+    title: Text | None = getattr(fig, '_suptitle', None)  # its one handle to the suptitle
     title_px = 0.0
     if title is not None and title.get_text():
         title_px = (1.0 - title.get_position()[1]) * height
