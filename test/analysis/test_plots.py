@@ -11,6 +11,8 @@ from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.errors import OutputError
 
+from .test_render import assert_fits
+
 Line = tuple[list[float], list[float], str]
 Drawn = dict[str, list[list[Line]]]
 
@@ -63,15 +65,18 @@ def test_overlay_figure_draws_each_run(drawn: Drawn, tmp_path: Path) -> None:
 
 def test_plot_all_draws_the_series(drawn: Drawn, tmp_path: Path) -> None:
     # Step steer 0.02 rad at 1 s, first-order yaw lag tau = 0.15 s to 5 * 0.02 = 0.1 rad/s;
-    # 3001 samples, below MAX_POINTS: drawn as they are.
+    # 3001 samples, more than 4 per pixel column: decimated, every point drawn a sample.
     ts = synthetic(duration=3.0)
     paths = plots.plot_all(ts, tmp_path)
     assert {p.stem for p in paths} == set(drawn)
     ((x, y, _),) = drawn['yaw_rate'][0]
     t = np.arange(3001) * 0.001
     expected = np.where(t >= 1.0, 0.1 * (1.0 - np.exp(-(t - 1.0) / 0.15)), 0.0)
-    np.testing.assert_allclose(x, t, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(y, expected, rtol=0, atol=1e-12)
+    assert 2 * plots.COLUMNS <= len(x) <= 4 * plots.COLUMNS < t.size
+    index = np.searchsorted(t, np.asarray(x) - 1e-9)
+    np.testing.assert_allclose(x, t[index], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(y, expected[index], rtol=0, atol=1e-12)
+    assert (index[0], index[-1]) == (0, t.size - 1)
     (front, rear) = drawn['normal_load'][0]
     assert (front[2], rear[2]) == ('front', 'rear')
 
@@ -147,3 +152,30 @@ def test_path_figure_has_equal_axis_scales(
     y0, y1 = ax.get_ylim()
     assert x0 <= ts['x'].min() and x1 >= ts['x'].max()  # the whole path is shown
     assert y0 <= ts['y'].min() and y1 >= ts['y'].max()
+
+
+def test_every_figure_fits_its_page(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """The fixed layout of each figure kind, as drawn: tick labels (a log axis' 10^k among
+    them), labels, offset texts and titles inside the page, panels not overlapping."""
+    saved: dict[str, plots.Figure] = {}
+    original = plots.save
+
+    def keep(fig: plots.Figure, path: Path) -> Path:
+        saved[path.stem] = fig
+        return original(fig, path)
+
+    monkeypatch.setattr(plots, 'save', keep)
+    ts = synthetic(duration=3.0)
+    plots.plot_compare(ts, ts, ['A', 'B'], tmp_path)
+    f = np.geomspace(0.1, 4.0, 30)
+    plots.bode_figure(
+        [plots.BodeRow('r/delta', '1/s', f, 5.0 / (1 + f), -40.0 * f, 0.99 + 0 * f, f,
+                       5.0 / (1 + f), -40.0 * f)] * 2, 'Bode', tmp_path / 'bode.png', 'linear',
+    )  # fmt: skip
+    ay = np.linspace(0.0, 8.0, 5000)
+    plots.steer_figure(plots.SteerCurve(ay, 1e-5 * ay + 0.03, ay[:2], ay[:2], None, (1.0, 4.0),
+                                        7.5), 'Steer', tmp_path / 'steer.png')  # fmt: skip
+    assert len(saved) == len(plots.FIGURES) + 4
+    for name, fig in saved.items():
+        assert fig.get_layout_engine() is None, name
+        assert_fits(fig)
