@@ -16,6 +16,7 @@ from ..params import VehicleParams, param_specs
 
 NODE_MODULES = {
     'chassis': 'vehicle_sim.nodes.chassis',
+    'chassis_recording': 'vehicle_sim.recorder.hosted',  # the chassis hosting the recorder
     'tyre': 'vehicle_sim.nodes.tyre',
     'player': 'scenario_player.player_node',
     'recorder': 'vehicle_sim.recorder.node',
@@ -59,6 +60,7 @@ def graph_nodes(
     recorder: Mapping[str, Any] | None = None,
     run_id: str | None = None,
     controllers: Sequence[str] = (),
+    hosted_recorder: bool = False,
 ) -> list[NodeSpec]:
     """The node list of one graph (the launch file mirrors this); every node gets ``run_id``
     (default: a fresh one, ``vsim-<pid>-<n>``). ``controllers``: the node names of the
@@ -72,15 +74,19 @@ def graph_nodes(
         recorder: The recorder's parameters (None: no recorder).
         run_id: The run id (None: a fresh one).
         controllers: Node names of the scenario's controller processes.
+        hosted_recorder: Host the recorder in the chassis' process (its parameters in
+            ``recorder.yaml`` beside ``vehicle_file``), not as a process of its own.
 
     Returns:
         The nodes, each with its parameters."""
     if run_id is None:
         run_id = f'vsim-{os.getpid()}-{next(_RUNS)}'
     nodes = []
+    recording = None
     if recorder is not None:
         recording = {'expect_per_step_topics': True, 'commands_from_chassis': True, **recorder}
-        nodes.append(NodeSpec('recorder', 'recorder', recording))
+        if not hosted_recorder:
+            nodes.append(NodeSpec('recorder', 'recorder', recording))
     for wheel in ('front', 'rear'):
         tyre: dict[str, Any] = {'wheel': wheel}
         if tyre_models and tyre_models.get(wheel):
@@ -91,7 +97,15 @@ def graph_nodes(
         # A controller reads no clock: without sim time the chassis' /clock has no reader there.
         control = {'scenario': scenario, 'use_sim_time': False}
         nodes += [NodeSpec(name, 'controller', dict(control)) for name in controllers]
-    nodes.append(NodeSpec('chassis', 'chassis', dict(chassis)))
+    if recording is not None and hosted_recorder:
+        # No sim time: the hosted recorder's /clock reader would cost the chassis a delivery.
+        recording = {**recording, 'run_id': run_id, 'use_sim_time': False}
+        path = vehicle_file.parent / 'recorder.yaml'
+        path.write_text(yaml.safe_dump(recording, sort_keys=False))
+        chassis = {**chassis, 'recorder_params': str(path)}
+        nodes.append(NodeSpec('chassis', 'chassis_recording', dict(chassis)))
+    else:
+        nodes.append(NodeSpec('chassis', 'chassis', dict(chassis)))
     for node in nodes:
         node.parameters['run_id'] = run_id
         node.parameters.setdefault('use_sim_time', True)

@@ -22,6 +22,10 @@ from .processes import Graph
 from .signals import Interrupted, StopSignals
 from .watch import Watch, last_progress
 
+# Where `run` records: in the chassis' process (measured: benchmarks/bench_recording.py) or a
+# recorder process of its own.
+RECORDERS = ('hosted', 'process')
+DEFAULT_RECORDER = 'hosted'
 RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
 
 
@@ -144,6 +148,7 @@ def run_graph(
     sync: SyncControl = SyncControl(),
     controller_processes: bool = False,
     on_start: Callable[[Mapping[str, str]], None] | None = None,
+    recorder: str = DEFAULT_RECORDER,
 ) -> GraphRun:
     """Run a scenario through the graph; the external controllers of ``sync`` must join its
     ROS_DOMAIN_ID. SIGINT, SIGTERM and SIGHUP stop it cleanly (the recorder finalizes the bag),
@@ -162,6 +167,8 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
+        recorder: Where the recorder runs (``RECORDERS``): ``hosted`` in the chassis'
+            process, ``process`` a process of its own.
 
     Returns:
         The timing, teardown problems and log directory.
@@ -180,6 +187,7 @@ def run_graph(
     nodes = scenario_nodes(
         scenario, vehicle, log_dir, rate=rate, timeout=timeout, bag=bag, overwrite=overwrite,
         recording=recording, sync=sync, controller_processes=controller_processes,
+        hosted_recorder=recorder == 'hosted',
     )  # fmt: skip
     if on_start is not None:
         on_start(env)
@@ -258,6 +266,7 @@ def scenario_nodes(
     recording: dict[str, object] | None,
     sync: SyncControl,
     controller_processes: bool = False,
+    hosted_recorder: bool = False,
 ) -> list[NodeSpec]:
     """The graph of a scenario run (the launch file's too): chassis, tyres, player, the
     scenario's controllers and a recorder.
@@ -273,6 +282,7 @@ def scenario_nodes(
         recording: The recorder's parameters.
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller.
+        hosted_recorder: The recorder in the chassis' process (else a process of its own).
 
     Returns:
         The nodes of the run."""
@@ -304,7 +314,10 @@ def scenario_nodes(
     if controllers and not controller_processes:
         chassis['controllers_scenario'] = scenario_file
         controllers = []
-    return graph_nodes(params, chassis, scenario_file, recorder=recorder, controllers=controllers)
+    return graph_nodes(
+        params, chassis, scenario_file, recorder=recorder, controllers=controllers,
+        hosted_recorder=hosted_recorder,
+    )  # fmt: skip
 
 
 def teardown_problems(

@@ -81,12 +81,16 @@ class Recorder(Node):
         context: Context | None = None,
         parameter_overrides: Sequence[Parameter] | None = None,
         cli_args: Sequence[str] | None = None,
+        namespace: str | None = None,
+        use_global_arguments: bool = True,
     ) -> None:
         super().__init__(
             NODE_NAME,
             context=context,
             cli_args=list(cli_args) if cli_args is not None else None,
             parameter_overrides=list(parameter_overrides or []),
+            namespace=namespace,
+            use_global_arguments=use_global_arguments,
         )
         self.config = parse_config(declare(self, declarations()))
         self.bag = _open_bag(self.config)
@@ -286,11 +290,12 @@ class Recorder(Node):
         self._flow.tick(now, written)
         self.bag.flush_if_due()
 
-    def run(self, should_stop: Callable[[], bool]) -> None:
-        """Record until ``should_stop()`` or the end of the run; then drain what is queued."""
+    def run(self, should_stop: Callable[[], bool], *, main_thread: bool = True) -> None:
+        """Record until ``should_stop()`` or the end of the run; then drain what is queued
+        (in the process's ``main_thread``, with the shutdown signals ignored once it ended)."""
         while not should_stop() and not self._run_over():
             self.spin_once(WAIT_TIMEOUT_S)
-        if self.ended:
+        if self.ended and main_thread:
             ignore_shutdown_signals()
         while self.spin_once(0.0):
             pass

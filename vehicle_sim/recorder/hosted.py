@@ -1,0 +1,154 @@
+"""The recorder hosted in the chassis' process: the chassis with a recorder node on a thread.
+
+``vehicle-sim run --recorder hosted`` (the default) starts this instead of a chassis and a
+recorder process: the same :class:`~vehicle_sim.recorder.node.Recorder` (same topics, log
+times, gaps, echo counts, flow control and bag), created in the chassis' process with the
+parameters of the file ``recorder_params`` names, and run on a thread of its own. Its readers
+of the chassis' per-step topics are then in the writer's own process, where Fast DDS delivers
+a sample without the transport; the topics of the other processes (tyres, player) are read
+as by the recorder process. The chassis steps on its thread and waits for the recorder's
+progress as before; the recorder's work runs while the chassis waits for its tyres.
+
+Stopping: at the end of the run the recorder finalizes the bag and reports it closed, as a
+process would; on SIGINT / SIGTERM it finalizes what it took; against SIGKILL the bag is
+recoverable as a recorder process's (``vehicle-sim bag recover``). A failure to write stops
+the recording and makes the chassis exit 1 with one ``error: recorder: ...`` line.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+from rclpy.parameter import Parameter
+
+from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
+from vehicle_sim.nodes.chassis import ChassisNode
+from vehicle_sim.nodes.lockstep import EXIT_FAILED, run_node
+from vehicle_sim.nodes.signals import signalled
+from vehicle_sim.recorder.node import Recorder
+from vehicle_sim.yaml_file import read_yaml
+
+PARAM = 'recorder_params'
+JOIN_TIMEOUT_S = 30.0  # wall time the chassis waits for the recorder thread at exit
+
+
+def recorder_parameters(path: str) -> list[Parameter]:
+    """The hosted recorder's parameters from the flat YAML mapping in file ``path``."""
+    try:
+        values = read_yaml(Path(path), ParameterError, 'recorder parameters')
+    except VehicleSimError as err:
+        raise ParameterError(f'parameter {PARAM} = {path!r}: {err}') from err
+    if not isinstance(values, dict):
+        raise ParameterError(f'parameter {PARAM} = {path!r}: not a mapping of parameters')
+    return [Parameter(str(name), value=value) for name, value in values.items()]
+
+
+class HostedRecorder:
+    """A recorder node in this process, run on a thread; ``stop()`` (safe twice) ends it."""
+
+    def __init__(self, chassis: ChassisNode, parameters: list[Parameter]) -> None:
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._destroyed = False
+        self._reported = False
+        self.error: BaseException | None = None
+        # Not the chassis' command line: its `-r __node:=chassis` would rename this node.
+        self.node = Recorder(
+            context=chassis.context,
+            parameter_overrides=parameters,
+            namespace=chassis.get_namespace(),
+            use_global_arguments=False,
+        )
+        import os  # TEMP A/B
+
+        if os.environ.get('VSIM_SWITCH'):
+            sys.setswitchinterval(float(os.environ['VSIM_SWITCH']))
+        self._thread = threading.Thread(target=self._run, name='recorder', daemon=True)
+        self._thread.start()
+
+    def _should_stop(self) -> bool:
+        return self._stop.is_set() or signalled()
+
+    def _run(self) -> None:
+        node = self.node
+        try:
+            node.run(self._should_stop, main_thread=False)
+        except BagError as err:
+            self.error = err
+        except Exception as err:  # a shutdown of the context ends the recording
+            if node.context.ok():
+                self.error = err
+        finally:
+            try:
+                node.close()
+            except Exception as err:  # the first failure counts
+                self.error = self.error or err
+            if node.ended and self.error is None:
+                # The chassis waits until the recorder's progress publisher is gone.
+                self.destroy()
+
+    def destroy(self) -> None:
+        """Destroy the recorder node (after it closed its bag); safe twice."""
+        with self._lock:
+            if not self._destroyed:
+                self._destroyed = True
+                self.node.destroy_node()
+
+    def stop(self) -> str:
+        """Stop the recording (it drains and finalizes the bag) and wait for it; the error
+        that ended it, as text ('' if none)."""
+        self._stop.set()
+        self._thread.join(JOIN_TIMEOUT_S)
+        if self._reported:
+            return ''
+        self._reported = True
+        if self._thread.is_alive():
+            return f'recorder: did not finish within {JOIN_TIMEOUT_S:g} s'
+        if self.error is not None:
+            return f'recorder: {self.error}'
+        return ''
+
+
+class RecordingChassis(ChassisNode):
+    """The chassis node hosting the run's recorder (:class:`HostedRecorder`)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        path = self.declare_parameter(PARAM, '').value
+        if not isinstance(path, str) or not path:
+            raise ParameterError(f'parameter {PARAM}: required (a YAML file of recorder params)')
+        self.recorder: HostedRecorder | None = None
+        self.recorder = HostedRecorder(self, recorder_parameters(path))
+
+    def run(self) -> int:
+        """Step the run (:meth:`ChassisNode.run`); 1 if the recording failed."""
+        code = super().run()
+        return self._stop_recorder() or code
+
+    def _stop_recorder(self) -> int:
+        if self.recorder is None:
+            return 0
+        problem = self.recorder.stop()
+        if problem:
+            print(f'error: {problem}', file=sys.stderr, flush=True)
+            return EXIT_FAILED
+        return 0
+
+    def destroy_node(self) -> None:
+        """Stop the recorder (finalizing the bag), then destroy it and the chassis."""
+        if self.recorder is not None:
+            self._stop_recorder()
+            self.recorder.destroy()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point: the chassis with its recorder hosted (``-p recorder_params:=FILE``)."""
+    return run_node('chassis', RecordingChassis, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
