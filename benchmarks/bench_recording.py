@@ -30,10 +30,10 @@ def one_run(scenario: str, mode: str, tmp: Path) -> float:
 
     bag = None if mode == 'no bag' else tmp / 'bag'
     kwargs = {} if bag is None else {'recorder': mode.split('-')[0]}
-    if mode.startswith('hosted-'):  # TEMP A/B
-        os.environ['VSIM_SWITCH'] = mode.split('-')[1]
+    if mode == 'hosted-dds':  # TEMP A/B
+        os.environ['VSIM_FED'] = '0'
     else:
-        os.environ.pop('VSIM_SWITCH', None)
+        os.environ.pop('VSIM_FED', None)
     res = run_graph(scenario, bag=bag, **kwargs)  # type: ignore[arg-type]
     for warning in res.teardown:
         print(f'warning: {warning}')

@@ -42,7 +42,7 @@ def unstamped_log_ns(topic: str, data: bytes, clock_ns: int) -> int:
 
 
 class Channel:
-    """A recorded topic: its raw subscription, how its messages are stamped (``kind``: a
+    """A recorded topic: its raw subscription (None: handed in, :mod:`.feed`), how its messages are stamped (``kind``: a
     :func:`~vehicle_sim.bag.schema.stamp_kind`, None: unstamped), the latest log time [ns]
     written and the jumps in it."""
 
@@ -62,7 +62,7 @@ class Channel:
     def __init__(self, spec: graph.TopicSpec, subscription: Any, kind: str | None) -> None:
         self.spec = spec
         self.subscription = subscription
-        self.msg_type = subscription.msg_type
+        self.msg_type = None if subscription is None else subscription.msg_type
         self.kind = kind
         self.latest_ns: int | None = None
         self.has_publisher = False

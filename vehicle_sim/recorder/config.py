@@ -7,8 +7,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from vehicle_sim import run_info
 from vehicle_sim.bag.mcap_writer import COMPRESSIONS
 from vehicle_sim.bag.output import MIN_SPLIT_BYTES, output_path_problem
+from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.errors import ParameterError, VehicleSimError
 from vehicle_sim.graph import fields, limits, messages
 from vehicle_sim.graph import topics as graph
@@ -211,3 +213,17 @@ def log_start(logger: Any, config: RecorderConfig, what: str) -> None:
         )
     if run is None or not run.scenario:
         logger.info('no scenario parameter: the bag records no scenario')
+
+
+def open_bag(config: RecorderConfig) -> BagWriter:
+    """The bag of ``config``, holding its run (scenario and vehicle) if given."""
+    run = config.run
+    return BagWriter(
+        config.output,
+        compression=config.compression,
+        max_bag_size=config.max_bag_size,
+        max_bag_duration_ns=int(config.max_bag_duration_s * 1e9),
+        overwrite=config.overwrite,
+        custom_data=run.strings() if run else None,
+        records={run_info.RECORD: run.strings()} if run else None,
+    )

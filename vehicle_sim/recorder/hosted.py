@@ -25,13 +25,24 @@ from typing import Any
 from rclpy.parameter import Parameter
 
 from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
+from vehicle_sim.graph import topics
 from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.lockstep import EXIT_FAILED, run_node
 from vehicle_sim.nodes.signals import signalled
+from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.node import Recorder
 from vehicle_sim.yaml_file import read_yaml
 
 PARAM = 'recorder_params'
+# What the chassis publishes every step (and the markers): handed to the recorder, not read.
+FED = (
+    topics.CLOCK,
+    topics.TYRE_INPUTS,
+    topics.ODOMETRY,
+    topics.ACCELERATION,
+    topics.CMD_APPLIED,
+    topics.MARKERS,
+)
 JOIN_TIMEOUT_S = 30.0  # wall time the chassis waits for the recorder thread at exit
 
 
@@ -46,6 +57,30 @@ def recorder_parameters(path: str) -> list[Parameter]:
     return [Parameter(str(name), value=value) for name, value in values.items()]
 
 
+class _Tee:
+    """A publisher that also hands what it publishes to the recorder's feed."""
+
+    def __init__(self, publisher: Any, put: Any) -> None:
+        self._publisher, self._put = publisher, put
+        self._topic = publisher.topic_name
+
+    def publish(self, data: bytes) -> None:
+        self._publisher.publish(data)
+        self._put(self._topic, data)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._publisher, name)
+
+
+def _tee(chassis: ChassisNode, feed: Feed) -> None:
+    """Make the chassis' publishers of fed topics hand their messages to ``feed`` too."""
+    holders = [chassis.outputs] + ([chassis.outputs.markers] if chassis.outputs.markers else [])
+    for holder in holders:
+        for name, value in vars(holder).items():
+            if getattr(value, 'topic_name', None) in feed.topics:
+                setattr(holder, name, _Tee(value, feed.put))
+
+
 class HostedRecorder:
     """A recorder node in this process, run on a thread; ``stop()`` (safe twice) ends it."""
 
@@ -56,12 +91,16 @@ class HostedRecorder:
         self._reported = False
         self.error: BaseException | None = None
         # Not the chassis' command line: its `-r __node:=chassis` would rename this node.
+        import os  # TEMP A/B
+
         self.node = Recorder(
             context=chassis.context,
             parameter_overrides=parameters,
             namespace=chassis.get_namespace(),
             use_global_arguments=False,
+            fed=() if os.environ.get('VSIM_FED') == '0' else FED,
         )
+        _tee(chassis, self.node.feed)
         import os  # TEMP A/B
 
         if os.environ.get('VSIM_SWITCH'):

@@ -39,7 +39,7 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 
 import rclpy
 from rclpy.context import Context
@@ -49,9 +49,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64MultiArray
 
-from vehicle_sim import run_info
 from vehicle_sim.bag import metadata, schema
-from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.errors import BagError, VehicleSimError
 from vehicle_sim.graph import messages
 from vehicle_sim.graph import topics as graph
@@ -61,8 +59,9 @@ from vehicle_sim.nodes.lockstep import prepare_process
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.nodes.signals import ignore_shutdown_signals, signalled
 from vehicle_sim.recorder.channel import Channel, message_class, stamp_ns, unstamped_log_ns
-from vehicle_sim.recorder.config import RecorderConfig, declarations, log_start, parse_config
+from vehicle_sim.recorder.config import declarations, log_start, open_bag, parse_config
 from vehicle_sim.recorder.echoes import EchoLosses
+from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.flow import PROGRESS_EVERY, FlowControl
 from vehicle_sim.recorder.gaps import StepGaps
 from vehicle_sim.recorder.run_start import RunStart
@@ -83,7 +82,10 @@ class Recorder(Node):
         cli_args: Sequence[str] | None = None,
         namespace: str | None = None,
         use_global_arguments: bool = True,
+        fed: Collection[str] = (),
     ) -> None:
+        """Keyword args as :class:`rclpy.node.Node`'s; ``fed``: topics handed in by
+        :meth:`Feed.put <vehicle_sim.recorder.feed.Feed.put>` (:attr:`feed`), not subscribed."""
         super().__init__(
             NODE_NAME,
             context=context,
@@ -93,14 +95,16 @@ class Recorder(Node):
             use_global_arguments=use_global_arguments,
         )
         self.config = parse_config(declare(self, declarations()))
-        self.bag = _open_bag(self.config)
+        self.bag = open_bag(self.config)
         self._channels: list[Channel] = []
         try:
-            self._subscribe()
+            self._subscribe(fed)
         except BaseException:
             self.bag.close()
             raise
-        self._by_pointer = {c.subscription.handle.pointer: c for c in self._channels}
+        subscribed = [c for c in self._channels if c.subscription is not None]
+        self._by_pointer = {c.subscription.handle.pointer: c for c in subscribed}
+        self.feed = Feed(self, [c for c in self._channels if c.subscription is None])
         self._clock_ns = 0
         self.run_id = self.config.run_id
         self._runs = messages.RunFilter(self.get_logger(), self.run_id)
@@ -125,7 +129,7 @@ class Recorder(Node):
             run_id=self.run_id,
         )
         self._wait_set = _rclpy.WaitSet(
-            len(self._channels) + 2, 0, 0, 0, 0, 0, self.context.handle
+            len(self._channels) + 2, 1, 0, 0, 0, 0, self.context.handle
         )
         self._house = Housekeeper(self)
         self._closed = False
@@ -133,9 +137,13 @@ class Recorder(Node):
             self.get_logger(), self.config, f'{len(self._channels)} topics to {self.bag.path}'
         )
 
-    def _subscribe(self) -> None:
-        """A topic of the bag and a raw subscription for each recorded topic."""
+    def _subscribe(self, fed: Collection[str]) -> None:
+        """A topic of the bag and a raw subscription for each recorded topic not ``fed``."""
         for spec in self.config.topics:
+            if spec.name in fed:
+                self.bag.add_topic(spec.name, spec.type_name, [subscription_qos(spec.name)])
+                self._channels.append(Channel(spec, None, schema.stamp_kind(spec.type_name)))
+                continue
             qos = subscription_qos(spec.name)
             self.bag.add_topic(spec.name, spec.type_name, [qos])
             source = spec.name
@@ -154,21 +162,22 @@ class Recorder(Node):
         """Wait up to ``timeout_s`` for messages, write every queued one; returns the count."""
         ws = self._wait_set
         ws.clear_entities()
-        for channel in self._channels:
+        for channel in self._by_pointer.values():
             ws.add_subscription(channel.subscription.handle)
         ws.add_subscription(self._end_sub.handle)
+        ws.add_guard_condition(self.feed.wake.handle)
         start = self._start.subscription
         if start is not None:
             ws.add_subscription(start.handle)
-        ws.wait(int(min(timeout_s, SERVICE_PERIOD_S) * 1e9))
-        written = 0
+        ws.wait(0 if self.feed.pending() else int(min(timeout_s, SERVICE_PERIOD_S) * 1e9))
+        written = self.feed.drain(self._drain)
         end = self._end_sub.handle.pointer
         for pointer in ws.get_ready_entities('subscription'):
             if pointer == end:
                 self._take_end()
             elif start is not None and pointer == start.handle.pointer:
                 self._start.take_start()
-            else:
+            elif pointer in self._by_pointer:
                 written += self._drain(self._by_pointer[pointer])
         self._housekeeping(written)
         return written
@@ -230,9 +239,10 @@ class Recorder(Node):
         for channel, data in held:
             self._drain(channel, [data])
 
-    def _drain(self, channel: Channel, held: Sequence[bytes] = ()) -> int:
-        """Write what ``channel`` has queued (or the ``held`` messages of it instead)."""
-        take = channel.subscription.handle.take_message
+    def _drain(self, channel: Channel, held: Sequence[bytes] = (), *, fed: bool = False) -> int:
+        """Write what ``channel`` has queued (or the ``held`` messages of it instead; ``fed``
+        ones: handed in, not yet admitted by :mod:`.run_start`)."""
+        take = None if held else channel.subscription.handle.take_message
         msg_type = channel.msg_type
         write = self.bag.write
         name = channel.spec.name
@@ -248,7 +258,10 @@ class Recorder(Node):
                 data = next(pending, b'')
                 if not data:
                     break
+                if fed and not start.begun and not start.admit(channel, data):
+                    continue
             else:
+                assert take is not None
                 taken = take(msg_type, True)  # noqa: FBT003 (rclpy C API, positional only)
                 if taken is None:
                     break
@@ -331,20 +344,6 @@ class Recorder(Node):
         """Finalize the bag (:meth:`close`), then destroy the node."""
         self.close()
         super().destroy_node()
-
-
-def _open_bag(config: RecorderConfig) -> BagWriter:
-    """The bag of ``config``, holding its run (scenario and vehicle) if given."""
-    run = config.run
-    return BagWriter(
-        config.output,
-        compression=config.compression,
-        max_bag_size=config.max_bag_size,
-        max_bag_duration_ns=int(config.max_bag_duration_s * 1e9),
-        overwrite=config.overwrite,
-        custom_data=run.strings() if run else None,
-        records={run_info.RECORD: run.strings()} if run else None,
-    )
 
 
 def _ignore(_msg: object) -> None:

@@ -1,0 +1,64 @@
+"""Messages handed to a recorder in the same process, instead of read from DDS.
+
+The chassis that hosts the recorder (:mod:`.hosted`) puts each serialized message it publishes
+on a fed topic here (:meth:`Feed.put`, from its stepping thread): the topic then has no reader
+of the recorder's, and publishing it costs the chassis no delivery. The recorder's thread takes
+them (:meth:`Feed.drain`) and writes them the way it writes what it reads from DDS (log time
+from the message, gaps, the run's start), so the bag holds the same bytes either way.
+
+A put costs a deque append; the recorder's wait is woken (a guard condition) once per
+``WAKE_EVERY`` messages queued, so that it does not wake per message.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from .channel import Channel
+
+WAKE_EVERY = 32  # messages queued per wake-up of the recorder's wait
+
+
+class Feed:
+    """Fed messages of ``channels`` (topics with no subscription), in the order put."""
+
+    def __init__(self, node: Any, channels: Sequence[Channel]) -> None:
+        self._channels = {c.spec.name: c for c in channels}
+        self._queue: deque[tuple[Channel, bytes]] = deque()
+        self.wake = node.create_guard_condition(_ignore)
+        self.topics = frozenset(self._channels)
+
+    def put(self, topic: str, data: bytes) -> None:
+        """Hand in one serialized message of fed ``topic`` (any thread)."""
+        queue = self._queue
+        queue.append((self._channels[topic], data))
+        if len(queue) == WAKE_EVERY:
+            self.wake.trigger()
+
+    def pending(self) -> bool:
+        """Messages are waiting to be written."""
+        return bool(self._queue)
+
+    def drain(self, write: Callable[..., int]) -> int:
+        """Write every message queued now, in order, by runs of one topic: ``write(channel,
+        datas, fed=True)`` returns how many it wrote; the total written."""
+        queue = self._queue
+        written = 0
+        run: list[bytes] = []
+        channel: Channel | None = None
+        for _ in range(len(queue)):  # what later puts add waits for the next drain
+            nxt, data = queue.popleft()
+            if nxt is not channel and run:
+                written += write(channel, run, fed=True)
+                run = []
+            channel = nxt
+            run.append(data)
+        if run:
+            written += write(channel, run, fed=True)
+        return written
+
+
+def _ignore() -> None:
+    """Callback of the guard condition; never called, the recorder's own wait set sees it."""
