@@ -30,10 +30,10 @@ def one_run(scenario: str, mode: str, tmp: Path) -> float:
 
     bag = None if mode == 'no bag' else tmp / 'bag'
     kwargs = {} if bag is None else {'recorder': mode.split('-')[0]}
-    if mode == 'hosted-dds':  # TEMP A/B
-        os.environ['VSIM_FED'] = '0'
+    if mode == 'hosted-sw':  # TEMP A/B
+        os.environ['VSIM_SWITCH'] = '0.00005'
     else:
-        os.environ.pop('VSIM_FED', None)
+        os.environ.pop('VSIM_SWITCH', None)
     res = run_graph(scenario, bag=bag, **kwargs)  # type: ignore[arg-type]
     for warning in res.teardown:
         print(f'warning: {warning}')
@@ -65,9 +65,12 @@ def main() -> None:
     for mode, values in rtf.items():
         med = statistics.median(values)
         runs = ', '.join(f'{v:.3f}' for v in values)
+        paired = [v / b for v, b in zip(values, rtf.get('no bag', []), strict=False)]
+        pairs = ', '.join(f'{p:.2f}' for p in paired)
         print(
-            f'{mode:>8}: median {med:.3f} ({runs}); / no bag {med / base:.3f} '
-            f'(costs {100 * (1 - med / base):.0f} %)'
+            f'{mode:>10}: median {med:.3f} ({runs}); median / no bag {med / base:.3f} '
+            f'(costs {100 * (1 - med / base):.0f} %); per round / no bag: median '
+            f'{statistics.median(paired) if paired else float("nan"):.3f} ({pairs})'
         )
 
 

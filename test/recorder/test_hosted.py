@@ -1,23 +1,134 @@
-"""The recorder hosted in the chassis' process against the recorder process: the same bag.
+"""The recorder hosted in the chassis' process.
 
-One short scenario is run through the graph twice, once per place of the recorder; the two bags
-must hold the same topics (types, QoS, type hashes) and, per topic, the same messages (log
+Unit tier: its thread (stopped twice, closes the bag on stop, a write failure said once as
+the text of an ``error:`` line) and the publishers that hand on what they publish. Graph
+tier: one short scenario run through the graph twice, once per place of the recorder; the two
+bags must hold the same topics (types, QoS, type hashes) and, per topic, the same messages (log
 time and CDR bytes) in the same order, every per-step topic one message per step from step 0.
 """
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
+
+import threading
+from collections.abc import Callable
 
 import pytest
 
 from vehicle_sim.bag.reader import BagReader
+from vehicle_sim.errors import BagError
 from vehicle_sim.graph import topics
+from vehicle_sim.launcher import nodes
 from vehicle_sim.launcher.run import RECORDERS, run_graph
+from vehicle_sim.recorder.hosted import HostedRecorder, tee
 
-from ..nodes.graph_helpers import fresh_domain_id
+from nodes.graph_helpers import fresh_domain_id
 
-pytestmark = [pytest.mark.graph, pytest.mark.slow]
+
+# -- the thread ---------------------------------------------------------------------------------
+
+
+class Context:
+    def ok(self) -> bool:
+        return True
+
+
+class FakeRecorder:
+    """Records until told to stop (or fails with ``fail``); counts closes and destroys."""
+
+    def __init__(self, *, fail: Exception | None = None, end: bool = False) -> None:
+        self.fail, self.ended = fail, end
+        self.context = Context()
+        self.running = threading.Event()
+        self.closed = self.destroyed = 0
+        self.main_thread: bool | None = None
+
+    def run(self, should_stop: Callable[[], bool], *, main_thread: bool) -> None:
+        self.main_thread = main_thread
+        self.running.set()
+        if self.fail is not None:
+            raise self.fail
+        while not self.ended and not should_stop():
+            threading.Event().wait(0.001)  # a recorder's wait on its WaitSet
+
+    def close(self) -> None:
+        self.closed += 1
+
+    def destroy_node(self) -> None:
+        self.destroyed += 1
+
+
+def test_stop_closes_the_bag_once_and_is_safe_twice() -> None:
+    node = FakeRecorder()
+    hosted = HostedRecorder(node)
+    assert node.running.wait(10.0)
+    assert hosted.stop() == ''
+    assert hosted.stop() == ''
+    assert (node.closed, node.main_thread) == (1, False)
+    hosted.destroy()
+    hosted.destroy()
+    assert node.destroyed == 1
+
+
+def test_a_recorder_whose_run_ended_is_destroyed_by_its_thread() -> None:
+    node = FakeRecorder(end=True)
+    hosted = HostedRecorder(node)
+    assert hosted.stop() == ''
+    assert (node.closed, node.destroyed) == (1, 1)
+    hosted.destroy()
+    assert node.destroyed == 1
+
+
+def test_a_write_failure_is_said_once_and_the_bag_still_closed() -> None:
+    node = FakeRecorder(fail=BagError('bags/x/x_0.mcap: cannot write: No space left on device'))
+    hosted = HostedRecorder(node)
+    assert hosted.stop() == 'recorder: bags/x/x_0.mcap: cannot write: No space left on device'
+    assert hosted.stop() == ''
+    assert (node.closed, node.destroyed) == (1, 0)
+
+
+class Publisher:
+    def __init__(self, topic: str) -> None:
+        self.topic_name = topic
+        self.sent: list[bytes] = []
+
+    def publish(self, data: bytes) -> None:
+        self.sent.append(data)
+
+    def wait_for_all_acked(self) -> bool:
+        return True
+
+
+class Outputs:
+    def __init__(self) -> None:
+        self.pub_odom = Publisher(topics.ODOMETRY)
+        self.pub_end = Publisher(topics.RUN_END)
+
+
+class Feed:
+    topics = frozenset({topics.ODOMETRY})
+
+    def __init__(self) -> None:
+        self.put_: list[tuple[str, bytes]] = []
+
+    def put(self, topic: str, data: bytes) -> None:
+        self.put_.append((topic, data))
+
+
+def test_a_teed_publisher_publishes_and_hands_on_what_it_publishes() -> None:
+    outputs, feed = Outputs(), Feed()
+    odom, end = outputs.pub_odom, outputs.pub_end
+    assert tee([outputs], feed) == [topics.ODOMETRY]  # type: ignore[arg-type]
+    outputs.pub_odom.publish(b'o')
+    outputs.pub_end.publish(b'e')
+    assert (odom.sent, end.sent, feed.put_) == ([b'o'], [b'e'], [(topics.ODOMETRY, b'o')])
+    assert outputs.pub_odom.wait_for_all_acked() is True  # the rest is the publisher's
+    assert outputs.pub_end is end
+
+
+# -- the bags, through the graph ----------------------------------------------------------------
 
 DT_NS = 1_000_000
 DURATION_S = 1.5
@@ -51,17 +162,22 @@ def bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         with pytest.MonkeyPatch.context() as mp:
             mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
             mp.setenv('ROS_DOMAIN_ID', str(fresh_domain_id()))
+            mp.setattr(nodes, '_RUNS', itertools.count())  # one run id: it is in messages
             run = run_graph(str(scenario), bag=root / mode, recorder=mode)
         assert run.teardown == ()
         made[mode] = root / mode
     return made
 
 
+@pytest.mark.graph
+@pytest.mark.slow
 def test_both_places_record_the_same_topics(bags: dict[str, Path]) -> None:
     hosted, process = (BagReader(bags[m]).scan() for m in ('hosted', 'process'))
     assert hosted == process
 
 
+@pytest.mark.graph
+@pytest.mark.slow
 def test_both_places_record_the_same_messages_in_the_same_order(bags: dict[str, Path]) -> None:
     hosted = messages_by_topic(bags['hosted'])
     process = messages_by_topic(bags['process'])
@@ -70,6 +186,8 @@ def test_both_places_record_the_same_messages_in_the_same_order(bags: dict[str, 
         assert hosted[topic] == written, topic
 
 
+@pytest.mark.graph
+@pytest.mark.slow
 @pytest.mark.parametrize('mode', RECORDERS)
 def test_every_per_step_topic_has_every_step(bags: dict[str, Path], mode: str) -> None:
     recorded = messages_by_topic(bags[mode])

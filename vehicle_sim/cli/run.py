@@ -18,7 +18,7 @@ from pathlib import Path
 from ..bag.mcap_writer import COMPRESSIONS
 from ..bag.output import MIN_SPLIT_BYTES
 from ..graph import limits
-from ..launcher.run import SyncControl
+from ..launcher.run import DEFAULT_RECORDER, RECORDERS, SyncControl
 from ..launcher.sessions import GraphOptions, Recording, run_scenario
 from .checks import (
     UsageError,
@@ -52,6 +52,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     where.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)
+    parser.add_argument(
+        '--recorder',
+        choices=RECORDERS,
+        default=DEFAULT_RECORDER,
+        help="where the recorder runs: hosted in the chassis' process (default: costs the "
+        'stepping least) or a process of its own, as `ros2 run vehicle_sim recorder`',
+    )
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     group = parser.add_argument_group('synchronous controllers (docs/guide/controllers.md)')
     group.add_argument(
@@ -158,6 +165,7 @@ def recording(args: argparse.Namespace) -> Recording:
         exclude_regex=args.exclude_regex,
         max_bag_size=int(args.max_bag_size),
         max_bag_duration=float(args.max_bag_duration),
+        place=getattr(args, 'recorder', DEFAULT_RECORDER),
     )
 
 

@@ -22,7 +22,7 @@ from .leftovers import prepare_bag, said_kept, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
 from .processes import Graph
-from .run import RECORDER_WINDOW, GraphRun, SyncControl, run_graph
+from .run import DEFAULT_RECORDER, RECORDER_WINDOW, GraphRun, SyncControl, run_graph
 from .signals import Interrupted, StopSignals
 from .watch import Watch
 
@@ -33,7 +33,9 @@ LIVE_DT_S = 0.001  # the live chassis' step [s]
 @dataclass(frozen=True, kw_only=True)
 class Recording:
     """Recorder options: MCAP compression, topic filters (regular expressions, '' for none) and
-    split limits (bytes, sim seconds; 0: never); ``overwrite`` replaces an existing bag."""
+    split limits (bytes, sim seconds; 0: never); ``overwrite`` replaces an existing bag;
+    ``place``: where a scenario run's recorder runs (:data:`~vehicle_sim.launcher.run.RECORDERS`;
+    ``live`` records from a process)."""
 
     overwrite: bool = False
     compression: str = 'zstd'
@@ -41,6 +43,7 @@ class Recording:
     exclude_regex: str = ''
     max_bag_size: int = 0
     max_bag_duration: float = 0.0
+    place: str = DEFAULT_RECORDER
 
     def parameters(self, bag: Path) -> dict[str, object]:
         """Recorder node parameters for recording into ``bag``."""
@@ -147,6 +150,7 @@ def run_scenario(
             sync=graph.sync,
             controller_processes=graph.controller_processes,
             on_start=on_start,
+            recorder=recording.place,
         )
     except Interrupted as stop:
         kept = f'bag {bag}' if bag is not None else f'logs {stop.log_dir}'

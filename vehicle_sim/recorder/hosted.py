@@ -1,18 +1,19 @@
 """The recorder hosted in the chassis' process: the chassis with a recorder node on a thread.
 
-``vehicle-sim run --recorder hosted`` (the default) starts this instead of a chassis and a
-recorder process: the same :class:`~vehicle_sim.recorder.node.Recorder` (same topics, log
+``vehicle-sim run`` (``--recorder hosted``, the default) starts this instead of a chassis and
+a recorder process: the same :class:`~vehicle_sim.recorder.node.Recorder` (same topics, log
 times, gaps, echo counts, flow control and bag), created in the chassis' process with the
-parameters of the file ``recorder_params`` names, and run on a thread of its own. Its readers
-of the chassis' per-step topics are then in the writer's own process, where Fast DDS delivers
-a sample without the transport; the topics of the other processes (tyres, player) are read
-as by the recorder process. The chassis steps on its thread and waits for the recorder's
-progress as before; the recorder's work runs while the chassis waits for its tyres.
+parameters of the file ``recorder_params`` names and run on a thread of its own. What the
+chassis publishes every step (``FED``) it also hands to the recorder (:mod:`.feed`), so those
+topics have no reader of the recorder's and publishing them costs no delivery; the topics of
+the other processes (tyres, player, the command echoes) are read from DDS as by the recorder
+process. The chassis steps on its thread and follows the recorder's progress as before; the
+recorder's work runs while the chassis waits for its tyres.
 
 Stopping: at the end of the run the recorder finalizes the bag and reports it closed, as a
-process would; on SIGINT / SIGTERM it finalizes what it took; against SIGKILL the bag is
-recoverable as a recorder process's (``vehicle-sim bag recover``). A failure to write stops
-the recording and makes the chassis exit 1 with one ``error: recorder: ...`` line.
+process does; on SIGINT / SIGTERM it finalizes what it took; after SIGKILL the bag is
+recoverable as a recorder process's (``vehicle-sim bag recover``). A failure to write ends
+the recording and the chassis exits 1 with one ``error: recorder: ...`` line.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from typing import Any
 
 from rclpy.parameter import Parameter
 
-from vehicle_sim.errors import BagError, ParameterError, VehicleSimError
+from vehicle_sim.errors import BagError, ParameterError
 from vehicle_sim.graph import topics
 from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.lockstep import EXIT_FAILED, run_node
@@ -48,59 +49,24 @@ JOIN_TIMEOUT_S = 30.0  # wall time the chassis waits for the recorder thread at 
 
 def recorder_parameters(path: str) -> list[Parameter]:
     """The hosted recorder's parameters from the flat YAML mapping in file ``path``."""
-    try:
-        values = read_yaml(Path(path), ParameterError, 'recorder parameters')
-    except VehicleSimError as err:
-        raise ParameterError(f'parameter {PARAM} = {path!r}: {err}') from err
+    values = read_yaml(Path(path), ParameterError, f'parameter {PARAM}: recorder parameters')
     if not isinstance(values, dict):
         raise ParameterError(f'parameter {PARAM} = {path!r}: not a mapping of parameters')
     return [Parameter(str(name), value=value) for name, value in values.items()]
 
 
-class _Tee:
-    """A publisher that also hands what it publishes to the recorder's feed."""
-
-    def __init__(self, publisher: Any, put: Any) -> None:
-        self._publisher, self._put = publisher, put
-        self._topic = publisher.topic_name
-
-    def publish(self, data: bytes) -> None:
-        self._publisher.publish(data)
-        self._put(self._topic, data)
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._publisher, name)
-
-
-def _tee(chassis: ChassisNode, feed: Feed) -> None:
-    """Make the chassis' publishers of fed topics hand their messages to ``feed`` too."""
-    holders = [chassis.outputs] + ([chassis.outputs.markers] if chassis.outputs.markers else [])
-    for holder in holders:
-        for name, value in vars(holder).items():
-            if getattr(value, 'topic_name', None) in feed.topics:
-                setattr(holder, name, _Tee(value, feed.put))
-
-
 class HostedRecorder:
-    """A recorder node in this process, run on a thread; ``stop()`` (safe twice) ends it."""
+    """Runs a recorder node (:class:`Recorder`, or what acts like one) on a thread until the
+    end of its run or :meth:`stop`; then closes its bag (and, after the run's end, destroys
+    it: the chassis waits for its progress publisher to go)."""
 
-    def __init__(self, chassis: ChassisNode, parameters: list[Parameter]) -> None:
+    def __init__(self, node: Any) -> None:
+        self.node = node
+        self.error: BaseException | None = None
         self._stop = threading.Event()
         self._lock = threading.Lock()
         self._destroyed = False
         self._reported = False
-        self.error: BaseException | None = None
-        # Not the chassis' command line: its `-r __node:=chassis` would rename this node.
-        import os  # TEMP A/B
-
-        self.node = Recorder(
-            context=chassis.context,
-            parameter_overrides=parameters,
-            namespace=chassis.get_namespace(),
-            use_global_arguments=False,
-            fed=() if os.environ.get('VSIM_FED') == '0' else FED,
-        )
-        _tee(chassis, self.node.feed)
         import os  # TEMP A/B
 
         if os.environ.get('VSIM_SWITCH'):
@@ -126,19 +92,11 @@ class HostedRecorder:
             except Exception as err:  # the first failure counts
                 self.error = self.error or err
             if node.ended and self.error is None:
-                # The chassis waits until the recorder's progress publisher is gone.
                 self.destroy()
 
-    def destroy(self) -> None:
-        """Destroy the recorder node (after it closed its bag); safe twice."""
-        with self._lock:
-            if not self._destroyed:
-                self._destroyed = True
-                self.node.destroy_node()
-
     def stop(self) -> str:
-        """Stop the recording (it drains and finalizes the bag) and wait for it; the error
-        that ended it, as text ('' if none)."""
+        """Stop the recording (it writes what it has and finalizes the bag) and wait for it;
+        the failure that ended it as text, once ('' if none, or said before); safe twice."""
         self._stop.set()
         self._thread.join(JOIN_TIMEOUT_S)
         if self._reported:
@@ -150,6 +108,42 @@ class HostedRecorder:
             return f'recorder: {self.error}'
         return ''
 
+    def destroy(self) -> None:
+        """Destroy the recorder node (after it closed its bag); safe twice, from any thread."""
+        with self._lock:
+            if not self._destroyed:
+                self._destroyed = True
+                self.node.destroy_node()
+
+
+class Tee:
+    """A publisher that also hands each message it publishes to ``put(topic, data)``."""
+
+    def __init__(self, publisher: Any, put: Any) -> None:
+        self._publisher, self._put = publisher, put
+        self._topic = publisher.topic_name
+
+    def publish(self, data: bytes) -> None:
+        """Publish the serialized ``data``, then hand it on."""
+        self._publisher.publish(data)
+        self._put(self._topic, data)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._publisher, name)
+
+
+def tee(holders: list[Any], feed: Feed) -> list[str]:
+    """Make the publishers (attributes of ``holders``) of the fed topics hand their messages to
+    ``feed`` too; the topics teed."""
+    teed = []
+    for holder in holders:
+        for name, value in list(vars(holder).items()):
+            topic = getattr(value, 'topic_name', None)
+            if topic in feed.topics:
+                setattr(holder, name, Tee(value, feed.put))
+                teed.append(topic)
+    return teed
+
 
 class RecordingChassis(ChassisNode):
     """The chassis node hosting the run's recorder (:class:`HostedRecorder`)."""
@@ -160,7 +154,17 @@ class RecordingChassis(ChassisNode):
         if not isinstance(path, str) or not path:
             raise ParameterError(f'parameter {PARAM}: required (a YAML file of recorder params)')
         self.recorder: HostedRecorder | None = None
-        self.recorder = HostedRecorder(self, recorder_parameters(path))
+        # Not the chassis' command line: its `-r __node:=chassis` would rename this node.
+        node = Recorder(
+            context=self.context,
+            parameter_overrides=recorder_parameters(path),
+            namespace=self.get_namespace(),
+            use_global_arguments=False,
+            fed=FED,
+        )
+        markers = self.outputs.markers
+        tee([self.outputs] + ([markers] if markers is not None else []), node.feed)
+        self.recorder = HostedRecorder(node)
 
     def run(self) -> int:
         """Step the run (:meth:`ChassisNode.run`); 1 if the recording failed."""
@@ -168,9 +172,8 @@ class RecordingChassis(ChassisNode):
         return self._stop_recorder() or code
 
     def _stop_recorder(self) -> int:
-        if self.recorder is None:
-            return 0
-        problem = self.recorder.stop()
+        """Stop the recorder; 1 after printing its failure, if any."""
+        problem = self.recorder.stop() if self.recorder is not None else ''
         if problem:
             print(f'error: {problem}', file=sys.stderr, flush=True)
             return EXIT_FAILED

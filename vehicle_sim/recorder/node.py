@@ -162,8 +162,10 @@ class Recorder(Node):
         """Wait up to ``timeout_s`` for messages, write every queued one; returns the count."""
         ws = self._wait_set
         ws.clear_entities()
-        for channel in self._by_pointer.values():
-            ws.add_subscription(channel.subscription.handle)
+        batched = bool(self.feed.topics)  # hosted: woken by the feed, not by each message
+        if not batched:
+            for channel in self._by_pointer.values():
+                ws.add_subscription(channel.subscription.handle)
         ws.add_subscription(self._end_sub.handle)
         ws.add_guard_condition(self.feed.wake.handle)
         start = self._start.subscription
@@ -172,7 +174,8 @@ class Recorder(Node):
         ws.wait(0 if self.feed.pending() else int(min(timeout_s, SERVICE_PERIOD_S) * 1e9))
         written = self.feed.drain(self._drain)
         end = self._end_sub.handle.pointer
-        for pointer in ws.get_ready_entities('subscription'):
+        ready = ws.get_ready_entities('subscription')
+        for pointer in [*ready, *self._by_pointer] if batched else ready:
             if pointer == end:
                 self._take_end()
             elif start is not None and pointer == start.handle.pointer:

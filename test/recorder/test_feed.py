@@ -1,0 +1,81 @@
+"""The recorder's feed: messages handed in are written in the order put, by runs of a topic,
+and the recorder's wait is woken once per ``WAKE_EVERY`` messages."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from vehicle_sim.graph import topics
+from vehicle_sim.graph.topics import TopicSpec
+from vehicle_sim.recorder.channel import Channel
+from vehicle_sim.recorder.feed import WAKE_EVERY, Feed
+
+
+class Guard:
+    def __init__(self) -> None:
+        self.triggered = 0
+
+    def trigger(self) -> None:
+        self.triggered += 1
+
+
+class Node:
+    def __init__(self) -> None:
+        self.guard = Guard()
+
+    def create_guard_condition(self, _callback: Any) -> Guard:
+        return self.guard
+
+
+def channel(name: str) -> Channel:
+    return Channel(TopicSpec(name, 'std_msgs/msg/Float64'), None, None)
+
+
+@pytest.fixture
+def feed() -> tuple[Feed, Node, list[Channel]]:
+    node = Node()
+    channels = [channel(topics.CLOCK), channel(topics.ODOMETRY)]
+    return Feed(node, channels), node, channels
+
+
+def test_drain_writes_in_the_order_put_by_runs_of_one_topic(
+    feed: tuple[Feed, Node, list[Channel]],
+) -> None:
+    fed, _, (clock, odom) = feed
+    puts = [(topics.CLOCK, b'c0'), (topics.CLOCK, b'c1'), (topics.ODOMETRY, b'o0')]
+    puts += [(topics.CLOCK, b'c2')]
+    for topic, data in puts:
+        fed.put(topic, data)
+    calls: list[tuple[Channel, list[bytes], bool]] = []
+
+    def write(ch: Channel, datas: list[bytes], *, fed: bool) -> int:
+        calls.append((ch, list(datas), fed))
+        return len(datas)
+
+    assert fed.pending()
+    assert fed.drain(write) == len(puts)
+    assert calls == [(clock, [b'c0', b'c1'], True), (odom, [b'o0'], True), (clock, [b'c2'], True)]
+    assert not fed.pending()
+    assert fed.drain(write) == 0
+
+
+def test_the_wait_is_woken_once_per_wake_every_messages(
+    feed: tuple[Feed, Node, list[Channel]],
+) -> None:
+    fed, node, _ = feed
+    for i in range(WAKE_EVERY - 1):
+        fed.put(topics.CLOCK, bytes([i]))
+    assert node.guard.triggered == 0
+    fed.put(topics.CLOCK, b'x')
+    assert node.guard.triggered == 1
+    fed.put(topics.CLOCK, b'y')  # the queue grows past it: no further wake until drained
+    assert node.guard.triggered == 1
+
+
+def test_a_topic_not_fed_is_refused(feed: tuple[Feed, Node, list[Channel]]) -> None:
+    fed, _, _ = feed
+    assert fed.topics == {topics.CLOCK, topics.ODOMETRY}
+    with pytest.raises(KeyError):
+        fed.put(topics.ACCELERATION, b'a')
