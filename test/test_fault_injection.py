@@ -84,7 +84,8 @@ def test_killed_launcher_leaves_no_node_and_a_finalized_bag(
     argv = [*LAUNCHERS[command], '--bag', str(bag)]
     with launched_past_one_second(tmp_path, argv, 'test_kill_probe') as launched:
         nodes = launched.nodes
-        assert len(nodes) == (5 if command == 'run' else 4), nodes
+        # run: tyres, player, chassis hosting the recorder; live: tyres, chassis, recorder
+        assert len(nodes) == 4, nodes
         launched.run.send_signal(sig)
         code = launched.run.wait(DEADLINE_S)
         left = wait_gone(nodes, ORPHAN_DEADLINE_S)

@@ -252,6 +252,23 @@ def test_sync_controller_options(argv: list[str], sync: SyncControl) -> None:
     })  # fmt: skip
 
 
+@pytest.mark.parametrize(
+    ('argv', 'place'), [([], 'hosted'), (['--recorder', 'process'], 'process')]
+)
+def test_the_recorder_is_hosted_unless_asked_for_a_process(argv: list[str], place: str) -> None:
+    args = build_parser().parse_args(['run', 'ex4_braking', *argv])
+    assert recording(args).place == place
+
+
+def test_an_unknown_recorder_place_is_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(['run', 'ex4_braking', '--recorder', 'remote'])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "--recorder: invalid choice: 'remote' (choose from 'hosted', 'process')" in err, err
+    assert 'Traceback' not in err
+
+
 @pytest.mark.parametrize(('argv', 'processes'), [([], False), (['--controller-processes'], True)])
 def test_the_scenario_s_controllers_are_hosted_unless_asked_for_processes(
     argv: list[str], processes: bool

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import yaml
 
 from vehicle_sim.errors import ScenarioError, VehicleSimError
 from vehicle_sim.launcher import Graph, command_line
@@ -118,3 +119,38 @@ def test_options_contradicting_the_scenario_s_controllers_are_refused(
 )
 def test_options_equal_to_the_scenario_s_are_taken(dlc: Scenario, sync: SyncControl) -> None:
     assert sync.with_scenario(dlc).parameters()['control_period'] == 10
+
+
+# -- where the recorder runs --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize('hosted', [False, True])
+def test_the_recorder_is_a_process_or_hosted_by_the_chassis(
+    tmp_path: Path, *, hosted: bool
+) -> None:
+    """Hosted: no recorder process; the chassis runs the hosting module and gets, in a YAML
+    file, the parameters a recorder process would get on its command line (with the run id;
+    without sim time, whose /clock reader would cost the chassis a delivery per step)."""
+    scenario = load_scenario('ex4_braking')
+    run = {**RUN, 'bag': tmp_path / 'bag', 'recording': {'compression': 'lz4'}}
+    nodes = {
+        n.name: n
+        for n in scenario_nodes(
+            scenario, load_vehicle('ex4_car'), tmp_path, **run, sync=SyncControl(),
+            hosted_recorder=hosted,
+        )
+    }  # fmt: skip
+    chassis = nodes['chassis']
+    assert chassis.parameters['recorder_window'] > 0
+    if not hosted:
+        assert chassis.executable == 'chassis' and 'recorder_params' not in chassis.parameters
+        assert nodes['recorder'].parameters['compression'] == 'lz4'
+        return
+    assert 'recorder' not in nodes
+    assert chassis.executable == 'chassis_recording'
+    assert command_line(chassis)[2] == 'vehicle_sim.recorder.hosted'
+    params = yaml.safe_load(Path(chassis.parameters['recorder_params']).read_text())
+    assert params['output'] == str((tmp_path / 'bag').resolve())
+    assert (params['compression'], params['run_id']) == ('lz4', chassis.parameters['run_id'])
+    assert params['expect_per_step_topics'] is True and params['commands_from_chassis'] is True
+    assert params['use_sim_time'] is False

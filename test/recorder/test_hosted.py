@@ -10,12 +10,12 @@ time and CDR bytes) in the same order, every per-step topic one message per step
 from __future__ import annotations
 
 import itertools
-from pathlib import Path
-
 import threading
 from collections.abc import Callable
+from pathlib import Path
 
 import pytest
+from nodes.graph_helpers import fresh_domain_id
 
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.errors import BagError
@@ -23,9 +23,6 @@ from vehicle_sim.graph import topics
 from vehicle_sim.launcher import nodes
 from vehicle_sim.launcher.run import RECORDERS, run_graph
 from vehicle_sim.recorder.hosted import HostedRecorder, tee
-
-from nodes.graph_helpers import fresh_domain_id
-
 
 # -- the thread ---------------------------------------------------------------------------------
 

@@ -42,9 +42,9 @@ def unstamped_log_ns(topic: str, data: bytes, clock_ns: int) -> int:
 
 
 class Channel:
-    """A recorded topic: its raw subscription (None: handed in, :mod:`.feed`), how its messages are stamped (``kind``: a
-    :func:`~vehicle_sim.bag.schema.stamp_kind`, None: unstamped), the latest log time [ns]
-    written and the jumps in it."""
+    """A recorded topic: its raw subscription (None: handed in, :mod:`.feed`), how its
+    messages are stamped (``kind``: a :func:`~vehicle_sim.bag.schema.stamp_kind`, None:
+    unstamped), the latest log time [ns] written and the jumps in it."""
 
     __slots__ = (
         'spec',

@@ -67,10 +67,6 @@ class HostedRecorder:
         self._lock = threading.Lock()
         self._destroyed = False
         self._reported = False
-        import os  # TEMP A/B
-
-        if os.environ.get('VSIM_SWITCH'):
-            sys.setswitchinterval(float(os.environ['VSIM_SWITCH']))
         self._thread = threading.Thread(target=self._run, name='recorder', daemon=True)
         self._thread.start()
 
