@@ -44,8 +44,8 @@ def test_drain_writes_in_the_order_put_by_runs_of_one_topic(
     feed: tuple[Feed, Node, list[Channel]],
 ) -> None:
     fed, _, (clock, odom) = feed
-    puts = [(topics.CLOCK, b'c0'), (topics.CLOCK, b'c1'), (topics.ODOMETRY, b'o0')]
-    puts += [(topics.CLOCK, b'c2')]
+    puts = [(topics.CLOCK, b'c0c0'), (topics.CLOCK, b'c1c1'), (topics.ODOMETRY, b'o0o0')]
+    puts += [(topics.CLOCK, b'c2c2')]
     for topic, data in puts:
         fed.put(topic, data)
     calls: list[tuple[Channel, list[bytes], bool]] = []
@@ -56,7 +56,7 @@ def test_drain_writes_in_the_order_put_by_runs_of_one_topic(
 
     assert fed.pending()
     assert fed.drain(write) == len(puts)
-    assert calls == [(clock, [b'c0', b'c1'], True), (odom, [b'o0'], True), (clock, [b'c2'], True)]
+    assert calls == [(clock, [b'c0c0', b'c1c1'], True), (odom, [b'o0o0'], True), (clock, [b'c2c2'], True)]
     assert not fed.pending()
     assert fed.drain(write) == 0
 
@@ -79,3 +79,19 @@ def test_a_topic_not_fed_is_refused(feed: tuple[Feed, Node, list[Channel]]) -> N
     assert fed.topics == {topics.CLOCK, topics.ODOMETRY}
     with pytest.raises(KeyError):
         fed.put(topics.ACCELERATION, b'a')
+
+
+def test_a_message_is_padded_to_four_bytes_as_dds_delivers_it(
+    feed: tuple[Feed, Node, list[Channel]],
+) -> None:
+    fed, _, _ = feed
+    fed.put(topics.CLOCK, b'\x00\x01\x00\x00abcde')  # 9 bytes, as the markers' 13957
+    fed.put(topics.CLOCK, b'\x00\x01\x00\x00abcd')
+    got: list[bytes] = []
+
+    def write(_ch: Channel, datas: list[bytes], *, fed: bool) -> int:
+        got.extend(datas)
+        return len(datas)
+
+    fed.drain(write)
+    assert got == [b'\x00\x01\x00\x00abcde\x00\x00\x00', b'\x00\x01\x00\x00abcd']

@@ -137,7 +137,7 @@ vehicle: ex4_car
 initial: {{u: 20.0, v: 0.0, r: 0.0}}
 events:
   - {{channel: steering_angle, type: step, time: 0.2, value: 0.02}}
-  - {{channel: drive_torque, type: ramp, time: 0.5, duration: 0.5, value: 300.0}}
+  - {{channel: drive_torque, type: ramp, start: 0.5, end: 1.0, value: 300.0}}
 """
 
 

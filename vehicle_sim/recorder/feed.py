@@ -6,8 +6,11 @@ of the recorder's, and publishing it costs the chassis no delivery. The recorder
 them (:meth:`Feed.drain`) and writes them the way it writes what it reads from DDS (log time
 from the message, gaps, the run's start), so the bag holds the same bytes either way.
 
-A put costs a deque append; the recorder's wait is woken (a guard condition) once per
-``WAKE_EVERY`` messages queued, so that it does not wake per message.
+A message is padded with zeros to a multiple of 4 bytes, as Fast DDS delivers a serialized
+message to its readers (the markers, 13957 bytes published, reach a recorder process as 13960):
+the bag holds what a recorder process would write. A put costs a deque append; the recorder's
+wait is woken (a guard condition) once per ``WAKE_EVERY`` messages queued, so that it does not
+wake per message.
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ class Feed:
     def put(self, topic: str, data: bytes) -> None:
         """Hand in one serialized message of fed ``topic`` (any thread)."""
         queue = self._queue
+        if len(data) % 4:
+            data = data + bytes(-len(data) % 4)
         queue.append((self._channels[topic], data))
         if len(queue) == WAKE_EVERY:
             self.wake.trigger()
