@@ -56,7 +56,11 @@ def test_drain_writes_in_the_order_put_by_runs_of_one_topic(
 
     assert fed.pending()
     assert fed.drain(write) == len(puts)
-    assert calls == [(clock, [b'c0c0', b'c1c1'], True), (odom, [b'o0o0'], True), (clock, [b'c2c2'], True)]
+    assert calls == [
+        (clock, [b'c0c0', b'c1c1'], True),
+        (odom, [b'o0o0'], True),
+        (clock, [b'c2c2'], True),
+    ]
     assert not fed.pending()
     assert fed.drain(write) == 0
 
