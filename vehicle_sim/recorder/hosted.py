@@ -165,6 +165,10 @@ class RecordingChassis(ChassisNode):
     def run(self) -> int:
         """Step the run (:meth:`ChassisNode.run`); 1 if the recording failed."""
         code = super().run()
+        if code and self.config.report_progress and self._at is not None:
+            # The sim time reached, before the bag is finalized: the launcher fails a chassis
+            # whose sim time stands still, and finalizing may take a while on a loaded machine.
+            self._report(*self._at, last=True)
         return self._stop_recorder() or code
 
     def _stop_recorder(self) -> int:
