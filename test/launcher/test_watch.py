@@ -150,7 +150,7 @@ def test_a_stopped_chassis_fails_the_run_naming_it(tmp_path: Path, command: str)
         (chassis,) = [
             pid
             for pid in launched.nodes
-            if b'vehicle_sim.nodes.chassis' in Path(f'/proc/{pid}/cmdline').read_bytes()
+            if b'__node:=chassis\x00' in Path(f'/proc/{pid}/cmdline').read_bytes()
         ]
         os.kill(chassis, signal.SIGSTOP)
         try:
