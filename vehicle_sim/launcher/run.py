@@ -152,7 +152,7 @@ def run_graph(
 ) -> GraphRun:
     """Run a scenario through the graph; the external controllers of ``sync`` must join its
     ROS_DOMAIN_ID. SIGINT, SIGTERM and SIGHUP stop it cleanly (the recorder finalizes the bag),
-    then raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
+    then raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir``.
 
     Args:
         scenario_ref: Shipped scenario name or scenario file.
@@ -167,8 +167,7 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
-        recorder: Where the recorder runs (``RECORDERS``): ``hosted`` in the chassis'
-            process, ``process`` a process of its own.
+        recorder: Where the recorder runs: ``hosted`` (in the chassis) or ``process``.
 
     Returns:
         The timing, teardown problems and log directory.
@@ -282,24 +281,19 @@ def scenario_nodes(
         recording: The recorder's parameters.
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller.
-        hosted_recorder: The recorder in the chassis' process (else a process of its own).
+        hosted_recorder: The recorder in the chassis' process.
 
     Returns:
         The nodes of the run."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
-        'dt': scenario.dt,
-        'duration': scenario.duration,
-        'rate': float(rate),
-        'use_player': True,
-        'timeout': float(timeout),
-        'initial_u': scenario.initial_u,
-        'initial_v': scenario.initial_v,
-        'initial_r': scenario.initial_r,
+        'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate), 'use_player': True,
+        'timeout': float(timeout), 'initial_u': scenario.initial_u,
+        'initial_v': scenario.initial_v, 'initial_r': scenario.initial_r,
         'report_progress': True,
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
         **sync.parameters(),
-    }
+    }  # fmt: skip
     scenario_file = str(Path(scenario.source).resolve())
     recorder = None
     if bag is not None:
@@ -314,10 +308,8 @@ def scenario_nodes(
     if controllers and not controller_processes:
         chassis['controllers_scenario'] = scenario_file
         controllers = []
-    return graph_nodes(
-        params, chassis, scenario_file, recorder=recorder, controllers=controllers,
-        hosted_recorder=hosted_recorder,
-    )  # fmt: skip
+    return graph_nodes(params, chassis, scenario_file, recorder=recorder,
+                       controllers=controllers, hosted_recorder=hosted_recorder)  # fmt: skip
 
 
 def teardown_problems(

@@ -29,6 +29,7 @@ from vehicle_sim.errors import BagError, ParameterError
 from vehicle_sim.graph import topics
 from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.lockstep import EXIT_FAILED, run_node
+from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.nodes.signals import signalled
 from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.node import Recorder
@@ -90,6 +91,10 @@ class HostedRecorder:
             if node.ended and self.error is None:
                 self.destroy()
 
+    def stopping(self) -> bool:
+        """:meth:`stop` was called."""
+        return self._stop.is_set()
+
     def stop(self) -> str:
         """Stop the recording (it writes what it has and finalizes the bag) and wait for it;
         the failure that ended it as text, once ('' if none, or said before); safe twice."""
@@ -146,7 +151,7 @@ class RecordingChassis(ChassisNode):
 
     def __init__(self) -> None:
         super().__init__()
-        path = self.declare_parameter(PARAM, '').value
+        path = declare(self, {PARAM: ('', 'YAML file of the hosted recorder parameters')})[PARAM]
         if not isinstance(path, str) or not path:
             raise ParameterError(f'parameter {PARAM}: required (a YAML file of recorder params)')
         self.recorder: HostedRecorder | None = None
@@ -165,11 +170,15 @@ class RecordingChassis(ChassisNode):
     def run(self) -> int:
         """Step the run (:meth:`ChassisNode.run`); 1 if the recording failed."""
         code = super().run()
-        if code and self.config.report_progress and self._at is not None:
-            # The sim time reached, before the bag is finalized: the launcher fails a chassis
-            # whose sim time stands still, and finalizing may take a while on a loaded machine.
-            self._report(*self._at, last=True)
+        if code:
+            self._reached()
         return self._stop_recorder() or code
+
+    def _reached(self) -> None:
+        """Print the sim time reached before the bag is finalized: the launcher fails a
+        chassis whose sim time stands still, and finalizing takes a while on a loaded machine."""
+        if self.config.report_progress and self._at is not None:
+            self._report(*self._at, last=True)
 
     def _stop_recorder(self) -> int:
         """Stop the recorder; 1 after printing its failure, if any."""
@@ -182,6 +191,8 @@ class RecordingChassis(ChassisNode):
     def destroy_node(self) -> None:
         """Stop the recorder (finalizing the bag), then destroy it and the chassis."""
         if self.recorder is not None:
+            if not self.recorder.stopping():  # a failed or stopped run
+                self._reached()
             self._stop_recorder()
             self.recorder.destroy()
         super().destroy_node()

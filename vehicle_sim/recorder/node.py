@@ -72,7 +72,11 @@ END_WAIT_S = 5.0  # wall time after the end of the run to wait for the per-step 
 
 
 class Recorder(Node):
-    """The recorder node; call :meth:`spin_once` in a loop (or :meth:`run`), then close()."""
+    """The recorder node; call :meth:`spin_once` in a loop (or :meth:`run`), then close().
+
+    Keyword arguments as :class:`rclpy.node.Node`'s; ``fed``: topics handed in through
+    ``feed`` (:class:`~vehicle_sim.recorder.feed.Feed`), not subscribed.
+    """
 
     def __init__(
         self,
@@ -84,8 +88,6 @@ class Recorder(Node):
         use_global_arguments: bool = True,
         fed: Collection[str] = (),
     ) -> None:
-        """Keyword args as :class:`rclpy.node.Node`'s; ``fed``: topics handed in by
-        :meth:`Feed.put <vehicle_sim.recorder.feed.Feed.put>` (:attr:`feed`), not subscribed."""
         super().__init__(
             NODE_NAME,
             context=context,
