@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 from ..bag.compressions import COMPRESSION_NAMES
 from ..bag.output import MIN_SPLIT_BYTES
 from ..graph import limits
+from ..launcher.defaults import DEFAULT_RECORDER, RECORDERS
 from .checks import (
     UsageError,
     add_vehicle_option,
@@ -54,6 +55,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     where.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)
+    parser.add_argument('--recorder', choices=RECORDERS, default=DEFAULT_RECORDER, help=(
+        "where the recorder runs: hosted in the chassis' process (default: costs the graph "
+        'least) or a process of its own, as `ros2 run vehicle_sim recorder`'))  # fmt: skip
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     group = parser.add_argument_group('synchronous controllers (docs/guide/controllers.md)')
     group.add_argument(
@@ -161,6 +165,7 @@ def recording(args: argparse.Namespace) -> Recording:
         exclude_regex=args.exclude_regex,
         max_bag_size=int(args.max_bag_size),
         max_bag_duration=float(args.max_bag_duration),
+        place=getattr(args, 'recorder', DEFAULT_RECORDER),
     )
 
 

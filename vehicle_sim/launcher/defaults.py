@@ -2,3 +2,7 @@
 takes them without loading the launcher (YAML, the parameters, numpy)."""
 
 LIVE_VEHICLE = 'ex4_car'  # the live graph's vehicle unless told
+# Where `run` records: in the chassis' process (measured: benchmarks/bench_recording.py) or a
+# recorder process of its own.
+RECORDERS = ('hosted', 'process')
+DEFAULT_RECORDER = 'hosted'

@@ -20,6 +20,7 @@ from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
 from .processes import Graph
 from .signals import Interrupted, StopSignals
+from .defaults import DEFAULT_RECORDER
 from .watch import Watch, last_progress
 
 RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
@@ -144,10 +145,11 @@ def run_graph(
     sync: SyncControl = SyncControl(),
     controller_processes: bool = False,
     on_start: Callable[[Mapping[str, str]], None] | None = None,
+    recorder: str = DEFAULT_RECORDER,
 ) -> GraphRun:
     """Run a scenario through the graph; the external controllers of ``sync`` must join its
     ROS_DOMAIN_ID. SIGINT, SIGTERM and SIGHUP stop it cleanly (the recorder finalizes the bag),
-    then raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir`` either way.
+    then raise :class:`Interrupted`; the node logs stay in ``GraphRun.log_dir``.
 
     Args:
         scenario_ref: Shipped scenario name or scenario file.
@@ -162,6 +164,7 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
+        recorder: Where the recorder runs: ``hosted`` (in the chassis) or ``process``.
 
     Returns:
         The timing, teardown problems and log directory.
@@ -180,6 +183,7 @@ def run_graph(
     nodes = scenario_nodes(
         scenario, vehicle, log_dir, rate=rate, timeout=timeout, bag=bag, overwrite=overwrite,
         recording=recording, sync=sync, controller_processes=controller_processes,
+        hosted_recorder=recorder == 'hosted',
     )  # fmt: skip
     if on_start is not None:
         on_start(env)
@@ -258,6 +262,7 @@ def scenario_nodes(
     recording: dict[str, object] | None,
     sync: SyncControl,
     controller_processes: bool = False,
+    hosted_recorder: bool = False,
 ) -> list[NodeSpec]:
     """The graph of a scenario run (the launch file's too): chassis, tyres, player, the
     scenario's controllers and a recorder.
@@ -273,23 +278,19 @@ def scenario_nodes(
         recording: The recorder's parameters.
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller.
+        hosted_recorder: The recorder in the chassis' process.
 
     Returns:
         The nodes of the run."""
     params = write_params_file(vehicle, log_dir / 'vehicle.yaml')
     chassis = {
-        'dt': scenario.dt,
-        'duration': scenario.duration,
-        'rate': float(rate),
-        'use_player': True,
-        'timeout': float(timeout),
-        'initial_u': scenario.initial_u,
-        'initial_v': scenario.initial_v,
-        'initial_r': scenario.initial_r,
+        'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate), 'use_player': True,
+        'timeout': float(timeout), 'initial_u': scenario.initial_u,
+        'initial_v': scenario.initial_v, 'initial_r': scenario.initial_r,
         'report_progress': True,
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
         **sync.parameters(),
-    }
+    }  # fmt: skip
     scenario_file = str(Path(scenario.source).resolve())
     recorder = None
     if bag is not None:
@@ -304,7 +305,8 @@ def scenario_nodes(
     if controllers and not controller_processes:
         chassis['controllers_scenario'] = scenario_file
         controllers = []
-    return graph_nodes(params, chassis, scenario_file, recorder=recorder, controllers=controllers)
+    return graph_nodes(params, chassis, scenario_file, recorder=recorder,
+                       controllers=controllers, hosted_recorder=hosted_recorder)  # fmt: skip
 
 
 def teardown_problems(
