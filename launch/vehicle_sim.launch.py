@@ -35,7 +35,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from vehicle_sim.graph.domain import discovery_text
-from vehicle_sim.launcher.launch_file import launch_environment, launch_graph
+from vehicle_sim.launcher.launch_file import launch_environment, launch_graph, node_start
 from vehicle_sim.launcher.sessions import LIVE_VEHICLE
 
 ARGUMENTS = {  # name: (default, description)
@@ -60,14 +60,14 @@ def graph(context: LaunchContext, *args: object, **kwargs: object) -> list[objec
         value['scenario'], value['vehicle'], rate=float(value['rate']), bag=value['bag'],
         initial_u=float(value['initial_u']), run_id=value['run_id'],
     )  # fmt: skip
-    nodes = {
-        spec.name: Node(
+    nodes = {}
+    for spec in specs:  # each in a session of its own, as `vehicle-sim run` starts them
+        prefix, own = node_start(spec.executable, context.launch_configurations)
+        nodes[spec.name] = Node(
             package='vehicle_sim', executable=spec.executable, name=spec.name,
             parameters=[spec.parameters.pop('__params_file'), spec.parameters],
-            additional_env=env,
-        )
-        for spec in specs
-    }  # fmt: skip
+            exec_name=spec.executable, additional_env={**env, **own}, prefix=prefix,
+        )  # fmt: skip
     where = {**os.environ, **env}
     end = EmitEvent(event=Shutdown(reason='chassis exited'))
     return [

@@ -5,9 +5,14 @@ turns them into ``launch_ros`` actions, so the two cannot drift apart."""
 from __future__ import annotations
 
 import os
+import re
+import shlex
+import shutil
+from collections.abc import Mapping
 from pathlib import Path
 
 from ..bag.output import prepare_bag_parent, refuse_existing_bag
+from ..graph.process import LAUNCHER_PID_ENV
 from ..params import load_vehicle
 from ..scenario import load_scenario
 from .environment import ros_environment
@@ -80,3 +85,36 @@ def launch_environment() -> dict[str, str]:
     (loopback discovery, a free ROS domain, the graph's Fast DDS profile, each unless the
     launching shell set it)."""
     return {key: value for key, value in ros_environment().items() if os.environ.get(key) != value}
+
+
+def node_start(
+    executable: str, configurations: Mapping[str, str]
+) -> tuple[str | None, dict[str, str]]:
+    """How the launch starts node ``executable`` as ``vehicle-sim run`` does: (its prefix,
+    what it adds to its environment).
+
+    ``vehicle-sim run`` starts each node in a session of its own (``start_new_session``);
+    ``launch`` starts them all in its own, the terminal's. With the kernel's CFS autogroup (on
+    by default on Linux desktops and servers) a session is one scheduling group, so all the
+    graph's processes then share the CPU time of one process against every other session's:
+    on a busy machine the lockstep graph stepped 1.9-2.6 times slower (docs/BENCHMARKS.md).
+    The prefix is ``setsid`` (a launch child leads no process group, so it runs the node in
+    place: the same pid, which launch signals); the launcher's pid makes the node stop when
+    ``ros2 launch`` dies, as it stops with ``vehicle-sim run`` (it no longer gets the
+    terminal's hang-up). A node a user's ``--launch-prefix`` applies to (``launch-prefix``,
+    filtered by ``launch-prefix-filter``, in ``configurations``) is left to launch: (None,
+    {}); so is every node where there is no ``setsid``.
+
+    Args:
+        executable: The node's executable (its launch ``cmd[0]``'s base name).
+        configurations: The launch configurations.
+
+    Returns:
+        The prefix (None: launch's own) and the environment the node gets in addition."""
+    prefix = configurations.get('launch-prefix', '')
+    if prefix and re.match(configurations.get('launch-prefix-filter', ''), executable):
+        return None, {}
+    setsid = shutil.which('setsid')
+    if setsid is None:
+        return None, {}
+    return f'{shlex.quote(setsid)} --wait', {LAUNCHER_PID_ENV: str(os.getpid())}
