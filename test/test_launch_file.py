@@ -5,6 +5,9 @@ scenario's own vehicle and its controllers hosted in the chassis."""
 from __future__ import annotations
 
 import importlib.util
+import os
+import shlex
+import subprocess
 import sys
 import types
 from pathlib import Path
@@ -15,6 +18,8 @@ import pytest
 import yaml
 
 from vehicle_sim.errors import BagError, ParameterError, ScenarioError
+from vehicle_sim.graph.process import LAUNCHER_PID_ENV
+from vehicle_sim.launcher import processes
 from vehicle_sim.launcher.environment import DOMAINS
 from vehicle_sim.launcher.nodes import NodeSpec
 from vehicle_sim.launcher.run import SyncControl, scenario_nodes
@@ -69,17 +74,25 @@ def launch_file(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Any:
     return module
 
 
-def launched(launch_file: Any, monkeypatch: pytest.MonkeyPatch, **values: str) -> dict[str, Any]:
-    """The nodes the launch starts for the arguments ``values`` (the rest at their defaults),
-    by name: ``{'executable', 'parameters', 'vehicle', 'vehicle_file', 'env', 'log'}``
-    (``vehicle``: the params file's values; ``env``: what it adds to the environment; ``log``:
-    the launch's first message).
+def launched(
+    launch_file: Any,
+    monkeypatch: pytest.MonkeyPatch,
+    configurations: dict[str, str] | None = None,
+    **values: str,
+) -> dict[str, Any]:
+    """The nodes the launch starts for the arguments ``values`` (the rest at their defaults)
+    and ros2 launch's own ``configurations`` (``launch-prefix``: ``--launch-prefix``), by
+    name: ``{'executable', 'parameters', 'vehicle', 'vehicle_file', 'env', 'log', 'prefix',
+    'exec_name'}`` (``vehicle``: the params file's values; ``env``: what it adds to the
+    environment; ``log``: the launch's first message; ``prefix``: the command before the
+    node's; ``exec_name``: launch's label of the process).
     Checks that the chassis exiting ends the launch."""
     description = launch_file.generate_launch_description()
     defaults = {a.args[0]: a.kwargs['default_value'] for a in description[:-1]}
     monkeypatch.setattr(Configuration, 'values', {**defaults, **values})
     (graph,) = [a for a in description if a.kwargs.get('function') is launch_file.graph]
-    log, *nodes, handler = graph.kwargs['function'](object())
+    context = types.SimpleNamespace(launch_configurations=dict(configurations or {}))
+    log, *nodes, handler = graph.kwargs['function'](context)
     found = {}
     for node in nodes:
         vehicle_file, parameters = node.kwargs['parameters']
@@ -87,7 +100,8 @@ def launched(launch_file: Any, monkeypatch: pytest.MonkeyPatch, **values: str) -
         found[node.kwargs['name']] = {
             'executable': node.kwargs['executable'], 'parameters': parameters,
             'vehicle': vehicle, 'vehicle_file': vehicle_file, 'env': node.kwargs['additional_env'],
-            'log': log.kwargs['msg'],
+            'log': log.kwargs['msg'], 'prefix': node.kwargs.get('prefix'),
+            'exec_name': node.kwargs.get('exec_name'),
         }  # fmt: skip
         assert node.kwargs['package'] == 'vehicle_sim'
     (event_handler,) = handler.args
@@ -227,3 +241,60 @@ def test_an_invalid_domain_is_refused_before_any_file_is_made(
     with pytest.raises(ParameterError, match="^ROS_DOMAIN_ID = '234': must be an integer 0..232"):
         launched(launch_file, monkeypatch, scenario='ex4_step_steer_small')
     assert not (tmp_path / 'ros').exists()
+
+
+def run_start(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> dict[str, Any]:
+    """How `vehicle-sim run` starts a node process: the keyword arguments of its Popen."""
+    started: dict[str, Any] = {}
+
+    def popen(argv: list[str], **kwargs: Any) -> Any:
+        started.update(kwargs)
+        return types.SimpleNamespace(poll=lambda: 0, returncode=0)  # exited at once
+
+    with monkeypatch.context() as patch:
+        patch.setattr(processes.subprocess, 'Popen', popen)
+        with processes.Graph([NodeSpec('front_tyre', 'tyre')], {}, tmp_path) as graph:
+            graph.start()
+    return started
+
+
+SESSION_PROBE = 'import os; print(os.getpid(), os.getsid(0))'
+
+
+def test_each_node_runs_in_a_session_of_its_own_as_vehicle_sim_run_starts_it(
+    launch_file: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """`vehicle-sim run` starts each node in a session of its own, and tells it the launcher's
+    pid (it stops when the launcher dies). Left in ros2 launch's session (the terminal's), the
+    nodes were one CFS autogroup sharing one process's CPU time against every other session:
+    the graph stepped 1.9-2.6 times slower on a busy machine (docs/BENCHMARKS.md). The launch's
+    prefix, run as launch runs a node (a child of this process, in its process group), runs the
+    command in place (the pid launch signals is the node's) in a session it leads."""
+    reference = run_start(monkeypatch, tmp_path)
+    assert reference['start_new_session'] is True
+    assert reference['env'][LAUNCHER_PID_ENV] == str(os.getpid())
+    nodes = launched(launch_file, monkeypatch, scenario='ex4_braking')
+    assert {node['env'].get(LAUNCHER_PID_ENV) for node in nodes.values()} == {str(os.getpid())}
+    assert all(node['exec_name'] == node['executable'] for node in nodes.values())  # not setsid
+    for prefix in {node['prefix'] for node in nodes.values()}:
+        assert prefix is not None, 'no prefix: the node stays in the session of ros2 launch'
+        argv = [*shlex.split(prefix), sys.executable, '-c', SESSION_PROBE]
+        child = subprocess.Popen(argv, stdout=subprocess.PIPE, text=True)
+        out, _ = child.communicate(timeout=30)
+        assert child.returncode == 0
+        assert out.split() == [str(child.pid)] * 2  # its own pid; the session it leads
+
+
+@pytest.mark.parametrize('only', ['', 'chassis'])
+def test_a_users_launch_prefix_is_applied_as_launch_applies_it(
+    launch_file: Any, monkeypatch: pytest.MonkeyPatch, only: str
+) -> None:
+    """``ros2 launch --launch-prefix 'gdb -ex run --args' [--launch-prefix-filter RE]``: the
+    nodes the filter matches are left to launch (no prefix of the file's: launch applies the
+    user's; no launcher pid: gdb is the node's parent), the others keep their own session."""
+    told = {'launch-prefix': 'gdb -ex run --args', 'launch-prefix-filter': only}
+    nodes = launched(launch_file, monkeypatch, told, scenario='ex4_braking')
+    for name, node in nodes.items():
+        users = not only or name == 'chassis'
+        assert (node['prefix'] is None) == users
+        assert (LAUNCHER_PID_ENV in node['env']) != users
