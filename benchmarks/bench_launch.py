@@ -11,7 +11,9 @@ excluded: the ``summary`` line of `run`, the ``done:`` line of the launch). It p
 run, each pair's ratio (launch / run stepping time, 1.0 = as fast) and their median.
 
 ``--launch-prefix PREFIX`` adds a third variant to each round, ``ros2 launch --launch-prefix
-PREFIX``: an A/B of what a prefix changes (``setsid``: each node in a session of its own).
+PREFIX``: an A/B of what a prefix changes. A user's prefix is left to launch, so
+``--launch-prefix env`` (which runs the node in place) starts the nodes as the launch file did
+before it gave each node a session of its own: all in ros2 launch's session.
 Discovery stays on loopback; the domain is ROS_DOMAIN_ID when the shell sets it, else one of
 this process's own. Timings move by 20-30 % on a shared machine: compare the ratios.
 """
@@ -119,7 +121,8 @@ def main() -> None:
     for name in names[1:]:
         ratios = [b.wall_s / a.wall_s for a, b in zip(base, results[name], strict=True)]
         shown = ', '.join(f'{r:.2f}' for r in ratios)
-        print(f'{name} / run stepping time per round: {shown}; median {statistics.median(ratios):.2f}')
+        median = statistics.median(ratios)
+        print(f'{name} / run stepping time per round: {shown}; median {median:.2f}')
 
 
 if __name__ == '__main__':

@@ -10,9 +10,11 @@ the tests run this file against stand-ins).
 
 As with `vehicle-sim run`, discovery stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE =
 LOCALHOST) and the nodes get a free ROS_DOMAIN_ID, logged at the start, unless the shell sets
-them. The launch shuts down when the chassis
-exits (after its run's end, which the other nodes exit on too, the recorder after finalizing
-its bag).
+them. Each node runs in a session of its own, as `vehicle-sim run` starts them (on Linux the
+graph in the terminal's session, one CFS autogroup, stepped 1.9-2.6 times slower on a busy
+machine: :func:`vehicle_sim.launcher.launch_file.node_start`). The launch shuts down when the
+chassis exits (after its run's end, which the other nodes exit on too, the recorder after
+finalizing its bag).
 
 The vehicle is the scenario's own (with its overrides) unless `vehicle:=` names a preset or
 params file; a closed-loop scenario's `controllers:` are hosted in the chassis process, so
