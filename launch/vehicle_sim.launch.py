@@ -10,9 +10,11 @@ the tests run this file against stand-ins).
 
 As with `vehicle-sim run`, discovery stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE =
 LOCALHOST) and the nodes get a free ROS_DOMAIN_ID, logged at the start, unless the shell sets
-them. The launch shuts down when the chassis
-exits (after its run's end, which the other nodes exit on too, the recorder after finalizing
-its bag).
+them. Each node runs in a session of its own, as `vehicle-sim run` starts them (on Linux the
+graph in the terminal's session, one CFS autogroup, stepped 1.9-2.6 times slower on a busy
+machine: :func:`vehicle_sim.launcher.launch_file.node_start`). The launch shuts down when the
+chassis exits (after its run's end, which the other nodes exit on too, the recorder after
+finalizing its bag).
 
 The vehicle is the scenario's own (with its overrides) unless `vehicle:=` names a preset or
 params file; a closed-loop scenario's `controllers:` are hosted in the chassis process, so
@@ -35,7 +37,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from vehicle_sim.graph.domain import discovery_text
-from vehicle_sim.launcher.launch_file import launch_environment, launch_graph
+from vehicle_sim.launcher.launch_file import launch_environment, launch_graph, node_start
 from vehicle_sim.launcher.sessions import LIVE_VEHICLE
 
 ARGUMENTS = {  # name: (default, description)
@@ -60,14 +62,14 @@ def graph(context: LaunchContext, *args: object, **kwargs: object) -> list[objec
         value['scenario'], value['vehicle'], rate=float(value['rate']), bag=value['bag'],
         initial_u=float(value['initial_u']), run_id=value['run_id'],
     )  # fmt: skip
-    nodes = {
-        spec.name: Node(
+    nodes = {}
+    for spec in specs:  # each in a session of its own, as `vehicle-sim run` starts them
+        prefix, own = node_start(spec.executable, context.launch_configurations)
+        nodes[spec.name] = Node(
             package='vehicle_sim', executable=spec.executable, name=spec.name,
             parameters=[spec.parameters.pop('__params_file'), spec.parameters],
-            additional_env=env,
-        )
-        for spec in specs
-    }  # fmt: skip
+            exec_name=spec.executable, additional_env={**env, **own}, prefix=prefix,
+        )  # fmt: skip
     where = {**os.environ, **env}
     end = EmitEvent(event=Shutdown(reason='chassis exited'))
     return [
