@@ -14,13 +14,13 @@ from ..control.timing import DEFAULT_PERIOD
 from ..errors import ScenarioError
 from ..params import VehicleParams
 from ..scenario import Scenario, load_scenario
+from .defaults import DEFAULT_RECORDER
 from .environment import ros_environment
 from .leftovers import prepare_bag, said_kept, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
 from .processes import Graph
 from .signals import Interrupted, StopSignals
-from .defaults import DEFAULT_RECORDER
 from .watch import Watch, last_progress
 
 RECORDER_WINDOW = 200  # steps the chassis may run ahead of the recorder (< QoS depth)
