@@ -23,6 +23,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
 
 from vehicle_sim.errors import BagError, ParameterError
@@ -171,14 +172,18 @@ class RecordingChassis(ChassisNode):
         """Step the run (:meth:`ChassisNode.run`); 1 if the recording failed."""
         code = super().run()
         if code:
-            self._reached()
+            self._failed()
         return self._stop_recorder() or code
 
-    def _reached(self) -> None:
-        """Print the sim time reached before the bag is finalized: the launcher fails a
-        chassis whose sim time stands still, and finalizing takes a while on a loaded machine."""
+    def _failed(self) -> None:
+        """Before the bag of a failed or stopped run is finalized: print the sim time reached
+        (the launcher fails a chassis whose sim time stands still, and finalizing takes a while
+        on a loaded machine), and let the recorder log only warnings from here (the chassis'
+        ``error:`` line stays the last line of its stderr, as the launcher reports it)."""
         if self.config.report_progress and self._at is not None:
             self._report(*self._at, last=True)
+        if self.recorder is not None:
+            self.recorder.node.get_logger().set_level(LoggingSeverity.WARN)
 
     def _stop_recorder(self) -> int:
         """Stop the recorder; 1 after printing its failure, if any."""
@@ -192,7 +197,7 @@ class RecordingChassis(ChassisNode):
         """Stop the recorder (finalizing the bag), then destroy it and the chassis."""
         if self.recorder is not None:
             if not self.recorder.stopping():  # a failed or stopped run
-                self._reached()
+                self._failed()
             self._stop_recorder()
             self.recorder.destroy()
         super().destroy_node()
