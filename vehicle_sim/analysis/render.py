@@ -33,8 +33,16 @@ PNG_COMPRESS_LEVEL = 1
 
 
 def new_figure(width_in: float, height_in: float, dpi: float, title: str = '') -> Figure:
-    """A Figure of ``width_in`` x ``height_in`` [in] at ``dpi`` on an Agg canvas, without a
-    layout engine (:func:`arrange` places its axes), with ``title`` as its suptitle if any."""
+    """A Figure on an Agg canvas without a layout engine (:func:`arrange` places its axes).
+
+    Args:
+        width_in: Width [in].
+        height_in: Height [in].
+        dpi: Pixels per inch.
+        title: Its suptitle ('': none).
+
+    Returns:
+        The figure."""
     fig = Figure(figsize=(width_in, height_in), dpi=dpi)
     FigureCanvasAgg(fig)
     if title:

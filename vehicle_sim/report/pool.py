@@ -14,12 +14,9 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from typing import TypeVar
+from typing import Any
 
 from vehicle_sim.errors import ParameterError
-
-T = TypeVar('T')
-R = TypeVar('R')
 
 
 def worker_count(jobs: int, cases: int) -> int:
@@ -38,7 +35,7 @@ def _context() -> multiprocessing.context.BaseContext:
     return multiprocessing.get_context('fork' if fork else 'spawn')
 
 
-def ordered_map(work: Callable[[T], R], items: Sequence[T], workers: int) -> Iterator[R]:
+def ordered_map(work: Callable[[Any], Any], items: Sequence[Any], workers: int) -> Iterator[Any]:
     """``work(item)`` of every item, in the items' order: in this process for one worker,
     else over ``workers`` processes (``work`` a module-level function, items and results
     picklable). A worker's exception is raised here, and the cases not started are cancelled.
