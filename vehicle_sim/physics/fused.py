@@ -188,7 +188,17 @@ def run_chunk(
     pl: Plan, state: SimState, commands: Sequence[Commands], steps: range, out: list[float]
 ) -> SimState:
     """The ``steps`` (consecutive, from ``state``'s): their rows' values appended to ``out``
-    (row-major), the state after the last returned. Rows are not checked."""
+    (row-major), the state after the last returned. Rows are not checked.
+
+    Args:
+        pl: The vehicle's constants (:func:`plan`).
+        state: The state before the first of ``steps`` (SI units, body frame).
+        commands: Every step's commands, indexed by step.
+        steps: The steps to take, consecutive.
+        out: The rows' values go here, appended row by row.
+
+    Returns:
+        The state after the last step."""
     (u, v, r, x, y, yaw, ax, ay), omega_f, omega_r = state
     dt, linear, holds, transfer_on, lateral, m, izz, a, b, h, track_l, wheelbase = pl[:12]
     weight_sin, weight_cos, g_sin, static_front, cd, h_air = pl[12:18]
