@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import yaml
 
 from vehicle_sim.cli.main import main
 from vehicle_sim.errors import ScenarioError
@@ -97,3 +98,24 @@ def test_integer_too_long_for_python_is_an_error_at_its_line(tmp_path: Path) -> 
         read(tmp_path, 'name: x\nduration: ' + '1' * 5000 + '\n')
     message = str(info.value)
     assert 'digits at line 2' in message and len(message) < 300
+
+
+SHIPPED_YAML = sorted(
+    [
+        *(Path(__file__).parents[1] / 'scenario_player' / 'scenarios').glob('*.yaml'),
+        *(Path(__file__).parents[1] / 'vehicle_sim' / 'presets').glob('*.yaml'),
+    ]
+)
+
+
+@pytest.mark.parametrize('path', SHIPPED_YAML, ids=lambda p: p.name)
+def test_every_shipped_file_reads_as_pyyamls_own_safe_loader_reads_it(path: Path) -> None:
+    """The loader (libyaml's events under PyYAML's composer, where libyaml is built in) gives
+    the documents PyYAML's pure-Python SafeLoader gives."""
+    assert read_yaml(path, ScenarioError, 'file') == yaml.load(
+        path.read_text(), Loader=yaml.SafeLoader
+    )
+
+
+def test_the_shipped_files_are_many() -> None:
+    assert len(SHIPPED_YAML) > 40

@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
-from yaml.composer import ComposerError
-from yaml.constructor import ConstructorError
+from yaml.composer import Composer, ComposerError
+from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.events import AliasEvent
 from yaml.nodes import MappingNode, Node, SequenceNode
+from yaml.resolver import Resolver
 
 from .errors import VehicleSimError, shown
 from .input_files import regular_file
@@ -34,9 +35,31 @@ MAX_YAML_DEPTH = 50
 # Most nodes all aliases of a file may expand to, together: room for anchors of repeated event
 # or controller settings; 9^9 is far beyond.
 MAX_ALIAS_NODES = 10_000
+_TOO_DEEP = f'nested deeper than {MAX_YAML_DEPTH} levels (the most allowed)'
+# libyaml's own bound (1000 levels), met while it scans ahead of the composer's depth check
+_LIBYAML_TOO_DEEP = 'exceeded maximum nesting depth'
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+if TYPE_CHECKING:  # what the composer and constructor below see, either way
+    _Events = yaml.SafeLoader
+elif yaml.__with_libyaml__:  # libyaml's scanner and parser (the events): 5-10x PyYAML's
+    from yaml._yaml import CParser
+
+    class _Events(Composer, CParser, SafeConstructor, Resolver):
+        """PyYAML's composer and safe constructor over libyaml's events (PyYAML's composer,
+        earlier in the MRO than CParser's own, keeps the bounds checks below)."""
+
+        def __init__(self, stream: str) -> None:
+            CParser.__init__(self, stream)
+            Composer.__init__(self)
+            SafeConstructor.__init__(self)
+            Resolver.__init__(self)
+
+else:  # a PyYAML built without libyaml
+    _Events = yaml.SafeLoader
+
+
+class _UniqueKeyLoader(_Events):
     """SafeLoader that refuses a key appearing twice in one mapping, nesting deeper than
     MAX_YAML_DEPTH, recursive aliases and aliases expanding past MAX_ALIAS_NODES."""
 
@@ -83,9 +106,7 @@ class _UniqueKeyLoader(yaml.SafeLoader):
     @staticmethod
     def _check_depth(depth: int, mark: Any) -> None:
         if depth > MAX_YAML_DEPTH:
-            raise ComposerError(
-                None, None, f'nested deeper than {MAX_YAML_DEPTH} levels (the most allowed)', mark
-            )
+            raise ComposerError(None, None, _TOO_DEEP, mark)
 
     def construct_object(self, node: Node, deep: bool = False) -> Any:  # noqa: FBT001, FBT002
         """The node's value; a value Python refuses (an integer of over 4300 digits, a date
@@ -177,6 +198,8 @@ def parse_yaml(text: str, error: type[VehicleSimError], where: str) -> Any:
         mark = err.problem_mark
         at = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
         context = f'{err.context}: ' if err.context else ''
+        if err.problem == _LIBYAML_TOO_DEEP:
+            context, err.problem = '', _TOO_DEEP
         raise error(f'{where}: {context}{err.problem}{at}') from err
     except yaml.YAMLError as err:
         raise error(f'{where}: {err}') from err
