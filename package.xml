@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>vehicle_sim</name>
-  <version>0.3.0</version>
+  <version>0.4.0</version>
   <description>Live ROS 2 vehicle-dynamics simulation: nonlinear single-track chassis, brush /
     Magic Formula / linear tyres, scenario player, MCAP recorder and analysis tools.</description>
   <maintainer email="maintainers@vehicle-sim.example.com">vehicle_sim maintainers</maintainer>
