@@ -122,19 +122,23 @@ def test_steer_figure_draws_the_curve(drawn: Drawn, tmp_path: Path) -> None:
     ]]}  # fmt: skip
 
 
-def test_path_figure_has_equal_axis_scales(
-    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
-) -> None:
-    """A metre is as long along y as along x once drawn, for a path far longer than wide
-    (3 s at 20 m/s: 60 m, and 3.4 m of lateral offset): unequal scales would stretch y."""
-    saved: dict[str, plots.Figure] = {}
+@pytest.fixture
+def saved(monkeypatch: pytest.MonkeyPatch) -> dict[str, plots.Figure]:
+    """Every figure :func:`plots.save` writes, by file stem, kept for a look after drawing."""
+    kept: dict[str, plots.Figure] = {}
     original = plots.save
 
     def keep(fig: plots.Figure, path: Path) -> Path:
-        saved[path.stem] = fig
+        kept[path.stem] = fig
         return original(fig, path)
 
     monkeypatch.setattr(plots, 'save', keep)
+    return kept
+
+
+def test_path_figure_has_equal_axis_scales(saved: dict[str, plots.Figure], tmp_path: Path) -> None:
+    """A metre is as long along y as along x once drawn, for a path far longer than wide
+    (3 s at 20 m/s: 60 m, and 3.4 m of lateral offset): unequal scales would stretch y."""
     ts = synthetic(duration=3.0)
     plots.plot_all(ts, tmp_path)
     fig = saved[plots.PATH_FIGURE]
@@ -154,17 +158,9 @@ def test_path_figure_has_equal_axis_scales(
     assert y0 <= ts['y'].min() and y1 >= ts['y'].max()
 
 
-def test_every_figure_fits_its_page(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+def test_every_figure_fits_its_page(saved: dict[str, plots.Figure], tmp_path: Path) -> None:
     """The fixed layout of each figure kind, as drawn: tick labels (a log axis' 10^k among
     them), labels, offset texts and titles inside the page, panels not overlapping."""
-    saved: dict[str, plots.Figure] = {}
-    original = plots.save
-
-    def keep(fig: plots.Figure, path: Path) -> Path:
-        saved[path.stem] = fig
-        return original(fig, path)
-
-    monkeypatch.setattr(plots, 'save', keep)
     ts = synthetic(duration=3.0)
     plots.plot_compare(ts, ts, ['A', 'B'], tmp_path)
     f = np.geomspace(0.1, 4.0, 30)
