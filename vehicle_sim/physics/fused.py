@@ -187,18 +187,14 @@ def brush_kernel(axle: Axle, dt: float) -> AxleKernel:
 def run_chunk(
     pl: Plan, state: SimState, commands: Sequence[Commands], steps: range, out: list[float]
 ) -> SimState:
-    """The ``steps`` (consecutive, from ``state``'s): their rows' values appended to ``out``
-    (row-major), the state after the last returned. Rows are not checked.
+    """The ``steps`` from ``state``: rows appended to ``out``, the state after the last returned.
 
     Args:
         pl: The vehicle's constants (:func:`plan`).
-        state: The state before the first of ``steps`` (SI units, body frame).
-        commands: Every step's commands, indexed by step.
-        steps: The steps to take, consecutive.
-        out: The rows' values go here, appended row by row.
-
-    Returns:
-        The state after the last step."""
+        state: The state before the first step (SI units, body frame).
+        commands: Every step's commands, by step.
+        steps: The steps, consecutive.
+        out: Each row's values go here, appended (row-major, not checked)."""
     (u, v, r, x, y, yaw, ax, ay), omega_f, omega_r = state
     dt, linear, holds, transfer_on, lateral, m, izz, a, b, h, track_l, wheelbase = pl[:12]
     weight_sin, weight_cos, g_sin, static_front, cd, h_air = pl[12:18]
@@ -225,10 +221,7 @@ def run_chunk(
             vx1, vsy1 = u * c + vy1 * s, -u * s + vy1 * c
         fxf, fyf, mzf, kf, af, nf = front(vx1, vsy1, fz1, dfz1, d_front, b_front, omega_f)
         fxr, fyr, mzr, kr, ar, nr = rear(u, v - b * r, fz2, dfz2, d_rear, b_rear, omega_r)
-        if linear:
-            fx1, fy1 = fxf, fyf
-        else:
-            fx1, fy1 = fxf * c - fyf * s, fxf * s + fyf * c
+        fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
         ay = (fy1 + fyr) / m
         if holds:
             u_dot, ax = 0.0, -v * r
