@@ -73,7 +73,13 @@ async def watch_odometry(
             async for frame in ws:
                 if isinstance(frame, bytes):
                     received.append(frame)  # messages and the server's time
-                if not readers and isinstance(frame, bytes) and frame[0] == MESSAGE_DATA:
+                # (again until the probe's discovery has seen the odometry reader: the data can
+                # come before the probe learns of the reader, CI once saw none)
+                if (
+                    not (readers and readers[0])
+                    and isinstance(frame, bytes)
+                    and frame[0] == MESSAGE_DATA
+                ):
                     readers = [bridge_readers(probe, t) for t in (topics.ODOMETRY,
                                topics.ACCELERATION)]  # fmt: skip
         except ConnectionClosed:

@@ -692,6 +692,35 @@ def test_a_second_writer_is_refused_once_the_graph_names_it(
         control.commands(25, EVENTS)
 
 
+def test_a_second_answer_from_a_writer_not_yet_named_waits_for_its_name(
+    sync: tuple[SyncControllers, FakeInputs], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A second writer's different answer can come before DDS names its node (CI: one of two
+    runs said 'twice with different values', the other 'two publishers'): the refusal waits
+    for the name, so both runs give the two-writers error."""
+    control, inputs = sync
+    control.check_writers()  # (the chassis' start)
+    for name in ('steer', 'speed'):
+        answer(inputs, name, 0, (0.1, NAN, NAN))
+    control.commands(5, EVENTS)
+    inputs.publishers = ['steer', 'speed', '_NODE_NAME_UNKNOWN_']  # matched, not yet named
+    queries = [0]
+    listed = inputs.get_publishers_info_by_topic
+
+    def graph(topic: str) -> list[SimpleNamespace]:
+        queries[0] += 1
+        if queries[0] > 2:  # DDS names it after two looks at the graph
+            inputs.publishers = ['steer', 'speed', 'steer']
+        return listed(topic)
+
+    monkeypatch.setattr(inputs, 'get_publishers_info_by_topic', graph)
+    for name, steer in (('steer', 0.1), ('speed', NAN), ('steer', 0.3)):
+        answer(inputs, name, 10, (steer, NAN, NAN))
+    with pytest.raises(ControllerError) as refused:
+        control.commands(15, EVENTS)
+    assert str(refused.value) == TWO_WRITERS
+
+
 def test_an_answer_out_of_range_is_refused_when_due(
     sync: tuple[SyncControllers, FakeInputs],
 ) -> None:

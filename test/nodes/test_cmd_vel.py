@@ -32,7 +32,8 @@ from .graph_helpers import (
 )
 
 U0, U_T, R_T = 10.0, 15.0, 0.2  # [m/s], [m/s], [rad/s]: 0.31 g, within the friction limit
-SECONDS = 12.0  # [s] sim time of the run
+SECONDS = 20.0  # [s] sim time of the run: the first Twist arrives seconds in at rate 0
+SETTLE_S = 10.0  # [s] of sim time from the first Twist's effect to the last second checked
 
 
 @pytest.mark.graph
@@ -40,7 +41,9 @@ SECONDS = 12.0  # [s] sim time of the run
 def test_twists_drive_the_car_to_the_commanded_speed_and_yaw_rate(tmp_path: Path) -> None:
     """From 10 m/s to 15 m/s on a 0.2 rad/s turn. Tolerances over the last second: speed
     0.05 m/s (the speed PI's slow tail, 0.014 m/s at 12 s in-process from the first tick; the
-    first Twist arrives some ticks later here), yaw rate 1e-3 rad/s (0.5 %: the yaw-rate
+    first Twist arrives some wall time later here, seconds of sim time at rate 0: CI once saw
+    0.061 m/s in a 12 s run, so the run is 20 s and the Twist must act 10 s before its end),
+    yaw rate 1e-3 rad/s (0.5 %: the yaw-rate
     integral leaves no steady-state error, 1e-5 rad/s measured)."""
     domain = fresh_domain_id()
     env = ros_env(domain)
@@ -76,6 +79,10 @@ def test_twists_drive_the_car_to_the_commanded_speed_and_yaw_rate(tmp_path: Path
         probe.close()
     assert live.returncode == 0, (tmp_path / 'live.stderr').read_text()
     series = bag_io.read_bag(bag)
+    steered = series.t[series['steering_angle'] > 0.0]
+    assert steered.size and steered[0] <= SECONDS - 1.0 - SETTLE_S, (
+        f'the first Twist took effect at t = {steered[:1]} s: too late to settle'
+    )
     last = series.t >= SECONDS - 1.0
     assert np.max(np.abs(series['u'][last] - U_T)) < 0.05
     assert np.max(np.abs(series['r'][last] - R_T)) < 1e-3

@@ -28,6 +28,7 @@ or as soon as the answer reader matches the second one.
 from __future__ import annotations
 
 import struct
+import time
 from collections import Counter
 
 from geometry_msgs.msg import Vector3Stamped
@@ -53,6 +54,9 @@ RULE = 'the first answer to a tick is the answer; a second one with other values
 class ControllerError(VehicleSimError):
     """A listed controller answered a tick with a value outside the command limits, answered
     a tick twice with different values, or two writers answer as one controller."""
+
+
+NAMES_WAIT_S = 2.0  # [s] the longest a refusal waits for DDS to name the answer's writers
 
 
 def _values(answer: ControlOutput) -> str:
@@ -134,7 +138,7 @@ class SyncControllers:
                 self._warn(name, 'repeat', f'from {name!r} repeating its answer to a tick')
             else:
                 self._refuse(
-                    self.writers_problem()[0]
+                    self._settled_writers_problem()
                     or f'{self._answered(name, tick)} twice with different values, '
                     f'{_values(first)} then {_values(answer)} ({", ".join(CHANNELS)}): {RULE}'
                 )
@@ -169,6 +173,19 @@ class SyncControllers:
                     True,
                 )
         return '', UNKNOWN_NODE not in count
+
+    def _settled_writers_problem(self) -> str:
+        """:meth:`writers_problem`'s text once DDS has named every matched publisher of the
+        answer topic, or after :data:`NAMES_WAIT_S` (a node's name follows its endpoint, and a
+        second writer's answer can come first): two runs then say the same of two writers."""
+        deadline = time.monotonic() + NAMES_WAIT_S
+        while True:
+            problem, known = self.writers_problem()
+            named = len(self.inputs.node.get_publishers_info_by_topic(topics.CMD_SYNC))
+            settled = known and named >= self.sub.get_publisher_count()
+            if problem or settled or time.monotonic() >= deadline:
+                return problem
+            time.sleep(0.005)
 
     def check_qos(self, name: str) -> None:
         """ControllerError if controller ``name``'s answer publisher or its odometry (or tick)
