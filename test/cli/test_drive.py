@@ -117,6 +117,9 @@ def test_drive_in_a_terminal(tmp_path: Path, tmux: Tmux, quit_key: str) -> None:
         )
         processes = descendants(int(tmux.pane('pane_pid')))
         assert len(processes) >= 5  # drive, the teleop, chassis, two tyres, recorder
+        # the probe's reader matched first: a steer published before it would be lost to it
+        # (CI once saw no positive steer in 60 s, the panel showing the run going on)
+        probe.spin_until(lambda: bool(applied), 'the applied commands reaching the probe')
         tmux('send-keys', '-t', 'drive', 'Left')
         probe.spin_until(lambda: any(a[2] > 0.0 for a in applied), 'a positive steer applied')
         probe.spin_until(
