@@ -418,6 +418,11 @@ def test_a_second_answer_or_writer_is_the_same_error_in_two_runs(
     answerers: list[Callable[[int], list[Any]]],
     expected: str,
 ) -> None:
+    if len(answerers) > 1:  # the chassis refuses a second writer once it has discovered it:
+        # a 0.5 s run at rate 0 could end before that (CI once saw it), so this one runs 3 s
+        data = yaml.safe_load(scenario.read_text())
+        scenario = tmp_path / 'longer.yaml'
+        scenario.write_text(yaml.safe_dump({**data, 'duration': 3.0}))
     runs = [run_with_answerers(scenario, tmp_path / f'run{i}', domain, answerers) for i in (0, 1)]
     print(f'\nerrors: {runs}')
     assert runs == [expected, expected]
