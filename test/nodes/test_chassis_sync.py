@@ -33,6 +33,7 @@ from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries
 from vehicle_sim.bag.reader import BagReader, read_messages
 from vehicle_sim.command_limits import CommandLimits
 from vehicle_sim.graph import messages, topics
+from vehicle_sim.graph.domain import DISCOVERY_SETTLE_S
 from vehicle_sim.launcher import LaunchError
 from vehicle_sim.launcher.run import SyncControl, run_graph
 from vehicle_sim.nodes.chassis_sync import ControllerError, SyncControllers
@@ -418,11 +419,11 @@ def test_a_second_answer_or_writer_is_the_same_error_in_two_runs(
     answerers: list[Callable[[int], list[Any]]],
     expected: str,
 ) -> None:
-    if len(answerers) > 1:  # the chassis refuses a second writer once it has discovered it:
-        # a 0.5 s run at rate 0 could end before that (CI once saw it), so this one runs 3 s
+    if len(answerers) > 1:  # discovery of the second writer took up to 3 s here: a short run
+        # ended before it (CI once saw one of two runs refused, the other exit 0)
         data = yaml.safe_load(scenario.read_text())
-        scenario = tmp_path / 'longer.yaml'
-        scenario.write_text(yaml.safe_dump({**data, 'duration': 3.0}))
+        scenario = tmp_path / 'short.yaml'
+        scenario.write_text(yaml.safe_dump({**data, 'duration': 0.1}))
     runs = [run_with_answerers(scenario, tmp_path / f'run{i}', domain, answerers) for i in (0, 1)]
     print(f'\nerrors: {runs}')
     assert runs == [expected, expected]
@@ -475,6 +476,8 @@ class FakeInputs:
         self.inbox = self
         self.node = self
         self.publishers = ['steer', 'speed']  # node names of the answer topic's publishers
+        self.polled: list[float] = []  # the waits [s] of poll_until
+        self.discover: Callable[[], None] = lambda: None
 
     def subscribe(
         self, msg_type: type, topic: str, qos: object, handler: Any, *, wakes: bool = True
@@ -504,6 +507,11 @@ class FakeInputs:
             self.drain(self)
         if not done():
             raise TimeoutError(f'no {what} from node {node!r} on {topic}')
+
+    def poll_until(self, done: Callable[[], bool], timeout_s: float, *, quiet: bool) -> bool:
+        self.polled.append(timeout_s)
+        self.discover()  # what DDS discovers while the chassis waits
+        return done()
 
     def get_logger(self) -> FakeInputs:
         return self
@@ -726,6 +734,43 @@ def test_a_second_answer_from_a_writer_not_yet_named_waits_for_its_name(
     assert str(refused.value) == TWO_WRITERS
 
 
+def test_step_0_waits_until_the_writers_there_at_the_start_are_discovered(
+    sync: tuple[SyncControllers, FakeInputs],
+) -> None:
+    """Discovery of a second writer of one name took up to 3 s here: a 0.5 s run could end
+    before it, applying the answers of whichever writer matched first (one of two CI runs was
+    refused, the other not). The chassis' start now waits for discovery to settle."""
+    control, inputs = sync
+
+    def second_writer() -> None:
+        inputs.publishers = ['steer', 'speed', 'steer']
+
+    inputs.discover = second_writer
+    with pytest.raises(ControllerError) as refused:
+        control.settle(wait=True)
+    assert str(refused.value) == TWO_WRITERS
+    (waited,) = inputs.polled
+    assert DISCOVERY_SETTLE_S - 1.0 < waited <= DISCOVERY_SETTLE_S  # from its creation
+
+
+def test_step_0_does_not_wait_again_once_discovery_has_settled(
+    sync: tuple[SyncControllers, FakeInputs],
+) -> None:
+    control, inputs = sync
+    control.created -= DISCOVERY_SETTLE_S  # the chassis has existed that long
+    control.settle(wait=True)
+    assert inputs.polled == []
+    assert control.writers == 2  # (looked at the graph)
+
+
+def test_step_0_does_not_wait_when_the_chassis_hosts_every_controller(
+    sync: tuple[SyncControllers, FakeInputs],
+) -> None:
+    control, inputs = sync
+    control.settle(wait=False)
+    assert inputs.polled == []
+
+
 def test_an_answer_out_of_range_is_refused_when_due(
     sync: tuple[SyncControllers, FakeInputs],
 ) -> None:
@@ -733,3 +778,9 @@ def test_an_answer_out_of_range_is_refused_when_due(
     answer(inputs, 'steer', 10, (0.7, NAN, NAN))
     with pytest.raises(ControllerError, match=r"'steer' answered tick 10 \(t = 0.01 s\)"):
         control.commands(5, EVENTS)
+
+
+def test_the_guide_states_the_settle_time_the_chassis_waits() -> None:
+    guide = Path(__file__).parents[2] / 'docs' / 'guide' / 'controllers.md'
+    text = ' '.join(guide.read_text().split())
+    assert f'no sooner than {DISCOVERY_SETTLE_S:g} s (`DISCOVERY_SETTLE_S`)' in text

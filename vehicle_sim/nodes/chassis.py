@@ -268,8 +268,9 @@ class ChassisNode(Node):
                 first=True,
                 subscription=not publishes,
             )
-        if self.sync:
-            self.sync.check_writers()  # two processes of one controller's name
+        if self.sync:  # two processes of one controller's name, both discovered
+            hosted = {node.get_name() for node in self.hosted.nodes} if self.hosted else set()
+            self.sync.settle(wait=not hosted.issuperset(self.sync.names))
         if self.window:
             self.inputs.wait(
                 lambda: self.inputs.recorder_ready,

@@ -21,8 +21,11 @@ The numbers depend only on what the controllers answer, never on when: the first
 controller to a tick is its answer. A second one with other values (whenever it comes, before
 or after the tick was applied) stops the run with an error naming the controller; a repeated
 identical one (the same three doubles, bit for bit) is ignored with one warning. Two
-publishers answering as one listed node (two processes of one name) are refused before step 0
-or as soon as the answer reader matches the second one.
+publishers answering as one listed node (two processes of one name) are refused: before step 0
+when both were there at the chassis' start (with a controller it does not host, step 0 waits
+until the chassis has existed for :data:`~vehicle_sim.graph.domain.DISCOVERY_SETTLE_S`, by when
+it has discovered every writer already there), else as soon as the answer reader matches the
+second one.
 """
 
 from __future__ import annotations
@@ -39,7 +42,7 @@ from ..control.loop import answer_problem
 from ..control.timing import merge, override
 from ..errors import VehicleSimError
 from ..graph import messages, topics
-from ..graph.domain import UNKNOWN_NODE
+from ..graph.domain import DISCOVERY_SETTLE_S, UNKNOWN_NODE
 from ..graph.qos import COMMAND_QOS, GRAPH_QOS, qos_mismatch
 from ..physics.chassis import Commands
 from .chassis_config import ChassisConfig
@@ -84,6 +87,7 @@ class SyncControllers:
         self.problem = ''  # the first refused answer: the run stops on it
         self.writers = -1  # the answer reader's matched publishers when last checked
         self.warned: set[tuple[str, str]] = set()
+        self.created = time.monotonic()  # (just after the chassis' participant)
         # A codec per listed name (its frame_id fixes the layout): an answer decodes in ~5 us
         # instead of rclpy's ~35 us, on the chassis' thread twice a tick.
         self.codecs = {name: messages.answer_codec(name) for name in self.names}
@@ -160,7 +164,8 @@ class SyncControllers:
 
     def writers_problem(self) -> tuple[str, bool]:
         """(why the answer topic's publishers are refused, '' if they are not; whether every
-        publisher's node is known): two publishers answering as one listed controller."""
+        publisher's node is known and each matched publisher is named): two publishers
+        answering as one listed controller."""
         found = self.inputs.node.get_publishers_info_by_topic(topics.CMD_SYNC)
         count = Counter(i.node_name for i in found)
         for name in self.names:
@@ -172,7 +177,8 @@ class SyncControllers:
                     'one publisher per controller',
                     True,
                 )
-        return '', UNKNOWN_NODE not in count
+        named = len(found) >= self.sub.get_publisher_count()
+        return '', named and UNKNOWN_NODE not in count
 
     def _settled_writers_problem(self) -> str:
         """:meth:`writers_problem`'s text once DDS has named every matched publisher of the
@@ -180,12 +186,24 @@ class SyncControllers:
         second writer's answer can come first): two runs then say the same of two writers."""
         deadline = time.monotonic() + NAMES_WAIT_S
         while True:
-            problem, known = self.writers_problem()
-            named = len(self.inputs.node.get_publishers_info_by_topic(topics.CMD_SYNC))
-            settled = known and named >= self.sub.get_publisher_count()
+            problem, settled = self.writers_problem()
             if problem or settled or time.monotonic() >= deadline:
                 return problem
             time.sleep(0.005)
+
+    def settle(self, *, wait: bool) -> None:
+        """Before step 0: if ``wait``, wait (handling messages) until the chassis has existed for
+        :data:`DISCOVERY_SETTLE_S`, so it has discovered every writer of the answers that was
+        there when it started; then ControllerError for two writers of one listed name. A run
+        shorter than discovery would otherwise apply the answers of whichever writer it matched
+        first, and two runs could differ (or one be refused and the other not)."""
+        left = self.created + DISCOVERY_SETTLE_S - time.monotonic()
+        if wait and left > 0.0:
+            self.inputs.inbox.poll_until(lambda: False, left, quiet=True)
+        problem = self._settled_writers_problem()
+        if problem:
+            raise ControllerError(problem)
+        self.check_writers()
 
     def check_qos(self, name: str) -> None:
         """ControllerError if controller ``name``'s answer publisher or its odometry (or tick)
