@@ -85,9 +85,9 @@ UNKNOWN_NODE = '_NODE_NAME_UNKNOWN_'
 # [s] how long after its creation a participant has discovered every participant already in
 # the domain, and their endpoints: Fast DDS' participants announce themselves every 3 s (its
 # default announcement period), and one that the first exchange missed is found at the next.
-# Measured here (docs/BENCHMARKS.md, "Discovery of a second writer", bench_discovery.py): a new node had matched
+# Measured here (benchmarks/bench_discovery.py, docs/BENCHMARKS.md): a new node had matched
 # and named both writers of a topic within 3.90 s of its creation in 120 tries at load 10,
-# above 3 s in 8; this bound is one announcement period plus twice the worst lag seen past it.
+# above 3 s in 8. This bound is one announcement period plus twice the worst lag past it.
 DISCOVERY_SETTLE_S = 5.0
 
 
