@@ -38,6 +38,8 @@ from .step import COLUMNS, VehicleModel, initial_state
 CHUNK_STEPS = 500
 #: Most cases stepped together (bounds the chunk's working memory, about 2 MB a case).
 MAX_CASES = 1024
+#: The tiles of the rows' transposition from step-major to case-major (steps, cases).
+TILE_STEPS, TILE_CASES = 8, 64
 Outcome = SimResult | SimulationError
 
 
@@ -117,7 +119,7 @@ def _run_group(
             chunk = np.empty((last - first, WIDTH, n))
             step_chunk(veh, kind, state, cmd, chunk)
             finish_chunk(veh, kind.dt, state, cmd, first, chunk)
-            data[:, first:last] = chunk[:, : len(COLUMNS)].transpose(2, 0, 1)
+            _transpose_into(data, chunk, first)
             diverged |= _reset_non_finite(state, start)
     out: list[Outcome] = []
     for i, (sc, p, _) in enumerate(cases):
@@ -127,6 +129,19 @@ def _run_group(
         else:
             out.append(SimResult(sc, p, own))
     return out
+
+
+def _transpose_into(data: NDArray[np.float64], chunk: NDArray[np.float64], first: int) -> None:
+    """``data[:, first:first + steps] = chunk[:, :columns].transpose(2, 0, 1)`` in tiles of a
+    few steps and cases (a whole-chunk transposed copy misses the cache on every element: about
+    20 times slower here)."""
+    steps, _, n = chunk.shape
+    columns = data.shape[2]
+    for k in range(0, steps, TILE_STEPS):
+        rows = slice(first + k, first + min(k + TILE_STEPS, steps))
+        for i in range(0, n, TILE_CASES):
+            tile = chunk[k : k + TILE_STEPS, :columns, i : i + TILE_CASES]
+            data[i : i + TILE_CASES, rows] = tile.transpose(2, 0, 1)
 
 
 def _initial(cases: list[tuple[Scenario, VehicleParams, VehicleModel]]) -> State:

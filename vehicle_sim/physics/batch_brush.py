@@ -34,6 +34,9 @@ class BrushArrays:
     v_eps: Array  # [m/s]
     inertia: Array  # axle spin inertia [kg m^2]
     offset: Array  # rolling resistance offset e [m]
+    two_cp: Array  # 2 c_p, 2 r_e, -r_e: the fused kernel's constants
+    diameter: Array
+    neg_radius: Array
 
     @classmethod
     def of(cls, axles: list[Axle]) -> BrushArrays:
@@ -41,14 +44,18 @@ class BrushArrays:
         tyres = [axle.tyre for axle in axles]
         assert all(isinstance(t, BrushTyre) for t in tyres)
         params = [t.params for t in tyres if isinstance(t, BrushTyre)]
+        radius, c_p = np.array([t.radius for t in tyres]), np.array([p.c_p for p in params])
         return cls(
-            np.array([t.radius for t in tyres]),
+            radius,
             np.array([p.c_z for p in params]),
-            np.array([p.c_p for p in params]),
+            c_p,
             np.array([p.mu for p in params]),
             np.array([p.v_eps for p in params]),
             np.array([axle.inertia for axle in axles]),
             np.array([axle.rolling_resistance_offset for axle in axles]),
+            2.0 * c_p,
+            2.0 * radius,
+            -radius,
         )
 
     def take(self, idx: NDArray[np.intp]) -> BrushArrays:
@@ -133,7 +140,66 @@ def axle_step(
     omega: Array,
     dt: float,
 ) -> tuple[Array, Array, Array, Array]:
-    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element.
+    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element: the common case (loaded,
+    rolling, adhesion, a kept Jacobian, a small wheel-speed change) as the fused kernel
+    (:func:`~vehicle_sim.physics.fused.brush_kernel`) does it, every other element again by
+    :func:`reference_step`.
+
+    Args:
+        p: The tyres.
+        inputs: vx, vsy [m/s] (wheel frame), fz [N], drive, brake torque [N m].
+        omega: Wheel speed [rad/s].
+        dt: Step [s].
+
+    Returns:
+        fx (the step's force), fy [N], mz [N m] and omega at the next step [rad/s]."""
+    vx, vsy, fz, drive, brake = inputs
+    radius, inertia = p.radius, p.inertia
+    vr = radius * omega
+    abs_vr = np.abs(vr)
+    mu_fz = p.mu * fz
+    sx, sy = -(vx - vr) / abs_vr, -vsy / abs_vr
+    s = hypot(sx, sy)
+    rho = np.minimum(fz / p.c_z, radius)
+    a2 = rho * (p.diameter - rho)
+    three_mu_fz = 3.0 * mu_fz
+    theta = p.two_cp * a2 / three_mu_fz
+    lam = theta * s
+    g_theta = three_mu_fz * theta
+    g = g_theta * (1.0 - lam + lam * lam / 3.0)
+    dg_ds = g_theta * theta * (2.0 * lam / 3.0 - 1.0)
+    one_minus = 1.0 - lam
+    mz = -mu_fz * np.sqrt(a2) * theta * sy * one_minus * one_minus * one_minus
+    inv = np.copysign(1.0, vr) / (vr * vr)  # vr != 0 here: 1.0 if vr > 0.0 else -1.0
+    dsx, dsy = vx * inv, vsy * inv
+    ds = np.where(s > 0.0, (sx * dsx + sy * dsy) / s, 0.0)
+    dfx = (g * dsx + sx * dg_ds * ds) * radius
+    fx0 = g * sx
+    jac = p.neg_radius * dfx / inertia
+    inertia_den = inertia * (1.0 - dt * jac)
+    free = omega + dt * (drive - fx0 * radius) / inertia_den
+    hold = dt * (brake + fz * p.offset) / inertia_den
+    omega_next = np.where(np.abs(free) <= hold, 0.0, free - np.copysign(hold, free))
+    change = dfx * (omega_next - omega)
+    common = (mu_fz > 0.0) & (abs_vr >= p.v_eps) & (lam < 1.0) & (jac <= 0.0) & (jac > -np.inf)
+    common &= np.abs(change) <= LINEARISATION_CHECK * fz
+    fx, fy = fx0 + change, g * sy
+    if not common.all():
+        rare = np.flatnonzero(~common)
+        sub = (vx[rare], vsy[rare], fz[rare], drive[rare], brake[rare])
+        fx[rare], fy[rare], mz[rare], omega_next[rare] = reference_step(
+            p.take(rare), sub, omega[rare], dt
+        )
+    return fx, fy, mz, omega_next
+
+
+def reference_step(
+    p: BrushArrays,
+    inputs: tuple[Array, Array, Array, Array, Array],
+    omega: Array,
+    dt: float,
+) -> tuple[Array, Array, Array, Array]:
+    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element, every branch.
 
     Args:
         p: The tyres.

@@ -55,9 +55,11 @@ def hypot(x: Array, y: Array) -> Array:
     csum, sm_lo = _fast_sum(csum, -pr_hi)
     rest = csum - 1.0 + ((frac1 - pr_lo) + (frac2 + sm_lo))
     out: Array = (h + rest / (2.0 * h)) / scale
-    # zero or subnormal (no power-of-two scale of this form), >= 2**1023, inf or nan
+    # zero (math.hypot gives +0.0), subnormal (no power-of-two scale of this form),
+    # >= 2**1023, inf or nan: math.hypot itself
     odd = (biased == 0) | (biased >= 2046)
     if odd.any():
-        for i in np.flatnonzero(odd):
+        out[big == 0.0] = 0.0
+        for i in np.flatnonzero(odd & (big != 0.0)):
             out.flat[i] = math.hypot(float(x.flat[i]), float(y.flat[i]))
     return out
