@@ -35,7 +35,7 @@ from .brush import BrushTyre
 from .step import COLUMNS, VehicleModel, initial_state
 
 #: Steps per chunk: the rows of a chunk (WIDTH floats a case a step) are finished at once.
-CHUNK_STEPS = 500
+CHUNK_STEPS = 64
 #: Most cases stepped together (bounds the chunk's working memory, about 2 MB a case).
 MAX_CASES = 1024
 #: The tiles of the rows' transposition from step-major to case-major (steps, cases).

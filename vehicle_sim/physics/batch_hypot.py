@@ -39,6 +39,11 @@ def _fast_sum(a: Array | float, b: Array) -> tuple[Array, Array]:
 
 def hypot(x: Array, y: Array) -> Array:
     """sqrt(x**2 + y**2) elementwise, equal to ``math.hypot`` bit for bit."""
+    with np.errstate(all='ignore'):  # the odd inputs' NaNs are replaced below
+        return _hypot(x, y)
+
+
+def _hypot(x: Array, y: Array) -> Array:
     big = np.maximum(np.abs(x), np.abs(y))
     biased = big.view(np.int64) >> 52  # the exponent field: big = 1.f 2**(biased - 1023)
     # frexp's exponent is biased - 1022; ldexp(1.0, -that) has the exponent field 2045 - biased
