@@ -32,6 +32,7 @@ from tree_facts import (
     folder_shares,
     import_graph,
     imports,
+    layer_of,
     line_count,
     long_functions,
     modules,
@@ -47,7 +48,8 @@ REPO = Path(__file__).resolve().parents[1]
 KNOWN = modules(REPO)
 FILES = sorted(KNOWN.values())
 IDS = [str(path.relative_to(REPO)) for path in FILES]
-PHYSICS = sorted(name for name in KNOWN if name.startswith(f'{PACKAGE}.physics'))
+# The physics layer's modules (physics/batch, the batch engine's entry, is in the runs layer).
+PHYSICS = sorted(name for name in KNOWN if layer_of(name) == layer_of(f'{PACKAGE}.physics'))
 
 
 @pytest.fixture(scope='module')

@@ -55,6 +55,7 @@ LAYERS = (
     ('vehicle_sim.manoeuvres',),
     (
         'vehicle_sim.runner',
+        'vehicle_sim.physics.batch',  # the batch engine's entry: falls back to the runner
         'vehicle_sim.inprocess',
         'vehicle_sim.studies',
         'vehicle_sim.launcher',

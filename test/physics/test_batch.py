@@ -56,6 +56,7 @@ def ex4() -> list[tuple[Scenario, VehicleParams, SimResult | Exception]]:
     return list(zip(scenarios, vehicles, run_batch(scenarios), strict=True))
 
 
+@pytest.mark.slow  # the seven 10 s runs, batch and scalar: about 15 s
 @pytest.mark.parametrize('index', range(len(EX4)), ids=EX4)
 def test_every_exercise_4_case_agrees_with_the_scalar_runner(
     ex4: list[tuple[Scenario, VehicleParams, SimResult | Exception]], index: int
@@ -108,14 +109,13 @@ def _variant(rng: np.random.Generator, base: Scenario, car: VehicleParams) -> tu
     steer, torque = base.events
     events = (
         dataclasses.replace(steer, value=float(rng.uniform(-0.2, 0.2)),
-                            start_step=int(rng.integers(0, 800))),
+                            start_step=int(rng.integers(0, base.steps // 3))),
         dataclasses.replace(torque, value=float(rng.uniform(0.0, 4000.0)),
-                            start_step=int(rng.integers(0, 1500))),
+                            start_step=int(rng.integers(0, base.steps))),
     )  # fmt: skip
     scenario = dataclasses.replace(
         base,
         name=f'{base.name}_variant',
-        duration=2.0,
         initial_u=float(rng.uniform(0.0, 35.0)),
         initial_v=float(rng.uniform(-1.0, 1.0)),
         initial_r=float(rng.uniform(-0.2, 0.2)),
@@ -124,12 +124,21 @@ def _variant(rng: np.random.Generator, base: Scenario, car: VehicleParams) -> tu
     return scenario, VehicleParams(chassis, *axles)
 
 
-@pytest.mark.parametrize('base_name', ['ex4_braking', 'ex4_rwd_3000'])
-def test_random_variants_agree_with_the_scalar_runner(base_name: str) -> None:
-    base = load_scenario(base_name)
+@pytest.mark.parametrize(
+    ('base_name', 'count', 'duration'),
+    [
+        ('ex4_braking', 4, 0.6),
+        pytest.param('ex4_braking', 10, 2.0, marks=pytest.mark.slow),
+        pytest.param('ex4_rwd_3000', 10, 2.0, marks=pytest.mark.slow),
+    ],
+)
+def test_random_variants_agree_with_the_scalar_runner(
+    base_name: str, count: int, duration: float
+) -> None:
+    base = dataclasses.replace(load_scenario(base_name), duration=duration)
     car = base.load_vehicle()
     rng = np.random.default_rng(22)
-    cases = [_variant(rng, base, car) for _ in range(10)]
+    cases = [_variant(rng, base, car) for _ in range(count)]
     got = run_batch([sc for sc, _ in cases], vehicles=[v for _, v in cases])
     for (scenario, vehicle), result in zip(cases, got, strict=True):
         assert batchable(scenario, vehicle.build())
