@@ -73,7 +73,9 @@ def test_the_exercise_4_cases_include_sliding_and_spin() -> None:
     assert np.abs(result.column('yaw')).max() > np.pi / 2
 
 
-def _variant(rng: np.random.Generator, base: Scenario, car: VehicleParams) -> tuple[Scenario, VehicleParams]:
+def _variant(
+    rng: np.random.Generator, base: Scenario, car: VehicleParams
+) -> tuple[Scenario, VehicleParams]:
     """A random variant: vehicle, tyre and chassis-mode parameters, initial state, events."""
     chassis = dataclasses.replace(
         car.chassis,

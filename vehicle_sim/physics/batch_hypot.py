@@ -48,8 +48,9 @@ def _hypot(x: Array, y: Array) -> Array:
     biased = big.view(np.int64) >> 52  # the exponent field: big = 1.f 2**(biased - 1023)
     # frexp's exponent is biased - 1022; ldexp(1.0, -that) has the exponent field 2045 - biased
     scale = ((2045 - biased) << 52).view(np.float64)
-    csum = 1.0
-    frac1 = frac2 = 0.0
+    csum: Array | float = 1.0
+    frac1: Array | float = 0.0
+    frac2: Array | float = 0.0
     for term in (x, y):
         pr_hi, pr_lo = _square(np.abs(term) * scale)
         csum, sm_lo = _fast_sum(csum, pr_hi)

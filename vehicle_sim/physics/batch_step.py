@@ -132,9 +132,7 @@ class Commands(NamedTuple):
     axle_brake: Array
 
 
-def step_chunk(
-    veh: Vehicles, kind: Structure, state: State, cmd: Commands, rows: Array
-) -> None:
+def step_chunk(veh: Vehicles, kind: Structure, state: State, cmd: Commands, rows: Array) -> None:
     """Steps the chunk of ``cmd`` from ``state`` (updated in place) into ``rows``.
 
     Args:
@@ -155,7 +153,9 @@ def step_chunk(
         delta, c, s = cmd.delta[j], cmd.cos[j], cmd.sin[j]
         drag = cd * u * np.abs(u)
         if transfer:
-            fz[:n] = veh.static_front - (h * (m * ax + veh.weight_sin) + drag * veh.h_air) / wheelbase
+            fz[:n] = (
+                veh.static_front - (h * (m * ax + veh.weight_sin) + drag * veh.h_air) / wheelbase
+            )
             fz[n:] = veh.weight_cos - fz[:n]
         if lateral:
             roll = m * ay * h / veh.track_wheelbase
@@ -173,6 +173,7 @@ def step_chunk(
         fxf, fyf, fxr, fyr = fx[:n], fy[:n], fx[n:], fy[n:]
         fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
         ay = (fy1 + fyr) / m
+        u_dot: Array | float
         if holds:
             u_dot, ax = 0.0, -v * r
         else:
