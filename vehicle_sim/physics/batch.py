@@ -81,7 +81,9 @@ def run_batch(
             cases = [(scenarios[i], params[i], models[i]) for i in block]
             for i, outcome in zip(block, _run_group(kind, cases), strict=True):
                 out[i] = outcome
-    return [outcome for outcome in out if outcome is not None]
+    answered = [outcome for outcome in out if outcome is not None]
+    assert len(answered) == len(out)  # every case is in a group or was run by the runner
+    return answered
 
 
 def batchable(scenario: Scenario, model: VehicleModel) -> bool:
