@@ -17,65 +17,22 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from vehicle_sim.analysis import render
+from vehicle_sim.analysis.figure_specs import FIGURES as FIGURES  # re-exported: plots.FIGURES
+from vehicle_sim.analysis.figure_specs import (
+    PATH_FIGURE,
+    SIDE_SLIP_FIGURE,
+    SPECS,
+    FigureSpec,
+    make_out_dir,
+    names,
+)
+from vehicle_sim.analysis.figure_specs import Panel as Panel  # re-exported
 from vehicle_sim.analysis.timeseries import TimeSeries
-from vehicle_sim.errors import OutputError
 
 MAX_POINTS = 4000  # of a path (x, y) figure: every k-th sample beyond it
 DPI = 100
 SIZE_IN = (8.0, 4.5)
 COLUMNS = int(SIZE_IN[0] * DPI * 0.8)  # pixel columns of a time axis' data span
-
-
-class Panel(NamedTuple):
-    """One axes of a figure: its y label and the columns it plots."""
-
-    ylabel: str
-    lines: tuple[tuple[str, str], ...]  # (column, legend label)
-
-
-class FigureSpec(NamedTuple):
-    """One figure of a run: file stem, title and panels (top to bottom, shared time axis)."""
-
-    name: str  # file stem
-    title: str
-    panels: tuple[Panel, ...]
-
-
-def _axles(quantity: str, ylabel: str) -> Panel:
-    return Panel(ylabel, ((f'{quantity}_front', 'front'), (f'{quantity}_rear', 'rear')))
-
-
-FIGURES: tuple[FigureSpec, ...] = (
-    FigureSpec('slip_angle', 'Side slip angle', (_axles('alpha', 'alpha [rad]'),)),
-    FigureSpec('longitudinal_slip', 'Longitudinal slip', (_axles('kappa', 'kappa [-]'),)),
-    FigureSpec(
-        'acceleration',
-        'Acceleration (base_link)',
-        (Panel('ax [m/s^2]', (('ax', 'ax'),)), Panel('ay [m/s^2]', (('ay', 'ay'),))),
-    ),
-    FigureSpec('yaw_rate', 'Yaw rate', (Panel('r [rad/s]', (('r', 'r'),)),)),
-    FigureSpec('lateral_velocity', 'Lateral velocity', (Panel('v [m/s]', (('v', 'v'),)),)),
-    FigureSpec(
-        'longitudinal_velocity', 'Longitudinal velocity', (Panel('u [m/s]', (('u', 'u'),)),)
-    ),
-    FigureSpec('wheel_speed', 'Wheel speed', (_axles('omega', 'omega [rad/s]'),)),
-    FigureSpec('normal_load', 'Normal load', (_axles('fz', 'Fz [N]'),)),
-    FigureSpec(
-        'tyre_forces',
-        'Tyre forces (wheel frame)',
-        (_axles('fx', 'Fx [N]'), _axles('fy', 'Fy [N]'), _axles('mz', 'Mz [N m]')),
-    ),
-    FigureSpec(
-        'commands',
-        'Applied commands',
-        (
-            Panel('steering [rad]', (('steering_angle', 'steering angle'),)),
-            Panel('torque [N m]', (('drive_torque', 'drive'), ('brake_torque', 'brake'))),
-        ),
-    ),
-)
-PATH_FIGURE = 'path'
-SIDE_SLIP_FIGURE = 'body_side_slip'
 
 
 def decimate(
@@ -158,18 +115,27 @@ def _path_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
     return save(fig, out_dir / f'{PATH_FIGURE}.png')
 
 
+def draw(runs: Sequence[tuple[TimeSeries, str]], name: str, out_dir: Path) -> Path:
+    """Write figure ``name`` (a stem of :func:`vehicle_sim.analysis.figure_specs.names`) of
+    ``runs`` as ``<out_dir>/<name>.png``; returns its path.
+
+    Args:
+        runs: (series, legend label) of each run ('': one run, no legend of runs).
+        name: The figure's file stem.
+        out_dir: An existing directory.
+
+    Returns:
+        The PNG's path."""
+    if name == SIDE_SLIP_FIGURE:
+        return _side_slip_figure(runs, out_dir)
+    if name == PATH_FIGURE:
+        return _path_figure(runs, out_dir)
+    return _time_figures(runs, SPECS[name], out_dir)
+
+
 def _plot_runs(runs: Sequence[tuple[TimeSeries, str]], out_dir: str | Path) -> list[Path]:
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise OutputError(f'{out}: cannot create output directory: {err}') from err
-    paths = [_time_figures(runs, spec, out) for spec in FIGURES]
-    if all('u' in ts and 'v' in ts for ts, _ in runs):
-        paths.append(_side_slip_figure(runs, out))
-    if all('x' in ts and 'y' in ts for ts, _ in runs):
-        paths.append(_path_figure(runs, out))
-    return paths
+    out = make_out_dir(out_dir)
+    return [draw(runs, name, out) for name in names([ts for ts, _ in runs])]
 
 
 def plot_all(ts: TimeSeries, out_dir: str | Path) -> list[Path]:

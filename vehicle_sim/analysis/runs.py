@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from vehicle_sim import run_info
-from vehicle_sim.analysis import bag_io, metrics, plots
+from vehicle_sim.analysis import bag_io, metrics
 from vehicle_sim.analysis.reference import Reference, reference
 from vehicle_sim.analysis.timeseries import (
     COLUMNS,
@@ -30,6 +30,8 @@ def warn_on_stderr(text: str) -> None:
 
 
 Warn = Callable[[str], None]
+# Draws every figure of a run into a folder and returns their paths (plots.plot_all's signature).
+Draw = Callable[[TimeSeries, Path], list[Path]]
 
 
 def is_csv(path: Path) -> bool:
@@ -134,6 +136,7 @@ def analyse(
     mu: float | None = None,
     warn: Warn = warn_on_stderr,
     plot: bool = True,
+    draw: Draw | None = None,
 ) -> Analysis:
     """Figures in ``out`` (default: :func:`default_out_dir`), metrics with the recorded
     vehicle's L and mu unless given, and the resampled series in ``csv`` (with the run's
@@ -147,6 +150,8 @@ def analyse(
         mu: Friction coefficient [-] (None: the recorded vehicle's, else none).
         warn: Called with each warning while loading.
         plot: Draw the figures (False: the numbers only, no figure and no ``out``).
+        draw: What draws them (None: :func:`vehicle_sim.analysis.plots.plot_all`, here;
+            ``analyse`` passes :meth:`vehicle_sim.analysis.figure_pool.FigurePool.plot_all`).
 
     Returns:
         The series, metrics, reference, figures and the run's recorded info."""
@@ -157,7 +162,11 @@ def analyse(
     run = recorded_run(path, warn)
     warn_constant_speed(path, loaded, run, warn)
     ts = loaded.resample()
-    figures = plots.plot_all(ts, out) if plot else []
+    if draw is None and plot:
+        from vehicle_sim.analysis import plots  # here: matplotlib only for the figures
+
+        draw = plots.plot_all
+    figures = draw(ts, out) if draw is not None and plot else []
     if csv is not None:
         ts.to_csv(csv)
         if run is not None:

@@ -43,18 +43,36 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help='friction coefficient for axle saturation (|F| near mu*Fz), finite and > 0; '
         "default: the recorded vehicle's, else detect slip beyond the force peak",
     )
+    parser.add_argument(
+        '--jobs',
+        type=int,
+        default=0,
+        metavar='N',
+        help='processes drawing the figures, >= 0 (default 0: one per CPU; 1: this one, no '
+        'worker); the figures are the same bytes for any N',
+    )
 
 
 def main(args: argparse.Namespace) -> int:
     """Analyse one run and print its metrics table; 0 on success."""
     positive(args.wheelbase, '--wheelbase', ' m')
     positive(args.mu, '--mu')
-    from vehicle_sim.analysis import runs
+    from vehicle_sim.analysis import figure_pool
+
+    # First, before the heavy imports: its worker imports matplotlib while this one reads.
+    with figure_pool.FigurePool(figure_pool.worker_count(args.jobs)) as pool:
+        from vehicle_sim.analysis import runs
+
+        result = runs.analyse(
+            args.bag,
+            out=args.out,
+            csv=args.csv,
+            wheelbase=args.wheelbase,
+            mu=args.mu,
+            draw=pool.plot_all,
+        )
     from vehicle_sim.manoeuvres import kinds, summary
 
-    result = runs.analyse(
-        args.bag, out=args.out, csv=args.csv, wheelbase=args.wheelbase, mu=args.mu
-    )
     ts = result.series
     print(f'{args.bag}: {ts.n_samples} samples, t = {ts.t[0]:g} .. {ts.t[-1]:g} s')
     if result.reference.note:

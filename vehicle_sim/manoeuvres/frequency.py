@@ -22,8 +22,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import signal
-from scipy.ndimage import uniform_filter1d
 
 from vehicle_sim.analysis.timeseries import TimeSeries
 from vehicle_sim.errors import AnalysisError
@@ -95,6 +93,9 @@ def h1_estimate(
         raise AnalysisError(
             f'h1_estimate: x and y must be 1-D of one length >= 2, got {x.shape}, {y.shape}'
         )
+    from scipy import signal  # here, not above: analysing a run of no sweep needs no scipy
+    from scipy.ndimage import uniform_filter1d
+
     n = x.size
     options: dict[str, Any] = dict(
         fs=fs, window='boxcar', nperseg=n, noverlap=0, detrend=False, nfft=pad * n
@@ -120,6 +121,8 @@ def linear_transfer_functions(
 ) -> dict[str, tuple[FloatArray, FloatArray]]:
     """(numerator, denominator) in s of r/delta [1/s] and ay/delta [m/s^2/rad] of the linear
     bicycle at speed u [m/s], from its state space (ay = v' + u r = A[0] x + B[0] delta + u r)."""
+    from scipy import signal  # as in h1_estimate
+
     mat_a, vec_b = state_space(vehicle, u)
     mat_c = np.array([[0.0, 1.0], mat_a[0] + np.array([0.0, u])])
     mat_d = np.array([[0.0], [vec_b[0]]])
@@ -139,6 +142,8 @@ def analytic_response(
 
     Returns:
         r/delta [1/s] and ay/delta [m/s^2/rad] by name."""
+    from scipy import signal  # as in h1_estimate
+
     out = {}
     for name, (num, den) in linear_transfer_functions(vehicle, u).items():
         _, h = signal.freqs(num, den, worN=2.0 * np.pi * np.asarray(f, np.float64))

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import find_peaks
 
 from vehicle_sim.errors import AnalysisError
 from vehicle_sim.manoeuvres.linear_fit import G, fit_line
@@ -164,6 +163,8 @@ def completion_of_steer(t: FloatArray, swa: FloatArray) -> float:
 
 def _yaw_peak(r: FloatArray, swa: FloatArray) -> float:
     """First peak of r in the direction of the second steer lobe, after SWA changed sign."""
+    from scipy.signal import find_peaks  # here, not above: analyse of other runs needs no scipy
+
     first, peak = _second_lobe(swa)
     flipped = np.flatnonzero(-first * swa[: peak + 1] > 0.0)
     start = int(flipped[0])

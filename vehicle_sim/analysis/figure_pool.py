@@ -1,0 +1,244 @@
+"""A run's figures drawn on worker processes, the import of matplotlib overlapped with reading
+the run.
+
+:class:`FigurePool` forks one worker as soon as it is made, before the caller imports numpy,
+the bag readers or anything else: the worker imports matplotlib and the figures' module while
+the caller reads the bag. When the series arrives (one message over a socket pair), the worker
+forks the other workers, which start with matplotlib imported and the series in memory; each
+draws its share of the figures (:func:`vehicle_sim.analysis.figure_specs.split`) and answers on
+its own socket. Every figure is drawn by the same code as in one process
+(:func:`vehicle_sim.analysis.plots.draw`), so the files are the same bytes.
+
+The workers are one process group of their own: a terminal's Ctrl-C does not reach them (the
+caller's KeyboardInterrupt closes the pool), a failure in one comes back as one OutputError,
+and a closed pool leaves no process behind: the first worker waits for the others before it
+exits, and the pool waits for it (or, when it has no work, kills the group). A worker that
+loses its caller reads the end of its socket and exits. One pool draws one run's figures.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import signal
+import socket
+import struct
+import sys
+from pathlib import Path
+from types import TracebackType
+from typing import TYPE_CHECKING, Any
+
+from vehicle_sim.analysis import figure_specs
+from vehicle_sim.errors import OutputError, ParameterError
+
+if TYPE_CHECKING:
+    from vehicle_sim.analysis.timeseries import TimeSeries
+
+_HEADER = struct.Struct('<Q')  # a message: its length [bytes], then its pickle
+MAX_WORKERS = len(figure_specs.FIGURES) + 2  # one per figure at most
+
+
+def worker_count(jobs: int) -> int:
+    """How many processes draw the figures for ``--jobs`` ``jobs`` (0: one per usable CPU; 1:
+    this process alone), at most :data:`MAX_WORKERS`.
+
+    Raises:
+        ParameterError: ``jobs`` is negative."""
+    if jobs < 0:
+        raise ParameterError(f'--jobs {jobs}: must be >= 0 (0: one per CPU, 1: no worker)')
+    if jobs == 0:
+        jobs = len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else 1
+    return max(1, min(jobs, MAX_WORKERS))
+
+
+def _send(sock: socket.socket, message: object) -> None:
+    data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+    sock.sendall(_HEADER.pack(len(data)))
+    sock.sendall(data)
+
+
+def _read(sock: socket.socket, size: int) -> bytes:
+    """Exactly ``size`` bytes; EOFError if the other end closed first."""
+    chunks, left = [], size
+    while left:
+        chunk = sock.recv(min(left, 1 << 20))
+        if not chunk:
+            raise EOFError
+        chunks.append(chunk)
+        left -= len(chunk)
+    return b''.join(chunks)
+
+
+def _receive(sock: socket.socket) -> Any:
+    (size,) = _HEADER.unpack(_read(sock, _HEADER.size))
+    return pickle.loads(_read(sock, size))
+
+
+def _draw_share(columns: dict[str, Any], source: str, out: str, share: list[str]) -> object:
+    """The answer of one worker: ('ok', {name: path}) or ('error', message)."""
+    from vehicle_sim.analysis import plots
+    from vehicle_sim.analysis.timeseries import TimeSeries
+
+    runs = [(TimeSeries(columns, source), '')]
+    done: dict[str, str] = {}
+    for name in share:
+        try:
+            done[name] = str(plots.draw(runs, name, Path(out)))
+        except OutputError as err:
+            return ('error', str(err))
+        except Exception as err:  # noqa: BLE001 - any failure is the figure's error line
+            return ('error', f'{Path(out) / name}.png: cannot draw figure: {err!r}')
+    return ('ok', done)
+
+
+def _worker(socks: list[socket.socket]) -> None:
+    """The first worker: import, wait for the series, fork the others, draw, wait for them."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from vehicle_sim.analysis import plots  # noqa: F401 - the import this process is for
+
+    try:
+        columns, source, out, shares = _receive(socks[0])
+    except EOFError:  # the caller closed the pool without work
+        return
+    children = []
+    for k in range(1, len(socks)):
+        pid = os.fork()
+        if pid == 0:
+            try:
+                _send(socks[k], _draw_share(columns, source, out, shares[k]))
+            finally:
+                os._exit(0)
+        children.append(pid)
+        socks[k].close()
+    try:
+        _send(socks[0], _draw_share(columns, source, out, shares[0]))
+    finally:
+        for pid in children:
+            os.waitpid(pid, 0)
+
+
+def _run_worker(socks: list[socket.socket]) -> None:
+    """The forked process' whole life: :func:`_worker`, then exit without the caller's exit
+    handlers (a traceback, if any, on stderr)."""
+    code = 1
+    try:
+        os.setpgid(0, 0)
+        _worker(socks)
+        code = 0
+    except BaseException:  # noqa: BLE001 - the process ends here whatever happened
+        with contextlib.suppress(Exception):
+            import traceback
+
+            traceback.print_exc()
+    finally:
+        with contextlib.suppress(Exception):
+            sys.stderr.flush()
+        os._exit(code)
+
+
+class FigurePool:
+    """The workers that draw one run's figures (a context manager; :meth:`close` safe to call
+    twice). ``workers`` 1, or a platform without ``fork``: no process, :meth:`plot_all`
+    draws here."""
+
+    def __init__(self, workers: int) -> None:
+        """Fork the first worker now (``workers`` > 1), before the caller's heavy imports."""
+        self.workers = workers
+        self._socks: list[socket.socket] = []
+        self._pid: int | None = None
+        self._used = False
+        if workers > 1 and hasattr(os, 'fork'):
+            self._start()
+
+    def _start(self) -> None:
+        pairs = [socket.socketpair() for _ in range(self.workers)]
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()  # not written twice by the child
+        pid = os.fork()
+        if pid == 0:
+            for ours, _ in pairs:
+                ours.close()
+            _run_worker([theirs for _, theirs in pairs])
+        with contextlib.suppress(OSError):  # also done by the child: whichever runs first
+            os.setpgid(pid, pid)
+        for _, theirs in pairs:
+            theirs.close()
+        self._socks = [ours for ours, _ in pairs]
+        self._pid = pid
+
+    @property
+    def parallel(self) -> bool:
+        """Whether the figures are drawn by worker processes."""
+        return self._pid is not None
+
+    def plot_all(self, ts: TimeSeries, out_dir: str | Path) -> list[Path]:
+        """Every figure of one run as ``<out_dir>/<name>.png``, as
+        :func:`vehicle_sim.analysis.plots.plot_all` draws them; returns the paths in its order.
+
+        Args:
+            ts: The run (resampled).
+            out_dir: The figures' directory (created if missing).
+
+        Returns:
+            The paths written.
+
+        Raises:
+            OutputError: A figure cannot be drawn or written, or a worker ended without
+                answering."""
+        if not self.parallel or self._used:
+            from vehicle_sim.analysis import plots
+
+            return plots.plot_all(ts, out_dir)
+        self._used = True
+        out = figure_specs.make_out_dir(out_dir)
+        names = figure_specs.names([ts])
+        shares = figure_specs.split(names, len(self._socks))
+        needed = {'t', *(c for name in names for c in figure_specs.columns(name))}
+        columns = {c: ts[c] for c in ts if c in needed}
+        try:
+            _send(self._socks[0], (columns, ts.source, str(out), shares))
+        except OSError as err:
+            raise OutputError(f'{out}: the figure workers ended before drawing: {err}') from err
+        done: dict[str, str] = {}
+        errors = []
+        for sock, share in zip(self._socks, shares, strict=True):  # every answer, then errors
+            try:
+                status, payload = _receive(sock)
+            except (EOFError, OSError):
+                errors.append(f'{out}: a figure worker ended without drawing {", ".join(share)}')
+                continue
+            if status == 'ok':
+                done.update(payload)
+            else:
+                errors.append(payload)
+        if errors:
+            raise OutputError(errors[0])
+        return [Path(done[name]) for name in names]
+
+    def close(self, *, kill: bool = False) -> None:
+        """End the workers and wait for them: once they have answered, or at once (killed) if
+        they were given no work or ``kill``."""
+        for sock in self._socks:
+            sock.close()
+        self._socks = []
+        pid, self._pid = self._pid, None
+        if pid is None:
+            return
+        if kill or not self._used:
+            with contextlib.suppress(OSError):
+                os.killpg(pid, signal.SIGKILL)
+        with contextlib.suppress(ChildProcessError):
+            os.waitpid(pid, 0)
+
+    def __enter__(self) -> FigurePool:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        value: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close(kill=kind is not None)
