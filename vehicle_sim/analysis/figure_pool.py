@@ -87,7 +87,7 @@ def _draw_share(columns: dict[str, Any], source: str, out: str, share: list[str]
             done[name] = str(plots.draw(runs, name, Path(out)))
         except OutputError as err:
             return ('error', str(err))
-        except Exception as err:  # noqa: BLE001 - any failure is the figure's error line
+        except Exception as err:
             return ('error', f'{Path(out) / name}.png: cannot draw figure: {err!r}')
     return ('ok', done)
 
@@ -126,7 +126,7 @@ def _run_worker(socks: list[socket.socket]) -> None:
         os.setpgid(0, 0)
         _worker(socks)
         code = 0
-    except BaseException:  # noqa: BLE001 - the process ends here whatever happened
+    except BaseException:
         with contextlib.suppress(Exception):
             import traceback
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib import rcParams
+from matplotlib import text as text_module
 from matplotlib.axes import Axes
 from matplotlib.axis import Axis, XAxis
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
@@ -27,9 +28,31 @@ from numpy.typing import NDArray
 
 from vehicle_sim.errors import OutputError
 
+# matplotlib's cache of Text's metrics (private; None: measured without it, the same numbers)
+_CACHED_METRICS = getattr(text_module, '_get_text_metrics_with_cache', None)
 PAD_PX = 6.0  # space between a decoration and the figure's edge or the next axes
 # zlib level of the PNG (Pillow's default 6 spends about twice the time for ~10 % smaller files).
 PNG_COMPRESS_LEVEL = 1
+
+
+class _SharedCanvas(FigureCanvasAgg):
+    """An Agg canvas whose renderer (the pixel buffer, cleared before each draw, and the key
+    of matplotlib's text-metrics cache) is shared by every figure of its pixel size and dpi in
+    this process: the tick labels and titles of one figure are measured once for all, not
+    again for each figure."""
+
+    _shared: dict[tuple[int, int, float], RendererAgg] = {}
+
+    def get_renderer(self) -> RendererAgg:
+        """The renderer of this size and dpi, made on first use."""
+        w, h = self.get_width_height(physical=True)
+        key = (w, h, float(self.figure.dpi))
+        renderer = self._shared.get(key)
+        if renderer is None:
+            renderer = self._shared[key] = RendererAgg(w, h, self.figure.dpi)
+        self.renderer = renderer
+        self._lastKey = key
+        return renderer
 
 
 def new_figure(width_in: float, height_in: float, dpi: float, title: str = '') -> Figure:
@@ -44,7 +67,7 @@ def new_figure(width_in: float, height_in: float, dpi: float, title: str = '') -
     Returns:
         The figure."""
     fig = Figure(figsize=(width_in, height_in), dpi=dpi)
-    FigureCanvasAgg(fig)
+    _SharedCanvas(fig)
     if title:
         fig.suptitle(title)
     return fig
@@ -66,10 +89,17 @@ class _Metrics:
     def size(self, text: str, prop: FontProperties) -> tuple[float, float]:
         """(width, height) of one line of ``text`` in ``prop``."""
         math = 'TeX' if rcParams['text.usetex'] else is_math_text(text)
-        measure = self.renderer.get_text_width_height_descent
-        width, height, _ = measure(text, prop, ismath=math)  # type: ignore[no-untyped-call]
-        _, line, _ = measure('lp', prop, ismath=False)  # type: ignore[no-untyped-call]
+        width, height, _ = self._measure(text, prop, math=math)
+        _, line, _ = self._measure('lp', prop, math=False)
         return float(width), float(max(height, line))
+
+    def _measure(self, text: str, prop: FontProperties, *, math: bool | str) -> tuple[float, ...]:
+        """(width, height, descent) as Text measures it: through matplotlib's cache of text
+        metrics of this renderer, so the draw does not measure it again."""
+        if _CACHED_METRICS is not None:
+            return tuple(_CACHED_METRICS(self.renderer, text, prop, math, self.renderer.dpi))
+        measure = self.renderer.get_text_width_height_descent
+        return tuple(measure(text, prop, ismath=math))  # type: ignore[no-untyped-call]
 
 
 def _tick_labels(axis: Axis) -> tuple[list[str], str]:
