@@ -25,6 +25,7 @@ import signal
 import socket
 import struct
 import sys
+import time
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -75,8 +76,11 @@ def _receive(sock: socket.socket) -> Any:
     return pickle.loads(_read(sock, size))
 
 
-def _draw_share(columns: dict[str, Any], source: str, out: str, share: list[str]) -> object:
-    """The answer of one worker: ('ok', {name: path}) or ('error', message)."""
+def _draw_share(
+    columns: dict[str, Any], source: str, out: str, share: list[str]
+) -> tuple[Any, ...]:
+    """The answer of one worker: ('ok', {name: path}, CPU [s] of this process so far) or
+    ('error', message)."""
     from vehicle_sim.analysis import plots
     from vehicle_sim.analysis.timeseries import TimeSeries
 
@@ -89,13 +93,15 @@ def _draw_share(columns: dict[str, Any], source: str, out: str, share: list[str]
             return ('error', str(err))
         except Exception as err:
             return ('error', f'{Path(out) / name}.png: cannot draw figure: {err!r}')
-    return ('ok', done)
+    return ('ok', done, time.process_time())
 
 
 def _worker(socks: list[socket.socket]) -> None:
     """The first worker: import, wait for the series, fork the others, draw, wait for them."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     from vehicle_sim.analysis import plots  # noqa: F401 - the import this process is for
+
+    imported = time.process_time()
 
     try:
         columns, source, out, shares = _receive(socks[0])
@@ -112,7 +118,8 @@ def _worker(socks: list[socket.socket]) -> None:
         children.append(pid)
         socks[k].close()
     try:
-        _send(socks[0], _draw_share(columns, source, out, shares[0]))
+        answer = _draw_share(columns, source, out, shares[0])
+        _send(socks[0], (*answer, imported) if answer[0] == 'ok' else answer)
     finally:
         for pid in children:
             os.waitpid(pid, 0)
@@ -148,6 +155,8 @@ class FigurePool:
         self._socks: list[socket.socket] = []
         self._pid: int | None = None
         self._used = False
+        # per worker, once drawn: CPU [s] of its import (0 but the first) and of its drawing
+        self.cpu: list[tuple[float, float]] = []
         if workers > 1 and hasattr(os, 'fork'):
             self._start()
 
@@ -205,14 +214,16 @@ class FigurePool:
         errors = []
         for sock, share in zip(self._socks, shares, strict=True):  # every answer, then errors
             try:
-                status, payload = _receive(sock)
+                answer = _receive(sock)
             except (EOFError, OSError):
                 errors.append(f'{out}: a figure worker ended without drawing {", ".join(share)}')
                 continue
-            if status == 'ok':
-                done.update(payload)
+            if answer[0] == 'ok':
+                done.update(answer[1])
+                imported = answer[3] if len(answer) > 3 else 0.0
+                self.cpu.append((imported, answer[2] - imported))
             else:
-                errors.append(payload)
+                errors.append(answer[1])
         if errors:
             raise OutputError(errors[0])
         return [Path(done[name]) for name in names]
@@ -231,6 +242,8 @@ class FigurePool:
                 os.killpg(pid, signal.SIGKILL)
         with contextlib.suppress(ChildProcessError):
             os.waitpid(pid, 0)
+        with contextlib.suppress(OSError):  # a worker the first one left (it died first)
+            os.killpg(pid, signal.SIGKILL)
 
     def __enter__(self) -> FigurePool:
         return self

@@ -49,7 +49,8 @@ class _SharedCanvas(FigureCanvasAgg):
         key = (w, h, float(self.figure.dpi))
         renderer = self._shared.get(key)
         if renderer is None:
-            renderer = self._shared[key] = RendererAgg(w, h, self.figure.dpi)
+            renderer = RendererAgg(w, h, self.figure.dpi)  # type: ignore[no-untyped-call]
+            self._shared[key] = renderer
         self.renderer = renderer
         self._lastKey = key
         return renderer

@@ -1,0 +1,171 @@
+"""The figures drawn by worker processes (vehicle_sim/analysis/figure_pool.py): the same files
+as drawn in one process, failures as one OutputError, no process left behind."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vehicle_sim.analysis import figure_pool, figure_specs, plots
+from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
+from vehicle_sim.cli.main import main
+from vehicle_sim.errors import OutputError, ParameterError
+
+
+@pytest.fixture(scope='module')
+def run() -> TimeSeries:
+    return synthetic(duration=3.0, steer=0.02)
+
+
+def _gone(group: int) -> bool:
+    """Whether no process of process group ``group`` is left."""
+    try:
+        os.killpg(group, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+@pytest.mark.parametrize('workers', [2, 3, len(figure_specs.FIGURES) + 2])
+def test_workers_write_the_same_bytes_as_one_process(
+    run: TimeSeries, tmp_path: Path, workers: int
+) -> None:
+    alone = plots.plot_all(run, tmp_path / 'one')
+    with figure_pool.FigurePool(workers) as pool:
+        assert pool.parallel
+        group = pool._pid
+        drawn = pool.plot_all(run, tmp_path / 'many')
+        assert len(pool.cpu) == workers  # every worker answered
+    assert [p.name for p in drawn] == [p.name for p in alone]  # same names, same order
+    assert drawn == [tmp_path / 'many' / p.name for p in alone]
+    one, many = _files(tmp_path / 'one'), _files(tmp_path / 'many')
+    assert len(one) == len(figure_specs.FIGURES) + 2
+    assert one == many
+    assert group is not None and _gone(group)
+
+
+def test_one_worker_draws_here(run: TimeSeries, tmp_path: Path) -> None:
+    with figure_pool.FigurePool(1) as pool:
+        assert not pool.parallel
+        drawn = pool.plot_all(run, tmp_path)
+    assert [p.stem for p in drawn] == figure_specs.names([run])
+
+
+def test_a_failing_figure_is_one_output_error(
+    run: TimeSeries, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    original = plots.draw
+
+    def draw(runs: list[tuple[TimeSeries, str]], name: str, out: Path) -> Path:
+        if name == 'yaw_rate':
+            raise ZeroDivisionError('boom')
+        return original(runs, name, out)
+
+    monkeypatch.setattr(plots, 'draw', draw)  # before the fork: the workers draw with it
+    with figure_pool.FigurePool(2) as pool:
+        group = pool._pid
+        with pytest.raises(OutputError, match=r'yaw_rate\.png: cannot draw figure: .*boom'):
+            pool.plot_all(run, tmp_path)
+    assert group is not None and _gone(group)
+
+
+@pytest.mark.parametrize('who', ['first', 'other'])
+def test_a_worker_that_dies_is_one_output_error(
+    run: TimeSeries, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, who: str
+) -> None:
+    original = plots.draw
+
+    def die(runs: list[tuple[TimeSeries, str]], name: str, out: Path) -> Path:
+        if (os.getpgid(0) == os.getpid()) == (who == 'first'):  # the first leads the group
+            os._exit(7)
+        return original(runs, name, out)
+
+    monkeypatch.setattr(plots, 'draw', die)
+    with figure_pool.FigurePool(2) as pool:
+        assert pool._pid is not None
+        group = pool._pid
+        with pytest.raises(OutputError, match='a figure worker ended without drawing'):
+            pool.plot_all(run, tmp_path)
+    if who == 'other':  # the first worker waited for it: nothing left
+        assert _gone(group)
+
+
+def test_a_pool_closed_without_work_leaves_no_process() -> None:
+    pool = figure_pool.FigurePool(2)
+    group = pool._pid
+    pool.close()
+    pool.close()  # safe twice
+    assert group is not None and _gone(group)
+
+
+def test_an_error_while_reading_closes_the_pool() -> None:
+    with pytest.raises(KeyError), figure_pool.FigurePool(2) as pool:
+        group = pool._pid
+        raise KeyError('a bag error, say')
+    assert group is not None and _gone(group)
+
+
+def test_worker_count() -> None:
+    assert figure_pool.worker_count(1) == 1
+    assert figure_pool.worker_count(3) == 3
+    assert figure_pool.worker_count(1000) == figure_pool.MAX_WORKERS
+    assert figure_pool.worker_count(0) == min(len(os.sched_getaffinity(0)), 12)
+    with pytest.raises(ParameterError, match=r'--jobs -1: must be >= 0'):
+        figure_pool.worker_count(-1)
+
+
+def test_the_cli_names_a_worker_failure_in_one_error_line(
+    run: TimeSeries,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capfd: pytest.CaptureFixture[str],
+) -> None:
+    def fail(runs: list[tuple[TimeSeries, str]], name: str, out: Path) -> Path:
+        raise RuntimeError(f'no {name} today')
+
+    monkeypatch.setattr(plots, 'draw', fail)
+    csv = run.to_csv(tmp_path / 'run.csv')
+    assert main(['analyse', str(csv), '--out', str(tmp_path / 'o'), '--jobs', '2']) == 1
+    err = capfd.readouterr().err  # the workers' stderr too (file descriptor 2)
+    assert err.count('error:') == 1 and 'Traceback' not in err
+    (line,) = [line for line in err.splitlines() if line.startswith('error: ')]
+    assert 'cannot draw figure' in line and 'no slip_angle today' in line
+
+
+def test_the_cli_refuses_a_negative_jobs(
+    run: TimeSeries, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    csv = run.to_csv(tmp_path / 'run.csv')
+    assert main(['analyse', str(csv), '--jobs', '-2']) == 2
+    assert (
+        capsys.readouterr().err
+        == 'error: --jobs -2: must be >= 0 (0: one per CPU, 1: no worker)\n'
+    )
+    assert not (tmp_path / 'run_analysis').exists()
+
+
+def test_analyse_imports_no_matplotlib_nor_scipy_signal_in_its_own_process(
+    run: TimeSeries, tmp_path: Path
+) -> None:
+    """The main process reads and measures; matplotlib loads in the worker (at the same time),
+    and scipy.signal only for the manoeuvres that need it (a sweep, a sine with dwell)."""
+    csv = run.to_csv(tmp_path / 'run.csv')
+    code = (
+        'import sys; from vehicle_sim.cli.main import main; '
+        f'code = main(["analyse", {str(csv)!r}, "--jobs", "2"]); '
+        'print(sorted(m for m in ("matplotlib", "scipy.signal") if m in sys.modules)); '
+        'sys.exit(code)'
+    )
+    done = subprocess.run(
+        [sys.executable, '-c', code], capture_output=True, text=True, check=True, timeout=120
+    )
+    assert done.stdout.splitlines()[-1] == '[]'
+    assert len(list((tmp_path / 'run_analysis').glob('*.png'))) == len(figure_specs.FIGURES) + 2
