@@ -192,7 +192,7 @@ def _print_stages(staged: dict[str, list[dict[str, object]]], start_cpu: float) 
         if workers:
             cols = list(zip(*workers, strict=True))  # per worker, its (import, draw) per run
             text = ', '.join(
-                f'#{k}: import {statistics.median(i for i, _ in w):.3f} '
+                f'#{k}: import+pages {statistics.median(i for i, _ in w):.3f} '
                 f'draw {statistics.median(d for _, d in w):.3f}'
                 for k, w in enumerate(cols)
             )

@@ -64,10 +64,10 @@ def test_a_failing_figure_is_one_output_error(
 ) -> None:
     original = plots.draw
 
-    def draw(runs: list[tuple[TimeSeries, str]], name: str, out: Path) -> Path:
+    def draw(runs: list[tuple[TimeSeries, str]], name: str, out: Path, **page: object) -> Path:
         if name == 'yaw_rate':
             raise ZeroDivisionError('boom')
-        return original(runs, name, out)
+        return original(runs, name, out, **page)  # type: ignore[arg-type]
 
     monkeypatch.setattr(plots, 'draw', draw)  # before the fork: the workers draw with it
     with figure_pool.FigurePool(2) as pool:
@@ -83,10 +83,10 @@ def test_a_worker_that_dies_is_one_output_error(
 ) -> None:
     original = plots.draw
 
-    def die(runs: list[tuple[TimeSeries, str]], name: str, out: Path) -> Path:
+    def die(runs: list[tuple[TimeSeries, str]], name: str, out: Path, **page: object) -> Path:
         if (os.getpgid(0) == os.getpid()) == (who == 'first'):  # the first leads the group
             os._exit(7)
-        return original(runs, name, out)
+        return original(runs, name, out, **page)  # type: ignore[arg-type]
 
     monkeypatch.setattr(plots, 'draw', die)
     with figure_pool.FigurePool(2) as pool:
@@ -128,7 +128,7 @@ def test_the_cli_names_a_worker_failure_in_one_error_line(
     monkeypatch: pytest.MonkeyPatch,
     capfd: pytest.CaptureFixture[str],
 ) -> None:
-    def fail(runs: list[tuple[TimeSeries, str]], name: str, out: Path) -> Path:
+    def fail(runs: list[tuple[TimeSeries, str]], name: str, out: Path, **page: object) -> Path:
         raise RuntimeError(f'no {name} today')
 
     monkeypatch.setattr(plots, 'draw', fail)

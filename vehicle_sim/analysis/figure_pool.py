@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import os
 import pickle
+import select
 import signal
 import socket
 import struct
@@ -77,7 +78,7 @@ def _receive(sock: socket.socket) -> Any:
 
 
 def _draw_share(
-    columns: dict[str, Any], source: str, out: str, share: list[str]
+    columns: dict[str, Any], source: str, out: str, share: list[str], pages: dict[str, Any]
 ) -> tuple[Any, ...]:
     """The answer of one worker: ('ok', {name: path}, CPU [s] of this process so far) or
     ('error', message)."""
@@ -88,7 +89,7 @@ def _draw_share(
     done: dict[str, str] = {}
     for name in share:
         try:
-            done[name] = str(plots.draw(runs, name, Path(out)))
+            done[name] = str(plots.draw(runs, name, Path(out), page=pages.get(name)))
         except OutputError as err:
             return ('error', str(err))
         except Exception as err:
@@ -96,11 +97,28 @@ def _draw_share(
     return ('ok', done, time.process_time())
 
 
-def _worker(socks: list[socket.socket]) -> None:
-    """The first worker: import, wait for the series, fork the others, draw, wait for them."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    from vehicle_sim.analysis import plots  # noqa: F401 - the import this process is for
+def _build_pages(plots: Any, sock: socket.socket, workers: int) -> dict[str, Any]:
+    """The pages (:func:`vehicle_sim.analysis.plots.build`) of a full run's figures, each
+    worker's next in turn, built until the series is there to be read on ``sock``: the data-free
+    part of drawing, done while the caller still reads (a page not built yet is built when it
+    is drawn)."""
+    shares = figure_specs.split(figure_specs.names([{'u', 'v', 'x', 'y'}]), workers)
+    order = [share[i] for i in range(max(map(len, shares))) for share in shares if i < len(share)]
+    pages = {}
+    for name in order:
+        if select.select([sock], [], [], 0.0)[0]:
+            break
+        pages[name] = plots.build(name)
+    return pages
 
+
+def _worker(socks: list[socket.socket]) -> None:
+    """The first worker: import, build the pages, wait for the series, fork the others, draw,
+    wait for them."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from vehicle_sim.analysis import plots
+
+    pages = _build_pages(plots, socks[0], len(socks))
     imported = time.process_time()
 
     try:
@@ -112,13 +130,13 @@ def _worker(socks: list[socket.socket]) -> None:
         pid = os.fork()
         if pid == 0:
             try:
-                _send(socks[k], _draw_share(columns, source, out, shares[k]))
+                _send(socks[k], _draw_share(columns, source, out, shares[k], pages))
             finally:
                 os._exit(0)
         children.append(pid)
         socks[k].close()
     try:
-        answer = _draw_share(columns, source, out, shares[0])
+        answer = _draw_share(columns, source, out, shares[0], pages)
         _send(socks[0], (*answer, imported) if answer[0] == 'ok' else answer)
     finally:
         for pid in children:

@@ -63,11 +63,50 @@ def save(fig: Figure, path: Path) -> Path:
     return render.write_png(fig, path)
 
 
-def _time_figures(runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec, out_dir: Path) -> Path:
-    fig = _new_figure(len(spec.panels), spec.title)
-    axes = fig.subplots(len(spec.panels), 1, sharex=True, squeeze=False)[:, 0]
+TITLES = {
+    SIDE_SLIP_FIGURE: 'Body side-slip angle beta = atan2(v, u)',
+    PATH_FIGURE: 'Path (odom frame)',
+}
+AXIS_LABELS = {SIDE_SLIP_FIGURE: ('t [s]', 'beta [rad]'), PATH_FIGURE: ('x [m]', 'y [m]')}
+# Tick artists made with a page (in the pool's first worker while the run is read, see
+# figure_pool): a 10 s axis draws 6 to 8; the draw makes more if it needs them.
+PAGE_TICKS = 8
+
+
+def build(name: str) -> Figure:
+    """The page of figure ``name`` without its data: title, axes, their labels and grid, and
+    :data:`PAGE_TICKS` tick artists per axis. :func:`draw` fills it.
+
+    Args:
+        name: The figure's file stem (:func:`vehicle_sim.analysis.figure_specs.names`).
+
+    Returns:
+        The figure."""
+    if name in TITLES:
+        fig = _new_figure(1, TITLES[name])
+        ax = fig.subplots()
+        ax.set_xlabel(AXIS_LABELS[name][0])
+        ax.set_ylabel(AXIS_LABELS[name][1])
+        if name == PATH_FIGURE:
+            ax.set_aspect('equal', adjustable='datalim')
+        ax.grid(visible=True, alpha=0.3)
+    else:
+        spec = SPECS[name]
+        fig = _new_figure(len(spec.panels), spec.title)
+        axes = fig.subplots(len(spec.panels), 1, sharex=True, squeeze=False)[:, 0]
+        for ax, panel in zip(axes, spec.panels, strict=True):
+            ax.set_ylabel(panel.ylabel)
+            ax.grid(visible=True, alpha=0.3)
+        axes[-1].set_xlabel('t [s]')
+    for ax in fig.axes:
+        ax.xaxis.get_major_ticks(PAGE_TICKS)
+        ax.yaxis.get_major_ticks(PAGE_TICKS)
+    return fig
+
+
+def _time_lines(fig: Figure, runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec) -> None:
     styles = ('-', '--', ':', '-.')
-    for ax, panel in zip(axes, spec.panels, strict=True):
+    for ax, panel in zip(fig.axes, spec.panels, strict=True):
         for k, (ts, run_label) in enumerate(runs):
             for j, (column, label) in enumerate(panel.lines):
                 if column not in ts:
@@ -75,47 +114,34 @@ def _time_figures(runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec, out_
                 x, y = decimate(ts.t, ts[column])
                 name = label if not run_label else f'{label} ({run_label})'
                 ax.plot(x, y, styles[k % len(styles)], color=f'C{j}', lw=1.2, label=name)
-        ax.set_ylabel(panel.ylabel)
-        ax.grid(visible=True, alpha=0.3)
         if len(panel.lines) > 1 or len(runs) > 1:
             ax.legend(loc='best', fontsize='small')
-    axes[-1].set_xlabel('t [s]')
-    return save(fig, out_dir / f'{spec.name}.png')
 
 
-def _side_slip_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
-    fig = _new_figure(1, 'Body side-slip angle beta = atan2(v, u)')
-    ax = fig.subplots()
+def _side_slip_lines(fig: Figure, runs: Sequence[tuple[TimeSeries, str]]) -> None:
+    (ax,) = fig.axes
     for k, (ts, run_label) in enumerate(runs):
         x, y = decimate(ts.t, np.arctan2(ts['v'], ts['u']))
         ax.plot(x, y, ('-', '--')[k % 2], lw=1.2, label=run_label or 'beta')
-    ax.set_xlabel('t [s]')
-    ax.set_ylabel('beta [rad]')
-    ax.grid(visible=True, alpha=0.3)
     if len(runs) > 1:
         ax.legend(loc='best', fontsize='small')
-    return save(fig, out_dir / f'{SIDE_SLIP_FIGURE}.png')
 
 
-def _path_figure(runs: Sequence[tuple[TimeSeries, str]], out_dir: Path) -> Path:
-    fig = _new_figure(1, 'Path (odom frame)')
-    ax = fig.subplots()
+def _path_lines(fig: Figure, runs: Sequence[tuple[TimeSeries, str]]) -> None:
+    (ax,) = fig.axes
     for k, (ts, run_label) in enumerate(runs):
         step = max(1, ts.n_samples // MAX_POINTS)
         ax.plot(
             ts['x'][::step], ts['y'][::step], ('-', '--')[k % 2], lw=1.2, label=run_label or None
         )
         ax.plot(ts['x'][0], ts['y'][0], 'o', color=f'C{k}', ms=4)
-    ax.set_xlabel('x [m]')
-    ax.set_ylabel('y [m]')
-    ax.set_aspect('equal', adjustable='datalim')
-    ax.grid(visible=True, alpha=0.3)
     if len(runs) > 1:
         ax.legend(loc='best', fontsize='small')
-    return save(fig, out_dir / f'{PATH_FIGURE}.png')
 
 
-def draw(runs: Sequence[tuple[TimeSeries, str]], name: str, out_dir: Path) -> Path:
+def draw(
+    runs: Sequence[tuple[TimeSeries, str]], name: str, out_dir: Path, *, page: Figure | None = None
+) -> Path:
     """Write figure ``name`` (a stem of :func:`vehicle_sim.analysis.figure_specs.names`) of
     ``runs`` as ``<out_dir>/<name>.png``; returns its path.
 
@@ -123,14 +149,18 @@ def draw(runs: Sequence[tuple[TimeSeries, str]], name: str, out_dir: Path) -> Pa
         runs: (series, legend label) of each run ('': one run, no legend of runs).
         name: The figure's file stem.
         out_dir: An existing directory.
+        page: Its page from :func:`build`, not yet drawn on (None: built here).
 
     Returns:
         The PNG's path."""
+    fig = page if page is not None else build(name)
     if name == SIDE_SLIP_FIGURE:
-        return _side_slip_figure(runs, out_dir)
-    if name == PATH_FIGURE:
-        return _path_figure(runs, out_dir)
-    return _time_figures(runs, SPECS[name], out_dir)
+        _side_slip_lines(fig, runs)
+    elif name == PATH_FIGURE:
+        _path_lines(fig, runs)
+    else:
+        _time_lines(fig, runs, SPECS[name])
+    return save(fig, out_dir / f'{name}.png')
 
 
 def _plot_runs(runs: Sequence[tuple[TimeSeries, str]], out_dir: str | Path) -> list[Path]:
