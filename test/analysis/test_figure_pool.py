@@ -98,6 +98,22 @@ def test_a_worker_that_dies_is_one_output_error(
         assert _gone(group)
 
 
+def test_a_worker_that_cannot_start_drawing_is_one_output_error(
+    run: TimeSeries, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """As when matplotlib does not import in the worker: its error, not a traceback."""
+
+    def broken(name: str) -> None:
+        raise ImportError('No module named matplotlib')
+
+    monkeypatch.setattr(plots, 'build', broken)
+    with figure_pool.FigurePool(2) as pool:
+        group = pool._pid
+        with pytest.raises(OutputError, match=r'cannot draw the figures: ImportError'):
+            pool.plot_all(run, tmp_path)
+    assert group is not None and _gone(group)
+
+
 def test_a_pool_closed_without_work_leaves_no_process() -> None:
     pool = figure_pool.FigurePool(2)
     group = pool._pid

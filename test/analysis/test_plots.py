@@ -175,3 +175,18 @@ def test_every_figure_fits_its_page(saved: dict[str, plots.Figure], tmp_path: Pa
     for name, fig in saved.items():
         assert fig.get_layout_engine() is None, name
         assert_fits(fig)
+
+
+def test_a_page_built_before_its_data_draws_the_same_bytes(tmp_path: Path) -> None:
+    """plots.build then draw(page=...) (the pool's first worker builds pages while the run is
+    read) writes the bytes of a figure drawn at once, for every figure of a run."""
+    ts = synthetic(duration=3.0)
+    names = plots.names([ts])
+    pages = {name: plots.build(name) for name in names}  # all first, as the worker does
+    for folder in ('later', 'at_once'):
+        (tmp_path / folder).mkdir()
+    for name in names:
+        later = plots.draw([(ts, '')], name, tmp_path / 'later', page=pages[name])
+        at_once = plots.draw([(ts, '')], name, tmp_path / 'at_once')
+        assert later.read_bytes() == at_once.read_bytes(), name
+    assert len(names) == len(plots.FIGURES) + 2

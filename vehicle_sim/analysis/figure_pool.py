@@ -116,14 +116,20 @@ def _worker(socks: list[socket.socket]) -> None:
     """The first worker: import, build the pages, wait for the series, fork the others, draw,
     wait for them."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    from vehicle_sim.analysis import plots
+    failed = ''
+    try:
+        from vehicle_sim.analysis import plots
 
-    pages = _build_pages(plots, socks[0], len(socks))
+        pages = _build_pages(plots, socks[0], len(socks))
+    except Exception as err:  # e.g. matplotlib missing: the caller's error line says so
+        failed = f'cannot draw the figures: {err!r}'
     imported = time.process_time()
-
     try:
         columns, source, out, shares = _receive(socks[0])
     except EOFError:  # the caller closed the pool without work
+        return
+    if failed:
+        _send(socks[0], ('error', f'{out}: {failed}'))
         return
     children = []
     for k in range(1, len(socks)):
@@ -145,18 +151,13 @@ def _worker(socks: list[socket.socket]) -> None:
 
 def _run_worker(socks: list[socket.socket]) -> None:
     """The forked process' whole life: :func:`_worker`, then exit without the caller's exit
-    handlers (a traceback, if any, on stderr)."""
+    handlers and without a traceback (the caller's error line names a worker that ended)."""
     code = 1
     try:
         os.setpgid(0, 0)
         _worker(socks)
         code = 0
-    except BaseException:
-        with contextlib.suppress(Exception):
-            import traceback
-
-            traceback.print_exc()
-    finally:
+    finally:  # exits before an exception could print its traceback
         with contextlib.suppress(Exception):
             sys.stderr.flush()
         os._exit(code)
