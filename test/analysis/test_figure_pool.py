@@ -109,7 +109,8 @@ def test_a_worker_that_cannot_start_drawing_is_one_output_error(
     monkeypatch.setattr(plots, 'build', broken)
     with figure_pool.FigurePool(2) as pool:
         group = pool._pid
-        with pytest.raises(OutputError, match=r'cannot draw the figures: ImportError'):
+        # as the pages are built (before the series came) or at the first figure (after)
+        with pytest.raises(OutputError, match=r'cannot draw (the figures|figure): ImportError'):
             pool.plot_all(run, tmp_path)
     assert group is not None and _gone(group)
 

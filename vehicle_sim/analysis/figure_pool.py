@@ -136,6 +136,9 @@ def _worker(socks: list[socket.socket]) -> None:
         pid = os.fork()
         if pid == 0:
             try:
+                for j, other in enumerate(socks):  # the first's own: its end reads as its end
+                    if j != k:
+                        other.close()
                 _send(socks[k], _draw_share(columns, source, out, shares[k], pages))
             finally:
                 os._exit(0)
