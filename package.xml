@@ -29,6 +29,9 @@
   <!-- no rosdep key: exec_depend pip mcap -->
   <!-- no rosdep key: exec_depend pip textual -->
   <!-- no rosdep key: exec_depend pip foxglove-sdk -->
+  <!-- vehicle-sim sweep: the cases on Dask distributed, results as Parquet -->
+  <!-- no rosdep key: exec_depend pip dask[distributed] -->
+  <!-- no rosdep key: exec_depend pip pyarrow -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

@@ -15,7 +15,7 @@ setup(
     version=VERSION,
     packages=find_packages(exclude=['test', 'test.*']),
     package_data={
-        'vehicle_sim': ['presets/*.yaml', 'data/*.csv', 'graph/fastdds.xml'],
+        'vehicle_sim': ['presets/*.yaml', 'data/*.csv', 'data/sweeps/*.yaml', 'graph/fastdds.xml'],
         'scenario_player': ['scenarios/*.yaml'],
     },
     data_files=[

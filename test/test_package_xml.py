@@ -25,6 +25,7 @@ from vehicle_sim.graph import fields
 IMPORTS = {
     'ament_index_python': 'ament_index_python',
     'builtin_interfaces': 'builtin_interfaces',
+    'dask': 'pip dask[distributed]',
     'foxglove': 'pip foxglove-sdk',
     'geometry_msgs': 'geometry_msgs',
     'hypothesis': 'python3-hypothesis',
@@ -35,6 +36,7 @@ IMPORTS = {
     'nav_msgs': 'nav_msgs',
     'numpy': 'python3-numpy',
     'playwright': 'pip playwright',
+    'pyarrow': 'pip pyarrow',
     'pytest': 'python3-pytest',
     'rcl_interfaces': 'rcl_interfaces',
     'rclpy': 'rclpy',

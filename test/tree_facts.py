@@ -60,7 +60,7 @@ LAYERS = (
         'vehicle_sim.launcher',
         'vehicle_sim.replay',
     ),
-    ('vehicle_sim.report',),
+    ('vehicle_sim.report', 'vehicle_sim.sweep'),
     ('vehicle_sim.cli',),
     ('scenario_player.player_node',),
 )

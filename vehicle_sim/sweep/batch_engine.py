@@ -1,0 +1,47 @@
+"""The ``batch`` engine: a block's cases stepped together by the batch engine,
+``vehicle_sim.physics.batch.run_batch(scenarios, *, vehicles) -> [SimResult | SimulationError]``
+(each element what the scalar runner gives or raises), imported when a block runs."""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from ..runner import SimResult
+from . import cases, measure
+from .engines import FAILED, OK, Block, ResultRow, error_text, row
+
+BATCH_MODULE = 'vehicle_sim.physics.batch'
+
+
+def run_block(block: Block) -> list[ResultRow]:
+    """The block's cases built one by one (a bad one is a failed row), the others run in one
+    batch and measured one by one."""
+    rows: dict[int, ResultRow] = {}
+    built: list[tuple[Any, cases.Built]] = []
+    for case in block.cases:
+        try:
+            built.append((case, cases.build(block.base, case)))
+        except Exception as err:  # noqa: BLE001 - any failure of a case is its row
+            rows[case.case_id] = row(case, FAILED, error_text(err))
+    if built:
+        try:
+            batch = importlib.import_module(BATCH_MODULE)
+            results = batch.run_batch(
+                [b.scenario for _, b in built], vehicles=[b.vehicle for _, b in built]
+            )
+        except Exception as err:  # noqa: BLE001 - the whole batch failed: each case's row
+            results = [err] * len(built)
+        for (case, b), result in zip(built, results, strict=True):
+            rows[case.case_id] = _measured(case, b, result)
+    return [rows[case.case_id] for case in block.cases]
+
+
+def _measured(case: Any, built: cases.Built, result: object) -> ResultRow:
+    """The row of one batch element: its metrics, or its error."""
+    if not isinstance(result, SimResult):
+        return row(case, FAILED, error_text(result) if isinstance(result, BaseException) else repr(result))
+    try:
+        return row(case, OK, metrics=measure.of_result(result, built.run_info))
+    except Exception as err:  # noqa: BLE001 - any failure of a case is its row
+        return row(case, FAILED, error_text(err))

@@ -1,0 +1,112 @@
+"""Dask distributed: an embedded ``LocalCluster`` (one single-threaded worker process per core,
+on loopback, no dashboard) or a running scheduler; the blocks mapped over it with a progress
+line. Leaving the context (at the end, on an error or Ctrl-C) closes the client and an
+embedded cluster, whose worker processes end with it."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TextIO
+
+from ..errors import VehicleSimError
+from .engines import Block, ResultRow, lost_rows, run_block
+
+CONNECT_TIMEOUT_S = 10.0
+
+
+class ClusterError(VehicleSimError):
+    """The Dask scheduler cannot be reached or the cluster cannot start (the work failed)."""
+
+
+@contextlib.contextmanager
+def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> Iterator[Any]:
+    """A Dask client: of ``scheduler`` (``tcp://HOST:PORT``) or of an embedded cluster of
+    ``workers`` processes (None: one per core).
+
+    Raises:
+        ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
+    from dask.distributed import Client, LocalCluster
+
+    cluster = None
+    try:
+        if scheduler is not None:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+        else:
+            cluster = LocalCluster(
+                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                host='127.0.0.1', scheduler_port=0, dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )  # fmt: skip
+            client = Client(cluster)
+    except (OSError, TimeoutError) as err:
+        if cluster is not None:
+            cluster.close()
+        where = scheduler if scheduler is not None else 'the local cluster'
+        raise ClusterError(f'{where}: cannot connect to the Dask scheduler: {err}') from err
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+class ProgressBar:
+    """Cases done of all on ``stream``: a redrawn bar on a terminal, else a line every 10 %."""
+
+    def __init__(self, total: int, stream: TextIO = sys.stderr) -> None:
+        self.total, self.stream = total, stream
+        self.tty = stream.isatty()
+        self.start = time.monotonic()
+        self.last_decile = -1
+
+    def update(self, done: int, failed: int) -> None:
+        """Show ``done`` cases finished, ``failed`` of them not ok."""
+        frac = done / self.total if self.total else 1.0
+        wall = time.monotonic() - self.start
+        text = f'{done}/{self.total} cases ({failed} failed), {wall:.1f} s'
+        if self.tty:
+            bar = '#' * int(30 * frac)
+            print(f'\r[{bar:<30s}] {text}', end='', file=self.stream, flush=True)
+        elif int(10 * frac) > self.last_decile:
+            self.last_decile = int(10 * frac)
+            print(f'sweep: {text}', file=self.stream, flush=True)
+
+    def done(self) -> None:
+        """End the bar's line."""
+        if self.tty:
+            print(file=self.stream, flush=True)
+
+
+def map_blocks(
+    client: Any,
+    blocks: Sequence[Block],
+    on_rows: Callable[[list[ResultRow]], None],
+    task: Callable[[Block], list[ResultRow]] = run_block,
+) -> None:
+    """Run every block on the cluster; ``on_rows`` gets each block's rows as it finishes (a
+    block whose task failed as a whole, a worker that died, gives rows of lost cases).
+
+    Args:
+        client: The Dask client.
+        blocks: The tasks.
+        on_rows: Called with each finished block's rows, in the order they finish.
+        task: What a worker runs of a block."""
+    from dask.distributed import as_completed
+
+    futures = client.map(task, blocks, pure=False)
+    index = {future.key: block for future, block in zip(futures, blocks, strict=True)}
+    try:
+        for future in as_completed(futures):
+            try:
+                rows = future.result()
+            except Exception as err:  # noqa: BLE001 - a dead worker loses its cases, not the sweep
+                rows = lost_rows(index[future.key], err)
+            on_rows(rows)
+    finally:
+        client.cancel(futures)

@@ -1,0 +1,126 @@
+"""A sweep run: its cases (those not already done in ``DIR``) over Dask, the table and the
+summary page written; the library side of ``vehicle-sim sweep``."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib.util import find_spec
+from pathlib import Path
+
+from ..errors import OutputError, ParameterError
+from ..graph.domain import LAUNCHER_DOMAINS
+from . import cluster, page, table
+from .batch_engine import BATCH_MODULE
+from .choices import BLOCK_CASES, ENGINES, RESULTS_FILE, SUMMARY_FILE
+from .engines import OK, Block, ResultRow, run_block
+from .spec import Case, SweepSpec
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What a sweep did: cases in all, run now, kept from an earlier run, failed; its files."""
+
+    cases: int
+    ran: int
+    kept: int
+    failed: int
+    results: Path
+    summary: Path
+
+
+def check_engine(engine: str) -> None:
+    """ParameterError unless ``engine`` is known and its work is installed."""
+    if engine not in ENGINES:
+        raise ParameterError(f'--engine {engine!r}: must be one of {", ".join(ENGINES)}')
+    if engine == 'batch' and find_spec(BATCH_MODULE) is None:
+        raise ParameterError(f'--engine batch: {BATCH_MODULE} (the batch engine) is not installed')
+
+
+def blocks_of(spec: SweepSpec, engine: str, todo: list[Case], domains: range) -> list[Block]:
+    """The cases to run in blocks of :data:`BLOCK_CASES` (a fixed size: the blocks do not
+    depend on the number of workers)."""
+    size = BLOCK_CASES[engine]
+    span = (domains.start, domains.stop)
+    return [
+        Block(engine, spec.base, tuple(todo[i : i + size]), span)
+        for i in range(0, len(todo), size)
+    ]
+
+
+def sweep(
+    spec: SweepSpec,
+    out: Path,
+    *,
+    engine: str = 'inprocess',
+    workers: int | None = None,
+    scheduler: str | None = None,
+    domains: range = LAUNCHER_DOMAINS,
+    task: Callable[[Block], list[ResultRow]] = run_block,
+) -> SweepResult:
+    """Run the sweep into ``out``: ``results.parquet`` and ``summary.html``; the cases already
+    done there (same id and key) are kept, not run again. Ctrl-C writes the rows done so far
+    (a rerun goes on from them), closes the cluster and raises KeyboardInterrupt.
+
+    Args:
+        spec: The checked sweep.
+        out: The output folder (made if missing).
+        engine: ``inprocess``, ``batch`` or ``graph``.
+        workers: Worker processes of the embedded cluster (None: one per core).
+        scheduler: A running Dask scheduler's address instead of an embedded cluster.
+        domains: The ROS domains graph cases reserve theirs from.
+        task: What a worker runs of a block (tests give another).
+
+    Returns:
+        The counts and the two files.
+
+    Raises:
+        ParameterError: The engine is unknown or not installed.
+        OutputError: ``out`` or a file in it cannot be written.
+        ClusterError: The scheduler cannot be reached."""
+    check_engine(engine)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputError(f'{out}: cannot create the output folder: {err}') from err
+    results = out / RESULTS_FILE
+    cases = spec.cases()
+    rows = table.done_rows(results, {c.case_id: c.key for c in cases})
+    todo = [c for c in cases if c.case_id not in rows]
+    kept = len(rows)
+    bar = cluster.ProgressBar(len(cases))
+    try:
+        if todo:
+            print(f'sweep: {len(todo)} of {len(cases)} cases to run ({engine})', file=sys.stderr)
+            blocks = blocks_of(spec, engine, todo, domains)
+            _run(rows, bar, blocks, workers=workers, scheduler=scheduler, task=task)
+    finally:
+        bar.done()
+        written = table.write(results, rows.values(), spec.keys)
+    summary = page.write(out / SUMMARY_FILE, written, spec)
+    failed = sum(r['status'] != OK for r in rows.values())
+    return SweepResult(len(cases), len(todo), kept, failed, results, summary)
+
+
+def _run(
+    rows: dict[int, ResultRow],
+    bar: cluster.ProgressBar,
+    blocks: list[Block],
+    *,
+    workers: int | None,
+    scheduler: str | None,
+    task: Callable[[Block], list[ResultRow]],
+) -> None:
+    """Run the blocks on the cluster, each finished block's rows put into ``rows``."""
+    failed = [sum(r['status'] != OK for r in rows.values())]
+
+    def add(new: list[ResultRow]) -> None:
+        for r in new:
+            rows[r['case_id']] = r
+            failed[0] += r['status'] != OK
+        bar.update(len(rows), failed[0])
+
+    bar.update(len(rows), failed[0])
+    with cluster.dask_client(workers=workers, scheduler=scheduler) as client:
+        cluster.map_blocks(client, blocks, add, task)
