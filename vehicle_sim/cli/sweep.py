@@ -81,10 +81,9 @@ def main(args: argparse.Namespace) -> int:
     from vehicle_sim.sweep import run, spec
 
     sweep = spec.load_spec(args.spec)
-    options = {} if domains is None else {'domains': domains}
     done = run.sweep(
         sweep, Path(args.out), engine=args.engine, workers=args.workers,
-        scheduler=args.scheduler, **options,
+        scheduler=args.scheduler, domains=domains,
     )  # fmt: skip
     print(
         f'{done.cases} cases: {done.ran} run, {done.kept} kept from an earlier run, '

@@ -22,7 +22,7 @@ def run_block(block: Block) -> list[ResultRow]:
     for case in block.cases:
         try:
             built.append((case, cases.build(block.base, case)))
-        except Exception as err:  # noqa: BLE001 - any failure of a case is its row
+        except Exception as err:  # any failure of a case is its row
             rows[case.case_id] = row(case, FAILED, error_text(err))
     if built:
         try:
@@ -30,7 +30,7 @@ def run_block(block: Block) -> list[ResultRow]:
             results = batch.run_batch(
                 [b.scenario for _, b in built], vehicles=[b.vehicle for _, b in built]
             )
-        except Exception as err:  # noqa: BLE001 - the whole batch failed: each case's row
+        except Exception as err:  # the whole batch failed: each case's row
             results = [err] * len(built)
         for (case, b), result in zip(built, results, strict=True):
             rows[case.case_id] = _measured(case, b, result)
@@ -40,8 +40,10 @@ def run_block(block: Block) -> list[ResultRow]:
 def _measured(case: Any, built: cases.Built, result: object) -> ResultRow:
     """The row of one batch element: its metrics, or its error."""
     if not isinstance(result, SimResult):
-        return row(case, FAILED, error_text(result) if isinstance(result, BaseException) else repr(result))
+        return row(
+            case, FAILED, error_text(result) if isinstance(result, BaseException) else repr(result)
+        )
     try:
         return row(case, OK, metrics=measure.of_result(result, built.run_info))
-    except Exception as err:  # noqa: BLE001 - any failure of a case is its row
+    except Exception as err:  # any failure of a case is its row
         return row(case, FAILED, error_text(err))

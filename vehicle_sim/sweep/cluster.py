@@ -105,7 +105,7 @@ def map_blocks(
         for future in as_completed(futures):
             try:
                 rows = future.result()
-            except Exception as err:  # noqa: BLE001 - a dead worker loses its cases, not the sweep
+            except Exception as err:  # a dead worker loses its cases, not the sweep
                 rows = lost_rows(index[future.key], err)
             on_rows(rows)
     finally:

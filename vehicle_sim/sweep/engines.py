@@ -3,13 +3,14 @@
 A row is a mapping: ``case_id``, ``case_key``, every swept key under its dotted name,
 ``status`` (:data:`OK`, :data:`FAILED`: the case's scenario or run failed, :data:`LOST`: its
 worker died) and ``error`` (the error text, '' when ok), then every metric ``analyse`` prints
-of the run under its printed name. A failed case is a row: a block never raises for a case.
+of the run under its printed name (:func:`metric_column`). A failed case is a row: a block
+never raises for a case.
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -46,8 +47,15 @@ def row(case: Case, status: str, error: str = '', metrics: Sequence[Row] = ()) -
     out: ResultRow = {'case_id': case.case_id, 'case_key': case.key}
     out.update(case.overrides)
     out.update(status=status, error=error)
-    out.update((name, value) for name, value, _ in metrics)
+    swept = {key for key, _ in case.overrides}
+    out.update((metric_column(name, swept), value) for name, value, _ in metrics)
     return out
+
+
+def metric_column(name: str, swept: Collection[str]) -> str:
+    """A metric's column: its printed name, ``metric.<name>`` if a swept key has that name
+    (``duration``: the swept value is the input, the metric what the run measured)."""
+    return f'metric.{name}' if name in swept else name
 
 
 def error_text(err: BaseException) -> str:
@@ -57,4 +65,6 @@ def error_text(err: BaseException) -> str:
 
 def lost_rows(block: Block, err: BaseException) -> list[ResultRow]:
     """Rows for the cases of a block whose task failed as a whole (its worker died)."""
-    return [row(case, LOST, f'the worker running it failed: {error_text(err)}') for case in block.cases]
+    return [
+        row(case, LOST, f'the worker running it failed: {error_text(err)}') for case in block.cases
+    ]

@@ -29,7 +29,7 @@ def run_block(block: Block) -> list[ResultRow]:
     for case in block.cases:
         try:
             out.append(_run_case(block, case))
-        except Exception as err:  # noqa: BLE001 - any failure of a case is its row
+        except Exception as err:  # any failure of a case is its row
             out.append(row(case, FAILED, error_text(err)))
     return out
 

@@ -15,6 +15,6 @@ def run_block(block: Block) -> list[ResultRow]:
             built = cases.build(block.base, case)
             result = runner.run(built.scenario, built.vehicle)
             out.append(row(case, OK, metrics=measure.of_result(result, built.run_info)))
-        except Exception as err:  # noqa: BLE001 - any failure of a case is its row
+        except Exception as err:  # any failure of a case is its row
             out.append(row(case, FAILED, error_text(err)))
     return out

@@ -111,7 +111,9 @@ def render(table: pa.Table, spec: SweepSpec) -> str:
         f'{html.escape(", ".join(keys))} ({html.escape(spec.source)})</p>',
     ]
     if failed:
-        parts.append('<h2>Failed cases</h2><table><tr><th>case</th><th>status</th><th>error</th></tr>')
+        parts.append(
+            '<h2>Failed cases</h2><table><tr><th>case</th><th>status</th><th>error</th></tr>'
+        )
         parts += [
             f'<tr><td>{r["case_id"]}</td><td>{r["status"]}</td><td>{html.escape(r["error"])}</td></tr>'
             for r in failed
@@ -120,7 +122,9 @@ def render(table: pa.Table, spec: SweepSpec) -> str:
     plotted = [x for x in keys if metrics and numeric(table.column(x).to_pylist())]
     for x in plotted:
         parts.append(f'<h2>Against {html.escape(x)}</h2>')
-        parts.append(f'<img alt="metrics against {html.escape(x)}" src="data:image/png;base64,{_figure(spec, x, metrics, rows)}">')
+        png = _figure(spec, x, metrics, rows)
+        alt = f'metrics against {html.escape(x)}'
+        parts.append(f'<img alt="{alt}" src="data:image/png;base64,{png}">')
     parts.append('</body></html>')
     return '\n'.join(parts)
 

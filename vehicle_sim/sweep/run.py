@@ -56,7 +56,7 @@ def sweep(
     engine: str = 'inprocess',
     workers: int | None = None,
     scheduler: str | None = None,
-    domains: range = LAUNCHER_DOMAINS,
+    domains: range | None = None,
     task: Callable[[Block], list[ResultRow]] = run_block,
 ) -> SweepResult:
     """Run the sweep into ``out``: ``results.parquet`` and ``summary.html``; the cases already
@@ -69,7 +69,7 @@ def sweep(
         engine: ``inprocess``, ``batch`` or ``graph``.
         workers: Worker processes of the embedded cluster (None: one per core).
         scheduler: A running Dask scheduler's address instead of an embedded cluster.
-        domains: The ROS domains graph cases reserve theirs from.
+        domains: The ROS domains graph cases reserve theirs from (None: the launcher's).
         task: What a worker runs of a block (tests give another).
 
     Returns:
@@ -93,7 +93,7 @@ def sweep(
     try:
         if todo:
             print(f'sweep: {len(todo)} of {len(cases)} cases to run ({engine})', file=sys.stderr)
-            blocks = blocks_of(spec, engine, todo, domains)
+            blocks = blocks_of(spec, engine, todo, domains or LAUNCHER_DOMAINS)
             _run(rows, bar, blocks, workers=workers, scheduler=scheduler, task=task)
     finally:
         bar.done()

@@ -203,9 +203,9 @@ def _check_key(key: Any, where: str, allowed: Mapping[str, str]) -> str:
     close = difflib.get_close_matches(str(key), list(allowed), n=1)
     hint = f'; did you mean {close[0]!r}?' if close else ''
     raise ParameterError(
-        f'{where}: unknown key {shown(key)}: a vehicle parameter (as in a scenario\'s '
+        f"{where}: unknown key {shown(key)}: a vehicle parameter (as in a scenario's "
         f'parameters:), {", ".join(SCENARIO_KEYS)} or events.<index>.<field> of a field the '
-        f'scenario\'s event has{hint}'
+        f"scenario's event has{hint}"
     )
 
 
@@ -276,7 +276,12 @@ def _distribution(dist: Any, where: str) -> tuple[str, float, float]:
     """(name, a, b) of ``{uniform: [lo, hi]}`` (lo < hi) or ``{normal: [mean, sd]}`` (sd > 0)."""
     ok = isinstance(dist, Mapping) and len(dist) == 1 and next(iter(dist)) in DISTRIBUTIONS
     args = next(iter(dist.values())) if ok else None
-    if ok and isinstance(args, list) and len(args) == 2 and all(_kind(a) == 'number' for a in args):
+    if (
+        ok
+        and isinstance(args, list)
+        and len(args) == 2
+        and all(_kind(a) == 'number' for a in args)
+    ):
         name, (a, b) = next(iter(dist)), (float(x) for x in args)
         if (name == 'uniform' and a < b) or (name == 'normal' and b > 0.0):
             return name, a, b

@@ -69,7 +69,9 @@ def done_rows(path: Path, wanted: Mapping[int, str]) -> dict[int, ResultRow]:
     try:
         old = pq.read_table(path).to_pylist()
     except (OSError, pa.ArrowException) as err:
-        raise BagError(f'{path}: not a sweep results table ({err}); remove it or give another --out') from err
+        raise BagError(
+            f'{path}: not a sweep results table ({err}); remove it or give another --out'
+        ) from err
     kept = {}
     for r in old:
         case_id = r.get('case_id')

@@ -1,0 +1,115 @@
+from __future__ import annotations
+
+import sys
+import types
+from collections.abc import Sequence
+from pathlib import Path
+
+import pytest
+from sweep.conftest import write_spec
+
+from vehicle_sim import runner
+from vehicle_sim.errors import SimulationError
+from vehicle_sim.params import VehicleParams
+from vehicle_sim.scenario import Scenario
+from vehicle_sim.sweep import batch_engine, inprocess_engine
+from vehicle_sim.sweep.engines import FAILED, LOST, OK, Block, lost_rows, metric_column, run_block
+from vehicle_sim.sweep.spec import SweepSpec, load_spec
+
+
+def _block(spec: SweepSpec, engine: str) -> Block:
+    return Block(engine, spec.base, tuple(spec.cases()))
+
+
+def test_a_case_that_fails_is_a_row_with_the_error(mixed_spec: SweepSpec) -> None:
+    rows = run_block(_block(mixed_spec, 'inprocess'))
+    assert [r['case_id'] for r in rows] == list(range(6))
+    status = {(r['chassis.mass'], r['chassis.izz']): r['status'] for r in rows}
+    assert status == {
+        (1200.0, 1500.0): OK, (1400.0, 1500.0): OK, (-5.0, 1500.0): FAILED,
+        (1200.0, 1e-6): FAILED, (1400.0, 1e-6): FAILED, (-5.0, 1e-6): FAILED,
+    }  # fmt: skip
+    bad_mass, diverged = rows[4], rows[1]
+    assert 'chassis.mass = -5.0: must be a finite number > 0' in bad_mass['error']
+    assert diverged['error'].startswith('the simulation diverged at step ')
+    assert 'yaw_gain' not in diverged
+    assert rows[0]['error'] == '' and rows[0]['yaw_gain'] > 0.0
+
+
+def test_an_ok_rows_metrics_are_the_runs(mixed_spec: SweepSpec) -> None:
+    """The row of the first case holds the metrics of the runner's result."""
+    [first] = inprocess_engine.run_block(
+        Block('inprocess', mixed_spec.base, (mixed_spec.cases()[0],))
+    )
+    from vehicle_sim.sweep import cases, measure
+
+    built = cases.build(mixed_spec.base, mixed_spec.cases()[0])
+    expected = measure.of_result(runner.run(built.scenario, built.vehicle), built.run_info)
+    assert {n: first[n] for n, _, _ in expected} == {n: v for n, v, _ in expected}
+
+
+class FakeBatch:
+    """A stand-in of vehicle_sim.physics.batch.run_batch: the scalar runner per case."""
+
+    def __init__(self) -> None:
+        self.calls: list[int] = []
+
+    def run_batch(
+        self, scenarios: Sequence[Scenario], *, vehicles: Sequence[VehicleParams] | None = None
+    ) -> list[runner.SimResult | SimulationError]:
+        assert vehicles is not None and len(vehicles) == len(scenarios)
+        self.calls.append(len(scenarios))
+        out: list[runner.SimResult | SimulationError] = []
+        for scenario, vehicle in zip(scenarios, vehicles, strict=True):
+            try:
+                out.append(runner.run(scenario, vehicle))
+            except SimulationError as err:
+                out.append(err)
+        return out
+
+
+@pytest.fixture
+def fake_batch(monkeypatch: pytest.MonkeyPatch) -> FakeBatch:
+    fake = FakeBatch()
+    module = types.ModuleType(batch_engine.BATCH_MODULE)
+    module.run_batch = fake.run_batch  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, batch_engine.BATCH_MODULE, module)
+    return fake
+
+
+def test_the_batch_engine_gives_the_inprocess_rows(
+    mixed_spec: SweepSpec, fake_batch: FakeBatch
+) -> None:
+    """The cases that build go to one batch (the others are failed rows before it)."""
+    rows = run_block(_block(mixed_spec, 'batch'))
+    assert fake_batch.calls == [4]  # the two of mass -5 never reach the batch
+    assert rows == run_block(_block(mixed_spec, 'inprocess'))
+
+
+def test_a_batch_that_raises_fails_each_of_its_cases(
+    mixed_spec: SweepSpec, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    module = types.ModuleType(batch_engine.BATCH_MODULE)
+
+    def broken(scenarios: Sequence[Scenario], *, vehicles: object = None) -> list[object]:
+        raise MemoryError('no room for the arrays')
+
+    module.run_batch = broken  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, batch_engine.BATCH_MODULE, module)
+    rows = run_block(_block(mixed_spec, 'batch'))
+    assert {r['status'] for r in rows} == {FAILED}
+    assert sum(r['error'] == 'MemoryError: no room for the arrays' for r in rows) == 4
+
+
+def test_a_metric_named_as_a_swept_key_gets_its_own_column(tmp_path: Path) -> None:
+    spec = load_spec(write_spec(tmp_path, {'grid': {'duration': [0.2]}}))
+    [r] = run_block(_block(spec, 'inprocess'))
+    assert r['duration'] == 0.2  # what was asked
+    assert r['metric.duration'] == pytest.approx(0.2, rel=1e-12)  # what the run measured
+    assert metric_column('yaw_gain', {'duration'}) == 'yaw_gain'
+
+
+def test_a_block_lost_with_its_worker_is_a_lost_row_per_case(mixed_spec: SweepSpec) -> None:
+    rows = lost_rows(_block(mixed_spec, 'inprocess'), OSError('worker killed'))
+    assert [r['status'] for r in rows] == [LOST] * 6
+    assert rows[0]['error'] == 'the worker running it failed: OSError: worker killed'
