@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from sweep.conftest import write_spec
 
+from sweep.conftest import write_spec
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.scenario import load_scenario
 from vehicle_sim.sweep.cases import build, case_data

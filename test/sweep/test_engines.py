@@ -6,8 +6,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
-from sweep.conftest import write_spec
 
+from sweep.conftest import write_spec
 from vehicle_sim import runner
 from vehicle_sim.errors import SimulationError
 from vehicle_sim.params import VehicleParams

@@ -3,8 +3,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from sweep.conftest import write_spec
 
+from sweep.conftest import write_spec
 from vehicle_sim import runner
 from vehicle_sim.analysis import runs
 from vehicle_sim.manoeuvres import summary

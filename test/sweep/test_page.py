@@ -3,7 +3,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from sweep.conftest import write_spec
-
 from vehicle_sim.sweep import page, table
 from vehicle_sim.sweep.engines import FAILED, OK
 from vehicle_sim.sweep.spec import load_spec

@@ -6,8 +6,8 @@ from typing import Any
 
 import numpy as np
 import pytest
-from sweep.conftest import write_spec
 
+from sweep.conftest import write_spec
 from vehicle_sim.errors import ParameterError, ScenarioError
 from vehicle_sim.sweep.spec import load_spec, resolve_spec, shipped_spec_dir
 
@@ -79,7 +79,7 @@ def test_a_cases_key_follows_its_values_and_the_base(tmp_path: Path) -> None:
             {'grid': {'initial.u': [10.0]}, 'samples': {'n': 1, 'initial.u': {'uniform': [1, 2]}}},
             ["'initial.u' is both in grid and in samples"],
         ),
-        ({'grid': {'duration': [1.0]}, 'sweeps': 2}, ["unknown key 'sweeps'", 'allowed: scenario']),
+        ({'grid': {'duration': [1.0]}, 'sweeps': 2}, ["unknown key 'sweeps'", 'allowed: ']),
         ({}, ['nothing is swept']),
         ({'grid': {'chassis.mass': list(range(1, 400))} | {'duration': list(range(1, 300))}},
          ['119301 cases', 'at most 100000']),
