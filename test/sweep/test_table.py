@@ -31,7 +31,7 @@ def test_a_rerun_keeps_the_rows_of_the_same_case_not_lost(tmp_path: Path) -> Non
     table.write(path, ROWS, ['mass'])
     kept = table.done_rows(path, {0: 'a', 1: 'b', 2: 'changed', 3: 'd'})
     assert list(kept) == [0]  # 1 was lost, 2 is another case now, 3 was never run
-    assert kept[0] == ROWS[1]
+    assert kept[0] == {**ROWS[1], 'a': None, 'b': None}  # as read: its nulls too
     assert table.done_rows(tmp_path / 'none.parquet', {0: 'a'}) == {}
 
 

@@ -39,7 +39,7 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> 
         else:
             cluster = LocalCluster(
                 n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                host='127.0.0.1', scheduler_port=0, dashboard_address=None,
+                host='127.0.0.1', scheduler_port=0, dashboard_address=':0',
                 silence_logs=logging.ERROR,
             )  # fmt: skip
             client = Client(cluster)
@@ -54,6 +54,18 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> 
         client.close()
         if cluster is not None:
             cluster.close()
+            _stop_resource_tracker()
+
+
+def _stop_resource_tracker() -> None:
+    """Stop multiprocessing's resource tracker, which the cluster's spawned workers started in
+    this process and which would otherwise outlive the sweep until this process ends (it
+    starts again when something needs it)."""
+    from multiprocessing import resource_tracker
+
+    stop = getattr(resource_tracker._resource_tracker, '_stop', None)
+    if stop is not None:
+        stop()
 
 
 class ProgressBar:

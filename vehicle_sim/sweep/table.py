@@ -76,5 +76,5 @@ def done_rows(path: Path, wanted: Mapping[int, str]) -> dict[int, ResultRow]:
     for r in old:
         case_id = r.get('case_id')
         if case_id in wanted and r.get('case_key') == wanted[case_id] and r.get('status') != LOST:
-            kept[case_id] = {k: v for k, v in r.items() if v is not None or k in FIXED}
+            kept[case_id] = r
     return kept

@@ -1,0 +1,109 @@
+from __future__ import annotations
+
+import os
+import select
+import signal
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pyarrow.parquet as pq
+import pytest
+import tiers
+from nodes.graph_helpers import domain_range
+from sweep.conftest import MIXED_GRID, write_spec
+
+from vehicle_sim.cli.main import main
+
+
+@pytest.mark.parametrize(
+    ('body', 'named'),
+    [
+        ({'grid': {'chassis.mas': [1.0]}}, "unknown key 'chassis.mas'"),
+        ({'grid': {'chassis.mass': []}}, 'grid.chassis.mass = []'),
+        ({'samples': {'n': 3, 'initial.u': {'uniform': [2, 1]}}}, "{'uniform': [2, 1]}"),
+    ],
+)
+def test_a_bad_sweep_file_is_one_error_line_and_nothing_starts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], body: dict[str, Any], named: str
+) -> None:
+    spec = write_spec(tmp_path, body)
+    assert main(['sweep', str(spec), '--out', str(tmp_path / 'out')]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith('error: ') and named in err[0]
+    assert not (tmp_path / 'out').exists()
+
+
+@pytest.mark.parametrize(
+    ('option', 'named'),
+    [(['--workers', '0'], '--workers 0: must be >= 1'), (['--domains', '5'], "--domains '5'")],
+)
+def test_a_bad_option_is_refused_before_the_file_is_read(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], option: list[str], named: str
+) -> None:
+    assert main(['sweep', str(tmp_path / 'none.yaml'), '--out', str(tmp_path), *option]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f'error: {err[0][7:]}'] and named in err[0]
+
+
+def _wait_gone(pids: list[int], timeout: float) -> list[int]:
+    """The pids still running after waiting up to ``timeout`` s for each to end (pidfd)."""
+    left = []
+    for pid in pids:
+        try:
+            fd = os.pidfd_open(pid)
+        except ProcessLookupError:
+            continue
+        try:
+            if not select.select([fd], [], [], timeout)[0]:
+                left.append(pid)
+        finally:
+            os.close(fd)
+    return left
+
+
+@pytest.mark.slow
+def test_ctrl_c_closes_the_cluster_and_keeps_the_rows_done(tmp_path: Path) -> None:
+    grid = {'chassis.mass': [1000.0 + 10 * i for i in range(40)], 'duration': [2.0]}
+    spec = write_spec(tmp_path, {'grid': grid})
+    out = tmp_path / 'out'
+    command = [sys.executable, '-m', 'vehicle_sim.cli.main', 'sweep', str(spec), '--out', str(out)]
+    proc = subprocess.Popen([*command, '--workers', '2'], stderr=subprocess.PIPE, text=True)
+    assert proc.stderr is not None
+    for line in proc.stderr:  # the first progress line past 0: the workers run cases
+        if line.startswith('sweep: ') and not line.startswith(('sweep: 0/', 'sweep: 40 of')):
+            break
+    children = tiers._descendants(proc.pid)
+    assert len(children) >= 2  # the two workers (and their nannies)
+    proc.send_signal(signal.SIGINT)
+    rest = proc.stderr.read()
+    assert proc.wait(timeout=120) == 128 + signal.SIGINT, rest
+    assert _wait_gone(children, 30.0) == []
+    rows = pq.read_table(out / 'results.parquet').to_pylist()
+    assert 0 < len(rows) < 40 and {r['status'] for r in rows} == {'ok'}
+
+
+@pytest.mark.graph
+@pytest.mark.slow
+def test_the_graph_engine_gives_the_inprocess_numbers(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Two graphs at once (2 workers), each in a domain of the test range it reserved."""
+    spec = write_spec(tmp_path, {'grid': {'chassis.mass': MIXED_GRID['chassis.mass']}})
+    first, count = domain_range()
+    graph = ['--engine', 'graph', '--domains', f'{first}:{count}', '--workers', '2']
+    assert main(['sweep', str(spec), '--out', str(tmp_path / 'g'), *graph]) == 0
+    assert main(['sweep', str(spec), '--out', str(tmp_path / 'i'), '--workers', '1']) == 0
+    assert '3 cases: 3 run, 0 kept from an earlier run, 1 failed' in capsys.readouterr().out
+    g, i = (pq.read_table(tmp_path / d / 'results.parquet').to_pylist() for d in 'gi')
+    assert [r['status'] for r in g] == [r['status'] for r in i] == ['ok', 'ok', 'failed']
+    assert g[2]['error'] == i[2]['error'] and 'chassis.mass = -5.0' in g[2]['error']
+    for got, want in zip(g[:2], i[:2], strict=True):
+        # the same run: bit for bit; its series read back from a bag (stamps in ns, yaw from
+        # the quaternion) differ from the runner's in the last bits only
+        numbers = {k: v for k, v in want.items() if isinstance(v, float)}
+        assert {k: got[k] for k in numbers} == pytest.approx(numbers, rel=1e-9, abs=1e-12)
+        assert {k: v for k, v in got.items() if k not in numbers} == {
+            k: v for k, v in want.items() if k not in numbers
+        }
