@@ -87,7 +87,8 @@ def _external(folder: Path) -> Iterator[str]:
     common = ['--no-dashboard', '--host', '127.0.0.1']
     procs = [
         subprocess.Popen([sys.executable, '-m', 'distributed.cli.dask_scheduler', *common,
-                          '--port', '0', '--scheduler-file', str(info)], stderr=subprocess.DEVNULL),
+                          '--port', '0', '--scheduler-file', str(info)],
+                         stderr=subprocess.DEVNULL),
         subprocess.Popen([sys.executable, '-m', 'distributed.cli.dask_worker', *common,
                           '--scheduler-file', str(info), '--nworkers', '2', '--nthreads', '1'],
                          stderr=subprocess.DEVNULL),
