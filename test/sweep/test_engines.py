@@ -113,3 +113,18 @@ def test_a_block_lost_with_its_worker_is_a_lost_row_per_case(mixed_spec: SweepSp
     rows = lost_rows(_block(mixed_spec, 'inprocess'), OSError('worker killed'))
     assert [r['status'] for r in rows] == [LOST] * 6
     assert rows[0]['error'] == 'the worker running it failed: OSError: worker killed'
+
+
+def test_a_closed_loop_case_runs_its_controllers(tmp_path: Path) -> None:
+    """The double lane change's path follower and speed controller drive each case: the car
+    enters at the scenario's 65 km/h and the lane change's own rows are in the row."""
+    spec = load_spec(
+        write_spec(
+            tmp_path,
+            {'scenario': 'iso3888_double_lane_change', 'grid': {'chassis.mass': [1300.0]}},
+        )
+    )
+    [r] = run_block(_block(spec, 'inprocess'))
+    assert r['status'] == OK, r['error']
+    assert r['dlc_entry_speed'] == pytest.approx(65.0, abs=0.01)
+    assert r['dlc_pass'] is True
