@@ -1,7 +1,7 @@
 """The sweep's engines and their defaults, in a module of no imports (the CLI's choices).
 
 Each engine is a module with ``run_block(block) -> list of rows`` (:mod:`.engines`), imported
-when a worker runs its first block: ``batch`` needs :mod:`vehicle_sim.physics.batch` only then.
+when a worker runs its first block: ``batch`` needs ``vehicle_sim.physics.batch`` only then.
 """
 
 ENGINES = {

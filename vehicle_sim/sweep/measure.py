@@ -1,6 +1,7 @@
 """What ``vehicle-sim analyse`` prints of a run, as (name, value, unit) rows: the metrics of
-the run's manoeuvre families and its manoeuvre rows (:func:`vehicle_sim.manoeuvres.summary.
-printed`), from an in-process result (no bag written) or from a recorded bag."""
+the run's manoeuvre families and its manoeuvre rows
+(:func:`vehicle_sim.manoeuvres.summary.printed`), from an in-process result (no bag written) or
+from a recorded bag."""
 
 from __future__ import annotations
 
