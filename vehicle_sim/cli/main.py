@@ -64,7 +64,10 @@ SUBCOMMANDS = {
     'bag': ('vehicle_sim.cli.bag', 'bag utilities: info, recover'),
     'fit-tyre': ('vehicle_sim.cli.fit_tyre', 'fit Magic Formula D, C, E to measured data'),
     'dlc-sweep': ('vehicle_sim.cli.dlc_sweep', 'ISO 3888-2 double lane change entry-speed sweep'),
-    'sweep': ('vehicle_sim.cli.sweep', 'run many variants of a scenario on Dask: a table row each'),
+    'sweep': (
+        'vehicle_sim.cli.sweep',
+        'run many variants of a scenario on Dask: a table row each',
+    ),
     'sine-dwell': (
         'vehicle_sim.cli.sine_dwell',
         'FMVSS 126 / UN R140 sine-with-dwell test series',
