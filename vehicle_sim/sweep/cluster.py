@@ -43,7 +43,7 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> 
                 silence_logs=logging.ERROR,
             )  # fmt: skip
             client = Client(cluster)
-    except (OSError, TimeoutError) as err:
+    except (OSError, TimeoutError, RuntimeError) as err:  # RuntimeError: a worker did not start
         if cluster is not None:
             cluster.close()
         where = scheduler if scheduler is not None else 'the local cluster'
