@@ -47,6 +47,21 @@ def test_a_bad_option_is_refused_before_the_file_is_read(
     assert err == [f'error: {err[0][7:]}'] and named in err[0]
 
 
+@pytest.mark.parametrize(
+    ('address', 'named'),
+    [('foo', "missing port number in address 'foo'"), ('http://h:1', 'unknown address scheme')],
+)
+def test_a_scheduler_address_dask_cannot_use_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], address: str, named: str
+) -> None:
+    spec = write_spec(tmp_path, {'grid': {'duration': [0.2]}})
+    out = tmp_path / 'out'
+    assert main(['sweep', str(spec), '--out', str(out), '--scheduler', address]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err == [err[0]] and err[0].startswith(f'error: --scheduler {address!r}: ')
+    assert named in err[0] and not out.exists()
+
+
 def _wait_gone(pids: list[int], timeout: float) -> list[int]:
     """The pids still running after waiting up to ``timeout`` s for each to end (pidfd)."""
     left = []

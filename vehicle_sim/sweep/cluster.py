@@ -13,7 +13,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TextIO
 
-from ..errors import VehicleSimError
+from ..errors import ParameterError, VehicleSimError
 from .engines import Block, ResultRow, lost_rows, run_block
 
 CONNECT_TIMEOUT_S = 10.0
@@ -21,6 +21,17 @@ CONNECT_TIMEOUT_S = 10.0
 
 class ClusterError(VehicleSimError):
     """The Dask scheduler cannot be reached or the cluster cannot start (the work failed)."""
+
+
+def check_address(address: str) -> None:
+    """ParameterError unless ``address`` is a scheduler address Dask can connect to
+    (``tcp://HOST:PORT``, or another of its schemes with a port)."""
+    from distributed.comm.addressing import get_address_host_port
+
+    try:
+        get_address_host_port(address)
+    except ValueError as err:
+        raise ParameterError(f'--scheduler {address!r}: {err}; give tcp://HOST:PORT') from err
 
 
 @contextlib.contextmanager

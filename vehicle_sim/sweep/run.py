@@ -76,10 +76,12 @@ def sweep(
         The counts and the two files.
 
     Raises:
-        ParameterError: The engine is unknown or not installed.
+        ParameterError: The engine is unknown or not installed, or the address is none.
         OutputError: ``out`` or a file in it cannot be written.
         ClusterError: The scheduler cannot be reached."""
     check_engine(engine)
+    if scheduler is not None:
+        cluster.check_address(scheduler)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
