@@ -26,6 +26,7 @@ IMPORTS = {
     'ament_index_python': 'ament_index_python',
     'builtin_interfaces': 'builtin_interfaces',
     'dask': 'pip dask[distributed]',
+    'distributed': 'pip dask[distributed]',
     'foxglove': 'pip foxglove-sdk',
     'geometry_msgs': 'geometry_msgs',
     'hypothesis': 'python3-hypothesis',

@@ -26,7 +26,7 @@ def test_each_graph_runs_in_a_domain_it_reserved_and_gives_back(
         seen['command'], seen['env'] = command, kwargs['env']
         domain = int(kwargs['env']['ROS_DOMAIN_ID'])
         seen['held'] = domain in environment._held
-        seen['scenario'] = yaml.safe_load(Path(command[command.index('run') + 1]).read_text())
+        seen['scenario'] = yaml.safe_load(Path(command[4]).read_text())
         return subprocess.CompletedProcess(command, 2, '', 'warning: x\nerror: it broke\n')
 
     monkeypatch.setattr(subprocess, 'run', fake_run)
@@ -41,4 +41,4 @@ def test_each_graph_runs_in_a_domain_it_reserved_and_gives_back(
 
 
 def test_a_run_without_an_error_line_names_its_exit_code() -> None:
-    assert graph_engine._failure('Traceback\nboom\n', -9) == 'vehicle-sim run exited -9: boom'
+    assert graph_engine._failure('Traceback\nboom\n', -9) == 'the graph run exited -9: boom'

@@ -43,7 +43,16 @@ def run_block(block: Block) -> list[ResultRow]:
 
 
 def row(case: Case, status: str, error: str = '', metrics: Sequence[Row] = ()) -> ResultRow:
-    """A case's row (see the module's docstring)."""
+    """A case's row (see the module's docstring).
+
+    Args:
+        case: The case.
+        status: OK, FAILED or LOST.
+        error: The error text ('' when ok).
+        metrics: What ``analyse`` prints of its run.
+
+    Returns:
+        The row."""
     out: ResultRow = {'case_id': case.case_id, 'case_key': case.key}
     out.update(case.overrides)
     out.update(status=status, error=error)

@@ -1,8 +1,8 @@
-"""The ``graph`` engine: each case as its own node graph (``vehicle-sim run`` in a process of
-its own, recording a bag in a temporary folder), in a ROS domain this worker reserved for it
-(:func:`vehicle_sim.launcher.environment.free_domain`: a lock file held while the graph runs,
-so graphs started together never share a domain), discovery on loopback; the metrics are read
-from the bag, as ``analyse`` reads it, and the folder is removed."""
+"""The ``graph`` engine: each case as its own node graph (as ``vehicle-sim run``, in a process
+of its own, :mod:`.child`, recording a bag in a temporary folder), in a ROS domain this worker
+reserved for it (:func:`vehicle_sim.launcher.environment.free_domain`: a lock file held while
+the graph runs, so graphs started together never share a domain), discovery on loopback; the
+metrics are read from the bag, as ``analyse`` reads it, and the folder is removed."""
 
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ def _run_case(block: Block, case: Case) -> ResultRow:
         try:
             env = {**os.environ, DOMAIN_ENV: str(domain), RANGE_ENV: 'LOCALHOST'}
             command = [sys.executable, '-m', 'vehicle_sim.sweep.child', str(os.getpid())]
-            command += ['run', str(scenario), '--bag', str(bag), '--quiet']
+            command += [str(scenario), str(bag)]
             done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
         finally:
             release_domain(domain)
@@ -60,4 +60,4 @@ def _failure(stderr: str, code: int) -> str:
     errors = [line for line in lines if line.startswith(ERROR_PREFIX)]
     if errors:
         return errors[-1][len(ERROR_PREFIX) :]
-    return f'vehicle-sim run exited {code}' + (f': {lines[-1]}' if lines else '')
+    return f'the graph run exited {code}' + (f': {lines[-1]}' if lines else '')

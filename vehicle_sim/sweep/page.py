@@ -132,6 +132,14 @@ def render(table: pa.Table, spec: SweepSpec) -> str:
 def write(path: Path, table: pa.Table, spec: SweepSpec) -> Path:
     """Write the page to ``path``.
 
+    Args:
+        path: The page's file.
+        table: The results.
+        spec: The sweep.
+
+    Returns:
+        ``path``.
+
     Raises:
         OutputError: It cannot be written."""
     try:

@@ -40,7 +40,16 @@ def check_engine(engine: str) -> None:
 
 def blocks_of(spec: SweepSpec, engine: str, todo: list[Case], domains: range) -> list[Block]:
     """The cases to run in blocks of :data:`BLOCK_CASES` (a fixed size: the blocks do not
-    depend on the number of workers)."""
+    depend on the number of workers).
+
+    Args:
+        spec: The sweep.
+        engine: The engine's name.
+        todo: The cases to run, in order.
+        domains: The ROS domains a graph case may reserve.
+
+    Returns:
+        The blocks."""
     size = BLOCK_CASES[engine]
     span = (domains.start, domains.stop)
     return [

@@ -46,6 +46,14 @@ def to_table(rows: Iterable[Mapping[str, Any]], keys: Sequence[str]) -> pa.Table
 def write(path: Path, rows: Iterable[Mapping[str, Any]], keys: Sequence[str]) -> pa.Table:
     """Write the table to ``path`` (atomically) and return it.
 
+    Args:
+        path: The Parquet file.
+        rows: The rows.
+        keys: The swept keys.
+
+    Returns:
+        The table written.
+
     Raises:
         OutputError: It cannot be written."""
     table = to_table(rows, keys)
