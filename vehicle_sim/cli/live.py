@@ -25,7 +25,14 @@ from ..foxglove_bridge.defaults import DEFAULT_PORT, DEFAULT_RATE_HZ, HOST
 from ..graph import limits
 from ..launcher.defaults import LIVE_VEHICLE
 from .checks import in_range, output_path, vehicle_ref
-from .run import add_recording_arguments, graph_options, recording, start_line
+from .run import (
+    add_host_arguments,
+    add_recording_arguments,
+    graph_options,
+    recording,
+    split_line,
+    start_line,
+)
 
 if TYPE_CHECKING:
     from ..launcher.foxglove import FoxgloveOptions
@@ -69,6 +76,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         'speed [m/s], angular.z target yaw rate [rad/s]) drives the car',
     )
     add_recording_arguments(parser)
+    add_host_arguments(parser, player=False)
     add_foxglove_arguments(parser)
 
 
@@ -132,11 +140,13 @@ def main(args: argparse.Namespace) -> int:
     """Run until ``--duration`` or a stop signal (SIGINT, SIGTERM, SIGHUP): exit code 0."""
     from ..launcher.sessions import run_live
 
+    options = session_options(args)
+
     def started(env: Mapping[str, str]) -> None:
-        for line in start_lines(args, env):
+        for line in [*start_lines(args, env), *split_line('live', options['graph'].split)]:
             print(line, file=sys.stderr, flush=True)
 
-    done = run_live(**session_options(args), on_start=started)
+    done = run_live(**options, on_start=started)
     with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone
         print(stopped_line('live', done), flush=True)
     return 0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -20,6 +20,7 @@ from ..bag.compressions import COMPRESSION_NAMES
 from ..bag.output import MIN_SPLIT_BYTES
 from ..graph import limits
 from ..launcher.defaults import DEFAULT_RECORDER, RECORDERS
+from ..ros_names import GRAPH_NODE_NAMES, is_node_name
 from .checks import (
     UsageError,
     add_vehicle_option,
@@ -31,6 +32,7 @@ from .checks import (
 )
 
 if TYPE_CHECKING:
+    from ..launcher.hosts import Split
     from ..launcher.sessions import GraphOptions, Recording
 
 
@@ -55,6 +57,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     where.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)
+    add_host_arguments(parser, player=True)
     parser.add_argument('--recorder', choices=RECORDERS, default=DEFAULT_RECORDER, help=(
         "where the recorder runs: hosted in the chassis' process (default: costs the graph "
         'least) or a process of its own, as `ros2 run vehicle_sim recorder`'))  # fmt: skip
@@ -146,6 +149,74 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def node_list(*, player: bool) -> Callable[[str], tuple[str, ...]]:
+    """argparse type of ``--nodes``: comma-separated names of the graph's nodes, each once
+    (``run``: a scenario's controllers too, any other ROS node name, checked once the scenario
+    is loaded; ``live``, ``player`` False: no player, no controllers)."""
+    allowed = tuple(n for n in GRAPH_NODE_NAMES if player or n != 'player')
+    others = ", and the scenario's controllers by name" if player else ''
+    names_text = f'{", ".join(allowed)}{others}'
+
+    def parse(text: str) -> tuple[str, ...]:
+        names = [part.strip() for part in text.split(',')]
+        if not all(names):
+            raise argparse.ArgumentTypeError(
+                f'{text!r}: a comma-separated list of node names, none empty: {names_text}'
+            )
+        for i, name in enumerate(names):
+            if name in names[:i]:
+                raise argparse.ArgumentTypeError(f'{text!r}: {name!r} is named twice')
+            if name not in allowed and not (player and is_node_name(name)):
+                raise argparse.ArgumentTypeError(
+                    f'{text!r}: {name!r} is no node of the graph; its nodes: {names_text}'
+                )
+        return tuple(names)
+
+    return parse
+
+
+def add_host_arguments(parser: argparse.ArgumentParser, *, player: bool) -> None:
+    """``--nodes LIST`` and ``--run-id ID``: a graph split over hosts (docs/guide/hosts.md)."""
+    group = parser.add_argument_group('the graph across hosts (docs/guide/hosts.md)')
+    allowed = ', '.join(n for n in GRAPH_NODE_NAMES if player or n != 'player')
+    group.add_argument(
+        '--nodes',
+        type=node_list(player=player),
+        metavar='LIST',
+        help=f'start only these nodes here (comma-separated: {allowed}'
+        f'{", controllers by name" if player else ""}); the same command with the other nodes '
+        'on another host completes the graph; needs ROS_DOMAIN_ID set (the same on both)',
+    )
+    group.add_argument(
+        '--run-id',
+        metavar='ID',
+        help='with --nodes: the run both sides join (default: a fresh one, printed: give it '
+        'to the other side)',
+    )
+
+
+def split_of(args: argparse.Namespace) -> Split | None:
+    """The ``--nodes`` split of ``args`` (None: the whole graph here)."""
+    if getattr(args, 'nodes', None) is None:
+        if getattr(args, 'run_id', None) is not None:
+            raise UsageError('--run-id: only with --nodes (a whole graph here takes a fresh one)')
+        return None
+    from ..launcher.hosts import Split, check_run_id, new_run_id
+
+    run_id = check_run_id(args.run_id) if args.run_id is not None else new_run_id()
+    return Split(tuple(args.nodes), run_id)
+
+
+def split_line(command: str, split: Split | None) -> list[str]:
+    """What a side of a split graph says at its start: its nodes and the run id."""
+    if split is None:
+        return []
+    return [
+        f'{command}: nodes here: {", ".join(split.here)}; run_id {split.run_id} (the other '
+        f'side: the same command with the other nodes and --run-id {split.run_id})'
+    ]
+
+
 def recording(args: argparse.Namespace) -> Recording:
     """The recorder options of ``args`` (of :func:`add_recording_arguments`); UsageError if its
     topic filters select no topic (the recorder would refuse them once the graph is up)."""
@@ -187,6 +258,7 @@ def graph_options(args: argparse.Namespace) -> GraphOptions:
         sync=sync,
         controller_processes=processes,
         cmd_vel=bool(getattr(args, 'cmd_vel', False)),
+        split=split_of(args),
     )
 
 
@@ -202,15 +274,18 @@ def main(args: argparse.Namespace) -> int:
     """Run the scenario and print its timing (warnings on stderr for a troubled teardown)."""
     from ..launcher.sessions import run_scenario
 
+    graph = graph_options(args)
+
     def started(env: Mapping[str, str]) -> None:
-        print(start_line('run', env), file=sys.stderr, flush=True)
+        for line in [start_line('run', env), *split_line('run', graph.split)]:
+            print(line, file=sys.stderr, flush=True)
 
     done = run_scenario(
         args.scenario,
         vehicle_ref=args.vehicle,
         bag=Path(args.bag) if args.bag else None,
         record=not args.no_bag,
-        graph=graph_options(args),
+        graph=graph,
         recording=recording(args),
         progress=not args.quiet,
         on_start=started,
@@ -219,6 +294,10 @@ def main(args: argparse.Namespace) -> int:
     for warning in res.teardown:
         print(f'warning: {warning}', file=sys.stderr)
     where = f', bag {done.bag}' if done.bag is not None else f', logs {res.log_dir}'
+    if graph.split is not None and not graph.split.chassis:
+        print(f'{done.name}: {", ".join(graph.split.here)} done in {res.wall_s:.2f} s wall (the '
+              f'chassis on the other side; run_id {graph.split.run_id}){where}')  # fmt: skip
+        return 0
     print(
         f'{done.name}: {res.sim_s:g} s sim in {res.wall_s:.2f} s wall '
         f'({res.loop_wall_s:.2f} s stepping), real-time factor {res.sim_s / res.wall_s:.2f}'

@@ -23,6 +23,7 @@ NODE_MODULES = {
     'controller': 'vehicle_sim.nodes.controller',  # a scenario's controller, named like its entry
     'cmd_vel': 'vehicle_sim.nodes.cmd_vel',
     'foxglove_bridge': 'vehicle_sim.foxglove_bridge.node',  # live --foxglove
+    'run_topic': 'vehicle_sim.launcher.run_topic',  # --nodes: the chassis' side's description
 }
 
 

@@ -16,6 +16,7 @@ from ..params import VehicleParams
 from ..scenario import Scenario, load_scenario
 from .defaults import DEFAULT_RECORDER
 from .environment import ros_environment
+from .hosts import Split, require_domain, split_graph
 from .leftovers import prepare_bag, said_kept, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
@@ -146,6 +147,7 @@ def run_graph(
     controller_processes: bool = False,
     on_start: Callable[[Mapping[str, str]], None] | None = None,
     recorder: str = DEFAULT_RECORDER,
+    split: Split | None = None,
 ) -> GraphRun:
     """Run a scenario through the graph; the external controllers of ``sync`` must join its
     ROS_DOMAIN_ID. SIGINT, SIGTERM and SIGHUP stop it cleanly (the recorder finalizes the bag),
@@ -164,7 +166,9 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
-        recorder: Where the recorder runs: ``hosted`` (in the chassis) or ``process``.
+        recorder: Where the recorder runs: ``hosted`` (in the chassis) or ``process``; with
+            ``split``, hosted only when the chassis and the recorder run on this side.
+        split: Only these nodes of the graph run here (:mod:`.hosts`; None: all).
 
     Returns:
         The timing, teardown problems and log directory.
@@ -173,24 +177,38 @@ def run_graph(
         ScenarioError: The bag exists (without ``overwrite``) or the scenario does not load.
         ParameterError: ``ROS_DOMAIN_ID`` is invalid (before anything starts).
         Interrupted: A stop signal ended the run."""
-    scenario = _graph_scenario(scenario_ref, bag, overwrite=overwrite)
+    local_bag = bag if split is None or split.recorder else None  # the bag of this side
+    scenario = _graph_scenario(scenario_ref, local_bag, overwrite=overwrite)
     vehicle = scenario.load_vehicle(vehicle_ref)
     external = sync.names
     sync = sync.with_scenario(scenario)
+    if split is not None:
+        require_domain()
     env = ros_environment(network=network)  # an invalid ROS_DOMAIN_ID: before any file is made
-    new_bag = prepare_bag(bag)
-    log_dir = log_dir_for(scenario.name, bag)
+    new_bag = prepare_bag(local_bag)
+    log_dir = log_dir_for(scenario.name, local_bag)
+    hosted = recorder == 'hosted' and (split is None or (split.chassis and split.recorder))
     nodes = scenario_nodes(
         scenario, vehicle, log_dir, rate=rate, timeout=timeout, bag=bag, overwrite=overwrite,
         recording=recording, sync=sync, controller_processes=controller_processes,
-        hosted_recorder=recorder == 'hosted',
+        hosted_recorder=hosted, run_id=None if split is None else split.run_id,
     )  # fmt: skip
+    if split is not None:
+        inside = () if controller_processes else tuple(c.name for c in scenario.controllers)
+        nodes = split_graph(nodes, split, scenario=scenario, vehicle=vehicle, env=env,
+                            log_dir=log_dir, recorded=bag is not None,
+                            hosted_controllers=inside)  # fmt: skip
     if on_start is not None:
         on_start(env)
     _announce(external, env)
     watch = Watch(timeout, step_wall_s=scenario.dt / rate if rate > 0 else 0.0)
-    with said_kept(bag, scenario.name, log_dir), unless_recorded(new_bag, scenario.name, log_dir):
-        return _play(nodes, env, log_dir, scenario.duration, progress=progress, watch=watch)
+    main = 'chassis' if split is None or split.chassis else None
+    with (
+        said_kept(local_bag, scenario.name, log_dir),
+        unless_recorded(new_bag, scenario.name, log_dir),
+    ):
+        return _play(nodes, env, log_dir, scenario.duration, progress=progress, watch=watch,
+                     main=main)  # fmt: skip
 
 
 def _play(
@@ -201,22 +219,25 @@ def _play(
     *,
     progress: bool,
     watch: Watch,
+    main: str | None = 'chassis',
 ) -> GraphRun:
     """Start the nodes, wait for the chassis to finish the run of ``duration`` sim seconds (a
     progress bar with ``progress``; ``watch`` fails a stopped or stuck node) and stop them;
-    Interrupted on a stop signal."""
-    bar = Progress(duration, enabled=progress)
+    Interrupted on a stop signal. ``main`` None (a side without the chassis): wait for every
+    node to end (they do when the chassis announces the run's end)."""
+    bar = Progress(duration, enabled=progress and main is not None)
     start = time.monotonic()
     with StopSignals() as signals, Graph(nodes, env, log_dir, echo=sys.stderr) as graph:
 
         def tick() -> None:
-            sim = last_progress(log_dir / 'chassis.stdout')
+            sim = last_progress(log_dir / 'chassis.stdout') if main is not None else None
             bar.update(sim or 0.0)
             watch.check(graph.procs, sim)
 
         graph.start()
         try:
-            graph.wait('chassis', on_tick=tick, stop=signals)
+            for name in [main] if main is not None else list(graph.procs):
+                graph.wait(name, on_tick=tick, stop=signals)
         finally:
             bar.done()
         wall = time.monotonic() - start
@@ -227,7 +248,7 @@ def _play(
                 print(f'warning: {problem}', file=sys.stderr)
             raise Interrupted(signals.signum, log_dir)
         teardown = teardown_problems(graph, codes)
-        steps, loop = loop_summary(log_dir / 'chassis.stdout')
+        steps, loop = loop_summary(log_dir / 'chassis.stdout') if main else (0, float('nan'))
     return GraphRun(duration, wall, loop, steps, teardown, log_dir)
 
 
@@ -263,6 +284,7 @@ def scenario_nodes(
     sync: SyncControl,
     controller_processes: bool = False,
     hosted_recorder: bool = False,
+    run_id: str | None = None,
 ) -> list[NodeSpec]:
     """The graph of a scenario run (the launch file's too): chassis, tyres, player, the
     scenario's controllers and a recorder.
@@ -279,6 +301,7 @@ def scenario_nodes(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller.
         hosted_recorder: The recorder in the chassis' process.
+        run_id: The run's id (None: a fresh one).
 
     Returns:
         The nodes of the run."""
@@ -305,7 +328,7 @@ def scenario_nodes(
     if controllers and not controller_processes:
         chassis['controllers_scenario'] = scenario_file
         controllers = []
-    return graph_nodes(params, chassis, scenario_file, recorder=recorder,
+    return graph_nodes(params, chassis, scenario_file, recorder=recorder, run_id=run_id,
                        controllers=controllers, hosted_recorder=hosted_recorder)  # fmt: skip
 
 

@@ -19,6 +19,7 @@ from .defaults import LIVE_VEHICLE as LIVE_VEHICLE
 from .environment import ros_environment
 from .feedback import LiveFeedback
 from .foxglove import FoxgloveOptions, check_options, with_bridge
+from .hosts import Split, require_domain, split_graph
 from .leftovers import prepare_bag, said_kept, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
@@ -66,7 +67,8 @@ class GraphOptions:
     synchronous controllers of a scenario run, and whether the scenario's own controllers run
     each in a process of its own (default: as nodes hosted in the chassis process); ``cmd_vel``:
     the live graph also runs the cmd_vel node (``/cmd_vel`` Twists drive the car); the live
-    graph's Foxglove bridge (None: none)."""
+    graph's Foxglove bridge (None: none); ``split``: only these nodes of the graph run here
+    (``--nodes``, :mod:`.hosts`; None: all)."""
 
     rate: float = 0.0
     timeout: float = 5.0
@@ -75,6 +77,7 @@ class GraphOptions:
     controller_processes: bool = False
     cmd_vel: bool = False
     foxglove: FoxgloveOptions | None = None
+    split: Split | None = None
 
 
 def default_bag_dir(name: str) -> Path:
@@ -152,11 +155,13 @@ def run_scenario(
             controller_processes=graph.controller_processes,
             on_start=on_start,
             recorder=recording.place,
+            split=graph.split,
         )
     except Interrupted as stop:
         kept = f'bag {bag}' if bag is not None else f'logs {stop.log_dir}'
         raise RunInterrupted(stop.signum, stop.log_dir, f'{name}: {stop}; {kept} kept') from stop
-    return ScenarioRun(name, bag, result)
+    here = graph.split is None or graph.split.recorder
+    return ScenarioRun(name, bag if here else None, result)
 
 
 @dataclass(frozen=True)
@@ -204,21 +209,28 @@ def run_live(
         BagError: The bag exists (without ``recording.overwrite``)."""
     vehicle = load_vehicle(vehicle_ref)
     check_options(graph.foxglove)
-    if bag is not None and not recording.overwrite:
-        refuse_existing_bag(bag, 'choose another --bag or --overwrite')
+    split = graph.split
+    local_bag = bag if split is None or split.recorder else None  # the bag of this side
+    if local_bag is not None and not recording.overwrite:
+        refuse_existing_bag(local_bag, 'choose another --bag or --overwrite')
+    if split is not None:
+        require_domain()
     env = ros_environment(network=graph.network)
-    new_bag = prepare_bag(bag)
-    log_dir = log_dir_for('live', bag)
+    new_bag = prepare_bag(local_bag)
+    log_dir = log_dir_for('live', local_bag)
     nodes = live_nodes(
         vehicle, log_dir, speed=speed, duration=duration, bag=bag, graph=graph, recording=recording
     )
+    if split is not None:
+        nodes = split_graph(nodes, split, scenario=None, vehicle=vehicle, env=env,
+                            log_dir=log_dir, recorded=bag is not None)  # fmt: skip
     if on_start is not None:
         on_start(env)
     start = time.monotonic()
     feedback = LiveFeedback(log_dir / 'chassis.stdout', graph.rate, echo or sys.stderr)
-    with said_kept(bag, 'live', log_dir), unless_recorded(new_bag, 'live', log_dir):
+    with said_kept(local_bag, 'live', log_dir), unless_recorded(new_bag, 'live', log_dir):
         _run_until_stopped(nodes, env, log_dir, graph=graph, feedback=feedback, stop=stop)
-    return LiveRun(time.monotonic() - start, bag, log_dir, feedback.finish(bag))
+    return LiveRun(time.monotonic() - start, local_bag, log_dir, feedback.finish(local_bag))
 
 
 def _run_until_stopped(
@@ -238,11 +250,13 @@ def _run_until_stopped(
     ):
         watch = Watch(graph.timeout, step_wall_s=LIVE_DT_S / graph.rate if graph.rate else 0.0)
         running.start()
-        running.wait(
-            'chassis',
-            on_tick=lambda: watch.check(running.procs, feedback.update()),
-            stop=lambda: signals() or (stop is not None and stop()),
-        )
+        chassis = graph.split is None or graph.split.chassis
+        for name in ['chassis'] if chassis else list(running.procs):  # else: until all end
+            running.wait(
+                name,
+                on_tick=lambda: watch.check(running.procs, feedback.update() if chassis else None),
+                stop=lambda: signals() or (stop is not None and stop()),
+            )
         running.stop(['chassis'])
         running.stop()
 
@@ -287,5 +301,6 @@ def live_nodes(
     recorder = None
     if bag is not None:
         recorder = {**recording.parameters(bag), 'vehicle': str(params.resolve())}
-    nodes = graph_nodes(params, chassis, None, recorder=recorder)
+    run_id = None if graph.split is None else graph.split.run_id
+    nodes = graph_nodes(params, chassis, None, recorder=recorder, run_id=run_id)
     return with_bridge(graph.foxglove, with_cmd_vel(nodes, LIVE_DT_S) if graph.cmd_vel else nodes)
