@@ -165,7 +165,9 @@ def node_list(*, player: bool) -> Callable[[str], tuple[str, ...]]:
             )
         for i, name in enumerate(names):
             if name in names[:i]:
-                raise argparse.ArgumentTypeError(f'{text!r}: {name!r} is named twice')
+                raise argparse.ArgumentTypeError(
+                    f'{text!r}: {name!r} is named twice; name each node once: {names_text}'
+                )
             if name not in allowed and not (player and is_node_name(name)):
                 raise argparse.ArgumentTypeError(
                     f'{text!r}: {name!r} is no node of the graph; its nodes: {names_text}'

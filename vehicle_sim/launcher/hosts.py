@@ -11,14 +11,16 @@ picked on one host means nothing to the other (:func:`require_domain`).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
+import shutil
 import socket
 import subprocess
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -274,3 +276,15 @@ def split_graph(
         return [*here, announcer(described, log_dir)]
     check_against_chassis(env, described)
     return here
+
+
+@contextlib.contextmanager
+def removed_on_refusal(new_bag: Path | None) -> Iterator[None]:
+    """Around :func:`split_graph`: a refused split (a bad ``--nodes`` name, a run that differs
+    from the chassis' side, no chassis) leaves no bag directory this run made (``new_bag``)."""
+    try:
+        yield
+    except Exception:
+        if new_bag is not None:
+            shutil.rmtree(new_bag, ignore_errors=True)
+        raise

@@ -16,7 +16,7 @@ from ..params import VehicleParams
 from ..scenario import Scenario, load_scenario
 from .defaults import DEFAULT_RECORDER
 from .environment import ros_environment
-from .hosts import Split, require_domain, split_graph
+from .hosts import Split, removed_on_refusal, require_domain, split_graph
 from .leftovers import prepare_bag, said_kept, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
@@ -195,9 +195,10 @@ def run_graph(
     )  # fmt: skip
     if split is not None:
         inside = () if controller_processes else tuple(c.name for c in scenario.controllers)
-        nodes = split_graph(nodes, split, scenario=scenario, vehicle=vehicle, env=env,
-                            log_dir=log_dir, recorded=bag is not None,
-                            hosted_controllers=inside)  # fmt: skip
+        with removed_on_refusal(new_bag):
+            nodes = split_graph(nodes, split, scenario=scenario, vehicle=vehicle, env=env,
+                                log_dir=log_dir, recorded=bag is not None,
+                                hosted_controllers=inside)  # fmt: skip
     if on_start is not None:
         on_start(env)
     _announce(external, env)
