@@ -119,8 +119,9 @@ def measure(pair: Pair, runs: int, delays: list[float]) -> tuple[dict[str, list[
 
 def report(results: dict[str, list[float]], delays: list[float], missing: str) -> None:
     local = statistics.median(results['local'])
-    print(f'\nlocal step (whole graph, one namespace): {local:.0f} us '
-          f'({1e6 / local:.0f} steps/s; runs {", ".join(f"{s:.0f}" for s in results["local"])})')  # fmt: skip
+    runs = ', '.join(f'{s:.0f}' for s in results['local'])
+    print(f'\nlocal step (whole graph, one namespace): {local:.0f} us ({1e6 / local:.0f} steps/s; '
+          f'runs {runs})')  # fmt: skip
     print('| one-way delay | steps/s | step [us] | model local + 2 D [us] | measured / model |')
     print('|---|---|---|---|---|')
     points = []
