@@ -15,13 +15,18 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
+import yaml
 from netns import Pair, Unavailable, namespace_pair
 from nodes.graph_helpers import differences_to_runner, fresh_domain_id, ros_env
 
+from vehicle_sim.analysis import bag_io
+from vehicle_sim.analysis.timeseries import COLUMNS
 from vehicle_sim.errors import LaunchError
 from vehicle_sim.launcher.hosts import fetch_description
 from vehicle_sim.runner import simulate
+from vehicle_sim.scenario import resolve_scenario
 
 pytestmark = pytest.mark.graph
 
@@ -159,3 +164,51 @@ def test_no_chassis_of_the_run_is_a_launch_error_naming_it(tmp_path: Path) -> No
     env = ros_env(fresh_domain_id())
     with pytest.raises(LaunchError, match="no chassis of run 'nobody' announced itself"):
         fetch_description(env, 'nobody', wait_s=2.0)
+
+
+EXAMPLE = Path(__file__).resolve().parents[2] / 'examples' / 'minimal_controller.py'
+
+
+def _sync_scenario(tmp_path: Path) -> Path:
+    """0.5 s of the step steer from 0.2 s, starting with a yaw rate (the controller steers
+    back to y = 0): 50 control ticks at the default period."""
+    data = yaml.safe_load(resolve_scenario(STEP).read_text())
+    data['events'][0]['time'] = 0.2
+    data.update(name='sync_hosts', duration=0.5, initial={'u': 20.0, 'v': 0.0, 'r': 0.2})
+    path = tmp_path / 'sync_hosts.yaml'
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _controller(env: dict[str, str], log: Path, inside: list[str]) -> subprocess.Popen[bytes]:
+    argv = [*inside, sys.executable, str(EXAMPLE), '--ros-args', '-r', '__node:=lateral']
+    return subprocess.Popen(argv, env=env, stdout=log.open('wb'), stderr=subprocess.STDOUT,
+                            start_new_session=True)  # fmt: skip
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(2 * WAIT_S)
+def test_a_sync_controller_on_the_tyres_host_keeps_the_loop_exact(
+    pair: Pair, tmp_path: Path
+) -> None:
+    """The example controller and the tyres in one namespace, the rest in the other: the same
+    bag, every series, as the whole closed loop on loopback."""
+    scenario = str(_sync_scenario(tmp_path))
+    run = ['run', scenario, '--quiet', '--sync-controller', 'lateral']
+    env = ros_env(fresh_domain_id())
+    local = [_controller(env, tmp_path / 'local-ctrl.log', []),
+             _run([*run, '--bag', str(tmp_path / 'local')], env, tmp_path / 'local')]  # fmt: skip
+    assert _finish(local) == [0, 0], _text(tmp_path / 'local', '.err')
+    env_ns = pair.env(os.environ, fresh_domain_id())
+    split = [*run, '--network', '--run-id', 'sync-hosts', '--nodes']
+    procs = [
+        _controller(env_ns, tmp_path / 'ns-ctrl.log', pair.inside(0, [])),
+        _run([*split, TYRES], env_ns, tmp_path / 'side0', pair.inside(0, [])),
+        _run([*split, REST, '--bag', str(tmp_path / 'split')], env_ns, tmp_path / 'side1',
+             pair.inside(1, [])),
+    ]  # fmt: skip
+    assert _finish(procs) == [0, 0, 0], _text(tmp_path / 'side1', '.err')
+    here, there = bag_io.read_bag(tmp_path / 'local'), bag_io.read_bag(tmp_path / 'split')
+    for column in COLUMNS:
+        np.testing.assert_array_equal(there[column], here[column], err_msg=column)
+    assert there['steering_angle'][300] != 0.02  # the controller won over the step steer
