@@ -56,6 +56,11 @@ class Split:
         """Whether the recorder (and so the bag) is on this side."""
         return 'recorder' in self.here
 
+    @property
+    def chassis_recorder(self) -> bool:
+        """Whether the chassis and the recorder are on this side (it may host the recorder)."""
+        return self.chassis and self.recorder
+
 
 def new_run_id() -> str:
     """A fresh run id, ``<host>-<pid>-<unix time>`` (letters, digits, ``-``: what run ids
@@ -210,8 +215,18 @@ def announcer(description: Mapping[str, Any], log_dir: Path) -> NodeSpec:
 def fetch_description(
     env: Mapping[str, str], run_id: str, wait_s: float = FETCH_WAIT_S
 ) -> dict[str, Any]:
-    """The description the chassis of run ``run_id`` announces (LaunchError if none comes in
-    ``wait_s`` seconds, naming the runs seen)."""
+    """The description the chassis of run ``run_id`` announces.
+
+    Args:
+        env: The environment of the fetching process (the graph's: domain, discovery).
+        run_id: The run.
+        wait_s: How long to wait for it [s].
+
+    Returns:
+        The description (:func:`describe`'s data).
+
+    Raises:
+        LaunchError: None came in ``wait_s`` seconds (naming the runs seen)."""
     argv = [sys.executable, '-m', 'vehicle_sim.launcher.run_topic', '--fetch', run_id]
     done = subprocess.run(
         [*argv, '--wait', repr(wait_s)], env=dict(env), capture_output=True, text=True,
@@ -247,10 +262,12 @@ def split_graph(
     env: Mapping[str, str],
     log_dir: Path,
     recorded: bool,
-    hosted_controllers: Sequence[str] = (),
+    new_bag: Path | None = None,
+    controller_processes: bool = False,
 ) -> list[NodeSpec]:
     """This side's nodes of the graph ``nodes``: with the chassis, and the process announcing
-    the run's description; without it, once the chassis' description matched this side's.
+    the run's description; without it, once the chassis' description matched this side's. A
+    refusal leaves no bag directory this run made (``new_bag``).
 
     Args:
         nodes: The whole graph.
@@ -260,7 +277,8 @@ def split_graph(
         env: The nodes' environment (the description is fetched with it).
         log_dir: Where the description file goes.
         recorded: The run records a bag.
-        hosted_controllers: The scenario's controllers hosted in the chassis.
+        new_bag: The bag directory this run made (None: none).
+        controller_processes: The scenario's controllers run as processes (else hosted).
 
     Returns:
         The nodes to start here.
@@ -270,11 +288,16 @@ def split_graph(
             graph differs from the chassis' side.
         ParameterError: The vehicle differs from the chassis' side.
         LaunchError: No chassis of the run announced itself in time."""
-    here = select_nodes(nodes, split, recorded=recorded, hosted_controllers=hosted_controllers)
-    described = describe(split.run_id, scenario, vehicle, graph_names(nodes, recorded=recorded))
-    if split.chassis:
-        return [*here, announcer(described, log_dir)]
-    check_against_chassis(env, described)
+    inside = [] if controller_processes or scenario is None else scenario.controllers
+    with removed_on_refusal(new_bag):
+        here = select_nodes(nodes, split, recorded=recorded,
+                            hosted_controllers=[c.name for c in inside])  # fmt: skip
+        described = describe(
+            split.run_id, scenario, vehicle, graph_names(nodes, recorded=recorded)
+        )
+        if split.chassis:
+            return [*here, announcer(described, log_dir)]
+        check_against_chassis(env, described)
     return here
 
 

@@ -9,6 +9,7 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..control.timing import DEFAULT_PERIOD
 from ..errors import ScenarioError
@@ -16,7 +17,7 @@ from ..params import VehicleParams
 from ..scenario import Scenario, load_scenario
 from .defaults import DEFAULT_RECORDER
 from .environment import ros_environment
-from .hosts import Split, removed_on_refusal, require_domain, split_graph
+from .hosts import Split, require_domain, split_graph
 from .leftovers import prepare_bag, said_kept, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
@@ -166,8 +167,7 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
-        recorder: Where the recorder runs: ``hosted`` (in the chassis) or ``process``; with
-            ``split``, hosted only when the chassis and the recorder run on this side.
+        recorder: ``hosted`` (in the chassis; with ``split``: on the chassis' side) or ``process``.
         split: Only these nodes of the graph run here (:mod:`.hosts`; None: all).
 
     Returns:
@@ -179,37 +179,57 @@ def run_graph(
         Interrupted: A stop signal ended the run."""
     local_bag = bag if split is None or split.recorder else None  # the bag of this side
     scenario = _graph_scenario(scenario_ref, local_bag, overwrite=overwrite)
-    vehicle = scenario.load_vehicle(vehicle_ref)
-    external = sync.names
+    vehicle, external = scenario.load_vehicle(vehicle_ref), sync.names
     sync = sync.with_scenario(scenario)
+    env = _environment(network=network, split=split)  # before any file is made
+    new_bag, log_dir = prepare_bag(local_bag), log_dir_for(scenario.name, local_bag)
+    nodes = _side_nodes(
+        scenario, vehicle, log_dir, env, split=split, bags=(bag, new_bag), rate=rate,
+        timeout=timeout, overwrite=overwrite, recording=recording, sync=sync,
+        controller_processes=controller_processes, hosted=recorder == 'hosted')  # fmt: skip
+    _announce(external, env, on_start)
+    watch = Watch(timeout, step_wall_s=scenario.dt / rate if rate > 0 else 0.0)
+    with said_kept(local_bag, scenario.name, log_dir), unless_recorded(new_bag, scenario.name,
+                                                                       log_dir):  # fmt: skip
+        return _play(nodes, env, log_dir, scenario.duration, progress=progress, watch=watch,
+                     main=None if split and not split.chassis else 'chassis')  # fmt: skip
+
+
+def _side_nodes(
+    scenario: Scenario,
+    vehicle: VehicleParams,
+    log_dir: Path,
+    env: Mapping[str, str],
+    *,
+    split: Split | None,
+    bags: tuple[Path | None, Path | None],
+    controller_processes: bool,
+    hosted: bool,
+    **options: Any,
+) -> list[NodeSpec]:
+    """The nodes this side starts: :func:`scenario_nodes` (``options`` its own), or with
+    ``split`` this side's part of it (:func:`.hosts.split_graph`); ``bags``: the run's bag and
+    the bag directory this run made; ``hosted``: the recorder hosted in the chassis, if the
+    chassis and the recorder run here."""
+    bag, new_bag = bags
+    nodes = scenario_nodes(
+        scenario, vehicle, log_dir, bag=bag, controller_processes=controller_processes,
+        hosted_recorder=hosted and (split is None or split.chassis_recorder),
+        run_id=None if split is None else split.run_id, **options,
+    )  # fmt: skip
+    if split is None:
+        return nodes
+    return split_graph(nodes, split, scenario=scenario, vehicle=vehicle, env=env,
+                       log_dir=log_dir, recorded=bag is not None, new_bag=new_bag,
+                       controller_processes=controller_processes)  # fmt: skip
+
+
+def _environment(*, network: bool, split: Split | None) -> dict[str, str]:
+    """The nodes' environment (:func:`.environment.ros_environment`); a split graph's needs
+    its ROS_DOMAIN_ID given (:func:`.hosts.require_domain`)."""
     if split is not None:
         require_domain()
-    env = ros_environment(network=network)  # an invalid ROS_DOMAIN_ID: before any file is made
-    new_bag = prepare_bag(local_bag)
-    log_dir = log_dir_for(scenario.name, local_bag)
-    hosted = recorder == 'hosted' and (split is None or (split.chassis and split.recorder))
-    nodes = scenario_nodes(
-        scenario, vehicle, log_dir, rate=rate, timeout=timeout, bag=bag, overwrite=overwrite,
-        recording=recording, sync=sync, controller_processes=controller_processes,
-        hosted_recorder=hosted, run_id=None if split is None else split.run_id,
-    )  # fmt: skip
-    if split is not None:
-        inside = () if controller_processes else tuple(c.name for c in scenario.controllers)
-        with removed_on_refusal(new_bag):
-            nodes = split_graph(nodes, split, scenario=scenario, vehicle=vehicle, env=env,
-                                log_dir=log_dir, recorded=bag is not None,
-                                hosted_controllers=inside)  # fmt: skip
-    if on_start is not None:
-        on_start(env)
-    _announce(external, env)
-    watch = Watch(timeout, step_wall_s=scenario.dt / rate if rate > 0 else 0.0)
-    main = 'chassis' if split is None or split.chassis else None
-    with (
-        said_kept(local_bag, scenario.name, log_dir),
-        unless_recorded(new_bag, scenario.name, log_dir),
-    ):
-        return _play(nodes, env, log_dir, scenario.duration, progress=progress, watch=watch,
-                     main=main)  # fmt: skip
+    return ros_environment(network=network)
 
 
 def _play(
@@ -253,8 +273,15 @@ def _play(
     return GraphRun(duration, wall, loop, steps, teardown, log_dir)
 
 
-def _announce(external: tuple[str, ...], env: Mapping[str, str]) -> None:
-    """Tell the user which domain the external controllers ``external`` must join."""
+def _announce(
+    external: tuple[str, ...],
+    env: Mapping[str, str],
+    on_start: Callable[[Mapping[str, str]], None] | None = None,
+) -> None:
+    """Call ``on_start`` with the nodes' environment; tell the user which domain the external
+    controllers ``external`` must join."""
+    if on_start is not None:
+        on_start(env)
     if external:
         print(
             f'waiting for the synchronous controller(s) {", ".join(external)} in '

@@ -24,6 +24,7 @@ from std_msgs.msg import String
 
 from ..graph.domain import domain_of
 from ..nodes.lockstep import prepare_process, try_shutdown
+from ..nodes.ros_params import declare
 from ..nodes.signals import ignore_shutdown_signals, signalled
 
 RUN_TOPIC = '/vehicle_sim/run'
@@ -48,8 +49,8 @@ def announce(args: list[str]) -> int:
     rclpy.init(args=args)
     try:
         node = rclpy.create_node(ANNOUNCER)
-        node.declare_parameter('description', '')
-        text = Path(str(node.get_parameter('description').value)).read_text()
+        values = declare(node, {'description': ('', 'the run description file (YAML)')})
+        text = Path(str(values['description'])).read_text()
         node.create_publisher(String, RUN_TOPIC, _qos(1)).publish(String(data=text))
         while rclpy.ok() and not signalled():
             time.sleep(POLL_S)  # DDS serves late readers from its own threads

@@ -19,7 +19,7 @@ from .defaults import LIVE_VEHICLE as LIVE_VEHICLE
 from .environment import ros_environment
 from .feedback import LiveFeedback
 from .foxglove import FoxgloveOptions, check_options, with_bridge
-from .hosts import Split, removed_on_refusal, require_domain, split_graph
+from .hosts import Split, require_domain, split_graph
 from .leftovers import prepare_bag, said_kept, unless_recorded
 from .logs import log_dir_for
 from .nodes import NodeSpec, graph_nodes, write_params_file
@@ -222,9 +222,9 @@ def run_live(
         vehicle, log_dir, speed=speed, duration=duration, bag=bag, graph=graph, recording=recording
     )
     if split is not None:
-        with removed_on_refusal(new_bag):
-            nodes = split_graph(nodes, split, scenario=None, vehicle=vehicle, env=env,
-                                log_dir=log_dir, recorded=bag is not None)  # fmt: skip
+        nodes = split_graph(nodes, split, scenario=None, vehicle=vehicle, env=env,
+                            log_dir=log_dir, recorded=bag is not None,
+                            new_bag=new_bag)  # fmt: skip
     if on_start is not None:
         on_start(env)
     start = time.monotonic()
