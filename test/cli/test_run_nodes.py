@@ -8,7 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from vehicle_sim.cli.live import stopped_line
 from vehicle_sim.cli.main import build_parser, main
+from vehicle_sim.launcher.sessions import LiveRun
 from vehicle_sim.ros_names import GRAPH_NODE_NAMES
 
 STEP = 'ex4_step_steer_small'
@@ -87,3 +89,14 @@ def test_a_name_no_node_of_the_scenario_has_is_refused_leaving_no_bag(
     line = _refused(capsys, ['run', STEP, '--nodes', 'chassis,lateral', '--bag', str(bag)])
     assert "error: --nodes: 'lateral' is not a node of this run's graph; its nodes: " in line
     assert not bag.exists()
+
+
+def test_a_live_side_without_the_chassis_names_no_sim_time(tmp_path: Path) -> None:
+    done = LiveRun(12.5, None, tmp_path)
+    assert (
+        stopped_line('live', done)
+        == f'live: stopped after 12.5 s wall before step 0, logs {tmp_path}'
+    )
+    assert stopped_line('live', done, chassis_here=False) == (
+        f'live: stopped after 12.5 s wall (the chassis on the other side), logs {tmp_path}'
+    )

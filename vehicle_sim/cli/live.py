@@ -121,10 +121,13 @@ def session_options(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
-def stopped_line(command: str, done: LiveRun) -> str:
-    """The last line of a live session: wall time, sim time reached, the bag or the logs."""
+def stopped_line(command: str, done: LiveRun, *, chassis_here: bool = True) -> str:
+    """The last line of a live session: wall time, sim time reached (``chassis_here`` False:
+    a ``--nodes`` side without the chassis, which knows none), the bag or the logs."""
     where = f', bag {done.bag}' if done.bag is not None else f', logs {done.log_dir}'
     sim = 'before step 0' if done.sim_s is None else f'at sim time {done.sim_s:.3f} s'
+    if not chassis_here:
+        sim = '(the chassis on the other side)'
     return f'{command}: stopped after {done.wall_s:.1f} s wall {sim}{where}'
 
 
@@ -148,5 +151,6 @@ def main(args: argparse.Namespace) -> int:
 
     done = run_live(**options, on_start=started)
     with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone
-        print(stopped_line('live', done), flush=True)
+        split = options['graph'].split
+        print(stopped_line('live', done, chassis_here=split is None or split.chassis), flush=True)
     return 0
