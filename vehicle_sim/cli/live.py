@@ -122,8 +122,15 @@ def session_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def stopped_line(command: str, done: LiveRun, *, chassis_here: bool = True) -> str:
-    """The last line of a live session: wall time, sim time reached (``chassis_here`` False:
-    a ``--nodes`` side without the chassis, which knows none), the bag or the logs."""
+    """The last line of a live session: wall time, sim time reached, the bag or the logs.
+
+    Args:
+        command: The command's name, leading the line.
+        done: The finished session.
+        chassis_here: False on a ``--nodes`` side without the chassis (it knows no sim time).
+
+    Returns:
+        The line."""
     where = f', bag {done.bag}' if done.bag is not None else f', logs {done.log_dir}'
     sim = 'before step 0' if done.sim_s is None else f'at sim time {done.sim_s:.3f} s'
     if not chassis_here:
