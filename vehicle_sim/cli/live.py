@@ -25,7 +25,14 @@ from ..foxglove_bridge.defaults import DEFAULT_PORT, DEFAULT_RATE_HZ, HOST
 from ..graph import limits
 from ..launcher.defaults import LIVE_VEHICLE
 from .checks import in_range, output_path, vehicle_ref
-from .run import add_recording_arguments, graph_options, recording, start_line
+from .run import (
+    add_host_arguments,
+    add_recording_arguments,
+    graph_options,
+    recording,
+    split_line,
+    start_line,
+)
 
 if TYPE_CHECKING:
     from ..launcher.foxglove import FoxgloveOptions
@@ -69,6 +76,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         'speed [m/s], angular.z target yaw rate [rad/s]) drives the car',
     )
     add_recording_arguments(parser)
+    add_host_arguments(parser, player=False)
     add_foxglove_arguments(parser)
 
 
@@ -113,10 +121,20 @@ def session_options(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
-def stopped_line(command: str, done: LiveRun) -> str:
-    """The last line of a live session: wall time, sim time reached, the bag or the logs."""
+def stopped_line(command: str, done: LiveRun, *, chassis_here: bool = True) -> str:
+    """The last line of a live session: wall time, sim time reached, the bag or the logs.
+
+    Args:
+        command: The command's name, leading the line.
+        done: The finished session.
+        chassis_here: False on a ``--nodes`` side without the chassis (it knows no sim time).
+
+    Returns:
+        The line."""
     where = f', bag {done.bag}' if done.bag is not None else f', logs {done.log_dir}'
     sim = 'before step 0' if done.sim_s is None else f'at sim time {done.sim_s:.3f} s'
+    if not chassis_here:
+        sim = '(the chassis on the other side)'
     return f'{command}: stopped after {done.wall_s:.1f} s wall {sim}{where}'
 
 
@@ -132,11 +150,14 @@ def main(args: argparse.Namespace) -> int:
     """Run until ``--duration`` or a stop signal (SIGINT, SIGTERM, SIGHUP): exit code 0."""
     from ..launcher.sessions import run_live
 
+    options = session_options(args)
+
     def started(env: Mapping[str, str]) -> None:
-        for line in start_lines(args, env):
+        for line in [*start_lines(args, env), *split_line('live', options['graph'].split)]:
             print(line, file=sys.stderr, flush=True)
 
-    done = run_live(**session_options(args), on_start=started)
+    done = run_live(**options, on_start=started)
     with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone
-        print(stopped_line('live', done), flush=True)
+        split = options['graph'].split
+        print(stopped_line('live', done, chassis_here=split is None or split.chassis), flush=True)
     return 0
