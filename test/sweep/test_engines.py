@@ -86,6 +86,21 @@ def test_the_batch_engine_gives_the_inprocess_rows(
     assert rows == run_block(_block(mixed_spec, 'inprocess'))
 
 
+def test_the_real_batch_engine_gives_the_inprocess_rows(mixed_spec: SweepSpec) -> None:
+    """vehicle_sim.physics.batch itself (not a stand-in): every row as the scalar runner's,
+    metrics within the batch engine's 1e-12 agreement (they are bit-equal on these cases)."""
+    batch, scalar = (run_block(_block(mixed_spec, engine)) for engine in ('batch', 'inprocess'))
+    assert [r['status'] for r in batch] == [r['status'] for r in scalar]
+    assert [r['error'] for r in batch] == [r['error'] for r in scalar]
+    for got, want in zip(batch, scalar, strict=True):
+        assert got.keys() == want.keys()
+        for key, value in want.items():
+            if isinstance(value, float):
+                assert got[key] == pytest.approx(value, rel=1e-12, abs=1e-300, nan_ok=True), key
+            else:
+                assert got[key] == value, key
+
+
 def test_a_batch_that_raises_fails_each_of_its_cases(
     mixed_spec: SweepSpec, monkeypatch: pytest.MonkeyPatch
 ) -> None:
