@@ -28,7 +28,7 @@ import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
-MODES = ('no bag', 'process', 'hosted')
+MODES = ('no bag', 'process', 'hosted', 'piped')
 
 
 class Sample(NamedTuple):

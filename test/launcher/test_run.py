@@ -124,20 +124,26 @@ def test_options_equal_to_the_scenario_s_are_taken(dlc: Scenario, sync: SyncCont
 # -- where the recorder runs --------------------------------------------------------------------
 
 
-@pytest.mark.parametrize('hosted', [False, True])
+@pytest.mark.parametrize(
+    ('place', 'module'),
+    [('process', ''), ('hosted', 'vehicle_sim.recorder.hosted'),
+     ('piped', 'vehicle_sim.recorder.piped')],
+)  # fmt: skip
 def test_the_recorder_is_a_process_or_hosted_by_the_chassis(
-    tmp_path: Path, *, hosted: bool
+    tmp_path: Path, place: str, module: str
 ) -> None:
-    """Hosted: no recorder process; the chassis runs the hosting module and gets, in a YAML
-    file, the parameters a recorder process would get on its command line (with the run id;
-    without sim time, whose /clock reader would cost the chassis a delivery per step)."""
+    """Hosted or piped: no recorder process of the launcher's; the chassis runs the hosting
+    (or the piping) module and gets, in a YAML file, the parameters a recorder process would get
+    on its command line (with the run id; without sim time, whose /clock reader would cost the
+    chassis a delivery per step)."""
+    hosted = place != 'process'
     scenario = load_scenario('ex4_braking')
     run = {**RUN, 'bag': tmp_path / 'bag', 'recording': {'compression': 'lz4'}}
     nodes = {
         n.name: n
         for n in scenario_nodes(
             scenario, load_vehicle('ex4_car'), tmp_path, **run, sync=SyncControl(),
-            hosted_recorder=hosted,
+            hosted_recorder=place == 'hosted', piped_recorder=place == 'piped',
         )
     }  # fmt: skip
     chassis = nodes['chassis']
@@ -147,8 +153,8 @@ def test_the_recorder_is_a_process_or_hosted_by_the_chassis(
         assert nodes['recorder'].parameters['compression'] == 'lz4'
         return
     assert 'recorder' not in nodes
-    assert chassis.executable == 'chassis_recording'
-    assert command_line(chassis)[2] == 'vehicle_sim.recorder.hosted'
+    assert chassis.executable == {'hosted': 'chassis_recording', 'piped': 'chassis_piped'}[place]
+    assert command_line(chassis)[2] == module
     params = yaml.safe_load(Path(chassis.parameters['recorder_params']).read_text())
     assert params['output'] == str((tmp_path / 'bag').resolve())
     assert (params['compression'], params['run_id']) == ('lz4', chassis.parameters['run_id'])

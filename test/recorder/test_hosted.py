@@ -2,9 +2,11 @@
 
 Unit tier: its thread (stopped twice, closes the bag on stop, a write failure said once as
 the text of an ``error:`` line) and the publishers that hand on what they publish. Graph
-tier: one short scenario run through the graph twice, once per place of the recorder; the two
-bags must hold the same topics (types, QoS, type hashes) and, per topic, the same messages (log
-time and CDR bytes) in the same order, every per-step topic one message per step from step 0.
+tier: one short scenario run through the graph once per place of the recorder (hosted, piped:
+the chassis' own recorder process fed through a pipe, process); the hosted and the piped bag
+must each hold the topics of the process's (types, QoS, type hashes) and, per topic, its
+messages (log time and CDR bytes) in its order, every per-step topic one message per step
+from step 0.
 """
 
 from __future__ import annotations
@@ -167,21 +169,29 @@ def bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return made
 
 
-@pytest.mark.graph
-@pytest.mark.slow
-def test_both_places_record_the_same_topics(bags: dict[str, Path]) -> None:
-    hosted, process = (BagReader(bags[m]).scan() for m in ('hosted', 'process'))
-    assert hosted == process
+IN_THE_CHASSIS = [m for m in RECORDERS if m != 'process']  # hosted, piped
 
 
 @pytest.mark.graph
 @pytest.mark.slow
-def test_both_places_record_the_same_messages_in_the_same_order(bags: dict[str, Path]) -> None:
-    hosted = messages_by_topic(bags['hosted'])
+@pytest.mark.parametrize('mode', IN_THE_CHASSIS)
+def test_every_place_records_the_topics_of_a_recorder_process(
+    bags: dict[str, Path], mode: str
+) -> None:
+    assert BagReader(bags[mode]).scan() == BagReader(bags['process']).scan()
+
+
+@pytest.mark.graph
+@pytest.mark.slow
+@pytest.mark.parametrize('mode', IN_THE_CHASSIS)
+def test_every_place_records_the_messages_of_a_recorder_process_in_its_order(
+    bags: dict[str, Path], mode: str
+) -> None:
+    recorded = messages_by_topic(bags[mode])
     process = messages_by_topic(bags['process'])
-    assert sorted(hosted) == sorted(process)
+    assert sorted(recorded) == sorted(process)
     for topic, written in process.items():
-        assert hosted[topic] == written, topic
+        assert recorded[topic] == written, topic
 
 
 @pytest.mark.graph

@@ -17,6 +17,7 @@ from ..params import VehicleParams, param_specs
 NODE_MODULES = {
     'chassis': 'vehicle_sim.nodes.chassis',
     'chassis_recording': 'vehicle_sim.recorder.hosted',  # the chassis hosting the recorder
+    'chassis_piped': 'vehicle_sim.recorder.piped',  # the chassis feeding its recorder process
     'tyre': 'vehicle_sim.nodes.tyre',
     'player': 'scenario_player.player_node',
     'recorder': 'vehicle_sim.recorder.node',
@@ -61,6 +62,7 @@ def graph_nodes(
     run_id: str | None = None,
     controllers: Sequence[str] = (),
     hosted_recorder: bool = False,
+    piped_recorder: bool = False,
 ) -> list[NodeSpec]:
     """The node list of one graph (the launch file mirrors this); every node gets ``run_id``
     (default: a fresh one, ``vsim-<pid>-<n>``). ``controllers``: the node names of the
@@ -76,6 +78,8 @@ def graph_nodes(
         controllers: Node names of the scenario's controller processes.
         hosted_recorder: Host the recorder in the chassis' process (its parameters in
             ``recorder.yaml`` beside ``vehicle_file``), not as a process of its own.
+        piped_recorder: The chassis starts the recorder as its own child process, fed through
+            a pipe (parameters as ``hosted_recorder``'s).
 
     Returns:
         The nodes, each with its parameters."""
@@ -85,7 +89,7 @@ def graph_nodes(
     recording = None
     if recorder is not None:
         recording = {'expect_per_step_topics': True, 'commands_from_chassis': True, **recorder}
-        if not hosted_recorder:
+        if not (hosted_recorder or piped_recorder):
             nodes.append(NodeSpec('recorder', 'recorder', recording))
     for wheel in ('front', 'rear'):
         tyre: dict[str, Any] = {'wheel': wheel}
@@ -97,13 +101,14 @@ def graph_nodes(
         # A controller reads no clock: without sim time the chassis' /clock has no reader there.
         control = {'scenario': scenario, 'use_sim_time': False}
         nodes += [NodeSpec(name, 'controller', dict(control)) for name in controllers]
-    if recording is not None and hosted_recorder:
+    if recording is not None and (hosted_recorder or piped_recorder):
         # No sim time: the hosted recorder's /clock reader would cost the chassis a delivery.
         recording = {**recording, 'run_id': run_id, 'use_sim_time': False}
         path = vehicle_file.parent / 'recorder.yaml'
         path.write_text(yaml.safe_dump(recording, sort_keys=False))
         chassis = {**chassis, 'recorder_params': str(path)}
-        nodes.append(NodeSpec('chassis', 'chassis_recording', dict(chassis)))
+        executable = 'chassis_piped' if piped_recorder else 'chassis_recording'
+        nodes.append(NodeSpec('chassis', executable, dict(chassis)))
     else:
         nodes.append(NodeSpec('chassis', 'chassis', dict(chassis)))
     for node in nodes:

@@ -164,7 +164,8 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
-        recorder: Where the recorder runs: ``hosted`` (in the chassis) or ``process``.
+        recorder: Where the recorder runs: ``hosted`` (in the chassis), ``piped`` (a process
+            the chassis feeds through a pipe) or ``process``.
 
     Returns:
         The timing, teardown problems and log directory.
@@ -183,7 +184,7 @@ def run_graph(
     nodes = scenario_nodes(
         scenario, vehicle, log_dir, rate=rate, timeout=timeout, bag=bag, overwrite=overwrite,
         recording=recording, sync=sync, controller_processes=controller_processes,
-        hosted_recorder=recorder == 'hosted',
+        hosted_recorder=recorder == 'hosted', piped_recorder=recorder == 'piped',
     )  # fmt: skip
     if on_start is not None:
         on_start(env)
@@ -263,6 +264,7 @@ def scenario_nodes(
     sync: SyncControl,
     controller_processes: bool = False,
     hosted_recorder: bool = False,
+    piped_recorder: bool = False,
 ) -> list[NodeSpec]:
     """The graph of a scenario run (the launch file's too): chassis, tyres, player, the
     scenario's controllers and a recorder.
@@ -279,6 +281,7 @@ def scenario_nodes(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller.
         hosted_recorder: The recorder in the chassis' process.
+        piped_recorder: The recorder a process the chassis feeds through a pipe.
 
     Returns:
         The nodes of the run."""
@@ -306,7 +309,8 @@ def scenario_nodes(
         chassis['controllers_scenario'] = scenario_file
         controllers = []
     return graph_nodes(params, chassis, scenario_file, recorder=recorder,
-                       controllers=controllers, hosted_recorder=hosted_recorder)  # fmt: skip
+                       controllers=controllers, hosted_recorder=hosted_recorder,
+                       piped_recorder=piped_recorder)  # fmt: skip
 
 
 def teardown_problems(

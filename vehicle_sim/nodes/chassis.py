@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections.abc import Callable
 
 from rclpy.node import Node
 
@@ -70,7 +71,7 @@ class ChassisNode(Node):
         self.run_id = config.run_id
         self.state = config.initial
         self.outputs = ChassisOutputs(self, config)
-        self.inputs = ChassisInputs(self, config)
+        self.inputs = ChassisInputs(self, config, self._tap())
         self.inbox = self.inputs.inbox  # run_node closes it
         self.sync = SyncControllers(self.inputs, config) if config.sync_controllers else None
         self.hosted = None
@@ -81,6 +82,11 @@ class ChassisNode(Node):
         self._slip = SlipWatch(enabled=self.p.holds_speed)  # warns once: physics/constant_speed.py
         if config.controllers_scenario:
             self.hosted = HostedControllers(self, self.inbox, config)
+
+    def _tap(self) -> Callable[[str, bytes], None] | None:
+        """What also gets every message the chassis receives, ``tap(topic, data)`` (None:
+        nothing; the hook of a chassis that feeds its recorder, :mod:`vehicle_sim.recorder`)."""
+        return None
 
     def destroy_node(self) -> None:
         """Report the commands received (for the launcher: :mod:`vehicle_sim.launcher.commands`),

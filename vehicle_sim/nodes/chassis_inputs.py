@@ -18,12 +18,17 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Float64MultiArray
 
 from ..control.interface import stamp_of_step
+from ..errors import VehicleSimError
 from ..graph import messages, topics
 from ..graph.qos import COMMAND_READER_QOS, ECHO_QOS, GRAPH_QOS, qos_mismatch
 from ..physics.chassis import Commands
 from ..physics.tyre_types import TyreForces
 from .chassis_config import ChassisConfig
 from .lockstep import RawInbox, Throttle, step_of_stamp
+
+
+class HelperFailed(VehicleSimError):
+    """A helper process of the chassis (its recorder) failed; the text of its error line."""
 
 
 def own_qos(node: Node, topic: str, *, publisher: bool) -> QoSProfile | None:
@@ -54,9 +59,15 @@ def own_qos(node: Node, topic: str, *, publisher: bool) -> QoSProfile | None:
 class ChassisInputs:
     """The chassis' inbound side: subscriptions, the latest of each input, waiting for one."""
 
-    def __init__(self, node: Node, config: ChassisConfig) -> None:
+    def __init__(
+        self, node: Node, config: ChassisConfig, tap: Callable[[str, bytes], None] | None = None
+    ) -> None:
         self.node = node
         self.config = config
+        # tap(topic, data): also gets every message received (a recorder fed by the chassis)
+        self._tap = tap
+        # A helper of the chassis that failed (its recorder process): the text of its error
+        self.broken: Callable[[], str] = _working
         self.run_id = config.run_id
         self.dt_ns = config.dt_ns
         self.limits = config.limits
@@ -71,15 +82,17 @@ class ChassisInputs:
         self.inbox = RawInbox(node)
         self.forces: dict[str, tuple[int, TyreForces]] = {}
         for wheel in topics.WHEELS:
+            topic = topics.tyre_force(wheel)
             self.inbox.subscribe(
-                WrenchStamped, topics.tyre_force(wheel), q, self._force_handler(wheel)
+                WrenchStamped, topic, q, self._tapped(topic, self._force_handler(wheel))
             )
         self.player_cmds: dict[int, Commands] = {}
         self.requested = -1  # first step of the last batch asked for
         self.known_until = -1  # last step whose commands arrived
         if config.use_player:
             self.pub_request = node.create_publisher(Clock, topics.PLAYER_REQUEST, q)
-            self.inbox.subscribe(Float64MultiArray, topics.PLAYER_COMMAND, q, self._on_player)
+            on_player = self._tapped(topics.PLAYER_COMMAND, self._on_player)
+            self.inbox.subscribe(Float64MultiArray, topics.PLAYER_COMMAND, q, on_player)
         self.progress = -1
         self.recorder_ready = False
         self.recorder_closed = False
@@ -97,11 +110,22 @@ class ChassisInputs:
             (topics.CMD_DRIVE, 'drive_torque'),
             (topics.CMD_BRAKE, 'brake_torque'),
         ):
-            self.inbox.subscribe(
-                Float64, topic, COMMAND_READER_QOS, self._command_handler(topic, field)
-            )
+            handler = self._tapped(topic, self._command_handler(topic, field))
+            self.inbox.subscribe(Float64, topic, COMMAND_READER_QOS, handler)
 
     # -- inbound ------------------------------------------------------------------------------
+    def _tapped(self, topic: str, handler: Callable[[bytes], None]) -> Callable[[bytes], None]:
+        """``handler``, after handing each message of ``topic`` to the tap (if any)."""
+        tap = self._tap
+        if tap is None:
+            return handler
+
+        def handle(data: bytes) -> None:
+            tap(topic, data)
+            handler(data)
+
+        return handle
+
     def _force_handler(self, wheel: str) -> Callable[[bytes], None]:
         codec = self.c_force[wheel]
 
@@ -187,9 +211,11 @@ class ChassisInputs:
             subscription: Whether a subscription of ``node_name`` is awaited.
 
         Raises:
-            TimeoutError: ``done()`` stayed false for the timeout."""
+            TimeoutError: ``done()`` stayed false for the timeout.
+            HelperFailed: A helper of the chassis failed meanwhile (:attr:`broken`)."""
         limit = self.config.startup_timeout if first else self.config.timeout
-        if not self.inbox.poll_until(done, limit, quiet=quiet):
+        broken = self.broken
+        if not self.inbox.poll_until(lambda: done() or bool(broken()), limit, quiet=quiet):
             on = (topic,) if isinstance(topic, str) else topic
             topic = ' or '.join(on)
             if subscription:
@@ -201,6 +227,8 @@ class ChassisInputs:
             raise TimeoutError(
                 f'no {what} from node {node_name!r} on {topic} within {limit:g} s ({state})'
             )
+        if problem := broken():
+            raise HelperFailed(problem)
 
     def _publishers_state(self, on: tuple[str, ...]) -> str:
         """What the publishers on the topics ``on`` are doing, for a timeout's message."""
@@ -272,3 +300,8 @@ class ChassisInputs:
         self.wait(
             lambda: self.progress >= k, what, topics.RECORDER_PROGRESS, 'recorder', first=first
         )
+
+
+def _working() -> str:
+    """No helper failed ('')."""
+    return ''

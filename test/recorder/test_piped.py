@@ -1,0 +1,113 @@
+"""The chassis' side of the recording through a pipe (recorder/piped.py).
+
+Unit tier, with a stand-in for the recorder process (a small Python script, no ROS): it gets
+the pipe's stream (the topic names first, then what was framed) and the options; its failure
+reaches the chassis as the text of its ``error:`` line, once it exited (a flush to a recorder
+that is gone raises it); close ends the pipe, waits, and is safe twice; a recorder that does
+not exit is named. What the chassis pipes covers every per-step topic it publishes or receives.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from pathlib import Path
+
+import pytest
+
+from vehicle_sim.graph import topics
+from vehicle_sim.nodes.chassis_inputs import HelperFailed
+from vehicle_sim.recorder import piped
+from vehicle_sim.recorder.pipe import FrameReader
+from vehicle_sim.recorder.piped import PIPED, RecorderProcess
+
+# The stand-in: copies the pipe into the --params file, then says STATUS and exits with CODE.
+CHILD = """
+import os, sys
+opts = dict(zip(sys.argv[1::2], sys.argv[2::2]))
+fd, status = int(opts['--pipe']), int(opts['--status'])
+text, code = os.environ.get('STATUS', ''), int(os.environ.get('CODE', '0'))
+if os.environ.get('EARLY'):
+    os.write(status, text.encode())
+    sys.exit(code)
+got = b''
+while chunk := os.read(fd, 65536):
+    got += chunk
+with open(opts['--params'], 'wb') as out:
+    out.write(got)
+os.write(status, opts['--namespace'].encode() if code == 0 and not text else text.encode())
+sys.exit(code)
+"""
+COMMAND = (sys.executable, '-c', CHILD)
+
+
+def start(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, **env: str) -> RecorderProcess:
+    for name, value in env.items():
+        monkeypatch.setenv(name, value)
+    return RecorderProcess(str(tmp_path / 'got'), '/ns', command=COMMAND)
+
+
+def test_the_recorder_gets_the_names_then_what_was_framed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    recorder = start(tmp_path, monkeypatch, CODE='0', STATUS='')
+    recorder.writer.put(topics.ODOMETRY, b'odom')
+    recorder.writer.put(topics.tyre_force('front'), b'force')
+    recorder.flush()
+    recorder.writer.put(topics.CLOCK, b'clock')
+    # exit 0: a status text is not a failure (the stand-in echoes the namespace)
+    assert recorder.close() == ''
+    assert recorder.close() == ''
+    reader = FrameReader()
+    got = reader.feed((tmp_path / 'got').read_bytes())
+    reader.finish()
+    assert reader.names == PIPED
+    assert got == [(topics.ODOMETRY, b'odom'), (topics.tyre_force('front'), b'force'),
+                   (topics.CLOCK, b'clock')]  # fmt: skip
+    assert recorder.code == 0
+
+
+def test_a_failed_recorder_is_its_error_line_once_it_exited(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    text = 'recorder: bags/x/x_0.mcap: cannot write: No space left on device'
+    recorder = start(tmp_path, monkeypatch, CODE='1', STATUS=text, EARLY='1')
+    assert recorder.exited.wait(30.0)
+    assert recorder.problem() == text
+    recorder.writer.put(topics.CLOCK, b'clock')
+    with pytest.raises(HelperFailed, match='No space left on device'):
+        recorder.flush()  # its reader is gone
+    assert recorder.close() == text
+    assert recorder.close() == text  # the chassis says it once: it takes it once
+
+
+def test_a_recorder_that_exits_non_zero_without_a_word_is_named(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    recorder = start(tmp_path, monkeypatch, CODE='1', STATUS='')
+    assert recorder.close() == 'recorder: its process exited with code 1'
+
+
+def test_a_recorder_that_does_not_exit_is_named(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(piped, 'EXIT_WAIT_S', 0.2)
+    hang = (sys.executable, '-c', 'import signal; signal.pause()')
+    recorder = RecorderProcess(str(tmp_path / 'got'), '/', command=hang)
+    try:
+        assert recorder.close() == 'recorder: did not finish within 0.2 s'
+    finally:
+        os.kill(recorder.proc.pid, signal.SIGKILL)
+        recorder.proc.wait()
+
+
+def test_every_per_step_topic_the_chassis_sees_is_piped() -> None:
+    """The chassis publishes /clock, the tyre inputs, odometry, acceleration and applied
+    commands and receives both tyres' forces: those go through the pipe; the tyres' slips and
+    wheel states it never sees (the recorder reads them from DDS)."""
+    seen = {topics.CLOCK, topics.TYRE_INPUTS, topics.ODOMETRY, topics.ACCELERATION,
+            topics.CMD_APPLIED, *(topics.tyre_force(w) for w in topics.WHEELS)}  # fmt: skip
+    assert set(topics.PER_STEP_TOPICS) & set(PIPED) == seen
+    assert set(topics.COMMAND_TOPICS) <= set(PIPED)
+    assert len(set(PIPED)) == len(PIPED)
