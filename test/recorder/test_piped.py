@@ -5,16 +5,34 @@ the pipe's stream (the topic names first, then what was framed) and the options;
 reaches the chassis as the text of its ``error:`` line, once it exited (a flush to a recorder
 that is gone raises it); close ends the pipe, waits, and is safe twice; a recorder that does
 not exit is named. What the chassis pipes covers every per-step topic it publishes or receives.
+
+Graph tier: a chassis stopped (SIGINT) or killed (SIGKILL) mid-run leaves a finalized bag,
+every per-step topic whole from step 0; a disk that fills fails the run in one ``error:`` line
+naming the recorder (the bags' equality with a recorder process's: test_hosted.py).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import select
 import signal
+import subprocess
 import sys
+import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from nodes.graph_helpers import (
+    DEADLINE_S,
+    children_of,
+    fresh_domain_id,
+    launched_past_one_second,
+    ros_env,
+)
+
+from vehicle_sim.bag.reader import BagReader
 
 from vehicle_sim.graph import topics
 from vehicle_sim.nodes.chassis_inputs import HelperFailed
@@ -111,3 +129,96 @@ def test_every_per_step_topic_the_chassis_sees_is_piped() -> None:
     assert set(topics.PER_STEP_TOPICS) & set(PIPED) == seen
     assert set(topics.COMMAND_TOPICS) <= set(PIPED)
     assert len(set(PIPED)) == len(PIPED)
+
+
+# -- through the graph: stopping and failing ----------------------------------------------------
+
+PIPED_RUN = ['run', 'ex4_step_steer_small', '--rate', '1', '--quiet', '--recorder', 'piped']
+
+
+def wait_exited(pids: list[int], timeout_s: float) -> bool:
+    """Wait (on pidfds) until none of ``pids`` runs; False if one still does at the timeout."""
+    fds = []
+    for pid in pids:
+        with contextlib.suppress(ProcessLookupError):
+            fds.append(os.pidfd_open(pid))
+    try:
+        deadline = time.monotonic() + timeout_s
+        pending = list(fds)
+        while pending:
+            ready, _, _ = select.select(pending, [], [], max(deadline - time.monotonic(), 0.0))
+            if not ready:
+                return False
+            pending = [fd for fd in pending if fd not in ready]
+        return True
+    finally:
+        for fd in fds:
+            os.close(fd)
+
+
+def the_chassis(nodes: dict[int, int]) -> int:
+    """The pid of the chassis among a run's node processes (it runs recorder/piped.py)."""
+    found = [
+        pid
+        for pid in nodes
+        if b'vehicle_sim.recorder.piped' in Path(f'/proc/{pid}/cmdline').read_bytes()
+    ]
+    assert len(found) == 1, found
+    return found[0]
+
+
+@pytest.mark.graph
+@pytest.mark.slow
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGKILL], ids=lambda s: s.name)
+def test_a_stopped_or_killed_chassis_leaves_a_finalized_bag_of_whole_steps(
+    tmp_path: Path, sig: signal.Signals
+) -> None:
+    """SIGINT: the chassis closes the pipe, its recorder finalizes what came; SIGKILL: the pipe
+    ends as the chassis dies, and the recorder (SIGTERM from the kernel) does the same. Every
+    per-step topic from step 0 without a gap, past the 1 s recorded when the signal came."""
+    bag = tmp_path / 'bag'
+    with launched_past_one_second(tmp_path, [*PIPED_RUN, '--bag', str(bag)], 'pipe_probe') as run:
+        chassis = the_chassis(run.nodes)
+        recorder = list(children_of(chassis))
+        assert len(recorder) == 1, recorder
+        os.kill(chassis, sig)
+        run.run.wait(DEADLINE_S)
+        assert wait_exited(recorder, DEADLINE_S), 'the recorder process still runs'
+    reader = BagReader(bag)
+    scans = reader.scan()
+    assert reader.truncated == [] and all(scan.finalized for scan in reader.scans)
+    for topic in topics.PER_STEP_TOPICS:
+        times = [log_ns for name, _, log_ns, _ in reader.messages() if name == topic]
+        assert len(times) >= 1001 and times == [k * 1_000_000 for k in range(len(times))], topic
+        assert scans[topic].message_count == len(times)
+
+
+@pytest.fixture
+def small_disk(tmp_path: Path) -> Iterator[Path]:
+    """A 256 KiB tmpfs (a second or two of a compressed bag); unmounted after."""
+    mount = tmp_path / 'disk'
+    mount.mkdir()
+    subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=256k', 'tmpfs', str(mount)], check=True)
+    try:
+        yield mount
+    finally:
+        subprocess.run(['umount', str(mount)], check=True)
+
+
+@pytest.mark.graph
+@pytest.mark.slow
+def test_a_full_disk_fails_the_run_in_one_recorder_error_line(
+    small_disk: Path, tmp_path: Path
+) -> None:
+    argv = [*PIPED_RUN[:2], '--quiet', '--recorder', 'piped', '--bag', str(small_disk / 'bag')]
+    run = subprocess.run(
+        [sys.executable, '-m', 'vehicle_sim.cli.main', *argv],
+        env=ros_env(fresh_domain_id()), capture_output=True, text=True, timeout=240,
+        stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    errors = [line for line in run.stderr.splitlines() if line.startswith('error:')]
+    assert run.returncode == 1, run.stderr
+    assert len(errors) == 1, run.stderr
+    assert "node 'chassis' exited with code 1: recorder: " in errors[0], run.stderr
+    assert 'No space left on device' in errors[0], run.stderr
+    assert 'Traceback' not in run.stderr
