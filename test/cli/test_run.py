@@ -265,7 +265,9 @@ def test_an_unknown_recorder_place_is_refused(capsys: pytest.CaptureFixture[str]
         main(['run', 'ex4_braking', '--recorder', 'remote'])
     assert stop.value.code == 2
     err = capsys.readouterr().err
-    assert "--recorder: invalid choice: 'remote' (choose from 'hosted', 'piped', 'process')" in err, err
+    assert (
+        "--recorder: invalid choice: 'remote' (choose from 'hosted', 'piped', 'process')" in err
+    ), err
     assert 'Traceback' not in err
 
 

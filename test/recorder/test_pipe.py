@@ -19,7 +19,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vehicle_sim.errors import BagError
-from vehicle_sim.recorder.pipe import HEADER, NAMES_INDEX, PIPE_BYTES, FrameReader, FrameWriter, widen
+from vehicle_sim.recorder.pipe import (
+    HEADER,
+    NAMES_INDEX,
+    PIPE_BYTES,
+    FrameReader,
+    FrameWriter,
+    widen,
+)
 
 NAMES = ('/clock', '/vehicle/odometry', '/vehicle/front_tyre/force')
 

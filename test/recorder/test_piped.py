@@ -33,7 +33,6 @@ from nodes.graph_helpers import (
 )
 
 from vehicle_sim.bag.reader import BagReader
-
 from vehicle_sim.graph import topics
 from vehicle_sim.nodes.chassis_inputs import HelperFailed
 from vehicle_sim.recorder import piped

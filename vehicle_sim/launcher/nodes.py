@@ -78,8 +78,7 @@ def graph_nodes(
         controllers: Node names of the scenario's controller processes.
         hosted_recorder: Host the recorder in the chassis' process (its parameters in
             ``recorder.yaml`` beside ``vehicle_file``), not as a process of its own.
-        piped_recorder: The chassis starts the recorder as its own child process, fed through
-            a pipe (parameters as ``hosted_recorder``'s).
+        piped_recorder: The chassis starts the recorder and feeds it through a pipe (as hosted).
 
     Returns:
         The nodes, each with its parameters."""
@@ -102,13 +101,9 @@ def graph_nodes(
         control = {'scenario': scenario, 'use_sim_time': False}
         nodes += [NodeSpec(name, 'controller', dict(control)) for name in controllers]
     if recording is not None and (hosted_recorder or piped_recorder):
-        # No sim time: the hosted recorder's /clock reader would cost the chassis a delivery.
-        recording = {**recording, 'run_id': run_id, 'use_sim_time': False}
-        path = vehicle_file.parent / 'recorder.yaml'
-        path.write_text(yaml.safe_dump(recording, sort_keys=False))
-        chassis = {**chassis, 'recorder_params': str(path)}
-        executable = 'chassis_piped' if piped_recorder else 'chassis_recording'
-        nodes.append(NodeSpec('chassis', executable, dict(chassis)))
+        nodes.append(
+            _recording_chassis(chassis, recording, run_id, vehicle_file, piped=piped_recorder)
+        )
     else:
         nodes.append(NodeSpec('chassis', 'chassis', dict(chassis)))
     for node in nodes:
@@ -116,6 +111,24 @@ def graph_nodes(
         node.parameters.setdefault('use_sim_time', True)
         node.parameters.setdefault('__params_file', str(vehicle_file))
     return nodes
+
+
+def _recording_chassis(
+    chassis: Mapping[str, Any],
+    recording: Mapping[str, Any],
+    run_id: str,
+    vehicle_file: Path,
+    *,
+    piped: bool,
+) -> NodeSpec:
+    """The chassis hosting the recorder (or feeding its own recorder process, ``piped``), the
+    recorder's parameters in ``recorder.yaml`` beside ``vehicle_file``."""
+    # No sim time: the recorder's /clock reader would cost the chassis a delivery.
+    recording = {**recording, 'run_id': run_id, 'use_sim_time': False}
+    path = vehicle_file.parent / 'recorder.yaml'
+    path.write_text(yaml.safe_dump(recording, sort_keys=False))
+    executable = 'chassis_piped' if piped else 'chassis_recording'
+    return NodeSpec('chassis', executable, {**chassis, 'recorder_params': str(path)})
 
 
 def _ros_value(value: Any) -> str:

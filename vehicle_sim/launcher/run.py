@@ -164,8 +164,7 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
-        recorder: Where the recorder runs: ``hosted`` (in the chassis), ``piped`` (a process
-            the chassis feeds through a pipe) or ``process``.
+        recorder: Where the recorder runs: ``hosted``, ``piped`` or ``process`` (``RECORDERS``).
 
     Returns:
         The timing, teardown problems and log directory.

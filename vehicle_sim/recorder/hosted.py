@@ -21,7 +21,7 @@ from __future__ import annotations
 import sys
 import threading
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
@@ -32,7 +32,6 @@ from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.lockstep import EXIT_FAILED, run_node
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.nodes.signals import signalled
-from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.node import Recorder
 from vehicle_sim.yaml_file import read_yaml
 
@@ -134,7 +133,17 @@ class Tee:
         return getattr(self._publisher, name)
 
 
-def tee(holders: list[Any], feed: Feed) -> list[str]:
+class Sink(Protocol):
+    """What teed publishers hand their messages to (a :class:`~vehicle_sim.recorder.feed.Feed`,
+    a :class:`~vehicle_sim.recorder.pipe.FrameWriter`)."""
+
+    topics: frozenset[str]
+
+    def put(self, topic: str, data: bytes) -> None:
+        """Take one serialized message of ``topic`` (one of ``topics``)."""
+
+
+def tee(holders: list[Any], feed: Sink) -> list[str]:
     """Make the publishers (attributes of ``holders``) of the fed topics hand their messages to
     ``feed`` too; the topics teed."""
     teed = []

@@ -61,6 +61,7 @@ from vehicle_sim.nodes.signals import ignore_shutdown_signals, signalled
 from vehicle_sim.recorder.channel import Channel, message_class, stamp_ns, unstamped_log_ns
 from vehicle_sim.recorder.config import declarations, log_start, open_bag, parse_config
 from vehicle_sim.recorder.echoes import EchoLosses
+from vehicle_sim.recorder.exit import destroy
 from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.flow import PROGRESS_EVERY, FlowControl
 from vehicle_sim.recorder.gaps import StepGaps
@@ -355,6 +356,10 @@ def _ignore(_msg: object) -> None:
     """Callback of the raw subscriptions; never called, messages are taken by spin_once."""
 
 
+def _print_error(text: str) -> None:
+    print(f'error: {text}', file=sys.stderr, flush=True)
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Entry point ``recorder``: ``recorder --ros-args -p output:=bags/run1 ...``.
 
@@ -383,13 +388,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f'error: recorder: {err}', file=sys.stderr, flush=True)
         code = 1
     finally:
-        if node is not None:
-            try:
-                node.destroy_node()
-            except BagError as err:
-                if not code:  # after a failed write, closing fails too: the first one counts
-                    print(f'error: recorder: {err}', file=sys.stderr, flush=True)
-                    code = 1
+        code = destroy(node, code, _print_error)
         rclpy.try_shutdown()
         ignore_shutdown_signals()
     sys.exit(code)

@@ -33,6 +33,7 @@ from rclpy.signals import SignalHandlerOptions
 from vehicle_sim.errors import BagError, VehicleSimError
 from vehicle_sim.nodes.lockstep import prepare_process
 from vehicle_sim.nodes.signals import ignore_shutdown_signals, signalled
+from vehicle_sim.recorder.exit import destroy
 from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.hosted import recorder_parameters
 from vehicle_sim.recorder.node import Recorder
@@ -109,6 +110,7 @@ class Stop:
         self._signal_at: float | None = None
 
     def __call__(self) -> bool:
+        """Whether to stop now."""
         if self._source.ended.is_set():
             return True
         if signalled():
@@ -166,13 +168,7 @@ def _record(args: argparse.Namespace) -> int:
         _say(args.status, f'recorder: {err}')
         code = 1
     finally:
-        if node is not None:
-            try:
-                node.destroy_node()
-            except BagError as err:
-                if not code:  # after a failed write, closing fails too: the first one counts
-                    _say(args.status, f'recorder: {err}')
-                    code = 1
+        code = destroy(node, code, lambda text: _say(args.status, text))
     return code
 
 
