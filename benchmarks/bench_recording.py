@@ -1,17 +1,20 @@
 """What recording costs the graph: `run SCENARIO` without a bag, with the recorder as a process,
-and with the recorder hosted in the chassis' process, alternating in one run (issue 21).
+hosted in the chassis' process, and as a process the chassis feeds through a pipe, alternating
+in one run (issue 21).
 
-``./vsim python benchmarks/bench_recording.py [--runs 3] [--scenario ex4_step_steer_small]``
-runs the scenario through the graph (rate 0: as fast as possible) in rounds of one run per
-mode (``--no-bag``, ``--recorder process``, ``--recorder hosted``), so that the load of the
-shared machine falls on every mode alike, and prints per mode:
+``./vsim python benchmarks/bench_recording.py [--runs 3] [--scenario ex4_step_steer_small]
+[--modes 'no bag,hosted,piped']`` runs the scenario through the graph (rate 0: as fast as
+possible) in rounds of one run per mode (``--no-bag``, ``--recorder process``, ``--recorder
+hosted``, ``--recorder piped``), so that the load of the shared machine falls on every mode
+alike, and prints per mode:
 
 - the real-time factor of the stepping: sim time / the chassis' own stepping wall time (its
   ``summary`` line: start-up and teardown excluded); the median, its ratio to the median
   without a bag, and the median of the per-round ratios (each run against the same round's
   run without a bag);
 - the CPU time of every node process per step [us] (user + system, from the launcher's
-  ``RUSAGE_CHILDREN``: start-up included), which a loaded machine moves less than wall time.
+  ``RUSAGE_CHILDREN``: start-up included; the piped recorder is the chassis' child, reaped by
+  it, so counted too), which a loaded machine moves less than wall time.
 
 Each bag is checked complete (every per-step topic one message per step). Discovery stays on
 loopback, in ``ROS_DOMAIN_ID`` ``VEHICLE_SIM_BENCH_DOMAIN`` (default 170) so that parallel

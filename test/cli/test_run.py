@@ -253,9 +253,10 @@ def test_sync_controller_options(argv: list[str], sync: SyncControl) -> None:
 
 
 @pytest.mark.parametrize(
-    ('argv', 'place'), [([], 'hosted'), (['--recorder', 'process'], 'process')]
+    ('argv', 'place'),
+    [([], 'piped'), (['--recorder', 'hosted'], 'hosted'), (['--recorder', 'process'], 'process')],
 )
-def test_the_recorder_is_hosted_unless_asked_for_a_process(argv: list[str], place: str) -> None:
+def test_the_recorder_is_piped_unless_asked_for_another_place(argv: list[str], place: str) -> None:
     args = build_parser().parse_args(['run', 'ex4_braking', *argv])
     assert recording(args).place == place
 

@@ -53,15 +53,15 @@ def test_run_records_into_bags_by_default(graph_calls: list[dict[str, Any]]) -> 
     assert graph_calls[0]['recording']['output'] == str(done.bag.resolve())
 
 
-@pytest.mark.parametrize('place', ['hosted', 'process'])
+@pytest.mark.parametrize('place', ['piped', 'hosted', 'process'])
 def test_run_records_where_asked(graph_calls: list[dict[str, Any]], place: str) -> None:
     sessions.run_scenario('ex4_braking', recording=sessions.Recording(place=place))
     assert graph_calls[0]['recorder'] == place
 
 
-def test_run_hosts_the_recorder_by_default(graph_calls: list[dict[str, Any]]) -> None:
+def test_run_pipes_to_its_recorder_by_default(graph_calls: list[dict[str, Any]]) -> None:
     sessions.run_scenario('ex4_braking')
-    assert graph_calls[0]['recorder'] == 'hosted'
+    assert graph_calls[0]['recorder'] == 'piped'
 
 
 def test_run_without_recording(graph_calls: list[dict[str, Any]], tmp_path: Path) -> None:

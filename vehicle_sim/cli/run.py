@@ -56,8 +56,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     where.add_argument('--no-bag', action='store_true', help='do not record')
     add_recording_arguments(parser)
     parser.add_argument('--recorder', choices=RECORDERS, default=DEFAULT_RECORDER, help=(
-        "where the recorder runs: hosted in the chassis' process (default: costs the graph "
-        'least) or a process of its own, as `ros2 run vehicle_sim recorder`'))  # fmt: skip
+        'where the recorder runs: piped, a process the chassis feeds through a pipe (default: '
+        "costs the graph least); hosted on a thread of the chassis' process; or process, a "
+        'process of its own reading DDS, as `ros2 run vehicle_sim recorder`'))  # fmt: skip
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     group = parser.add_argument_group('synchronous controllers (docs/guide/controllers.md)')
     group.add_argument(

@@ -2,7 +2,8 @@
 takes them without loading the launcher (YAML, the parameters, numpy)."""
 
 LIVE_VEHICLE = 'ex4_car'  # the live graph's vehicle unless told
-# Where `run` records: in the chassis' process (measured: benchmarks/bench_recording.py) or a
-# recorder process of its own.
+# Where `run` records: a recorder process the chassis feeds through a pipe (the default, by
+# measurement: benchmarks/bench_recording.py), hosted in the chassis' process, or a recorder
+# process of its own reading DDS.
 RECORDERS = ('hosted', 'piped', 'process')
-DEFAULT_RECORDER = 'hosted'
+DEFAULT_RECORDER = 'piped'

@@ -34,7 +34,7 @@ LIVE_DT_S = 0.001  # the live chassis' step [s]
 class Recording:
     """Recorder options: MCAP compression, topic filters (regular expressions, '' for none) and
     split limits (bytes, sim seconds; 0: never); ``overwrite`` replaces an existing bag;
-    ``place``: where a scenario run's recorder runs (``hosted`` or ``process``,
+    ``place``: where a scenario run's recorder runs (``piped``, ``hosted`` or ``process``,
     :func:`~vehicle_sim.launcher.run.run_graph`'s ``recorder``; ``live`` records from a
     process)."""
 
