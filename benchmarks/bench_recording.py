@@ -14,7 +14,10 @@ alike, and prints per mode:
   run without a bag);
 - the CPU time of every node process per step [us] (user + system, from the launcher's
   ``RUSAGE_CHILDREN``: start-up included; the piped recorder is the chassis' child, reaped by
-  it, so counted too), which a loaded machine moves less than wall time.
+  it, so counted too), which a loaded machine moves less than wall time; and of the chassis
+  process alone (a hosted recorder included) and of a recorder process, sampled from /proc
+  every 50 ms (the last sample before each exits; start-up included). In lockstep the
+  chassis' CPU is on every step's critical path, a recorder process's is not.
 
 Each bag is checked complete (every per-step topic one message per step). Discovery stays on
 loopback, in ``ROS_DOMAIN_ID`` ``VEHICLE_SIM_BENCH_DOMAIN`` (default 170) so that parallel
@@ -24,10 +27,12 @@ sessions do not hear each other.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import resource
 import statistics
 import tempfile
+import threading
 from pathlib import Path
 from typing import NamedTuple
 
@@ -37,6 +42,56 @@ MODES = ('no bag', 'process', 'hosted', 'piped')
 class Sample(NamedTuple):
     rtf: float  # real-time factor of the stepping
     cpu_us: float  # CPU of the node processes per step [us]
+    chassis_us: float  # CPU of the chassis process per step [us] (its hosted recorder in it)
+    recorder_us: float  # CPU of a recorder process per step [us] (piped or process; 0: none)
+
+
+TICK = os.sysconf('SC_CLK_TCK')
+# The process of each part, by the module it runs (python -m MODULE)
+PARTS = {
+    'vehicle_sim.nodes.chassis': 'chassis',
+    'vehicle_sim.recorder.hosted': 'chassis',
+    'vehicle_sim.recorder.piped': 'chassis',
+    'vehicle_sim.recorder.node': 'recorder',
+    'vehicle_sim.recorder.pipe_recorder': 'recorder',
+}
+
+
+class CpuSampler(threading.Thread):
+    """Every 50 ms the CPU time [s] of every process below this one (children and theirs: a
+    piped recorder is the chassis' child), the last value seen per pid kept, with its part."""
+
+    def __init__(self) -> None:
+        super().__init__(daemon=True)
+        self.cpu: dict[int, tuple[str, float]] = {}
+        self.stop = threading.Event()
+
+    def run(self) -> None:
+        while not self.stop.wait(0.05):
+            self.sample()
+
+    def sample(self) -> None:
+        family = {os.getpid()}
+        stats = {}
+        for entry in Path('/proc').iterdir():
+            if entry.name.isdigit():
+                try:
+                    stat = (entry / 'stat').read_text()
+                    cmd = (entry / 'cmdline').read_bytes().split(b'\0')
+                except OSError:
+                    continue
+                fields = stat[stat.rindex(')') + 2 :].split()
+                stats[int(entry.name)] = (int(fields[1]), fields, cmd)
+        for _ in range(3):  # children, grandchildren
+            family |= {pid for pid, (ppid, _, _) in stats.items() if ppid in family}
+        for pid, (_, fields, cmd) in stats.items():
+            if pid in family and pid != os.getpid():
+                module = cmd[2].decode() if len(cmd) > 2 and cmd[1] == b'-m' else ''
+                cpu = (int(fields[11]) + int(fields[12])) / TICK
+                self.cpu[pid] = (PARTS.get(module, 'other'), cpu)
+
+    def part(self, name: str) -> float:
+        return sum(cpu for part, cpu in self.cpu.values() if part == name)
 
 
 def children_cpu_s() -> float:
@@ -52,7 +107,13 @@ def one_run(scenario: str, mode: str, tmp: Path) -> Sample:
 
     bag = None if mode == 'no bag' else tmp / 'bag'
     cpu0 = children_cpu_s()
-    res = run_graph(scenario, bag=bag, recorder='process' if mode == 'no bag' else mode)
+    sampler = CpuSampler()
+    sampler.start()
+    try:
+        res = run_graph(scenario, bag=bag, recorder='process' if mode == 'no bag' else mode)
+    finally:
+        sampler.stop.set()
+        sampler.join()
     cpu = children_cpu_s() - cpu0
     for warning in res.teardown:
         print(f'warning: {warning}')
@@ -61,7 +122,13 @@ def one_run(scenario: str, mode: str, tmp: Path) -> Sample:
         short = {t: counts.get(t, 0) for t in PER_STEP_TOPICS if counts.get(t, 0) != res.steps}
         if short:
             raise SystemExit(f'{mode}: incomplete bag {short} of {res.steps} steps')
-    return Sample(res.sim_s / res.loop_wall_s, 1e6 * cpu / res.steps)
+    per_step = 1e6 / res.steps
+    return Sample(
+        res.sim_s / res.loop_wall_s,
+        cpu * per_step,
+        sampler.part('chassis') * per_step,
+        sampler.part('recorder') * per_step,
+    )
 
 
 def report(scenario: str, runs: dict[str, list[Sample]]) -> None:
@@ -72,13 +139,16 @@ def report(scenario: str, runs: dict[str, list[Sample]]) -> None:
     for mode, samples in runs.items():
         rtf = [s.rtf for s in samples]
         med = statistics.median(rtf)
-        paired = [s.rtf / b.rtf for s, b in zip(samples, base, strict=False)]
+        paired = [s.rtf / b.rtf for s, b in zip(samples, base, strict=False)] or [math.nan]
         cpu = statistics.median(s.cpu_us for s in samples)
+        chassis = statistics.median(s.chassis_us for s in samples)
+        recorder = statistics.median(s.recorder_us for s in samples)
         print(
             f'{mode:>8}: real-time factor median {med:.3f} '
             f'({", ".join(f"{v:.3f}" for v in rtf)}), / no bag {med / base_rtf:.3f}; '
             f'per round / no bag median {statistics.median(paired):.3f} '
-            f'({", ".join(f"{p:.2f}" for p in paired)}); CPU of the nodes {cpu:.0f} us/step'
+            f'({", ".join(f"{p:.2f}" for p in paired)}); CPU of the nodes {cpu:.0f} us/step, '
+            f'of the chassis process {chassis:.0f}, of a recorder process {recorder:.0f}'
         )
 
 
@@ -101,7 +171,8 @@ def main() -> None:
             runs[mode].append(sample)
             print(
                 f'round {round_ + 1}, {mode}: real-time factor {sample.rtf:.3f}, '
-                f'CPU {sample.cpu_us:.0f} us/step',
+                f'CPU {sample.cpu_us:.0f} us/step (chassis {sample.chassis_us:.0f}, '
+                f'recorder process {sample.recorder_us:.0f})',
                 flush=True,
             )
     report(args.scenario, runs)
