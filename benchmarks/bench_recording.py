@@ -68,7 +68,10 @@ class CpuSampler(threading.Thread):
 
     def run(self) -> None:
         while not self.stop.wait(0.05):
-            self.sample()
+            try:
+                self.sample()
+            except Exception as err:  # a sample lost, not the series
+                print(f'warning: CPU sample failed: {err!r}', flush=True)
 
     def sample(self) -> None:
         family = {os.getpid()}
@@ -78,15 +81,16 @@ class CpuSampler(threading.Thread):
                 try:
                     stat = (entry / 'stat').read_text()
                     cmd = (entry / 'cmdline').read_bytes().split(b'\0')
-                except OSError:
+                    fields = stat[stat.rindex(')') + 2 :].split()
+                    stats[int(entry.name)] = (int(fields[1]), fields, cmd)
+                except (OSError, ValueError, IndexError):  # gone meanwhile
                     continue
-                fields = stat[stat.rindex(')') + 2 :].split()
-                stats[int(entry.name)] = (int(fields[1]), fields, cmd)
         for _ in range(3):  # children, grandchildren
             family |= {pid for pid, (ppid, _, _) in stats.items() if ppid in family}
         for pid, (_, fields, cmd) in stats.items():
             if pid in family and pid != os.getpid():
-                module = cmd[2].decode() if len(cmd) > 2 and cmd[1] == b'-m' else ''
+                is_module = len(cmd) > 2 and cmd[1] == b'-m'
+                module = cmd[2].decode(errors='replace') if is_module else ''
                 cpu = (int(fields[11]) + int(fields[12])) / TICK
                 self.cpu[pid] = (PARTS.get(module, 'other'), cpu)
 
