@@ -66,8 +66,6 @@ class ChassisInputs:
         self.config = config
         # tap(topic, data): also gets every message received (a recorder fed by the chassis)
         self._tap = tap
-        # A helper of the chassis that failed (its recorder process): the text of its error
-        self.broken: Callable[[], str] = _working
         self.run_id = config.run_id
         self.dt_ns = config.dt_ns
         self.limits = config.limits
@@ -211,11 +209,9 @@ class ChassisInputs:
             subscription: Whether a subscription of ``node_name`` is awaited.
 
         Raises:
-            TimeoutError: ``done()`` stayed false for the timeout.
-            HelperFailed: A helper of the chassis failed meanwhile (:attr:`broken`)."""
+            TimeoutError: ``done()`` stayed false for the timeout."""
         limit = self.config.startup_timeout if first else self.config.timeout
-        broken = self.broken
-        if not self.inbox.poll_until(lambda: done() or bool(broken()), limit, quiet=quiet):
+        if not self.inbox.poll_until(done, limit, quiet=quiet):
             on = (topic,) if isinstance(topic, str) else topic
             topic = ' or '.join(on)
             if subscription:
@@ -227,8 +223,6 @@ class ChassisInputs:
             raise TimeoutError(
                 f'no {what} from node {node_name!r} on {topic} within {limit:g} s ({state})'
             )
-        if problem := broken():
-            raise HelperFailed(problem)
 
     def _publishers_state(self, on: tuple[str, ...]) -> str:
         """What the publishers on the topics ``on`` are doing, for a timeout's message."""
@@ -300,8 +294,3 @@ class ChassisInputs:
         self.wait(
             lambda: self.progress >= k, what, topics.RECORDER_PROGRESS, 'recorder', first=first
         )
-
-
-def _working() -> str:
-    """No helper failed ('')."""
-    return ''

@@ -144,7 +144,7 @@ class PipedChassis(ChassisNode):
         if self.outputs.markers is not None:
             holders.append(self.outputs.markers)
         tee(holders, recorder.writer)
-        self.inputs.broken = recorder.problem
+        self.inputs.wait = _failing_with(self.inputs.wait, recorder.problem)  # type: ignore[method-assign]
         recorder.flush()  # the topic names: the recorder process waits for them
 
     def _follow_recorder(self, k: int) -> None:
@@ -202,6 +202,19 @@ class PipedChassis(ChassisNode):
         destroy the chassis."""
         self._stop_recorder(failed=True)
         super().destroy_node()
+
+
+def _failing_with(wait: Callable[..., None], problem: Callable[[], str]) -> Callable[..., None]:
+    """The chassis inputs' ``wait``, also ending when ``problem()`` says a failure of the
+    recorder process, then raising HelperFailed with it (the chassis waits on the recorder's
+    progress: a recorder that died would otherwise cost the whole timeout)."""
+
+    def failing(done: Callable[[], bool], *args: Any, **kwargs: Any) -> None:
+        wait(lambda: done() or bool(problem()), *args, **kwargs)
+        if text := problem():
+            raise HelperFailed(text)
+
+    return failing
 
 
 def main(args: list[str] | None = None) -> int:
