@@ -167,7 +167,8 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
-        recorder: ``hosted`` (in the chassis; with ``split``: on the chassis' side) or ``process``.
+        recorder: Where the recorder runs: ``hosted``, ``piped`` or ``process``
+            (``RECORDERS``; with ``split``, hosted and piped on the chassis' side).
         split: Only these nodes of the graph run here (:mod:`.hosts`; None: all).
 
     Returns:
@@ -186,7 +187,7 @@ def run_graph(
     nodes = _side_nodes(
         scenario, vehicle, log_dir, env, split=split, bags=(bag, new_bag), rate=rate,
         timeout=timeout, overwrite=overwrite, recording=recording, sync=sync,
-        controller_processes=controller_processes, hosted=recorder == 'hosted')  # fmt: skip
+        controller_processes=controller_processes, recorder=recorder)  # fmt: skip
     _announce(external, env, on_start)
     watch = Watch(timeout, step_wall_s=scenario.dt / rate if rate > 0 else 0.0)
     with said_kept(local_bag, scenario.name, log_dir), unless_recorded(new_bag, scenario.name,
@@ -204,17 +205,19 @@ def _side_nodes(
     split: Split | None,
     bags: tuple[Path | None, Path | None],
     controller_processes: bool,
-    hosted: bool,
+    recorder: str,
     **options: Any,
 ) -> list[NodeSpec]:
     """The nodes this side starts: :func:`scenario_nodes` (``options`` its own), or with
     ``split`` this side's part of it (:func:`.hosts.split_graph`); ``bags``: the run's bag and
-    the bag directory this run made; ``hosted``: the recorder hosted in the chassis, if the
-    chassis and the recorder run here."""
+    the bag directory this run made; ``recorder``: where the recorder runs (``hosted`` and
+    ``piped`` need the chassis and the recorder here, else it is a process)."""
     bag, new_bag = bags
+    with_chassis = split is None or split.chassis_recorder
     nodes = scenario_nodes(
         scenario, vehicle, log_dir, bag=bag, controller_processes=controller_processes,
-        hosted_recorder=hosted and (split is None or split.chassis_recorder),
+        hosted_recorder=recorder == 'hosted' and with_chassis,
+        piped_recorder=recorder == 'piped' and with_chassis,
         run_id=None if split is None else split.run_id, **options,
     )  # fmt: skip
     if split is None:
@@ -312,6 +315,7 @@ def scenario_nodes(
     sync: SyncControl,
     controller_processes: bool = False,
     hosted_recorder: bool = False,
+    piped_recorder: bool = False,
     run_id: str | None = None,
 ) -> list[NodeSpec]:
     """The graph of a scenario run (the launch file's too): chassis, tyres, player, the
@@ -329,6 +333,7 @@ def scenario_nodes(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller.
         hosted_recorder: The recorder in the chassis' process.
+        piped_recorder: The recorder a process the chassis feeds through a pipe.
         run_id: The run's id (None: a fresh one).
 
     Returns:
@@ -357,7 +362,8 @@ def scenario_nodes(
         chassis['controllers_scenario'] = scenario_file
         controllers = []
     return graph_nodes(params, chassis, scenario_file, recorder=recorder, run_id=run_id,
-                       controllers=controllers, hosted_recorder=hosted_recorder)  # fmt: skip
+                       controllers=controllers, hosted_recorder=hosted_recorder,
+                       piped_recorder=piped_recorder)  # fmt: skip
 
 
 def teardown_problems(
