@@ -138,6 +138,7 @@ OUTPUT_OPTIONS = [
     (['compare', 'a', 'b'], '--out'),
     (['report'], '--out'),
     (['dlc-sweep'], '--csv'),
+    (['sweep', 'spec.yaml'], '--out'),
     (['sine-dwell'], '--csv'),
     (['fit-tyre'], '--plot'),
     (['replay', 'bag'], '--bag'),

@@ -35,7 +35,8 @@ def test_each_graph_runs_in_a_domain_it_reserved_and_gives_back(
     assert (r['status'], r['error']) == (FAILED, 'it broke')
     assert int(seen['env']['ROS_DOMAIN_ID']) in (185, 186)
     assert seen['env']['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
-    assert seen['held'] and not environment._held  # reserved while it ran, released after
+    domain = int(seen['env']['ROS_DOMAIN_ID'])  # (another test's may be held still)
+    assert seen['held'] and domain not in environment._held  # reserved while it ran, then not
     assert seen['command'][1:3] == ['-m', 'vehicle_sim.sweep.child']
     assert seen['scenario']['parameters'] == {'chassis.mass': 1250.0}
 
