@@ -167,8 +167,7 @@ def run_graph(
         sync: External synchronous controllers.
         controller_processes: A process per scenario controller (else hosted in the chassis).
         on_start: Called with the nodes' environment (their ROS_DOMAIN_ID) before they start.
-        recorder: Where the recorder runs: ``hosted``, ``piped`` or ``process``
-            (``RECORDERS``; with ``split``, hosted and piped on the chassis' side).
+        recorder: ``hosted``, ``piped`` or ``process`` (``RECORDERS``: where it runs).
         split: Only these nodes of the graph run here (:mod:`.hosts`; None: all).
 
     Returns:
@@ -342,8 +341,7 @@ def scenario_nodes(
     chassis = {
         'dt': scenario.dt, 'duration': scenario.duration, 'rate': float(rate), 'use_player': True,
         'timeout': float(timeout), 'initial_u': scenario.initial_u,
-        'initial_v': scenario.initial_v, 'initial_r': scenario.initial_r,
-        'report_progress': True,
+        'initial_v': scenario.initial_v, 'initial_r': scenario.initial_r, 'report_progress': True,
         'recorder_window': RECORDER_WINDOW if bag is not None else 0,
         **sync.parameters(),
     }  # fmt: skip
@@ -351,12 +349,9 @@ def scenario_nodes(
     recorder = None
     if bag is not None:
         recorder = {
-            'output': str(bag.resolve()),
-            'overwrite': overwrite,
-            **(recording or {}),
-            'scenario': scenario_file,
-            'vehicle': str(params.resolve()),
-        }
+            'output': str(bag.resolve()), 'overwrite': overwrite, **(recording or {}),
+            'scenario': scenario_file, 'vehicle': str(params.resolve()),
+        }  # fmt: skip
     controllers = [spec.name for spec in scenario.controllers]
     if controllers and not controller_processes:
         chassis['controllers_scenario'] = scenario_file
