@@ -23,9 +23,9 @@ or after the tick was applied) stops the run with an error naming the controller
 identical one (the same three doubles, bit for bit) is ignored with one warning. Two
 publishers answering as one listed node (two processes of one name) are refused: before step 0
 when both were there at the chassis' start (with a controller it does not host, step 0 waits
-until the chassis has existed for :data:`~vehicle_sim.graph.domain.DISCOVERY_SETTLE_S`, by when
-it has discovered every writer already there), else as soon as the answer reader matches the
-second one.
+until the chassis has existed for ``DISCOVERY_SETTLE_S`` of :mod:`vehicle_sim.graph.domain`,
+by when it has discovered every writer already there), else as soon as the answer reader
+matches the second one.
 """
 
 from __future__ import annotations
@@ -193,7 +193,7 @@ class SyncControllers:
 
     def settle(self, *, wait: bool) -> None:
         """Before step 0: if ``wait``, wait (handling messages) until the chassis has existed for
-        :data:`DISCOVERY_SETTLE_S`, so it has discovered every writer of the answers that was
+        ``DISCOVERY_SETTLE_S``, so it has discovered every writer of the answers that was
         there when it started; then ControllerError for two writers of one listed name. A run
         shorter than discovery would otherwise apply the answers of whichever writer it matched
         first, and two runs could differ (or one be refused and the other not)."""
