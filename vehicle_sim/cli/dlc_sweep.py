@@ -10,6 +10,10 @@ deviation and the clearance to the cones [m] per run, then per vehicle the physi
 v^2 kappa_max(v) = mu g, the body turned by the rear slip at v; and without body slip) and each
 driver's highest passing speed (refined by bisection to --refine km/h) and its ratio to the
 bound.
+
+The runs go to the sweep engine (Dask distributed: an embedded cluster of one worker per core,
+--jobs 1 in this process, --scheduler a running one): each run a task, each driver's bisection
+one task; the table and CSV are those of a sequential run.
 """
 
 from __future__ import annotations
@@ -59,6 +63,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--csv', metavar='OUT', type=output_path, help='also write the table as CSV'
     )
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
+        '--jobs',
+        type=int,
+        default=None,
+        metavar='N',
+        help='worker processes of the embedded Dask cluster the runs go to, >= 0 (default '
+        'and 0: one per core; 1: in this process, no cluster); the same table for any N',
+    )
+    where.add_argument(
+        '--scheduler',
+        metavar='ADDRESS',
+        default=None,
+        help='run on a running Dask scheduler (tcp://HOST:8786) instead of the embedded cluster',
+    )
 
 
 def speeds(first: float, last: float, step: float) -> list[float]:
@@ -99,14 +118,18 @@ def main(args: argparse.Namespace) -> int:
         writable_file(args.csv, '--csv')  # before the runs, not after them
     from ..studies import dlc_summary
     from ..studies import dlc_sweep as sweep
+    from ..sweep.dlc import run_dlc_sweep
 
     vehicles = args.vehicle or list(sweep.DLC_VEHICLES)
     drivers = list(sweep.DRIVERS) if args.driver == 'both' else [args.driver]
-    points = sweep.dlc_sweep(vehicles, wanted, args.scenario, drivers)
+    done = run_dlc_sweep(
+        vehicles, wanted, args.scenario, drivers, refine=args.refine, jobs=args.jobs,
+        scheduler=args.scheduler,
+    )  # fmt: skip
+    points = done.points
     _print_table(list(sweep.DLC_COLUMNS), [sweep.dlc_row(p) for p in points])
-    rows = dlc_summary.summary(args.scenario, points, vehicles, drivers, refine=args.refine)
     print()
-    _print_table(dlc_summary.summary_columns(drivers), rows)
+    _print_table(dlc_summary.summary_columns(drivers), done.summary)
     swept = f'{wanted[0]:g}-{wanted[-1]:g} km/h'
     print(
         f'(none: no pass in {swept}; the bound: v^2 kappa_max(v) = mu g with body slip, '

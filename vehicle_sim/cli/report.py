@@ -5,11 +5,14 @@ Examples:
   vehicle-sim report --engine inprocess --out /tmp/rep  # same numbers, no ROS, much faster
   vehicle-sim report --only exercise,drag
   vehicle-sim report --cases ex4_braking,ex4_rwd_3000 --engine inprocess
-  vehicle-sim report --engine inprocess --jobs 2           # two cases at a time, same page
+  vehicle-sim report --engine inprocess --jobs 1           # in this process, the same page
+  vehicle-sim report --engine inprocess --scheduler tcp://127.0.0.1:8786   # on a Dask cluster
 
 Each case is recorded to OUT/bags/<case> (graph engine), plotted to OUT/<case>/*.png and
-discussed in OUT/report.html. Cases of the default lists that are not shipped are skipped with a
-note; a case named with --cases must exist.
+discussed in OUT/report.html. In-process cases run on the sweep engine (Dask distributed: an
+embedded cluster of one worker per core), their results in the cases' order. Cases of the
+default lists that are not shipped are skipped with a note; a case named with --cases must
+exist.
 """
 
 from __future__ import annotations
@@ -53,13 +56,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar='NAME,...',
         help='comma-separated scenario names instead of the default lists',
     )
-    parser.add_argument(
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
         '--jobs',
         type=int,
-        default=1,
+        default=None,
         metavar='N',
-        help='worker processes for the cases, >= 0 (0: one per CPU; default 1: none); '
-        '--engine inprocess only; the page and figures are the same for any N',
+        help='--engine inprocess: worker processes of the embedded Dask cluster the cases run '
+        'on, >= 0 (default and 0: one per core; 1: in this process, no cluster); the page and '
+        'figures are the same for any N',
+    )
+    where.add_argument(
+        '--scheduler',
+        metavar='ADDRESS',
+        default=None,
+        help='--engine inprocess: run the cases on a running Dask scheduler (tcp://HOST:8786) '
+        'instead of the embedded cluster',
     )
 
 
@@ -85,7 +97,8 @@ def main(args: argparse.Namespace) -> int:
         )
 
     path = course.run_report(
-        names, args.engine, args.out, skipped, on_case=progress, jobs=args.jobs
-    )
+        names, args.engine, args.out, skipped, on_case=progress, jobs=args.jobs,
+        scheduler=args.scheduler,
+    )  # fmt: skip
     print(f'report: {path} ({len(names)} cases, {time.monotonic() - start:.1f} s)')
     return 0

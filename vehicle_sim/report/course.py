@@ -22,6 +22,7 @@ from vehicle_sim.report.handling_cases import handling_key
 from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
 from vehicle_sim.studies.drag import DRIVES, SURFACES, drag_scenario_name
 from vehicle_sim.studies.handling import HANDLING_SPEEDS, step_scenario_name
+from vehicle_sim.sweep import cluster
 from vehicle_sim.vehicle import friction, wheelbase
 
 CASES: dict[str, tuple[str, ...]] = {
@@ -169,7 +170,7 @@ def analyse_case(info: CaseInfo, ts: TimeSeries, figures: Sequence[Path] = ()) -
 def case_result(task: tuple[str, str, Path]) -> tuple[CaseResult, float]:
     """Run, plot (``out/<case>/*.png``) and analyse one case ``(name, engine, out)``; returns
     its result and the wall time it took [s]. A module-level function of picklable values: a
-    worker process of :func:`vehicle_sim.report.pool.ordered_map` runs it."""
+    Dask task of :func:`vehicle_sim.report.pool.ordered_map` runs it."""
     name, engine, out = task
     t0 = time.monotonic()
     scenario, ts, vehicle = run_case(name, engine, out)
@@ -184,7 +185,8 @@ def run_report(
     skipped: Sequence[str] = (),
     on_case: Callable[[int, str, float], None] | None = None,
     *,
-    jobs: int = 1,
+    jobs: int | None = None,
+    scheduler: str | None = None,
     stamp: str | None = None,
 ) -> Path:
     """Run, plot (``out/<case>/*.png``) and discuss every case of ``names``, then write
@@ -197,24 +199,24 @@ def run_report(
         out: Output directory.
         skipped: Cases left out, named in the notes.
         on_case: Called with (index, name, wall seconds) after each case, in the cases' order.
-        jobs: Worker processes for the cases (1: none; 0: one per CPU); in-process engine
-            only, the same page and figures as one.
+        jobs: Worker processes of the embedded Dask cluster (None or 0: one per core; 1: none,
+            in this process); in-process engine only (the graph's default: 1), the same page
+            and figures as one.
+        scheduler: A running Dask scheduler's address to run the cases on instead.
         stamp: The page's "Generated" time (None: now, ISO 8601 to the second).
 
     Returns:
         The HTML file.
 
     Raises:
-        ParameterError: ``jobs`` asks for workers with the graph engine, or is negative."""
-    workers = pool.worker_count(jobs, len(names))
-    if jobs != 1 and engine != 'inprocess':
-        raise ParameterError(
-            f'--jobs {jobs}: the graph engine runs one case at a time (one graph per ROS '
-            'domain); allowed: 1, or --engine inprocess'
-        )
+        ParameterError: ``jobs`` or ``scheduler`` asks for workers with the graph engine, or
+            ``jobs`` is negative, or the address is none.
+        ClusterError: The cluster cannot start or the scheduler cannot be reached."""
+    workers = _workers(engine, jobs, scheduler, len(names))
     results = []
     tasks = [(name, engine, out) for name in names]
-    for index, (result, wall_s) in enumerate(pool.ordered_map(case_result, tasks, workers), 1):
+    mapped = pool.ordered_map(case_result, tasks, workers, scheduler=scheduler)
+    for index, (result, wall_s) in enumerate(mapped, 1):
         results.append(result)
         if on_case is not None:
             on_case(index, result.name, wall_s)
@@ -224,3 +226,19 @@ def run_report(
     if skipped:
         notes += f' Not shipped, skipped: {", ".join(skipped)}.'
     return page.write_report(results, out, notes=notes)
+
+
+def _workers(engine: str, jobs: int | None, scheduler: str | None, cases: int) -> int:
+    """The workers of ``run_report`` (1: in this process); ParameterError as it says."""
+    if engine != 'inprocess':
+        if jobs not in (None, 1) or scheduler is not None:
+            option = f'--jobs {jobs}' if scheduler is None else f'--scheduler {scheduler}'
+            raise ParameterError(
+                f'{option}: the graph engine runs one case at a time (one graph per ROS '
+                'domain); allowed: --jobs 1, or --engine inprocess'
+            )
+        return 1
+    workers = pool.worker_count(jobs, cases)
+    if scheduler is not None:
+        cluster.check_address(scheduler)
+    return workers

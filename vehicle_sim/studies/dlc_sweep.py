@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from ..control.spec import STEERING_TYPES, ControllerSpec, PathSpec
 from ..control.speed import SpeedProfile
@@ -37,6 +38,9 @@ TYRE_WIDTH_M = 0.2
 """Vehicle width = track + one tyre width (0.1 m outside each wheel centre): an assumption, the
 presets give the track only; it makes the 1.8 m the shipped DLC assumes for the exercise car."""
 DLC_RUN_OUT_M = 30.0  # driven past the track's end [m]
+MapRuns = Callable[[Callable[[Any], Any], Sequence[Any]], Iterable[Any]]
+"""``map_runs(work, items)``: ``work(item)`` of every item in the items' order (``map``, or the
+sweep engine's ordered map: :func:`vehicle_sim.sweep.cluster.ordered_mapper`)."""
 
 
 @dataclass(frozen=True)
@@ -153,6 +157,8 @@ def dlc_sweep(
     speeds_kmh: Sequence[float] = DLC_SPEEDS_KMH,
     scenario: str = DLC_SCENARIO,
     drivers: Sequence[str] = DRIVERS,
+    *,
+    map_runs: MapRuns = map,
 ) -> list[DlcPoint]:
     """The double lane change of ``scenario`` for each vehicle, driver and entry speed [km/h].
 
@@ -161,13 +167,15 @@ def dlc_sweep(
         speeds_kmh: Entry speeds [km/h].
         scenario: The double lane change scenario (name or file).
         drivers: :data:`DRIVERS` entries (:func:`with_driver`).
+        map_runs: Runs :func:`dlc_point` of each run's scenario, in order (:data:`MapRuns`).
 
     Returns:
         One point per vehicle, driver and speed (in that order)."""
     base = load_scenario(scenario)
     _track_path(base)  # refused before any run
     bases = [with_driver(base, d) for d in drivers]
-    return [dlc_point(dlc_scenario(b, v, s)) for v in vehicles for b in bases for s in speeds_kmh]
+    runs = [dlc_scenario(b, v, s) for v in vehicles for b in bases for s in speeds_kmh]
+    return list(map_runs(dlc_point, runs))
 
 
 def highest_passing_speed(

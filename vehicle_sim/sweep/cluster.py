@@ -1,11 +1,13 @@
 """Dask distributed: an embedded ``LocalCluster`` (one single-threaded worker process per core,
 on loopback, no dashboard) or a running scheduler; the blocks mapped over it with a progress
-line. Leaving the context (at the end, on an error or Ctrl-C) closes the client and an
-embedded cluster, whose worker processes end with it."""
+line, or any items mapped over it in their order (:func:`ordered_mapper`: ``report`` and
+``dlc-sweep``). Leaving the context (at the end, on an error or Ctrl-C) closes the client and
+an embedded cluster, whose worker processes end with it."""
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
 import os
 import sys
@@ -17,6 +19,8 @@ from ..errors import ParameterError, VehicleSimError
 from .engines import Block, ResultRow, lost_rows, run_block
 
 CONNECT_TIMEOUT_S = 10.0
+OrderedMap = Callable[[Callable[[Any], Any], Sequence[Any]], Iterator[Any]]
+"""``mapped(work, items)``: ``work(item)`` of every item, yielded in the items' order."""
 
 
 class ClusterError(VehicleSimError):
@@ -133,3 +137,64 @@ def map_blocks(
             on_rows(rows)
     finally:
         client.cancel(futures)
+
+
+def worker_count(jobs: int | None, items: int) -> int:
+    """The workers ``--jobs`` asks for (None or 0: one per core), at most one per item.
+
+    Raises:
+        ParameterError: ``jobs`` is negative."""
+    if jobs is not None and jobs < 0:
+        raise ParameterError(f'--jobs {jobs}: must be >= 0 (0: one per CPU, 1: no cluster)')
+    wanted = jobs or os.cpu_count() or 1
+    return max(1, min(wanted, items))
+
+
+def ordered_results(
+    client: Any, work: Callable[[Any], Any], items: Sequence[Any]
+) -> Iterator[Any]:
+    """``work(item)`` of every item as a task on ``client``'s cluster, yielded in the items'
+    order as soon as each and those before it are done (``work`` a module-level function, items
+    and results picklable). A task's exception is raised here, as it was raised; the tasks not
+    done are cancelled when the caller stops.
+
+    Args:
+        client: The Dask client.
+        work: What to do with one item.
+        items: The items.
+
+    Yields:
+        Each item's result, in order.
+
+    Raises:
+        ClusterError: A worker died running an item."""
+    from distributed import KilledWorker
+
+    futures = client.map(work, items, pure=False)
+    try:
+        for index, future in enumerate(futures):
+            try:
+                yield future.result()
+            except KilledWorker as err:
+                raise ClusterError(f'item {index}: the worker running it died: {err}') from err
+    finally:
+        client.cancel(futures)
+
+
+def _here(work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[Any]:
+    return map(work, items)
+
+
+@contextlib.contextmanager
+def ordered_mapper(*, workers: int, scheduler: str | None = None) -> Iterator[OrderedMap]:
+    """An :data:`OrderedMap`: in this process for one worker and no ``scheduler``, else
+    :func:`ordered_results` on :func:`dask_client` (``workers`` processes or ``scheduler``),
+    closed when the context ends.
+
+    Raises:
+        ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
+    if scheduler is None and workers <= 1:
+        yield _here
+        return
+    with dask_client(workers=workers, scheduler=scheduler) as client:
+        yield functools.partial(ordered_results, client)
