@@ -20,7 +20,8 @@ def test_the_table_and_csv_are_the_sweep_s(
 ) -> None:
     out_csv = tmp_path / 'out' / 'dlc.csv'
     argv = ['dlc-sweep', '--vehicle', 'ex4_car', '--from', '60', '--to', '100', '--step', '40']
-    assert main([*argv, '--driver', 'pursuit', '--refine', '0', '--csv', str(out_csv)]) == 0
+    options = ['--driver', 'pursuit', '--refine', '0', '--csv', str(out_csv), '--jobs', '1']
+    assert main([*argv, *options]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].split() == list(dlc_sweep.DLC_COLUMNS)
     assert out[1].split()[:6] == ['ex4_car', 'pursuit', '1.8', '60', 'pass', '-']
@@ -49,7 +50,7 @@ def test_the_summary_lists_both_drivers_beside_the_bound_and_their_ratios(
     """The default --driver both: per vehicle the bound, each driver's highest passing speed of
     the sweep (--refine 0) and its ratio to the bound; 'none' where a driver passed nothing."""
     argv = ['dlc-sweep', '--vehicle', 'handling_vehicle2', '--from', '60', '--to', '65']
-    assert main([*argv, '--step', '5', '--refine', '0']) == 0
+    assert main([*argv, '--step', '5', '--refine', '0', '--jobs', '1']) == 0
     out = capsys.readouterr().out.splitlines()
     runs = [line.split()[:5] for line in out[1:5]]
     assert runs == [
@@ -67,6 +68,22 @@ def test_the_summary_lists_both_drivers_beside_the_bound_and_their_ratios(
     assert bound is not None
     assert row[3] == f'{bound:.1f}'
     assert row[5:] == ['60.0', f'{60.0 / bound:.3f}', '65.0', f'{65.0 / bound:.3f}']
+
+
+@pytest.mark.slow
+def test_two_workers_print_and_write_what_one_process_does(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The default --driver both and a refinement: the runs as tasks, the bisection one task."""
+    argv = ['dlc-sweep', '--vehicle', 'handling_vehicle2', '--from', '60', '--to', '65']
+    outputs = []
+    for jobs in ('1', '2'):
+        out_csv = tmp_path / f'{jobs}.csv'
+        assert main([*argv, '--refine', '2.5', '--csv', str(out_csv), '--jobs', jobs]) == 0
+        printed = capsys.readouterr().out.replace(str(out_csv), 'CSV')
+        outputs.append((printed, out_csv.read_bytes()))
+    assert outputs[0] == outputs[1]
+    assert len(outputs[0][0].splitlines()) == 10  # 4 runs, the summary, the note, 'wrote'
 
 
 def test_speeds_include_the_last_one_within_rounding() -> None:
@@ -88,6 +105,8 @@ def test_speeds_include_the_last_one_within_rounding() -> None:
         (['--scenario', 'ex4_braking'], r'error: .*ex4_braking.yaml: no path follower on an'),
         (['--refine', '-1'], r'error: --refine = -1: must be in \[0, 50\] km/h'),
         (['--refine', 'nan'], r'error: --refine = nan: must be in \[0, 50\] km/h'),
+        (['--jobs', '-1'], r'error: --jobs -1: must be >= 0 \(0: one per CPU, 1: no cluster\)'),
+        (['--scheduler', 'nope:'], r"error: --scheduler 'nope:': .*; give tcp://HOST:PORT"),
     ],
 )
 def test_bad_options_are_one_error_line_and_exit_2(

@@ -37,6 +37,7 @@ def _images(page: str) -> list[str]:
 def test_defaults() -> None:
     args = parse()
     assert args.engine == 'graph' and args.out == Path('out') / 'report'
+    assert (args.jobs, args.scheduler) == (None, None)  # in-process: the embedded cluster
 
 
 def assert_figures(out: Path, images: list[str], saved: dict[Path, Figure]) -> None:
@@ -62,8 +63,16 @@ def test_inprocess_report(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], saved_figures: dict[Path, Figure]
 ) -> None:
     out = tmp_path / 'tmp'
-    args = parse('--engine', 'inprocess', '--cases', 'ex4_step_steer_small,ex4_braking',
-                 '--out', str(out))  # fmt: skip
+    args = parse(
+        '--engine',
+        'inprocess',
+        '--cases',
+        'ex4_step_steer_small,ex4_braking',
+        '--out',
+        str(out),
+        '--jobs',
+        '1',
+    )  # fmt: skip  (saved_figures: this process)
     assert report.main(args) == 0
     page = (out / 'report.html').read_text()
     assert 'ex4_step_steer_small' in page and 'ex4_braking' in page

@@ -105,8 +105,9 @@ def _files(root: Path) -> dict[str, bytes]:
 
 @pytest.mark.slow
 def test_two_workers_write_the_report_one_writes(tmp_path: Path) -> None:
-    """The page, every case's figures and the summary figures (a step case's yaw rate over
-    speed, a sweep pair's overlay and Bode figures) byte for byte, and the progress in order."""
+    """On a Dask cluster of two workers: the page, every case's figures and the summary figures
+    (a step case's yaw rate over speed, a sweep pair's overlay and Bode figures) byte for byte,
+    and the progress in order."""
     names = ['ex4_braking', 'handling_v1_step_u20', 'handling_v1_chirp_u20',
              'handling_v1_chirp_u20_lt']  # fmt: skip
     seen: dict[int, list[tuple[int, str]]] = {1: [], 2: []}
@@ -127,6 +128,10 @@ def test_two_workers_write_the_report_one_writes(tmp_path: Path) -> None:
 def test_workers_are_refused_with_the_graph_engine(tmp_path: Path) -> None:
     with pytest.raises(ParameterError, match=r'^--jobs 2: the graph engine runs one case at a'):
         course.run_report(['ex4_braking'], 'graph', tmp_path, jobs=2)
+    with pytest.raises(ParameterError, match=r'^--scheduler tcp://127.0.0.1:1: the graph engine'):
+        course.run_report(['ex4_braking'], 'graph', tmp_path, scheduler='tcp://127.0.0.1:1')
     with pytest.raises(ParameterError, match=r'^--jobs -1: must be >= 0'):
         course.run_report(['ex4_braking'], 'inprocess', tmp_path, jobs=-1)
+    with pytest.raises(ParameterError, match=r"^--scheduler 'nope:': .*give tcp://HOST:PORT$"):
+        course.run_report(['ex4_braking'], 'inprocess', tmp_path, scheduler='nope:')
     assert not any(tmp_path.iterdir())  # refused before any work

@@ -171,11 +171,18 @@ def dlc_sweep(
 
     Returns:
         One point per vehicle, driver and speed (in that order)."""
-    base = load_scenario(scenario)
-    _track_path(base)  # refused before any run
+    base = dlc_base(scenario)
     bases = [with_driver(base, d) for d in drivers]
     runs = [dlc_scenario(b, v, s) for v in vehicles for b in bases for s in speeds_kmh]
     return list(map_runs(dlc_point, runs))
+
+
+def dlc_base(scenario: str) -> Scenario:
+    """The double lane change scenario ``scenario`` (name or file), loaded and checked before
+    any run; ScenarioError if it is none (no path follower on an ISO 3888-2 path)."""
+    base = load_scenario(scenario)
+    _track_path(base)
+    return base
 
 
 def highest_passing_speed(

@@ -23,6 +23,13 @@ OrderedMap = Callable[[Callable[[Any], Any], Sequence[Any]], Iterator[Any]]
 """``mapped(work, items)``: ``work(item)`` of every item, yielded in the items' order."""
 
 
+_BLAS_ENVIRON = {'MALLOC_TRIM_THRESHOLD_': 65536}
+"""What the embedded cluster's nannies set in a worker's environment: Dask's default less its
+``OMP_NUM_THREADS``, ``MKL_NUM_THREADS``, ``OPENBLAS_NUM_THREADS`` = 1, so a worker's BLAS
+runs as this process's does (OpenBLAS on one thread or two sums in another order: the preview
+driver's runs differ in the 14th digit), and a case's numbers are those of a sequential run."""
+
+
 class ClusterError(VehicleSimError):
     """The Dask scheduler cannot be reached or the cluster cannot start (the work failed)."""
 
@@ -45,6 +52,7 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> 
 
     Raises:
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     cluster = None
@@ -52,11 +60,12 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> 
         if scheduler is not None:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
         else:
-            cluster = LocalCluster(
-                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                host='127.0.0.1', scheduler_port=0, dashboard_address=':0',
-                silence_logs=logging.ERROR,
-            )  # fmt: skip
+            with dask.config.set({'distributed.nanny.pre-spawn-environ': _BLAS_ENVIRON}):
+                cluster = LocalCluster(
+                    n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                    processes=True, host='127.0.0.1', scheduler_port=0, dashboard_address=':0',
+                    silence_logs=logging.ERROR,
+                )  # fmt: skip
             client = Client(cluster)
     except (OSError, TimeoutError, RuntimeError) as err:  # RuntimeError: a worker did not start
         if cluster is not None:

@@ -50,7 +50,9 @@ def run_dlc_sweep(
 
     Raises:
         ParameterError: ``jobs`` is negative or the address is none.
+        ScenarioError: ``scenario`` is no double lane change.
         ClusterError: The cluster cannot start or the scheduler cannot be reached."""
+    dlc_sweep.dlc_base(scenario)  # refused before a cluster starts
     workers = cluster.worker_count(jobs, len(vehicles) * len(drivers) * len(speeds_kmh))
     if scheduler is not None:
         cluster.check_address(scheduler)
