@@ -1,10 +1,11 @@
-"""The full in-process report (every default case: run, figures, analysis, page), with one
-process and with a pool of workers, alternating in one run.
+"""The full in-process report (every default case: run, figures, analysis, page), in one
+process (``--jobs 1``) and on the sweep engine (an embedded Dask cluster of N workers, its
+start and close included), alternating in one run.
 
 Usage: ./vsim python benchmarks/bench_report.py [--jobs N] [--repeat R] [--cases A,B,...]
 
 Prints per go the wall seconds and the CPU seconds (this process and its workers), then the
-medians and the ratio sequential / parallel. Each go writes into a fresh temporary directory,
+medians and the ratio sequential / Dask. Each go writes into a fresh temporary directory,
 and the pages of the two ways are compared file for file (they must be equal).
 """
 
@@ -46,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--cases', help='comma-separated case names (default: the default list)')
     args = parser.parse_args(argv)
     names, _ = course.select_cases(None, args.cases)
-    ways = {'sequential': 1, f'{args.jobs} workers': args.jobs}
+    ways = {'sequential': 1, f'Dask, {args.jobs} workers': args.jobs}
     times: dict[str, list[tuple[float, float]]] = {name: [] for name in ways}
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):
@@ -55,7 +56,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 out = Path(tmp) / f'{k}-{jobs}'
                 wall, cpu = _go(names, jobs, out)
                 times[name].append((wall, cpu))
-                print(f'go {k + 1} {name:12s}: wall {wall:7.1f} s, CPU {cpu:7.1f} s', flush=True)
+                print(f'go {k + 1} {name:18s}: wall {wall:7.1f} s, CPU {cpu:7.1f} s', flush=True)
                 pages[name] = _files(out)
             same = len({tuple(sorted(p.items())) for p in pages.values()}) == 1
             print(f'go {k + 1}: pages, figures identical: {same}', flush=True)
@@ -64,9 +65,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name, goes in times.items():
         medians[name] = (statistics.median(w for w, _ in goes),
                          statistics.median(c for _, c in goes))  # fmt: skip
-        print(f'  {name:12s}: wall {medians[name][0]:7.1f} s, CPU {medians[name][1]:7.1f} s')
+        print(f'  {name:18s}: wall {medians[name][0]:7.1f} s, CPU {medians[name][1]:7.1f} s')
     (wall_s, cpu_s), (wall_p, cpu_p) = medians.values()
-    print(f'  sequential / parallel: wall {wall_s / wall_p:.2f}x, CPU {cpu_s / cpu_p:.2f}x')
+    print(f'  sequential / Dask: wall {wall_s / wall_p:.2f}x, CPU {cpu_s / cpu_p:.2f}x')
     return 0
 
 
