@@ -190,3 +190,17 @@ def test_an_empty_vehicle_is_refused(
         build_parser().parse_args([*command, '--vehicle', ''])
     assert stop.value.code == 2
     assert "argument --vehicle: '': must name a vehicle preset" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('command', ['report', 'dlc-sweep'])
+def test_the_cluster_options_are_one_or_the_other(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    parser = build_parser()
+    args = parser.parse_args([command, '--scheduler', 'tcp://127.0.0.1:8786'])
+    assert (args.jobs, args.scheduler) == (None, 'tcp://127.0.0.1:8786')
+    assert parser.parse_args([command, '--jobs', '3']).jobs == 3
+    with pytest.raises(SystemExit) as exit_info:
+        parser.parse_args([command, '--jobs', '2', '--scheduler', 'tcp://127.0.0.1:8786'])
+    assert exit_info.value.code == 2
+    assert 'not allowed with argument --jobs' in capsys.readouterr().err

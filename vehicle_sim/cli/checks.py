@@ -28,6 +28,25 @@ def add_vehicle_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_cluster_options(parser: argparse.ArgumentParser, runs: str) -> None:
+    """``--jobs N | --scheduler ADDRESS``: where ``runs`` go on the sweep engine (Dask)."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
+        '--jobs',
+        type=int,
+        default=None,
+        metavar='N',
+        help=f'{runs}: worker processes of the embedded Dask cluster, >= 0 (default and 0: one '
+        'per core; 1: in this process, no cluster); the same output for any N',
+    )
+    where.add_argument(
+        '--scheduler',
+        metavar='ADDRESS',
+        default=None,
+        help=f'{runs}: a running Dask scheduler (tcp://HOST:8786) instead of the embedded cluster',
+    )
+
+
 def vehicle_ref(text: str) -> str:
     """argparse type of ``--vehicle``: a preset name or a file, not empty (an empty value read
     as 'not given' ran the scenario's own vehicle without a word)."""

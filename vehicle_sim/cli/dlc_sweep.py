@@ -22,7 +22,7 @@ import argparse
 import math
 
 from ..studies import dlc_defaults
-from .checks import UsageError, output_path, vehicle_ref, writable_file
+from .checks import UsageError, add_cluster_options, output_path, vehicle_ref, writable_file
 
 MIN_SPEED_KMH, MAX_SPEED_KMH = 5.0, 250.0
 MAX_RUNS = 100  # speeds per vehicle
@@ -63,21 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--csv', metavar='OUT', type=output_path, help='also write the table as CSV'
     )
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument(
-        '--jobs',
-        type=int,
-        default=None,
-        metavar='N',
-        help='worker processes of the embedded Dask cluster the runs go to, >= 0 (default '
-        'and 0: one per core; 1: in this process, no cluster); the same table for any N',
-    )
-    where.add_argument(
-        '--scheduler',
-        metavar='ADDRESS',
-        default=None,
-        help='run on a running Dask scheduler (tcp://HOST:8786) instead of the embedded cluster',
-    )
+    add_cluster_options(parser, 'the runs')
 
 
 def speeds(first: float, last: float, step: float) -> list[float]:

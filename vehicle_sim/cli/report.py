@@ -25,7 +25,7 @@ from pathlib import Path
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.report.choices import DEFAULT_GROUPS, ENGINES, GROUPS
 
-from .checks import output_path
+from .checks import add_cluster_options, output_path
 
 DEFAULT_OUT = Path('out') / 'report'
 
@@ -56,23 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar='NAME,...',
         help='comma-separated scenario names instead of the default lists',
     )
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument(
-        '--jobs',
-        type=int,
-        default=None,
-        metavar='N',
-        help='--engine inprocess: worker processes of the embedded Dask cluster the cases run '
-        'on, >= 0 (default and 0: one per core; 1: in this process, no cluster); the page and '
-        'figures are the same for any N',
-    )
-    where.add_argument(
-        '--scheduler',
-        metavar='ADDRESS',
-        default=None,
-        help='--engine inprocess: run the cases on a running Dask scheduler (tcp://HOST:8786) '
-        'instead of the embedded cluster',
-    )
+    add_cluster_options(parser, '--engine inprocess, the cases')
 
 
 def main(args: argparse.Namespace) -> int:

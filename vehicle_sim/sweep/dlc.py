@@ -39,7 +39,7 @@ def run_dlc_sweep(
         vehicles: Presets or params files.
         speeds_kmh: Entry speeds [km/h].
         scenario: The double lane change scenario (name or file).
-        drivers: :data:`vehicle_sim.studies.dlc_defaults.DRIVERS` entries.
+        drivers: ``DRIVERS`` entries (:mod:`vehicle_sim.studies.dlc_defaults`).
         refine: Bisection resolution [km/h] (0: the sweep's speeds only).
         jobs: Worker processes of the embedded cluster (None or 0: one per core; 1: in this
             process, no cluster).
