@@ -5,11 +5,14 @@ Examples:
   vehicle-sim report --engine inprocess --out /tmp/rep  # same numbers, no ROS, much faster
   vehicle-sim report --only exercise,drag
   vehicle-sim report --cases ex4_braking,ex4_rwd_3000 --engine inprocess
-  vehicle-sim report --engine inprocess --jobs 2           # two cases at a time, same page
+  vehicle-sim report --engine inprocess --jobs 1           # in this process, the same page
+  vehicle-sim report --engine inprocess --scheduler tcp://127.0.0.1:8786   # on a Dask cluster
 
 Each case is recorded to OUT/bags/<case> (graph engine), plotted to OUT/<case>/*.png and
-discussed in OUT/report.html. Cases of the default lists that are not shipped are skipped with a
-note; a case named with --cases must exist.
+discussed in OUT/report.html. In-process cases run on the sweep engine (Dask distributed: an
+embedded cluster of one worker per core), their results in the cases' order. Cases of the
+default lists that are not shipped are skipped with a note; a case named with --cases must
+exist.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from pathlib import Path
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.report.choices import DEFAULT_GROUPS, ENGINES, GROUPS
 
-from .checks import output_path
+from .checks import add_cluster_options, output_path
 
 DEFAULT_OUT = Path('out') / 'report'
 
@@ -53,14 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar='NAME,...',
         help='comma-separated scenario names instead of the default lists',
     )
-    parser.add_argument(
-        '--jobs',
-        type=int,
-        default=1,
-        metavar='N',
-        help='worker processes for the cases, >= 0 (0: one per CPU; default 1: none); '
-        '--engine inprocess only; the page and figures are the same for any N',
-    )
+    add_cluster_options(parser, '--engine inprocess, the cases')
 
 
 def main(args: argparse.Namespace) -> int:
@@ -85,7 +81,8 @@ def main(args: argparse.Namespace) -> int:
         )
 
     path = course.run_report(
-        names, args.engine, args.out, skipped, on_case=progress, jobs=args.jobs
-    )
+        names, args.engine, args.out, skipped, on_case=progress, jobs=args.jobs,
+        scheduler=args.scheduler,
+    )  # fmt: skip
     print(f'report: {path} ({len(names)} cases, {time.monotonic() - start:.1f} s)')
     return 0
