@@ -69,7 +69,7 @@ class _UniqueKeyLoader(_Events):
         self._alias_nodes = 0  # nodes the aliases so far expand to
         self._shapes: dict[int, tuple[int, int]] = {}  # id(node): (nodes, depth) expanded
 
-    def compose_node(self, parent: Node | None, index: Any) -> Node | None:
+    def compose_node(self, parent: Node | None, index: Any) -> Node:
         """The next node; the bounds checked before composing (and recursing into) it."""
         if self.check_event(AliasEvent):
             mark = self.peek_event().start_mark
