@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from vehicle_sim.bag import metadata
+from vehicle_sim.bag.batches import MessageBatch
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.errors import BagError
 from vehicle_sim.graph import cdr, fields
@@ -147,7 +148,7 @@ class _Progress:
         self.shown = False
 
     def update(self, done: int) -> None:
-        if self.stream is None or done % 1000:
+        if self.stream is None:
             return
         now = time.monotonic()
         due = now - self.start > _PROGRESS_AFTER_S or self.total > _PROGRESS_MANY_MESSAGES
@@ -166,14 +167,29 @@ class _Progress:
 
 
 class _Stream:
-    """One topic's raw messages: type, CDR payloads, log times [ns], the first file."""
+    """One topic's raw messages: type, the first file, its batches (:meth:`payloads`: the CDR
+    payloads, :meth:`log_ns`: the log times [ns])."""
 
     def __init__(self, type_name: str, file: Path) -> None:
         self.type_name = type_name
         self.file = file
-        self.payloads: list[bytes] = []
-        self.log_ns: list[int] = []
+        self.batches: list[MessageBatch] = []
         self.definition = ''  # the ros2msg schema text the bag carries for the type
+
+    def log_ns(self) -> NDArray[np.int64]:
+        """Every message's log time [ns], in file order."""
+        if not self.batches:
+            return np.empty(0, dtype=np.int64)
+        return np.concatenate([b.log_time for b in self.batches]).astype(np.int64)
+
+    def payloads(self) -> NDArray[np.uint8] | list[bytes]:
+        """Every payload in file order: one ``(messages, size)`` array if all are of one size
+        (as each batch read them), else ``bytes`` each."""
+        blocks = [b.payloads for b in self.batches]
+        arrays = [p for p in blocks if not isinstance(p, list)]
+        if len(arrays) == len(blocks) and len({a.shape[1] for a in arrays}) == 1:
+            return np.concatenate(arrays)
+        return [row for batch in self.batches for row in batch.rows()]
 
 
 def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Stream]:
@@ -188,13 +204,12 @@ def _read_topics(reader: BagReader, progress: TextIO | None) -> dict[str, _Strea
     streams: dict[str, _Stream] = {}
     done = 0
     with reader:
-        for topic, type_name, log_time, data in reader.messages(_LAYOUTS):
+        for topic, type_name, batch in reader.batches(_LAYOUTS):
             entry = streams.get(topic)
             if entry is None:
                 entry = streams[topic] = _Stream(type_name, reader.scans[-1].path)
-            entry.payloads.append(data)
-            entry.log_ns.append(log_time)
-            done += 1
+            entry.batches.append(batch)
+            done += len(batch)
             meter.update(done)
     meter.close(done)
     for topic, stream in streams.items():
@@ -232,7 +247,7 @@ def _decode(topic: str, stream: _Stream) -> tuple[FloatArray, dict[str, FloatArr
         named += [('sec', layout.fields[0].path), ('nanosec', layout.fields[1].path)]
     table = _table(stream, layout, [path for _, path in named])
     if isinstance(layout, fields.ArrayLayout):
-        sec, nanosec = np.divmod(np.array(stream.log_ns, dtype=np.int64), 10**9)
+        sec, nanosec = np.divmod(stream.log_ns(), 10**9)
         stamps = sec + nanosec * 1e-9
     else:
         stamps = table[:, -2] + table[:, -1] * 1e-9
@@ -260,8 +275,11 @@ def _table(
 
         text = message_definition(layout.type_name)
     try:
-        defs = cdr.parse(text, layout.type_name)
-        return cdr.TopicDecoder(defs, layout.type_name, paths).decode(stream.payloads)
+        decoder = cdr.TopicDecoder(cdr.parse(text, layout.type_name), layout.type_name, paths)
+        payloads = stream.payloads()
+        if isinstance(payloads, list):
+            return decoder.decode(payloads)
+        return decoder.decode_rows(payloads)
     except cdr.CdrError as err:
         raise BagError(
             f'{stream.file}: cannot deserialize {layout.topic} as {layout.type_name}: {err}'

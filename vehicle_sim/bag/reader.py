@@ -12,7 +12,11 @@ from collections.abc import Collection, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+from mcap.records import Message
+
 from vehicle_sim.bag import metadata
+from vehicle_sim.bag.batches import MessageBatch
 from vehicle_sim.bag.closing import Closing
 from vehicle_sim.bag.scan import McapScan
 from vehicle_sim.errors import BagError
@@ -21,13 +25,17 @@ from vehicle_sim.input_files import regular_file
 _SUFFIX = re.compile(r'_(\d+)\.mcap$')
 
 MessageTuple = tuple[str, str, int, bytes]
+BatchTuple = tuple[str, str, MessageBatch]  # topic, type name, a chunk's messages of it
 
 
-def storage_files(directory: Path, *, use_metadata: bool = True) -> list[Path]:
-    """The bag's MCAP files: from metadata.yaml, else ``*.mcap`` ordered by ``_<i>``."""
+def storage_files(
+    directory: Path, *, use_metadata: bool = True, info: metadata.BagInfo | None = None
+) -> list[Path]:
+    """The bag's MCAP files: from metadata.yaml (``info`` if read already), else ``*.mcap``
+    ordered by ``_<i>``."""
     directory = Path(directory)
-    if use_metadata and (directory / metadata.METADATA_FILE).exists():
-        info = metadata.read(directory)
+    if use_metadata and (info is not None or (directory / metadata.METADATA_FILE).exists()):
+        info = info or metadata.read(directory)
         files = [directory / Path(f.path).name for f in info.files]
         present = [f for f in files if f.exists()]
         if present:
@@ -69,7 +77,7 @@ class BagReader(Closing):
         elif self.path.is_dir():
             meta_path = self.path / metadata.METADATA_FILE
             self.metadata = metadata.read(self.path) if meta_path.exists() else None
-            self.files = storage_files(self.path)
+            self.files = storage_files(self.path, info=self.metadata)
             if not self.files:
                 raise BagError(f'{self.path}: no .mcap files (not a bag directory?)')
         else:
@@ -81,16 +89,38 @@ class BagReader(Closing):
 
     def messages(self, topics: Collection[str] | None = None) -> Iterator[MessageTuple]:
         """Every readable message, optionally only of ``topics``."""
-        self.truncated = []
-        self.damaged = []
-        self.scans = []
         wanted = set(topics) if topics is not None else None
-        for path in self.files:
-            scan = McapScan(path)
-            self.scans.append(scan)
+        for scan in self._scans():
             for channel, type_name, msg in scan.messages():
                 if wanted is None or channel.topic in wanted:
                     yield channel.topic, type_name, msg.log_time, msg.data
+
+    def batches(self, topics: Collection[str] | None = None) -> Iterator[BatchTuple]:
+        """As :meth:`messages`, in batches of one channel's messages (one message on its own,
+        as a 1-message batch, where a chunk behind a damaged header is read by the index)."""
+        wanted = set(topics) if topics is not None else None
+        for scan in self._scans():
+            for item in scan.batches(wanted):
+                if isinstance(item, Message):
+                    item = MessageBatch(
+                        item.channel_id, np.array([item.log_time], np.uint64), [item.data]
+                    )
+                if not isinstance(item, MessageBatch):
+                    continue
+                channel = scan.channels[item.channel_id]  # batches() checked it
+                if wanted is None or channel.topic in wanted:
+                    schema = scan.schemas.get(channel.schema_id)
+                    yield channel.topic, schema.name if schema is not None else '', item
+
+    def _scans(self) -> Iterator[McapScan]:
+        """A scan of each file in turn, to be read by the caller; notes what it finds."""
+        self.truncated = []
+        self.damaged = []
+        self.scans = []
+        for path in self.files:
+            scan = McapScan(path)
+            self.scans.append(scan)
+            yield scan
             if scan.truncated:
                 self.truncated.append(path)
             if scan.damage or scan.orphans:

@@ -14,12 +14,12 @@ from __future__ import annotations
 import bisect
 import os
 import struct
-from collections.abc import Callable, Generator, Iterator, Mapping
+from collections.abc import Callable, Collection, Generator, Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from io import BytesIO
 from pathlib import Path
-from typing import BinaryIO, Literal
+from typing import BinaryIO, Literal, cast
 
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
@@ -38,7 +38,8 @@ from mcap.records import (
 )
 from mcap.summary import Summary
 
-from vehicle_sim.bag import metadata
+from vehicle_sim.bag import batches, metadata
+from vehicle_sim.bag.batches import Item, MessageBatch
 from vehicle_sim.bag.chunks import breakup
 from vehicle_sim.bag.damage import (
     FOOTER_RECORD,
@@ -56,14 +57,10 @@ MAGIC = b'\x89MCAP0\r\n'
 CLEAN_END = 'file ends before footer'  # McapScan.error of a file cut between two records
 # Keyed by Opcode, an IntEnum: a record head's plain int opcode finds its parser.
 _PARSERS: Mapping[int, Callable[[ReadDataStream], McapRecord]] = {
-    Opcode.HEADER: Header.read,
-    Opcode.FOOTER: Footer.read,
-    Opcode.SCHEMA: Schema.read,
-    Opcode.CHANNEL: Channel.read,
-    Opcode.CHUNK: Chunk.read,
-    Opcode.METADATA: Metadata.read,
+    Opcode.HEADER: Header.read, Opcode.FOOTER: Footer.read, Opcode.SCHEMA: Schema.read,
+    Opcode.CHANNEL: Channel.read, Opcode.CHUNK: Chunk.read, Opcode.METADATA: Metadata.read,
     Opcode.DATA_END: DataEnd.read,
-}
+}  # fmt: skip
 
 
 class _Step(Enum):
@@ -77,11 +74,12 @@ class _Step(Enum):
 class McapScan:
     """Sequential read of one MCAP file, tolerant of a truncated tail and corrupted chunks.
 
-    Iterate :meth:`records` (schemas, channels, messages, metadata; chunks are unpacked);
-    afterwards ``truncated`` tells whether the file ended before its footer, ``finalized``
-    whether the footer was reached, ``compression`` the first chunk's compression,
-    ``damage`` lists the records that did not read (skipped: reading goes on after them) and
-    ``orphans`` counts the messages dropped because their channel record is lost.
+    Iterate :meth:`records` (schemas, channels, messages, metadata; chunks are unpacked) or
+    :meth:`batches` (the same, a chunk's messages in batches); afterwards ``truncated`` tells
+    whether the file ended before its footer, ``finalized`` whether the footer was reached,
+    ``compression`` the first chunk's compression, ``damage`` lists the records that did not
+    read (skipped: reading goes on after them) and ``orphans`` counts the messages dropped
+    because their channel record is lost.
     """
 
     path: Path
@@ -102,6 +100,7 @@ class McapScan:
     _starts: list[int] | None = None
     _counting: Damage | None = None  # a lost chunk whose message indexes follow
     _in_summary: bool = False  # after the data end: only the footer is read (the rest is index)
+    _batched: tuple[Collection[str] | None] | None = None  # batches(topics): (topics,)
 
     def _stop(self, why: str) -> None:
         self.truncated = True
@@ -109,6 +108,17 @@ class McapScan:
 
     def records(self) -> Iterator[McapRecord]:
         """The file's records in order; BagError if it cannot be opened or is not MCAP."""
+        self._batched = None
+        return cast(Iterator[McapRecord], self._read())
+
+    def batches(self, topics: Collection[str] | None = None) -> Iterator[Item]:
+        """As :meth:`records`, a chunk's messages of ``topics`` (None: all) in a
+        :class:`~vehicle_sim.bag.batches.MessageBatch` per channel (those of a chunk found
+        behind a damaged header: one by one)."""
+        self._batched = (topics,)
+        return self._read()
+
+    def _read(self) -> Iterator[Item]:
         try:
             stream: BinaryIO = open(regular_file(self.path, BagError, 'MCAP file'), 'rb')
         except OSError as err:
@@ -128,9 +138,8 @@ class McapScan:
             if self.finalized:
                 yield from self._missed_chunks(stream)
 
-    def _records(self, stream: BinaryIO) -> Iterator[McapRecord]:
-        self._counting = None
-        self._in_summary = False
+    def _records(self, stream: BinaryIO) -> Iterator[Item]:
+        self._counting, self._in_summary = None, False
         while True:
             offset = stream.tell()
             head = stream.read(9)
@@ -139,10 +148,8 @@ class McapScan:
                 return
             opcode, length = struct.unpack('<BQ', head)
             if offset == len(MAGIC) and opcode != Opcode.HEADER:
-                raise BagError(
-                    f'{self.path} is not an MCAP file (the first record has opcode '
-                    f'0x{opcode:02x}, expected a header 0x{Opcode.HEADER:02x})'
-                )
+                first = f'the first record has opcode 0x{opcode:02x}, expected a header 0x01'
+                raise BagError(f'{self.path} is not an MCAP file ({first})')
             jumped = self._jump(stream, offset, opcode, length)
             if jumped is _Step.END:
                 return
@@ -176,10 +183,7 @@ class McapScan:
             stream.seek(inside + self._chunk_at(stream)[inside].chunk_length)
             return _Step.NEXT
         indexed = self._chunk_at(stream).get(offset)
-        if indexed is not None and (opcode, length) != (
-            Opcode.CHUNK,
-            indexed.chunk_length - 9,
-        ):
+        if indexed is not None and (opcode, length) != (Opcode.CHUNK, indexed.chunk_length - 9):
             # a damaged chunk header: the chunk index knows where it ends (read at the end)
             stream.seek(offset + indexed.chunk_length)
             return _Step.NEXT
@@ -225,7 +229,7 @@ class McapScan:
 
     def _unpack(
         self, record: McapRecord, stream: BinaryIO, offset: int, length: int
-    ) -> list[McapRecord] | _Step:
+    ) -> list[Item] | _Step:
         """The records to emit for ``record`` (a chunk's content), or ``_Step.NEXT`` (none) or
         ``_Step.END`` (the footer: the file is read)."""
         if isinstance(record, Header):
@@ -249,27 +253,26 @@ class McapScan:
         if self.compression is None:
             self.compression = record.compression or 'none'
         try:
-            inner = breakup(record)
+            inner = self._chunk_items(record, stream)
         except Exception as err:
-            name = type(err).__name__
-            self.damage.append(
-                Damage(
-                    offset,
-                    f'{name}: {err}',
-                    start_ns=record.message_start_time,
-                    end_ns=record.message_end_time,
-                )
-            )
+            why, start = f'{type(err).__name__}: {err}', record.message_start_time
+            self.damage.append(Damage(offset, why, start_ns=start, end_ns=record.message_end_time))
             self._counting = self.damage[-1]
             return _Step.NEXT
         self._chunks_read.add(offset)
         return inner
 
-    def _emit(self, inner: list[McapRecord], stream: BinaryIO) -> Iterator[McapRecord]:
+    def _chunk_items(self, chunk: Chunk, stream: BinaryIO) -> list[Item]:
+        if self._batched is None:
+            return list(breakup(chunk))
+        wanted = batches.of_topics(self.channels, self._batched[0])
+        return batches.read(chunk, batches.peek_indexes(stream, self._size), wanted)
+
+    def _emit(self, inner: list[Item] | list[McapRecord], stream: BinaryIO) -> Iterator[Item]:
         for item in inner:
-            if isinstance(item, Message) and item.channel_id not in self.channels:
+            if isinstance(item, Message | MessageBatch) and item.channel_id not in self.channels:
                 if not (yield from self._adopt_channel(item.channel_id, stream)):
-                    self.orphans += 1
+                    self.orphans += len(item) if isinstance(item, MessageBatch) else 1
                     continue
             self._note(item)
             yield item
@@ -333,7 +336,7 @@ class McapScan:
                 yield item
         return True
 
-    def _missed_chunks(self, stream: BinaryIO) -> Iterator[McapRecord]:
+    def _missed_chunks(self, stream: BinaryIO) -> Iterator[Item]:
         """The chunks the index lists that the scan did not read (a damaged header hid them):
         read by the index, kept if their CRC holds, else noted as lost."""
         done = self._chunks_read | {d.offset for d in self.damage}
@@ -357,7 +360,7 @@ class McapScan:
         if header.profile != 'ros2':
             raise BagError(f'{self.path}: MCAP profile {header.profile!r}, expected ros2')
 
-    def _note(self, record: McapRecord) -> None:
+    def _note(self, record: Item) -> None:
         if isinstance(record, Schema):
             self.schemas[record.id] = record
         elif isinstance(record, Channel):
@@ -374,8 +377,7 @@ class McapScan:
             if isinstance(record, Message):
                 channel = self.channels[record.channel_id]  # records() checked it
                 schema = self.schemas.get(channel.schema_id)
-                type_name = schema.name if schema is not None else ''
-                yield channel, type_name, record
+                yield channel, schema.name if schema is not None else '', record
 
     def problem(self) -> str:
         """'' for an intact file, else what is wrong with it (for an error message)."""

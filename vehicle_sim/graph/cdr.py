@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import re
 import struct
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -239,18 +239,37 @@ class TopicDecoder:
 
     def decode(self, payloads: Sequence[bytes]) -> NDArray[np.float64]:
         """Float64 table (message, path) of ``payloads`` (CdrError: one is not decodable)."""
-        table = np.empty((len(payloads), len(self.paths)))
         if not payloads:
-            return table
-        first = walk(self.defs, self.type_name, payloads[0])
-        missing = [p for p in self.paths if p not in first.offsets]
-        if missing:
-            raise CdrError(f'message 0: no primitive field {missing[0]}')
+            return np.empty((0, len(self.paths)))
         size = len(payloads[0])
         lengths = np.fromiter(map(len, payloads), dtype=np.int64, count=len(payloads))
         rows = np.flatnonzero(lengths == size)
         same = payloads if rows.size == len(payloads) else [payloads[i] for i in rows.tolist()]
         raw = np.frombuffer(b''.join(same), dtype=np.uint8).reshape(rows.size, size)
+        return self._decode(raw, rows, len(payloads), payloads.__getitem__)
+
+    def decode_rows(self, raw: NDArray[np.uint8]) -> NDArray[np.float64]:
+        """As :meth:`decode`, of payloads of one size given as the rows of ``raw``."""
+        n = raw.shape[0]
+        if not n:
+            return np.empty((0, len(self.paths)))
+        return self._decode(raw, np.arange(n), n, lambda i: raw[i].tobytes())
+
+    def _decode(
+        self,
+        raw: NDArray[np.uint8],
+        rows: NDArray[np.intp],
+        n: int,
+        payload: Callable[[int], bytes],
+    ) -> NDArray[np.float64]:
+        """The table of ``n`` messages, those at ``rows`` of the first one's size given as the
+        rows of ``raw``; ``payload(i)`` is message ``i`` (walked if it does not fit)."""
+        table = np.empty((n, len(self.paths)))
+        first = walk(self.defs, self.type_name, raw[0].tobytes())
+        missing = [p for p in self.paths if p not in first.offsets]
+        if missing:
+            raise CdrError(f'message 0: no primitive field {missing[0]}')
+        size = raw.shape[1]
         # what fixes the layout: string and sequence lengths, string bytes (not numbers, padding)
         constant = np.ones(size, dtype=np.bool_)
         constant[first.padding] = False
@@ -265,13 +284,14 @@ class TopicDecoder:
                 'itemsize': size,
             }
         )
-        records = raw.reshape(-1).view(dtype) if rows.size else np.empty(0, dtype)
+        records = np.ascontiguousarray(raw).reshape(-1).view(dtype)
         for j in range(len(self.paths)):
             table[rows, j] = records[f'f{j}']
-        odd = np.setdiff1d(np.arange(len(payloads)), rows[fits])
-        for i in odd.tolist():
+        walked = np.ones(n, dtype=np.bool_)
+        walked[rows[fits]] = False
+        for i in np.flatnonzero(walked).tolist():
             try:
-                table[i] = self._fallback(payloads[i])
+                table[i] = self._fallback(payload(i))
             except CdrError as err:
                 raise CdrError(f'message {i}: {err}') from err
         return table
