@@ -13,8 +13,11 @@ import pytest
 
 from vehicle_sim.analysis import bag_io
 from vehicle_sim.analysis.timeseries import COLUMNS, TimeSeries, synthetic
+from vehicle_sim.bag import schema
+from vehicle_sim.bag.batches import MessageBatch
+from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.errors import BagError
-from vehicle_sim.graph import topics
+from vehicle_sim.graph import cdr, fields, topics
 from vehicle_sim.physics.step import COLUMNS as STEP_COLUMNS
 
 # Values pass through float64 CDR unchanged; yaw goes through a quaternion (sin/cos/atan2).
@@ -329,3 +332,48 @@ def test_yaw_is_unwrapped(tmp_path: Path) -> None:
     ts = TimeSeries({**base, 'yaw': 4.0 * t})  # 12 rad: crosses +pi and 3 pi
     bag_io.write_bag(ts, tmp_path / 'spin')
     np.testing.assert_allclose(bag_io.read_bag(tmp_path / 'spin')['yaw'], 4.0 * t, atol=1e-9)
+
+
+RECORDED = Path(__file__).parents[1] / 'graph' / 'recorded'  # a graph run's bag (a sample)
+
+
+def _all_paths(layout: fields.Layout | fields.ArrayLayout) -> list[str]:
+    if isinstance(layout, fields.ArrayLayout):
+        return [f'data[{i}]' for i in range(layout.size)]
+    return list(layout.paths)
+
+
+@pytest.mark.parametrize('source', ['graph', 'written'])
+def test_each_topic_decodes_as_each_message_walks(bag: Path, source: str) -> None:
+    """The batched read and decode of every analysed topic equals walking each message of the
+    per-message read on its own (every field, bit for bit), and took the array path."""
+    path = RECORDED if source == 'graph' else bag
+    with BagReader(path) as reader:
+        streams = bag_io._read_topics(reader, None)
+    with BagReader(path) as reader:
+        each = [(topic, data) for topic, _, _, data in reader.messages(bag_io._LAYOUTS)]
+    assert sorted(streams) == sorted(bag_io._LAYOUTS)
+    for topic, stream in streams.items():
+        layout = bag_io._LAYOUTS[topic]
+        paths = _all_paths(layout)
+        assert not isinstance(stream.payloads(), list), topic  # one array: the fast path
+        table = bag_io._table(stream, layout, paths)
+        defs = cdr.parse(schema.message_definition(layout.type_name), layout.type_name)
+        walked = [cdr.walk(defs, layout.type_name, data).values for t, data in each if t == topic]
+        expected = np.array([[float(v[p]) for p in paths] for v in walked])
+        assert table.tobytes() == expected.tobytes(), topic
+
+
+def test_batches_of_other_sizes_are_decoded_as_bytes() -> None:
+    stream = bag_io._Stream('std_msgs/msg/Float64MultiArray', Path('x.mcap'))
+    one = np.arange(2 * 8, dtype=np.uint8).reshape(2, 8)
+    other = np.arange(12, dtype=np.uint8).reshape(1, 12)
+    stream.batches = [
+        MessageBatch(1, np.array([1, 2], dtype=np.uint64), one),
+        MessageBatch(1, np.array([3], dtype=np.uint64), other),
+        MessageBatch(1, np.array([4], dtype=np.uint64), [b'abc']),
+    ]
+    assert stream.payloads() == [one[0].tobytes(), one[1].tobytes(), other[0].tobytes(), b'abc']
+    assert stream.log_ns().tolist() == [1, 2, 3, 4]
+    stream.batches = stream.batches[:1]
+    assert np.array_equal(stream.payloads(), one)

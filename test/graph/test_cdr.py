@@ -149,6 +149,38 @@ def test_a_topic_decodes_at_once_as_rclpy_decodes_each_message(data: st.DataObje
         assert [_bits(v) for v in row] == [_bits(float(_get(msg, p))) for p in codec.fields]
 
 
+@settings(max_examples=30, deadline=None)
+@given(data=st.data())
+def test_rows_of_one_size_decode_as_the_payloads_do(data: st.DataObject) -> None:
+    """decode_rows (the payloads as the rows of one byte array, as a bag's batches give them)
+    equals decode bit for bit, and rclpy: also where a message's joint name differs in a byte
+    (the same size, another layout's bytes: walked on its own)."""
+    codec = CODECS[fields.WHEEL_JOINT.for_wheel('rear').topic]
+    floats = st.floats(allow_nan=True, allow_infinity=True)
+    payloads = []
+    for _ in range(data.draw(st.integers(1, 12))):
+        values = [data.draw(st.integers(0, 2**31 - 1)), data.draw(st.integers(0, 10**9 - 1))]
+        raw = codec.encode([*values, *(data.draw(floats) for _ in codec.fields[2:])])
+        if data.draw(st.booleans()):
+            msg = deserialize_message(raw, codec.msg_type)
+            msg.name = ['rear_wheel_jOint']
+            raw = serialize_message(msg)
+        payloads.append(raw)
+    decoder = cdr.TopicDecoder(_defs(_type_name(codec)), _type_name(codec), codec.fields)
+    rows = np.frombuffer(b''.join(payloads), dtype=np.uint8).reshape(len(payloads), -1)
+    table = decoder.decode_rows(rows)
+    assert table.tobytes() == decoder.decode(payloads).tobytes()
+    for row, raw in zip(table.tolist(), payloads, strict=True):
+        msg = deserialize_message(raw, codec.msg_type)
+        assert [_bits(v) for v in row] == [_bits(float(_get(msg, p))) for p in codec.fields]
+
+
+def test_no_rows_decode_to_an_empty_table() -> None:
+    decoder = cdr.TopicDecoder(_defs(fields.ACCELERATION.type_name), fields.ACCELERATION.type_name,
+                               fields.ACCELERATION.paths)  # fmt: skip
+    assert decoder.decode_rows(np.empty((0, 64), dtype=np.uint8)).shape == (0, 4)
+
+
 def test_messages_of_another_length_are_decoded_one_by_one() -> None:
     codec = messages.tyre_inputs_codec('a')
     other = messages.tyre_inputs_codec('another-run')

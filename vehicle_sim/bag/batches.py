@@ -64,16 +64,6 @@ class MessageBatch:
 Item = McapRecord | MessageBatch  # what a chunk is read as
 
 
-def of_topics(channels: Mapping[int, Channel], topics: Collection[str] | None) -> Wanted:
-    """Whether a channel is one of ``topics`` (None: every one), or not known yet."""
-
-    def wanted(channel_id: int) -> bool:
-        channel = channels.get(channel_id)
-        return topics is None or channel is None or channel.topic in topics
-
-    return wanted
-
-
 def peek_indexes(stream: BinaryIO, size: int) -> list[bytes]:
     """The bodies of the message index records at ``stream``'s position (after a chunk), up to
     the first other record or one that does not fit the file of ``size`` bytes; the stream is
@@ -187,14 +177,21 @@ def _segment(data: bytes, starts: NDArray[np.int64], wanted: Wanted) -> list[Mes
     return found
 
 
-def read(chunk: Chunk, indexes: list[bytes], wanted: Wanted) -> list[Item]:
+def read(
+    chunk: Chunk,
+    indexes: list[bytes],
+    channels: Mapping[int, Channel],
+    topics: Collection[str] | None = None,
+) -> list[Item]:
     """The records of ``chunk`` as :func:`vehicle_sim.bag.chunks.breakup` reads them, but each
-    run of messages between two other records as a batch per channel (only the ``wanted``).
+    run of messages between two other records as a batch per channel, of ``topics`` only.
 
     Args:
         chunk: The chunk.
         indexes: The bodies of the message index records after it (:func:`peek_indexes`).
-        wanted: Whether a channel's messages are to be read, by channel id.
+        channels: The channels known before the chunk (those it records are added).
+        topics: The topics whose messages are read (None: all; a channel not known when its
+            messages come is read whatever its topic).
 
     Returns:
         Schema and channel records and message batches, in the order of the chunk.
@@ -208,6 +205,12 @@ def read(chunk: Chunk, indexes: list[bytes], wanted: Wanted) -> list[Item]:
         positions, others = walk(data, 0, len(data))
         found = np.array(positions, dtype=np.int64), others
     starts, others = found
+    known = {key: channel.topic for key, channel in channels.items()}
+
+    def wanted(channel_id: int) -> bool:
+        topic = known.get(channel_id)
+        return topics is None or topic is None or topic in topics
+
     cuts = np.searchsorted(starts, [pos for pos, _ in others]).tolist()
     items: list[Item] = []
     begin = 0
@@ -217,4 +220,6 @@ def read(chunk: Chunk, indexes: list[bytes], wanted: Wanted) -> list[Item]:
         begin = cut
         if record is not None:
             items.append(record)
+            if isinstance(record, Channel):
+                known[record.id] = record.topic
     return items

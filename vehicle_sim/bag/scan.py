@@ -265,8 +265,8 @@ class McapScan:
     def _chunk_items(self, chunk: Chunk, stream: BinaryIO) -> list[Item]:
         if self._batched is None:
             return list(breakup(chunk))
-        wanted = batches.of_topics(self.channels, self._batched[0])
-        return batches.read(chunk, batches.peek_indexes(stream, self._size), wanted)
+        indexes = batches.peek_indexes(stream, self._size)
+        return batches.read(chunk, indexes, self.channels, self._batched[0])
 
     def _emit(self, inner: list[Item] | list[McapRecord], stream: BinaryIO) -> Iterator[Item]:
         for item in inner:
