@@ -33,7 +33,18 @@ def content(chunk: Chunk) -> bytes:
 
 def walk(data: bytes, pos: int, end: int) -> tuple[list[int], list[tuple[int, McapRecord]]]:
     """Where the message records of ``data[pos:end]`` start, and its schema and channel records
-    with where each starts; McapError if a record is cut short or does not end inside."""
+    with where each starts.
+
+    Args:
+        data: A chunk's records, decompressed.
+        pos: Where the first record starts.
+        end: Where the last record must end.
+
+    Returns:
+        The message records' starts and the (start, record) of the others, in order.
+
+    Raises:
+        McapError: A record is cut short or does not end at or before ``end``."""
     messages: list[int] = []
     others: list[tuple[int, McapRecord]] = []
     while pos < end:

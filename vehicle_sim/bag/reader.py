@@ -31,8 +31,15 @@ BatchTuple = tuple[str, str, MessageBatch]  # topic, type name, a chunk's messag
 def storage_files(
     directory: Path, *, use_metadata: bool = True, info: metadata.BagInfo | None = None
 ) -> list[Path]:
-    """The bag's MCAP files: from metadata.yaml (``info`` if read already), else ``*.mcap``
-    ordered by ``_<i>``."""
+    """The bag's MCAP files: from metadata.yaml, else ``*.mcap`` ordered by ``_<i>``.
+
+    Args:
+        directory: The bag directory.
+        use_metadata: Take the files metadata.yaml lists (those present), if it has any.
+        info: metadata.yaml as read already (None: read it here).
+
+    Returns:
+        The files, in split order."""
     directory = Path(directory)
     if use_metadata and (info is not None or (directory / metadata.METADATA_FILE).exists()):
         info = info or metadata.read(directory)
