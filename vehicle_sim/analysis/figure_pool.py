@@ -1,13 +1,14 @@
 """A run's figures drawn on worker processes, the import of matplotlib overlapped with reading
 the run.
 
-:class:`FigurePool` forks one worker as soon as it is made, before the caller imports numpy,
-the bag readers or anything else: the worker imports matplotlib and the figures' module while
-the caller reads the bag. When the series arrives (one message over a socket pair), the worker
-forks the other workers, which start with matplotlib imported and the series in memory; each
-draws its share of the figures (:func:`vehicle_sim.analysis.figure_specs.split`) and answers on
-its own socket. Every figure is drawn by the same code as in one process
-(:func:`vehicle_sim.analysis.plots.draw`), so the files are the same bytes.
+:class:`FigurePool` forks one worker as soon as it is made, after importing NumPy (which both
+sides need) and before the caller imports the bag readers or anything else: the worker imports
+matplotlib and the figures' module while the caller reads the bag. When the series arrives
+(one message over a socket pair), the worker forks the other workers, which start with
+matplotlib imported and the series in memory; each draws its share of the figures
+(:func:`vehicle_sim.analysis.figure_specs.split`) and answers on its own socket. Every figure
+is drawn by the same code as in one process (:func:`vehicle_sim.analysis.plots.draw`), so the
+files are the same bytes.
 
 The workers are one process group of their own: a terminal's Ctrl-C does not reach them (the
 caller's KeyboardInterrupt closes the pool), a failure in one comes back as one OutputError,
@@ -183,6 +184,12 @@ class FigurePool:
             self._start()
 
     def _start(self) -> None:
+        # Both sides need NumPy: imported once, here, rather than by each process after the
+        # fork (about 0.1 s of CPU; the worker's share of the import is then matplotlib's).
+        import numpy
+
+        del numpy
+
         pairs = [socket.socketpair() for _ in range(self.workers)]
         for stream in (sys.stdout, sys.stderr):
             with contextlib.suppress(Exception):
