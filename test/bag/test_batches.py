@@ -135,6 +135,18 @@ def test_a_corrupted_chunk(twins: Twins) -> None:
     )
 
 
+@pytest.mark.parametrize('which', ['finished', 'killed'])
+def test_a_lost_first_chunk_with_the_channel_records(twins: Twins, which: str) -> None:
+    """Its channels come from the summary (finished: adopted) or not at all (killed: orphans)."""
+    path = (twins.finished if which == 'finished' else twins.killed) / 'bag_0.mcap'
+    corrupt_records(path, twins.chunks[0])
+    found = assert_same_read(path)
+    scan = McapScan(path)
+    list(scan.batches())
+    assert (scan.orphans > 0) == (which == 'killed')
+    assert found or which == 'killed'
+
+
 def test_a_damaged_message_index(twins: Twins, tmp_path: Path) -> None:
     path = tmp_path / 'bag_0.mcap'
     shutil.copy(twins.finished / 'bag_0.mcap', path)
