@@ -12,9 +12,13 @@ import pyarrow.parquet as pq
 import pytest
 import tiers
 from nodes.graph_helpers import domain_range
+from ports import free_port
 from sweep.conftest import MIXED_GRID, write_spec
 
 from vehicle_sim.cli.main import main
+from vehicle_sim.sweep import cluster, run, table
+from vehicle_sim.sweep.engines import run_block
+from vehicle_sim.sweep.spec import load_spec
 
 
 @pytest.mark.parametrize(
@@ -60,6 +64,38 @@ def test_a_scheduler_address_dask_cannot_use_is_refused(
     err = capsys.readouterr().err.splitlines()
     assert err == [err[0]] and err[0].startswith(f'error: --scheduler {address!r}: ')
     assert named in err[0] and not out.exists()
+
+
+def _state(folder: Path) -> dict[str, tuple[bytes, int]]:
+    """Every file in ``folder``: its bytes and modification time [ns]."""
+    return {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in folder.iterdir()}
+
+
+@pytest.mark.parametrize('earlier', [False, True])
+def test_a_scheduler_no_one_answers_is_one_error_line_and_nothing_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+    earlier: bool,
+) -> None:  # fmt: skip
+    """A port on loopback nothing listens on: the sweep gives up after the connect timeout,
+    the folder as it was (none; or an earlier run's finished row, kept for a rerun)."""
+    monkeypatch.setattr(cluster, 'CONNECT_TIMEOUT_S', 0.5)
+    spec = write_spec(tmp_path, {'grid': {'chassis.mass': [1200.0, 1400.0]}})
+    out = tmp_path / 'out'
+    if earlier:  # the first case done in this process, as a sweep's worker would
+        sweep = load_spec(spec)
+        block = run.blocks_of(sweep, 'inprocess', sweep.cases()[:1], range(0))[0]
+        out.mkdir()
+        table.write(out / 'results.parquet', run_block(block), sweep.keys)
+    before = _state(out) if earlier else None
+    address = f'tcp://127.0.0.1:{free_port()}'
+    assert main(['sweep', str(spec), '--out', str(out), '--scheduler', address]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err == [err[0]] and err[0].startswith(f'error: --scheduler {address}: ')
+    assert 'within 0.5 s' in err[0]
+    if earlier:
+        assert _state(out) == before
+    else:
+        assert not out.exists()
 
 
 def _wait_gone(pids: list[int], timeout: float) -> list[int]:

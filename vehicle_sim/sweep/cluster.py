@@ -19,6 +19,7 @@ from ..errors import ParameterError, VehicleSimError
 from .engines import Block, ResultRow, lost_rows, run_block
 
 CONNECT_TIMEOUT_S = 10.0
+"""How long a ``--scheduler`` address gets to answer [s] before the sweep gives up."""
 OrderedMap = Callable[[Callable[[Any], Any], Sequence[Any]], Iterator[Any]]
 """``mapped(work, items)``: ``work(item)`` of every item, yielded in the items' order."""
 
@@ -70,8 +71,7 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> 
     except (OSError, TimeoutError, RuntimeError) as err:  # RuntimeError: a worker did not start
         if cluster is not None:
             cluster.close()
-        where = scheduler if scheduler is not None else 'the local cluster'
-        raise ClusterError(f'{where}: cannot connect to the Dask scheduler: {err}') from err
+        raise ClusterError(_connect_failed(scheduler, err)) from err
     try:
         yield client
     finally:
@@ -79,6 +79,17 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> 
         if cluster is not None:
             cluster.close()
             _stop_resource_tracker()
+
+
+def _connect_failed(scheduler: str | None, err: Exception) -> str:
+    """The message of a cluster not had: the scheduler's address and the connect timeout, or
+    the local cluster that did not start."""
+    if scheduler is None:
+        return f'the local cluster: cannot start the Dask scheduler and workers: {err}'
+    return (
+        f'--scheduler {scheduler}: no Dask scheduler answered within {CONNECT_TIMEOUT_S:g} s '
+        f'(the connect timeout): {err}'
+    )
 
 
 def _stop_resource_tracker() -> None:

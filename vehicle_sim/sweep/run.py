@@ -3,11 +3,13 @@ summary page written; the library side of ``vehicle-sim sweep``."""
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.util import find_spec
 from pathlib import Path
+from typing import Any
 
 from ..errors import OutputError, ParameterError
 from ..graph.domain import LAUNCHER_DOMAINS
@@ -87,43 +89,63 @@ def sweep(
     Raises:
         ParameterError: The engine is unknown or not installed, or the address is none.
         OutputError: ``out`` or a file in it cannot be written.
-        ClusterError: The scheduler cannot be reached."""
+        ClusterError: The scheduler cannot be reached or the cluster cannot start (``out``
+            is left as it was)."""
     check_engine(engine)
     if scheduler is not None:
         cluster.check_address(scheduler)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise OutputError(f'{out}: cannot create the output folder: {err}') from err
     results = out / RESULTS_FILE
     cases = spec.cases()
     rows = table.done_rows(results, {c.case_id: c.key for c in cases})
     todo = [c for c in cases if c.case_id not in rows]
     kept = len(rows)
-    bar = cluster.ProgressBar(len(cases))
-    try:
-        if todo:
-            print(f'sweep: {len(todo)} of {len(cases)} cases to run ({engine})', file=sys.stderr)
-            blocks = blocks_of(spec, engine, todo, domains or LAUNCHER_DOMAINS)
-            _run(rows, bar, blocks, workers=workers, scheduler=scheduler, task=task)
-    finally:
-        bar.done()
-        written = table.write(results, rows.values(), spec.keys)
+    # Connect first: a cluster that cannot be had leaves ``out`` as it was.
+    with _client_for(todo, workers=workers, scheduler=scheduler) as client:
+        _make_folder(out)
+        bar = cluster.ProgressBar(len(cases))
+        try:
+            if client is not None:
+                print(
+                    f'sweep: {len(todo)} of {len(cases)} cases to run ({engine})', file=sys.stderr
+                )
+                blocks = blocks_of(spec, engine, todo, domains or LAUNCHER_DOMAINS)
+                _run(rows, bar, client, blocks, task)
+        finally:
+            bar.done()
+            written = table.write(results, rows.values(), spec.keys)
     summary = page.write(out / SUMMARY_FILE, written, spec)
     failed = sum(r['status'] != OK for r in rows.values())
     return SweepResult(len(cases), len(todo), kept, failed, results, summary)
 
 
+def _client_for(
+    todo: list[Case], *, workers: int | None, scheduler: str | None
+) -> contextlib.AbstractContextManager[Any]:
+    """A :func:`cluster.dask_client` when there are cases ``todo``, else a context of None."""
+    if not todo:
+        return contextlib.nullcontext(None)
+    return cluster.dask_client(workers=workers, scheduler=scheduler)
+
+
+def _make_folder(out: Path) -> None:
+    """Make the output folder ``out`` (and its parents) unless it exists.
+
+    Raises:
+        OutputError: It cannot be made."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputError(f'{out}: cannot create the output folder: {err}') from err
+
+
 def _run(
     rows: dict[int, ResultRow],
     bar: cluster.ProgressBar,
+    client: Any,
     blocks: list[Block],
-    *,
-    workers: int | None,
-    scheduler: str | None,
     task: Callable[[Block], list[ResultRow]],
 ) -> None:
-    """Run the blocks on the cluster, each finished block's rows put into ``rows``."""
+    """Run the blocks on ``client``'s cluster, each finished block's rows put into ``rows``."""
     failed = [sum(r['status'] != OK for r in rows.values())]
 
     def add(new: list[ResultRow]) -> None:
@@ -133,5 +155,4 @@ def _run(
         bar.update(len(rows), failed[0])
 
     bar.update(len(rows), failed[0])
-    with cluster.dask_client(workers=workers, scheduler=scheduler) as client:
-        cluster.map_blocks(client, blocks, add, task)
+    cluster.map_blocks(client, blocks, add, task)
