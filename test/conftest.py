@@ -55,6 +55,19 @@ def read_only_dir(tmp_path: Path) -> Iterator[Path]:
 
 
 @pytest.fixture
+def small_disk(tmp_path: Path) -> Iterator[Path]:
+    """A 256 KiB tmpfs (about 3 s of odometry at 100 Hz uncompressed, a second or two of a
+    compressed bag) for a disk that fills; it needs root, as CI has; unmounted after."""
+    mount = tmp_path / 'disk'
+    mount.mkdir()
+    subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=256k', 'tmpfs', str(mount)], check=True)
+    try:
+        yield mount
+    finally:
+        subprocess.run(['umount', str(mount)], check=True)
+
+
+@pytest.fixture
 def held_port() -> Iterator[int]:
     """A port another program listens on (127.0.0.1, the bridge's interface)."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as held:

@@ -12,7 +12,6 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -115,18 +114,6 @@ def test_killed_launcher_leaves_no_node_and_a_finalized_bag(
 
 DT_NS = 10_000_000  # 100 steps per second of sim time: the recorder flushes every 100 steps
 WINDOW_STEPS = 20  # like the chassis: never more than this ahead of the recorder's progress
-
-
-@pytest.fixture
-def small_disk(tmp_path: Path) -> Iterator[Path]:
-    """A 256 KiB tmpfs (about 3 s of odometry at 100 Hz, uncompressed); unmounted after."""
-    mount = tmp_path / 'disk'
-    mount.mkdir()
-    subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=256k', 'tmpfs', str(mount)], check=True)
-    try:
-        yield mount
-    finally:
-        subprocess.run(['umount', str(mount)], check=True)
 
 
 def test_full_disk_reports_the_first_failure_and_keeps_the_flushed_part(

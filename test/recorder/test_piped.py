@@ -20,7 +20,6 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -190,18 +189,6 @@ def test_a_stopped_or_killed_chassis_leaves_a_finalized_bag_of_whole_steps(
         times = [log_ns for name, _, log_ns, _ in reader.messages() if name == topic]
         assert len(times) >= 1001 and times == [k * 1_000_000 for k in range(len(times))], topic
         assert scans[topic].message_count == len(times)
-
-
-@pytest.fixture
-def small_disk(tmp_path: Path) -> Iterator[Path]:
-    """A 256 KiB tmpfs (a second or two of a compressed bag); unmounted after."""
-    mount = tmp_path / 'disk'
-    mount.mkdir()
-    subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=256k', 'tmpfs', str(mount)], check=True)
-    try:
-        yield mount
-    finally:
-        subprocess.run(['umount', str(mount)], check=True)
 
 
 @pytest.mark.graph
