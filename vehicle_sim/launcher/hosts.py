@@ -169,6 +169,18 @@ def describe(
     return yaml.safe_load(yaml.safe_dump(described))  # as the other side reads it
 
 
+def _first_difference(
+    ours: Mapping[str, Any], theirs: Mapping[str, Any] | None
+) -> tuple[str, Any, Any] | None:
+    """The first key (sorted) whose value differs between the two sides' mappings (a key one
+    side lacks has the value None there), with both values; None when they agree."""
+    theirs = theirs or {}
+    for key in sorted(set(ours) | set(theirs)):
+        if ours.get(key) != theirs.get(key):
+            return key, ours.get(key), theirs.get(key)
+    return None
+
+
 def refuse_mismatch(here: Mapping[str, Any], chassis: Mapping[str, Any]) -> None:
     """Raise naming the first difference of this side's description from the chassis'.
 
@@ -181,20 +193,19 @@ def refuse_mismatch(here: Mapping[str, Any], chassis: Mapping[str, Any]) -> None
             f"--nodes: this side runs scenario {here['scenario']!r}, the chassis' side "
             f'{chassis.get("scenario")!r} {run}'
         )
-    ours, theirs = here['scenario_keys'], chassis.get('scenario_keys') or {}
-    for key in sorted(set(ours) | set(theirs)):
-        if ours.get(key) != theirs.get(key):
-            raise ScenarioError(
-                f'--nodes: scenario {here["scenario"]!r}: its {key!r} differs between this '
-                f"side's file and the chassis' side's {run}"
-            )
-    ours, theirs = here['vehicle'], chassis.get('vehicle') or {}
-    for key in sorted(set(ours) | set(theirs)):
-        if ours.get(key) != theirs.get(key):
-            raise ParameterError(
-                f'--nodes: vehicle {key} = {ours.get(key)!r} on this side, '
-                f"{theirs.get(key)!r} on the chassis' side {run}"
-            )
+    differs = _first_difference(here['scenario_keys'], chassis.get('scenario_keys'))
+    if differs is not None:
+        raise ScenarioError(
+            f'--nodes: scenario {here["scenario"]!r}: its {differs[0]!r} differs between this '
+            f"side's file and the chassis' side's {run}"
+        )
+    differs = _first_difference(here['vehicle'], chassis.get('vehicle'))
+    if differs is not None:
+        key, ours, theirs = differs
+        raise ParameterError(
+            f"--nodes: vehicle {key} = {ours!r} on this side, {theirs!r} on the chassis' side "
+            f'{run}'
+        )
     if sorted(here['graph']) != sorted(chassis.get('graph') or []):
         only_here = sorted(set(here['graph']) - set(chassis.get('graph') or []))
         only_there = sorted(set(chassis.get('graph') or []) - set(here['graph']))
