@@ -21,6 +21,7 @@ from vehicle_sim.launcher.environment import (
     free_domain,
     release_domain,
     ros_environment,
+    run_environment,
 )
 
 
@@ -152,3 +153,28 @@ def test_graphs_started_together_each_get_a_domain_of_their_own(tmp_path: Path) 
     picked = [int(m.group(1)) for m in domains if m]
     assert len(picked) == GRAPHS_TOGETHER, outputs
     assert len(set(picked)) == GRAPHS_TOGETHER and set(picked) <= set(DOMAINS)
+
+
+@pytest.mark.usefixtures('picks_domain')
+def test_a_run_environment_gives_back_the_domain_it_reserved() -> None:
+    before = dict(environment._held)
+    with run_environment() as env:
+        domain = int(env['ROS_DOMAIN_ID'])
+        assert domain in environment._held and domain not in before
+    assert environment._held == before
+    with pytest.raises(KeyboardInterrupt), run_environment() as env:  # a run stopped
+        assert int(env['ROS_DOMAIN_ID']) in environment._held
+        raise KeyboardInterrupt
+    assert environment._held == before
+
+
+@pytest.mark.usefixtures('picks_domain')
+def test_a_run_environment_keeps_what_it_did_not_reserve(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A domain the user set is left alone, even one this process holds for something else."""
+    held = environment.free_domain()
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(held))
+    with run_environment() as env:
+        assert env['ROS_DOMAIN_ID'] == str(held)
+    assert held in environment._held

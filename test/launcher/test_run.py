@@ -4,13 +4,14 @@ nodes and chassis parameters of a scenario with controllers."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
 
-from vehicle_sim.errors import ScenarioError, VehicleSimError
-from vehicle_sim.launcher import Graph, command_line
-from vehicle_sim.launcher.run import SyncControl, scenario_nodes, teardown_problems
+from vehicle_sim.errors import LaunchError, ScenarioError, VehicleSimError
+from vehicle_sim.launcher import Graph, command_line, environment, run
+from vehicle_sim.launcher.run import GraphRun, SyncControl, scenario_nodes, teardown_problems
 from vehicle_sim.params import load_vehicle
 from vehicle_sim.scenario import Scenario, load_scenario
 
@@ -160,3 +161,32 @@ def test_the_recorder_is_a_process_or_hosted_by_the_chassis(
     assert (params['compression'], params['run_id']) == ('lz4', chassis.parameters['run_id'])
     assert params['expect_per_step_topics'] is True and params['commands_from_chassis'] is True
     assert params['use_sim_time'] is False
+
+
+def _fail(*_: Any, **__: Any) -> None:
+    raise LaunchError("node 'chassis' exited with code 1")
+
+
+@pytest.mark.usefixtures('picks_domain')
+@pytest.mark.parametrize('ends', ['done', 'failed', 'refused before the start'])
+def test_a_run_gives_back_the_domain_it_reserved(
+    monkeypatch: pytest.MonkeyPatch, ends: str
+) -> None:
+    """The graph's start faked: held while the nodes would run, given back however it ends
+    (a pytest process, a report's cases, runs many in one process)."""
+    before, during = dict(environment._held), []
+
+    def play(nodes: Any, env: dict[str, str], *args: Any, **kwargs: Any) -> GraphRun:
+        during.append(int(env['ROS_DOMAIN_ID']) in environment._held)
+        if ends == 'failed':
+            _fail()
+        return GraphRun(1.0, 2.0, 1.5, 1000)
+
+    monkeypatch.setattr(run, '_play', play)
+    if ends == 'done':
+        assert run.run_graph('ex4_braking').sim_s == 1.0
+    else:
+        with pytest.raises(LaunchError):
+            run.run_graph('ex4_braking', on_start=_fail if ends != 'failed' else None)
+    assert during == ([] if ends == 'refused before the start' else [True])
+    assert environment._held == before

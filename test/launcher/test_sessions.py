@@ -10,8 +10,8 @@ from typing import Any
 
 import pytest
 
-from vehicle_sim.errors import BagError
-from vehicle_sim.launcher import Interrupted, sessions
+from vehicle_sim.errors import BagError, LaunchError
+from vehicle_sim.launcher import Interrupted, environment, sessions
 from vehicle_sim.launcher.run import GraphRun
 
 
@@ -89,3 +89,24 @@ def test_an_interrupted_run_names_scenario_and_bag(
 def test_live_refuses_an_existing_bag(tmp_path: Path) -> None:
     with pytest.raises(BagError, match='bag directory exists; choose another --bag'):
         sessions.run_live(bag=tmp_path)
+
+
+@pytest.mark.usefixtures('picks_domain')
+@pytest.mark.parametrize('fails', [False, True])
+def test_live_gives_back_the_domain_it_reserved(
+    monkeypatch: pytest.MonkeyPatch, fails: bool
+) -> None:
+    before, during = dict(environment._held), []
+
+    def until_stopped(nodes: Any, env: dict[str, str], *args: Any, **kwargs: Any) -> None:
+        during.append(int(env['ROS_DOMAIN_ID']) in environment._held)
+        if fails:
+            raise LaunchError("node 'chassis' exited with code 1")
+
+    monkeypatch.setattr(sessions, '_run_until_stopped', until_stopped)
+    if fails:
+        with pytest.raises(LaunchError):
+            sessions.run_live()
+    else:
+        assert sessions.run_live().bag is None
+    assert during == [True] and environment._held == before

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import os
 import socket
 import sys
 import tempfile
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
 from ..graph.dds import use_profile
@@ -39,6 +40,23 @@ def ros_environment(
     if prefix not in paths.split(os.pathsep):
         env['AMENT_PREFIX_PATH'] = os.pathsep.join(p for p in (prefix, paths) if p)
     return env
+
+
+@contextlib.contextmanager
+def run_environment(*, network: bool = False) -> Iterator[dict[str, str]]:
+    """:func:`ros_environment` for one run: the domain it reserved (``ROS_DOMAIN_ID`` unset in
+    this process) is given back when the context ends, however the run ended; one the user set
+    is none of its business.
+
+    Raises:
+        ParameterError: ``ROS_DOMAIN_ID`` is set to a domain the RMW refuses."""
+    reserves = domain_id(os.environ) is None
+    env = ros_environment(network=network)
+    try:
+        yield env
+    finally:
+        if reserves:
+            release_domain(int(env[DOMAIN_ENV]))
 
 
 PARTICIPANTS_CHECKED = 20  # a participant that left frees its id; later ones keep theirs

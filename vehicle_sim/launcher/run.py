@@ -4,6 +4,7 @@ and ``vehicle-sim report --engine graph``."""
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 from collections.abc import Callable, Mapping
@@ -16,7 +17,7 @@ from ..errors import ScenarioError
 from ..params import VehicleParams
 from ..scenario import Scenario, load_scenario
 from .defaults import DEFAULT_RECORDER
-from .environment import ros_environment
+from .environment import run_environment
 from .hosts import Split, require_domain, split_graph
 from .leftovers import prepare_bag, said_kept, unless_recorded
 from .logs import log_dir_for
@@ -181,18 +182,18 @@ def run_graph(
     scenario = _graph_scenario(scenario_ref, local_bag, overwrite=overwrite)
     vehicle, external = scenario.load_vehicle(vehicle_ref), sync.names
     sync = sync.with_scenario(scenario)
-    env = _environment(network=network, split=split)  # before any file is made
-    new_bag, log_dir = prepare_bag(local_bag), log_dir_for(scenario.name, local_bag)
-    nodes = _side_nodes(
-        scenario, vehicle, log_dir, env, split=split, bags=(bag, new_bag), rate=rate,
-        timeout=timeout, overwrite=overwrite, recording=recording, sync=sync,
-        controller_processes=controller_processes, recorder=recorder)  # fmt: skip
-    _announce(external, env, on_start)
-    watch = Watch(timeout, step_wall_s=scenario.dt / rate if rate > 0 else 0.0)
-    with said_kept(local_bag, scenario.name, log_dir), unless_recorded(new_bag, scenario.name,
-                                                                       log_dir):  # fmt: skip
-        return _play(nodes, env, log_dir, scenario.duration, progress=progress, watch=watch,
-                     main=None if split and not split.chassis else 'chassis')  # fmt: skip
+    with _environment(network=network, split=split) as env:  # before any file is made
+        new_bag, log_dir = prepare_bag(local_bag), log_dir_for(scenario.name, local_bag)
+        nodes = _side_nodes(
+            scenario, vehicle, log_dir, env, split=split, bags=(bag, new_bag), rate=rate,
+            timeout=timeout, overwrite=overwrite, recording=recording, sync=sync,
+            controller_processes=controller_processes, recorder=recorder)  # fmt: skip
+        _announce(external, env, on_start)
+        watch = Watch(timeout, step_wall_s=scenario.dt / rate if rate > 0 else 0.0)
+        kept = said_kept(local_bag, scenario.name, log_dir)
+        with kept, unless_recorded(new_bag, scenario.name, log_dir):
+            return _play(nodes, env, log_dir, scenario.duration, progress=progress, watch=watch,
+                         main=None if split and not split.chassis else 'chassis')  # fmt: skip
 
 
 def _side_nodes(
@@ -226,12 +227,15 @@ def _side_nodes(
                        controller_processes=controller_processes)  # fmt: skip
 
 
-def _environment(*, network: bool, split: Split | None) -> dict[str, str]:
-    """The nodes' environment (:func:`.environment.ros_environment`); a split graph's needs
-    its ROS_DOMAIN_ID given (:func:`.hosts.require_domain`)."""
+def _environment(
+    *, network: bool, split: Split | None
+) -> contextlib.AbstractContextManager[dict[str, str]]:
+    """The nodes' environment for the run (:func:`.environment.run_environment`: a domain it
+    reserved is given back when the run ends); a split graph's needs its ROS_DOMAIN_ID given
+    (:func:`.hosts.require_domain`)."""
     if split is not None:
         require_domain()
-    return ros_environment(network=network)
+    return run_environment(network=network)
 
 
 def _play(

@@ -16,7 +16,7 @@ from ..params import VehicleParams, load_vehicle
 from ..scenario import load_scenario
 from .cmd_vel import with_cmd_vel
 from .defaults import LIVE_VEHICLE as LIVE_VEHICLE
-from .environment import ros_environment
+from .environment import run_environment
 from .feedback import LiveFeedback
 from .foxglove import FoxgloveOptions, check_options, with_bridge
 from .hosts import Split, require_domain, split_graph
@@ -215,22 +215,21 @@ def run_live(
         refuse_existing_bag(local_bag, 'choose another --bag or --overwrite')
     if split is not None:
         require_domain()
-    env = ros_environment(network=graph.network)
-    new_bag = prepare_bag(local_bag)
-    log_dir = log_dir_for('live', local_bag)
-    nodes = live_nodes(
-        vehicle, log_dir, speed=speed, duration=duration, bag=bag, graph=graph, recording=recording
-    )
-    if split is not None:
-        nodes = split_graph(nodes, split, scenario=None, vehicle=vehicle, env=env,
-                            log_dir=log_dir, recorded=bag is not None,
-                            new_bag=new_bag)  # fmt: skip
-    if on_start is not None:
-        on_start(env)
-    start = time.monotonic()
-    feedback = LiveFeedback(log_dir / 'chassis.stdout', graph.rate, echo or sys.stderr)
-    with said_kept(local_bag, 'live', log_dir), unless_recorded(new_bag, 'live', log_dir):
-        _run_until_stopped(nodes, env, log_dir, graph=graph, feedback=feedback, stop=stop)
+    with run_environment(network=graph.network) as env:  # given back when the run ends
+        new_bag = prepare_bag(local_bag)
+        log_dir = log_dir_for('live', local_bag)
+        nodes = live_nodes(vehicle, log_dir, speed=speed, duration=duration, bag=bag,
+                           graph=graph, recording=recording)  # fmt: skip
+        if split is not None:
+            nodes = split_graph(nodes, split, scenario=None, vehicle=vehicle, env=env,
+                                log_dir=log_dir, recorded=bag is not None,
+                                new_bag=new_bag)  # fmt: skip
+        if on_start is not None:
+            on_start(env)
+        start = time.monotonic()
+        feedback = LiveFeedback(log_dir / 'chassis.stdout', graph.rate, echo or sys.stderr)
+        with said_kept(local_bag, 'live', log_dir), unless_recorded(new_bag, 'live', log_dir):
+            _run_until_stopped(nodes, env, log_dir, graph=graph, feedback=feedback, stop=stop)
     return LiveRun(time.monotonic() - start, local_bag, log_dir, feedback.finish(local_bag))
 
 
