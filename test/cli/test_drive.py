@@ -12,12 +12,14 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+import select
 import shlex
 import shutil
 import subprocess
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -46,6 +48,122 @@ def test_drive_needs_a_terminal(capsys: pytest.CaptureFixture[str]) -> None:
     assert capsys.readouterr().err == (
         'error: drive needs a terminal: stdin and stdout must be a tty\n'
     )
+
+
+LIVE_NODES = 'chassis, front_tyre, rear_tyre, recorder'  # what live's --nodes may name
+
+
+@pytest.mark.parametrize(
+    ('value', 'told'),
+    [
+        ('chassis,player', f"'player' is no node of the graph; its nodes: {LIVE_NODES}"),
+        ('chassis,,rear_tyre', 'a comma-separated list of node names, none empty'),
+        ('front_tyre,front_tyre', "'front_tyre' is named twice"),
+    ],
+)
+def test_drive_refuses_a_bad_node_list_as_live_does(
+    capsys: pytest.CaptureFixture[str], value: str, told: str
+) -> None:
+    """Refused by the parser, before the terminal is looked at: exit 2, one line."""
+    with pytest.raises(SystemExit) as stop:
+        main(['drive', '--nodes', value])
+    assert stop.value.code == 2
+    (line,) = [line for line in capsys.readouterr().err.splitlines() if 'error: ' in line]
+    assert 'argument --nodes' in line and told in line
+
+
+class Terminal:
+    """A pseudo-terminal (drive runs only in one): :meth:`attach` puts this process's stdin
+    and stdout on it (in the test's body: pytest's capture sets them at the call's start),
+    :meth:`printed` reads what came out."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.monkeypatch = monkeypatch
+        self.master, slave = os.openpty()
+        self.stdin = os.fdopen(slave, 'r')
+        self.stdout = os.fdopen(os.dup(slave), 'w')
+
+    def attach(self) -> None:
+        self.monkeypatch.setattr(sys, 'stdin', self.stdin)
+        self.monkeypatch.setattr(sys, 'stdout', self.stdout)
+
+    def printed(self) -> str:
+        """What is waiting on the master end (without the terminal's carriage returns)."""
+        text = b''
+        while select.select([self.master], [], [], 0)[0]:
+            text += os.read(self.master, 65536)
+        return text.decode().replace('\r', '')
+
+    def close(self) -> None:
+        for end in (self.stdin, self.stdout):
+            end.close()
+        os.close(self.master)
+
+
+@pytest.fixture
+def terminal(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Iterator[Terminal]:
+    """A :class:`Terminal`, closed after; the run's logs in ``tmp_path``."""
+    monkeypatch.setenv('ROS_LOG_DIR', str(tmp_path / 'log'))
+    term = Terminal(monkeypatch)
+    try:
+        yield term
+    finally:
+        monkeypatch.undo()  # stdin and stdout back before their files close
+        term.close()
+
+
+@pytest.fixture
+def started(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
+    """What drive would start, recorded instead: the teleop's environment, the nodes the
+    launcher runs, the chassis' side a side without it would wait for."""
+    from vehicle_sim.launcher import drive, hosts, sessions
+
+    seen: dict[str, Any] = {}
+    monkeypatch.setattr(drive.TeleopProcess, 'start', lambda _, env: seen.update(teleop=env))
+
+    def until_stopped(nodes: list[Any], env: Any, *args: Any, **kwargs: Any) -> None:
+        seen['nodes'] = [n.name for n in nodes]
+
+    monkeypatch.setattr(sessions, '_run_until_stopped', until_stopped)
+    monkeypatch.setattr(hosts, 'check_against_chassis', lambda env, here: seen.update(here=here))
+    return seen
+
+
+def test_drive_on_a_split_graph_needs_a_domain(
+    terminal: Terminal, started: dict[str, Any], capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:  # fmt: skip
+    monkeypatch.delenv('ROS_DOMAIN_ID', raising=False)
+    terminal.attach()
+    assert main(['drive', '--nodes', 'chassis']) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err == [err[0]] and err[0].startswith('error: --nodes: ROS_DOMAIN_ID is not set')
+    assert started == {}  # neither the teleop nor a node
+
+
+@pytest.mark.parametrize(
+    ('nodes', 'runs', 'stopped'),
+    [
+        ('chassis,front_tyre', ['chassis', 'front_tyre', 'run_description'], 'before step 0'),
+        ('rear_tyre', ['rear_tyre'], '(the chassis on the other side)'),
+    ],
+)
+def test_drive_starts_only_the_listed_nodes_and_names_the_run(
+    terminal: Terminal, started: dict[str, Any], capsys: pytest.CaptureFixture[str],
+    nodes: str, runs: list[str], stopped: str,
+) -> None:  # fmt: skip
+    """This side's nodes (the chassis' side also announces the run), the teleop in the same
+    domain, the run id told at the start, and the sim time only where the chassis runs."""
+    domain = os.environ['ROS_DOMAIN_ID']
+    terminal.attach()
+    assert main(['drive', '--nodes', nodes, '--run-id', 'try-1']) == 0
+    assert sorted(started['nodes']) == runs
+    assert started['teleop']['ROS_DOMAIN_ID'] == domain
+    assert ('here' in started) == ('chassis' not in nodes)  # the other side's run compared
+    err = capsys.readouterr().err
+    assert f'drive: nodes here: {nodes.replace(",", ", ")}; run_id try-1 (the other side' in err
+    (last,) = [line for line in terminal.printed().splitlines() if line.strip()]
+    assert last.startswith('drive: stopped after ') and stopped in last
 
 
 class Tmux:

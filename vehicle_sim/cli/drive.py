@@ -16,9 +16,11 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
+from collections.abc import Mapping
 
 from . import live
 from .checks import UsageError
+from .run import split_line
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -32,7 +34,14 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError('drive needs a terminal: stdin and stdout must be a tty')
     from ..launcher.drive import run_drive
 
-    done = run_drive(live.session_options(args), greeting=lambda env: live.start_lines(args, env))
+    options = live.session_options(args)
+    split = options['graph'].split  # --nodes: this side's nodes and the run id, as live says
+
+    def greeting(env: Mapping[str, str]) -> list[str]:
+        return [*live.start_lines(args, env), *split_line('drive', split)]
+
+    done = run_drive(options, greeting=greeting)
     with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone
-        print(live.stopped_line('drive', done.live), flush=True)
+        here = split is None or split.chassis
+        print(live.stopped_line('drive', done.live, chassis_here=here), flush=True)
     return 0
