@@ -9,7 +9,8 @@ import sys
 import docs_site
 import pytest
 
-from vehicle_sim.graph import fields, messages
+from vehicle_sim.graph import fields, messages, topics
+from vehicle_sim.launcher import run_topic
 from vehicle_sim.physics.step import COLUMNS
 from vehicle_sim.physics.wheel import AxleInput
 
@@ -20,6 +21,30 @@ def test_the_interface_reference_renders_the_topic_tables() -> None:
 
 def test_the_topic_table_shows_the_table() -> None:
     assert docs_site.rendered('topics') == docs_site.shown(fields.topic_rows())
+
+
+def _tabled() -> list[str]:
+    """The topic table's topic names, a placeholder such as ``<command>`` as a pattern."""
+    cells = [name.strip('` ') for row in fields.topic_rows() for name in row[0].split(',')]
+    return [re.escape(name).replace(re.escape('<command>'), '[a-z_]+') for name in cells]
+
+
+def _named() -> set[str]:
+    """Every topic the code names: the constants and topic functions of graph/topics.py (each
+    wheel, each command's echo) and the run description of a split graph (launcher)."""
+    named = {v for k, v in vars(topics).items() if k.isupper() and str(v).startswith('/')}
+    named |= {
+        f(w) for f in (topics.tyre_force, topics.tyre_slip, topics.wheel_joint_state)
+        for w in topics.WHEELS
+    }  # fmt: skip
+    named |= {topics.received_command(t) for t in topics.COMMAND_TOPICS}
+    return named | {run_topic.RUN_TOPIC}
+
+
+def test_every_topic_the_code_names_has_a_row_of_the_topic_table() -> None:
+    assert {'/vehicle_sim/run', '/vehicle/run_end', '/vehicle/rear_tyre/slip'} <= _named()
+    unlisted = [t for t in _named() if not any(re.fullmatch(p, t) for p in _tabled())]
+    assert unlisted == []
 
 
 def test_the_field_table_shows_the_table() -> None:

@@ -217,11 +217,26 @@ RECEIVED_COMMAND = Layout(
     'valid or not; the recorder writes it under that name',
     _float('the command', ''),
 )
+RUN_DESCRIPTION = Layout(
+    topics.RUN_DESCRIPTION,
+    'std_msgs/msg/String',
+    "with `--nodes` only: the chassis' side -> the other side, one message per run, reliable "
+    'and transient local, so a side started later still gets it; not recorded',
+    (
+        Field(
+            'data',
+            'description',
+            "the run's description in YAML: `run_id`, `scenario`, `scenario_keys` (a digest of "
+            "each top-level key of the scenario's file), `vehicle` (every parameter), `graph` "
+            '(the node names), which the other side compares with its own',
+        ),
+    ),
+)
 
 LAYOUTS: tuple[Layout | ArrayLayout, ...] = (
     CLOCK, CMD_STEERING, CMD_DRIVE, CMD_BRAKE, CMD_APPLIED, CMD_SYNC, ODOMETRY, CONTROL_TICK,
     ACCELERATION, MARKERS, TYRE_FORCE, TYRE_SLIP, WHEEL_JOINT, TYRE_INPUTS, PLAYER_REQUEST,
-    PLAYER_COMMAND, RECORDER_PROGRESS, RUN_END, RECEIVED_COMMAND,
+    PLAYER_COMMAND, RECORDER_PROGRESS, RUN_END, RECEIVED_COMMAND, RUN_DESCRIPTION,
 )  # fmt: skip
 PER_WHEEL = (TYRE_FORCE, TYRE_SLIP, WHEEL_JOINT)
 

@@ -50,6 +50,9 @@ LOCKSTEP_TOPICS = (TYRE_INPUTS, PLAYER_REQUEST, PLAYER_COMMAND)  # the exchange,
 RECORDER_PROGRESS = '/vehicle/recorder/progress'
 # The chassis announces the end of its run; every other node of the run exits on it.
 RUN_END = '/vehicle/run_end'
+# A graph split over hosts (``--nodes``): the chassis' side announces its run's description,
+# the other side compares its own with it before it starts (launcher/run_topic.py).
+RUN_DESCRIPTION = '/vehicle_sim/run'
 
 WHEELS = ('front', 'rear')
 

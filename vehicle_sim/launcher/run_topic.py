@@ -23,11 +23,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import String
 
 from ..graph.domain import domain_of
+from ..graph.topics import RUN_DESCRIPTION
 from ..nodes.lockstep import prepare_process, try_shutdown
 from ..nodes.ros_params import declare
 from ..nodes.signals import ignore_shutdown_signals, signalled
 
-RUN_TOPIC = '/vehicle_sim/run'
+RUN_TOPIC = RUN_DESCRIPTION  # its row in the interface reference: graph/fields.py
 ANNOUNCER = 'run_description'  # the announcing node's name
 POLL_S = 0.1  # how often the announcer looks for a stop signal [s]
 
