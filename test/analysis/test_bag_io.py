@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import math
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -309,6 +310,29 @@ def test_directory_without_mcap_raises(tmp_path: Path) -> None:
         bag_io.read_bag(tmp_path / 'absent')
 
 
+class SteppingClock:
+    """A monotonic clock that moves ``step_s`` seconds at every reading, and only then (from
+    1000 s: far from 0, as the system's is)."""
+
+    def __init__(self, step_s: float) -> None:
+        self.step_s, self.now = step_s, 1000.0
+
+    def monotonic(self) -> float:
+        self.now += self.step_s
+        return self.now
+
+
+@pytest.fixture
+def read_clock(monkeypatch: pytest.MonkeyPatch) -> Callable[[float], None]:
+    """Set the clock bag_io's progress line reads: the read's wall time, whatever the machine's
+    load (its elapsed time decides whether the line shows)."""
+
+    def use(step_s: float) -> None:
+        monkeypatch.setattr(bag_io, 'time', SteppingClock(step_s))
+
+    return use
+
+
 def test_progress_line_for_large_reads(bag: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(bag_io, '_PROGRESS_MANY_MESSAGES', 0)
     stream = io.StringIO()
@@ -317,7 +341,21 @@ def test_progress_line_for_large_reads(bag: Path, monkeypatch: pytest.MonkeyPatc
     assert stream.getvalue().endswith('\n')
 
 
-def test_no_progress_line_for_small_reads(bag: Path) -> None:
+def test_progress_line_for_slow_reads(bag: Path, read_clock: Callable[[float], None]) -> None:
+    """1 s per clock reading: one at the start, one per 1000 messages, one at the end; the
+    line shows from the first check past _PROGRESS_AFTER_S (2 s), at 3000 messages."""
+    read_clock(1.0)
+    stream = io.StringIO()
+    bag_io.read_bag(bag, progress=stream)
+    lines = stream.getvalue().split('\r')[1:]
+    done = int(lines[-1].split()[2])
+    assert lines[0].startswith('reading bag: 3000/')
+    assert lines[-1] == f'reading bag: {done} messages, {done // 1000 + 1:.1f} s\n'
+    assert len(lines) == done // 1000 - 1  # every check from the third on, and the last
+
+
+def test_no_progress_line_for_small_reads(bag: Path, read_clock: Callable[[float], None]) -> None:
+    read_clock(0.001)  # 1 ms per 1000 messages, however loaded the machine
     stream = io.StringIO()
     bag_io.read_bag(bag, progress=stream)
     assert stream.getvalue() == ''
