@@ -45,7 +45,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'vehicle-sim = vehicle_sim.cli.main:main',
+            'vehicle-sim = vehicle_sim.cli.entry:main',
             'chassis = vehicle_sim.nodes.chassis:main',
             'tyre = vehicle_sim.nodes.tyre:main',
             'player = scenario_player.player_node:main',

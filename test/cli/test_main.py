@@ -5,6 +5,7 @@ exactly one ``error:`` line on stderr, no traceback, and the exit code of the do
 from __future__ import annotations
 
 import signal
+import sys
 from pathlib import Path
 
 import docs_site
@@ -149,3 +150,28 @@ def test_no_subcommand_prints_its_own_error_line(module: str) -> None:
     source = (CLI_DIR / module).read_text()
     assert 'error:' not in source
     assert 'except VehicleSimError' not in source
+
+
+class _Interrupting:
+    """An import hook: Ctrl-C (KeyboardInterrupt) inside the import of ``name``."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def find_spec(self, name: str, *args: object) -> None:
+        if name == self.name:
+            raise KeyboardInterrupt
+
+
+def test_ctrl_c_while_the_parser_imports_the_commands_exits_130(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    stuck = 'vehicle_sim_test_stuck_command'
+    monkeypatch.setitem(cli_main.SUBCOMMANDS, 'stuck', (stuck, 'imports forever'))
+    monkeypatch.setattr(sys, 'meta_path', [_Interrupting(stuck), *sys.meta_path])
+    try:
+        code = main(['scenarios'])
+    except KeyboardInterrupt:  # not raised through pytest, which would stop the session
+        pytest.fail('Ctrl-C escaped main(): the user gets a traceback')
+    assert code == 128 + signal.SIGINT
+    assert capsys.readouterr().err == 'interrupted\n'

@@ -1,4 +1,5 @@
-"""``vehicle-sim``: the command-line entry point; one module per subcommand.
+"""``vehicle-sim``: the parser and the one error edge (the console script, :mod:`.entry`, runs
+:func:`main`); one module per subcommand.
 
 Building the parser imports every subcommand's module, so each imports at its top only what
 its options need (argparse, the checks of :mod:`.checks`, constants of modules that import
@@ -11,7 +12,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
-import signal
 import sys
 from collections.abc import Sequence
 
@@ -28,14 +28,8 @@ from ..errors import (
 )
 from ..launcher.signals import Interrupted
 from .checks import UsageError
-
-# Exit codes (docs/interfaces.md renders them from EXIT_CODES). A node's own codes
-# (nodes/lockstep.py) follow the same scheme; under `run` and `live` any node failing is a
-# LaunchError, so FAILED.
-OK = 0
-FAILED = 1  # the work failed: a node failed or hung, the physics diverged, an output unwritten
-BAD_INPUT = 2  # refused: an option, parameter, scenario, bag (argparse too), unanalysable run
-INTERRUPTED = 128  # + the signal number: a run stopped cleanly by SIGINT, SIGTERM or SIGHUP
+from .exits import BAD_INPUT, FAILED, OK, interrupted
+from .exits import INTERRUPTED as INTERRUPTED  # the documented table reads it here
 
 # The one table of exit codes by error type, first match wins.
 EXIT_CODES: tuple[tuple[type[VehicleSimError], int], ...] = (
@@ -111,9 +105,8 @@ def exit_code(err: VehicleSimError) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one subcommand; the one place that turns its errors into an ``error:`` line on
     stderr and the exit code (:data:`EXIT_CODES`; argparse exits 2 on a usage error)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
     try:
+        args = build_parser().parse_args(argv)  # Ctrl-C in its imports is caught here too
         return int(args._main(args) or 0)
     except VehicleSimError as err:
         print(f'error: {err}', file=sys.stderr)
@@ -123,8 +116,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(stop, file=sys.stderr)
         return stop.exit_code
     except KeyboardInterrupt:
-        print('interrupted', file=sys.stderr)
-        return INTERRUPTED + signal.SIGINT
+        return interrupted()
     except BrokenPipeError:
         # Output piped into `head` and the like: stop quietly, as the usual tools do.
         sys.stderr.close()
