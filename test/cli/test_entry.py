@@ -47,7 +47,7 @@ exec(compile(open(script).read(), script, 'exec'))
 )
 def test_ctrl_c_in_an_import_exits_130_without_a_traceback(module: str) -> None:
     script = Path(sysconfig.get_path('scripts')) / 'vehicle-sim'
-    assert 'vehicle_sim.cli.entry' in script.read_text()  # what setup.py installs  # what setup.py installs
+    assert 'vehicle_sim.cli.entry' in script.read_text()  # what setup.py installs
     proc = subprocess.Popen(
         [sys.executable, '-c', BLOCKED_IN_AN_IMPORT, str(script)],
         env={**os.environ, 'VSIM_TEST_BLOCK': module},
