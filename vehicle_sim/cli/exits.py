@@ -1,5 +1,5 @@
 """The exit codes of ``vehicle-sim`` (docs/interfaces.md renders them, with the error types of
-:data:`vehicle_sim.cli.main.EXIT_CODES`); a module of no imports but the standard library's
+``vehicle_sim.cli.main.EXIT_CODES``); a module of no imports but the standard library's
 built-ins, so the console script's guard (:mod:`.entry`) has them before anything else loads.
 
 A node's own codes (nodes/lockstep.py) follow the same scheme; under ``run`` and ``live`` any
