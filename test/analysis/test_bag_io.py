@@ -344,17 +344,27 @@ def test_progress_line_for_large_reads(bag: Path, monkeypatch: pytest.MonkeyPatc
     assert stream.getvalue().endswith('\n')
 
 
-def test_progress_line_for_slow_reads(bag: Path, read_clock: Callable[[float], None]) -> None:
-    """1 s per clock reading: one at the start, one per 1000 messages, one at the end; the
-    line shows from the first check past _PROGRESS_AFTER_S (2 s), at 3000 messages."""
+def test_progress_line_for_slow_reads(
+    bag: Path, read_clock: Callable[[float], None], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """1 s per clock reading: one at the start, one per update (a batch read), one at the end;
+    the line shows from the first update past _PROGRESS_AFTER_S (2 s), the third."""
     read_clock(1.0)
+    counts: list[int] = []
+    update = bag_io._Progress.update
+
+    def counted(self: bag_io._Progress, done: int) -> None:
+        counts.append(done)
+        update(self, done)
+
+    monkeypatch.setattr(bag_io._Progress, 'update', counted)
     stream = io.StringIO()
     bag_io.read_bag(bag, progress=stream)
     lines = stream.getvalue().split('\r')[1:]
-    done = int(lines[-1].split()[2])
-    assert lines[0].startswith('reading bag: 3000/')
-    assert lines[-1] == f'reading bag: {done} messages, {done // 1000 + 1:.1f} s\n'
-    assert len(lines) == done // 1000 - 1  # every check from the third on, and the last
+    assert len(counts) >= 3
+    assert lines[0].startswith(f'reading bag: {counts[2]}/')
+    assert lines[-1] == f'reading bag: {counts[-1]} messages, {len(counts) + 1:.1f} s\n'
+    assert len(lines) == len(counts) - 2 + 1  # every update from the third on, and the last
 
 
 def test_no_progress_line_for_small_reads(bag: Path, read_clock: Callable[[float], None]) -> None:
