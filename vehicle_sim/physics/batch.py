@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,7 +30,7 @@ from ..errors import SimulationError
 from ..params import VehicleParams
 from ..runner import DivergedRun, SimResult, run
 from ..scenario import Scenario
-from .batch_step import WIDTH, Commands, State, Structure, Vehicles, finish_chunk, step_chunk
+from .batch_step import Carry, Commands, Rows, Structure, Vehicles, finish_chunk, step_chunk
 from .batch_step import structure as step_structure
 from .brush import BrushTyre
 from .step import COLUMNS, VehicleModel, initial_state
@@ -111,18 +112,21 @@ def _run_group(
     total, n = max(rows), len(cases)
     veh = Vehicles.of([model for _, _, model in cases])
     index, values = _command_table([sc for sc, _, _ in cases], total)
-    state, start = _initial(cases), _initial(cases)
+    chunk = Rows(min(CHUNK_STEPS, total), n)
+    start = _initial(cases, veh, chunk)
+    carry = Carry(start.ax.copy(), start.ay.copy(), start.x, start.y, start.yaw)
     data = np.empty((n, total, len(COLUMNS)))
     diverged = np.zeros(n, dtype=bool)
     with np.errstate(all='ignore'):
         for first in range(0, total, CHUNK_STEPS):
             last = min(first + CHUNK_STEPS, total)
             cmd = _chunk_commands(veh, index[first:last], values)
-            chunk = np.empty((last - first, WIDTH, n))
-            step_chunk(veh, kind, state, cmd, chunk)
-            finish_chunk(veh, kind.dt, state, cmd, first, chunk)
-            _transpose_into(data, chunk, first)
-            diverged |= _reset_non_finite(state, start)
+            step_chunk(veh, kind, chunk, cmd, carry)
+            finish_chunk(veh, kind, carry, cmd, first, chunk)
+            _transpose_into(data, chunk.data[: last - first], first)
+            carry.ax, carry.ay = chunk.ax[last - first - 1].copy(), chunk.ay[last - first - 1].copy()
+            chunk.carry(last - first)
+            diverged |= _reset_non_finite(chunk, carry, start)
     out: list[Outcome] = []
     for i, (sc, p, _) in enumerate(cases):
         own = data[i, : rows[i]]
@@ -146,8 +150,23 @@ def _transpose_into(data: NDArray[np.float64], chunk: NDArray[np.float64], first
             data[i : i + TILE_CASES, rows] = tile.transpose(2, 0, 1)
 
 
-def _initial(cases: list[tuple[Scenario, VehicleParams, VehicleModel]]) -> State:
-    """Every case's state at step 0 (:func:`~vehicle_sim.physics.step.initial_state`)."""
+class _Start(NamedTuple):
+    """Every case's state at step 0 (body velocities and wheel speeds are in the rows)."""
+
+    body: NDArray[np.float64]  # (3, cases): u, v, r
+    omega: NDArray[np.float64]  # (2, cases): front, rear
+    ax: NDArray[np.float64]
+    ay: NDArray[np.float64]
+    x: NDArray[np.float64]
+    y: NDArray[np.float64]
+    yaw: NDArray[np.float64]
+
+
+def _initial(
+    cases: list[tuple[Scenario, VehicleParams, VehicleModel]], veh: Vehicles, chunk: Rows
+) -> _Start:
+    """Every case's state at step 0 (:func:`~vehicle_sim.physics.step.initial_state`), put
+    into the chunk's first row; the constant axle loads into every row."""
     states = [
         initial_state(
             model, sc.initial_u, sc.initial_v, sc.initial_r, sc.commands(0).steering_angle
@@ -156,24 +175,26 @@ def _initial(cases: list[tuple[Scenario, VehicleParams, VehicleModel]]) -> State
     ]
     body = np.array([s.chassis for s in states], dtype=np.float64).T
     omega = np.array(
-        [s.omega_front for s in states] + [s.omega_rear for s in states], dtype=np.float64
+        [[s.omega_front for s in states], [s.omega_rear for s in states]], dtype=np.float64
     )
     u, v, r, x, y, yaw, ax, ay = body
-    return State(u.copy(), v.copy(), r.copy(), ax.copy(), ay.copy(), omega, x.copy(),
-                 y.copy(), yaw.copy())  # fmt: skip
+    start = _Start(np.stack((u, v, r)), omega, ax, ay, x, y, yaw)
+    chunk.body[0], chunk.omega[0] = start.body, start.omega
+    chunk.fz[:, 0] = veh.static_front  # without load transfer (the step overwrites them)
+    chunk.fz[:, 1] = veh.weight_cos - veh.static_front
+    return start
 
 
-def _reset_non_finite(state: State, start: State) -> NDArray[np.bool_]:
+def _reset_non_finite(chunk: Rows, carry: Carry, start: _Start) -> NDArray[np.bool_]:
     """The cases whose state is no longer finite, set back to their start (they are run again
     by the scalar runner; this keeps their NaNs off the rare branches of the others' steps)."""
-    n = len(state.u)
-    body = state.u + state.v + state.r + state.ax + state.ay + state.x + state.y + state.yaw
-    bad = ~np.isfinite(body + state.omega[:n] + state.omega[n:])
+    body, omega = chunk.body[0], chunk.omega[0]
+    total = body.sum(axis=0) + omega.sum(axis=0) + carry.ax + carry.ay
+    bad: NDArray[np.bool_] = ~np.isfinite(total + carry.x + carry.y + carry.yaw)
     if bad.any():
-        for name in ('u', 'v', 'r', 'ax', 'ay', 'x', 'y', 'yaw'):
-            getattr(state, name)[bad] = getattr(start, name)[bad]
-        both = np.concatenate((bad, bad))
-        state.omega[both] = start.omega[both]
+        body[:, bad], omega[:, bad] = start.body[:, bad], start.omega[:, bad]
+        for name in ('ax', 'ay', 'x', 'y', 'yaw'):
+            getattr(carry, name)[bad] = getattr(start, name)[bad]
     return bad
 
 
@@ -198,6 +219,6 @@ def _chunk_commands(
 ) -> Commands:
     """The commands of a chunk's steps (``index``: its rows of the command table)."""
     delta, drive, brake, cos, sin = (values[:, c][index] for c in range(5))
-    axle_drive = np.concatenate((drive * veh.drive_front, drive * veh.drive_rear), axis=1)
-    axle_brake = np.concatenate((brake * veh.brake_front, brake * veh.brake_rear), axis=1)
+    axle_drive = drive[:, None, :] * veh.drive_split
+    axle_brake = brake[:, None, :] * veh.brake_split
     return Commands(delta, cos, sin, drive, brake, axle_drive, axle_brake)

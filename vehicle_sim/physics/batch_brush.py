@@ -5,27 +5,33 @@ Every branch of the reference (off the ground, regularised slip near a standing 
 sliding, a Jacobian the wheel update drops, the force bounded after a large wheel-speed change)
 is taken per element, with the reference's float operations in its order (written as the same
 expressions, so NumPy rounds each exactly as Python does; ``math.hypot`` through
-:func:`~vehicle_sim.physics.batch_hypot.hypot`). The slips kappa and alpha are outputs only,
-so the batch engine computes them after the stepping (:func:`slips`).
+:func:`~vehicle_sim.physics.batch_hypot.norm`). :func:`axle_step` steps every element on the
+common path, adhesion and full sliding alike, without a branch; the few off it (no load, a
+regularised slip, a dropped Jacobian, a large wheel-speed change) are found by two reductions
+and stepped again by :func:`reference_step`. The slips kappa and alpha are outputs only, so the
+batch engine computes them after the stepping (:func:`slips`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .batch_hypot import hypot
+from .batch_hypot import hypot, norm
 from .brush import BrushTyre
 from .wheel import LINEARISATION_CHECK, Axle
 
 Array = NDArray[np.float64]
+Index = NDArray[np.intp] | tuple[NDArray[np.intp], ...]
 
 
 @dataclass(frozen=True)
 class BrushArrays:
-    """Per-element parameters of one-tyre brush axles (SI units; one element per tyre)."""
+    """Per-element parameters of one-tyre brush axles (SI units; one element per tyre, any
+    shape: the batch engine's are (2, cases), front then rear)."""
 
     radius: Array  # r_e [m]
     c_z: Array  # [N/m]
@@ -34,33 +40,133 @@ class BrushArrays:
     v_eps: Array  # [m/s]
     inertia: Array  # axle spin inertia [kg m^2]
     offset: Array  # rolling resistance offset e [m]
-    two_cp: Array  # 2 c_p, 2 r_e, -r_e: the fused kernel's constants
+    two_cp: Array  # 2 c_p, 2 r_e, -r_e, -v_eps: the fused kernel's constants
     diameter: Array
     neg_radius: Array
+    neg_v_eps: Array
 
     @classmethod
-    def of(cls, axles: list[Axle]) -> BrushArrays:
-        """The parameters of ``axles`` (each a one-tyre :class:`BrushTyre` axle)."""
-        tyres = [axle.tyre for axle in axles]
-        assert all(isinstance(t, BrushTyre) for t in tyres)
-        params = [t.params for t in tyres if isinstance(t, BrushTyre)]
-        radius, c_p = np.array([t.radius for t in tyres]), np.array([p.c_p for p in params])
+    def of(cls, axles: list[list[Axle]]) -> BrushArrays:
+        """The parameters of ``axles`` (rows of one-tyre :class:`BrushTyre` axles)."""
+        tyres = [[axle.tyre for axle in row] for row in axles]
+        assert all(isinstance(t, BrushTyre) for row in tyres for t in row)
+        params = [[t.params for t in row if isinstance(t, BrushTyre)] for row in tyres]
+
+        def of(values: list[list[float]]) -> Array:
+            return np.array(values, dtype=np.float64)
+
+        radius = of([[t.radius for t in row] for row in tyres])
+        c_p = of([[p.c_p for p in row] for row in params])
+        v_eps = of([[p.v_eps for p in row] for row in params])
         return cls(
             radius,
-            np.array([p.c_z for p in params]),
+            of([[p.c_z for p in row] for row in params]),
             c_p,
-            np.array([p.mu for p in params]),
-            np.array([p.v_eps for p in params]),
-            np.array([axle.inertia for axle in axles]),
-            np.array([axle.rolling_resistance_offset for axle in axles]),
+            of([[p.mu for p in row] for row in params]),
+            v_eps,
+            of([[axle.inertia for axle in row] for row in axles]),
+            of([[axle.rolling_resistance_offset for axle in row] for row in axles]),
             2.0 * c_p,
             2.0 * radius,
             -radius,
+            -v_eps,
         )
 
-    def take(self, idx: NDArray[np.intp]) -> BrushArrays:
+    def take(self, idx: Index) -> BrushArrays:
         """The elements ``idx``."""
-        return BrushArrays(*(getattr(self, f)[idx] for f in self.__dataclass_fields__))
+        return BrushArrays(*(getattr(self, f.name)[idx] for f in fields(self)))
+
+
+class AxleIO(NamedTuple):
+    """One step of :func:`axle_step`: its inputs and where its outputs go (arrays of one shape,
+    views of the batch engine's rows; ``slip`` has two more leading axes)."""
+
+    slip: Array  # (3, ...): vx - vr (written here), vsy, vx [m/s] (wheel frame)
+    fz: Array  # load [N]
+    drive: Array  # drive torque [N m]
+    brake: Array  # brake torque [N m], >= 0
+    omega: Array  # wheel speed [rad/s]
+    fx: Array  # out: the step's force [N]
+    fy: Array  # out [N]
+    mz: Array  # out [N m]
+    omega_next: Array  # out: the wheel speed at the next step [rad/s]
+
+
+def axle_step(p: BrushArrays, io: AxleIO, dt: float) -> None:
+    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element at dt [s], into ``io``'s
+    outputs: the common path (loaded, rolling, a kept Jacobian, a small wheel-speed change;
+    adhesion or full sliding) as the fused kernel
+    (:func:`~vehicle_sim.physics.fused.brush_kernel`) does it, every other element again by
+    :func:`reference_step`."""
+    vx, vsy, fz, omega = io.slip[2], io.slip[1], io.fz, io.omega
+    vr = p.radius * omega
+    neg_abs_vr = np.copysign(vr, -1.0)
+    np.subtract(vx, vr, out=io.slip[0])
+    sigma = io.slip[:2] / neg_abs_vr  # -(vx - vr) / |vr|, -vsy / |vr|: the same floats
+    s = norm(sigma)
+    mu_fz = p.mu * fz
+    a2 = _a2(p, fz)
+    g, dg_ds, theta, lam, one_minus = _brush_g(p, a2, mu_fz, s)
+    sx, sy = sigma[0], sigma[1]
+    mz = -mu_fz * np.sqrt(a2) * theta * sy * one_minus * one_minus
+    np.multiply(mz, one_minus, out=io.mz)
+    if not lam.max() < 1.0:  # full sliding somewhere (or a NaN): |F| = mu F_z, no moment
+        sliding = lam >= 1.0
+        np.copyto(g, mu_fz / s, where=sliding)
+        np.copyto(dg_ds, -mu_fz / (s * s), where=sliding)
+        np.copyto(io.mz, 0.0, where=sliding)
+    inv = -1.0 / (vr * neg_abs_vr)  # (1.0 if vr > 0.0 else -1.0) / (vr * vr)
+    d_sigma = io.slip[2:0:-1] * inv  # vx * inv, vsy * inv
+    terms = sigma * d_sigma
+    ds = (terms[0] + terms[1]) / s  # s == 0 makes it NaN: off the common path below
+    dfx = (g * d_sigma[0] + sx * dg_ds * ds) * p.radius
+    fx0 = g * sx
+    np.multiply(g, sy, out=io.fy)
+    checks = np.empty((3, *fz.shape))  # each <= 0 on the common path (NaN: off it)
+    jac = np.divide(p.neg_radius * dfx, p.inertia, out=checks[0])
+    inertia_den = p.inertia * (1.0 - dt * jac)
+    free = omega + dt * (io.drive - fx0 * p.radius) / inertia_den
+    hold = dt * (io.brake + fz * p.offset) / inertia_den
+    # 0.0 where |free| <= hold (free - free), else free - copysign(hold, free)
+    np.subtract(free, np.copysign(np.minimum(hold, np.abs(free)), free), out=io.omega_next)
+    change = dfx * (io.omega_next - omega)
+    np.add(fx0, change, out=io.fx)
+    # Off the common path: mu F_z <= 0, |vr| < v_eps, jac > 0 or not finite (NaN: s == 0),
+    # |change| > LINEARISATION_CHECK * fz; each a sign (or a NaN) the reductions see.
+    np.subtract(neg_abs_vr, p.neg_v_eps, out=checks[1])
+    np.subtract(np.abs(change), LINEARISATION_CHECK * fz, out=checks[2])
+    if not (mu_fz.min() > 0.0 and checks.max() <= 0.0):
+        _off_path(p, io, dt, ~((mu_fz > 0.0) & (checks <= 0.0).all(axis=0)))
+
+
+def _a2(p: BrushArrays, fz: Array) -> Array:
+    """The contact half-length squared [m^2]: rho (2 r_e - rho), rho = min(fz / c_z, r_e)."""
+    rho = np.minimum(fz / p.c_z, p.radius)
+    a2: Array = rho * (p.diameter - rho)
+    return a2
+
+
+def _brush_g(
+    p: BrushArrays, a2: Array, mu_fz: Array, s: Array
+) -> tuple[Array, Array, Array, Array, Array]:
+    """Adhesion's G = |F| / |sigma| and dG/ds, theta, lambda and 1 - lambda (the fused
+    kernel's floats)."""
+    three_mu_fz = 3.0 * mu_fz
+    theta = p.two_cp * a2 / three_mu_fz
+    lam = theta * s
+    g_theta = three_mu_fz * theta
+    one_minus = 1.0 - lam
+    g = g_theta * (one_minus + lam * lam / 3.0)  # (1.0 - lam + lam * lam / 3.0)
+    dg_ds = g_theta * theta * (2.0 * lam / 3.0 - 1.0)
+    return g, dg_ds, theta, lam, one_minus
+
+
+def _off_path(p: BrushArrays, io: AxleIO, dt: float, rare: NDArray[np.bool_]) -> None:
+    """The elements ``rare`` stepped again by :func:`reference_step`, into ``io``'s outputs."""
+    idx = np.nonzero(rare)
+    sub = (io.slip[2][idx], io.slip[1][idx], io.fz[idx], io.drive[idx], io.brake[idx])
+    fx, fy, mz, omega_next = reference_step(p.take(idx), sub, io.omega[idx], dt)
+    io.fx[idx], io.fy[idx], io.mz[idx], io.omega_next[idx] = fx, fy, mz, omega_next
 
 
 def evaluate(
@@ -134,72 +240,13 @@ def wheel_step(
     return out
 
 
-def axle_step(
-    p: BrushArrays,
-    inputs: tuple[Array, Array, Array, Array, Array],
-    omega: Array,
-    dt: float,
-) -> tuple[Array, Array, Array, Array]:
-    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element: the common case (loaded,
-    rolling, adhesion, a kept Jacobian, a small wheel-speed change) as the fused kernel
-    (:func:`~vehicle_sim.physics.fused.brush_kernel`) does it, every other element again by
-    :func:`reference_step`.
-
-    Args:
-        p: The tyres.
-        inputs: vx, vsy [m/s] (wheel frame), fz [N], drive, brake torque [N m].
-        omega: Wheel speed [rad/s].
-        dt: Step [s].
-
-    Returns:
-        fx (the step's force), fy [N], mz [N m] and omega at the next step [rad/s]."""
-    vx, vsy, fz, drive, brake = inputs
-    radius, inertia = p.radius, p.inertia
-    vr = radius * omega
-    abs_vr = np.abs(vr)
-    mu_fz = p.mu * fz
-    sx, sy = -(vx - vr) / abs_vr, -vsy / abs_vr
-    s = hypot(sx, sy)
-    rho = np.minimum(fz / p.c_z, radius)
-    a2 = rho * (p.diameter - rho)
-    three_mu_fz = 3.0 * mu_fz
-    theta = p.two_cp * a2 / three_mu_fz
-    lam = theta * s
-    g_theta = three_mu_fz * theta
-    g = g_theta * (1.0 - lam + lam * lam / 3.0)
-    dg_ds = g_theta * theta * (2.0 * lam / 3.0 - 1.0)
-    one_minus = 1.0 - lam
-    mz = -mu_fz * np.sqrt(a2) * theta * sy * one_minus * one_minus * one_minus
-    inv = np.copysign(1.0, vr) / (vr * vr)  # vr != 0 here: 1.0 if vr > 0.0 else -1.0
-    dsx, dsy = vx * inv, vsy * inv
-    ds = np.where(s > 0.0, (sx * dsx + sy * dsy) / s, 0.0)
-    dfx = (g * dsx + sx * dg_ds * ds) * radius
-    fx0 = g * sx
-    jac = p.neg_radius * dfx / inertia
-    inertia_den = inertia * (1.0 - dt * jac)
-    free = omega + dt * (drive - fx0 * radius) / inertia_den
-    hold = dt * (brake + fz * p.offset) / inertia_den
-    omega_next = np.where(np.abs(free) <= hold, 0.0, free - np.copysign(hold, free))
-    change = dfx * (omega_next - omega)
-    common = (mu_fz > 0.0) & (abs_vr >= p.v_eps) & (lam < 1.0) & (jac <= 0.0) & (jac > -np.inf)
-    common &= np.abs(change) <= LINEARISATION_CHECK * fz
-    fx, fy = fx0 + change, g * sy
-    if not common.all():
-        rare = np.flatnonzero(~common)
-        sub = (vx[rare], vsy[rare], fz[rare], drive[rare], brake[rare])
-        fx[rare], fy[rare], mz[rare], omega_next[rare] = reference_step(
-            p.take(rare), sub, omega[rare], dt
-        )
-    return fx, fy, mz, omega_next
-
-
 def reference_step(
     p: BrushArrays,
     inputs: tuple[Array, Array, Array, Array, Array],
     omega: Array,
     dt: float,
 ) -> tuple[Array, Array, Array, Array]:
-    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element, every branch.
+    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element, every branch (1-D arrays).
 
     Args:
         p: The tyres.
@@ -251,15 +298,14 @@ def _bound(
         )
 
 
-def slips(p: BrushArrays, vx: Array, vsy: Array, omega: Array) -> tuple[Array, Array]:
+def slips(p: BrushArrays, slip: Array, out: Array) -> None:
     """kappa [-] and alpha [rad] as :meth:`BrushTyre.evaluate` reports them, any shape.
 
     Args:
-        p: The tyres (radius, v_eps), broadcast over the leading axes.
-        vx: Wheel-frame longitudinal velocity [m/s].
-        vsy: Wheel-frame lateral velocity [m/s].
-        omega: Wheel speed [rad/s]."""
-    vsx = vx - p.radius * omega
-    kappa: Array = -vsx / np.maximum(np.abs(vx), p.v_eps)
-    alpha: Array = np.arctan2(-vsy, vx)
-    return kappa, alpha
+        p: The tyres (v_eps), broadcast over the leading axes.
+        slip: (..., 3, *p's shape): vx - vr, vsy, vx [m/s] (wheel frame), as
+            :func:`axle_step` left them.
+        out: (..., 2, *p's shape): alpha, then kappa."""
+    vsx, vsy, vx = slip[..., 0, :, :], slip[..., 1, :, :], slip[..., 2, :, :]
+    np.divide(-vsx, np.maximum(np.abs(vx), p.v_eps), out=out[..., 1, :, :])
+    np.arctan2(-vsy, vx, out=out[..., 0, :, :])

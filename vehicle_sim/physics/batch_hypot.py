@@ -8,6 +8,12 @@ error as its ``fma``), sum with compensation from 1.0, take the square root and 
 (``Modules/mathmodule.c``). The same float operations are done here on arrays; an input NumPy
 cannot do that way (not finite, or a largest term below the normal range) is handed to
 ``math.hypot`` itself. ``test/physics/test_batch_hypot.py`` compares both on random inputs.
+
+The two terms come stacked (:func:`norm`: one array of shape (2, ...)), so the scaling and the
+exact squares of both are one NumPy call each; the split of a square's factor into two 26-bit
+halves rounds the integer representation at bit 26 (two integer operations, where Veltkamp's
+split takes three float ones). Any split into halves whose products are exact gives the same
+exact rounding error, which is all the algorithm takes from it.
 """
 
 from __future__ import annotations
@@ -18,54 +24,69 @@ import numpy as np
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
-_SPLIT = 134217729.0  # 2**27 + 1: Veltkamp's split of a double into two 26-bit halves
+_HALF = np.int64(1 << 26)  # half a unit of the 27 low bits of the significand
+_HIGH = np.int64(-(1 << 27))  # keeps the sign, the exponent and 25 fraction bits
+_NORMAL_K = 2044  # 2045 - biased exponent lies in 0..2044 for normal finite maxima
 
 
-def _square(x: Array) -> tuple[Array, Array]:
-    """x * x and its exact rounding error (Dekker's product, exact for |x| < 1)."""
-    p = x * x
-    t = _SPLIT * x
-    hi = t - (t - x)
-    lo = x - hi
-    err = ((hi * hi - p) + 2.0 * hi * lo) + lo * lo
-    return p, err
+def _split(x: Array) -> tuple[Array, Array]:
+    """x as hi + lo exactly, each with at most 26 significant bits (x rounded at bit 27)."""
+    hi = ((x.view(np.int64) + _HALF) & _HIGH).view(np.float64)
+    return hi, x - hi
 
 
-def _fast_sum(a: Array | float, b: Array) -> tuple[Array, Array]:
-    """a + b and its exact error, for |a| >= |b| (CPython's ``dl_fast_sum``)."""
-    x = a + b
-    return x, (a - x) + b
+def _square_error(x: Array, p: Array) -> Array:
+    """The exact rounding error of ``p = x * x`` (Dekker's product; x finite, |x| < 2)."""
+    hi, lo = _split(x)
+    err: Array = ((hi * hi - p) + (hi + hi) * lo) + lo * lo
+    return err
 
 
 def hypot(x: Array, y: Array) -> Array:
     """sqrt(x**2 + y**2) elementwise, equal to ``math.hypot`` bit for bit."""
+    return norm(np.stack((x, y)))
+
+
+def norm(terms: Array) -> Array:
+    """``math.hypot(terms[0], terms[1])`` elementwise, bit for bit (terms: shape (2, ...))."""
     with np.errstate(all='ignore'):  # the odd inputs' NaNs are replaced below
-        return _hypot(x, y)
+        return _norm(terms)
 
 
-def _hypot(x: Array, y: Array) -> Array:
-    big = np.maximum(np.abs(x), np.abs(y))
-    biased = big.view(np.int64) >> 52  # the exponent field: big = 1.f 2**(biased - 1023)
+def _norm(terms: Array) -> Array:
+    mag = np.abs(terms)
+    big = np.maximum(mag[0], mag[1])
     # frexp's exponent is biased - 1022; ldexp(1.0, -that) has the exponent field 2045 - biased
-    scale = ((2045 - biased) << 52).view(np.float64)
-    csum: Array | float = 1.0
-    frac1: Array | float = 0.0
-    frac2: Array | float = 0.0
-    for term in (x, y):
-        pr_hi, pr_lo = _square(np.abs(term) * scale)
-        csum, sm_lo = _fast_sum(csum, pr_hi)
-        frac1 = frac1 + pr_lo
-        frac2 = frac2 + sm_lo
-    h = np.sqrt(csum - 1.0 + (frac1 + frac2))
-    pr_hi, pr_lo = _square(h)
-    csum, sm_lo = _fast_sum(csum, -pr_hi)
-    rest = csum - 1.0 + ((frac1 - pr_lo) + (frac2 + sm_lo))
-    out: Array = (h + rest / (2.0 * h)) / scale
+    k = 2045 - (big.view(np.int64) >> 52)
+    scale = (k << 52).view(np.float64)
+    x = mag * scale
+    p = x * x
+    err = _square_error(x, p)
+    p0, p1 = p[0], p[1]
+    csum = 1.0 + p0  # dl_fast_sum(1.0, p0), then (csum, p1)
+    lo1 = (1.0 - csum) + p0
+    csum2 = csum + p1
+    lo2 = (csum - csum2) + p1
+    frac1 = err[0] + err[1]  # (0.0 + e0) + e1: the zero's sign cannot reach the result
+    frac2 = lo1 + lo2
+    h = np.sqrt((csum2 - 1.0) + (frac1 + frac2))
+    ph = h * h
+    eh = _square_error(h, ph)
+    csum3 = csum2 - ph  # dl_fast_sum(csum, -h * h)
+    lo3 = (csum2 - csum3) - ph
+    rest = (csum3 - 1.0) + ((frac1 - eh) + (frac2 + lo3))
+    out: Array = (h + rest / (h + h)) / scale
     # zero (math.hypot gives +0.0), subnormal (no power-of-two scale of this form),
     # >= 2**1023, inf or nan: math.hypot itself
-    odd = (biased == 0) | (biased >= 2046)
-    if odd.any():
-        out[big == 0.0] = 0.0
-        for i in np.flatnonzero(odd & (big != 0.0)):
-            out.flat[i] = math.hypot(float(x.flat[i]), float(y.flat[i]))
+    if k.view(np.uint64).max() > _NORMAL_K:
+        _odd(terms, big, k, out)
     return out
+
+
+def _odd(terms: Array, big: Array, k: Array, out: Array) -> None:
+    """``math.hypot`` itself where the largest term is zero, subnormal, huge or not finite."""
+    odd = k.view(np.uint64) > _NORMAL_K
+    out[big == 0.0] = 0.0
+    x, y = terms[0], terms[1]
+    for i in zip(*np.nonzero(odd & (big != 0.0)), strict=True):
+        out[i] = math.hypot(float(x[i]), float(y[i]))

@@ -2,12 +2,18 @@
 structure (chassis model and modes, dt) stepped together, one element per case.
 
 The loop body is :func:`~vehicle_sim.physics.fused.run_chunk` written on arrays: the same
-expressions in the same order, so each element rounds exactly as the scalar step does. The
-tyres of both axles are one array (front cases, then rear cases): one call of
-:func:`~vehicle_sim.physics.batch_brush.axle_step` a step. What only the rows need and
-nothing feeds back from (t, x, y, yaw, the slips) is computed after a chunk of steps, over the
-whole chunk at once (:func:`finish_chunk`); x, y and yaw are running sums in step order, as the
-scalar loop adds them.
+expressions in the same order, so each element rounds exactly as the scalar step does. A chunk
+of steps lives in one preallocated array (:class:`Rows`: step, column, case), reused chunk after
+chunk; the step reads its state from its row and writes what it computes straight into its
+row's columns (and the next state into the next row), so nothing is copied into the rows. The
+tyres of both axles are one (2, cases) array (front, rear): a view of the rows, as the row's
+columns for the front and the rear tyre are equally spaced. Terms that are zero for every case
+of a group (drag, grade) are left out, which changes no result: ``x + 0.0`` and ``x - 0.0``
+are ``x`` except for the sign of a zero, which no sum here keeps. What only the rows need and
+nothing feeds back from (t, x, y, yaw, the slips, the lateral load transfer of one-tyre axles,
+the commands) is computed after a chunk of steps, over the whole chunk at once
+(:func:`finish_chunk`); x, y and yaw are running sums in step order, as the scalar loop adds
+them.
 """
 
 from __future__ import annotations
@@ -19,13 +25,30 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import batch_brush
-from .batch_brush import BrushArrays
+from .batch_brush import AxleIO, BrushArrays
 from .step import COLUMNS, VehicleModel
 
 Array = NDArray[np.float64]
 COL = {name: i for i, name in enumerate(COLUMNS)}
-VX_FRONT, VSY_FRONT = len(COLUMNS), len(COLUMNS) + 1  # extra rows of a chunk: the front tyre's
-WIDTH = len(COLUMNS) + 2  # wheel-frame velocities, for its slips
+SLIP = len(COLUMNS)  # extra columns of the rows: vx - vr, vsy, vx of the front and rear tyre
+WIDTH = len(COLUMNS) + 6
+
+
+def _span(*names: str, stride: int = 1) -> slice:
+    """The columns ``names`` as one slice (they must be equally spaced in :data:`COLUMNS`)."""
+    first = COL[names[0]]
+    assert [COL[name] for name in names] == list(range(first, first + stride * len(names), stride))
+    return slice(first, first + stride * (len(names) - 1) + 1, stride)
+
+
+BODY = _span('u', 'v', 'r')
+OMEGA = _span('omega_front', 'omega_rear')
+FX, FY = _span('fx_front', 'fx_rear', stride=4), _span('fy_front', 'fy_rear', stride=4)
+FZ, MZ = _span('fz_front', 'fz_rear', stride=4), _span('mz_front', 'mz_rear', stride=4)
+FRONT = _span('fx_front', 'fy_front')
+SLIPS = _span('alpha_front', 'alpha_rear', 'kappa_front', 'kappa_rear')
+COMMANDS = _span('steering_angle', 'drive_torque', 'brake_torque')
+DFZ = _span('dfz_front', 'dfz_rear')
 
 
 class Structure(NamedTuple):
@@ -54,7 +77,7 @@ def _column(values: list[float]) -> Array:
 @dataclass(frozen=True)
 class Vehicles:
     """Per-case constants of the chassis (as :class:`~vehicle_sim.physics.fused.Plan`) and the
-    tyres of both axles (front cases, then rear cases)."""
+    tyres of both axles ((2, cases): front, rear)."""
 
     mass: Array
     izz: Array
@@ -69,11 +92,18 @@ class Vehicles:
     static_front: Array
     drag: Array
     h_air: Array
-    drive_front: Array
-    drive_rear: Array
-    brake_front: Array
-    brake_rear: Array
+    drive_split: Array  # (2, cases): drive_split_front, 1 - drive_split_front
+    brake_split: Array  # (2, cases): brake_bias_front, 1 - brake_bias_front
     tyres: BrushArrays = field(repr=False)
+    ab: Array = field(init=False, repr=False)  # (2, cases): a, b
+    has_drag: bool = field(init=False)  # any case with drag, with a grade
+    has_grade: bool = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'ab', np.stack((self.a, self.b)))
+        object.__setattr__(self, 'has_drag', bool(np.any(self.drag != 0.0)))
+        grade = np.any(self.weight_sin != 0.0) or np.any(self.g_sin != 0.0)
+        object.__setattr__(self, 'has_grade', bool(grade))
 
     @classmethod
     def of(cls, models: list[VehicleModel]) -> Vehicles:
@@ -94,26 +124,37 @@ class Vehicles:
             _column([front for _, _, _, front in statics]),
             _column([p.drag_coefficient for p in ps]),
             _column([p.h_air for p in ps]),
-            _column([p.drive_split_front for p in ps]),
-            _column([1.0 - p.drive_split_front for p in ps]),
-            _column([p.brake_bias_front for p in ps]),
-            _column([1.0 - p.brake_bias_front for p in ps]),
-            BrushArrays.of([m.front for m in models] + [m.rear for m in models]),
+            np.array([[p.drive_split_front for p in ps], [1.0 - p.drive_split_front for p in ps]]),
+            np.array([[p.brake_bias_front for p in ps], [1.0 - p.brake_bias_front for p in ps]]),
+            BrushArrays.of([[m.front for m in models], [m.rear for m in models]]),
         )
 
 
-@dataclass
-class State:
-    """The state of every case before a step: body velocities [m/s, rad/s] (body frame), the
-    memorised accelerations [m/s^2], the wheel speeds of both axles (front cases, then rear
-    cases) [rad/s], and the running x, y [m], yaw [rad] (odom frame)."""
+class Rows:
+    """A chunk's rows, (steps + 1, WIDTH, cases): step j's state (u, v, r, the wheel speeds) in
+    row j and everything its step computes; row ``steps`` holds the state after the chunk.
+    The attributes are views of :attr:`data` by step (the tyre columns as (2, cases))."""
 
-    u: Array
-    v: Array
-    r: Array
+    def __init__(self, steps: int, cases: int) -> None:
+        self.data = data = np.zeros((steps + 1, WIDTH, cases))
+        self.body, self.omega = data[:, BODY], data[:, OMEGA]
+        self.ax, self.ay = data[:, COL['ax']], data[:, COL['ay']]
+        self.fx, self.fy, self.fz, self.mz = data[:, FX], data[:, FY], data[:, FZ], data[:, MZ]
+        self.front = data[:, FRONT]  # fx, fy of the front tyre (wheel frame)
+        self.slip = data[:, SLIP:].reshape(steps + 1, 3, 2, cases)
+
+    def carry(self, steps: int) -> None:
+        """The state after ``steps`` steps (row ``steps``) as the next chunk's first row."""
+        self.body[0], self.omega[0] = self.body[steps], self.omega[steps]
+
+
+@dataclass
+class Carry:
+    """What a chunk takes from the one before: the memorised accelerations [m/s^2] and the
+    running x, y [m], yaw [rad] (odom frame), one element per case."""
+
     ax: Array
     ay: Array
-    omega: Array
     x: Array
     y: Array
     yaw: Array
@@ -121,114 +162,141 @@ class State:
 
 class Commands(NamedTuple):
     """A chunk's commands, shape (steps, cases): steer [rad], its cos and sin (math's), drive
-    and brake torque [N m] in total and per axle (front, rear)."""
+    and brake torque [N m]; per axle (steps, 2, cases: front, rear)."""
 
     delta: Array
     cos: Array
     sin: Array
     drive: Array
     brake: Array
-    axle_drive: Array  # (steps, 2 cases): front, then rear
+    axle_drive: Array
     axle_brake: Array
 
 
-def step_chunk(veh: Vehicles, kind: Structure, state: State, cmd: Commands, rows: Array) -> None:
-    """Steps the chunk of ``cmd`` from ``state`` (updated in place) into ``rows``.
+def step_chunk(veh: Vehicles, kind: Structure, rows: Rows, cmd: Commands, carry: Carry) -> None:
+    """Steps the chunk of ``cmd`` from the state in ``rows``' first row (the accelerations in
+    ``carry``) into its rows (x, y, yaw, t, the slips, dfz, the commands: not yet).
 
     Args:
         veh: The cases' constants.
         kind: Their step structure.
-        state: The state before the chunk's first step; after its last on return.
+        rows: The chunk's rows.
         cmd: The chunk's commands.
-        rows: (steps, WIDTH, cases): each step's row (x, y, yaw, t, the slips: not yet)."""
-    dt, linear, holds, transfer, lateral = kind
-    n = len(veh.mass)
-    m, a, b, h, cd, wheelbase = veh.mass, veh.a, veh.b, veh.h, veh.drag, veh.wheelbase
-    u, v, r, ax, ay, omega = state.u, state.v, state.r, state.ax, state.ay, state.omega
-    vx, vsy, fz = np.empty(2 * n), np.empty(2 * n), np.empty(2 * n)
-    fz[:n] = veh.static_front
-    fz[n:] = veh.weight_cos - veh.static_front
-    dfz1 = dfz2 = np.zeros(n)
+        carry: The accelerations before the chunk."""
+    dt, linear = kind.dt, kind.linear
+    uv, derivs = np.empty((2, len(veh.mass))), np.zeros((3, len(veh.mass)))
+    ax = carry.ax
     for j in range(len(cmd.delta)):
-        delta, c, s = cmd.delta[j], cmd.cos[j], cmd.sin[j]
-        drag = cd * u * np.abs(u)
-        if transfer:
-            fz[:n] = (
-                veh.static_front - (h * (m * ax + veh.weight_sin) + drag * veh.h_air) / wheelbase
-            )
-            fz[n:] = veh.weight_cos - fz[:n]
-        if lateral:
-            roll = m * ay * h / veh.track_wheelbase
-            dfz1, dfz2 = -roll * b, -roll * a
-        vy1 = v + a * r
+        body, slip, fz = rows.body[j], rows.slip[j], rows.fz[j]
+        u, v, r = body
+        drag = veh.drag * u * np.abs(u) if veh.has_drag else None
+        if kind.load_transfer:
+            _loads(veh, ax, drag, fz)
+        ab_r = veh.ab * r  # a r, b r
+        np.subtract(v, ab_r[1], out=slip[1, 1])  # the rear tyre: vx = u, vsy = v - b r
+        np.copyto(slip[2, 1], u)
         if linear:
-            vx[:n], vsy[:n] = u, vy1 - u * delta
+            np.copyto(slip[2, 0], u)
+            np.subtract(v + ab_r[0], u * cmd.delta[j], out=slip[1, 0])
         else:
-            vx[:n], vsy[:n] = u * c + vy1 * s, -u * s + vy1 * c
-        vx[n:], vsy[n:] = u, v - b * r
-        row = rows[j]
-        row[VX_FRONT], row[VSY_FRONT] = vx[:n], vsy[:n]
-        inputs = (vx, vsy, fz, cmd.axle_drive[j], cmd.axle_brake[j])
-        fx, fy, mz, omega_next = batch_brush.axle_step(veh.tyres, inputs, omega, dt)
-        fxf, fyf, fxr, fyr = fx[:n], fy[:n], fx[n:], fy[n:]
-        fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
-        ay = (fy1 + fyr) / m
-        u_dot: Array | float
-        if holds:
-            u_dot, ax = 0.0, -v * r
-        else:
-            ax = (fx1 + fxr - drag) / m - veh.g_sin
-            u_dot = ax + v * r
-        v_dot = ay - u * r
-        r_dot = (a * fy1 - b * fyr + mz[:n] + mz[n:]) / veh.izz
-        _store(row, (u, v, r, ax, ay, omega, fx, fy, fz, mz, dfz1, dfz2), n)
-        u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
-        omega = omega_next
-    state.u, state.v, state.r, state.ax, state.ay, state.omega = u, v, r, ax, ay, omega
+            uv[0] = u
+            np.add(v, ab_r[0], out=uv[1])  # u, vy1 = v + a r
+            _rotate(uv, cmd.cos[j], cmd.sin[j], slip[2, 0], slip[1, 0])
+        io = AxleIO(slip, fz, cmd.axle_drive[j], cmd.axle_brake[j], rows.omega[j],
+                    rows.fx[j], rows.fy[j], rows.mz[j], rows.omega[j + 1])  # fmt: skip
+        batch_brush.axle_step(veh.tyres, io, dt)
+        ax = _accelerations(veh, kind, rows, j, cmd, drag, derivs)
+        np.add(body, dt * derivs, out=rows.body[j + 1])
 
 
-def _store(row: Array, values: tuple[Array, ...], n: int) -> None:
-    """A step's state, accelerations and forces into its row (WIDTH, cases)."""
-    u, v, r, ax, ay, omega, fx, fy, fz, mz, dfz1, dfz2 = values
-    row[COL['u']], row[COL['v']], row[COL['r']] = u, v, r
-    row[COL['ax']], row[COL['ay']] = ax, ay
-    row[COL['omega_front']], row[COL['omega_rear']] = omega[:n], omega[n:]
-    row[COL['fx_front']], row[COL['fy_front']] = fx[:n], fy[:n]
-    row[COL['fz_front']], row[COL['mz_front']] = fz[:n], mz[:n]
-    row[COL['fx_rear']], row[COL['fy_rear']] = fx[n:], fy[n:]
-    row[COL['fz_rear']], row[COL['mz_rear']] = fz[n:], mz[n:]
-    row[COL['dfz_front']], row[COL['dfz_rear']] = dfz1, dfz2
+def _rotate(uv: Array, c: Array, s: Array, along: Array, across: Array) -> None:
+    """The front wheel frame's velocities: u c + vy1 s and -u s + vy1 c (= vy1 c - u s)."""
+    pc, ps = uv * c, uv * s
+    np.add(pc[0], ps[1], out=along)
+    np.subtract(pc[1], ps[0], out=across)
+
+
+def _loads(veh: Vehicles, ax: Array, drag: Array | None, fz: Array) -> None:
+    """The axle loads with longitudinal load transfer from the memorised ax [N], into fz."""
+    t = veh.mass * ax
+    if veh.has_grade:
+        t = t + veh.weight_sin
+    t = veh.h * t
+    if drag is not None:
+        t = t + drag * veh.h_air
+    np.subtract(veh.static_front, t / veh.wheelbase, out=fz[0])
+    np.subtract(veh.weight_cos, fz[0], out=fz[1])
+
+
+def _accelerations(
+    veh: Vehicles,
+    kind: Structure,
+    rows: Rows,
+    j: int,
+    cmd: Commands,
+    drag: Array | None,
+    derivs: Array,
+) -> Array:
+    """Step j's body-frame forces to ax, ay (into its row) and u_dot, v_dot, r_dot (into
+    ``derivs``); returns ax."""
+    u, v, r = rows.body[j]
+    fx, fy, mz = rows.fx[j], rows.fy[j], rows.mz[j]
+    if kind.linear:
+        fx1, fy1 = fx[0], fy[0]
+    else:
+        front = rows.front[j]
+        pc, ps = front * cmd.cos[j], front * cmd.sin[j]
+        fx1, fy1 = pc[0] - ps[1], ps[0] + pc[1]  # fxf c - fyf s, fxf s + fyf c
+    m, ax, ay = veh.mass, rows.ax[j], rows.ay[j]
+    np.divide(fy1 + fy[1], m, out=ay)
+    if kind.holds_speed:
+        np.negative(v * r, out=ax)  # u_dot stays 0.0
+    else:
+        t = fx1 + fx[1]
+        if drag is not None:
+            t = t - drag
+        if veh.has_grade:
+            np.subtract(t / m, veh.g_sin, out=ax)
+        else:
+            np.divide(t, m, out=ax)
+        np.add(ax, v * r, out=derivs[0])
+    np.subtract(ay, u * r, out=derivs[1])
+    t = veh.a * fy1 - veh.b * fy[1] + mz[0] + mz[1]
+    np.divide(t, veh.izz, out=derivs[2])
+    return ax
 
 
 def finish_chunk(
-    veh: Vehicles, dt: float, state: State, cmd: Commands, first: int, rows: Array
+    veh: Vehicles, kind: Structure, carry: Carry, cmd: Commands, first: int, rows: Rows
 ) -> None:
-    """The rows' t, x, y, yaw, slips and commands, over the chunk at once.
+    """The rows' t, x, y, yaw, slips, dfz and commands, over the chunk at once.
 
     Args:
         veh: The cases' constants.
-        dt: The step [s].
-        state: x, y, yaw before the chunk's first step (advanced past its last on return).
+        kind: Their step structure.
+        carry: x, y, yaw and ay before the chunk's first step (x, y, yaw advanced past its
+            last on return; ax, ay are the caller's to advance).
         cmd: The chunk's commands.
         first: The chunk's first step index.
-        rows: (steps, WIDTH, cases) as :func:`step_chunk` left them."""
-    steps, n = len(cmd.delta), len(veh.mass)
-    u, v, r = rows[:, COL['u']], rows[:, COL['v']], rows[:, COL['r']]
-    yaw = _running(state.yaw, dt * r)
+        rows: The rows as :func:`step_chunk` left them."""
+    dt, steps = kind.dt, len(cmd.delta)
+    data = rows.data[:steps]
+    u, v, r = data[:, COL['u']], data[:, COL['v']], data[:, COL['r']]
+    yaw = _running(carry.yaw, dt * r)
     cos_y, sin_y = np.cos(yaw[:-1]), np.sin(yaw[:-1])
-    x = _running(state.x, dt * (u * cos_y - v * sin_y))
-    y = _running(state.y, dt * (u * sin_y + v * cos_y))
-    rows[:, COL['yaw']], rows[:, COL['x']], rows[:, COL['y']] = yaw[:-1], x[:-1], y[:-1]
-    state.yaw, state.x, state.y = yaw[-1], x[-1], y[-1]
-    rows[:, COL['t']] = (np.arange(first, first + steps, dtype=np.float64) * dt)[:, None]
-    front, rear = veh.tyres.take(np.arange(n)), veh.tyres.take(np.arange(n, 2 * n))
-    omega_f, omega_r = rows[:, COL['omega_front']], rows[:, COL['omega_rear']]
-    kf, af = batch_brush.slips(front, rows[:, VX_FRONT], rows[:, VSY_FRONT], omega_f)
-    kr, ar = batch_brush.slips(rear, u, v - veh.b * r, omega_r)
-    rows[:, COL['kappa_front']], rows[:, COL['alpha_front']] = kf, af
-    rows[:, COL['kappa_rear']], rows[:, COL['alpha_rear']] = kr, ar
-    rows[:, COL['steering_angle']] = cmd.delta
-    rows[:, COL['drive_torque']], rows[:, COL['brake_torque']] = cmd.drive, cmd.brake
+    x = _running(carry.x, dt * (u * cos_y - v * sin_y))
+    y = _running(carry.y, dt * (u * sin_y + v * cos_y))
+    data[:, COL['yaw']], data[:, COL['x']], data[:, COL['y']] = yaw[:-1], x[:-1], y[:-1]
+    carry.yaw, carry.x, carry.y = yaw[-1], x[-1], y[-1]
+    data[:, COL['t']] = (np.arange(first, first + steps, dtype=np.float64) * dt)[:, None]
+    slips = data[:, SLIPS].reshape(steps, 2, 2, -1)
+    batch_brush.slips(veh.tyres, rows.slip[:steps], slips)
+    commands = data[:, COMMANDS]
+    commands[:, 0], commands[:, 1], commands[:, 2] = cmd.delta, cmd.drive, cmd.brake
+    if kind.lateral:  # roll = m ay h / (track l) from the memorised ay; dfz = -roll b, -roll a
+        ay = np.concatenate((carry.ay[None], data[: steps - 1, COL['ay']]))
+        roll = veh.mass * ay * veh.h / veh.track_wheelbase
+        data[:, DFZ] = -roll[:, None] * veh.ab[::-1]
 
 
 def _running(start: Array, increments: Array) -> Array:
