@@ -92,12 +92,13 @@ class AxleIO(NamedTuple):
     omega_next: Array  # out: the wheel speed at the next step [rad/s]
 
 
-def axle_step(p: BrushArrays, io: AxleIO, dt: float) -> None:
+def axle_step(p: BrushArrays, io: AxleIO, dt: float, *, resists: bool = True) -> None:
     """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element at dt [s], into ``io``'s
     outputs: the common path (loaded, rolling, a kept Jacobian, a small wheel-speed change;
     adhesion or full sliding) as the fused kernel
     (:func:`~vehicle_sim.physics.fused.brush_kernel`) does it, every other element again by
-    :func:`reference_step`."""
+    :func:`reference_step`. ``resists=False`` asserts that no element has a brake torque or
+    a rolling resistance offset (their resisting torque is 0.0: the wheel runs free)."""
     vx, vsy, fz, omega = io.slip[2], io.slip[1], io.fz, io.omega
     vr = p.radius * omega
     neg_abs_vr = np.copysign(vr, -1.0)
@@ -110,7 +111,7 @@ def axle_step(p: BrushArrays, io: AxleIO, dt: float) -> None:
     sx, sy = sigma[0], sigma[1]
     mz = -mu_fz * np.sqrt(a2) * theta * sy * one_minus * one_minus
     np.multiply(mz, one_minus, out=io.mz)
-    if not lam.max() < 1.0:  # full sliding somewhere (or a NaN): |F| = mu F_z, no moment
+    if not _max(lam) < 1.0:  # full sliding somewhere (or a NaN): |F| = mu F_z, no moment
         sliding = lam >= 1.0
         np.copyto(g, mu_fz / s, where=sliding)
         np.copyto(dg_ds, -mu_fz / (s * s), where=sliding)
@@ -118,7 +119,9 @@ def axle_step(p: BrushArrays, io: AxleIO, dt: float) -> None:
     inv = -1.0 / (vr * neg_abs_vr)  # (1.0 if vr > 0.0 else -1.0) / (vr * vr)
     d_sigma = io.slip[2:0:-1] * inv  # vx * inv, vsy * inv
     terms = sigma * d_sigma
-    ds = (terms[0] + terms[1]) / s  # s == 0 makes it NaN: off the common path below
+    ds = (terms[0] + terms[1]) / s
+    if not _min(s) > 0.0:  # no slip somewhere (straight ahead at a free-rolling speed)
+        np.copyto(ds, 0.0, where=~(s > 0.0))
     dfx = (g * d_sigma[0] + sx * dg_ds * ds) * p.radius
     fx0 = g * sx
     np.multiply(g, sy, out=io.fy)
@@ -126,17 +129,30 @@ def axle_step(p: BrushArrays, io: AxleIO, dt: float) -> None:
     jac = np.divide(p.neg_radius * dfx, p.inertia, out=checks[0])
     inertia_den = p.inertia * (1.0 - dt * jac)
     free = omega + dt * (io.drive - fx0 * p.radius) / inertia_den
-    hold = dt * (io.brake + fz * p.offset) / inertia_den
-    # 0.0 where |free| <= hold (free - free), else free - copysign(hold, free)
-    np.subtract(free, np.copysign(np.minimum(hold, np.abs(free)), free), out=io.omega_next)
+    if resists:
+        hold = dt * (io.brake + fz * p.offset) / inertia_den
+        # 0.0 where |free| <= hold (free - free), else free - copysign(hold, free)
+        np.subtract(free, np.copysign(np.minimum(hold, np.abs(free)), free), out=io.omega_next)
+    else:  # no brake, no rolling resistance: free itself (0.0 for -0.0, as the kernel)
+        np.add(free, 0.0, out=io.omega_next)
     change = dfx * (io.omega_next - omega)
     np.add(fx0, change, out=io.fx)
-    # Off the common path: mu F_z <= 0, |vr| < v_eps, jac > 0 or not finite (NaN: s == 0),
+    # Off the common path: mu F_z <= 0, |vr| < v_eps, jac > 0 or not finite,
     # |change| > LINEARISATION_CHECK * fz; each a sign (or a NaN) the reductions see.
     np.subtract(neg_abs_vr, p.neg_v_eps, out=checks[1])
     np.subtract(np.abs(change), LINEARISATION_CHECK * fz, out=checks[2])
-    if not (mu_fz.min() > 0.0 and checks.max() <= 0.0):
+    if not (_min(mu_fz) > 0.0 and _max(checks) <= 0.0):
         _off_path(p, io, dt, ~((mu_fz > 0.0) & (checks <= 0.0).all(axis=0)))
+
+
+def _max(x: Array) -> float:
+    """The largest element (NaN if any is NaN), without ``ndarray.max``'s Python wrapper."""
+    return float(np.maximum.reduce(x, axis=None))
+
+
+def _min(x: Array) -> float:
+    """The smallest element (NaN if any is NaN)."""
+    return float(np.minimum.reduce(x, axis=None))
 
 
 def _a2(p: BrushArrays, fz: Array) -> Array:

@@ -78,15 +78,18 @@ def _norm(terms: Array) -> Array:
     out: Array = (h + rest / (h + h)) / scale
     # zero (math.hypot gives +0.0), subnormal (no power-of-two scale of this form),
     # >= 2**1023, inf or nan: math.hypot itself
-    if k.view(np.uint64).max() > _NORMAL_K:
+    if np.maximum.reduce(k.view(np.uint64), axis=None) > _NORMAL_K:
         _odd(terms, big, k, out)
     return out
 
 
 def _odd(terms: Array, big: Array, k: Array, out: Array) -> None:
-    """``math.hypot`` itself where the largest term is zero, subnormal, huge or not finite."""
-    odd = k.view(np.uint64) > _NORMAL_K
-    out[big == 0.0] = 0.0
-    x, y = terms[0], terms[1]
-    for i in zip(*np.nonzero(odd & (big != 0.0)), strict=True):
-        out[i] = math.hypot(float(x[i]), float(y[i]))
+    """0.0 where both terms are zero; ``math.hypot`` itself where the largest term is
+    subnormal, huge or not finite."""
+    zero = big == 0.0
+    np.copyto(out, 0.0, where=zero)
+    odd = (k.view(np.uint64) > _NORMAL_K) & ~zero
+    if odd.any():
+        x, y = terms[0], terms[1]
+        for i in zip(*np.nonzero(odd), strict=True):
+            out[i] = math.hypot(float(x[i]), float(y[i]))

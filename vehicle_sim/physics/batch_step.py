@@ -96,14 +96,16 @@ class Vehicles:
     brake_split: Array  # (2, cases): brake_bias_front, 1 - brake_bias_front
     tyres: BrushArrays = field(repr=False)
     ab: Array = field(init=False, repr=False)  # (2, cases): a, b
-    has_drag: bool = field(init=False)  # any case with drag, with a grade
+    has_drag: bool = field(init=False)  # any case with drag, a grade, a rolling resistance
     has_grade: bool = field(init=False)
+    has_offset: bool = field(init=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'ab', np.stack((self.a, self.b)))
         object.__setattr__(self, 'has_drag', bool(np.any(self.drag != 0.0)))
         grade = np.any(self.weight_sin != 0.0) or np.any(self.g_sin != 0.0)
         object.__setattr__(self, 'has_grade', bool(grade))
+        object.__setattr__(self, 'has_offset', bool(np.any(self.tyres.offset != 0.0)))
 
     @classmethod
     def of(cls, models: list[VehicleModel]) -> Vehicles:
@@ -186,6 +188,7 @@ def step_chunk(veh: Vehicles, kind: Structure, rows: Rows, cmd: Commands, carry:
     dt, linear = kind.dt, kind.linear
     uv, derivs = np.empty((2, len(veh.mass))), np.zeros((3, len(veh.mass)))
     ax = carry.ax
+    resists = veh.has_offset or bool(np.any(cmd.brake != 0.0))
     for j in range(len(cmd.delta)):
         body, slip, fz = rows.body[j], rows.slip[j], rows.fz[j]
         u, v, r = body
@@ -204,7 +207,7 @@ def step_chunk(veh: Vehicles, kind: Structure, rows: Rows, cmd: Commands, carry:
             _rotate(uv, cmd.cos[j], cmd.sin[j], slip[2, 0], slip[1, 0])
         io = AxleIO(slip, fz, cmd.axle_drive[j], cmd.axle_brake[j], rows.omega[j],
                     rows.fx[j], rows.fy[j], rows.mz[j], rows.omega[j + 1])  # fmt: skip
-        batch_brush.axle_step(veh.tyres, io, dt)
+        batch_brush.axle_step(veh.tyres, io, dt, resists=resists)
         ax = _accelerations(veh, kind, rows, j, cmd, drag, derivs)
         np.add(body, dt * derivs, out=rows.body[j + 1])
 
