@@ -124,8 +124,7 @@ def _run_group(
             step_chunk(veh, kind, chunk, cmd, carry)
             finish_chunk(veh, kind, carry, cmd, first, chunk)
             _transpose_into(data, chunk.data[: last - first], first)
-            carry.ax, carry.ay = chunk.ax[last - first - 1].copy(), chunk.ay[last - first - 1].copy()
-            chunk.carry(last - first)
+            chunk.carry(last - first, carry)
             diverged |= _reset_non_finite(chunk, carry, start)
     out: list[Outcome] = []
     for i, (sc, p, _) in enumerate(cases):

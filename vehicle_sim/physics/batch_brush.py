@@ -99,7 +99,7 @@ def axle_step(p: BrushArrays, io: AxleIO, dt: float, *, resists: bool = True) ->
     (:func:`~vehicle_sim.physics.fused.brush_kernel`) does it, every other element again by
     :func:`reference_step`. ``resists=False`` asserts that no element has a brake torque or
     a rolling resistance offset (their resisting torque is 0.0: the wheel runs free)."""
-    vx, vsy, fz, omega = io.slip[2], io.slip[1], io.fz, io.omega
+    vx, fz, omega = io.slip[2], io.fz, io.omega
     vr = p.radius * omega
     neg_abs_vr = np.copysign(vr, -1.0)
     np.subtract(vx, vr, out=io.slip[0])

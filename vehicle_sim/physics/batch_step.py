@@ -138,16 +138,24 @@ class Rows:
     The attributes are views of :attr:`data` by step (the tyre columns as (2, cases))."""
 
     def __init__(self, steps: int, cases: int) -> None:
-        self.data = data = np.zeros((steps + 1, WIDTH, cases))
-        self.body, self.omega = data[:, BODY], data[:, OMEGA]
-        self.ax, self.ay = data[:, COL['ax']], data[:, COL['ay']]
-        self.fx, self.fy, self.fz, self.mz = data[:, FX], data[:, FY], data[:, FZ], data[:, MZ]
-        self.front = data[:, FRONT]  # fx, fy of the front tyre (wheel frame)
-        self.slip = data[:, SLIP:].reshape(steps + 1, 3, 2, cases)
+        self.data: Array = np.zeros((steps + 1, WIDTH, cases))
+        data = self.data
+        self.body: Array = data[:, BODY]
+        self.omega: Array = data[:, OMEGA]
+        self.ax: Array = data[:, COL['ax']]
+        self.ay: Array = data[:, COL['ay']]
+        self.fx: Array = data[:, FX]
+        self.fy: Array = data[:, FY]
+        self.fz: Array = data[:, FZ]
+        self.mz: Array = data[:, MZ]
+        self.front: Array = data[:, FRONT]  # fx, fy of the front tyre (wheel frame)
+        self.slip: Array = data[:, SLIP:].reshape(steps + 1, 3, 2, cases)
 
-    def carry(self, steps: int) -> None:
-        """The state after ``steps`` steps (row ``steps``) as the next chunk's first row."""
+    def carry(self, steps: int, carry: Carry) -> None:
+        """The state after ``steps`` steps (row ``steps``) as the next chunk's first row, the
+        last step's accelerations into ``carry``."""
         self.body[0], self.omega[0] = self.body[steps], self.omega[steps]
+        carry.ax, carry.ay = self.ax[steps - 1].copy(), self.ay[steps - 1].copy()
 
 
 @dataclass
@@ -250,7 +258,8 @@ def _accelerations(
         front = rows.front[j]
         pc, ps = front * cmd.cos[j], front * cmd.sin[j]
         fx1, fy1 = pc[0] - ps[1], ps[0] + pc[1]  # fxf c - fyf s, fxf s + fyf c
-    m, ax, ay = veh.mass, rows.ax[j], rows.ay[j]
+    m, ay = veh.mass, rows.ay[j]
+    ax: Array = rows.ax[j]
     np.divide(fy1 + fy[1], m, out=ay)
     if kind.holds_speed:
         np.negative(v * r, out=ax)  # u_dot stays 0.0
