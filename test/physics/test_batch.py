@@ -202,6 +202,21 @@ def test_the_scenarios_own_vehicles_are_loaded_when_none_are_given() -> None:
     assert_agrees(got, scenario, scenario.load_vehicle())
 
 
+def test_cases_stepped_in_blocks_give_the_rows_of_one_block() -> None:
+    base = dataclasses.replace(load_scenario('ex4_rwd_3000'), duration=0.3)
+    car = base.load_vehicle()
+    rng = np.random.default_rng(5)
+    cases = [_variant(rng, base, car) for _ in range(5)]
+    scenarios, vehicles = [sc for sc, _ in cases], [v for _, v in cases]
+    whole = run_batch(scenarios, vehicles=vehicles)
+    blocks = run_batch(scenarios, vehicles=vehicles, max_cases=2)
+    for a, b in zip(whole, blocks, strict=True):
+        assert isinstance(a, SimResult) and isinstance(b, SimResult)
+        assert a.data.tobytes() == b.data.tobytes()
+    with pytest.raises(ValueError, match='max_cases 0: at least 1'):
+        run_batch(scenarios, vehicles=vehicles, max_cases=0)
+
+
 def test_one_vehicle_per_scenario_or_an_error() -> None:
     scenario = load_scenario('ex4_braking')
     with pytest.raises(ValueError, match='1 vehicles for 2 scenarios'):

@@ -37,7 +37,7 @@ from .step import COLUMNS, VehicleModel, initial_state
 
 #: Steps per chunk: the rows of a chunk (WIDTH floats a case a step) are finished at once.
 CHUNK_STEPS = 64
-#: Most cases stepped together (bounds the chunk's working memory, about 2 MB a case).
+#: Most cases stepped together by default (a chunk's rows take about 18 kB a case).
 MAX_CASES = 1024
 #: The tiles of the rows' transposition from step-major to case-major (steps, cases).
 TILE_STEPS, TILE_CASES = 8, 64
@@ -45,7 +45,10 @@ Outcome = SimResult | SimulationError
 
 
 def run_batch(
-    scenarios: Sequence[Scenario], *, vehicles: Sequence[VehicleParams] | None = None
+    scenarios: Sequence[Scenario],
+    *,
+    vehicles: Sequence[VehicleParams] | None = None,
+    max_cases: int = MAX_CASES,
 ) -> list[SimResult | SimulationError]:
     """Run every scenario (each with its own vehicle unless ``vehicles`` gives one per case).
 
@@ -53,15 +56,19 @@ def run_batch(
         scenarios: The cases.
         vehicles: One vehicle per case instead of the scenarios' own (None: their own, loaded
             and checked as :meth:`Scenario.load_vehicle` does; its errors are raised).
+        max_cases: Most cases stepped together (more amortise NumPy's cost per call; the
+            results take 224 bytes a case and step whatever the number).
 
     Returns:
         Per case, in order: its :class:`SimResult` (the rows :func:`vehicle_sim.runner.run`
         gives) or the :class:`DivergedRun` the scalar runner raises for it.
 
     Raises:
-        ValueError: ``vehicles`` does not give one vehicle per scenario."""
+        ValueError: ``vehicles`` does not give one vehicle per scenario, or ``max_cases`` < 1."""
     if vehicles is not None and len(vehicles) != len(scenarios):
         raise ValueError(f'{len(vehicles)} vehicles for {len(scenarios)} scenarios')
+    if max_cases < 1:
+        raise ValueError(f'max_cases {max_cases}: at least 1')
     params = [
         vehicles[i] if vehicles is not None else sc.load_vehicle()
         for i, sc in enumerate(scenarios)
@@ -77,8 +84,8 @@ def run_batch(
         else:
             out[i] = scalar(sc, p)
     for kind, members in groups.items():
-        for start in range(0, len(members), MAX_CASES):
-            block = members[start : start + MAX_CASES]
+        for start in range(0, len(members), max_cases):
+            block = members[start : start + max_cases]
             cases = [(scenarios[i], params[i], models[i]) for i in block]
             for i, outcome in zip(block, _run_group(kind, cases), strict=True):
                 out[i] = outcome
