@@ -15,6 +15,11 @@ The arrays do the scalar step's float operations in its order; the transcendenta
 are the same ones (``math.cos``/``math.sin`` of the steer per command, ``math.hypot``'s
 algorithm), except ``np.cos``/``np.sin`` of the yaw and ``np.arctan2`` of the slip angle, which
 only the rows read (x, y, yaw and alpha may differ from the scalar run in the last bit).
+
+Memory: a group's results are one array (cases, steps, columns), 224 bytes a case and step, and
+each case's rows a view of it (no copy per case); the stepping works in one chunk of rows
+(about 18 kB a case) allocated once per group and reused chunk after chunk, and tiles of each
+chunk are transposed into the results.
 """
 
 from __future__ import annotations
@@ -121,7 +126,7 @@ def _run_group(
     index, values = _command_table([sc for sc, _, _ in cases], total)
     chunk = Rows(min(CHUNK_STEPS, total), n)
     start = _initial(cases, veh, chunk)
-    carry = Carry(start.ax.copy(), start.ay.copy(), start.x, start.y, start.yaw)
+    carry = Carry(*(a.copy() for a in (start.ax, start.ay, start.x, start.y, start.yaw)))
     data = np.empty((n, total, len(COLUMNS)))
     diverged = np.zeros(n, dtype=bool)
     with np.errstate(all='ignore'):
