@@ -93,12 +93,18 @@ class AxleIO(NamedTuple):
 
 
 def axle_step(p: BrushArrays, io: AxleIO, dt: float, *, resists: bool = True) -> None:
-    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element at dt [s], into ``io``'s
-    outputs: the common path (loaded, rolling, a kept Jacobian, a small wheel-speed change;
-    adhesion or full sliding) as the fused kernel
-    (:func:`~vehicle_sim.physics.fused.brush_kernel`) does it, every other element again by
-    :func:`reference_step`. ``resists=False`` asserts that no element has a brake torque or
-    a rolling resistance offset (their resisting torque is 0.0: the wheel runs free)."""
+    """:meth:`~vehicle_sim.physics.wheel.Axle.step` per element, into ``io``'s outputs: the
+    common path (loaded, rolling, a kept Jacobian, a small wheel-speed change; adhesion or full
+    sliding) as the fused kernel (:func:`~vehicle_sim.physics.fused.brush_kernel`) does it,
+    every other element again by :func:`reference_step` (call it under
+    ``np.errstate(all='ignore')``: the elements off the path may divide by zero).
+
+    Args:
+        p: The tyres.
+        io: The step's inputs and where its outputs go.
+        dt: Step [s].
+        resists: False asserts that no element has a brake torque or a rolling resistance
+            offset (their resisting torque is 0.0: the wheel runs free)."""
     vx, fz, omega = io.slip[2], io.fz, io.omega
     vr = p.radius * omega
     neg_abs_vr = np.copysign(vr, -1.0)
