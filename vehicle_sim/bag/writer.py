@@ -24,7 +24,7 @@ from typing import IO
 from mcap.writer import Writer
 from rclpy.qos import QoSProfile
 
-from vehicle_sim.bag import NODE_LOG_DIR, metadata, schema
+from vehicle_sim.bag import NODE_LOG_DIR, mcap_writer, metadata, schema
 from vehicle_sim.bag.closing import Closing
 from vehicle_sim.bag.mcap_writer import COMPRESSIONS, LIBRARY, PROFILE, McapWriter
 from vehicle_sim.errors import BagError
@@ -122,6 +122,7 @@ class BagWriter(Closing):
         self._schema_ids: dict[str, int] = {}  # per MCAP file
         self._stream: IO[bytes] | None = None
         self._mcap: McapWriter | None = None
+        self._appender: mcap_writer.MessageAppender | None = None
         self._file: metadata.FileRecord | None = None
         self._file_end_ns = 0
         self._pending = 0
@@ -200,37 +201,64 @@ class BagWriter(Closing):
 
         Raises:
             BagError: The topic is unknown or the writer is closed."""
-        entry = self._topics.get(topic)
-        if entry is None:
-            self._check_open()
-            raise BagError(f'topic {topic!r} was not added to bag {self.path}')
-        if self._mcap is None:
-            self._check_open()
-        log_time_ns = max(int(log_time_ns), 0)
-        file = self._file
-        assert file is not None and self._mcap is not None
-        if file.message_count and self._should_split(file, log_time_ns):
-            self._split()
-            file = self._file
-            assert file is not None and self._mcap is not None
-        if file.message_count == 0:
-            file.starting_time_ns = log_time_ns
-            self._file_end_ns = log_time_ns
-            self._last_flush_log_ns = log_time_ns
-        elif log_time_ns < file.starting_time_ns:
-            file.starting_time_ns = log_time_ns
-        if log_time_ns > self._file_end_ns:
-            self._file_end_ns = log_time_ns
-        file.duration_ns = self._file_end_ns - file.starting_time_ns
-        file.message_count += 1
-        entry.record.message_count += 1
-        self._mcap.add_message(entry.channel_id, log_time_ns, data, log_time_ns, 0)
-        self._pending += len(data) + 31
-        if (
-            self._pending >= self._chunk_size
-            or log_time_ns - self._last_flush_log_ns >= self._flush_interval_ns
-        ):
-            self.flush()
+        self.write_many(((topic, log_time_ns, data),))
+
+    def write_many(self, messages: Iterable[tuple[str, int, bytes]]) -> None:
+        """Append serialized CDR messages ``(topic, log time = publish time [ns], data)`` in
+        order: the bag is the one :meth:`write` of each in turn writes (same splits, chunks
+        and flushes), the message records added to the chunk a run at a time
+        (:class:`~vehicle_sim.bag.mcap_writer.MessageAppender`).
+
+        Raises:
+            BagError: A topic is unknown or the writer is closed (what came before it is
+                written)."""
+        run: tuple[list[int], list[int], list[bytes]] = ([], [], [])
+        ids, times, datas = run
+        topics = self._topics
+        try:
+            for topic, log_time_ns, data in messages:
+                entry = topics.get(topic)
+                if entry is None or self._mcap is None:
+                    self._add_run(run)
+                    self._check_open()
+                    if entry is None:
+                        raise BagError(f'topic {topic!r} was not added to bag {self.path}')
+                log_ns = max(int(log_time_ns), 0)
+                file = self._file
+                assert file is not None
+                if file.message_count and self._should_split(file, log_ns):
+                    self._add_run(run)
+                    self._split()
+                    file = self._file
+                    assert file is not None
+                if file.message_count == 0:
+                    file.starting_time_ns = self._file_end_ns = self._last_flush_log_ns = log_ns
+                elif log_ns < file.starting_time_ns:
+                    file.starting_time_ns = log_ns
+                if log_ns > self._file_end_ns:
+                    self._file_end_ns = log_ns
+                file.duration_ns = self._file_end_ns - file.starting_time_ns
+                file.message_count += 1
+                entry.record.message_count += 1
+                ids.append(entry.channel_id)
+                times.append(log_ns)
+                datas.append(data)
+                self._pending += len(data) + mcap_writer.MESSAGE_OVERHEAD
+                if (
+                    self._pending >= self._chunk_size
+                    or log_ns - self._last_flush_log_ns >= self._flush_interval_ns
+                ):
+                    self._add_run(run)
+                    self.flush()
+        finally:
+            self._add_run(run)
+
+    def _add_run(self, run: tuple[list[int], list[int], list[bytes]]) -> None:
+        """Add the messages gathered in ``run`` to the current chunk, and empty it."""
+        if run[1] and self._appender is not None and self._mcap is not None:
+            self._appender.add(*run)
+        for part in run:
+            part.clear()
 
     def flush_if_due(self) -> None:
         """Flush when ``flush_interval_s`` of wall time passed since the last flush."""
@@ -278,6 +306,7 @@ class BagWriter(Closing):
             compression=self._compression,
             enable_crcs=True,
         )
+        self._appender = mcap_writer.MessageAppender(self._mcap)
         self._mcap.start(profile=PROFILE, library=LIBRARY)
         for record_name, data in self._records.items():
             self._mcap.add_metadata(record_name, data)
@@ -313,7 +342,7 @@ class BagWriter(Closing):
 
     def _finish_file(self) -> None:
         mcap, stream = self._mcap, self._stream
-        self._mcap = None
+        self._mcap = self._appender = None
         self._stream = None
         if mcap is None or stream is None:
             return
@@ -336,7 +365,7 @@ class BagWriter(Closing):
         finalize or metadata.yaml attempted now would only fail again.
         """
         self._failed = True
-        self._mcap = None
+        self._mcap = self._appender = None
         stream, self._stream = self._stream, None
         if stream is not None:
             with contextlib.suppress(OSError):  # the buffered rest cannot be written either
