@@ -64,8 +64,9 @@ def capture(bag: Path, out: Path) -> tuple[int, str]:
     return steps, run_id
 
 
-def replay(stream: bytes, output: Path, run_id: str) -> int:
-    """Feed ``stream`` to a recorder writing ``output``; the messages written."""
+def replay(stream: bytes, output: Path, run_id: str) -> tuple[int, float]:
+    """Feed ``stream`` to a recorder writing ``output``; the messages written and the CPU
+    time [s] of the feeding (the recorder's start and its bag's finalizing excluded)."""
     reader = FrameReader()
     reader.feed(stream[:READ_BYTES])
     assert reader.names is not None
@@ -79,14 +80,16 @@ def replay(stream: bytes, output: Path, run_id: str) -> int:
     )
     source = PipeSource(-1, FrameReader(), node.feed)
     feed = source._reader.feed
+    cpu0 = time.process_time()
     for at in range(0, len(stream), READ_BYTES):
         source._put(feed(stream[at : at + READ_BYTES]))
         node.spin_once(0.0)
     while node.spin_once(0.0):
         pass
+    cpu = time.process_time() - cpu0
     written = node.messages_written
     node.destroy_node()
-    return written
+    return written, cpu
 
 
 def main() -> None:
@@ -101,9 +104,7 @@ def main() -> None:
         steps, run_id = capture(args.bag, path)
         stream = path.read_bytes()
         for i in range(args.repeat):
-            cpu0 = time.process_time()
-            n = replay(stream, Path(tmp) / f'bag{i}', run_id)
-            cpu = time.process_time() - cpu0
+            n, cpu = replay(stream, Path(tmp) / f'bag{i}', run_id)
             print(f'repeat {i + 1}: {n} messages, {steps} steps: {cpu / n * 1e6:.2f} us CPU '
                   f'per message, {cpu / steps * 1e6:.0f} us per step')  # fmt: skip
         if args.profile:

@@ -10,13 +10,14 @@ from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 
-from vehicle_sim.bag import metadata, schema
+from vehicle_sim.bag import mcap_writer, metadata, schema
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.errors import BagError
+from vehicle_sim.graph import topics
 from vehicle_sim.recorder.channel import message_class
 
-from .conftest import SAMPLE_TOPICS, FillBag, Written
+from .conftest import DT_NS, SAMPLE_TOPICS, FillBag, Written, sample_message
 
 STEPS = 120
 
@@ -232,3 +233,54 @@ def test_reader_rejects_foreign_input(tmp_path: Path) -> None:
     (tmp_path / 'meta' / 'metadata.yaml').write_text('just: text\n')
     with pytest.raises(BagError, match='rosbag2_bagfile_information'):
         BagReader(tmp_path / 'meta')
+
+
+def bag_bytes(path: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(path.iterdir())}
+
+
+@pytest.mark.parametrize(
+    'split',
+    [{}, {'max_bag_size': 16_000, 'chunk_size': 4_000}, {'max_bag_duration_ns': 400_000_000}],
+    ids=['whole', 'by size', 'by duration'],
+)
+@pytest.mark.parametrize('batch', [1, 7, 64])
+def test_write_many_writes_the_bag_of_add_message_per_message(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, split: dict[str, int], batch: int
+) -> None:
+    """Batches of any size, through the bulk appender, give the files (every split, chunk,
+    index and metadata.yaml) that mcap's ``add_message`` of each message in turn gives."""
+    steps = range(120)
+    messages = [(n, k * DT_NS, sample_message(n, k)) for k in steps for n in SAMPLE_TOPICS]
+
+    def write(path: Path) -> dict[str, bytes]:
+        with BagWriter(path, name='b', flush_interval_s=1e6, **split) as writer:  # type: ignore[arg-type]
+            for name, type_name in SAMPLE_TOPICS.items():
+                writer.add_topic(name, type_name)
+            for at in range(0, len(messages), batch):
+                writer.write_many(messages[at : at + batch])
+        return bag_bytes(path)
+
+    bulk = write(tmp_path / 'bulk')
+    plain = mcap_writer.MessageAppender.__init__
+
+    def per_message(self: mcap_writer.MessageAppender, writer: object, **_: object) -> None:
+        plain(self, writer, bulk=False)
+
+    monkeypatch.setattr(mcap_writer.MessageAppender, '__init__', per_message)
+    assert write(tmp_path / 'plain') == bulk
+    assert len(bulk) > 2 or not split  # metadata.yaml and the split files
+
+
+def test_write_many_stops_at_an_unknown_topic_with_what_came_before_written(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / 'run'
+    with BagWriter(path) as writer:
+        writer.add_topic(topics.CLOCK, 'rosgraph_msgs/msg/Clock')
+        good = sample_message(topics.CLOCK, 1)
+        with pytest.raises(BagError, match="topic '/nope' was not added"):
+            writer.write_many([(topics.CLOCK, DT_NS, good), ('/nope', 2 * DT_NS, b'x')])
+    assert [(t, ns, bytes(d)) for t, _, ns, d in BagReader(path).messages()] == [
+        (topics.CLOCK, DT_NS, good)
+    ]

@@ -31,15 +31,18 @@ class Wake:
 
 
 class Feed:
-    """What PipeSource uses of recorder/feed.Feed: the topics it records, put, wake."""
+    """What PipeSource uses of recorder/feed.Feed: the topics it records, put_many (the
+    others dropped), wake."""
 
     def __init__(self, recorded: tuple[str, ...]) -> None:
         self.topics = frozenset(recorded)
         self.put_: list[tuple[str, bytes]] = []
         self.wake = Wake()
 
-    def put(self, topic: str, data: bytes) -> None:
-        self.put_.append((topic, data))
+    def put_many(self, messages: list[tuple[str, bytes]]) -> int:
+        before = len(self.put_)
+        self.put_ += [(topic, data) for topic, data in messages if topic in self.topics]
+        return len(self.put_) - before
 
 
 @pytest.fixture

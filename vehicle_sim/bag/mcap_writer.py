@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Sequence
+from itertools import chain
 from typing import Any, Protocol
 
 from mcap import __version__ as mcap_version
@@ -81,13 +82,28 @@ MESSAGE_OVERHEAD = _MESSAGE_HEAD.size  # bytes of a message record besides its d
 _HEAD_REST = MESSAGE_OVERHEAD - 9  # the record length counts what follows opcode and length
 
 
+class _PackedIndex(MessageIndex):
+    """A chunk's message index of one channel, written as mcap's ``MessageIndex.write`` writes
+    it (channel id, length, (log time, offset) pairs) but its pairs in one ``struct.pack``."""
+
+    def write(self, stream: Any) -> None:
+        """Write the record to mcap's ``RecordBuilder`` ``stream``."""
+        records = self.records
+        stream.start_record(Opcode.MESSAGE_INDEX)
+        stream.write2(self.channel_id)
+        stream.write4(len(records) * 16)
+        stream.write(struct.pack(f'<{2 * len(records)}Q', *chain.from_iterable(records)))
+        stream.finish_record()
+
+
 class MessageAppender:
     """Adds messages to the open chunk of mcap's ``Writer`` ``writer`` many at a time.
 
     ``Writer.add_message`` costs about 5 us of Python per message (a ``Message`` record, a
     dozen small writes, the index and statistics updated one by one). :meth:`add` writes the
     same records (sequence 0, publish time = log time) into the chunk in one buffer write and
-    updates the chunk's message index and the file's statistics as ``add_message`` would, so
+    updates the chunk's message index (written at the chunk's end in one ``struct.pack`` per
+    channel, not two writes per message) and the file's statistics as ``add_message`` would, so
     the file is byte for byte the one ``add_message`` writes (``test/bag/test_mcap_writer.py``
     checks it against mcap's own). It reaches into the ``Writer``'s chunk builder and
     statistics; with an mcap that has them under other names, or with a ``writer`` that chunks
@@ -137,7 +153,7 @@ class MessageAppender:
         for channel_id, log_time, data in zip(channel_ids, log_times, datas, strict=True):
             index = indices.get(channel_id)
             if index is None:
-                index = indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
+                index = indices[channel_id] = _PackedIndex(channel_id=channel_id, records=[])
             index.records.append((log_time, offset))
             size = len(data)
             parts += (pack(opcode, rest + size, channel_id, 0, log_time, log_time), data)

@@ -4,7 +4,9 @@ The chassis that hosts the recorder (:mod:`.hosted`) puts each serialized messag
 on a fed topic here (:meth:`Feed.put`, from its stepping thread): the topic then has no reader
 of the recorder's, and publishing it costs the chassis no delivery. The recorder's thread takes
 them (:meth:`Feed.drain`) and writes them the way it writes what it reads from DDS (log time
-from the message, gaps, the run's start), so the bag holds the same bytes either way.
+from the message, gaps, the run's start), so the bag holds the same bytes either way. The
+recorder process fed through a pipe (:mod:`.pipe_recorder`) hands in what each read of the
+pipe brought at once (:meth:`Feed.put_many`), and a drain writes the whole queue in one go.
 
 A message is padded with zeros to a multiple of 4 bytes, as Fast DDS delivers a serialized
 message to its readers (the markers, 13957 bytes published, reach a recorder process as 13960):
@@ -16,7 +18,7 @@ wake per message.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 from .channel import Channel
@@ -42,27 +44,31 @@ class Feed:
         if len(queue) == WAKE_EVERY:
             self.wake.trigger()
 
+    def put_many(self, messages: Iterable[tuple[str, bytes]]) -> int:
+        """Hand in serialized messages ``(topic, data)`` in order, as :meth:`put` of each
+        would, except that those of a topic not fed are dropped; the count handed in."""
+        queue, channels = self._queue, self._channels
+        before = len(queue)
+        for topic, data in messages:
+            channel = channels.get(topic)
+            if channel is not None:
+                queue.append((channel, data + bytes(-len(data) % 4) if len(data) % 4 else data))
+        after = len(queue)
+        if before < WAKE_EVERY <= after:
+            self.wake.trigger()
+        return after - before
+
     def pending(self) -> bool:
         """Messages are waiting to be written."""
         return bool(self._queue)
 
-    def drain(self, write: Callable[..., int]) -> int:
-        """Write every message queued now, in order, by runs of one topic: ``write(channel,
-        datas, fed=True)`` returns how many it wrote; the total written."""
+    def drain(self, write: Callable[[list[tuple[Channel, bytes]]], int]) -> int:
+        """Write every message queued now: ``write(queued)`` gets them, ``(channel, data)`` in
+        the order put, and returns how many it wrote; that count (0: nothing queued)."""
         queue = self._queue
-        written = 0
-        run: list[bytes] = []
-        channel: Channel | None = None
-        for _ in range(len(queue)):  # what later puts add waits for the next drain
-            nxt, data = queue.popleft()
-            if nxt is not channel and run:
-                written += write(channel, run, fed=True)
-                run = []
-            channel = nxt
-            run.append(data)
-        if run:
-            written += write(channel, run, fed=True)
-        return written
+        popleft = queue.popleft
+        queued = [popleft() for _ in range(len(queue))]  # later puts wait for the next drain
+        return write(queued) if queued else 0
 
 
 def _ignore() -> None:

@@ -175,7 +175,7 @@ class Recorder(Node):
         if start is not None:
             ws.add_subscription(start.handle)
         ws.wait(0 if self.feed.pending() else int(min(timeout_s, SERVICE_PERIOD_S) * 1e9))
-        written = self.feed.drain(self._drain)
+        written = self.feed.drain(self._write)
         end = self._end_sub.handle.pointer
         ready = ws.get_ready_entities('subscription')
         for pointer in [*ready, *self._by_pointer] if batched else ready:
@@ -242,66 +242,62 @@ class Recorder(Node):
 
     def _begin(self, held: list[tuple[Channel, bytes]]) -> None:
         """The run began: write what was held for it (:mod:`.run_start`)."""
-        for channel, data in held:
-            self._drain(channel, [data])
+        self._write(held, admitted=True)
 
-    def _drain(self, channel: Channel, held: Sequence[bytes] = (), *, fed: bool = False) -> int:
-        """Write what ``channel`` has queued (or the ``held`` messages of it instead; ``fed``
-        ones: handed in, not yet admitted by :mod:`.run_start`)."""
-        take = None if held else channel.subscription.handle.take_message
+    def _drain(self, channel: Channel) -> int:
+        """Write what the subscription of ``channel`` has queued; the count written."""
+        take = channel.subscription.handle.take_message
         msg_type = channel.msg_type
-        write = self.bag.write
-        name = channel.spec.name
-        kind = channel.kind
-        is_clock = name == graph.CLOCK
-        per_step = channel.per_step
-        gaps, flow, start = self._gaps, self._flow, self._start
         echoes = self._echoes if channel.echo else None
-        pending = iter(held) if held else None
-        count = 0
-        while True:
-            if pending is not None:
-                data = next(pending, b'')
-                if not data:
-                    break
-                if fed and not start.begun and not start.admit(channel, data):
-                    continue
-            else:
-                assert take is not None
-                taken = take(msg_type, True)  # noqa: FBT003 (rclpy C API, positional only)
-                if taken is None:
-                    break
-                data = taken[0]
-                if echoes is not None:
-                    echoes.note(name, taken[1])
-                if not start.begun and not start.admit(channel, data):
-                    continue
-            if kind is None:
-                log_ns = self._log_time(channel, data)
-                if log_ns is None:
-                    continue
-            else:
-                log_ns = stamp_ns(data)
-                if is_clock:
-                    if channel.latest_ns is not None and log_ns <= self._clock_ns:
-                        self._backwards_clock(log_ns)
-                        continue
-                    self._clock_ns = log_ns
-            if per_step and (
-                channel.latest_ns is None or log_ns - channel.latest_ns != gaps.step_ns
-            ):
-                gaps.note(channel, log_ns)
-            if channel.latest_ns is None or log_ns > channel.latest_ns:
-                channel.latest_ns = log_ns
-            write(name, log_ns, data)
-            count += 1
-            flow.since += 1
-            if flow.since >= PROGRESS_EVERY:
-                flow.publish(force=False)
-        if count:
-            channel.seen = True
-        self.messages_written += count
-        return count
+        got: list[tuple[Channel, bytes]] = []
+        while (taken := take(msg_type, True)) is not None:  # noqa: FBT003 (rclpy C API)
+            if echoes is not None:
+                echoes.note(channel.spec.name, taken[1])
+            got.append((channel, taken[0]))
+        return self._write(got) if got else 0
+
+    def _write(self, batch: Sequence[tuple[Channel, bytes]], *, admitted: bool = False) -> int:
+        """Write ``batch`` (``(channel, data)`` in the order taken or handed in) to the bag in
+        one go, each message once its run began (:mod:`.run_start`: held or dropped before,
+        unless ``admitted``) and given its log time (:meth:`_accepted`); the count written."""
+        start, accepted = self._start, self._accepted
+        out: list[tuple[str, int, bytes]] = []
+        for channel, data in batch:
+            if not admitted and not start.begun and not start.admit(channel, data):
+                continue
+            log_ns = accepted(channel, data)
+            if log_ns is not None:
+                out.append((channel.spec.name, log_ns, data))
+        self.bag.write_many(out)
+        self.messages_written += len(out)
+        flow = self._flow
+        flow.since += len(out)
+        if flow.since >= PROGRESS_EVERY:
+            flow.publish(force=False)
+        return len(out)
+
+    def _accepted(self, channel: Channel, data: bytes) -> int | None:
+        """The log time [ns] of ``data`` of ``channel``, noted as written (its topic's latest
+        time and gaps, the latest /clock); None: not written (another run's lockstep
+        message, a /clock not after the last one)."""
+        latest = channel.latest_ns
+        if channel.kind is None:
+            log_ns = self._log_time(channel, data)
+            if log_ns is None:
+                return None
+        else:
+            log_ns = stamp_ns(data)
+            if channel.spec.name == graph.CLOCK:
+                if latest is not None and log_ns <= self._clock_ns:
+                    self._backwards_clock(log_ns)
+                    return None
+                self._clock_ns = log_ns
+        if channel.per_step and (latest is None or log_ns - latest != self._gaps.step_ns):
+            self._gaps.note(channel, log_ns)
+        if latest is None or log_ns > latest:
+            channel.latest_ns = log_ns
+        channel.seen = True
+        return log_ns
 
     def _housekeeping(self, written: int) -> None:
         now = time.monotonic()

@@ -75,11 +75,7 @@ class PipeSource:
         self._thread.start()
 
     def _put(self, got: Sequence[tuple[str, bytes]]) -> None:
-        feed = self._feed
-        known = feed.topics
-        for topic, data in got:
-            if topic in known:
-                feed.put(topic, data)
+        self._feed.put_many(got)  # what one read brought, at once
         self.messages += len(got)
 
     def _run(self) -> None:
