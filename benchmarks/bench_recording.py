@@ -19,9 +19,11 @@ alike, and prints per mode:
   every 50 ms (the last sample before each exits; start-up included). In lockstep the
   chassis' CPU is on every step's critical path, a recorder process's is not.
 
-Each bag is checked complete (every per-step topic one message per step). Discovery stays on
-loopback, in ``ROS_DOMAIN_ID`` ``VEHICLE_SIM_BENCH_DOMAIN`` (default 170) so that parallel
-sessions do not hear each other.
+``--baseline DIR`` adds a mode ``piped DIR``: piped with the nodes' code of another checkout
+(``PYTHONPATH=DIR`` for the node processes, e.g. ``/work/main``), for an A/B of a change in the
+same rounds. Each bag is checked complete (every per-step topic one message per step).
+Discovery stays on loopback, in ``ROS_DOMAIN_ID`` ``VEHICLE_SIM_BENCH_DOMAIN`` (default 170)
+so that parallel sessions do not hear each other.
 """
 
 from __future__ import annotations
@@ -104,7 +106,23 @@ def children_cpu_s() -> float:
 
 
 def one_run(scenario: str, mode: str, tmp: Path) -> Sample:
-    """One graph run of ``scenario`` in ``mode``; its bag checked complete."""
+    """One graph run of ``scenario`` in ``mode`` (``piped DIR``: piped, the nodes run from
+    checkout DIR); its bag checked complete."""
+    mode, _, tree = mode.partition(' ')
+    with_tree = {'PYTHONPATH': tree} if tree else {}
+    saved = {name: os.environ.get(name) for name in with_tree}
+    os.environ.update(with_tree)
+    try:
+        return _one_run(scenario, mode, tmp)
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+def _one_run(scenario: str, mode: str, tmp: Path) -> Sample:
     from vehicle_sim.bag.reader import BagReader
     from vehicle_sim.graph.topics import PER_STEP_TOPICS
     from vehicle_sim.launcher.run import run_graph
@@ -161,10 +179,13 @@ def main() -> None:
     parser.add_argument('--runs', type=int, default=3, help='rounds (one run per mode each)')
     parser.add_argument('--scenario', default='ex4_step_steer_small')
     parser.add_argument('--modes', default=','.join(MODES), help=f'of {", ".join(MODES)}')
+    parser.add_argument('--baseline', help='another checkout: adds the mode "piped DIR"')
     args = parser.parse_args()
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_BENCH_DOMAIN', '170')
     modes = args.modes.split(',')
+    if args.baseline:
+        modes.append(f'piped {Path(args.baseline).resolve()}')
     if 'no bag' in modes:  # the baseline of each round first
         modes.insert(0, modes.pop(modes.index('no bag')))
     runs: dict[str, list[Sample]] = {m: [] for m in modes}
