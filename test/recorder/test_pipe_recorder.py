@@ -129,3 +129,34 @@ def test_a_signal_stops_it_only_after_the_grace(
     assert stop() is False
     now[0] += 0.001
     assert stop() is True
+
+
+class GoneWake(Wake):
+    """The wake-up of a destroyed node: rclpy raises on it."""
+
+    def trigger(self) -> None:
+        raise RuntimeError('guard condition destroyed')
+
+
+def test_a_closed_source_hands_in_nothing_and_reads_to_the_end_quietly(
+    pipe: tuple[int, int],
+) -> None:
+    """The recorder node is being destroyed (a failed bag): the thread must not hand in to
+    its feed, nor fail waking it, but still read the pipe to its end."""
+    read, write = pipe
+    writer = FrameWriter(write, NAMES)
+    writer.flush()
+    reader = FrameReader()
+    read_names(read, reader)
+    feed = Feed(NAMES)
+    feed.wake = GoneWake()
+    source = PipeSource(read, reader, feed)
+    source.close()
+    source.start()
+    for topic, data in MESSAGES * 20:  # more than the feed's WAKE_EVERY
+        writer.put(topic, data)
+    writer.close()
+    assert source.ended.wait(30.0)
+    source.join(30.0)
+    assert feed.put_ == [] and source.error is None
+    assert source.messages == len(MESSAGES) * 20

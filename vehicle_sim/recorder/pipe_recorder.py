@@ -67,6 +67,7 @@ class PipeSource:
         self.ended = threading.Event()
         self.error: BagError | None = None
         self.messages = 0
+        self._closed = False
         self._thread = threading.Thread(target=self._run, name='pipe', daemon=True)
 
     def start(self, first: Sequence[tuple[str, bytes]] = ()) -> None:
@@ -75,7 +76,8 @@ class PipeSource:
         self._thread.start()
 
     def _put(self, got: Sequence[tuple[str, bytes]]) -> None:
-        self._feed.put_many(got)  # what one read brought, at once
+        if not self._closed:
+            self._feed.put_many(got)  # what one read brought, at once
         self.messages += len(got)
 
     def _run(self) -> None:
@@ -88,9 +90,25 @@ class PipeSource:
             self.error = err
         except OSError as err:
             self.error = BagError(f'recorder pipe: cannot read: {err}')
+        except Exception:
+            if not self._closed:  # else the feed's node is gone: nothing to hand in
+                raise
         finally:
             self.ended.set()
+            self._wake()
+
+    def _wake(self) -> None:
+        """Wake the recorder's wait (once closed, its node may be gone: then nothing)."""
+        try:
             self._feed.wake.trigger()
+        except Exception:
+            if not self._closed:
+                raise
+
+    def close(self) -> None:
+        """Hand in nothing more: the recorder node (the feed's wake-up) is being destroyed;
+        the thread reads on to the end of the pipe (the chassis then sees it gone)."""
+        self._closed = True
 
     def join(self, timeout_s: float) -> None:
         """Wait up to ``timeout_s`` for the reader thread."""
@@ -139,6 +157,7 @@ def _record(args: argparse.Namespace) -> int:
     """Record from the pipe until it ends; the exit code (0, 1: failed, 2: not started)."""
     reader = FrameReader()
     node: Recorder | None = None
+    source: PipeSource | None = None
     code = 0
     try:
         try:
@@ -164,6 +183,8 @@ def _record(args: argparse.Namespace) -> int:
         _say(args.status, f'recorder: {err}')
         code = 1
     finally:
+        if source is not None:
+            source.close()
         code = destroy(node, code, lambda text: _say(args.status, text))
     return code
 
