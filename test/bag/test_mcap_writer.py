@@ -104,3 +104,10 @@ def test_a_message_record_is_its_data_and_the_overhead() -> None:
     data = mcap_file([(1, 7, b'abc')], [], [], appender=True, compression=CompressionType.NONE)
     record = struct.pack('<BQHIQQ', 0x05, 2 + 4 + 8 + 8 + 3, 2, 0, 7, 7) + b'abc'
     assert data.count(record) == 1  # channel ids count from 1: /t1 is 2
+
+
+def test_the_installed_mcap_takes_the_bulk_path() -> None:
+    """The appender reaches into mcap's Writer; with an mcap that renamed what it uses it falls
+    back to add_message (same bytes, the old cost): this says so."""
+    assert MessageAppender(Writer(io.BytesIO())).bulk
+    assert not MessageAppender(object()).bulk
