@@ -32,6 +32,7 @@
   <!-- vehicle-sim sweep: the cases on Dask distributed, results as Parquet -->
   <!-- no rosdep key: exec_depend pip dask[distributed] -->
   <!-- no rosdep key: exec_depend pip pyarrow -->
+  <!-- no rosdep key: exec_depend pip threadpoolctl -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

@@ -36,6 +36,7 @@ setup(
         'scipy>=1.11,<2',
         'matplotlib>=3.8,<4',
         'foxglove-sdk>=0.30,<0.31',
+        'threadpoolctl>=3.5,<4',
     ],
     zip_safe=True,
     maintainer='vehicle_sim maintainers',

@@ -47,6 +47,7 @@ IMPORTS = {
     'sensor_msgs': 'sensor_msgs',
     'std_msgs': 'std_msgs',
     'textual': 'pip textual',
+    'threadpoolctl': 'pip threadpoolctl',
     'websockets': 'python3-websockets',
     'visualization_msgs': 'visualization_msgs',
     'yaml': 'python3-yaml',

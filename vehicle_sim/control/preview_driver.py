@@ -26,7 +26,9 @@ the tyre limit, the front slip angle alpha_f = delta - (v + a r) / u kept within
 linear model, which knows no peak, would ask for it), and the vehicle's steer limit.
 
 Deterministic: the answer is a function of the tick's observation (and the path's projection
-cursor, a search hint that does not change the answer); no time, no randomness.
+cursor, a search hint that does not change the answer); no time, no randomness. No BLAS: its
+products round by CPU and thread count (:func:`matmul_fixed`), so the same bits on any x86-64
+machine whatever ``OPENBLAS_NUM_THREADS``.
 """
 
 from __future__ import annotations
@@ -48,20 +50,43 @@ TAYLOR_ORDER = 12  # terms of the exponential's series, of a matrix scaled to no
 """Truncation error (1/2)^13 / 13! < 2e-14 relative; scipy.linalg.expm (Pade, LAPACK) gives the
 same to 1e-14 but took 4-20 ms a call here under load (its solver's threads), the series in
 numpy takes tens of microseconds."""
+_COEFFS = np.array(
+    [
+        [1.0 / math.factorial(4 * j + i) if 4 * j + i <= TAYLOR_ORDER else 0.0 for i in range(4)]
+        for j in range(TAYLOR_ORDER // 4 + 1)
+    ]
+)  # [j, i]: 1 / (4 j + i)!, the series' coefficient of X^i in block j (0 past the order)
+
+
+def matmul_fixed(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``a @ b`` (stacks broadcast as ``@`` does) without BLAS: the products a[..., i, k]
+    b[..., k, j] summed over k by :func:`numpy.add.reduce`, which adds fewer than 8 terms one
+    after the other (k = 0, 1, ...) and more in its fixed pairwise blocks. IEEE products and
+    sums in an order set by the shapes alone, so the same bits whatever BLAS library, thread
+    count or x86-64 CPU (BLAS's kernels block and fuse by CPU and by thread split: its products
+    differed in the 14th digit between one OpenBLAS thread and two). For the controllers'
+    small matrices only: it forms every product, (..., n, k, m) of them."""
+    return np.add.reduce(a[..., :, :, None] * b[..., None, :, :], axis=-2)
 
 
 def expm_small(mat: FloatArray) -> FloatArray:
-    """exp(mat) of a small square matrix: the Taylor series of mat / 2^s (infinity norm at most
-    1/2) to :data:`TAYLOR_ORDER` terms, squared s times. Deterministic (plain products)."""
-    norm = float(np.max(np.sum(np.abs(mat), axis=1)))
+    """exp(mat) of a small square matrix: the Taylor series of X = mat / 2^s (infinity norm at
+    most 1/2) to :data:`TAYLOR_ORDER` terms, evaluated in blocks of powers of X^4
+    (Paterson-Stockmeyer: 5 products), squared s times. Deterministic: every product is
+    :func:`matmul_fixed`."""
+    norm = float(np.abs(mat).sum(axis=1).max())
     squarings = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
-    scaled = mat / 2.0**squarings
-    term, total = np.eye(mat.shape[0]), np.eye(mat.shape[0])
-    for k in range(1, TAYLOR_ORDER + 1):
-        term = term @ scaled / k
-        total = total + term
+    powers = np.empty((5, *mat.shape))  # X^0 .. X^4
+    powers[0], powers[1] = np.eye(mat.shape[0]), mat / 2.0**squarings
+    powers[2] = matmul_fixed(powers[1], powers[1])
+    powers[3:5] = matmul_fixed(powers[1:3], powers[2])
+    x4 = powers[4]
+    blocks = np.add.reduce(_COEFFS[:, :, None, None] * powers[:4], axis=1)  # sum X^i/(4j + i)!
+    total = blocks[-1]
+    for block in blocks[-2::-1]:
+        total = block + matmul_fixed(x4, total)
     for _ in range(squarings):
-        total = total @ total
+        total = matmul_fixed(total, total)
     return total
 
 
@@ -90,18 +115,26 @@ def preview_responses(
 
     Returns:
         The transition matrices and step responses."""
+    powers = step_powers(model, u, horizon / points, points)
+    return powers[:, :4, :4], powers[:, :4, 4]
+
+
+def step_powers(model: HandlingVehicle, u: float, step: float, count: int) -> FloatArray:
+    """E^i for i = 1 .. ``count`` (count, 5, 5): E = [[Phi, Gamma], [0, 1]] the exact
+    discretisation over ``step`` [s] of z = [Y, psi, v, r] with a constant steer, the steer as
+    a fifth state (so E^i holds Phi_i and Gamma_i of :func:`preview_responses`). The powers by
+    doubling: E^(n + i) = E^i E^n for the n known, in log2(count) stacked products."""
     mat_a, vec_b = state_space(model, max(u, MIN_MODEL_SPEED))
     full = np.zeros((5, 5))
     full[0, 1], full[0, 2], full[1, 3] = max(u, MIN_MODEL_SPEED), 1.0, 1.0
     full[2:4, 2:4], full[2:4, 4] = mat_a, vec_b
-    step = expm_small(full * (horizon / points))
-    phi, gamma = step[:4, :4], step[:4, 4]
-    phis, gammas = np.empty((points, 4, 4)), np.empty((points, 4))
-    p, g = np.eye(4), np.zeros(4)
-    for i in range(points):
-        p, g = phi @ p, phi @ g + gamma
-        phis[i], gammas[i] = p, g
-    return phis, gammas
+    powers = np.empty((count, 5, 5))
+    powers[0], known = expm_small(full * step), 1
+    while known < count:
+        more = min(known, count - known)
+        powers[known : known + more] = matmul_fixed(powers[:more], powers[known - 1])
+        known += more
+    return powers
 
 
 class PreviewDriver:
@@ -122,7 +155,6 @@ class PreviewDriver:
         self.path, self.params, self.name, self.model = path, params, name, model
         self.max_steer = max_steering_angle
         self.max_slip = params.slip_limit * front_peak_slip
-        self.output = np.array([1.0, -model.b, 0.0, 0.0])  # rear axle's Y (small angle)
         self.hint: int | None = None
 
     def reset(self) -> None:
@@ -152,11 +184,13 @@ class PreviewDriver:
             SimulationError: No finite steer (the pose so far off the path that the geometry
                 overflows): never NaN, "not commanding"."""
         p, model = self.params, self.model
-        phis, gammas = preview_responses(model, obs.u, p.preview_time, p.preview_points)
-        free = phis @ np.array([0.0, 0.0, obs.v, obs.r]) @ self.output
-        gain = gammas @ self.output
+        step = p.preview_time / p.preview_points
+        powers = step_powers(model, obs.u, step, p.preview_points)
+        rows = powers[:, 0] - model.b * powers[:, 1]  # rear axle Y - b psi: C Phi_i, C Gamma_i
+        free = rows[:, 2] * obs.v + rows[:, 3] * obs.r  # from v, r (Y = psi = 0 at the tick)
+        gain = rows[:, 4]
         error = self.previewed_offsets(obs) - free
-        steer = float(gain @ error / (gain @ gain))
+        steer = math.fsum((gain * error).tolist()) / math.fsum((gain * gain).tolist())
         centre = (obs.v + model.a * obs.r) / max(obs.u, MIN_MODEL_SPEED)  # delta at alpha_f 0
         steer = min(max(steer, centre - self.max_slip), centre + self.max_slip)
         if not math.isfinite(steer):

@@ -20,7 +20,10 @@ least-distance programme (Lawson and Hanson, Solving Least Squares Problems, 197
 the free y as z, the energy |R z + c|^2 through the QR factor of the second differences, so
 w = R z + c gives min |w| s.t. M w >= b, which is one non-negative least-squares problem
 (:func:`scipy.optimize.nnls`). A general solver (SLSQP, trust-constr) took 20 to 100 s here for
-the 365 grid points of the ISO 3888-2 track; this takes well under one.
+the 365 grid points of the ISO 3888-2 track; this takes well under one. Both solvers run with
+BLAS on one thread (:func:`one_blas_thread`): the QR's Q and the large products rounded
+differently on one OpenBLAS thread and on two, which moved the nose-in line's points, and with
+them a run's numbers, in the 14th digit.
 
 Body slip (:class:`NoseIn`, optional): a cornering car's body is turned off the rear axle's path,
 nose into the turn, by the rear axle's slip angle alpha(kappa) (a convex function of the
@@ -36,12 +39,22 @@ outer cone line) is not used.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
+from contextlib import AbstractContextManager
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+
+
+def one_blas_thread() -> AbstractContextManager[Any]:
+    """Within it, the loaded BLAS libraries (numpy's and scipy's OpenBLAS) run on one thread
+    (:func:`threadpoolctl.threadpool_limits`): their results then do not depend on
+    ``OPENBLAS_NUM_THREADS`` or ``OMP_NUM_THREADS``. Enter it after importing what loads them."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api='blas')
 
 
 class NoseIn(NamedTuple):
@@ -187,33 +200,34 @@ def peak_curvature(
         ValueError: No path fits."""
     from scipy.optimize import linprog  # here, not above: loading a scenario needs no scipy
 
-    h = _grid(x)
-    null, fixed = _ends(x.size, y_start)
-    a, lo, hi = body_bounds(x, gates, wheelbase, half_width)
-    d = np.diff(np.eye(x.size), 2, axis=0) / h**2
-    k = d.shape[0]
-    dn, an = d @ null, a @ null
-    ones, zeros = np.ones((k, 1)), np.zeros((an.shape[0], 1))
-    a_ub = np.vstack(
-        (
-            np.hstack((dn, -ones)),
-            np.hstack((-dn, -ones)),
-            np.hstack((an, zeros)),
-            np.hstack((-an, zeros)),
+    with one_blas_thread():
+        h = _grid(x)
+        null, fixed = _ends(x.size, y_start)
+        a, lo, hi = body_bounds(x, gates, wheelbase, half_width)
+        d = np.diff(np.eye(x.size), 2, axis=0) / h**2
+        k = d.shape[0]
+        dn, an = d @ null, a @ null
+        ones, zeros = np.ones((k, 1)), np.zeros((an.shape[0], 1))
+        a_ub = np.vstack(
+            (
+                np.hstack((dn, -ones)),
+                np.hstack((-dn, -ones)),
+                np.hstack((an, zeros)),
+                np.hstack((-an, zeros)),
+            )
         )
-    )
-    b_ub = np.concatenate((-d @ fixed, d @ fixed, hi - a @ fixed, a @ fixed - lo))
-    if nose_in is not None:
-        turned, bound = nose_in_rows(x, gates, wheelbase, half_width, nose_in)
-        column = np.zeros((turned.shape[0], 1))
-        a_ub = np.vstack((a_ub, np.hstack((turned @ null, column))))
-        b_ub = np.concatenate((b_ub, bound - turned @ fixed))
-    cost = np.zeros(a_ub.shape[1])
-    cost[-1] = 1.0
-    res = linprog(cost, A_ub=a_ub, b_ub=b_ub, bounds=(None, None), method='highs')
-    if res.status != 0:
-        raise ValueError(f'corridor: no path keeps the body inside every gate ({res.message})')
-    return float(np.asarray(res.x)[-1])
+        b_ub = np.concatenate((-d @ fixed, d @ fixed, hi - a @ fixed, a @ fixed - lo))
+        if nose_in is not None:
+            turned, bound = nose_in_rows(x, gates, wheelbase, half_width, nose_in)
+            column = np.zeros((turned.shape[0], 1))
+            a_ub = np.vstack((a_ub, np.hstack((turned @ null, column))))
+            b_ub = np.concatenate((b_ub, bound - turned @ fixed))
+        cost = np.zeros(a_ub.shape[1])
+        cost[-1] = 1.0
+        res = linprog(cost, A_ub=a_ub, b_ub=b_ub, bounds=(None, None), method='highs')
+        if res.status != 0:
+            raise ValueError(f'corridor: no path keeps the body inside every gate ({res.message})')
+        return float(np.asarray(res.x)[-1])
 
 
 def smoothest_path(
@@ -247,30 +261,35 @@ def smoothest_path(
     from scipy.linalg import qr, solve_triangular  # as in peak_curvature
     from scipy.optimize import nnls
 
-    h = _grid(x)
-    null, fixed = _ends(x.size, y_start)
-    second = np.diff(np.eye(x.size), 2, axis=0)  # (n - 2, n): y_{i-1} - 2 y_i + y_{i+1}
-    q, r = qr(second @ null, mode='economic')
-    c = q.T @ (second @ fixed)
-    a, lo, hi = body_bounds(x, gates, wheelbase, half_width)
-    if np.isfinite(max_curvature):
-        cap = np.full(second.shape[0], max_curvature * h**2)
-        a, lo, hi = np.vstack((a, second)), np.concatenate((lo, -cap)), np.concatenate((hi, cap))
-    g = np.vstack((a @ null, -(a @ null)))
-    bound = np.concatenate((lo - a @ fixed, a @ fixed - hi))  # g z >= bound
-    if nose_in is not None:
-        turned, upper = nose_in_rows(x, gates, wheelbase, half_width, nose_in)
-        g = np.vstack((g, -(turned @ null)))
-        bound = np.concatenate((bound, turned @ fixed - upper))
-    m = solve_triangular(r, g.T, trans='T').T  # g R^-1
-    b = bound + m @ c
-    e = np.vstack((m.T, b[None, :]))
-    f = np.zeros(e.shape[0])
-    f[-1] = 1.0
-    u, _ = nnls(e, f, maxiter=50 * e.shape[1])
-    resid = e @ u - f
-    if abs(resid[-1]) < 1e-12:
-        raise ValueError('corridor: no path keeps the body inside every gate')
-    w = -resid[:-1] / resid[-1]
-    z = solve_triangular(r, w - c)
-    return null @ z + fixed
+    with one_blas_thread():
+        h = _grid(x)
+        null, fixed = _ends(x.size, y_start)
+        second = np.diff(np.eye(x.size), 2, axis=0)  # (n - 2, n): y_{i-1} - 2 y_i + y_{i+1}
+        q, r = qr(second @ null, mode='economic')
+        c = q.T @ (second @ fixed)
+        a, lo, hi = body_bounds(x, gates, wheelbase, half_width)
+        if np.isfinite(max_curvature):
+            cap = np.full(second.shape[0], max_curvature * h**2)
+            a, lo, hi = (
+                np.vstack((a, second)),
+                np.concatenate((lo, -cap)),
+                np.concatenate((hi, cap)),
+            )
+        g = np.vstack((a @ null, -(a @ null)))
+        bound = np.concatenate((lo - a @ fixed, a @ fixed - hi))  # g z >= bound
+        if nose_in is not None:
+            turned, upper = nose_in_rows(x, gates, wheelbase, half_width, nose_in)
+            g = np.vstack((g, -(turned @ null)))
+            bound = np.concatenate((bound, turned @ fixed - upper))
+        m = solve_triangular(r, g.T, trans='T').T  # g R^-1
+        b = bound + m @ c
+        e = np.vstack((m.T, b[None, :]))
+        f = np.zeros(e.shape[0])
+        f[-1] = 1.0
+        u, _ = nnls(e, f, maxiter=50 * e.shape[1])
+        resid = e @ u - f
+        if abs(resid[-1]) < 1e-12:
+            raise ValueError('corridor: no path keeps the body inside every gate')
+        w = -resid[:-1] / resid[-1]
+        z = solve_triangular(r, w - c)
+        return null @ z + fixed
