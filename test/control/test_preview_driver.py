@@ -3,6 +3,10 @@ determinism, and its closed loop on a straight path against the linear closed lo
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from scipy.linalg import expm
@@ -12,6 +16,7 @@ from vehicle_sim.control.preview_driver import (
     PreviewDriver,
     PreviewDriverParams,
     expm_small,
+    matmul_fixed,
     preview_responses,
 )
 from vehicle_sim.control.spec import ControllerSpec, PathSpec
@@ -155,3 +160,52 @@ def test_on_a_straight_path_the_loop_converges_as_the_linear_closed_loop() -> No
     assert model.chassis.constant_speed
     assert np.max(np.abs(simulated - np.array(predicted))) < 0.02 * offset
     assert abs(simulated[-1]) < 0.01 * offset
+
+
+def test_matmul_fixed_sums_each_product_in_order_k() -> None:
+    """Bit for bit the products a_ik b_kj added one after the other, k = 0, 1, ..., for the
+    shapes the driver multiplies (a stack by a matrix, a matrix by a column); values of very
+    different magnitudes, so another order would round differently."""
+    rng = np.random.default_rng(3)
+    for shape_a, shape_b in (((5, 5), (5, 5)), ((4, 5, 5), (5, 5)), ((3, 2), (2, 1))):
+        a = rng.standard_normal(shape_a) * 10.0 ** rng.integers(-8, 8, shape_a)
+        b = rng.standard_normal(shape_b) * 10.0 ** rng.integers(-8, 8, shape_b)
+        ordered = a[..., :, :1] * b[..., :1, :]
+        for k in range(1, a.shape[-1]):
+            ordered = ordered + a[..., :, k : k + 1] * b[..., k : k + 1, :]
+        assert np.array_equal(matmul_fixed(a, b), ordered)
+        assert matmul_fixed(a, b) == pytest.approx(a @ b, rel=1e-12, abs=1e-300)
+
+
+# A closed-loop run of the shipped preview scenario: its columns' bytes, hashed.
+RUN_HASH = """
+import hashlib
+import numpy as np
+from vehicle_sim.runner import run
+from vehicle_sim.scenario import load_scenario
+columns = run(load_scenario('iso3888_double_lane_change_preview')).columns
+digest = hashlib.sha256()
+for name in sorted(columns):
+    digest.update(name.encode() + np.ascontiguousarray(columns[name], dtype=np.float64).tobytes())
+print(digest.hexdigest())
+"""
+
+
+def test_the_preview_scenario_s_numbers_do_not_depend_on_the_blas_threads() -> None:
+    """The same bits on one BLAS thread and on two (OpenBLAS and OpenMP settings, read when
+    numpy loads, so each run is a fresh interpreter): the preview driver multiplies without
+    BLAS, the optimal line's solvers run on one thread whatever the setting."""
+    runs = [
+        subprocess.Popen(
+            [sys.executable, '-c', RUN_HASH],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, 'OPENBLAS_NUM_THREADS': threads, 'OMP_NUM_THREADS': threads},
+        )
+        for threads in ('1', '2')
+    ]
+    outputs = [run.communicate(timeout=240) for run in runs]
+    for run, (_, err) in zip(runs, outputs, strict=True):
+        assert run.returncode == 0, err
+    assert outputs[0][0] == outputs[1][0] != ''
