@@ -35,6 +35,7 @@ LAYERS = (
     ('vehicle_sim.tracks',),
     (
         'vehicle_sim.yaml_file',
+        'vehicle_sim.catalogue',
         'vehicle_sim.params',
         'vehicle_sim.command_limits',
         'vehicle_sim.events',

@@ -20,11 +20,12 @@ import sys
 import typing
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Literal
 
+from .catalogue import preset_folder
+from .catalogue import preset_names as preset_names
 from .errors import ParameterError, shown
 from .input_files import regular_file
 from .physics.chassis import ChassisParams
@@ -257,21 +258,12 @@ def flatten(
     return out
 
 
-def _preset_folder() -> Path:
-    return Path(str(resources.files('vehicle_sim') / 'presets'))
-
-
-def preset_names() -> list[str]:
-    """Names of the shipped vehicle presets."""
-    return sorted(p.name[:-5] for p in _preset_folder().iterdir() if p.name.endswith('.yaml'))
-
-
 def resolve_preset(name_or_path: str | Path) -> Path:
     """A preset name (``ex4_car``) or a path to a params file -> its path."""
     path = Path(name_or_path)
     if path.suffix in ('.yaml', '.yml') or path.exists():
         return regular_file(path, ParameterError, 'vehicle parameter file')
-    candidate = _preset_folder() / f'{name_or_path}.yaml'
+    candidate = preset_folder() / f'{name_or_path}.yaml'
     if not candidate.is_file():
         raise ParameterError(
             f'vehicle preset {str(name_or_path)!r} not found; available: '
@@ -353,4 +345,4 @@ def load_vehicle(
 
 
 def _is_preset(path: Path) -> bool:
-    return path.resolve().parent == _preset_folder().resolve()
+    return path.resolve().parent == preset_folder().resolve()

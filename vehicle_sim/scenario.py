@@ -34,11 +34,13 @@ import math
 import unicodedata
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from importlib.util import find_spec
 from itertools import chain
 from pathlib import Path
 from typing import Any
 
+from .catalogue import description_of, duration_of, top_fields
+from .catalogue import scenario_names as scenario_names
+from .catalogue import shipped_scenario_dir as shipped_scenario_dir
 from .command_limits import CommandLimits
 from .control.spec import ControllerSpec, parse_controllers
 from .control.timing import ControlTiming
@@ -246,23 +248,6 @@ _UNIT_BITS = 1074
 _UNIT = 1 << _UNIT_BITS
 
 
-def shipped_scenario_dir() -> Path:
-    """The shipped scenario files: data of the ``scenario_player`` package.
-
-    Found by location, not by import: ``scenario_player`` (the player node) depends on this
-    package, never the reverse.
-    """
-    spec = find_spec('scenario_player')
-    if spec is None or not spec.submodule_search_locations:
-        raise ScenarioError('the scenario_player package (the shipped scenarios) is not installed')
-    return Path(next(iter(spec.submodule_search_locations))) / 'scenarios'
-
-
-def scenario_names() -> list[str]:
-    """Names of the shipped scenarios, sorted."""
-    return sorted(p.stem for p in shipped_scenario_dir().glob('*.yaml'))
-
-
 def resolve_scenario(name_or_path: str | Path) -> Path:
     """A shipped scenario name or a path -> the file path."""
     path = Path(name_or_path)
@@ -290,18 +275,11 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
 
     Raises:
         ScenarioError: A field is missing or invalid (naming it)."""
-    if not isinstance(data, Mapping):
-        raise ScenarioError(f'{source}: a scenario must be a YAML mapping')
-    top = Fields(
-        data,
-        source,
-        ('name', 'description', 'duration', 'dt', 'vehicle', 'parameters', 'initial', 'events')
-        + ('controllers', 'control_period', 'control_delay'),
-    )
+    top = top_fields(data, source)
     dt = top.number('dt', 0.001, low=1e-5, high=0.01)
     if abs(round(dt * 1e9) - dt * 1e9) > 1e-3:
         raise ScenarioError(f'{source}.dt = {dt!r}: must be a whole number of nanoseconds')
-    duration = top.number('duration', low=0.0, high=3600.0, low_open=True)
+    duration = duration_of(top)
     _check_memory(duration, dt, source)
     vehicle = top.text('vehicle', 'ex4_car')
     if base is not None and vehicle.endswith(('.yaml', '.yml')):
@@ -316,7 +294,7 @@ def parse_scenario(data: Any, source: str, base: Path | None = None) -> Scenario
     controllers, control = parse_controllers(data, source)
     return Scenario(
         name=name,
-        description=top.text('description', ''),
+        description=description_of(top),
         duration=duration,
         dt=dt,
         vehicle=vehicle,

@@ -41,8 +41,16 @@ PARSER_FORBIDDEN = (
     'vehicle_sim.runner',
     'vehicle_sim.launcher.sessions',
 )
-# `scenarios` loads the scenario files (numpy: the tyre models the vehicles name; yaml).
-SCENARIOS_FORBIDDEN = (*HEAVY, 'vehicle_sim.analysis.plots', 'vehicle_sim.launcher.sessions')
+# `scenarios` reads the listed fields of the scenario files (yaml), builds no scenario (numpy:
+# the tyre models the vehicles name, the controllers' paths).
+SCENARIOS_FORBIDDEN = (
+    *HEAVY,
+    'numpy',
+    'vehicle_sim.scenario',
+    'vehicle_sim.params',
+    'vehicle_sim.analysis.plots',
+    'vehicle_sim.launcher.sessions',
+)
 
 BAG_ACTIONS = (['bag', 'info', '--help'], ['bag', 'recover', '--help'])
 REFUSED = (

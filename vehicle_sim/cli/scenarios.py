@@ -11,13 +11,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     del args
-    from ..params import preset_names
-    from ..scenario import load_scenario, scenario_names
+    from ..catalogue import preset_names, scenario_entries  # the files' fields, no numpy
 
     print('scenarios:')
-    for name in scenario_names():
-        sc = load_scenario(name, check_vehicle=False)  # the vehicle is checked when it runs
-        print(f'  {name:34s} {sc.duration:6.1f} s  {sc.description}')
+    for entry in scenario_entries():
+        print(f'  {entry.name:34s} {entry.duration:6.1f} s  {entry.description}')
     print('vehicle presets:')
     for name in preset_names():
         print(f'  {name}')
