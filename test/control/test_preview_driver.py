@@ -205,7 +205,7 @@ def test_the_preview_scenario_s_numbers_do_not_depend_on_the_blas_threads() -> N
         )
         for threads in ('1', '2')
     ]
-    outputs = [run.communicate(timeout=240) for run in runs]
-    for run, (_, err) in zip(runs, outputs, strict=True):
-        assert run.returncode == 0, err
+    outputs = [child.communicate(timeout=240) for child in runs]
+    for child, (_, err) in zip(runs, outputs, strict=True):
+        assert child.returncode == 0, err
     assert outputs[0][0] == outputs[1][0] != ''

@@ -10,6 +10,7 @@ from vehicle_sim.tracks.corridor import (
     NoseIn,
     body_bounds,
     nose_in_rows,
+    one_blas_thread,
     peak_curvature,
     smoothest_path,
 )
@@ -182,3 +183,19 @@ def test_a_nose_in_growing_with_curvature_asks_for_a_longer_bend() -> None:
     gates = [CorridorGate(0.0, 10.0, -1.0, 1.0), CorridorGate(25.0, 35.0, 1.5, 3.5)]
     plain = peak_curvature(x, gates, 2.5, HALF)
     assert peak_curvature(x, gates, 2.5, HALF, nose_in=NoseIn((0.0,), (20.0,))) > 1.05 * plain
+
+
+def test_the_solvers_run_on_one_thread_of_numpy_s_and_scipy_s_blas() -> None:
+    """Within one_blas_thread every loaded BLAS (numpy's OpenBLAS and scipy's, its own copy)
+    runs on one thread, and the setting is restored after."""
+    import scipy.linalg  # loads scipy's BLAS beside numpy's
+    from threadpoolctl import threadpool_info
+
+    def blas() -> list[dict[str, object]]:
+        return [i for i in threadpool_info() if i['user_api'] == 'blas']
+
+    before = {str(i['filepath']): i['num_threads'] for i in blas()}
+    assert scipy.linalg is not None and len(before) >= 2  # numpy's and scipy's libraries
+    with one_blas_thread():
+        assert {str(i['filepath']): i['num_threads'] for i in blas()} == dict.fromkeys(before, 1)
+    assert {str(i['filepath']): i['num_threads'] for i in blas()} == before

@@ -66,7 +66,8 @@ def matmul_fixed(a: FloatArray, b: FloatArray) -> FloatArray:
     count or x86-64 CPU (BLAS's kernels block and fuse by CPU and by thread split: its products
     differed in the 14th digit between one OpenBLAS thread and two). For the controllers'
     small matrices only: it forms every product, (..., n, k, m) of them."""
-    return np.add.reduce(a[..., :, :, None] * b[..., None, :, :], axis=-2)
+    out: FloatArray = np.add.reduce(a[..., :, :, None] * b[..., None, :, :], axis=-2)
+    return out
 
 
 def expm_small(mat: FloatArray) -> FloatArray:
@@ -82,7 +83,7 @@ def expm_small(mat: FloatArray) -> FloatArray:
     powers[3:5] = matmul_fixed(powers[1:3], powers[2])
     x4 = powers[4]
     blocks = np.add.reduce(_COEFFS[:, :, None, None] * powers[:4], axis=1)  # sum X^i/(4j + i)!
-    total = blocks[-1]
+    total: FloatArray = blocks[-1]
     for block in blocks[-2::-1]:
         total = block + matmul_fixed(x4, total)
     for _ in range(squarings):

@@ -54,7 +54,8 @@ def one_blas_thread() -> AbstractContextManager[Any]:
     ``OPENBLAS_NUM_THREADS`` or ``OMP_NUM_THREADS``. Enter it after importing what loads them."""
     from threadpoolctl import threadpool_limits
 
-    return threadpool_limits(limits=1, user_api='blas')
+    limits: AbstractContextManager[Any] = threadpool_limits(limits=1, user_api='blas')
+    return limits
 
 
 class NoseIn(NamedTuple):
@@ -270,11 +271,8 @@ def smoothest_path(
         a, lo, hi = body_bounds(x, gates, wheelbase, half_width)
         if np.isfinite(max_curvature):
             cap = np.full(second.shape[0], max_curvature * h**2)
-            a, lo, hi = (
-                np.vstack((a, second)),
-                np.concatenate((lo, -cap)),
-                np.concatenate((hi, cap)),
-            )
+            a, lo = np.vstack((a, second)), np.concatenate((lo, -cap))
+            hi = np.concatenate((hi, cap))
         g = np.vstack((a @ null, -(a @ null)))
         bound = np.concatenate((lo - a @ fixed, a @ fixed - hi))  # g z >= bound
         if nose_in is not None:
