@@ -15,6 +15,7 @@ pytestmark = pytest.mark.static
 
 STRICT = (
     'physics.*',
+    'catalogue',
     'params',
     'scene',
     'scenario',

@@ -121,10 +121,19 @@ def preview_responses(
 
 
 def step_powers(model: HandlingVehicle, u: float, step: float, count: int) -> FloatArray:
-    """E^i for i = 1 .. ``count`` (count, 5, 5): E = [[Phi, Gamma], [0, 1]] the exact
-    discretisation over ``step`` [s] of z = [Y, psi, v, r] with a constant steer, the steer as
-    a fifth state (so E^i holds Phi_i and Gamma_i of :func:`preview_responses`). The powers by
-    doubling: E^(n + i) = E^i E^n for the n known, in log2(count) stacked products."""
+    """E^i for i = 1 .. ``count``: E = [[Phi, Gamma], [0, 1]] the exact discretisation of
+    z = [Y, psi, v, r] with a constant steer, the steer as a fifth state (so E^i holds Phi_i
+    and Gamma_i of :func:`preview_responses`). The powers by doubling: E^(n + i) = E^i E^n for
+    the n known, in log2(count) stacked products (:func:`matmul_fixed`).
+
+    Args:
+        model: The linear single track.
+        u: Forward speed [m/s] (at least :data:`MIN_MODEL_SPEED` is used).
+        step: The discretisation step [s].
+        count: Number of powers.
+
+    Returns:
+        E^1 .. E^count, (count, 5, 5)."""
     mat_a, vec_b = state_space(model, max(u, MIN_MODEL_SPEED))
     full = np.zeros((5, 5))
     full[0, 1], full[0, 2], full[1, 3] = max(u, MIN_MODEL_SPEED), 1.0, 1.0
