@@ -20,6 +20,7 @@ from vehicle_sim.control.preview_driver import (
     preview_responses,
 )
 from vehicle_sim.control.spec import ControllerSpec, PathSpec
+from vehicle_sim.errors import SimulationError
 from vehicle_sim.params import load_vehicle
 from vehicle_sim.physics.linear_bicycle import VEHICLE_1, HandlingVehicle, state_space
 from vehicle_sim.runner import run
@@ -160,6 +161,14 @@ def test_on_a_straight_path_the_loop_converges_as_the_linear_closed_loop() -> No
     assert model.chassis.constant_speed
     assert np.max(np.abs(simulated - np.array(predicted))) < 0.02 * offset
     assert abs(simulated[-1]) < 0.01 * offset
+
+
+def test_a_pose_where_the_geometry_overflows_is_a_simulation_error() -> None:
+    """1e308 m behind the path, the previewed offsets are inf and NaN: no finite steer, a
+    SimulationError naming the pose, never NaN (read as "not commanding") nor another exception
+    (an exactly rounded sum, math.fsum, raises ValueError on inf - inf)."""
+    with pytest.raises(SimulationError, match=r'no finite steer at \(-1e\+308, 0\.0\)'):
+        driver(lane_change_path()).update(Observation(0.0, -1e308, 0.0, 0.0, 20.0, 0.0, 0.0))
 
 
 def test_matmul_fixed_sums_each_product_in_order_k() -> None:

@@ -26,9 +26,10 @@ the tyre limit, the front slip angle alpha_f = delta - (v + a r) / u kept within
 linear model, which knows no peak, would ask for it), and the vehicle's steer limit.
 
 Deterministic: the answer is a function of the tick's observation (and the path's projection
-cursor, a search hint that does not change the answer); no time, no randomness. No BLAS: its
-products round by CPU and thread count (:func:`matmul_fixed`), so the same bits on any x86-64
-machine whatever ``OPENBLAS_NUM_THREADS``.
+cursor, a search hint that does not change the answer); no time, no randomness. No BLAS, whose
+products may round differently by CPU, library and thread count: every product and sum is
+numpy's elementwise arithmetic in an order fixed by the shapes (:func:`matmul_fixed`), so the
+same bits on any x86-64 machine whatever ``OPENBLAS_NUM_THREADS``.
 """
 
 from __future__ import annotations
@@ -63,9 +64,9 @@ def matmul_fixed(a: FloatArray, b: FloatArray) -> FloatArray:
     b[..., k, j] summed over k by :func:`numpy.add.reduce`, which adds fewer than 8 terms one
     after the other (k = 0, 1, ...) and more in its fixed pairwise blocks. IEEE products and
     sums in an order set by the shapes alone, so the same bits whatever BLAS library, thread
-    count or x86-64 CPU (BLAS's kernels block and fuse by CPU and by thread split: its products
-    differed in the 14th digit between one OpenBLAS thread and two). For the controllers'
-    small matrices only: it forms every product, (..., n, k, m) of them."""
+    count or x86-64 CPU (a BLAS kernel's blocking and fused multiply-adds depend on the CPU and
+    on how the work is split over threads). For the controllers' small matrices only: it forms
+    every product, (..., n, k, m) of them."""
     out: FloatArray = np.add.reduce(a[..., :, :, None] * b[..., None, :, :], axis=-2)
     return out
 
@@ -200,7 +201,7 @@ class PreviewDriver:
         free = rows[:, 2] * obs.v + rows[:, 3] * obs.r  # from v, r (Y = psi = 0 at the tick)
         gain = rows[:, 4]
         error = self.previewed_offsets(obs) - free
-        steer = math.fsum((gain * error).tolist()) / math.fsum((gain * gain).tolist())
+        steer = float(np.add.reduce(gain * error) / np.add.reduce(gain * gain))  # fixed order
         centre = (obs.v + model.a * obs.r) / max(obs.u, MIN_MODEL_SPEED)  # delta at alpha_f 0
         steer = min(max(steer, centre - self.max_slip), centre + self.max_slip)
         if not math.isfinite(steer):
