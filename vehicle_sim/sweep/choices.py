@@ -12,6 +12,6 @@ ENGINES = {
 DEFAULT_ENGINE = 'inprocess'
 # Cases per Dask task. Fixed, so the blocks (and a batch's arrays) are the same whatever the
 # number of workers; the batch engine steps a block's cases together.
-BLOCK_CASES = {'inprocess': 1, 'batch': 50, 'graph': 1}
+BLOCK_CASES = {'inprocess': 4, 'batch': 50, 'graph': 1}
 RESULTS_FILE = 'results.parquet'
 SUMMARY_FILE = 'summary.html'
