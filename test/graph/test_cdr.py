@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import math
 import struct
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -124,12 +125,11 @@ def test_the_walk_finds_each_field_where_the_nodes_codec_puts_it(name: str) -> N
     assert found.padding == padding(template, serialize_message(template))
 
 
-@settings(max_examples=30, deadline=None)
-@given(data=st.data())
-def test_a_topic_decodes_at_once_as_rclpy_decodes_each_message(data: st.DataObject) -> None:
-    """Random values (NaN and infinities included), some messages in another frame or with
-    another joint name: the whole-topic decode equals rclpy's message by message."""
-    codec = CODECS[fields.WHEEL_JOINT.for_wheel('rear').topic]
+def _random_payloads(
+    data: st.DataObject, codec: FixedCodec, other_layout: Callable[[Any], None]
+) -> list[bytes]:
+    """1-12 encoded messages of random values (NaN and infinities included); some, drawn at
+    random, changed by ``other_layout`` on their rclpy message and serialized again."""
     floats = st.floats(allow_nan=True, allow_infinity=True)
     payloads = []
     for _ in range(data.draw(st.integers(1, 12))):
@@ -137,10 +137,24 @@ def test_a_topic_decodes_at_once_as_rclpy_decodes_each_message(data: st.DataObje
         raw = codec.encode([*values, *(data.draw(floats) for _ in codec.fields[2:])])
         if data.draw(st.booleans()):
             msg = deserialize_message(raw, codec.msg_type)
-            msg.header.frame_id = data.draw(st.sampled_from(['', 'x', 'odom_longer']))
-            msg.name = [data.draw(st.sampled_from(['rear_wheel_joint', 'rear_wheel_jointx']))]
+            other_layout(msg)
             raw = serialize_message(msg)
         payloads.append(raw)
+    return payloads
+
+
+@settings(max_examples=30, deadline=None)
+@given(data=st.data())
+def test_a_topic_decodes_at_once_as_rclpy_decodes_each_message(data: st.DataObject) -> None:
+    """Random values (NaN and infinities included), some messages in another frame or with
+    another joint name: the whole-topic decode equals rclpy's message by message."""
+    codec = CODECS[fields.WHEEL_JOINT.for_wheel('rear').topic]
+
+    def other_layout(msg: Any) -> None:
+        msg.header.frame_id = data.draw(st.sampled_from(['', 'x', 'odom_longer']))
+        msg.name = [data.draw(st.sampled_from(['rear_wheel_joint', 'rear_wheel_jointx']))]
+
+    payloads = _random_payloads(data, codec, other_layout)
     table = cdr.TopicDecoder(_defs(_type_name(codec)), _type_name(codec), codec.fields).decode(
         payloads
     )
@@ -156,16 +170,11 @@ def test_rows_of_one_size_decode_as_the_payloads_do(data: st.DataObject) -> None
     equals decode bit for bit, and rclpy: also where a message's joint name differs in a byte
     (the same size, another layout's bytes: walked on its own)."""
     codec = CODECS[fields.WHEEL_JOINT.for_wheel('rear').topic]
-    floats = st.floats(allow_nan=True, allow_infinity=True)
-    payloads = []
-    for _ in range(data.draw(st.integers(1, 12))):
-        values = [data.draw(st.integers(0, 2**31 - 1)), data.draw(st.integers(0, 10**9 - 1))]
-        raw = codec.encode([*values, *(data.draw(floats) for _ in codec.fields[2:])])
-        if data.draw(st.booleans()):
-            msg = deserialize_message(raw, codec.msg_type)
-            msg.name = ['rear_wheel_jOint']
-            raw = serialize_message(msg)
-        payloads.append(raw)
+
+    def other_layout(msg: Any) -> None:
+        msg.name = ['rear_wheel_jOint']
+
+    payloads = _random_payloads(data, codec, other_layout)
     decoder = cdr.TopicDecoder(_defs(_type_name(codec)), _type_name(codec), codec.fields)
     rows = np.frombuffer(b''.join(payloads), dtype=np.uint8).reshape(len(payloads), -1)
     table = decoder.decode_rows(rows)
