@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 ADDRESSES = ('192.0.2.1', '192.0.2.2')  # RFC 5737 TEST-NET-1
 PREFIX_LENGTH = 24
+MULTICAST = '224.0.0.0/4'  # IPv4 multicast, routed out of the veth only (RFC 5771)
 _PAIRS = itertools.count()
 
 
@@ -88,6 +89,8 @@ def namespace_pair() -> Iterator[Pair]:
             _must(_ip('-n', name, 'addr', 'add', f'{address}/{PREFIX_LENGTH}', 'dev', link), name)
             _must(_ip('-n', name, 'link', 'set', 'lo', 'up'), name)
             _must(_ip('-n', name, 'link', 'set', link, 'up'), name)
+            # multicast (DDS discovery with --network) leaves by the veth: the only route
+            _must(_ip('-n', name, 'route', 'add', MULTICAST, 'dev', link), name)
         yield Pair(names, links)
     finally:
         for name in made:
