@@ -14,6 +14,7 @@ from mcap.opcode import Opcode
 from mcap.records import MessageIndex
 from mcap.writer import CompressionType
 
+from vehicle_sim.bag import chunks
 from vehicle_sim.bag.compressions import COMPRESSION_NAMES
 
 PROFILE = 'ros2'
@@ -75,9 +76,10 @@ class McapWriter(Protocol):
         """Write the last chunk, the summary and the footer."""
 
 
-# A Message record's head: opcode, record length [bytes], channel id, sequence, log time [ns],
-# publish time [ns], as mcap's ``Message.write`` packs it (the data follows).
-_MESSAGE_HEAD = struct.Struct('<BQHIQQ')
+# A Message record's head: the record head (opcode, length [bytes]) then the message's fields
+# (channel id, sequence, log time [ns], publish time [ns]), as mcap's ``Message.write`` packs
+# it (the data follows); the two layouts are the reader's (:mod:`.chunks`).
+_MESSAGE_HEAD = struct.Struct(chunks.HEAD.format + chunks.MESSAGE.format.lstrip('<'))
 MESSAGE_OVERHEAD = _MESSAGE_HEAD.size  # bytes of a message record besides its data (31)
 _HEAD_REST = MESSAGE_OVERHEAD - 9  # the record length counts what follows opcode and length
 
