@@ -154,6 +154,23 @@ def read_yaml(path: Path, error: type[VehicleSimError], what: str) -> Any:
 
     Raises:
         VehicleSimError: The file cannot be read or parsed (as ``error``)."""
+    return parse_yaml(read_text(path, error, what), error, f'{path}: cannot read {what}')
+
+
+def read_text(path: Path, error: type[VehicleSimError], what: str) -> str:
+    """The text of the YAML file ``path`` (a regular file, at most :data:`MAX_YAML_BYTES`,
+    UTF-8), not parsed; ``error('<path>: cannot read <what>: ...')`` otherwise.
+
+    Args:
+        path: The file.
+        error: The error type raised.
+        what: What the file is, named in the message.
+
+    Returns:
+        Its text.
+
+    Raises:
+        VehicleSimError: The file cannot be read (as ``error``)."""
     try:
         with regular_file(path, error, what).open('rb') as fh:
             raw = fh.read(MAX_YAML_BYTES + 1)
@@ -169,7 +186,7 @@ def read_yaml(path: Path, error: type[VehicleSimError], what: str) -> Any:
         ) from err
     except OSError as err:
         raise error(f'{path}: cannot read {what}: {err}') from err
-    return parse_yaml(text, error, f'{path}: cannot read {what}')
+    return text
 
 
 def parse_yaml(text: str, error: type[VehicleSimError], where: str) -> Any:

@@ -7,10 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vehicle_sim.analysis import plots, runs
+from vehicle_sim import run_info
+from vehicle_sim.analysis import bag_io, plots, runs
 from vehicle_sim.analysis.reference import DEFAULT_WHEELBASE_M
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
+from vehicle_sim.bag import metadata
 from vehicle_sim.errors import BagError, OutputError
+from vehicle_sim.scenario import load_scenario
 
 
 @pytest.fixture
@@ -98,3 +101,20 @@ def test_an_out_that_is_a_file_fails_before_the_run_is_read(
     with pytest.raises(OutputError, match='cannot create output directory'):
         runs.analyse(tmp_path / 'bag', out=taken / 'figures')
     assert sorted(p.name for p in tmp_path.iterdir()) == ['taken']
+
+
+def test_analyse_of_a_bag_parses_its_metadata_yaml_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The reader, its file list, the run record and the recorded holes each read it: parsed
+    four times before (about 13 ms each for a graph bag's)."""
+    scenario = load_scenario('ex4_braking')
+    run = run_info.RunInfo.of(scenario, scenario.load_vehicle())
+    bag_io.write_bag(synthetic(duration=1.0), tmp_path / 'bag', run)
+    monkeypatch.setattr(metadata, '_LAST', {})  # no text read by an earlier test
+    parsed: list[str] = []
+    parse = metadata.parse
+    monkeypatch.setattr(metadata, 'parse', lambda *a: parsed.append(a[1]) or parse(*a))
+    result = runs.analyse(tmp_path / 'bag', plot=False)
+    assert result.run == run
+    assert parsed == [str(tmp_path / 'bag' / metadata.METADATA_FILE)]

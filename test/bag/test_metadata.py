@@ -38,3 +38,27 @@ def test_hostile_texts_inside_metadata_are_bag_errors(text: str) -> None:
         metadata.parse_lost(text)
     with pytest.raises(BagError, match='not YAML'):
         metadata.parse_qos_yaml(text)
+
+
+def _sample(message_count: int) -> metadata.BagInfo:
+    topic = metadata.TopicRecord('/a', 'std_msgs/msg/Float64', [], 'RIHS01_x', message_count)
+    return metadata.BagInfo(topics=[topic], files=[metadata.FileRecord('b_0.mcap')])
+
+
+def test_the_same_text_is_parsed_once_and_each_read_gets_its_own_copy(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(metadata, '_LAST', {})  # no text read by an earlier test
+    parsed: list[str] = []
+    parse = metadata.parse_yaml
+    monkeypatch.setattr(metadata, 'parse_yaml', lambda *a: parsed.append(a[0]) or parse(*a))
+    metadata.write(tmp_path, _sample(3))
+    first = metadata.read(tmp_path)
+    first.topics[0].message_count = 99  # a caller's change reaches no later read
+    first.files.clear()
+    again = metadata.read(tmp_path)
+    assert len(parsed) == 1
+    assert again == _sample(3)
+    metadata.write(tmp_path, _sample(4))  # a new text is parsed anew
+    assert metadata.read(tmp_path) == _sample(4)
+    assert len(parsed) == 2

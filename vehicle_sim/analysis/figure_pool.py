@@ -20,6 +20,7 @@ loses its caller reads the end of its socket and exits. One pool draws one run's
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import pickle
 import select
@@ -159,6 +160,10 @@ def _run_worker(socks: list[socket.socket]) -> None:
     code = 1
     try:
         os.setpgid(0, 0)
+        # No cyclic garbage collection: a worker imports matplotlib, draws a few figures and
+        # exits, so the collector's passes over every object (about a sixth of the import's
+        # and a fifth of the drawing's CPU, measured) free nothing it needs before its exit.
+        gc.disable()
         _worker(socks)
         code = 0
     finally:  # exits before an exception could print its traceback

@@ -7,6 +7,7 @@ of both the ``metadata.yaml`` entry and the MCAP channel's ``offered_qos_profile
 
 from __future__ import annotations
 
+import copy
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -16,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from vehicle_sim.errors import BagError, BagWriteError
-from vehicle_sim.yaml_file import parse_yaml, read_yaml
+from vehicle_sim.yaml_file import parse_yaml, read_text
 
 if TYPE_CHECKING:  # reading a bag needs no rclpy
     from rclpy.qos import QoSProfile
@@ -237,11 +238,24 @@ def parse(doc: Any, where: str = METADATA_FILE) -> BagInfo:
     )
 
 
+# The text and result of the last metadata.yaml parsed: ``analyse`` reads one bag's four times
+# (the reader, its files, the run record, the recorded holes), and parsing a graph bag's
+# (16 kB, about 13 ms) costs hundreds of times reading it again to compare.
+_LAST: dict[str, BagInfo] = {}
+
+
 def read(directory: Path) -> BagInfo:
-    """Parse ``directory/metadata.yaml``."""
+    """Parse ``directory/metadata.yaml`` (the same text as the last one read: not parsed
+    again; a copy of that result, which the caller may change)."""
     path = Path(directory) / METADATA_FILE
-    doc = read_yaml(path, BagError, 'bag metadata')
-    return parse(doc, str(path))
+    text = read_text(path, BagError, 'bag metadata')
+    known = _LAST.get(text)
+    if known is not None:
+        return copy.deepcopy(known)
+    info = parse(parse_yaml(text, BagError, f'{path}: cannot read bag metadata'), str(path))
+    _LAST.clear()
+    _LAST[text] = copy.deepcopy(info)
+    return info
 
 
 # custom_data entry the recorder writes when a per-step topic misses steps: YAML of
