@@ -284,3 +284,32 @@ def test_write_many_stops_at_an_unknown_topic_with_what_came_before_written(
     assert [(t, ns, bytes(d)) for t, _, ns, d in BagReader(path).messages()] == [
         (topics.CLOCK, DT_NS, good)
     ]
+
+
+def test_metadata_yaml_is_written_at_open_when_topics_are_known_and_at_close(
+    tmp_path: Path, fill_bag: FillBag, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Not once per topic (a recorder's start rewrote it 17 times, each with an fsync): at open,
+    at the first flush after the topics were added, at close; a killed writer's metadata.yaml
+    lists every topic once their messages are on disk."""
+    writes: list[list[str]] = []
+    write = metadata.write
+    monkeypatch.setattr(
+        metadata,
+        'write',
+        lambda d, info: writes.append([t.name for t in info.topics]) or write(d, info),
+    )
+    path = tmp_path / 'run'
+    writer = BagWriter(path, chunk_size=4_000)
+    assert writes == [[]]
+    fill_bag(writer, 50)  # several chunks flushed
+    writer.flush()  # then killed: never closed
+    assert writes == [[], list(SAMPLE_TOPICS)]
+    assert [t.name for t in metadata.read(path).topics] == list(SAMPLE_TOPICS)
+    writer.add_topic('/late', 'std_msgs/msg/Float64')
+    writer.write('/late', 50 * DT_NS, sample_message(topics.CMD_STEERING, 50))
+    writer.flush()  # a topic added later: written again at the next flush
+    writer.flush()  # nothing new: not written
+    writer.close()
+    assert writes[2:] == [[*SAMPLE_TOPICS, '/late']] * 2
+    assert metadata.read(path).message_count == 50 * len(SAMPLE_TOPICS) + 1

@@ -6,10 +6,11 @@ per type (``ros2msg``), one channel per topic (encoding ``cdr``, metadata
 ``offered_qos_profiles`` and ``topic_type_hash``), a ``rosbag2`` metadata record with
 ``serialized_metadata`` and the summary (statistics, chunk and message indexes).
 
-Crash safety: metadata.yaml is written at open, at every split and at close; the current chunk
-is written out and the file flushed whenever ``flush_interval_s`` of message time (sim time)
-or of wall time has passed, or the chunk reached ``chunk_size`` bytes, so a SIGKILL loses at
-most about that much (``vehicle-sim bag recover`` rebuilds the rest).
+Crash safety: metadata.yaml is written at open, at the first flush after topics were added
+(one write for a recorder's whole set, before their first messages reach the disk), at every
+split and at close; the chunk is written out and the file flushed whenever ``flush_interval_s``
+of message (sim) or wall time has passed or the chunk reached ``chunk_size`` bytes, so a
+SIGKILL loses at most about that much (``vehicle-sim bag recover`` rebuilds the rest).
 """
 
 from __future__ import annotations
@@ -69,10 +70,8 @@ class BagWriter(Closing):
 
     :param path: bag directory (created; an existing non-empty one needs ``overwrite``).
     :param compression: MCAP chunk compression, ``zstd`` | ``lz4`` | ``none``.
-    :param max_bag_size: split to a new file once the current one reaches this many bytes
-        (0: never).
-    :param max_bag_duration_ns: split once a file spans this much message time [ns]
-        (0: never).
+    :param max_bag_size: split once the current file reaches this many bytes (0: never).
+    :param max_bag_duration_ns: split once a file spans this much message time [ns] (0: never).
     :param chunk_size: write the current chunk once it holds this many bytes.
     :param flush_interval_s: write the chunk and flush the file at least this often, in
         message time and in wall time [s].
@@ -96,18 +95,16 @@ class BagWriter(Closing):
         records: Mapping[str, Mapping[str, str]] | None = None,
     ) -> None:
         if compression not in COMPRESSIONS:
-            raise BagError(
-                f'compression {compression!r} not supported; allowed: {", ".join(COMPRESSIONS)}'
-            )
+            allowed = ', '.join(COMPRESSIONS)
+            raise BagError(f'compression {compression!r} not supported; allowed: {allowed}')
         if max_bag_size < 0 or max_bag_duration_ns < 0:
             raise BagError(
                 f'max_bag_size={max_bag_size}, max_bag_duration_ns={max_bag_duration_ns}: '
                 'must be >= 0 (0: no split)'
             )
         if chunk_size <= 0 or flush_interval_s <= 0:
-            raise BagError(
-                f'chunk_size={chunk_size}, flush_interval_s={flush_interval_s}: must be > 0'
-            )
+            wrong = f'chunk_size={chunk_size}, flush_interval_s={flush_interval_s}'
+            raise BagError(f'{wrong}: must be > 0')
         self.path = Path(path)
         _prepare_directory(self.path, overwrite=overwrite)
         self.name = name or self.path.resolve().name
@@ -130,8 +127,9 @@ class BagWriter(Closing):
         self._last_flush_wall_ns = 0
         self._closed = False
         self._failed = False
+        self._stale = False  # metadata.yaml lacks a topic added since it was written
         self._open_file()
-        metadata.write(self.path, self._info)
+        self._write_metadata()
 
     # -- topics --------------------------------------------------------------------------
 
@@ -166,7 +164,7 @@ class BagWriter(Closing):
         self._topics[name] = topic
         self._info.topics.append(record)
         self._register(topic)
-        metadata.write(self.path, self._info)
+        self._stale = True  # written at the next flush: a recorder adds its topics in a row
 
     @property
     def topics(self) -> dict[str, str]:
@@ -281,6 +279,12 @@ class BagWriter(Closing):
         self._pending = 0
         self._last_flush_log_ns = self._file_end_ns
         self._last_flush_wall_ns = time.monotonic_ns()
+        if self._stale:
+            self._write_metadata()
+
+    def _write_metadata(self) -> None:
+        metadata.write(self.path, self._info)
+        self._stale = False
 
     # -- files ---------------------------------------------------------------------------
 
@@ -347,9 +351,8 @@ class BagWriter(Closing):
         if mcap is None or stream is None:
             return
         try:
-            mcap.add_metadata(
-                'rosbag2', {'serialized_metadata': metadata.dumps(self._info, wrapped=False)}
-            )
+            serialized = metadata.dumps(self._info, wrapped=False)
+            mcap.add_metadata('rosbag2', {'serialized_metadata': serialized})
             mcap.finish()
             stream.flush()
         except OSError as err:
@@ -377,7 +380,7 @@ class BagWriter(Closing):
     def _split(self) -> None:
         self._finish_file()
         self._open_file()
-        metadata.write(self.path, self._info)
+        self._write_metadata()
 
     # -- lifecycle -----------------------------------------------------------------------
 
@@ -394,4 +397,4 @@ class BagWriter(Closing):
         self._closed = True
         if not self._failed:
             self._finish_file()
-            metadata.write(self.path, self._info)
+            self._write_metadata()
