@@ -47,6 +47,16 @@ def test_every_topic_the_code_names_has_a_row_of_the_topic_table() -> None:
     assert unlisted == []
 
 
+def test_the_teleop_nodes_topics_are_named_in_the_topic_table() -> None:
+    """/cmd_vel and /joy were missing from it: the nodes named them themselves."""
+    from vehicle_sim.nodes import cmd_vel, joy_teleop
+
+    subscribed = {f'/{cmd_vel.CMD_VEL}', f'/{joy_teleop.JOY_TOPIC}'}
+    assert subscribed == {'/cmd_vel', '/joy'}
+    assert subscribed <= _named()
+    assert [t for t in subscribed if not any(re.fullmatch(p, t) for p in _tabled())] == []
+
+
 def test_the_field_table_shows_the_table() -> None:
     assert docs_site.rendered('fields') == docs_site.shown(fields.field_rows())
 

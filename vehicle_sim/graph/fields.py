@@ -232,11 +232,28 @@ RUN_DESCRIPTION = Layout(
         ),
     ),
 )
+CMD_VEL = Layout(
+    topics.CMD_VEL,
+    'geometry_msgs/msg/Twist',
+    'a teleop or Nav2 -> the `cmd_vel` node (`live --cmd-vel`), which steers, drives and brakes '
+    'to follow it; none for `timeout` [s]: a stop; not recorded',
+    (
+        Field('linear.x', 'speed', 'target speed', 'm/s'),
+        Field('angular.z', 'yaw_rate', 'target yaw rate', 'rad/s'),
+    ),
+)
+JOY = Layout(
+    topics.JOY,
+    'sensor_msgs/msg/Joy',
+    "the joy package's `joy_node` -> `joy_teleop`: a gamepad's axes and buttons, mapped to "
+    'the three command topics behind a dead-man button; not recorded',
+    (Field('axes', 'axes', 'axis positions'), Field('buttons', 'buttons', 'button states')),
+)
 
 LAYOUTS: tuple[Layout | ArrayLayout, ...] = (
     CLOCK, CMD_STEERING, CMD_DRIVE, CMD_BRAKE, CMD_APPLIED, CMD_SYNC, ODOMETRY, CONTROL_TICK,
     ACCELERATION, MARKERS, TYRE_FORCE, TYRE_SLIP, WHEEL_JOINT, TYRE_INPUTS, PLAYER_REQUEST,
-    PLAYER_COMMAND, RECORDER_PROGRESS, RUN_END, RECEIVED_COMMAND, RUN_DESCRIPTION,
+    PLAYER_COMMAND, RECORDER_PROGRESS, RUN_END, RECEIVED_COMMAND, RUN_DESCRIPTION, CMD_VEL, JOY,
 )  # fmt: skip
 PER_WHEEL = (TYRE_FORCE, TYRE_SLIP, WHEEL_JOINT)
 

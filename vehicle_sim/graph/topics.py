@@ -40,6 +40,11 @@ CMD_APPLIED = '/vehicle/cmd_applied'
 # the markers carry their own poses), every ``markers_every`` steps (graph/markers.py).
 MARKERS = '/vehicle/markers'
 
+# Teleop inputs, in the root namespace as their publishers name them (teleop_twist_keyboard and
+# Nav2; the joy package's joy_node); the nodes reading them subscribe the relative names.
+CMD_VEL = '/cmd_vel'
+JOY = '/joy'
+
 # Lockstep exchange: one message from the chassis per step with both axles' inputs, one force
 # message back from each tyre node; in scenario mode the chassis asks the player for the
 # commands of the coming steps and the player answers with a batch of them.

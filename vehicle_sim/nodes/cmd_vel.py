@@ -54,7 +54,7 @@ from .lockstep import (
 )
 from .ros_params import check, declare, declare_vehicle
 
-CMD_VEL = 'cmd_vel'  # relative, as teleops and Nav2 publish it: /cmd_vel in the root namespace
+CMD_VEL = topics.CMD_VEL.removeprefix('/')  # relative, as teleops and Nav2 publish it
 MATCH_POLL_S = 0.01  # [s] how often the answer publisher's match is looked at before the run
 _T = TwistParams(wheelbase=1.0, max_steering_angle=1.0)  # the defaults of the law's gains
 _S = SpeedControllerParams()

@@ -33,7 +33,7 @@ from ..physics.chassis import Commands
 from .lockstep import RawInbox, run_node
 from .ros_params import check, declare, declare_vehicle
 
-JOY_TOPIC = 'joy'  # relative, as joy_node publishes it: /joy in the root namespace
+JOY_TOPIC = topics.JOY.removeprefix('/')  # relative, as joy_node publishes it
 AXIS_ENDS = ('rest', 'full')
 POLL_S = 0.05  # [s] how often a stale Joy is looked for
 _D = JoyMapping()
