@@ -7,6 +7,7 @@ from typing import Any
 import pytest
 import yaml
 
+from nodes.graph_helpers import domain_range
 from sweep.conftest import write_spec
 from vehicle_sim.launcher import environment
 from vehicle_sim.sweep import graph_engine
@@ -30,10 +31,13 @@ def test_each_graph_runs_in_a_domain_it_reserved_and_gives_back(
         return subprocess.CompletedProcess(command, 2, '', 'warning: x\nerror: it broke\n')
 
     monkeypatch.setattr(subprocess, 'run', fake_run)
-    block = Block('graph', spec.base, tuple(spec.cases()), (185, 187))
+    first, count = domain_range()  # the session's own (VEHICLE_SIM_TEST_DOMAINS), not 185-186
+    domains = (first + count - min(count, 2), first + count)
+    block = Block('graph', spec.base, tuple(spec.cases()), domains)
     [r] = graph_engine.run_block(block)
     assert (r['status'], r['error']) == (FAILED, 'it broke')
-    assert int(seen['env']['ROS_DOMAIN_ID']) in (185, 186)
+    assert int(seen['env']['ROS_DOMAIN_ID']) in range(*domains)
+    assert first <= int(seen['env']['ROS_DOMAIN_ID']) < first + count
     assert seen['env']['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
     domain = int(seen['env']['ROS_DOMAIN_ID'])  # (another test's may be held still)
     assert seen['held'] and domain not in environment._held  # reserved while it ran, then not
