@@ -162,6 +162,9 @@ def test_drive_starts_only_the_listed_nodes_and_names_the_run(
     assert ('here' in started) == ('chassis' not in nodes)  # the other side's run compared
     err = capsys.readouterr().err
     assert f'drive: nodes here: {nodes.replace(",", ", ")}; run_id try-1 (the other side' in err
+    # the greeting names the command run (it said live: before)
+    assert f'drive: ROS_DOMAIN_ID={domain} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in err
+    assert 'live:' not in err
     (last,) = [line for line in terminal.printed().splitlines() if line.strip()]
     assert last.startswith('drive: stopped after ') and stopped in last
 

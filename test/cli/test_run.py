@@ -107,7 +107,7 @@ def test_run_prints_its_domain_as_live_does(first_run: Run) -> None:
 def test_run_and_live_name_the_domain_alike() -> None:
     env = {'ROS_DOMAIN_ID': '42', 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     args = build_parser().parse_args(['live'])
-    assert cli_live.start_lines(args, env)[0] == cli_run.start_line('live', env)
+    assert cli_live.start_lines('live', args, env)[0] == cli_run.start_line('live', env)
     assert cli_run.start_line('run', env) == (
         f'run: ROS_DOMAIN_ID=42 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (pid {os.getpid()}); '
         'Ctrl-C to stop'

@@ -38,7 +38,7 @@ def main(args: argparse.Namespace) -> int:
     split = options['graph'].split  # --nodes: this side's nodes and the run id, as live says
 
     def greeting(env: Mapping[str, str]) -> list[str]:
-        return [*live.start_lines(args, env), *split_line('drive', split)]
+        return [*live.start_lines('drive', args, env), *split_line('drive', split)]
 
     done = run_drive(options, greeting=greeting)
     with contextlib.suppress(OSError):  # SIGHUP: the terminal may be gone

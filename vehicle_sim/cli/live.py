@@ -138,11 +138,14 @@ def stopped_line(command: str, done: LiveRun, *, chassis_here: bool = True) -> s
     return f'{command}: stopped after {done.wall_s:.1f} s wall {sim}{where}'
 
 
-def start_lines(args: argparse.Namespace, env: Mapping[str, str]) -> list[str]:
-    """What a live session says when its nodes start: the domain, where Foxglove connects."""
-    lines = [start_line('live', env)]
+def start_lines(command: str, args: argparse.Namespace, env: Mapping[str, str]) -> list[str]:
+    """What a live session of ``command`` (``live``, ``drive``: each line's lead) says when
+    its nodes start: the domain, where Foxglove connects."""
+    lines = [start_line(command, env)]
     if args.foxglove is not None:
-        lines.append(f'live: Foxglove: open ws://localhost:{args.foxglove} (served on {HOST})')
+        lines.append(
+            f'{command}: Foxglove: open ws://localhost:{args.foxglove} (served on {HOST})'
+        )
     return lines
 
 
@@ -153,7 +156,7 @@ def main(args: argparse.Namespace) -> int:
     options = session_options(args)
 
     def started(env: Mapping[str, str]) -> None:
-        for line in [*start_lines(args, env), *split_line('live', options['graph'].split)]:
+        for line in [*start_lines('live', args, env), *split_line('live', options['graph'].split)]:
             print(line, file=sys.stderr, flush=True)
 
     done = run_live(**options, on_start=started)
