@@ -176,7 +176,11 @@ def _print_whole(whole: dict[str, list[tuple[float, float]]]) -> dict[str, tuple
     if 'base' in medians:
         (wall_n, cpu_n), (wall_b, cpu_b) = medians['new'], medians['base']
         print(f'  base/new: wall {wall_b / wall_n:.2f}x, CPU {cpu_b / cpu_n:.2f}x')
-    print(f'  new / {TARGET_S:g} s target: wall {medians["new"][0] / TARGET_S:.2f}')
+    worst = max(w for w, _ in whole['new'])  # the target holds for every run, not the median
+    print(
+        f'  new / {TARGET_S:g} s target: wall median {medians["new"][0] / TARGET_S:.2f}, '
+        f'worst {worst / TARGET_S:.2f}'
+    )
     # the line bench_targets.py reads (its last number: this tree's wall)
     print(f'new whole command, wall median [s]: {medians["new"][0]:.3f}')
     return medians

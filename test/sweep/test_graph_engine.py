@@ -6,8 +6,8 @@ from typing import Any
 
 import pytest
 import yaml
-
 from nodes.graph_helpers import domain_range
+
 from sweep.conftest import write_spec
 from vehicle_sim.launcher import environment
 from vehicle_sim.sweep import graph_engine
