@@ -139,8 +139,15 @@ def stopped_line(command: str, done: LiveRun, *, chassis_here: bool = True) -> s
 
 
 def start_lines(command: str, args: argparse.Namespace, env: Mapping[str, str]) -> list[str]:
-    """What a live session of ``command`` (``live``, ``drive``: each line's lead) says when
-    its nodes start: the domain, where Foxglove connects."""
+    """What a live session says when its nodes start: the domain, where Foxglove connects.
+
+    Args:
+        command: The command's name (``live``, ``drive``), leading each line.
+        args: Its parsed options (``--foxglove``).
+        env: The nodes' environment (the domain).
+
+    Returns:
+        The lines."""
     lines = [start_line(command, env)]
     if args.foxglove is not None:
         lines.append(
