@@ -31,6 +31,7 @@ setup(
     ],
     install_requires=[
         'numpy>=1.26,<3',
+        'numba>=0.68,<0.69',
         'mcap>=1.2,<2',
         'PyYAML>=6,<7',
         'scipy>=1.11,<2',

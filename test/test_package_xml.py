@@ -35,6 +35,7 @@ IMPORTS = {
     'matplotlib': 'python3-matplotlib',
     'mcap': 'pip mcap',
     'nav_msgs': 'nav_msgs',
+    'numba': 'python3-numba',
     'numpy': 'python3-numpy',
     'playwright': 'pip playwright',
     'pyarrow': 'pip pyarrow',

@@ -1,31 +1,24 @@
-"""The batch engine: many open-loop cases stepped together as NumPy arrays.
+"""The batch engine: many open-loop cases stepped by one compiled kernel, block after block.
 
-:func:`run_batch` answers every case as :func:`vehicle_sim.runner.run` does, within rounding:
-the cases it can step together (open loop, one-tyre brush axles on both ends: the Exercise-4
-car and its variants, any vehicle and tyre parameter, initial state or event) are grouped by
-their step structure (:class:`~vehicle_sim.physics.batch_step.Structure`: dt and the chassis
-branches) and stepped as arrays (:mod:`~vehicle_sim.physics.batch_step`), padded to the
-longest case of a group and cut to each case's own rows. Every other case (closed loop, another
-tyre model, two tyres on an axle) runs through the scalar runner inside :func:`run_batch`. A
-case whose rows are not all finite is run again by the scalar runner, so its
-:class:`~vehicle_sim.runner.DivergedRun` (message and rows) is the scalar one, returned, not
-raised, and the other cases go on.
+:func:`iter_batch` answers every case as :func:`vehicle_sim.runner.run` does, bit for bit: the
+cases it can step (open loop, one-tyre brush axles on both ends: the Exercise-4 car and its
+variants, any vehicle and tyre parameter, chassis model and mode, initial state or event) go
+through :mod:`~vehicle_sim.physics.batch_kernel` (numba, imported with this module) in blocks of
+``block_cases``; every other case (closed loop, another tyre model, two tyres on an axle) runs
+through the scalar runner in its place. A case whose rows are not all finite is run again by
+the scalar runner, so its :class:`~vehicle_sim.runner.DivergedRun` (message and rows) is the
+scalar one, returned, not raised, and the other cases go on.
 
-The arrays do the scalar step's float operations in its order; the transcendental functions
-are the same ones (``math.cos``/``math.sin`` of the steer per command, ``math.hypot``'s
-algorithm), except ``np.cos``/``np.sin`` of the yaw and ``np.arctan2`` of the slip angle, which
-only the rows read (x, y, yaw and alpha may differ from the scalar run in the last bit).
-
-Memory: a group's results are one array (cases, steps, columns), 224 bytes a case and step, and
-each case's rows a view of it (no copy per case); the stepping works in one chunk of rows
-(about 18 kB a case) allocated once per group and reused chunk after chunk, and tiles of each
-chunk are transposed into the results.
+Memory: a block's rows are one array (cases, rows, columns), 224 bytes a case and step, and
+each case's rows a view of it. :func:`iter_batch` reuses that array block after block (by
+default), so a caller that reduces each case's rows as they come (the sweep's ``batch``
+engine) keeps one block's rows in memory whatever the number of cases; :func:`run_batch`
+gives every block its own array and returns every case's rows.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -35,72 +28,110 @@ from ..errors import SimulationError
 from ..params import VehicleParams
 from ..runner import DivergedRun, SimResult, run
 from ..scenario import Scenario
-from .batch_step import Carry, Commands, Rows, Structure, Vehicles, finish_chunk, step_chunk
-from .batch_step import structure as step_structure
+from . import batch_kernel
 from .brush import BrushTyre
 from .step import COLUMNS, VehicleModel, initial_state
+from .wheel import Axle
 
-#: Steps per chunk: the rows of a chunk (WIDTH floats a case a step) are finished at once.
-CHUNK_STEPS = 64
-#: Most cases stepped together by default (a chunk's rows take about 18 kB a case).
-MAX_CASES = 1024
-#: The tiles of the rows' transposition from step-major to case-major (steps, cases).
-TILE_STEPS, TILE_CASES = 8, 64
+#: Cases a block steps by default: its rows take 224 bytes a case and step (64 cases of 10 s:
+#: 143 MB), reused block after block by :func:`iter_batch`.
+BLOCK_CASES = 64
 Outcome = SimResult | SimulationError
+
+
+class _Case(NamedTuple):
+    """One batchable case, packed for the kernel (rows: steps + 1)."""
+
+    index: int
+    params: list[float]
+    flags: tuple[int, int, int, int]
+    start: tuple[float, ...]
+    changes: list[int]
+    values: list[tuple[float, float, float]]
+    rows: int
+
+
+def iter_batch(
+    scenarios: Sequence[Scenario],
+    *,
+    vehicles: Sequence[VehicleParams] | None = None,
+    block_cases: int = BLOCK_CASES,
+    reuse: bool = True,
+) -> Iterator[tuple[int, Outcome]]:
+    """(index, outcome) of every case, in order, block by block.
+
+    Args:
+        scenarios: The cases.
+        vehicles: One vehicle per case instead of the scenarios' own (None: their own, loaded
+            and checked as :meth:`Scenario.load_vehicle` does; its errors are raised).
+        block_cases: Cases stepped per kernel call (their rows are one array).
+        reuse: The next block overwrites this block's rows (a :class:`SimResult`'s data is a
+            view: copy what you keep before taking the next case of another block); False:
+            every block gets its own array.
+
+    Yields:
+        Per case: its :class:`SimResult` (the rows :func:`vehicle_sim.runner.run` gives) or
+        the :class:`DivergedRun` the scalar runner raises for it.
+
+    Raises:
+        ValueError: ``vehicles`` does not give one vehicle per scenario, or ``block_cases`` <
+            1."""
+    if vehicles is not None and len(vehicles) != len(scenarios):
+        raise ValueError(f'{len(vehicles)} vehicles for {len(scenarios)} scenarios')
+    if block_cases < 1:
+        raise ValueError(f'block_cases {block_cases}: at least 1')
+    buffer = np.empty((0, 0, len(COLUMNS)))
+    finite = np.zeros(0, dtype=np.bool_)
+    for first in range(0, len(scenarios), block_cases):
+        block = range(first, min(first + block_cases, len(scenarios)))
+        params = [vehicles[i] if vehicles is not None else scenarios[i].load_vehicle() for i in block]
+        models = [p.build() for p in params]
+        packed = [
+            _pack(i, scenarios[i], model)
+            for i, model in zip(block, models, strict=True)
+            if batchable(scenarios[i], model)
+        ]
+        if packed:
+            most = max(case.rows for case in packed)
+            if not reuse or buffer.shape[0] < len(packed) or buffer.shape[1] < most:
+                buffer = np.empty((len(packed) if not reuse else block_cases, most, len(COLUMNS)))
+            finite = _step(packed, buffer)
+        stepped = {case.index: j for j, case in enumerate(packed)}
+        for i, p in zip(block, params, strict=True):
+            j = stepped.get(i)
+            if j is None or not finite[j]:
+                yield i, scalar(scenarios[i], p)
+            else:
+                yield i, SimResult(scenarios[i], p, buffer[j, : packed[j].rows])
 
 
 def run_batch(
     scenarios: Sequence[Scenario],
     *,
     vehicles: Sequence[VehicleParams] | None = None,
-    max_cases: int = MAX_CASES,
+    max_cases: int = BLOCK_CASES,
 ) -> list[SimResult | SimulationError]:
-    """Run every scenario (each with its own vehicle unless ``vehicles`` gives one per case).
+    """Every case's outcome, in order: :func:`iter_batch` with every block's rows kept.
 
     Args:
         scenarios: The cases.
-        vehicles: One vehicle per case instead of the scenarios' own (None: their own, loaded
-            and checked as :meth:`Scenario.load_vehicle` does; its errors are raised).
-        max_cases: Most cases stepped together (more amortise NumPy's cost per call; the
-            results take 224 bytes a case and step whatever the number).
+        vehicles: One vehicle per case instead of the scenarios' own.
+        max_cases: Cases stepped per kernel call.
 
     Returns:
-        Per case, in order: its :class:`SimResult` (the rows :func:`vehicle_sim.runner.run`
-        gives) or the :class:`DivergedRun` the scalar runner raises for it.
+        Per case, in order: its :class:`SimResult` or the :class:`DivergedRun` of the scalar
+        runner.
 
     Raises:
         ValueError: ``vehicles`` does not give one vehicle per scenario, or ``max_cases`` < 1."""
-    if vehicles is not None and len(vehicles) != len(scenarios):
-        raise ValueError(f'{len(vehicles)} vehicles for {len(scenarios)} scenarios')
     if max_cases < 1:
         raise ValueError(f'max_cases {max_cases}: at least 1')
-    params = [
-        vehicles[i] if vehicles is not None else sc.load_vehicle()
-        for i, sc in enumerate(scenarios)
-    ]
-    out: list[Outcome | None] = [None] * len(scenarios)
-    groups: dict[Structure, list[int]] = {}
-    models: list[VehicleModel] = []
-    for i, (sc, p) in enumerate(zip(scenarios, params, strict=True)):
-        model = p.build()
-        models.append(model)
-        if batchable(sc, model):
-            groups.setdefault(step_structure(model, sc.dt), []).append(i)
-        else:
-            out[i] = scalar(sc, p)
-    for kind, members in groups.items():
-        for start in range(0, len(members), max_cases):
-            block = members[start : start + max_cases]
-            cases = [(scenarios[i], params[i], models[i]) for i in block]
-            for i, outcome in zip(block, _run_group(kind, cases), strict=True):
-                out[i] = outcome
-    answered = [outcome for outcome in out if outcome is not None]
-    assert len(answered) == len(out)  # every case is in a group or was run by the runner
-    return answered
+    outcomes = iter_batch(scenarios, vehicles=vehicles, block_cases=max_cases, reuse=False)
+    return [outcome for _, outcome in outcomes]
 
 
 def batchable(scenario: Scenario, model: VehicleModel) -> bool:
-    """Whether the arrays can step ``scenario`` on ``model``: open loop, and a one-tyre brush
+    """Whether the kernel can step ``scenario`` on ``model``: open loop, and a one-tyre brush
     axle at both ends."""
     axles = (model.front, model.rear)
     return not scenario.controllers and all(
@@ -116,120 +147,67 @@ def scalar(scenario: Scenario, params: VehicleParams) -> Outcome:
         return err
 
 
-def _run_group(
-    kind: Structure, cases: list[tuple[Scenario, VehicleParams, VehicleModel]]
-) -> list[Outcome]:
-    """The cases of one step structure stepped together, each cut to its own rows."""
-    rows = [sc.steps + 1 for sc, _, _ in cases]
-    total, n = max(rows), len(cases)
-    veh = Vehicles.of([model for _, _, model in cases])
-    index, values = _command_table([sc for sc, _, _ in cases], total)
-    chunk = Rows(min(CHUNK_STEPS, total), n)
-    start = _initial(cases, veh, chunk)
-    carry = Carry(*(a.copy() for a in (start.ax, start.ay, start.x, start.y, start.yaw)))
-    data = np.empty((n, total, len(COLUMNS)))
-    diverged = np.zeros(n, dtype=bool)
-    with np.errstate(all='ignore'):
-        for first in range(0, total, CHUNK_STEPS):
-            last = min(first + CHUNK_STEPS, total)
-            cmd = _chunk_commands(veh, index[first:last], values)
-            step_chunk(veh, kind, chunk, cmd, carry)
-            finish_chunk(veh, kind, carry, cmd, first, chunk)
-            _transpose_into(data, chunk.data[: last - first], first)
-            chunk.carry(last - first, carry)
-            diverged |= _reset_non_finite(chunk, carry, start)
-    out: list[Outcome] = []
-    for i, (sc, p, _) in enumerate(cases):
-        own = data[i, : rows[i]]
-        if diverged[i] or not np.isfinite(own).all():
-            out.append(scalar(sc, p))  # the scalar runner's DivergedRun, message and rows
-        else:
-            out.append(SimResult(sc, p, own))
-    return out
-
-
-def _transpose_into(data: NDArray[np.float64], chunk: NDArray[np.float64], first: int) -> None:
-    """``data[:, first:first + steps] = chunk[:, :columns].transpose(2, 0, 1)`` in tiles of a
-    few steps and cases (a whole-chunk transposed copy misses the cache on every element: about
-    20 times slower here)."""
-    steps, _, n = chunk.shape
-    columns = data.shape[2]
-    for k in range(0, steps, TILE_STEPS):
-        rows = slice(first + k, first + min(k + TILE_STEPS, steps))
-        for i in range(0, n, TILE_CASES):
-            tile = chunk[k : k + TILE_STEPS, :columns, i : i + TILE_CASES]
-            data[i : i + TILE_CASES, rows] = tile.transpose(2, 0, 1)
-
-
-class _Start(NamedTuple):
-    """Every case's state at step 0 (body velocities and wheel speeds are in the rows)."""
-
-    body: NDArray[np.float64]  # (3, cases): u, v, r
-    omega: NDArray[np.float64]  # (2, cases): front, rear
-    ax: NDArray[np.float64]
-    ay: NDArray[np.float64]
-    x: NDArray[np.float64]
-    y: NDArray[np.float64]
-    yaw: NDArray[np.float64]
-
-
-def _initial(
-    cases: list[tuple[Scenario, VehicleParams, VehicleModel]], veh: Vehicles, chunk: Rows
-) -> _Start:
-    """Every case's state at step 0 (:func:`~vehicle_sim.physics.step.initial_state`), put
-    into the chunk's first row; the constant axle loads into every row."""
-    states = [
-        initial_state(
-            model, sc.initial_u, sc.initial_v, sc.initial_r, sc.commands(0).steering_angle
-        )
-        for sc, _, model in cases
-    ]
-    body = np.array([s.chassis for s in states], dtype=np.float64).T
-    omega = np.array(
-        [[s.omega_front for s in states], [s.omega_rear for s in states]], dtype=np.float64
+def _step(cases: list[_Case], out: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """The kernel over ``cases`` into ``out``'s first ones; whether each case's rows are finite."""
+    offsets = np.cumsum([0] + [len(case.changes) for case in cases])
+    finite = np.zeros(len(cases), dtype=np.bool_)
+    batch_kernel.run_block(
+        np.array([case.params for case in cases], dtype=np.float64),
+        np.array([case.flags for case in cases], dtype=np.int64),
+        np.array([case.start for case in cases], dtype=np.float64),
+        np.array([case.rows for case in cases], dtype=np.int64),
+        offsets.astype(np.int64),
+        np.array([k for case in cases for k in case.changes], dtype=np.int64),
+        np.array([c for case in cases for c in case.values], dtype=np.float64).reshape(-1, 3),
+        out,
+        finite,
     )
-    u, v, r, x, y, yaw, ax, ay = body
-    start = _Start(np.stack((u, v, r)), omega, ax, ay, x, y, yaw)
-    chunk.body[0], chunk.omega[0] = start.body, start.omega
-    chunk.fz[:, 0] = veh.static_front  # without load transfer (the step overwrites them)
-    chunk.fz[:, 1] = veh.weight_cos - veh.static_front
-    return start
+    return finite
 
 
-def _reset_non_finite(chunk: Rows, carry: Carry, start: _Start) -> NDArray[np.bool_]:
-    """The cases whose state is no longer finite, set back to their start (they are run again
-    by the scalar runner; this keeps their NaNs off the rare branches of the others' steps)."""
-    body, omega = chunk.body[0], chunk.omega[0]
-    total = body.sum(axis=0) + omega.sum(axis=0) + carry.ax + carry.ay
-    bad: NDArray[np.bool_] = ~np.isfinite(total + carry.x + carry.y + carry.yaw)
-    if bad.any():
-        body[:, bad], omega[:, bad] = start.body[:, bad], start.omega[:, bad]
-        for name in ('ax', 'ay', 'x', 'y', 'yaw'):
-            getattr(carry, name)[bad] = getattr(start, name)[bad]
-    return bad
+def _pack(index: int, scenario: Scenario, model: VehicleModel) -> _Case:
+    """A case's constants, branches, start state and command changes for the kernel."""
+    p = model.chassis
+    cos_g, sin_g, weight, static_front = p.statics
+    chassis = [
+        scenario.dt, p.mass, p.izz, p.a, p.b, p.h, p.track * p.wheelbase, p.wheelbase,
+        weight * sin_g, weight * cos_g, p.g * sin_g, static_front, p.drag_coefficient, p.h_air,
+        p.drive_split_front, 1.0 - p.drive_split_front, p.brake_bias_front,
+        1.0 - p.brake_bias_front,
+    ]  # fmt: skip
+    flags = (
+        int(p.model == 'linear'),
+        int(p.holds_speed),
+        int(p.longitudinal_load_transfer),
+        int(p.lateral_load_transfer),
+    )
+    state = initial_state(
+        model,
+        scenario.initial_u,
+        scenario.initial_v,
+        scenario.initial_r,
+        scenario.commands(0).steering_angle,
+    )
+    changes, values = [], []
+    for k, cmd in scenario.iter_commands():
+        changes.append(k)
+        values.append((cmd.steering_angle, cmd.drive_torque, cmd.brake_torque))
+    return _Case(
+        index,
+        chassis + _tyre(model.front) + _tyre(model.rear),
+        flags,
+        (*state.chassis, state.omega_front, state.omega_rear),
+        changes,
+        values,
+        scenario.steps + 1,
+    )
 
 
-def _command_table(
-    scenarios: list[Scenario], total: int
-) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
-    """Each case's commands by step: (total, cases) indices into the rows (delta, drive,
-    brake, cos delta, sin delta) of the commands where they change, forward filled (the steps
-    past a case's own end repeat its last commands: :meth:`Scenario.command_list`'s values)."""
-    index = np.zeros((total, len(scenarios)), dtype=np.intp)
-    values: list[tuple[float, float, float, float, float]] = []
-    for i, sc in enumerate(scenarios):
-        for k, (delta, drive, brake) in sc.iter_commands():
-            index[k, i] = len(values)
-            values.append((delta, drive, brake, math.cos(delta), math.sin(delta)))
-    np.maximum.accumulate(index, axis=0, out=index)
-    return index, np.array(values, dtype=np.float64)
-
-
-def _chunk_commands(
-    veh: Vehicles, index: NDArray[np.intp], values: NDArray[np.float64]
-) -> Commands:
-    """The commands of a chunk's steps (``index``: its rows of the command table)."""
-    delta, drive, brake, cos, sin = (values[:, c][index] for c in range(5))
-    axle_drive = drive[:, None, :] * veh.drive_split
-    axle_brake = brake[:, None, :] * veh.brake_split
-    return Commands(delta, cos, sin, drive, brake, axle_drive, axle_brake)
+def _tyre(axle: Axle) -> list[float]:
+    """A one-tyre brush axle's columns (:data:`~vehicle_sim.physics.batch_kernel.TYRE`)."""
+    tyre = axle.tyre
+    assert isinstance(tyre, BrushTyre)
+    bp = tyre.params
+    radius = tyre.radius
+    return [radius, bp.v_eps, bp.c_z, bp.mu, 2.0 * bp.c_p, 2.0 * radius, axle.inertia,
+            axle.rolling_resistance_offset]  # fmt: skip
