@@ -41,6 +41,7 @@ FLAGS = ('linear', 'holds_speed', 'load_transfer', 'lateral')
 START = ('u', 'v', 'r', 'x', 'y', 'yaw', 'ax', 'ay', 'omega_front', 'omega_rear')
 _SPLIT = 134217729.0  # 2**27 + 1: Veltkamp's constant
 _DBL_MIN = 2.2250738585072014e-308
+_NORMAL = 2044  # the largest biased exponent whose 2**-e and 2**e are normal
 _CHECK = LINEARISATION_CHECK
 
 
@@ -55,9 +56,9 @@ def _square(x: float) -> tuple[float, float]:
 
 
 @njit(cache=True, error_model='numpy')
-def _norm(x: float, y: float, biggest: float) -> float:
-    """CPython's ``vector_norm`` of (x, y) >= 0, biggest = max(x, y) normal and finite."""
-    scale = math.ldexp(1.0, -math.frexp(biggest)[1])
+def _norm(x: float, y: float, scale: float) -> float:
+    """CPython's ``vector_norm`` of (x, y) >= 0 before its last division by ``scale`` = 2**-e,
+    e the exponent of max(x, y) (math.frexp's)."""
     csum, frac1, frac2 = 1.0, 0.0, 0.0
     for term in (x, y):
         pr_hi, pr_lo = _square(term * scale)
@@ -72,7 +73,7 @@ def _norm(x: float, y: float, biggest: float) -> float:
     frac1 -= err
     rest = sm_hi - 1.0 + (frac1 + frac2)
     h += rest / (2.0 * h)
-    return h / scale
+    return h
 
 
 @njit(cache=True, error_model='numpy')
@@ -86,14 +87,25 @@ def hypot(x: float, y: float) -> float:
     biggest = y if y > x else x
     if biggest == 0.0:
         return 0.0
-    if math.frexp(biggest)[1] < -1023:  # subnormal: scaled to normal numbers first
-        return _DBL_MIN * _norm(x / _DBL_MIN, y / _DBL_MIN, biggest / _DBL_MIN)
-    return _norm(x, y, biggest)
+    biased = np.float64(biggest).view(np.int64) >> 52  # frexp's exponent + 1022
+    if 0 < biased <= _NORMAL:  # 2**-e and 2**e from the exponent field (/ 2**-e: * 2**e)
+        scale = np.int64((2045 - biased) << 52).view(np.float64)
+        return _norm(x, y, scale) * np.int64((biased + 1) << 52).view(np.float64)
+    # The rest as CPython: frexp's e < -1023 (below 2**-1024), where ldexp(1.0, -e) would
+    # overflow, scaled to normal numbers first; else 2**-e for e = -1023, -1022 (subnormal),
+    # 1023, 1024 (2**1022 and above)
+    if biggest < 2.0**-1024:
+        return _DBL_MIN * hypot(x / _DBL_MIN, y / _DBL_MIN)
+    if biased == 0:
+        scale = 2.0**1022 if biggest >= 2.0**-1023 else 2.0**1023
+    else:
+        scale = 2.0**-1023 if biased == 2045 else 2.0**-1024
+    return _norm(x, y, scale) / scale
 
 
 @njit(cache=True, error_model='numpy')
 def evaluate(
-    t: np.ndarray, vx: float, vsy: float, fz: float, omega: float
+    t: tuple, vx: float, vsy: float, fz: float, omega: float  # type: ignore[type-arg]
 ) -> tuple[float, float, float, float, float, float]:
     """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate` of the tyre in ``t`` (a case's
     tyre columns, :data:`TYRE` order): fx, fy [N], mz [N m], kappa, alpha [rad], dfx/domega."""
@@ -138,7 +150,7 @@ def evaluate(
 
 @njit(cache=True, error_model='numpy')
 def wheel_step(
-    t: np.ndarray, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float
+    t: tuple, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float  # type: ignore[type-arg]
 ) -> float:
     """:func:`~vehicle_sim.physics.wheel.wheel_step`: omega dt [s] later [rad/s]."""
     radius, inertia = t[0], t[6]
@@ -155,7 +167,7 @@ def wheel_step(
 
 @njit(cache=True, error_model='numpy')
 def axle_step(
-    t: np.ndarray, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
+    t: tuple, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,  # type: ignore[type-arg]
     dt: float,
 ) -> tuple[float, float, float, float, float, float]:  # fmt: skip
     """:meth:`~vehicle_sim.physics.wheel.Axle.step` of a one-tyre brush axle (tyre columns
@@ -179,83 +191,85 @@ def axle_step(
 
 
 @njit(cache=True, error_model='numpy')
-def run_case(
-    p: np.ndarray, flags: np.ndarray, start: np.ndarray, changes: np.ndarray,
-    values: np.ndarray, out: np.ndarray,
-) -> bool:  # fmt: skip
-    """One case's rows (``out``: steps, columns of :data:`~vehicle_sim.physics.step.COLUMNS`)
-    as :func:`~vehicle_sim.physics.fused.run_chunk` steps them; False at the first row that is
-    not finite (the rows from it on are not written).
-
-    Args:
-        p: The case's constants (:data:`PARAMS`).
-        flags: Its step branches (:data:`FLAGS`).
-        start: Its state at step 0 (:data:`START`).
-        changes: The steps where its commands change, ascending, the first 0.
-        values: Its commands from each of those steps on (steer [rad], drive, brake [N m]).
-        out: Its rows."""
-    u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
-    dt, m, izz, a, b, h, track_l, wheelbase, weight_sin, weight_cos, g_sin = p[:11]
-    static_front, cd, h_air = p[11], p[12], p[13]
-    linear, holds, transfer_on, lateral = flags[0] != 0, flags[1] != 0, flags[2] != 0, flags[3] != 0
-    front, rear = p[FRONT:REAR], p[REAR:]
-    fz1, fz2, dfz1, dfz2 = static_front, weight_cos - static_front, 0.0, 0.0
-    delta = drive = brake = d_front = d_rear = b_front = b_rear = c = s = 0.0
-    change = 0
-    for k in range(len(out)):
-        if change < len(changes) and changes[change] == k:  # fused's _terms
-            delta, drive, brake = values[change, 0], values[change, 1], values[change, 2]
-            d_front, d_rear, b_front, b_rear = drive * p[14], drive * p[15], brake * p[16], brake * p[17]
-            c, s = (0.0, 0.0) if linear else (math.cos(delta), math.sin(delta))
-            change += 1
-        drag = cd * u * abs(u)
-        if transfer_on:
-            fz1 = static_front - (h * (m * ax + weight_sin) + drag * h_air) / wheelbase
-            fz2 = weight_cos - fz1
-        if lateral:
-            roll = m * ay * h / track_l
-            dfz1, dfz2 = -roll * b, -roll * a
-        vy1 = v + a * r
-        if linear:
-            vx1, vsy1 = u, vy1 - u * delta
-        else:
-            vx1, vsy1 = u * c + vy1 * s, -u * s + vy1 * c
-        fxf, fyf, mzf, kf, af, nf = axle_step(front, vx1, vsy1, fz1, d_front, b_front, omega_f, dt)
-        fxr, fyr, mzr, kr, ar, nr = axle_step(rear, u, v - b * r, fz2, d_rear, b_rear, omega_r, dt)
-        fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
-        ay = (fy1 + fyr) / m
-        if holds:
-            u_dot, ax = 0.0, -v * r
-        else:
-            ax = (fx1 + fxr - drag) / m - g_sin
-            u_dot = ax + v * r
-        v_dot = ay - u * r
-        r_dot = (a * fy1 - b * fyr + mzf + mzr) / izz
-        if not _row(out[k], k * dt, (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r),
-                    (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2)):
-            return False
-        cos_y, sin_y = math.cos(yaw), math.sin(yaw)
-        x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
-        y += dt * (u * sin_y + v * cos_y)
-        yaw += dt * r
-        u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
-        omega_f, omega_r = nf, nr
-    return True
+def _terms(p: tuple, linear: bool, cmd: np.ndarray) -> tuple:  # type: ignore[type-arg]
+    """What a command gives every step it holds (fused's ``_terms``): steer [rad], drive,
+    brake, the axles' drive and brake torques [N m] (front, rear, front, rear), cos and sin of
+    the steer (0.0 for the linear chassis)."""
+    delta, drive, brake = cmd[0], cmd[1], cmd[2]
+    c, s = (0.0, 0.0) if linear else (math.cos(delta), math.sin(delta))
+    return delta, drive, brake, drive * p[14], drive * p[15], brake * p[16], brake * p[17], c, s
 
 
 @njit(cache=True, error_model='numpy')
-def _row(row: np.ndarray, t: float, first: tuple, second: tuple) -> bool:  # type: ignore[type-arg]
-    """Writes a row (t, then ``first`` and ``second``, the order of COLUMNS); whether all of
-    it is finite (a sum in a tree: NaN or inf anywhere makes it non-finite)."""
-    row[0] = t
-    total = 0.0
-    for i in range(14):
-        row[1 + i] = first[i]
-        total += first[i] * 0.0
-    for i in range(13):
-        row[15 + i] = second[i]
-        total += second[i] * 0.0
-    return total == 0.0
+def _step(
+    p: tuple, flags: tuple, tyres: tuple, cmd: tuple, st: tuple, k: int, rows: np.ndarray,  # type: ignore[type-arg]
+) -> tuple:  # type: ignore[type-arg]  # fmt: skip
+    """Step k of :func:`~vehicle_sim.physics.fused.run_chunk` from the state ``st`` (u, v, r,
+    x, y, yaw, ax, ay, omega front, rear, fz1, fz2, dfz1, dfz2) under the command terms
+    ``cmd`` (:func:`_terms`): its row into ``rows[k]``; the next state and whether the row is
+    finite. ``p``: the chassis constants, ``flags`` the branches, ``tyres`` (front, rear) the
+    tyres' (tuples, not arrays: an array view per step would cost a reference count)."""
+    u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, fz1, fz2, dfz1, dfz2 = st
+    dt, m, izz, a, b, h, track_l, wheelbase, weight_sin, weight_cos, g_sin = p[:11]
+    delta, drive, brake, d_front, d_rear, b_front, b_rear, c, s = cmd
+    linear = flags[0]
+    drag = p[12] * u * abs(u)
+    if flags[2]:
+        fz1 = p[11] - (h * (m * ax + weight_sin) + drag * p[13]) / wheelbase
+        fz2 = weight_cos - fz1
+    if flags[3]:
+        roll = m * ay * h / track_l
+        dfz1, dfz2 = -roll * b, -roll * a
+    vy1 = v + a * r
+    if linear:
+        vx1, vsy1 = u, vy1 - u * delta
+    else:
+        vx1, vsy1 = u * c + vy1 * s, -u * s + vy1 * c
+    fxf, fyf, mzf, kf, af, nf = axle_step(tyres[0], vx1, vsy1, fz1, d_front, b_front, omega_f, dt)
+    fxr, fyr, mzr, kr, ar, nr = axle_step(tyres[1], u, v - b * r, fz2, d_rear, b_rear, omega_r, dt)
+    fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
+    ay = (fy1 + fyr) / m
+    if flags[1]:
+        u_dot, ax = 0.0, -v * r
+    else:
+        ax = (fx1 + fxr - drag) / m - g_sin
+        u_dot = ax + v * r
+    v_dot = ay - u * r
+    r_dot = (a * fy1 - b * fyr + mzf + mzr) / izz
+    ok = _row(rows, k, k * dt, (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r),
+              (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2))  # fmt: skip
+    cos_y, sin_y = math.cos(yaw), math.sin(yaw)
+    x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
+    y += dt * (u * sin_y + v * cos_y)
+    yaw += dt * r
+    u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
+    return (u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2), ok
+
+
+@njit(cache=True, error_model='numpy')
+def _first(p: tuple, start: np.ndarray) -> tuple:  # type: ignore[type-arg]
+    """The state of :func:`_step` at step 0: ``start`` and the loads without transfer."""
+    u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
+    return u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, p[11], p[9] - p[11], 0.0, 0.0
+
+
+@njit(cache=True, error_model='numpy')
+def _row(rows: np.ndarray, k: int, t: float, first: tuple, second: tuple) -> bool:  # type: ignore[type-arg]
+    """Writes row k (t, then ``first`` and ``second``, the order of COLUMNS); whether all of
+    it is finite (x - x is 0.0 for a finite x, NaN else; summed in a tree)."""
+    u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
+    fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2 = second
+    rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4] = t, u, v, r, ax
+    rows[k, 5], rows[k, 6], rows[k, 7], rows[k, 8], rows[k, 9] = ay, x, y, yaw, af
+    rows[k, 10], rows[k, 11], rows[k, 12], rows[k, 13], rows[k, 14] = ar, kf, kr, omega_f, omega_r
+    rows[k, 15], rows[k, 16], rows[k, 17], rows[k, 18], rows[k, 19] = fxf, fyf, fz1, mzf, fxr
+    rows[k, 20], rows[k, 21], rows[k, 22], rows[k, 23], rows[k, 24] = fyr, fz2, mzr, delta, drive
+    rows[k, 25], rows[k, 26], rows[k, 27] = brake, dfz1, dfz2
+    dyn = ((u - u) + (v - v)) + ((r - r) + (ax - ax)) + ((ay - ay) + (x - x))
+    out = ((y - y) + (yaw - yaw)) + ((af - af) + (ar - ar)) + ((kf - kf) + (kr - kr))
+    wheel = ((omega_f - omega_f) + (omega_r - omega_r)) + ((fxf - fxf) + (fyf - fyf))
+    loads = ((fz1 - fz1) + (mzf - mzf)) + ((fxr - fxr) + (fyr - fyr)) + ((fz2 - fz2) + (mzr - mzr))
+    return (dyn + out) + (wheel + (loads + ((dfz1 - dfz1) + (dfz2 - dfz2)))) == 0.0
 
 
 @njit(cache=True, error_model='numpy')
@@ -264,9 +278,8 @@ def run_block(
     offsets: np.ndarray, changes: np.ndarray, values: np.ndarray, out: np.ndarray,
     finite: np.ndarray,
 ) -> None:  # fmt: skip
-    """Every case of a block: case i's rows into ``out[i, :rows[i]]``, ``finite[i]`` whether
-    they all are (its commands: ``changes``, ``values`` from ``offsets[i]`` to
-    ``offsets[i + 1]``).
+    """Every case of a block: case i's rows into ``out[i, :rows[i]]``, ``finite[i]`` whether they all are (its commands:
+    ``changes``, ``values`` from ``offsets[i]`` to ``offsets[i + 1]``).
 
     Args:
         params: (cases, PARAMS) constants.
@@ -279,6 +292,26 @@ def run_block(
         out: (cases, most rows, COLUMNS) the rows.
         finite: (cases,) out: whether each case's rows are finite."""
     for i in range(len(rows)):
-        lo, hi = offsets[i], offsets[i + 1]
-        finite[i] = run_case(params[i], flags[i], starts[i], changes[lo:hi], values[lo:hi],
-                             out[i, : rows[i]])  # fmt: skip
+        pc, tyres, fl = _constants(params[i], flags[i])
+        st, case_rows = _first(pc, starts[i]), out[i]
+        change, last = offsets[i], offsets[i + 1]
+        cmd = _terms(pc, fl[0], values[change])
+        ok = True
+        for k in range(rows[i]):
+            if change < last and changes[change] == k:
+                cmd = _terms(pc, fl[0], values[change])
+                change += 1
+            st, fin = _step(pc, fl, tyres, cmd, st, k, case_rows)
+            ok &= fin
+        finite[i] = ok
+
+
+@njit(cache=True, error_model='numpy')
+def _constants(p: np.ndarray, f: np.ndarray) -> tuple:  # type: ignore[type-arg]
+    """A case's constants as tuples: the chassis (:data:`CHASSIS`), the tyres (front, rear:
+    :data:`TYRE`) and the branches (:data:`FLAGS`, as booleans)."""
+    chassis = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11],
+               p[12], p[13], p[14], p[15], p[16], p[17])  # fmt: skip
+    front = (p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
+    rear = (p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33])
+    return chassis, (front, rear), (f[0] != 0, f[1] != 0, f[2] != 0, f[3] != 0)
