@@ -21,7 +21,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from .wheel import LINEARISATION_CHECK
 
@@ -39,20 +41,28 @@ FRONT, REAR = len(CHASSIS), len(CHASSIS) + len(TYRE)  # first column of each tyr
 FLAGS = ('linear', 'holds_speed', 'load_transfer', 'lateral')
 #: A case's state at step 0 (:data:`START` order).
 START = ('u', 'v', 'r', 'x', 'y', 'yaw', 'ax', 'ay', 'omega_front', 'omega_rear')
-_SPLIT = 134217729.0  # 2**27 + 1: Veltkamp's constant
 _DBL_MIN = 2.2250738585072014e-308
 _NORMAL = 2044  # the largest biased exponent whose 2**-e and 2**e are normal
 _CHECK = LINEARISATION_CHECK
+_EXPONENT = 0x7FF0000000000000  # a float64's exponent bits: all set for inf and NaN
+
+
+@intrinsic
+def _fma(typingctx: object, x: object, y: object, z: object) -> tuple:  # type: ignore[type-arg]
+    """x * y + z rounded once (LLVM's ``llvm.fma``: the instruction, or the C library's)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context: object, builder: ir.IRBuilder, signature: object, args: list) -> object:  # type: ignore[type-arg]
+        return builder.fma(*args)
+
+    return sig, codegen
 
 
 @njit(cache=True, error_model='numpy')
 def _square(x: float) -> tuple[float, float]:
-    """x * x and its exact rounding error (Dekker's product: the error CPython's fma gives)."""
+    """x * x and its exact rounding error (CPython's ``dl_mul``: by fma)."""
     p = x * x
-    c = _SPLIT * x
-    hi = c - (c - x)
-    lo = x - hi
-    return p, ((hi * hi - p) + (hi + hi) * lo) + lo * lo
+    return p, _fma(x, x, -p)
 
 
 @njit(cache=True, error_model='numpy')
@@ -206,8 +216,7 @@ def _step(
 ) -> tuple:  # type: ignore[type-arg]  # fmt: skip
     """Step k of :func:`~vehicle_sim.physics.fused.run_chunk` from the state ``st`` (u, v, r,
     x, y, yaw, ax, ay, omega front, rear, fz1, fz2, dfz1, dfz2) under the command terms
-    ``cmd`` (:func:`_terms`): its row into ``rows[k]``; the next state and whether the row is
-    finite. ``p``: the chassis constants, ``flags`` the branches, ``tyres`` (front, rear) the
+    ``cmd`` (:func:`_terms`): its row into ``rows[k]``; the next state. ``p``: the chassis constants, ``flags`` the branches, ``tyres`` (front, rear) the
     tyres' (tuples, not arrays: an array view per step would cost a reference count)."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, fz1, fz2, dfz1, dfz2 = st
     dt, m, izz, a, b, h, track_l, wheelbase, weight_sin, weight_cos, g_sin = p[:11]
@@ -236,14 +245,14 @@ def _step(
         u_dot = ax + v * r
     v_dot = ay - u * r
     r_dot = (a * fy1 - b * fyr + mzf + mzr) / izz
-    ok = _row(rows, k, k * dt, (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r),
+    _row(rows, k, k * dt, (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r),
               (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2))  # fmt: skip
     cos_y, sin_y = math.cos(yaw), math.sin(yaw)
     x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
     y += dt * (u * sin_y + v * cos_y)
     yaw += dt * r
     u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
-    return (u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2), ok
+    return u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2
 
 
 @njit(cache=True, error_model='numpy')
@@ -254,9 +263,8 @@ def _first(p: tuple, start: np.ndarray) -> tuple:  # type: ignore[type-arg]
 
 
 @njit(cache=True, error_model='numpy')
-def _row(rows: np.ndarray, k: int, t: float, first: tuple, second: tuple) -> bool:  # type: ignore[type-arg]
-    """Writes row k (t, then ``first`` and ``second``, the order of COLUMNS); whether all of
-    it is finite (x - x is 0.0 for a finite x, NaN else; summed in a tree)."""
+def _row(rows: np.ndarray, k: int, t: float, first: tuple, second: tuple) -> None:  # type: ignore[type-arg]
+    """Writes row k: t, then ``first`` and ``second`` (the order of COLUMNS)."""
     u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
     fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2 = second
     rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4] = t, u, v, r, ax
@@ -265,11 +273,6 @@ def _row(rows: np.ndarray, k: int, t: float, first: tuple, second: tuple) -> boo
     rows[k, 15], rows[k, 16], rows[k, 17], rows[k, 18], rows[k, 19] = fxf, fyf, fz1, mzf, fxr
     rows[k, 20], rows[k, 21], rows[k, 22], rows[k, 23], rows[k, 24] = fyr, fz2, mzr, delta, drive
     rows[k, 25], rows[k, 26], rows[k, 27] = brake, dfz1, dfz2
-    dyn = ((u - u) + (v - v)) + ((r - r) + (ax - ax)) + ((ay - ay) + (x - x))
-    out = ((y - y) + (yaw - yaw)) + ((af - af) + (ar - ar)) + ((kf - kf) + (kr - kr))
-    wheel = ((omega_f - omega_f) + (omega_r - omega_r)) + ((fxf - fxf) + (fyf - fyf))
-    loads = ((fz1 - fz1) + (mzf - mzf)) + ((fxr - fxr) + (fyr - fyr)) + ((fz2 - fz2) + (mzr - mzr))
-    return (dyn + out) + (wheel + (loads + ((dfz1 - dfz1) + (dfz2 - dfz2)))) == 0.0
 
 
 @njit(cache=True, error_model='numpy')
@@ -296,14 +299,23 @@ def run_block(
         st, case_rows = _first(pc, starts[i]), out[i]
         change, last = offsets[i], offsets[i + 1]
         cmd = _terms(pc, fl[0], values[change])
-        ok = True
         for k in range(rows[i]):
             if change < last and changes[change] == k:
                 cmd = _terms(pc, fl[0], values[change])
                 change += 1
-            st, fin = _step(pc, fl, tyres, cmd, st, k, case_rows)
-            ok &= fin
-        finite[i] = ok
+            st = _step(pc, fl, tyres, cmd, st, k, case_rows)
+        finite[i] = _finite(case_rows[: rows[i]])
+
+
+@njit(cache=True, error_model='numpy')
+def _finite(rows: np.ndarray) -> bool:
+    """Whether every value of ``rows`` (C-contiguous) is finite: none has every exponent bit
+    set (counted on the integers, which the compiler vectorises)."""
+    bits = rows.reshape(-1).view(np.int64)
+    bad = 0
+    for b in bits:
+        bad += (b & _EXPONENT) == _EXPONENT
+    return bad == 0
 
 
 @njit(cache=True, error_model='numpy')
