@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import sys
 import types
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import pytest
@@ -49,30 +49,28 @@ def test_an_ok_rows_metrics_are_the_runs(mixed_spec: SweepSpec) -> None:
 
 
 class FakeBatch:
-    """A stand-in of vehicle_sim.physics.batch.run_batch: the scalar runner per case."""
+    """A stand-in of vehicle_sim.physics.batch.iter_batch: the scalar runner per case."""
 
     def __init__(self) -> None:
         self.calls: list[int] = []
 
-    def run_batch(
+    def iter_batch(
         self, scenarios: Sequence[Scenario], *, vehicles: Sequence[VehicleParams] | None = None
-    ) -> list[runner.SimResult | SimulationError]:
+    ) -> Iterator[tuple[int, runner.SimResult | SimulationError]]:
         assert vehicles is not None and len(vehicles) == len(scenarios)
         self.calls.append(len(scenarios))
-        out: list[runner.SimResult | SimulationError] = []
-        for scenario, vehicle in zip(scenarios, vehicles, strict=True):
+        for i, (scenario, vehicle) in enumerate(zip(scenarios, vehicles, strict=True)):
             try:
-                out.append(runner.run(scenario, vehicle))
+                yield i, runner.run(scenario, vehicle)
             except SimulationError as err:
-                out.append(err)
-        return out
+                yield i, err
 
 
 @pytest.fixture
 def fake_batch(monkeypatch: pytest.MonkeyPatch) -> FakeBatch:
     fake = FakeBatch()
     module = types.ModuleType(batch_engine.BATCH_MODULE)
-    module.run_batch = fake.run_batch  # type: ignore[attr-defined]
+    module.iter_batch = fake.iter_batch  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, batch_engine.BATCH_MODULE, module)
     return fake
 
@@ -106,10 +104,10 @@ def test_a_batch_that_raises_fails_each_of_its_cases(
 ) -> None:
     module = types.ModuleType(batch_engine.BATCH_MODULE)
 
-    def broken(scenarios: Sequence[Scenario], *, vehicles: object = None) -> list[object]:
+    def broken(scenarios: Sequence[Scenario], *, vehicles: object = None) -> Iterator[object]:
         raise MemoryError('no room for the arrays')
 
-    module.run_batch = broken  # type: ignore[attr-defined]
+    module.iter_batch = broken  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, batch_engine.BATCH_MODULE, module)
     rows = run_block(_block(mixed_spec, 'batch'))
     assert {r['status'] for r in rows} == {FAILED}

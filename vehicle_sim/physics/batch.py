@@ -33,9 +33,10 @@ from .brush import BrushTyre
 from .step import COLUMNS, VehicleModel, initial_state
 from .wheel import Axle
 
-#: Cases a block steps by default: its rows take 224 bytes a case and step (64 cases of 10 s:
-#: 143 MB), reused block after block by :func:`iter_batch`.
-BLOCK_CASES = 64
+#: Cases a block steps by default: its rows take 224 bytes a case and step (8 cases of 10 s:
+#: 18 MB, which stay in this machine's 32 MB L3 cache for the caller to read; 64 cases, 143 MB,
+#: measured 1.4 times slower), reused block after block by :func:`iter_batch`.
+BLOCK_CASES = 8
 Outcome = SimResult | SimulationError
 
 

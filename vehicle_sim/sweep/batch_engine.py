@@ -1,6 +1,8 @@
-"""The ``batch`` engine: a block's cases stepped together by the batch engine,
-``vehicle_sim.physics.batch.run_batch(scenarios, *, vehicles) -> [SimResult | SimulationError]``
-(each element what the scalar runner gives or raises), imported when a block runs."""
+"""The ``batch`` engine: a block's cases stepped by the batch engine,
+``vehicle_sim.physics.batch.iter_batch(scenarios, *, vehicles) -> (index, SimResult |
+SimulationError)`` per case (what the scalar runner gives or raises), imported when a block
+runs; each case is measured as it comes and its rows dropped (the next ones reuse their
+memory)."""
 
 from __future__ import annotations
 
@@ -15,8 +17,8 @@ BATCH_MODULE = 'vehicle_sim.physics.batch'
 
 
 def run_block(block: Block) -> list[ResultRow]:
-    """The block's cases built one by one (a bad one is a failed row), the others run in one
-    batch and measured one by one."""
+    """The block's cases built one by one (a bad one is a failed row), the others run by the
+    batch engine and each measured as it comes."""
     rows: dict[int, ResultRow] = {}
     built: list[tuple[Any, cases.Built]] = []
     for case in block.cases:
@@ -27,13 +29,15 @@ def run_block(block: Block) -> list[ResultRow]:
     if built:
         try:
             batch = importlib.import_module(BATCH_MODULE)
-            results = batch.run_batch(
+            outcomes = batch.iter_batch(
                 [b.scenario for _, b in built], vehicles=[b.vehicle for _, b in built]
             )
-        except Exception as err:  # the whole batch failed: each case's row
-            results = [err] * len(built)
-        for (case, b), result in zip(built, results, strict=True):
-            rows[case.case_id] = _measured(case, b, result)
+            for i, result in outcomes:
+                case, b = built[i]
+                rows[case.case_id] = _measured(case, b, result)
+        except Exception as err:  # the batch failed: the row of each case it had not answered
+            for case, _ in built:
+                rows.setdefault(case.case_id, row(case, FAILED, error_text(err)))
     return [rows[case.case_id] for case in block.cases]
 
 
