@@ -55,7 +55,9 @@ def _inputs(rng: np.random.Generator, brake: bool) -> dict[str, np.ndarray]:
     vsy = np.where(kind == 4, vx * rng.uniform(-0.5, 0.5, N), vsy)  # full sliding
     fz = rng.uniform(2000.0, 9000.0, N)
     fz = np.where(kind == 5, rng.choice([0.0, -100.0], N), fz)  # off the ground
-    drive = np.where((kind == 6) | (kind == 5), rng.uniform(-3000.0, 3000.0, N), 0.0)  # 5: in the air
+    drive = np.where(
+        (kind == 6) | (kind == 5), rng.uniform(-3000.0, 3000.0, N), 0.0
+    )  # 5: in the air
     brake_torque = rng.uniform(0.0, 3000.0, N) * (kind == 7) if brake else np.zeros(N)
     return {'vx': vx, 'vsy': vsy, 'fz': fz, 'drive': drive, 'brake': brake_torque,
             'omega': omega}  # fmt: skip
@@ -66,8 +68,8 @@ def _steps(axles: list[Axle], x: dict[str, np.ndarray]) -> tuple[np.ndarray, np.
     many elements had their force bounded (a large wheel-speed change)."""
     got, want, bounded = np.empty((N, 6)), np.empty((N, 6)), 0
     for j, axle in enumerate(axles):
-        vx, vsy, fz, drive, brake, omega = (float(x[k][j]) for k in
-                                            ('vx', 'vsy', 'fz', 'drive', 'brake', 'omega'))  # fmt: skip
+        names = ('vx', 'vsy', 'fz', 'drive', 'brake', 'omega')
+        vx, vsy, fz, drive, brake, omega = (float(x[k][j]) for k in names)
         got[j] = axle_step(tuple(batch._tyre(axle)), vx, vsy, fz, drive, brake, omega, DT)
         forces, upd = axle.step(AxleInput(vx, vsy, fz, 0.0, drive, brake), omega, DT)
         want[j] = (*forces[:5], upd.omega_next)

@@ -43,7 +43,7 @@ Outcome = SimResult | SimulationError
 class _Case(NamedTuple):
     """One batchable case, packed for the kernel (rows: steps + 1)."""
 
-    index: int
+    position: int  # in the scenarios
     params: list[float]
     flags: tuple[int, int, int, int]
     start: tuple[float, ...]
@@ -85,7 +85,9 @@ def iter_batch(
     finite = np.zeros(0, dtype=np.bool_)
     for first in range(0, len(scenarios), block_cases):
         block = range(first, min(first + block_cases, len(scenarios)))
-        params = [vehicles[i] if vehicles is not None else scenarios[i].load_vehicle() for i in block]
+        params = [
+            vehicles[i] if vehicles is not None else scenarios[i].load_vehicle() for i in block
+        ]
         models = [p.build() for p in params]
         packed = [
             _pack(i, scenarios[i], model)
@@ -97,7 +99,7 @@ def iter_batch(
             if not reuse or buffer.shape[0] < len(packed) or buffer.shape[1] < most:
                 buffer = np.empty((len(packed) if not reuse else block_cases, most, len(COLUMNS)))
             finite = _step(packed, buffer)
-        stepped = {case.index: j for j, case in enumerate(packed)}
+        stepped = {case.position: j for j, case in enumerate(packed)}
         for i, p in zip(block, params, strict=True):
             j = stepped.get(i)
             if j is None or not finite[j]:

@@ -19,11 +19,13 @@ Compiled on first use and cached on disk (numba's ``cache=True``: beside this fi
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
 
 import numpy as np
-from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
+from numpy.typing import NDArray
 
 from .wheel import LINEARISATION_CHECK
 
@@ -45,27 +47,40 @@ _DBL_MIN = 2.2250738585072014e-308
 _NORMAL = 2044  # the largest biased exponent whose 2**-e and 2**e are normal
 _CHECK = LINEARISATION_CHECK
 _EXPONENT = 0x7FF0000000000000  # a float64's exponent bits: all set for inf and NaN
+Array = NDArray[np.float64]
+Ints = NDArray[np.int64]
+Floats = tuple[float, ...]  # a tuple of floats (numba's UniTuple): constants, a state, a row
+F = TypeVar('F', bound=Callable[..., Any])
+
+
+def _compiled(func: F) -> F:
+    """``func`` compiled by numba: no fast-math (IEEE operations in the source's order), NumPy's
+    division semantics (a division by zero is inf or NaN, no check), cached on disk."""
+    return cast(F, njit(cache=True, error_model='numpy')(func))
 
 
 @intrinsic
-def _fma(typingctx: object, x: object, y: object, z: object) -> tuple:  # type: ignore[type-arg]
+def _fma_intrinsic(typingctx: object, x: object, y: object, z: object) -> tuple[object, object]:
     """x * y + z rounded once (LLVM's ``llvm.fma``: the instruction, or the C library's)."""
     sig = types.float64(types.float64, types.float64, types.float64)
 
-    def codegen(context: object, builder: ir.IRBuilder, signature: object, args: list) -> object:  # type: ignore[type-arg]
+    def codegen(context: object, builder: Any, signature: object, args: list[Any]) -> Any:
         return builder.fma(*args)
 
     return sig, codegen
 
 
-@njit(cache=True, error_model='numpy')
+fma = cast(Callable[[float, float, float], float], _fma_intrinsic)  # x * y + z, rounded once
+
+
+@_compiled
 def _square(x: float) -> tuple[float, float]:
     """x * x and its exact rounding error (CPython's ``dl_mul``: by fma)."""
     p = x * x
-    return p, _fma(x, x, -p)
+    return p, fma(x, x, -p)
 
 
-@njit(cache=True, error_model='numpy')
+@_compiled
 def _norm(x: float, y: float, scale: float) -> float:
     """CPython's ``vector_norm`` of (x, y) >= 0 before its last division by ``scale`` = 2**-e,
     e the exponent of max(x, y) (math.frexp's)."""
@@ -86,7 +101,7 @@ def _norm(x: float, y: float, scale: float) -> float:
     return h
 
 
-@njit(cache=True, error_model='numpy')
+@_compiled
 def hypot(x: float, y: float) -> float:
     """``math.hypot(x, y)`` bit for bit (CPython's ``math_hypot`` of two numbers)."""
     x, y = abs(x), abs(y)
@@ -100,7 +115,8 @@ def hypot(x: float, y: float) -> float:
     biased = np.float64(biggest).view(np.int64) >> 52  # frexp's exponent + 1022
     if 0 < biased <= _NORMAL:  # 2**-e and 2**e from the exponent field (/ 2**-e: * 2**e)
         scale = np.int64((2045 - biased) << 52).view(np.float64)
-        return _norm(x, y, scale) * np.int64((biased + 1) << 52).view(np.float64)
+        unscale: float = np.int64((biased + 1) << 52).view(np.float64)
+        return _norm(x, y, scale) * unscale
     # The rest as CPython: frexp's e < -1023 (below 2**-1024), where ldexp(1.0, -e) would
     # overflow, scaled to normal numbers first; else 2**-e for e = -1023, -1022 (subnormal),
     # 1023, 1024 (2**1022 and above)
@@ -113,9 +129,9 @@ def hypot(x: float, y: float) -> float:
     return _norm(x, y, scale) / scale
 
 
-@njit(cache=True, error_model='numpy')
+@_compiled
 def evaluate(
-    t: tuple, vx: float, vsy: float, fz: float, omega: float  # type: ignore[type-arg]
+    t: Floats, vx: float, vsy: float, fz: float, omega: float
 ) -> tuple[float, float, float, float, float, float]:
     """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate` of the tyre in ``t`` (a case's
     tyre columns, :data:`TYRE` order): fx, fy [N], mz [N m], kappa, alpha [rad], dfx/domega."""
@@ -158,9 +174,9 @@ def evaluate(
     return g * sx, g * sy, mz, kappa, alpha, dfx_dvr * radius
 
 
-@njit(cache=True, error_model='numpy')
+@_compiled
 def wheel_step(
-    t: tuple, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float  # type: ignore[type-arg]
+    t: Floats, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float
 ) -> float:
     """:func:`~vehicle_sim.physics.wheel.wheel_step`: omega dt [s] later [rad/s]."""
     radius, inertia = t[0], t[6]
@@ -175,9 +191,9 @@ def wheel_step(
     return free - math.copysign(hold, free)
 
 
-@njit(cache=True, error_model='numpy')
+@_compiled
 def axle_step(
-    t: tuple, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,  # type: ignore[type-arg]
+    t: Floats, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
     dt: float,
 ) -> tuple[float, float, float, float, float, float]:  # fmt: skip
     """:meth:`~vehicle_sim.physics.wheel.Axle.step` of a one-tyre brush axle (tyre columns
@@ -200,24 +216,26 @@ def axle_step(
     return fx, fy, mz, kappa, alpha, omega_next
 
 
-@njit(cache=True, error_model='numpy')
-def _terms(p: tuple, linear: bool, cmd: np.ndarray) -> tuple:  # type: ignore[type-arg]
+@_compiled
+def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
     """What a command gives every step it holds (fused's ``_terms``): steer [rad], drive,
     brake, the axles' drive and brake torques [N m] (front, rear, front, rear), cos and sin of
-    the steer (0.0 for the linear chassis)."""
+    the steer (0.0 for the linear chassis, ``flags[0]``)."""
     delta, drive, brake = cmd[0], cmd[1], cmd[2]
-    c, s = (0.0, 0.0) if linear else (math.cos(delta), math.sin(delta))
+    c, s = (0.0, 0.0) if flags[0] else (math.cos(delta), math.sin(delta))
     return delta, drive, brake, drive * p[14], drive * p[15], brake * p[16], brake * p[17], c, s
 
 
-@njit(cache=True, error_model='numpy')
+@_compiled
 def _step(
-    p: tuple, flags: tuple, tyres: tuple, cmd: tuple, st: tuple, k: int, rows: np.ndarray,  # type: ignore[type-arg]
-) -> tuple:  # type: ignore[type-arg]  # fmt: skip
+    p: Floats, flags: tuple[bool, ...], tyres: tuple[Floats, Floats], cmd: Floats, st: Floats,
+    k: int, rows: Array,
+) -> Floats:  # fmt: skip
     """Step k of :func:`~vehicle_sim.physics.fused.run_chunk` from the state ``st`` (u, v, r,
     x, y, yaw, ax, ay, omega front, rear, fz1, fz2, dfz1, dfz2) under the command terms
-    ``cmd`` (:func:`_terms`): its row into ``rows[k]``; the next state. ``p``: the chassis constants, ``flags`` the branches, ``tyres`` (front, rear) the
-    tyres' (tuples, not arrays: an array view per step would cost a reference count)."""
+    ``cmd`` (:func:`_terms`): its row into ``rows[k]``; the next state. ``p``: the chassis
+    constants, ``flags`` the branches, ``tyres`` (front, rear) the tyres' (tuples, not
+    arrays: an array view per step would cost a reference count)."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, fz1, fz2, dfz1, dfz2 = st
     dt, m, izz, a, b, h, track_l, wheelbase, weight_sin, weight_cos, g_sin = p[:11]
     delta, drive, brake, d_front, d_rear, b_front, b_rear, c, s = cmd
@@ -245,8 +263,9 @@ def _step(
         u_dot = ax + v * r
     v_dot = ay - u * r
     r_dot = (a * fy1 - b * fyr + mzf + mzr) / izz
-    _row(rows, k, k * dt, (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r),
-              (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2))  # fmt: skip
+    first = (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r)
+    _row(rows, k, k * dt, first, (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake,
+                                   dfz1, dfz2))  # fmt: skip
     cos_y, sin_y = math.cos(yaw), math.sin(yaw)
     x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
     y += dt * (u * sin_y + v * cos_y)
@@ -255,15 +274,15 @@ def _step(
     return u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2
 
 
-@njit(cache=True, error_model='numpy')
-def _first(p: tuple, start: np.ndarray) -> tuple:  # type: ignore[type-arg]
+@_compiled
+def _first(p: Floats, start: Array) -> Floats:
     """The state of :func:`_step` at step 0: ``start`` and the loads without transfer."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
     return u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, p[11], p[9] - p[11], 0.0, 0.0
 
 
-@njit(cache=True, error_model='numpy')
-def _row(rows: np.ndarray, k: int, t: float, first: tuple, second: tuple) -> None:  # type: ignore[type-arg]
+@_compiled
+def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
     """Writes row k: t, then ``first`` and ``second`` (the order of COLUMNS)."""
     u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
     fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2 = second
@@ -275,14 +294,14 @@ def _row(rows: np.ndarray, k: int, t: float, first: tuple, second: tuple) -> Non
     rows[k, 25], rows[k, 26], rows[k, 27] = brake, dfz1, dfz2
 
 
-@njit(cache=True, error_model='numpy')
+@_compiled
 def run_block(
-    params: np.ndarray, flags: np.ndarray, starts: np.ndarray, rows: np.ndarray,
-    offsets: np.ndarray, changes: np.ndarray, values: np.ndarray, out: np.ndarray,
-    finite: np.ndarray,
+    params: Array, flags: Ints, starts: Array, rows: Ints, offsets: Ints, changes: Ints,
+    values: Array, out: Array, finite: NDArray[np.bool_],
 ) -> None:  # fmt: skip
-    """Every case of a block: case i's rows into ``out[i, :rows[i]]``, ``finite[i]`` whether they all are (its commands:
-    ``changes``, ``values`` from ``offsets[i]`` to ``offsets[i + 1]``).
+    """Every case of a block: case i's rows into ``out[i, :rows[i]]``, ``finite[i]`` whether
+    they all are (its commands: ``changes``, ``values`` from ``offsets[i]`` to
+    ``offsets[i + 1]``).
 
     Args:
         params: (cases, PARAMS) constants.
@@ -298,17 +317,17 @@ def run_block(
         pc, tyres, fl = _constants(params[i], flags[i])
         st, case_rows = _first(pc, starts[i]), out[i]
         change, last = offsets[i], offsets[i + 1]
-        cmd = _terms(pc, fl[0], values[change])
+        cmd = _terms(pc, fl, values[change])
         for k in range(rows[i]):
             if change < last and changes[change] == k:
-                cmd = _terms(pc, fl[0], values[change])
+                cmd = _terms(pc, fl, values[change])
                 change += 1
             st = _step(pc, fl, tyres, cmd, st, k, case_rows)
         finite[i] = _finite(case_rows[: rows[i]])
 
 
-@njit(cache=True, error_model='numpy')
-def _finite(rows: np.ndarray) -> bool:
+@_compiled
+def _finite(rows: Array) -> bool:
     """Whether every value of ``rows`` (C-contiguous) is finite: none has every exponent bit
     set (counted on the integers, which the compiler vectorises)."""
     bits = rows.reshape(-1).view(np.int64)
@@ -318,8 +337,8 @@ def _finite(rows: np.ndarray) -> bool:
     return bad == 0
 
 
-@njit(cache=True, error_model='numpy')
-def _constants(p: np.ndarray, f: np.ndarray) -> tuple:  # type: ignore[type-arg]
+@_compiled
+def _constants(p: Array, f: Ints) -> tuple[Floats, tuple[Floats, Floats], tuple[bool, ...]]:
     """A case's constants as tuples: the chassis (:data:`CHASSIS`), the tyres (front, rear:
     :data:`TYRE`) and the branches (:data:`FLAGS`, as booleans)."""
     chassis = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11],
