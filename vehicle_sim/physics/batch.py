@@ -184,13 +184,8 @@ def _pack(index: int, scenario: Scenario, model: VehicleModel) -> _Case:
         int(p.longitudinal_load_transfer),
         int(p.lateral_load_transfer),
     )
-    state = initial_state(
-        model,
-        scenario.initial_u,
-        scenario.initial_v,
-        scenario.initial_r,
-        scenario.commands(0).steering_angle,
-    )
+    body = (scenario.initial_u, scenario.initial_v, scenario.initial_r)
+    state = initial_state(model, *body, steering_angle=scenario.commands(0).steering_angle)
     changes, values = [], []
     for k, cmd in scenario.iter_commands():
         changes.append(k)

@@ -133,8 +133,17 @@ def hypot(x: float, y: float) -> float:
 def evaluate(
     t: Floats, vx: float, vsy: float, fz: float, omega: float
 ) -> tuple[float, float, float, float, float, float]:
-    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate` of the tyre in ``t`` (a case's
-    tyre columns, :data:`TYRE` order): fx, fy [N], mz [N m], kappa, alpha [rad], dfx/domega."""
+    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate`.
+
+    Args:
+        t: The tyre's constants (:data:`TYRE` order).
+        vx: Wheel-frame longitudinal velocity [m/s].
+        vsy: Wheel-frame lateral velocity [m/s].
+        fz: Load [N].
+        omega: Wheel speed [rad/s].
+
+    Returns:
+        fx, fy [N], mz [N m], kappa [-], alpha [rad], dfx/domega [N s/rad]."""
     radius, v_eps = t[0], t[1]
     vr = radius * omega
     vsx = vx - vr
@@ -153,17 +162,15 @@ def evaluate(
     rho = fz / t[2]
     rho = radius if radius < rho else rho  # min(fz / c_z, radius)
     a2 = rho * (t[5] - rho)
-    theta = t[4] * a2 / (3.0 * mu_fz)
+    three_mu_fz = 3.0 * mu_fz
+    theta = t[4] * a2 / three_mu_fz
     lam = theta * s
-    if lam < 1.0:
-        g = 3.0 * mu_fz * theta * (1.0 - lam + lam * lam / 3.0)
-        dg_ds = 3.0 * mu_fz * theta * theta * (2.0 * lam / 3.0 - 1.0)
-        one_minus = 1.0 - lam
-        mz = -mu_fz * math.sqrt(a2) * theta * sy * one_minus * one_minus * one_minus
-    else:
-        g = mu_fz / s
-        dg_ds = -mu_fz / (s * s)
-        mz = 0.0
+    if lam < 1.0:  # adhesion and sliding in the patch: G = |F| / |sigma| and its slope
+        g_theta, om = three_mu_fz * theta, 1.0 - lam
+        g, dg_ds = g_theta * (om + lam * lam / 3.0), g_theta * theta * (2.0 * lam / 3.0 - 1.0)
+        mz = -mu_fz * math.sqrt(a2) * theta * sy * om * om * om
+    else:  # full sliding: |F| = mu F_z, no aligning moment
+        g, dg_ds, mz = mu_fz / s, -mu_fz / (s * s), 0.0
     if regularised:
         dsx, dsy = 1.0 / v_eps, 0.0
     else:
@@ -178,7 +185,19 @@ def evaluate(
 def wheel_step(
     t: Floats, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float
 ) -> float:
-    """:func:`~vehicle_sim.physics.wheel.wheel_step`: omega dt [s] later [rad/s]."""
+    """:func:`~vehicle_sim.physics.wheel.wheel_step`.
+
+    Args:
+        t: The tyre's constants (radius, inertia).
+        omega: Wheel speed [rad/s].
+        fx: Longitudinal tyre force [N].
+        dfx: d fx / d omega [N s/rad].
+        drive: Drive torque [N m].
+        resist: Brake and rolling resistance torque [N m], >= 0.
+        dt: Step [s].
+
+    Returns:
+        The wheel speed dt later [rad/s]."""
     radius, inertia = t[0], t[6]
     jac = -radius * dfx / inertia
     if jac > 0.0 or not math.isfinite(jac):
@@ -196,8 +215,21 @@ def axle_step(
     t: Floats, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
     dt: float,
 ) -> tuple[float, float, float, float, float, float]:  # fmt: skip
-    """:meth:`~vehicle_sim.physics.wheel.Axle.step` of a one-tyre brush axle (tyre columns
-    ``t``): fx (the step's force), fy [N], mz [N m], kappa, alpha [rad], omega dt [s] later."""
+    """:meth:`~vehicle_sim.physics.wheel.Axle.step` of a one-tyre brush axle.
+
+    Args:
+        t: The tyre's constants (:data:`TYRE` order).
+        vx: Wheel-frame longitudinal velocity [m/s].
+        vsy: Wheel-frame lateral velocity [m/s].
+        fz: Load [N].
+        drive: Drive torque [N m].
+        brake: Brake torque [N m], >= 0.
+        omega: Wheel speed [rad/s].
+        dt: Step [s].
+
+    Returns:
+        fx (the step's force), fy [N], mz [N m], kappa [-], alpha [rad], omega dt later
+        [rad/s]."""
     fx0, fy, mz, kappa, alpha, dfx = evaluate(t, vx, vsy, fz, omega)
     load = fz if fz > 0.0 else 0.0
     resist = brake + load * t[7]
@@ -241,28 +273,22 @@ def _step(
     delta, drive, brake, d_front, d_rear, b_front, b_rear, c, s = cmd
     linear = flags[0]
     drag = p[12] * u * abs(u)
-    if flags[2]:
+    if flags[2]:  # longitudinal load transfer from the memorised ax
         fz1 = p[11] - (h * (m * ax + weight_sin) + drag * p[13]) / wheelbase
         fz2 = weight_cos - fz1
-    if flags[3]:
+    if flags[3]:  # lateral load transfer from the memorised ay (else dfz stays +0.0)
         roll = m * ay * h / track_l
         dfz1, dfz2 = -roll * b, -roll * a
-    vy1 = v + a * r
-    if linear:
-        vx1, vsy1 = u, vy1 - u * delta
-    else:
-        vx1, vsy1 = u * c + vy1 * s, -u * s + vy1 * c
+    vy1 = v + a * r  # the front wheel's frame: the steer rotates it unless linear
+    vx1 = u if linear else u * c + vy1 * s
+    vsy1 = vy1 - u * delta if linear else -u * s + vy1 * c
     fxf, fyf, mzf, kf, af, nf = axle_step(tyres[0], vx1, vsy1, fz1, d_front, b_front, omega_f, dt)
     fxr, fyr, mzr, kr, ar, nr = axle_step(tyres[1], u, v - b * r, fz2, d_rear, b_rear, omega_r, dt)
     fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
+    ax = -v * r if flags[1] else (fx1 + fxr - drag) / m - g_sin  # flags[1]: u held
+    u_dot = 0.0 if flags[1] else ax + v * r
     ay = (fy1 + fyr) / m
-    if flags[1]:
-        u_dot, ax = 0.0, -v * r
-    else:
-        ax = (fx1 + fxr - drag) / m - g_sin
-        u_dot = ax + v * r
-    v_dot = ay - u * r
-    r_dot = (a * fy1 - b * fyr + mzf + mzr) / izz
+    v_dot, r_dot = ay - u * r, (a * fy1 - b * fyr + mzf + mzr) / izz
     first = (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r)
     _row(rows, k, k * dt, first, (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake,
                                    dfz1, dfz2))  # fmt: skip
