@@ -2,9 +2,11 @@
 one-tyre brush axle's :meth:`~vehicle_sim.physics.wheel.Axle.step` as numba kernels over
 scalars, looping over a block's cases and each case's steps.
 
-The same float operations in the same order as the scalar code, written as the same Python
-expressions (numba compiles them without fast-math: no reassociation, no fused multiply-add),
-so each case's rows equal the scalar runner's bit for bit. The axle is the reference step with
+The same float operations in the same order as the scalar code (the same expressions, some
+blocks in the kernel's own form: conditional expressions, tuples), which numba compiles
+without fast-math (no reassociation, no contraction into fused multiply-adds: the one ``fma``
+is CPython's own, in hypot's exact squares), so each case's rows equal the scalar runner's
+bit for bit. The axle is the reference step with
 every branch (off the ground, regularised slip near a standing wheel, full sliding, a dropped
 Jacobian, the force bounded after a large wheel-speed change), which the fused loop's inlined
 brush kernel equals on its common path. ``math.cos``, ``math.sin``, ``math.atan2`` and
