@@ -1,0 +1,376 @@
+"""The batch engine's compiled step: :func:`~vehicle_sim.physics.fused.run_chunk` and the
+one-tyre brush axle's :meth:`~vehicle_sim.physics.wheel.Axle.step` as numba kernels over
+scalars, looping over a block's cases and each case's steps.
+
+The same float operations in the same order as the scalar code (the same expressions, some
+blocks in the kernel's own form: conditional expressions, tuples), which numba compiles
+without fast-math (no reassociation, no contraction into fused multiply-adds: the one ``fma``
+is CPython's own, in hypot's exact squares), so each case's rows equal the scalar runner's
+bit for bit. The axle is the reference step with
+every branch (off the ground, regularised slip near a standing wheel, full sliding, a dropped
+Jacobian, the force bounded after a large wheel-speed change), which the fused loop's inlined
+brush kernel equals on its common path. ``math.cos``, ``math.sin``, ``math.atan2`` and
+``math.sqrt`` are the C library's, as CPython's; ``math.hypot`` is CPython's own algorithm,
+ported in :func:`hypot` (numba's differs in the last bit).
+
+Compiled on first use and cached on disk (numba's ``cache=True``: beside this file, else in
+``NUMBA_CACHE_DIR`` or the user's cache directory). Importing this module imports numba: only
+:mod:`vehicle_sim.physics.batch` does, when a batch runs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
+
+import numpy as np
+from numba import njit, types
+from numba.extending import intrinsic
+from numpy.typing import NDArray
+
+from .wheel import LINEARISATION_CHECK
+
+#: Columns of a case's constants (:data:`PARAMS` order): the chassis of
+#: :class:`~vehicle_sim.physics.fused.Plan` and both tyres (front, then rear).
+CHASSIS = (
+    'dt', 'mass', 'izz', 'a', 'b', 'h', 'track_wheelbase', 'wheelbase', 'weight_sin',
+    'weight_cos', 'g_sin', 'static_front', 'drag', 'h_air', 'drive_front', 'drive_rear',
+    'brake_front', 'brake_rear',
+)  # fmt: skip
+TYRE = ('radius', 'v_eps', 'c_z', 'mu', 'two_cp', 'diameter', 'inertia', 'offset')
+PARAMS = CHASSIS + tuple(f'front_{n}' for n in TYRE) + tuple(f'rear_{n}' for n in TYRE)
+FRONT, REAR = len(CHASSIS), len(CHASSIS) + len(TYRE)  # first column of each tyre
+#: A case's step branches (:data:`FLAGS` order, 0 or 1): as the fused loop's Plan.
+FLAGS = ('linear', 'holds_speed', 'load_transfer', 'lateral')
+#: A case's state at step 0 (:data:`START` order).
+START = ('u', 'v', 'r', 'x', 'y', 'yaw', 'ax', 'ay', 'omega_front', 'omega_rear')
+_DBL_MIN = 2.2250738585072014e-308
+_NORMAL = 2044  # the largest biased exponent whose 2**-e and 2**e are normal
+_CHECK = LINEARISATION_CHECK
+_EXPONENT = 0x7FF0000000000000  # a float64's exponent bits: all set for inf and NaN
+Array = NDArray[np.float64]
+Ints = NDArray[np.int64]
+Floats = tuple[float, ...]  # a tuple of floats (numba's UniTuple): constants, a state, a row
+F = TypeVar('F', bound=Callable[..., Any])
+
+
+def _compiled(func: F) -> F:
+    """``func`` compiled by numba: no fast-math (IEEE operations in the source's order), NumPy's
+    division semantics (a division by zero is inf or NaN, no check), cached on disk."""
+    return cast(F, njit(cache=True, error_model='numpy')(func))
+
+
+@intrinsic
+def _fma_intrinsic(typingctx: object, x: object, y: object, z: object) -> tuple[object, object]:
+    """x * y + z rounded once (LLVM's ``llvm.fma``: the instruction, or the C library's)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context: object, builder: Any, signature: object, args: list[Any]) -> Any:
+        return builder.fma(*args)
+
+    return sig, codegen
+
+
+fma = cast(Callable[[float, float, float], float], _fma_intrinsic)  # x * y + z, rounded once
+
+
+@_compiled
+def _square(x: float) -> tuple[float, float]:
+    """x * x and its exact rounding error (CPython's ``dl_mul``: by fma)."""
+    p = x * x
+    return p, fma(x, x, -p)
+
+
+@_compiled
+def _norm(x: float, y: float, scale: float) -> float:
+    """CPython's ``vector_norm`` of (x, y) >= 0 before its last division by ``scale`` = 2**-e,
+    e the exponent of max(x, y) (math.frexp's)."""
+    csum, frac1, frac2 = 1.0, 0.0, 0.0
+    for term in (x, y):
+        pr_hi, pr_lo = _square(term * scale)
+        sm_hi = csum + pr_hi
+        frac2 += (csum - sm_hi) + pr_hi
+        csum = sm_hi
+        frac1 += pr_lo
+    h = math.sqrt(csum - 1.0 + (frac1 + frac2))
+    sq, err = _square(h)
+    sm_hi = csum - sq  # dl_fast_sum(csum, -h * h)
+    frac2 += (csum - sm_hi) - sq
+    frac1 -= err
+    rest = sm_hi - 1.0 + (frac1 + frac2)
+    h += rest / (2.0 * h)
+    return h
+
+
+@_compiled
+def hypot(x: float, y: float) -> float:
+    """``math.hypot(x, y)`` bit for bit (CPython's ``math_hypot`` of two numbers)."""
+    x, y = abs(x), abs(y)
+    if math.isinf(x) or math.isinf(y):
+        return math.inf
+    if math.isnan(x) or math.isnan(y):
+        return math.nan
+    biggest = y if y > x else x
+    if biggest == 0.0:
+        return 0.0
+    biased = np.float64(biggest).view(np.int64) >> 52  # frexp's exponent + 1022
+    if 0 < biased <= _NORMAL:  # 2**-e and 2**e from the exponent field (/ 2**-e: * 2**e)
+        scale = np.int64((2045 - biased) << 52).view(np.float64)
+        unscale: float = np.int64((biased + 1) << 52).view(np.float64)
+        return _norm(x, y, scale) * unscale
+    # The rest as CPython: frexp's e < -1023 (below 2**-1024), where ldexp(1.0, -e) would
+    # overflow, scaled to normal numbers first; else 2**-e for e = -1023, -1022 (subnormal),
+    # 1023, 1024 (2**1022 and above)
+    if biggest < 2.0**-1024:
+        return _DBL_MIN * hypot(x / _DBL_MIN, y / _DBL_MIN)
+    if biased == 0:
+        scale = 2.0**1022 if biggest >= 2.0**-1023 else 2.0**1023
+    else:
+        scale = 2.0**-1023 if biased == 2045 else 2.0**-1024
+    return _norm(x, y, scale) / scale
+
+
+@_compiled
+def evaluate(
+    t: Floats, vx: float, vsy: float, fz: float, omega: float
+) -> tuple[float, float, float, float, float, float]:
+    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate`.
+
+    Args:
+        t: The tyre's constants (:data:`TYRE` order).
+        vx: Wheel-frame longitudinal velocity [m/s].
+        vsy: Wheel-frame lateral velocity [m/s].
+        fz: Load [N].
+        omega: Wheel speed [rad/s].
+
+    Returns:
+        fx, fy [N], mz [N m], kappa [-], alpha [rad], dfx/domega [N s/rad]."""
+    radius, v_eps = t[0], t[1]
+    vr = radius * omega
+    vsx = vx - vr
+    alpha = math.atan2(-vsy, vx)
+    abs_vx = abs(vx)
+    kappa = -vsx / (v_eps if v_eps > abs_vx else abs_vx)  # max(abs(vx), v_eps)
+    mu_fz = t[3] * fz
+    if not mu_fz > 0.0:
+        return 0.0, 0.0, 0.0, kappa, alpha, 0.0
+    abs_vr = abs(vr)
+    regularised = abs_vr < v_eps
+    vr_n = v_eps if regularised else abs_vr
+    sx = -vsx / vr_n
+    sy = -vsy / vr_n
+    s = hypot(sx, sy)
+    rho = fz / t[2]
+    rho = radius if radius < rho else rho  # min(fz / c_z, radius)
+    a2 = rho * (t[5] - rho)
+    three_mu_fz = 3.0 * mu_fz
+    theta = t[4] * a2 / three_mu_fz
+    lam = theta * s
+    if lam < 1.0:  # adhesion and sliding in the patch: G = |F| / |sigma| and its slope
+        g_theta, om = three_mu_fz * theta, 1.0 - lam
+        g, dg_ds = g_theta * (om + lam * lam / 3.0), g_theta * theta * (2.0 * lam / 3.0 - 1.0)
+        mz = -mu_fz * math.sqrt(a2) * theta * sy * om * om * om
+    else:  # full sliding: |F| = mu F_z, no aligning moment
+        g, dg_ds, mz = mu_fz / s, -mu_fz / (s * s), 0.0
+    if regularised:
+        dsx, dsy = 1.0 / v_eps, 0.0
+    else:
+        inv = (1.0 if vr > 0.0 else -1.0) / (vr * vr)
+        dsx, dsy = vx * inv, vsy * inv
+    ds = (sx * dsx + sy * dsy) / s if s > 0.0 else 0.0
+    dfx_dvr = g * dsx + sx * dg_ds * ds
+    return g * sx, g * sy, mz, kappa, alpha, dfx_dvr * radius
+
+
+@_compiled
+def wheel_step(
+    t: Floats, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float
+) -> float:
+    """:func:`~vehicle_sim.physics.wheel.wheel_step`.
+
+    Args:
+        t: The tyre's constants (radius, inertia).
+        omega: Wheel speed [rad/s].
+        fx: Longitudinal tyre force [N].
+        dfx: d fx / d omega [N s/rad].
+        drive: Drive torque [N m].
+        resist: Brake and rolling resistance torque [N m], >= 0.
+        dt: Step [s].
+
+    Returns:
+        The wheel speed dt later [rad/s]."""
+    radius, inertia = t[0], t[6]
+    jac = -radius * dfx / inertia
+    if jac > 0.0 or not math.isfinite(jac):
+        jac = 0.0
+    den = 1.0 - dt * jac
+    free = omega + dt * (drive - fx * radius) / (inertia * den)
+    hold = dt * resist / (inertia * den)
+    if abs(free) <= hold:
+        return 0.0
+    return free - math.copysign(hold, free)
+
+
+@_compiled
+def axle_step(
+    t: Floats, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
+    dt: float,
+) -> tuple[float, float, float, float, float, float]:  # fmt: skip
+    """:meth:`~vehicle_sim.physics.wheel.Axle.step` of a one-tyre brush axle.
+
+    Args:
+        t: The tyre's constants (:data:`TYRE` order).
+        vx: Wheel-frame longitudinal velocity [m/s].
+        vsy: Wheel-frame lateral velocity [m/s].
+        fz: Load [N].
+        drive: Drive torque [N m].
+        brake: Brake torque [N m], >= 0.
+        omega: Wheel speed [rad/s].
+        dt: Step [s].
+
+    Returns:
+        fx (the step's force), fy [N], mz [N m], kappa [-], alpha [rad], omega dt later
+        [rad/s]."""
+    fx0, fy, mz, kappa, alpha, dfx = evaluate(t, vx, vsy, fz, omega)
+    load = fz if fz > 0.0 else 0.0
+    resist = brake + load * t[7]
+    omega_next = wheel_step(t, omega, fx0, dfx, drive, resist, dt)
+    change = dfx * (omega_next - omega)
+    fx = fx0 + change
+    if abs(change) > _CHECK * load:  # bounded between the start and the true end force
+        end = evaluate(t, vx, vsy, fz, omega_next)[0]
+        low = end if end < fx0 else fx0  # min(fx0, end)
+        high = end if end > fx0 else fx0  # max(fx0, end)
+        bounded = low if low > fx else fx  # max(fx, low)
+        bounded = high if high < bounded else bounded  # min(..., high)
+        if bounded != fx:
+            fx = bounded
+            omega_next = wheel_step(t, omega, fx, 0.0, drive, resist, dt)
+    return fx, fy, mz, kappa, alpha, omega_next
+
+
+@_compiled
+def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
+    """What a command gives every step it holds (fused's ``_terms``): steer [rad], drive,
+    brake, the axles' drive and brake torques [N m] (front, rear, front, rear), cos and sin of
+    the steer (0.0 for the linear chassis, ``flags[0]``)."""
+    delta, drive, brake = cmd[0], cmd[1], cmd[2]
+    c, s = (0.0, 0.0) if flags[0] else (math.cos(delta), math.sin(delta))
+    return delta, drive, brake, drive * p[14], drive * p[15], brake * p[16], brake * p[17], c, s
+
+
+@_compiled
+def _step(
+    p: Floats, flags: tuple[bool, ...], tyres: tuple[Floats, Floats], cmd: Floats, st: Floats,
+    k: int, rows: Array,
+) -> Floats:  # fmt: skip
+    """Step k of :func:`~vehicle_sim.physics.fused.run_chunk` from the state ``st`` (u, v, r,
+    x, y, yaw, ax, ay, omega front, rear, fz1, fz2, dfz1, dfz2) under the command terms
+    ``cmd`` (:func:`_terms`): its row into ``rows[k]``; the next state. ``p``: the chassis
+    constants, ``flags`` the branches, ``tyres`` (front, rear) the tyres' (tuples, not
+    arrays: an array view per step would cost a reference count)."""
+    u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, fz1, fz2, dfz1, dfz2 = st
+    dt, m, izz, a, b, h, track_l, wheelbase, weight_sin, weight_cos, g_sin = p[:11]
+    delta, drive, brake, d_front, d_rear, b_front, b_rear, c, s = cmd
+    linear = flags[0]
+    drag = p[12] * u * abs(u)
+    if flags[2]:  # longitudinal load transfer from the memorised ax
+        fz1 = p[11] - (h * (m * ax + weight_sin) + drag * p[13]) / wheelbase
+        fz2 = weight_cos - fz1
+    if flags[3]:  # lateral load transfer from the memorised ay (else dfz stays +0.0)
+        roll = m * ay * h / track_l
+        dfz1, dfz2 = -roll * b, -roll * a
+    vy1 = v + a * r  # the front wheel's frame: the steer rotates it unless linear
+    vx1 = u if linear else u * c + vy1 * s
+    vsy1 = vy1 - u * delta if linear else -u * s + vy1 * c
+    fxf, fyf, mzf, kf, af, nf = axle_step(tyres[0], vx1, vsy1, fz1, d_front, b_front, omega_f, dt)
+    fxr, fyr, mzr, kr, ar, nr = axle_step(tyres[1], u, v - b * r, fz2, d_rear, b_rear, omega_r, dt)
+    fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
+    ax = -v * r if flags[1] else (fx1 + fxr - drag) / m - g_sin  # flags[1]: u held
+    u_dot = 0.0 if flags[1] else ax + v * r
+    ay = (fy1 + fyr) / m
+    v_dot, r_dot = ay - u * r, (a * fy1 - b * fyr + mzf + mzr) / izz
+    first = (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r)
+    _row(rows, k, k * dt, first, (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake,
+                                   dfz1, dfz2))  # fmt: skip
+    cos_y, sin_y = math.cos(yaw), math.sin(yaw)
+    x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
+    y += dt * (u * sin_y + v * cos_y)
+    yaw += dt * r
+    u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
+    return u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2
+
+
+@_compiled
+def _first(p: Floats, start: Array) -> Floats:
+    """The state of :func:`_step` at step 0: ``start`` and the loads without transfer."""
+    u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
+    return u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, p[11], p[9] - p[11], 0.0, 0.0
+
+
+@_compiled
+def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
+    """Writes row k: t, then ``first`` and ``second`` (the order of COLUMNS)."""
+    u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
+    fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2 = second
+    rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4] = t, u, v, r, ax
+    rows[k, 5], rows[k, 6], rows[k, 7], rows[k, 8], rows[k, 9] = ay, x, y, yaw, af
+    rows[k, 10], rows[k, 11], rows[k, 12], rows[k, 13], rows[k, 14] = ar, kf, kr, omega_f, omega_r
+    rows[k, 15], rows[k, 16], rows[k, 17], rows[k, 18], rows[k, 19] = fxf, fyf, fz1, mzf, fxr
+    rows[k, 20], rows[k, 21], rows[k, 22], rows[k, 23], rows[k, 24] = fyr, fz2, mzr, delta, drive
+    rows[k, 25], rows[k, 26], rows[k, 27] = brake, dfz1, dfz2
+
+
+@_compiled
+def run_block(
+    params: Array, flags: Ints, starts: Array, rows: Ints, offsets: Ints, changes: Ints,
+    values: Array, out: Array, finite: NDArray[np.bool_],
+) -> None:  # fmt: skip
+    """Every case of a block: case i's rows into ``out[i, :rows[i]]``, ``finite[i]`` whether
+    they all are (its commands: ``changes``, ``values`` from ``offsets[i]`` to
+    ``offsets[i + 1]``).
+
+    Args:
+        params: (cases, PARAMS) constants.
+        flags: (cases, FLAGS) step branches.
+        starts: (cases, START) states at step 0.
+        rows: (cases,) rows of each case.
+        offsets: (cases + 1,) each case's first command change.
+        changes: Steps where the commands change.
+        values: The commands from each change on.
+        out: (cases, most rows, COLUMNS) the rows.
+        finite: (cases,) out: whether each case's rows are finite."""
+    for i in range(len(rows)):
+        pc, tyres, fl = _constants(params[i], flags[i])
+        st, case_rows = _first(pc, starts[i]), out[i]
+        change, last = offsets[i], offsets[i + 1]
+        cmd = _terms(pc, fl, values[change])
+        for k in range(rows[i]):
+            if change < last and changes[change] == k:
+                cmd = _terms(pc, fl, values[change])
+                change += 1
+            st = _step(pc, fl, tyres, cmd, st, k, case_rows)
+        finite[i] = _finite(case_rows[: rows[i]])
+
+
+@_compiled
+def _finite(rows: Array) -> bool:
+    """Whether every value of ``rows`` (C-contiguous) is finite: none has every exponent bit
+    set (counted on the integers, which the compiler vectorises)."""
+    bits = rows.reshape(-1).view(np.int64)
+    bad = 0
+    for b in bits:
+        bad += (b & _EXPONENT) == _EXPONENT
+    return bad == 0
+
+
+@_compiled
+def _constants(p: Array, f: Ints) -> tuple[Floats, tuple[Floats, Floats], tuple[bool, ...]]:
+    """A case's constants as tuples: the chassis (:data:`CHASSIS`), the tyres (front, rear:
+    :data:`TYRE`) and the branches (:data:`FLAGS`, as booleans)."""
+    chassis = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11],
+               p[12], p[13], p[14], p[15], p[16], p[17])  # fmt: skip
+    front = (p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
+    rear = (p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33])
+    return chassis, (front, rear), (f[0] != 0, f[1] != 0, f[2] != 0, f[3] != 0)
