@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import itertools
 import os
+import secrets
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from ..graph.process import TYRE_STREAM_PARAM, TYRE_STREAMS_KEY
+from ..graph.topics import WHEELS
 from ..params import VehicleParams, param_specs
 
 NODE_MODULES = {
@@ -19,6 +22,7 @@ NODE_MODULES = {
     'chassis_recording': 'vehicle_sim.recorder.hosted',  # the chassis hosting the recorder
     'chassis_piped': 'vehicle_sim.recorder.piped',  # the chassis feeding its recorder process
     'tyre': 'vehicle_sim.nodes.tyre',
+    'tyre_streamed': 'vehicle_sim.recorder.tyre_stream',  # the tyre streaming to a piped recorder
     'player': 'scenario_player.player_node',
     'recorder': 'vehicle_sim.recorder.node',
     'controller': 'vehicle_sim.nodes.controller',  # a scenario's controller, named like its entry
@@ -51,6 +55,8 @@ def write_params_file(vehicle: VehicleParams, path: Path) -> Path:
 
 
 _RUNS = itertools.count()
+# The piped recorder takes the tyres' recorded topics through streams of their own (False: DDS)
+TYRE_STREAMS = True
 
 
 def graph_nodes(
@@ -64,6 +70,7 @@ def graph_nodes(
     controllers: Sequence[str] = (),
     hosted_recorder: bool = False,
     piped_recorder: bool = False,
+    streamed_wheels: Collection[str] = WHEELS,
 ) -> list[NodeSpec]:
     """The node list of one graph (the launch file mirrors this); every node gets ``run_id``
     (default: a fresh one, ``vsim-<pid>-<n>``). ``controllers``: the node names of the
@@ -80,6 +87,9 @@ def graph_nodes(
         hosted_recorder: Host the recorder in the chassis' process (its parameters in
             ``recorder.yaml`` beside ``vehicle_file``), not as a process of its own.
         piped_recorder: The chassis starts the recorder and feeds it through a pipe (as hosted).
+        streamed_wheels: With ``piped_recorder`` (and ``TYRE_STREAMS``), the tyres (of this
+            host) that hand their recorded topics to the recorder through a stream of their
+            own (:mod:`vehicle_sim.recorder.tyre_stream`) instead of DDS.
 
     Returns:
         The nodes, each with its parameters."""
@@ -87,15 +97,23 @@ def graph_nodes(
         run_id = f'vsim-{os.getpid()}-{next(_RUNS)}'
     nodes = []
     recording = None
+    streams: dict[str, str] = {}
     if recorder is not None:
         recording = {'expect_per_step_topics': True, 'commands_from_chassis': True, **recorder}
         if not (hosted_recorder or piped_recorder):
             nodes.append(NodeSpec('recorder', 'recorder', recording))
-    for wheel in ('front', 'rear'):
+        elif piped_recorder and TYRE_STREAMS:
+            token = secrets.token_hex(6)  # abstract socket names: unique on this host
+            streams = {w: f'vehicle_sim-{token}-{w}' for w in WHEELS if w in streamed_wheels}
+            recording[TYRE_STREAMS_KEY] = streams
+    for wheel in WHEELS:
         tyre: dict[str, Any] = {'wheel': wheel}
         if tyre_models and tyre_models.get(wheel):
             tyre['model'] = tyre_models[wheel]
-        nodes.append(NodeSpec(f'{wheel}_tyre', 'tyre', tyre))
+        if wheel in streams:
+            tyre[TYRE_STREAM_PARAM] = streams[wheel]
+        executable = 'tyre_streamed' if wheel in streams else 'tyre'
+        nodes.append(NodeSpec(f'{wheel}_tyre', executable, tyre))
     if scenario is not None:
         nodes.append(NodeSpec('player', 'player', {'scenario': scenario}))
         # A controller reads no clock: without sim time the chassis' /clock has no reader there.

@@ -28,6 +28,7 @@ from rclpy.parameter import Parameter
 
 from vehicle_sim.errors import BagError, ParameterError
 from vehicle_sim.graph import topics
+from vehicle_sim.graph.process import TYRE_STREAMS_KEY
 from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.lockstep import EXIT_FAILED, run_node
 from vehicle_sim.nodes.ros_params import declare
@@ -49,11 +50,16 @@ JOIN_TIMEOUT_S = 30.0  # wall time the chassis waits for the recorder thread at 
 
 
 def recorder_parameters(path: str) -> list[Parameter]:
-    """The hosted recorder's parameters from the flat YAML mapping in file ``path``."""
+    """The hosted recorder's parameters from the flat YAML mapping in file ``path`` (its
+    ``TYRE_STREAMS_KEY``, no parameter, left out: :mod:`.tyre_stream`)."""
     values = read_yaml(Path(path), ParameterError, f'parameter {PARAM}: recorder parameters')
     if not isinstance(values, dict):
         raise ParameterError(f'parameter {PARAM} = {path!r}: not a mapping of parameters')
-    return [Parameter(str(name), value=value) for name, value in values.items()]
+    return [
+        Parameter(str(name), value=value)
+        for name, value in values.items()
+        if name != TYRE_STREAMS_KEY
+    ]
 
 
 class HostedRecorder:

@@ -38,7 +38,7 @@ from vehicle_sim.nodes.chassis_inputs import HelperFailed
 from vehicle_sim.nodes.lockstep import EXIT_BAD_PARAMS, EXIT_FAILED, run_node
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.recorder.hosted import FED, PARAM, tee
-from vehicle_sim.recorder.pipe import FrameWriter, widen
+from vehicle_sim.recorder.pipe import FLUSH_EVERY, FrameWriter, widen
 
 # What goes through the pipe: what the chassis publishes (as hosted) and what it receives.
 PIPED = (
@@ -48,7 +48,6 @@ PIPED = (
     *(topics.tyre_force(w) for w in topics.WHEELS),
     *topics.COMMAND_TOPICS,
 )
-FLUSH_EVERY = 10  # steps per write to the pipe (< the chassis' recorder window)
 EXIT_WAIT_S = 30.0  # wall time the chassis waits for its recorder process at exit
 CHILD = 'vehicle_sim.recorder.pipe_recorder'
 
