@@ -37,6 +37,7 @@ from vehicle_sim.nodes.chassis_inputs import HelperFailed
 from vehicle_sim.recorder import piped
 from vehicle_sim.recorder.pipe import FrameReader
 from vehicle_sim.recorder.piped import PIPED, RecorderProcess
+from vehicle_sim.recorder.tyre_stream import stream_topics
 
 # The stand-in: copies the pipe into the --params file, then says STATUS and exits with CODE.
 CHILD = """
@@ -121,12 +122,16 @@ def test_a_recorder_that_does_not_exit_is_named(
 def test_every_per_step_topic_the_chassis_sees_is_piped() -> None:
     """The chassis publishes /clock, the tyre inputs, odometry, acceleration and applied
     commands and receives both tyres' forces: those go through the pipe; the tyres' slips and
-    wheel states it never sees (the recorder reads them from DDS)."""
+    wheel states it never sees go through the tyres' streams (or DDS), so that pipe and streams
+    together carry every per-step topic, each once."""
     seen = {topics.CLOCK, topics.TYRE_INPUTS, topics.ODOMETRY, topics.ACCELERATION,
             topics.CMD_APPLIED, *(topics.tyre_force(w) for w in topics.WHEELS)}  # fmt: skip
     assert set(topics.PER_STEP_TOPICS) & set(PIPED) == seen
     assert set(topics.COMMAND_TOPICS) <= set(PIPED)
     assert len(set(PIPED)) == len(PIPED)
+    streamed = [t for w in topics.WHEELS for t in stream_topics(w)]
+    assert not set(streamed) & set(PIPED) and len(set(streamed)) == len(streamed)
+    assert set(topics.PER_STEP_TOPICS) <= set(PIPED) | set(streamed)
 
 
 # -- through the graph: stopping and failing ----------------------------------------------------
