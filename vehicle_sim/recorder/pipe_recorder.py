@@ -142,11 +142,11 @@ def _record(args: argparse.Namespace) -> int:
         sources = [source, *connected]
         source.start(first)
         node.run(Stop(source, connected))
-        source.join(1.0)
-        # a stream still open is cut by close() below: only one that ended tells a failure
-        ended = [source, *(s for s in connected if s.ended.is_set())]
-        for each in ended:
-            if each.error is not None:
+        # Only a source that ended tells a failure (a pipe ending inside a frame); at the end
+        # of the run the chassis' pipe is still open (it waits for the bag to be finalized: no
+        # join, which would cost its whole timeout), a stream still open is cut by close()
+        for each in sources:
+            if each.ended.is_set() and each.error is not None:
                 raise each.error
     except BagError as err:
         _say(args.status, f'recorder: {err}')

@@ -10,8 +10,9 @@ tyres' forces, the player's batches, the commands) it hands to a
 :class:`~vehicle_sim.recorder.pipe.FrameWriter`; every ``FLUSH_EVERY`` steps they go to the
 pipe in one ``os.write``. So no per-step topic the chassis publishes has a reader of the
 recorder's, and the recorder's Python work (cutting frames, writing the MCAP) runs in another
-process, on the other core, not on the chassis' GIL. The rest (the tyres' slips and wheel
-states, the end of the run) the recorder reads from DDS. Flow control is the recorder's
+process, on the other core, not on the chassis' GIL. The tyres' slips and wheel states come
+to it through the tyres' own streams (:mod:`.tyre_stream`; from DDS for a tyre without one),
+the end of the run from DDS. Flow control is the recorder's
 progress, as for a recorder process (the chassis runs at most its window ahead of it).
 
 Stopping: as a recorder process: the end of the run finalizes the bag; SIGINT / SIGTERM stop
