@@ -25,7 +25,8 @@ from vehicle_sim.graph import topics
 from vehicle_sim.launcher import nodes
 from vehicle_sim.launcher.defaults import RECORDERS
 from vehicle_sim.launcher.run import run_graph
-from vehicle_sim.recorder.hosted import HostedRecorder, tee
+from vehicle_sim.recorder.hosted import HostedRecorder
+from vehicle_sim.recorder.tee import tee
 
 # -- the thread ---------------------------------------------------------------------------------
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import sys
 import threading
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
@@ -34,6 +34,7 @@ from vehicle_sim.nodes.lockstep import EXIT_FAILED, run_node
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.nodes.signals import signalled
 from vehicle_sim.recorder.node import Recorder
+from vehicle_sim.recorder.tee import tee
 from vehicle_sim.yaml_file import read_yaml
 
 PARAM = 'recorder_params'
@@ -121,45 +122,6 @@ class HostedRecorder:
             if not self._destroyed:
                 self._destroyed = True
                 self.node.destroy_node()
-
-
-class Tee:
-    """A publisher that also hands each message it publishes to ``put(topic, data)``."""
-
-    def __init__(self, publisher: Any, put: Any) -> None:
-        self._publisher, self._put = publisher, put
-        self._topic = publisher.topic_name
-
-    def publish(self, data: bytes) -> None:
-        """Publish the serialized ``data``, then hand it on."""
-        self._publisher.publish(data)
-        self._put(self._topic, data)
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._publisher, name)
-
-
-class Sink(Protocol):
-    """What teed publishers hand their messages to (a :class:`~vehicle_sim.recorder.feed.Feed`,
-    a :class:`~vehicle_sim.recorder.pipe.FrameWriter`)."""
-
-    topics: frozenset[str]
-
-    def put(self, topic: str, data: bytes) -> None:
-        """Take one serialized message of ``topic`` (one of ``topics``)."""
-
-
-def tee(holders: list[Any], feed: Sink) -> list[str]:
-    """Make the publishers (attributes of ``holders``) of the fed topics hand their messages to
-    ``feed`` too; the topics teed."""
-    teed = []
-    for holder in holders:
-        for name, value in list(vars(holder).items()):
-            topic = getattr(value, 'topic_name', None)
-            if topic in feed.topics:
-                setattr(holder, name, Tee(value, feed.put))
-                teed.append(topic)
-    return teed
 
 
 class RecordingChassis(ChassisNode):

@@ -38,8 +38,9 @@ from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.chassis_inputs import HelperFailed
 from vehicle_sim.nodes.lockstep import EXIT_BAD_PARAMS, EXIT_FAILED, run_node
 from vehicle_sim.nodes.ros_params import declare
-from vehicle_sim.recorder.hosted import FED, PARAM, tee
+from vehicle_sim.recorder.hosted import FED, PARAM
 from vehicle_sim.recorder.pipe import FLUSH_EVERY, FrameWriter, widen
+from vehicle_sim.recorder.tee import tee
 
 # What goes through the pipe: what the chassis publishes (as hosted) and what it receives.
 PIPED = (

@@ -37,9 +37,9 @@ from vehicle_sim.nodes.lockstep import run_node
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.nodes.tyre import TyreNode
 from vehicle_sim.recorder.feed import Feed
-from vehicle_sim.recorder.hosted import tee
 from vehicle_sim.recorder.pipe import FLUSH_EVERY, FrameReader, FrameWriter
 from vehicle_sim.recorder.pipe_source import PipeSource
+from vehicle_sim.recorder.tee import tee
 from vehicle_sim.yaml_file import read_yaml
 
 ACCEPT_TIMEOUT_S = 30.0  # wall time a tyre waits at step 0 for its recorder's connection
