@@ -164,7 +164,8 @@ class StreamingTyre(TyreNode):
 
 class StreamSource(PipeSource):
     """The recorder's side of a tyre's stream ``name``: connects (retrying until the tyre
-    listens, or :meth:`close`), then reads it into ``feed`` as a pipe (:class:`PipeSource`).
+    listens, or :meth:`close`), then reads it into ``feed`` as a pipe
+    (:class:`~vehicle_sim.recorder.pipe_source.PipeSource`).
     ``connected`` is set once connected."""
 
     def __init__(self, name: str, feed: Feed) -> None:
