@@ -87,33 +87,21 @@ def graph_nodes(
         hosted_recorder: Host the recorder in the chassis' process (its parameters in
             ``recorder.yaml`` beside ``vehicle_file``), not as a process of its own.
         piped_recorder: The chassis starts the recorder and feeds it through a pipe (as hosted).
-        streamed_wheels: With ``piped_recorder`` (and ``TYRE_STREAMS``), the tyres (of this
-            host) that hand their recorded topics to the recorder through a stream of their
-            own (:mod:`vehicle_sim.recorder.tyre_stream`) instead of DDS.
+        streamed_wheels: With ``piped_recorder`` (and ``TYRE_STREAMS``), the tyres that stream
+            to it (:mod:`vehicle_sim.recorder.tyre_stream`), not DDS.
 
     Returns:
         The nodes, each with its parameters."""
     if run_id is None:
         run_id = f'vsim-{os.getpid()}-{next(_RUNS)}'
-    nodes = []
-    recording = None
-    streams: dict[str, str] = {}
+    nodes, recording, streams = [], None, {}
     if recorder is not None:
         recording = {'expect_per_step_topics': True, 'commands_from_chassis': True, **recorder}
         if not (hosted_recorder or piped_recorder):
             nodes.append(NodeSpec('recorder', 'recorder', recording))
         elif piped_recorder and TYRE_STREAMS:
-            token = secrets.token_hex(6)  # abstract socket names: unique on this host
-            streams = {w: f'vehicle_sim-{token}-{w}' for w in WHEELS if w in streamed_wheels}
-            recording[TYRE_STREAMS_KEY] = streams
-    for wheel in WHEELS:
-        tyre: dict[str, Any] = {'wheel': wheel}
-        if tyre_models and tyre_models.get(wheel):
-            tyre['model'] = tyre_models[wheel]
-        if wheel in streams:
-            tyre[TYRE_STREAM_PARAM] = streams[wheel]
-        executable = 'tyre_streamed' if wheel in streams else 'tyre'
-        nodes.append(NodeSpec(f'{wheel}_tyre', executable, tyre))
+            streams = recording[TYRE_STREAMS_KEY] = _stream_names(streamed_wheels)
+    nodes += _tyres(tyre_models or {}, streams)
     if scenario is not None:
         nodes.append(NodeSpec('player', 'player', {'scenario': scenario}))
         # A controller reads no clock: without sim time the chassis' /clock has no reader there.
@@ -130,6 +118,27 @@ def graph_nodes(
         node.parameters.setdefault('use_sim_time', True)
         node.parameters.setdefault('__params_file', str(vehicle_file))
     return nodes
+
+
+def _stream_names(wheels: Collection[str]) -> dict[str, str]:
+    """A stream name (an abstract Unix socket's, unique on this host) per tyre of ``wheels``."""
+    token = secrets.token_hex(6)
+    return {w: f'vehicle_sim-{token}-{w}' for w in WHEELS if w in wheels}
+
+
+def _tyres(models: Mapping[str, str], streams: Mapping[str, str]) -> list[NodeSpec]:
+    """The two tyre nodes (a model of ``models`` overriding the vehicle's); a tyre of
+    ``streams`` hands its recorded topics to the piped recorder through its stream."""
+    tyres = []
+    for wheel in WHEELS:
+        tyre: dict[str, Any] = {'wheel': wheel}
+        if models.get(wheel):
+            tyre['model'] = models[wheel]
+        if wheel in streams:
+            tyre[TYRE_STREAM_PARAM] = streams[wheel]
+        executable = 'tyre_streamed' if wheel in streams else 'tyre'
+        tyres.append(NodeSpec(f'{wheel}_tyre', executable, tyre))
+    return tyres
 
 
 def _recording_chassis(

@@ -367,8 +367,7 @@ def scenario_nodes(
         controllers = []
     return graph_nodes(params, chassis, scenario_file, recorder=recorder, run_id=run_id,
                        controllers=controllers, hosted_recorder=hosted_recorder,
-                       piped_recorder=piped_recorder,
-                       streamed_wheels=streamed_wheels)  # fmt: skip
+                       piped_recorder=piped_recorder, streamed_wheels=streamed_wheels)  # fmt: skip
 
 
 def teardown_problems(

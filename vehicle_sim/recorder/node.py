@@ -128,12 +128,9 @@ class Recorder(Node):
             Float64MultiArray, graph.RUN_END, _ignore, GRAPH_QOS, raw=True
         )
         self.messages_written = 0
+        expect = self.config.expect_per_step_topics
         self._flow = FlowControl(
-            self,
-            self._channels,
-            expect_per_step_topics=self.config.expect_per_step_topics,
-            run_id=self.run_id,
-            ready=ready,
+            self, self._channels, expect_per_step_topics=expect, run_id=self.run_id, ready=ready
         )
         self._wait_set = _rclpy.WaitSet(
             len(self._channels) + 2, 1, 0, 0, 0, 0, self.context.handle
