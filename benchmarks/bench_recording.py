@@ -2,7 +2,7 @@
 and with one, the recorder in each place, alternating in one run (issue 21).
 
 ``./vsim python benchmarks/bench_recording.py [--runs 3] [--scenario ex4_step_steer_small]
-[--modes 'no bag,piped'] [--baseline DIR] [--add-message] [--in-process]`` runs the command a
+[--modes 'no bag,piped'] [--baseline DIR] [--in-process]`` runs the command a
 user types, ``python -m vehicle_sim.cli.main run SCENARIO --quiet`` with ``--no-bag`` or
 ``--bag DIR --recorder MODE`` (``process``, ``hosted``, ``piped``), as a subprocess of its own
 (rate 0: as fast as possible), in rounds of one run per mode, so that the load of the shared
@@ -22,10 +22,8 @@ machine falls on every mode alike, and prints per mode:
   steady stepping without start-up and teardown.
 
 Extra modes for A/B in the same rounds: ``--baseline DIR`` adds ``piped DIR`` (piped with the
-code of another checkout, ``PYTHONPATH=DIR``, e.g. ``/work/main``: the tyres over DDS there);
-``--add-message`` adds ``piped add_message`` (the bag writer's
-:class:`~vehicle_sim.bag.mcap_writer.MessageAppender` on its fallback, mcap's ``add_message``
-per message, through a ``sitecustomize`` in a temporary directory); ``--in-process`` adds ``no
+code of another checkout, ``PYTHONPATH=DIR``, e.g. ``/work/main``: the tyres over DDS there,
+and its bag writer's ``MessageAppender``, removed since); ``--in-process`` adds ``no
 bag in-process``, the way this script measured before 2026-12-25 (``run_graph`` in this
 process with a thread sampling the whole of ``/proc`` every 50 ms beside it). Each bag is
 checked complete (every per-step topic one message per step). Discovery stays on loopback;
@@ -65,23 +63,6 @@ PARTS = {
 SHOWN = ('launcher', 'chassis', 'tyres', 'player', 'recorder')
 MARKS = (0.1, 0.9)  # the part of the run the steady CPU is taken over
 SUMMARY = re.compile(r'([\d.]+) s sim in ([\d.]+) s wall \(([\d.]+) s stepping\)')
-# Makes MessageAppender fall back to mcap's add_message in every process that imports it.
-ADD_MESSAGE = """\
-import importlib.abc, importlib.util, sys
-class _Hook(importlib.abc.MetaPathFinder):
-    def find_spec(self, name, path, target=None):
-        if name != 'vehicle_sim.bag.mcap_writer':
-            return None
-        sys.meta_path.remove(self)
-        spec = importlib.util.find_spec(name)
-        run = spec.loader.exec_module
-        def exec_module(module):
-            run(module)
-            module.MessageAppender.__init__.__kwdefaults__['bulk'] = False
-        spec.loader.exec_module = exec_module
-        return spec
-sys.meta_path.insert(0, _Hook())
-"""
 
 
 class Sample(NamedTuple):
@@ -165,11 +146,7 @@ def command_run(
         'ROS_DOMAIN_ID': str(domain),
         'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
     }
-    if variant == 'add_message':
-        (tmp / 'site').mkdir()
-        (tmp / 'site' / 'sitecustomize.py').write_text(ADD_MESSAGE)
-        env['PYTHONPATH'] = str(tmp / 'site')
-    elif variant:
+    if variant:
         env['PYTHONPATH'] = variant  # another checkout's code
     bag = None if place == 'no bag' else tmp / 'bag'
     where = ['--no-bag'] if bag is None else ['--bag', str(bag), '--recorder', place]
@@ -267,14 +244,11 @@ def main() -> None:
     parser.add_argument('--scenario', default='ex4_step_steer_small')
     parser.add_argument('--modes', default=','.join(MODES), help=f'of {", ".join(MODES)}')
     parser.add_argument('--baseline', help='another checkout: adds the mode "piped DIR"')
-    parser.add_argument('--add-message', action='store_true', help='adds "piped add_message"')
     parser.add_argument('--in-process', action='store_true', help='adds "no bag in-process"')
     args = parser.parse_args()
     modes = args.modes.split(',')
     if args.baseline:
         modes.append(f'piped {Path(args.baseline).resolve()}')
-    if args.add_message:
-        modes.append('piped add_message')
     if args.in_process:
         modes.append('no bag in-process')
     if 'no bag' in modes:  # the baseline of each round first
