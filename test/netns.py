@@ -6,6 +6,8 @@ Needs CAP_NET_ADMIN (root, as in CI); :class:`Unavailable` says why a pair canno
 namespaces are named ``vsim-hosts-<n>-<a|b>-<pid>`` and deleted on the way out, also on a
 failure (deleting a namespace deletes its end of the veth, and so the pair); no other
 namespace is touched. Inside them Fast DDS is limited to UDPv4 (:meth:`Pair.env`).
+:func:`names`, :func:`namespaces` and :func:`configure` are the pieces, also for a pair joined
+otherwise (test/tapdelay.py: TAP devices and a delay line).
 """
 
 from __future__ import annotations
@@ -68,30 +70,52 @@ def _must(done: subprocess.CompletedProcess[str], what: str) -> None:
         raise Unavailable(f'{what}: {done.stderr.strip() or f"exit {done.returncode}"}')
 
 
+def names() -> tuple[tuple[str, str], tuple[str, str]]:
+    """Fresh names for two namespaces and their two links (``vh<n><a|b><pid>``, at most 15
+    characters: a Linux interface name)."""
+    n, pid = next(_PAIRS), os.getpid()
+    return (
+        (f'vsim-hosts-{n}-a-{pid}', f'vsim-hosts-{n}-b-{pid}'),
+        (f'vh{n}a{pid}'[:15], f'vh{n}b{pid}'[:15]),
+    )
+
+
+@contextlib.contextmanager
+def namespaces(pair_names: tuple[str, str]) -> Iterator[None]:
+    """Make the namespaces ``pair_names`` (Unavailable if they cannot be made); delete the
+    ones made on the way out, also on a failure."""
+    made: list[str] = []
+    try:
+        for name in pair_names:
+            _must(_ip('netns', 'add', name), f'ip netns add {name}')
+            made.append(name)
+        yield
+    finally:
+        for name in made:
+            _ip('netns', 'del', name)
+
+
+def configure(name: str, link: str, address: str) -> None:
+    """Give ``link`` (already in namespace ``name``) ``address``/24, bring it and the
+    namespace's loopback up and route IPv4 multicast out of it (its only route)."""
+    _must(_ip('-n', name, 'addr', 'add', f'{address}/{PREFIX_LENGTH}', 'dev', link), name)
+    _must(_ip('-n', name, 'link', 'set', 'lo', 'up'), name)
+    _must(_ip('-n', name, 'link', 'set', link, 'up'), name)
+    # multicast (DDS discovery with --network) leaves by the link: the only route
+    _must(_ip('-n', name, 'route', 'add', MULTICAST, 'dev', link), name)
+
+
 @contextlib.contextmanager
 def namespace_pair() -> Iterator[Pair]:
     """Make two namespaces joined by a veth pair (Unavailable if they cannot be made); delete
     them on the way out."""
-    n, pid = next(_PAIRS), os.getpid()
-    names = (f'vsim-hosts-{n}-a-{pid}', f'vsim-hosts-{n}-b-{pid}')
-    links = (f'vh{n}a{pid}'[:15], f'vh{n}b{pid}'[:15])
-    made: list[str] = []
-    try:
-        for name in names:
-            _must(_ip('netns', 'add', name), f'ip netns add {name}')
-            made.append(name)
+    pair_names, links = names()
+    with namespaces(pair_names):
         _must(
-            _ip('link', 'add', links[0], 'netns', names[0], 'type', 'veth',
-                'peer', 'name', links[1], 'netns', names[1]),
+            _ip('link', 'add', links[0], 'netns', pair_names[0], 'type', 'veth',
+                'peer', 'name', links[1], 'netns', pair_names[1]),
             'ip link add (veth pair)',
         )  # fmt: skip
-        for name, link, address in zip(names, links, ADDRESSES, strict=True):
-            _must(_ip('-n', name, 'addr', 'add', f'{address}/{PREFIX_LENGTH}', 'dev', link), name)
-            _must(_ip('-n', name, 'link', 'set', 'lo', 'up'), name)
-            _must(_ip('-n', name, 'link', 'set', link, 'up'), name)
-            # multicast (DDS discovery with --network) leaves by the veth: the only route
-            _must(_ip('-n', name, 'route', 'add', MULTICAST, 'dev', link), name)
-        yield Pair(names, links)
-    finally:
-        for name in made:
-            _ip('netns', 'del', name)
+        for name, link, address in zip(pair_names, links, ADDRESSES, strict=True):
+            configure(name, link, address)
+        yield Pair(pair_names, links)
