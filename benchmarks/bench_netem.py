@@ -22,10 +22,11 @@ the medians, and the one-way latency of a row is base + D (netem: D).
 Each graph run is ex4_step_steer_small (10 s at 1 ms, rate 0, no bag). It prints per
 configuration the median (and range) of the chassis' stepping loop's mean step (its own clock,
 start-up excluded), steps per second, the model's step (local + 2 x one-way) and the ratio
-measured / model, the relay's CPU and lateness per run; a least-squares fit of step = a + b x
-(2 x one-way) over the rows; and what that means for a LAN at 1 kHz: the largest one-way
-latency that still allows real time, (1000 us - a) / (2 b) from the fit. The load average is
-printed per round. The namespaces, devices and relay are removed on exit, error and Ctrl-C.
+measured / model, the relay's CPU and lateness per run and a UDP round trip through it just
+before the run; a least-squares fit of step = a + b x (2 x one-way) over the rows; and what
+that means for a LAN at 1 kHz: the largest one-way latency that still allows real time,
+(1000 us - a) / (2 b) from the fit. The load average is printed per round. The namespaces,
+devices and relay are removed on exit, error and Ctrl-C.
 """
 
 from __future__ import annotations
@@ -269,9 +270,10 @@ def report(results: Results, delays: list[float], base_us: float) -> None:
     print(f'one-way latency = {base_us:.0f} us (the base of the mechanism) + D')
     print(
         '| one-way delay D | one-way latency [us] | steps/s | step [us] | model local + 2 x '
-        'one-way [us] | measured / model | relay CPU [% wall] | relay lateness [us] |'
+        'one-way [us] | measured / model | relay CPU [% wall] | relay lateness [us] | '
+        'UDP round trip [us] |'
     )
-    print('|---|---|---|---|---|---|---|---|')
+    print('|---|---|---|---|---|---|---|---|---|')
     points = []
     for delay in delays:
         key = f'{delay:g} ms'
@@ -281,8 +283,9 @@ def report(results: Results, delays: list[float], base_us: float) -> None:
         points.append((2 * one_way, step))
         cpu = _spread(results.relay_cpu[key]) if key in results.relay_cpu else ''
         late = _spread(results.late_us[key]) if key in results.late_us else ''
+        rtt = _spread(results.rtt_us[key]) if key in results.rtt_us else ''
         print(f'| {key} | {one_way:.0f} | {1e6 / step:.0f} | {_spread(steps)} | {model:.0f} | '
-              f'{step / model:.2f} | {cpu} | {late} |')  # fmt: skip
+              f'{step / model:.2f} | {cpu} | {late} | {rtt} |')  # fmt: skip
     if len({x for x, _ in points}) < 2:
         print('fit: needs two delays')
         return
