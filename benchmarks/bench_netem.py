@@ -2,9 +2,9 @@
 ``local step + 2 x one-way latency`` (issue 22).
 
 ``./vsim python benchmarks/bench_netem.py [--runs 3] [--delays 0,0.1,0.5,1]
-[--mechanism auto|netem|relay] [--relay process|thread]`` (root: it makes two network
-namespaces, 192.0.2.0/24 and nothing else routed, Fast DDS on UDPv4 only: test/netns.py) runs,
-in rounds so that the shared machine's load falls on every configuration alike:
+[--mechanism auto|netem|relay] [--relay process|thread] [--relay-priority fifo|normal]``
+(root: it makes two network namespaces, 192.0.2.0/24 and nothing else routed, Fast DDS on
+UDPv4 only: test/netns.py) runs, in rounds so that the shared machine's load falls on every configuration alike:
 
 - ``local``: the whole graph in one namespace (UDPv4 over its loopback): the local step;
 - ``D ms``: the tyres in one namespace, the chassis and player in the other (``run --nodes``),
@@ -14,10 +14,13 @@ The delay mechanism (printed): ``tc netem delay D`` on both ends of a veth pair 
 kernel has ``sch_netem`` (CI's runners, a stock kernel); otherwise (tc: "Specified qdisc kind
 is unknown") the userspace delay line of test/tapdelay.py: two TAP devices, one in each
 namespace, and a relay (a child process, or ``--relay thread``) passing each frame on D ms
-late. The relay costs time of its own: first, in rounds, UDP round trips (an echo, 64-byte
-datagrams) between the namespaces over a veth pair and through the relay at D = 0 (as a process
-and as a thread), and its CPU per frame; its base one-way latency is half the difference of
-the medians, and the one-way latency of a row is base + D (netem: D).
+late, at SCHED_FIFO priority 1 where allowed (``--relay-priority normal``: not), so that a
+loaded machine delays a due frame less. The relay costs time of its own: first, in rounds, UDP
+round trips (an echo, 64-byte datagrams) between the namespaces over a veth pair and through
+the relay at D = 0 (as a process and as a thread), and its CPU per frame; its base one-way
+latency is half the difference of the medians, and the one-way latency of a row is base + D +
+the relay's mean lateness over the row's runs (how long after its due time a frame left;
+netem: D).
 
 Each graph run is ex4_step_steer_small (10 s at 1 ms, rate 0, no bag). It prints per
 configuration the median (and range) of the chassis' stepping loop's mean step (its own clock,
@@ -123,7 +126,7 @@ class Link:
 
 
 @contextlib.contextmanager
-def open_link(mechanism: str, *, thread: bool) -> Iterator[Link]:
+def open_link(mechanism: str, *, thread: bool, realtime: bool) -> Iterator[Link]:
     """The namespaces with the delay ``mechanism`` (``auto``: netem if the kernel has it, else
     the relay), printing which one and why."""
     if mechanism in ('auto', 'netem'):
@@ -138,8 +141,10 @@ def open_link(mechanism: str, *, thread: bool) -> Iterator[Link]:
             raise Unavailable(f'tc netem: {why}')
         print(f'tc netem unavailable ({why})', flush=True)
     kind = 'a thread' if thread else 'a child process'
-    print(f'delay mechanism: userspace relay (test/tapdelay.py: TAP devices, {kind})', flush=True)
-    with tap_pair(thread=thread) as taps:
+    with tap_pair(thread=thread, realtime=realtime) as taps:
+        priority = 'SCHED_FIFO 1' if taps.line.stats()['realtime'] else 'normal priority'
+        print(f'delay mechanism: userspace relay (test/tapdelay.py: TAP devices, {kind}, '
+              f'{priority})', flush=True)  # fmt: skip
         yield Link('relay', taps.pair, taps.line.set_delay, taps.line)
 
 
@@ -167,9 +172,9 @@ class Base:
         return (relay - veth) / 2
 
 
-def _probe_relay(base: Base, *, thread: bool) -> None:
+def _probe_relay(base: Base, *, thread: bool, realtime: bool) -> None:
     kind = 'thread' if thread else 'process'
-    with tap_pair(thread=thread) as taps:
+    with tap_pair(thread=thread, realtime=realtime) as taps:
         before = taps.line.stats()
         rtts = round_trips(taps.pair, PROBES)
         after = taps.line.stats()
@@ -179,7 +184,7 @@ def _probe_relay(base: Base, *, thread: bool) -> None:
     base.cpu_per_frame.setdefault(kind, []).append(cpu_us / max(frames, 1))
 
 
-def measure_base(rounds: int) -> Base:
+def measure_base(rounds: int, *, realtime: bool) -> Base:
     """The veth's and the relay's (process, thread) round trips, alternating, in rounds."""
     base = Base()
     for i in range(rounds):
@@ -189,7 +194,7 @@ def measure_base(rounds: int) -> Base:
                 with namespace_pair() as pair:
                     base.rtt.setdefault('veth', []).append(median_us(round_trips(pair, PROBES)))
             else:
-                _probe_relay(base, thread=kind == 'thread')
+                _probe_relay(base, thread=kind == 'thread', realtime=realtime)
         rtts = ', '.join(f'{k} {v[-1]:.0f} us' for k, v in base.rtt.items())
         print(f'probe round {i + 1} (load {_load()}): {rtts}', flush=True)
     return base
@@ -267,7 +272,8 @@ def report(results: Results, delays: list[float], base_us: float) -> None:
     local = statistics.median(results.steps['local'])
     print(f'\nlocal step (whole graph, one namespace): {_spread(results.steps["local"])} us '
           f'({1e6 / local:.0f} steps/s)')  # fmt: skip
-    print(f'one-way latency = {base_us:.0f} us (the base of the mechanism) + D')
+    print(f'one-way latency = {base_us:.0f} us (the base of the mechanism) + D + the lateness '
+          'of the relay (its mean per frame over the runs: due to written)')  # fmt: skip
     print(
         '| one-way delay D | one-way latency [us] | steps/s | step [us] | model local + 2 x '
         'one-way [us] | measured / model | relay CPU [% wall] | relay lateness [us] | '
@@ -278,7 +284,8 @@ def report(results: Results, delays: list[float], base_us: float) -> None:
     for delay in delays:
         key = f'{delay:g} ms'
         steps = results.steps[key]
-        step, one_way = statistics.median(steps), base_us + 1e3 * delay
+        late_us = statistics.median(results.late_us[key]) if key in results.late_us else 0.0
+        step, one_way = statistics.median(steps), base_us + 1e3 * delay + late_us
         model = local + 2 * one_way
         points.append((2 * one_way, step))
         cpu = _spread(results.relay_cpu[key]) if key in results.relay_cpu else ''
@@ -310,13 +317,16 @@ def main() -> int:
     parser.add_argument('--delays', default='0,0.1,0.5,1', help='one-way delays [ms]')
     parser.add_argument('--mechanism', choices=('auto', 'netem', 'relay'), default='auto')
     parser.add_argument('--relay', choices=('process', 'thread'), default='process')
+    parser.add_argument('--relay-priority', choices=('fifo', 'normal'), default='fifo')
     parser.add_argument('--probe-rounds', type=int, default=4, help='rounds of the base probe')
     args = parser.parse_args()
     delays = [float(d) for d in args.delays.split(',')]
     print(f'load average at start: {_load()}', flush=True)
     try:
-        with open_link(args.mechanism, thread=args.relay == 'thread') as link:
-            base = measure_base(args.probe_rounds) if link.mechanism == 'relay' else None
+        realtime = args.relay_priority == 'fifo'
+        with open_link(args.mechanism, thread=args.relay == 'thread', realtime=realtime) as link:
+            relay = link.mechanism == 'relay'
+            base = measure_base(args.probe_rounds, realtime=realtime) if relay else None
             results = measure(link, args.runs, delays)
     except Unavailable as err:
         print(f'bench_netem needs network namespaces and a delay mechanism (root): {err}',

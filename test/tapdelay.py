@@ -73,13 +73,15 @@ def open_tap(name: str) -> int:
 @dataclass
 class Counters:
     """What the relay did: frames and bytes passed, frames dropped (a write refused), how late
-    frames left after their due time (sum and maximum [ns]), its own CPU time [ns]."""
+    frames left after their due time (sum and maximum [ns]), whether it runs at real-time
+    priority (1) or not (0); its reply adds its own CPU time [ns]."""
 
     frames: int = 0
     bytes: int = 0
     drops: int = 0
     late_ns: int = 0
     late_max_ns: int = 0
+    realtime: int = 0
 
     def line(self) -> str:
         """``stats k=v ...``: the reply to ``stats``, CPU included (this thread's)."""
@@ -124,14 +126,30 @@ def _command(line: str, counts: Counters) -> tuple[str, int | None]:
     return f'unknown {line!r}\n', None
 
 
-def relay(taps: tuple[int, int], control: int, reply: int, delay_ns: int) -> None:
-    """Pass frames between the TAP fds ``taps``, each ``delay_ns`` late, until ``control``
-    reaches EOF or reads ``quit``; lines ``delay MS`` and ``stats`` on it are answered on
-    ``reply``."""
+def _wire_like(*, realtime: bool) -> bool:
+    """Timers of this thread within 1 ns; with ``realtime``, SCHED_FIFO priority 1, so that a
+    due frame leaves when due, not when a loaded machine's scheduler gets round to it (the
+    relay takes a few % of a core; the kernel's RT throttling bounds it). True if real time."""
     with contextlib.suppress(OSError, AttributeError):  # best effort: Linux, glibc
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_TIMERSLACK, 1, 0, 0, 0)
+    if not realtime:
+        return False
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(1))  # 0: this thread
+    except (OSError, AttributeError):  # not root, or no SCHED_FIFO here: an ordinary thread
+        return False
+    return True
+
+
+def relay(
+    taps: tuple[int, int], control: int, reply: int, delay_ns: int, *, realtime: bool = True
+) -> None:
+    """Pass frames between the TAP fds ``taps``, each ``delay_ns`` late, until ``control``
+    reaches EOF or reads ``quit``; lines ``delay MS`` and ``stats`` on it are answered on
+    ``reply``. ``realtime``: at SCHED_FIFO priority where allowed (:func:`_wire_like`)."""
+    realtime = _wire_like(realtime=realtime)
     queues: tuple[deque[tuple[int, bytes]], deque[tuple[int, bytes]]] = (deque(), deque())
-    counts, pending = Counters(), b''
+    counts, pending = Counters(realtime=int(realtime)), b''
     while True:
         now = time.monotonic_ns()
         for side in (0, 1):
@@ -160,7 +178,9 @@ class DelayLine:
     """The relay between two TAP fds, as a child process or a thread; owns the fds (they are
     closed, and so the devices deleted, when it ends)."""
 
-    def __init__(self, taps: tuple[int, int], delay_ms: float, *, thread: bool) -> None:
+    def __init__(
+        self, taps: tuple[int, int], delay_ms: float, *, thread: bool, realtime: bool = True
+    ) -> None:
         self._thread: threading.Thread | None = None
         self._proc: subprocess.Popen[str] | None = None
         delay = str(delay_ms)
@@ -170,14 +190,15 @@ class DelayLine:
             self._replies: IO[str] = os.fdopen(replies, 'r')
             self._writer: IO[str] = os.fdopen(self._control, 'w')
             self._thread = threading.Thread(
-                target=self._serve, args=(taps, control, reply, round(delay_ms * 1e6)),
+                target=self._serve, args=(taps, control, reply, round(delay_ms * 1e6), realtime),
                 name='tapdelay', daemon=True,
             )  # fmt: skip
             self._thread.start()
             return
         try:
             self._proc = subprocess.Popen(
-                [sys.executable, str(SCRIPT), 'relay', str(taps[0]), str(taps[1]), delay],
+                [sys.executable, str(SCRIPT), 'relay', str(taps[0]), str(taps[1]), delay,
+                 'fifo' if realtime else 'normal'],
                 pass_fds=taps, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                 start_new_session=True,  # Ctrl-C reaches the caller, which ends it in order
             )  # fmt: skip
@@ -188,9 +209,11 @@ class DelayLine:
         self._writer, self._replies = self._proc.stdin, self._proc.stdout
 
     @staticmethod
-    def _serve(taps: tuple[int, int], control: int, reply: int, delay_ns: int) -> None:
+    def _serve(
+        taps: tuple[int, int], control: int, reply: int, delay_ns: int, realtime: bool
+    ) -> None:
         try:
-            relay(taps, control, reply, delay_ns)
+            relay(taps, control, reply, delay_ns, realtime=realtime)
         finally:
             for fd in (*taps, control, reply):
                 os.close(fd)
@@ -243,10 +266,12 @@ class TapPair:
 
 
 @contextlib.contextmanager
-def tap_pair(delay_ms: float = 0.0, *, thread: bool = False) -> Iterator[TapPair]:
+def tap_pair(
+    delay_ms: float = 0.0, *, thread: bool = False, realtime: bool = True
+) -> Iterator[TapPair]:
     """Two namespaces joined by TAP devices and the relay, ``delay_ms`` [ms] one way
-    (Unavailable if they cannot be made); the relay, devices and namespaces are gone on the
-    way out."""
+    (Unavailable if they cannot be made; ``realtime``: :func:`relay`'s); the relay, devices
+    and namespaces are gone on the way out."""
     pair_names, links = names()
     with namespaces(pair_names):
         taps: list[int] = []
@@ -260,7 +285,7 @@ def tap_pair(delay_ms: float = 0.0, *, thread: bool = False) -> Iterator[TapPair
             for fd in taps:
                 os.close(fd)
             raise
-        line = DelayLine(fds, delay_ms, thread=thread)
+        line = DelayLine(fds, delay_ms, thread=thread, realtime=realtime)
         try:
             for name, link, address in zip(pair_names, links, ADDRESSES, strict=True):
                 configure(name, link, address)
@@ -327,12 +352,13 @@ def median_us(rtts: list[int]) -> float:
 
 
 def main(argv: list[str]) -> int:
-    """``relay FD0 FD1 DELAY_MS`` (control on stdin, replies on stdout), ``echo ADDRESS PORT``,
-    ``probe ADDRESS PORT COUNT`` (prints the round trips [ns])."""
+    """``relay FD0 FD1 DELAY_MS [fifo|normal]`` (control on stdin, replies on stdout),
+    ``echo ADDRESS PORT``, ``probe ADDRESS PORT COUNT`` (prints the round trips [ns])."""
     verb, *args = argv
     try:
         if verb == 'relay':
-            relay((int(args[0]), int(args[1])), 0, 1, round(float(args[2]) * 1e6))
+            fds, delay_ns = (int(args[0]), int(args[1])), round(float(args[2]) * 1e6)
+            relay(fds, 0, 1, delay_ns, realtime=args[3:] != ['normal'])
         elif verb == 'echo':
             echo(args[0], int(args[1]))
         elif verb == 'probe':
