@@ -4,7 +4,8 @@
 ``./vsim python benchmarks/bench_netem.py [--runs 3] [--delays 0,0.1,0.5,1]
 [--mechanism auto|netem|relay] [--relay process|thread] [--relay-priority fifo|normal]``
 (root: it makes two network namespaces, 192.0.2.0/24 and nothing else routed, Fast DDS on
-UDPv4 only: test/netns.py) runs, in rounds so that the shared machine's load falls on every configuration alike:
+UDPv4 only: test/netns.py) runs, in rounds so that the shared machine's load falls on every
+configuration alike:
 
 - ``local``: the whole graph in one namespace (UDPv4 over its loopback): the local step;
 - ``D ms``: the tyres in one namespace, the chassis and player in the other (``run --nodes``),
@@ -38,6 +39,7 @@ import argparse
 import contextlib
 import os
 import re
+import signal
 import statistics
 import subprocess
 import sys
@@ -58,6 +60,7 @@ STEPS = 10_000
 DOMAIN = int(os.environ.get('VEHICLE_SIM_BENCH_DOMAIN', '209'))
 STEPPING = re.compile(r'\(([0-9.]+) s stepping\)')
 PROBES = 200  # round trips per probe round
+END_WAIT_S = 120.0  # how long the tyres' side may outlive the chassis' side [s]
 
 
 def _cli(*argv: str) -> list[str]:
@@ -75,25 +78,42 @@ def run_local(pair: Pair) -> float:
 
 
 def run_split(pair: Pair, run_id: str) -> float:
-    """Mean step [us] with the tyres in namespace 0 and the chassis and player in 1."""
+    """Mean step [us] with the tyres in namespace 0 and the chassis and player in 1; a tyres'
+    side still running END_WAIT_S after the chassis' side ended is stopped and named."""
     env = pair.env(os.environ, DOMAIN)
     common = ['--no-bag', '--network', '--run-id', run_id]
     with tempfile.TemporaryFile() as out0:
         tyres = subprocess.Popen(
             pair.inside(0, _cli(*common, '--nodes', 'front_tyre,rear_tyre')), env=env,
-            stdout=out0, stderr=subprocess.STDOUT,
+            stdout=out0, stderr=subprocess.STDOUT, start_new_session=True,
         )  # fmt: skip
         try:
             rest = subprocess.run(
                 pair.inside(1, _cli(*common, '--nodes', 'chassis,player')), env=env,
                 capture_output=True, text=True, timeout=900, check=False,
             )  # fmt: skip
+            tyres.wait(timeout=END_WAIT_S)
+        except subprocess.TimeoutExpired:
+            print(f"warning: run {run_id}: the tyres' side still ran {END_WAIT_S:.0f} s after "
+                  "the chassis' side ended: stopped", flush=True)  # fmt: skip
         finally:
-            tyres.wait(timeout=120)
-        if rest.returncode != 0 or tyres.returncode != 0:
+            _stop(tyres)
+        if rest.returncode != 0:
             out0.seek(0)
             raise RuntimeError(f'split run failed:\n{rest.stderr}\n{out0.read().decode()}')
     return _step_us(rest.stdout)
+
+
+def _stop(proc: subprocess.Popen[bytes]) -> None:
+    """Stop ``proc``'s session if it still runs: SIGINT, then SIGKILL after 30 s."""
+    if proc.poll() is not None:
+        return
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
 
 
 def _step_us(stdout: str) -> float:
