@@ -190,3 +190,21 @@ def test_a_page_built_before_its_data_draws_the_same_bytes(tmp_path: Path) -> No
         at_once = plots.draw([(ts, '')], name, tmp_path / 'at_once')
         assert later.read_bytes() == at_once.read_bytes(), name
     assert len(names) == len(plots.FIGURES) + 2
+
+
+def test_a_reused_page_draws_the_bytes_of_a_new_one(tmp_path: Path) -> None:
+    """Every figure of run A drawn on this process' page of it (plots.reused_page) after two
+    other runs were (ten times the ranges, twice the duration, a legend of runs) writes the
+    bytes of A drawn on a new page: nothing of the runs before stays on it."""
+    a = synthetic(duration=3.0)
+    b = TimeSeries({c: 2.0 * a.t if c == 't' else -10.0 * a[c] + 1.0 for c in a}, 'b')
+    names = plots.names([a])
+    for folder in ('new', 'before', 'reused'):
+        (tmp_path / folder).mkdir()
+    for name in names:
+        new = plots.draw([(a, '')], name, tmp_path / 'new', page=plots.build(name))
+        plots.draw([(b, 'B'), (a, 'A')], name, tmp_path / 'before')
+        page = plots.reused_page(name)
+        reused = plots.draw([(a, '')], name, tmp_path / 'reused')
+        assert plots.reused_page(name) is page  # the same Figure, drawn on again
+        assert reused.read_bytes() == new.read_bytes(), name

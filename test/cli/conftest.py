@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import pickle
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,12 +62,13 @@ def handling_v2_run(tmp_path_factory: pytest.TempPathFactory) -> RecordedRun:
 
 @pytest.fixture
 def saved_figures(monkeypatch: pytest.MonkeyPatch) -> dict[Path, Figure]:
-    """Every figure written through ``plots.save`` (still written), by its path."""
+    """Every figure written through ``plots.save`` (still written), by its path: a copy as it
+    was saved (the process draws its next run on the same page, ``plots.reused_page``)."""
     saved: dict[Path, Figure] = {}
     save = plots.save
 
     def recording(fig: Figure, path: Path) -> Path:
-        saved[path] = fig
+        saved[path] = pickle.loads(pickle.dumps(fig))
         return save(fig, path)
 
     monkeypatch.setattr(plots, 'save', recording)

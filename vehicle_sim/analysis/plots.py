@@ -139,6 +139,22 @@ def _path_lines(fig: Figure, runs: Sequence[tuple[TimeSeries, str]]) -> None:
         ax.legend(loc='best', fontsize='small')
 
 
+_PAGES: dict[str, Figure] = {}
+"""This process' page of each figure name, drawn on again for the next run (cleared by
+:func:`vehicle_sim.analysis.render.clear`): a new Figure's axes and Tick artists cost about a
+third of a figure. One thread draws on them (the report's Dask workers have one each)."""
+
+
+def reused_page(name: str) -> Figure:
+    """This process' page of figure ``name`` (:func:`build`, on first use), without data."""
+    fig = _PAGES.get(name)
+    if fig is None:
+        fig = _PAGES[name] = build(name)
+    else:
+        render.clear(fig)
+    return fig
+
+
 def draw(
     runs: Sequence[tuple[TimeSeries, str]], name: str, out_dir: Path, *, page: Figure | None = None
 ) -> Path:
@@ -149,11 +165,12 @@ def draw(
         runs: (series, legend label) of each run ('': one run, no legend of runs).
         name: The figure's file stem.
         out_dir: An existing directory.
-        page: Its page from :func:`build`, not yet drawn on (None: built here).
+        page: Its page from :func:`build`, not yet drawn on (None: this process' page of
+            ``name``, :func:`reused_page`).
 
     Returns:
         The PNG's path."""
-    fig = page if page is not None else build(name)
+    fig = page if page is not None else reused_page(name)
     if name == SIDE_SLIP_FIGURE:
         _side_slip_lines(fig, runs)
     elif name == PATH_FIGURE:

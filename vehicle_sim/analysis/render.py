@@ -74,6 +74,27 @@ def new_figure(width_in: float, height_in: float, dpi: float, title: str = '') -
     return fig
 
 
+def clear(fig: Figure) -> None:
+    """Take the data off ``fig`` for its next use, as it was made: every axes' lines,
+    collections, patches, texts and legend removed, its colour cycle restarted, its data
+    limits emptied and autoscaled again, and the subplot parameters back to rcParams' (which
+    :func:`arrange` changed), so what is drawn next on it is drawn as on a new figure of the
+    same axes (its title, labels, grid and Tick artists are kept: what reuse saves)."""
+    for ax in fig.axes:
+        for artist in (*ax.lines, *ax.collections, *ax.patches, *ax.texts):
+            artist.remove()
+        if ax.legend_ is not None:
+            ax.legend_.remove()
+        ax.set_prop_cycle(None)
+        ax.relim()
+        ax.set_autoscale_on(True)
+    fig.subplots_adjust(
+        left=rcParams['figure.subplot.left'], right=rcParams['figure.subplot.right'],
+        bottom=rcParams['figure.subplot.bottom'], top=rcParams['figure.subplot.top'],
+        wspace=rcParams['figure.subplot.wspace'], hspace=rcParams['figure.subplot.hspace'],
+    )  # fmt: skip
+
+
 def _grid_axes(fig: Figure) -> list[Axes]:
     """The figure's axes, top to bottom (one column, as ``fig.subplots(n, 1)`` makes them)."""
     return sorted(fig.axes, key=lambda ax: -ax.get_position().y1)

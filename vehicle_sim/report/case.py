@@ -59,6 +59,21 @@ class CaseInfo:
 
 
 @dataclass(frozen=True)
+class CaseEntry:
+    """What the page shows of one case: its info, metrics, discussion paragraphs and figure
+    files (a :class:`CaseResult` without its series: what a worker sends back of a case)."""
+
+    info: CaseInfo
+    metrics: Metrics
+    discussion: tuple[str, ...]
+    figures: tuple[Path, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return self.info.name
+
+
+@dataclass(frozen=True)
 class CaseResult:
     """One analysed case: its info, series, metrics, discussion paragraphs and figure files."""
 
@@ -72,16 +87,22 @@ class CaseResult:
     def name(self) -> str:
         return self.info.name
 
+    def entry(self) -> CaseEntry:
+        """The case as the page shows it (no series)."""
+        return CaseEntry(self.info, self.metrics, self.discussion, self.figures)
+
 
 @dataclass
 class Section:
-    """One group of the report: summary paragraphs, tables, figures and its cases."""
+    """One group of the report: summary paragraphs, tables, figures, its cases (what the
+    summary reads: with their series) and their entries (what the page shows of them)."""
 
     group: str
     paragraphs: list[str] = field(default_factory=list)
     tables: list[tuple[str, list[str], list[list[str]]]] = field(default_factory=list)
     figures: list[Path] = field(default_factory=list)
     cases: list[CaseResult] = field(default_factory=list)
+    entries: list[CaseEntry] = field(default_factory=list)
 
 
 def pct(new: float, old: float) -> str:

@@ -7,6 +7,7 @@ import datetime
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from vehicle_sim import run_info, runner
 from vehicle_sim.analysis import bag_io, metrics, plots
@@ -16,7 +17,15 @@ from vehicle_sim.launcher.run import run_graph
 from vehicle_sim.manoeuvres import kinds
 from vehicle_sim.params import VehicleParams
 from vehicle_sim.report import constant_radius, drag, exercise, handling, page, pool
-from vehicle_sim.report.case import DEFAULT_GROUPS, GROUPS, CaseInfo, CaseResult, group_of
+from vehicle_sim.report.case import (
+    DEFAULT_GROUPS,
+    GROUPS,
+    CaseEntry,
+    CaseInfo,
+    CaseResult,
+    Section,
+    group_of,
+)
 from vehicle_sim.report.choices import ENGINES as ENGINES
 from vehicle_sim.report.handling_cases import handling_key
 from vehicle_sim.scenario import Scenario, load_scenario, scenario_names
@@ -170,12 +179,47 @@ def analyse_case(info: CaseInfo, ts: TimeSeries, figures: Sequence[Path] = ()) -
 def case_result(task: tuple[str, str, Path]) -> tuple[CaseResult, float]:
     """Run, plot (``out/<case>/*.png``) and analyse one case ``(name, engine, out)``; returns
     its result and the wall time it took [s]. A module-level function of picklable values: a
-    Dask task of :func:`vehicle_sim.report.pool.ordered_map` runs it."""
+    Dask task of :func:`run_report` runs it."""
     name, engine, out = task
     t0 = time.monotonic()
     scenario, ts, vehicle = run_case(name, engine, out)
     figures = plots.plot_all(ts, out / scenario.name)
     return analyse_case(case_info(scenario, vehicle), ts, figures), time.monotonic() - t0
+
+
+def case_entry(done: tuple[CaseResult, float]) -> tuple[CaseEntry, float]:
+    """A case's entry on the page and its wall time [s] from :func:`case_result`'s: the task
+    that sends a case back (its series stay on the worker, for the group's summary)."""
+    result, wall_s = done
+    return result.entry(), wall_s
+
+
+def group_summary(group: str, done: Sequence[tuple[CaseResult, float]], out: Path) -> Section:
+    """Group ``group``'s summary (:func:`vehicle_sim.report.page.summary_section`) from its
+    cases' :func:`case_result`: a task as soon as they are done, beside the later cases."""
+    return page.summary_section(group, [result for result, _ in done], out)
+
+
+def _submit(
+    tasks: cluster.Tasks, names: Sequence[str], engine: str, out: Path
+) -> tuple[list[Any], list[Any]]:
+    """Every case's task, its entry's and each group's summary (in the page's order), the
+    cases first in their order, a group's summary right after its last case."""
+    groups = page.group_order({group_of(name) for name in names})
+    members = {g: [i for i, name in enumerate(names) if group_of(name) == g] for g in groups}
+    closes = {indexes[-1]: group for group, indexes in members.items()}
+    done, entries, summaries = [], [], {}
+    priority = 0  # among ready tasks, the earlier first; an entry as soon as it can
+    for index, name in enumerate(names):
+        done.append(tasks.submit(case_result, (name, engine, out), priority=priority))
+        entries.append(tasks.submit(case_entry, done[-1], priority=1))
+        priority -= 1
+        group = closes.get(index)
+        if group is not None:
+            cases = [done[i] for i in members[group]]
+            summaries[group] = tasks.submit(group_summary, group, cases, out, priority=priority)
+            priority -= 1
+    return entries, [summaries[group] for group in groups]
 
 
 def run_report(
@@ -189,9 +233,12 @@ def run_report(
     scheduler: str | None = None,
     stamp: str | None = None,
 ) -> Path:
-    """Run, plot (``out/<case>/*.png``) and discuss every case of ``names``, then write
-    ``out/report.html``; ``on_case(index, name, wall seconds)`` after each case (from 1),
-    ``skipped`` are named in the page's notes. Returns the HTML path.
+    """Run, plot (``out/<case>/*.png``) and discuss every case of ``names``, summarise each
+    group (``out/summary``), then write ``out/report.html``; ``on_case(index, name, wall
+    seconds)`` after each case (from 1), ``skipped`` are named in the page's notes. On Dask
+    each case and each group's summary is a task (a summary beside the later cases), and only
+    what the page shows of a case comes back; the page and every figure are those of one
+    process. Returns the HTML path.
 
     Args:
         names: Shipped scenario names.
@@ -213,19 +260,26 @@ def run_report(
             ``jobs`` is negative, or the address is none.
         ClusterError: The cluster cannot start or the scheduler cannot be reached."""
     workers = _workers(engine, jobs, scheduler, len(names))
-    results = []
-    tasks = [(name, engine, out) for name in names]
-    mapped = pool.ordered_map(case_result, tasks, workers, scheduler=scheduler)
-    for index, (result, wall_s) in enumerate(mapped, 1):
-        results.append(result)
-        if on_case is not None:
-            on_case(index, result.name, wall_s)
+    entries: list[CaseEntry] = []
+    with cluster.task_graph(workers=workers, scheduler=scheduler, preload=[__name__]) as tasks:
+        handles, summaries = _submit(tasks, names, engine, out)
+        for index, handle in enumerate(handles, 1):
+            entry, wall_s = tasks.result(handle)
+            entries.append(entry)
+            if on_case is not None:
+                on_case(index, entry.name, wall_s)
+        sections: list[Section] = [tasks.result(summary) for summary in summaries]
+    for section in sections:
+        section.entries = [
+            entry for entry, name in zip(entries, names, strict=True)
+            if group_of(name) == section.group
+        ]  # fmt: skip
     if stamp is None:
         stamp = datetime.datetime.now().isoformat(timespec='seconds')
-    notes = f'Generated {stamp} with the {engine} engine, {len(results)} cases.'
+    notes = f'Generated {stamp} with the {engine} engine, {len(entries)} cases.'
     if skipped:
         notes += f' Not shipped, skipped: {", ".join(skipped)}.'
-    return page.write_report(results, out, notes=notes)
+    return page.write_sections(sections, out, notes=notes)
 
 
 def _workers(engine: str, jobs: int | None, scheduler: str | None, cases: int) -> int:

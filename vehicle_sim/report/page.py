@@ -5,14 +5,15 @@ from __future__ import annotations
 
 import html
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
 
 from vehicle_sim.analysis.metrics import format_value
 from vehicle_sim.errors import OutputError
 from vehicle_sim.report import constant_radius, drag, exercise, handling
-from vehicle_sim.report.case import GROUP_TITLES, GROUPS, CaseResult, Section
+from vehicle_sim.report.case import GROUP_TITLES, GROUPS, CaseEntry, CaseResult, Section
 
+TITLE = 'vehicle_sim course report'
 INLINE_FIGURES = {
     'exercise': (
         'slip_angle',
@@ -52,7 +53,7 @@ def _img(path: Path, out_dir: Path) -> str:
     return f'<figure><img src="{html.escape(src)}" alt="{alt}" loading="lazy"></figure>'
 
 
-def _case_html(res: CaseResult, out_dir: Path) -> str:
+def _case_html(res: CaseEntry, out_dir: Path) -> str:
     inline = INLINE_FIGURES.get(res.info.group, INLINE_FIGURES['other'])
     shown = sorted(
         (p for p in res.figures if p.stem in inline), key=lambda p: inline.index(p.stem)
@@ -120,7 +121,7 @@ def render_html(sections: Sequence[Section], out_dir: Path, title: str, notes: s
         '<ul>'
         + ''.join(
             f'<li><a href="#group-{s.group}">{html.escape(GROUP_TITLES[s.group])}</a> '
-            f'({len(s.cases)} cases)</li>'
+            f'({len(s.entries)} cases)</li>'
             for s in sections
         )
         + '</ul>'
@@ -134,21 +135,42 @@ def render_html(sections: Sequence[Section], out_dir: Path, title: str, notes: s
         parts.append(
             '<div class="figs">' + ''.join(_img(p, out_dir) for p in section.figures) + '</div>'
         )
-        parts += [_case_html(res, out_dir) for res in section.cases]
+        parts += [_case_html(res, out_dir) for res in section.entries]
     parts.append('</body></html>')
     return '\n'.join(parts) + '\n'
+
+
+def group_order(groups: Collection[str]) -> list[str]:
+    """The page's order of the report groups among ``groups``: the study groups, then other."""
+    return [group for group in (*GROUPS, 'other') if group in groups]
+
+
+def summary_section(group: str, results: Sequence[CaseResult], out_dir: Path) -> Section:
+    """The cross-case part of group ``group``'s section (its tables, paragraphs and figures,
+    written under out_dir/summary) from its cases' results, without the cases: a Dask task of
+    the report sends back this much (the page adds the entries).
+
+    Args:
+        group: The report group.
+        results: Its cases' results, in the page's order.
+        out_dir: The report's output directory.
+
+    Returns:
+        The section, its ``cases`` and ``entries`` empty."""
+    section = Section(group, cases=list(results))
+    if group in SUMMARIES:
+        SUMMARIES[group](section, out_dir / 'summary')
+    section.cases = []
+    return section
 
 
 def build_sections(results: Sequence[CaseResult], out_dir: Path) -> list[Section]:
     """Group the cases, add the cross-case tables and figures (written under out_dir/summary)."""
     sections = []
-    for group in (*GROUPS, 'other'):
+    for group in group_order({r.info.group for r in results}):
         cases = [r for r in results if r.info.group == group]
-        if not cases:
-            continue
-        section = Section(group, cases=cases)
-        if group in SUMMARIES:
-            SUMMARIES[group](section, out_dir / 'summary')
+        section = summary_section(group, cases, out_dir)
+        section.entries = [r.entry() for r in cases]
         sections.append(section)
     return sections
 
@@ -156,7 +178,7 @@ def build_sections(results: Sequence[CaseResult], out_dir: Path) -> list[Section
 def write_report(
     results: Sequence[CaseResult],
     out_dir: str | Path,
-    title: str = 'vehicle_sim course report',
+    title: str = TITLE,
     notes: str = '',
 ) -> Path:
     """Write ``out_dir/report.html`` (and the summary figures); returns the HTML path.
@@ -173,11 +195,29 @@ def write_report(
     Raises:
         OutputError: A file cannot be written."""
     out = Path(out_dir)
-    sections = build_sections(results, out)
-    path = out / 'report.html'
+    return write_sections(build_sections(results, out), out, title, notes)
+
+
+def write_sections(
+    sections: Sequence[Section], out_dir: Path, title: str = TITLE, notes: str = ''
+) -> Path:
+    """Write ``out_dir/report.html`` of ``sections`` (their summaries written already).
+
+    Args:
+        sections: The report's sections, with their entries.
+        out_dir: Output directory.
+        title: Page title.
+        notes: Text under the title.
+
+    Returns:
+        The HTML file.
+
+    Raises:
+        OutputError: It cannot be written."""
+    path = out_dir / 'report.html'
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        path.write_text(render_html(sections, out, title, notes), encoding='utf-8')
+        out_dir.mkdir(parents=True, exist_ok=True)
+        path.write_text(render_html(sections, out_dir, title, notes), encoding='utf-8')
     except OSError as err:
         raise OutputError(f'{path}: cannot write report: {err}') from err
     return path

@@ -13,7 +13,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any, TextIO
+from typing import Any, Protocol, TextIO
 
 from ..errors import ParameterError, VehicleSimError
 from .engines import Block, ResultRow, lost_rows, run_block
@@ -46,39 +46,91 @@ def check_address(address: str) -> None:
         raise ParameterError(f'--scheduler {address!r}: {err}; give tcp://HOST:PORT') from err
 
 
+START_METHOD = 'forkserver'
+"""How the embedded cluster's nannies start their workers (``distributed.worker.
+multiprocessing-method``): forked from one server process that imported ``distributed`` and
+the caller's ``preload`` modules once, where a spawned worker imports them all again (and
+re-runs the main module)."""
+
+
 @contextlib.contextmanager
-def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> Iterator[Any]:
+def _worker_start(method: str, preload: Sequence[str]) -> Iterator[None]:
+    """Dask's settings for the embedded cluster's workers while the context lasts (the nanny
+    reads them again when it restarts a worker); a fork server started for them is stopped at
+    the end, as its workers are."""
+    import dask
+
+    settings = {
+        'distributed.nanny.pre-spawn-environ': _BLAS_ENVIRON,
+        'distributed.worker.multiprocessing-method': method,
+    }
+    if method == 'forkserver':
+        import multiprocessing
+
+        from distributed import utils
+
+        # distributed's own preload would import every optional package of it here first
+        utils._forkserver_preload_set = True
+        multiprocessing.get_context('forkserver').set_forkserver_preload(['distributed', *preload])
+    try:
+        with dask.config.set(settings):
+            yield
+    finally:
+        if method == 'forkserver':
+            from multiprocessing import forkserver
+
+            forkserver._forkserver._stop()  # type: ignore[attr-defined]
+
+
+@contextlib.contextmanager
+def dask_client(
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    preload: Sequence[str] = (),
+    method: str = START_METHOD,
+) -> Iterator[Any]:
     """A Dask client: of ``scheduler`` (``tcp://HOST:PORT``) or of an embedded cluster of
-    ``workers`` processes (None: one per core).
+    ``workers`` processes (None: one per core), started by ``method`` with the modules
+    ``preload`` imported (forkserver: once, before the workers fork).
+
+    Args:
+        workers: The embedded cluster's worker processes (None: one per core).
+        scheduler: A running scheduler's address instead.
+        preload: Modules the workers will need (the fork server imports them).
+        method: 'forkserver', 'spawn' or 'fork' (multiprocessing's start methods).
+
+    Yields:
+        The client.
 
     Raises:
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
-    import dask
     from dask.distributed import Client, LocalCluster
 
-    cluster = None
-    try:
-        if scheduler is not None:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
-        else:
-            with dask.config.set({'distributed.nanny.pre-spawn-environ': _BLAS_ENVIRON}):
+    with contextlib.ExitStack() as stack:
+        cluster = None
+        try:
+            if scheduler is not None:
+                client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+            else:
+                stack.enter_context(_worker_start(method, preload))
                 cluster = LocalCluster(
                     n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                     processes=True, host='127.0.0.1', scheduler_port=0, dashboard_address=':0',
                     silence_logs=logging.ERROR,
                 )  # fmt: skip
-            client = Client(cluster)
-    except (OSError, TimeoutError, RuntimeError) as err:  # RuntimeError: a worker did not start
-        if cluster is not None:
-            cluster.close()
-        raise ClusterError(_connect_failed(scheduler, err)) from err
-    try:
-        yield client
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-            _stop_resource_tracker()
+                client = Client(cluster)
+        except (OSError, TimeoutError, RuntimeError) as err:  # RuntimeError: no worker started
+            if cluster is not None:
+                cluster.close()
+            raise ClusterError(_connect_failed(scheduler, err)) from err
+        try:
+            yield client
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+                _stop_resource_tracker()
 
 
 def _connect_failed(scheduler: str | None, err: Exception) -> str:
@@ -218,3 +270,97 @@ def ordered_mapper(*, workers: int, scheduler: str | None = None) -> Iterator[Or
         return
     with dask_client(workers=workers, scheduler=scheduler) as client:
         yield functools.partial(ordered_results, client)
+
+
+class Tasks(Protocol):
+    """Tasks that may take other tasks' results as arguments (a handle, or a list of handles,
+    in place of a value): :func:`task_graph`'s, on Dask or in this process."""
+
+    def submit(self, work: Callable[..., Any], *args: Any, priority: int = 0) -> Any:
+        """A handle of ``work(*args)`` (the handles among ``args`` replaced by their results;
+        among ready tasks, the higher ``priority`` runs first)."""
+
+    def result(self, handle: Any) -> Any:
+        """The task's result (its exception, or that of a task it needs, raised here)."""
+
+
+class _Deferred:
+    """A task of this process: run when its result is first asked for, kept after."""
+
+    def __init__(self, work: Callable[..., Any], args: tuple[Any, ...]) -> None:
+        self.work, self.args = work, args
+        self.ran, self.value, self.error = False, None, None  # type: Any, Any, BaseException | None
+
+    def get(self) -> Any:
+        """The result (computed on the first call), or the task's exception raised again."""
+        if not self.ran:
+            try:
+                self.value = self.work(*(_resolved(a) for a in self.args))
+            except Exception as err:
+                self.error = err
+            self.ran, self.args = True, ()
+        if self.error is not None:
+            raise self.error
+        return self.value
+
+
+def _resolved(arg: Any) -> Any:
+    if isinstance(arg, _Deferred):
+        return arg.get()
+    if isinstance(arg, list):
+        return [_resolved(a) for a in arg]
+    return arg
+
+
+class _HereTasks:
+    """:class:`Tasks` in this process, each run when its result (or a later task's) is asked
+    for: in the order a sequential program would run them."""
+
+    def submit(self, work: Callable[..., Any], *args: Any, priority: int = 0) -> _Deferred:
+        return _Deferred(work, args)
+
+    def result(self, handle: _Deferred) -> Any:
+        return handle.get()
+
+
+class _DaskTasks:
+    """:class:`Tasks` on a Dask client; results stay on the workers until asked for (a task
+    needing another's result gets it there, worker to worker)."""
+
+    def __init__(self, client: Any) -> None:
+        self.client, self.futures = client, []  # type: Any, list[Any]
+
+    def submit(self, work: Callable[..., Any], *args: Any, priority: int = 0) -> Any:
+        future = self.client.submit(work, *args, pure=False, priority=priority)
+        self.futures.append(future)
+        return future
+
+    def result(self, handle: Any) -> Any:
+        from distributed import KilledWorker
+
+        try:
+            return handle.result()
+        except KilledWorker as err:
+            raise ClusterError(f'{handle.key}: the worker running it died: {err}') from err
+
+
+@contextlib.contextmanager
+def task_graph(
+    *, workers: int, scheduler: str | None = None, preload: Sequence[str] = ()
+) -> Iterator[Tasks]:
+    """:class:`Tasks`: in this process for one worker and no ``scheduler``, else on
+    :func:`dask_client` (``workers`` processes or ``scheduler``); the tasks not done are
+    cancelled and the client closed when the context ends (``preload``: the modules the
+    workers will import, :func:`dask_client`).
+
+    Raises:
+        ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
+    if scheduler is None and workers <= 1:
+        yield _HereTasks()
+        return
+    with dask_client(workers=workers, scheduler=scheduler, preload=preload) as client:
+        tasks = _DaskTasks(client)
+        try:
+            yield tasks
+        finally:
+            client.cancel(tasks.futures)
