@@ -88,7 +88,7 @@ def dask_client(
     workers: int | None = None,
     scheduler: str | None = None,
     preload: Sequence[str] = (),
-    method: str = START_METHOD,
+    method: str | None = None,
 ) -> Iterator[Any]:
     """A Dask client: of ``scheduler`` (``tcp://HOST:PORT``) or of an embedded cluster of
     ``workers`` processes (None: one per core), started by ``method`` with the modules
@@ -98,7 +98,8 @@ def dask_client(
         workers: The embedded cluster's worker processes (None: one per core).
         scheduler: A running scheduler's address instead.
         preload: Modules the workers will need (the fork server imports them).
-        method: 'forkserver', 'spawn' or 'fork' (multiprocessing's start methods).
+        method: 'forkserver', 'spawn' or 'fork' (multiprocessing's start methods; None:
+            :data:`START_METHOD`).
 
     Yields:
         The client.
@@ -113,7 +114,7 @@ def dask_client(
             if scheduler is not None:
                 client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
             else:
-                stack.enter_context(_worker_start(method, preload))
+                stack.enter_context(_worker_start(method or START_METHOD, preload))
                 cluster = LocalCluster(
                     n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                     processes=True, host='127.0.0.1', scheduler_port=0, dashboard_address=':0',
