@@ -4,7 +4,11 @@ in this process), the batch engine (in this process, one core; skipped with a no
 ``vehicle_sim.physics.batch`` is not installed), an embedded ``LocalCluster`` of 1 and of 2
 workers, and an external scheduler with 2 worker processes this script starts on loopback.
 
-Usage: ./vsim python benchmarks/bench_sweep.py [--cases N] [--duration S]
+Usage: ./vsim python benchmarks/bench_sweep.py [--cases N] [--duration S] [--methods M,...]
+
+``--methods``: the embedded cluster's worker start methods (default: the shipped one,
+``cluster.START_METHOD``; e.g. ``forkserver,spawn``), the 1- and 2-worker ways each, the
+workers preloading the in-process engine as ``sweep`` does.
 
 Prints cases per second of each way: over the whole run (cluster start-up included) and from
 the first case done to the last (the steady rate), then 2 workers / 1 worker. Every way's
@@ -14,6 +18,7 @@ table must equal the sequential one (checked).
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import subprocess
 import sys
@@ -27,6 +32,7 @@ from typing import Any
 
 from vehicle_sim.sweep import cluster, table
 from vehicle_sim.sweep.batch_engine import BATCH_MODULE
+from vehicle_sim.sweep.choices import ENGINES
 from vehicle_sim.sweep.engines import ResultRow, run_block
 from vehicle_sim.sweep.run import blocks_of
 from vehicle_sim.sweep.spec import SweepSpec, parse_spec
@@ -109,6 +115,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--cases', type=int, default=200)
     parser.add_argument('--duration', type=float, default=None, help='[s] (default: 10)')
+    parser.add_argument('--methods', default=cluster.START_METHOD)
     args = parser.parse_args(argv)
     spec = _spec(args.cases, args.duration)
     n = len(spec.cases())
@@ -118,10 +125,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         print(f'batch engine: skipped, {BATCH_MODULE} is not installed (the hook: _here(spec, '
               "'batch'))")  # fmt: skip
-    for workers in (1, 2):
-        results[f'LocalCluster, {workers} worker(s)'] = _on_cluster(
-            spec, lambda w=workers: cluster.dask_client(workers=w)
-        )
+    methods = args.methods.split(',')
+    for method in methods:
+        for workers in (1, 2):
+            results[f'LocalCluster, {workers} worker(s), {method}'] = _on_cluster(
+                spec, lambda w=workers, m=method: cluster.dask_client(
+                    workers=w, preload=[ENGINES['inprocess']], method=m)
+            )  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp, _external(Path(tmp)) as address:
         results['external scheduler, 2 workers'] = _on_cluster(
             spec, lambda: cluster.dask_client(scheduler=address)
@@ -132,8 +142,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name, (whole, steady, rows) in results.items():
         same = table.to_table(rows, spec.keys).equals(reference)
         print(f'{name:34s} {n / whole:16.2f} {n / steady:17.2f}  {same}')
-    one, two = results['LocalCluster, 1 worker(s)'], results['LocalCluster, 2 worker(s)']
-    print(f'2 workers / 1 worker: {one[0] / two[0]:.2f} whole, {one[1] / two[1]:.2f} steady')
+    for method in methods:
+        one = results[f'LocalCluster, 1 worker(s), {method}']
+        two = results[f'LocalCluster, 2 worker(s), {method}']
+        print(f'2 workers / 1 worker, {method}: {one[0] / two[0]:.2f} whole, '
+              f'{one[1] / two[1]:.2f} steady')  # fmt: skip
+    print(f'load average at the end: {" ".join(f"{x:.1f}" for x in os.getloadavg())}')
     return 0
 
 

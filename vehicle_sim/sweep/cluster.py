@@ -259,17 +259,19 @@ def _here(work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[Any]:
 
 
 @contextlib.contextmanager
-def ordered_mapper(*, workers: int, scheduler: str | None = None) -> Iterator[OrderedMap]:
+def ordered_mapper(
+    *, workers: int, scheduler: str | None = None, preload: Sequence[str] = ()
+) -> Iterator[OrderedMap]:
     """An :data:`OrderedMap`: in this process for one worker and no ``scheduler``, else
-    :func:`ordered_results` on :func:`dask_client` (``workers`` processes or ``scheduler``),
-    closed when the context ends.
+    :func:`ordered_results` on :func:`dask_client` (``workers`` processes or ``scheduler``;
+    ``preload`` the modules the workers will import), closed when the context ends.
 
     Raises:
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
     if scheduler is None and workers <= 1:
         yield _here
         return
-    with dask_client(workers=workers, scheduler=scheduler) as client:
+    with dask_client(workers=workers, scheduler=scheduler, preload=preload) as client:
         yield functools.partial(ordered_results, client)
 
 

@@ -56,7 +56,9 @@ def run_dlc_sweep(
     workers = cluster.worker_count(jobs, len(vehicles) * len(drivers) * len(speeds_kmh))
     if scheduler is not None:
         cluster.check_address(scheduler)
-    with cluster.ordered_mapper(workers=workers, scheduler=scheduler) as mapped:
+    with cluster.ordered_mapper(
+        workers=workers, scheduler=scheduler, preload=[dlc_sweep.__name__]
+    ) as mapped:
         points = dlc_sweep.dlc_sweep(vehicles, speeds_kmh, scenario, drivers, map_runs=mapped)
         rows = dlc_summary.summary(
             scenario, points, vehicles, drivers, refine=refine, map_runs=mapped

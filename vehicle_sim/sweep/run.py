@@ -100,7 +100,7 @@ def sweep(
     todo = [c for c in cases if c.case_id not in rows]
     kept = len(rows)
     # Connect first: a cluster that cannot be had leaves ``out`` as it was.
-    with _client_for(todo, workers=workers, scheduler=scheduler) as client:
+    with _client_for(todo, engine, workers=workers, scheduler=scheduler) as client:
         _make_folder(out)
         bar = cluster.ProgressBar(len(cases))
         try:
@@ -119,12 +119,13 @@ def sweep(
 
 
 def _client_for(
-    todo: list[Case], *, workers: int | None, scheduler: str | None
+    todo: list[Case], engine: str, *, workers: int | None, scheduler: str | None
 ) -> contextlib.AbstractContextManager[Any]:
-    """A :func:`cluster.dask_client` when there are cases ``todo``, else a context of None."""
+    """A :func:`cluster.dask_client` (its workers preloading ``engine``'s module) when there are
+    cases ``todo``, else a context of None."""
     if not todo:
         return contextlib.nullcontext(None)
-    return cluster.dask_client(workers=workers, scheduler=scheduler)
+    return cluster.dask_client(workers=workers, scheduler=scheduler, preload=[ENGINES[engine]])
 
 
 def _make_folder(out: Path) -> None:
