@@ -46,6 +46,17 @@ def check_address(address: str) -> None:
         raise ParameterError(f'--scheduler {address!r}: {err}; give tcp://HOST:PORT') from err
 
 
+_QUIET_WORKER = {
+    'distributed.worker.profile.enabled': False,
+    'distributed.admin.tick.interval': '1s',
+    'distributed.admin.system-monitor.interval': '5s',
+}
+"""What the embedded cluster's workers do besides the tasks, less often: no statistical
+profiler (a thread walking the task's stack every 10 ms), the event loop's health check every
+1 s (20 ms) and the system monitor every 5 s (0.5 s). Each took the task thread's interpreter
+lock: beside a report's case the worker's other threads used 17-21 % more CPU, 6 % without
+them (benchmarks/: docs/BENCHMARKS.md, the report)."""
+
 START_METHOD = 'forkserver'
 """How the embedded cluster's nannies start their workers (``distributed.worker.
 multiprocessing-method``): forked from one server process that imported ``distributed`` and
@@ -63,6 +74,7 @@ def _worker_start(method: str, preload: Sequence[str]) -> Iterator[None]:
     settings = {
         'distributed.nanny.pre-spawn-environ': _BLAS_ENVIRON,
         'distributed.worker.multiprocessing-method': method,
+        **_QUIET_WORKER,
     }
     if method == 'forkserver':
         import multiprocessing
@@ -118,7 +130,7 @@ def dask_client(
                 cluster = LocalCluster(
                     n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                     processes=True, host='127.0.0.1', scheduler_port=0, dashboard_address=':0',
-                    silence_logs=logging.ERROR,
+                    silence_logs=logging.CRITICAL,
                 )  # fmt: skip
                 client = Client(cluster)
         except (OSError, TimeoutError, RuntimeError) as err:  # RuntimeError: no worker started
