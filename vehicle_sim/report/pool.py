@@ -1,8 +1,9 @@
-"""The report's cases on the sweep engine (:mod:`vehicle_sim.sweep.cluster`): each case runs,
-is plotted and analysed as a Dask task (an embedded ``LocalCluster`` of one worker process per
-core by default, or a running scheduler), and the results come back in the order of the cases,
-so the page, its tables and every figure are those of a sequential run (each case is a pure
-function of its scenario). One worker and no scheduler: in this process, no cluster.
+"""An ordered map of work items on the sweep engine (:mod:`vehicle_sim.sweep.cluster`): each item
+a Dask task (an embedded ``LocalCluster`` of one worker process per core by default, or a
+running scheduler), the results back in the items' order. One worker and no scheduler: in
+this process, no cluster. (:func:`vehicle_sim.report.course.run_report` submits its cases and
+group summaries through :func:`vehicle_sim.sweep.cluster.task_graph` instead, so that a case's
+series stay on its worker; it takes its worker count from here.)
 
 Leaving the map (at the end, on a case's error or Ctrl-C) closes the client and the embedded
 cluster, whose worker processes end with it: no process outlives the report.
