@@ -1,9 +1,11 @@
 """An ordered map of work items on the sweep engine (:mod:`vehicle_sim.sweep.cluster`): each item
 a Dask task (an embedded ``LocalCluster`` of one worker process per core by default, or a
 running scheduler), the results back in the items' order. One worker and no scheduler: in
-this process, no cluster. (:func:`vehicle_sim.report.course.run_report` submits its cases and
-group summaries through :func:`vehicle_sim.sweep.cluster.task_graph` instead, so that a case's
-series stay on its worker; it takes its worker count from here.)
+this process, no cluster.
+
+:func:`vehicle_sim.report.course.run_report` submits its cases and group summaries through
+:func:`vehicle_sim.sweep.cluster.task_graph` instead, so that a case's series stay on its
+worker; it takes its worker count from here.
 
 Leaving the map (at the end, on a case's error or Ctrl-C) closes the client and the embedded
 cluster, whose worker processes end with it: no process outlives the report.
