@@ -107,6 +107,7 @@ def test_a_worker_that_cannot_start_drawing_is_one_output_error(
         raise ImportError('No module named matplotlib')
 
     monkeypatch.setattr(plots, 'build', broken)
+    monkeypatch.setattr(plots, '_PAGES', {})  # no page drawn yet, as in a fresh process
     with figure_pool.FigurePool(2) as pool:
         group = pool._pid
         # as the pages are built (before the series came) or at the first figure (after)

@@ -58,8 +58,18 @@ class CaseInfo:
         return group_of(self.name)
 
 
+class _Named:
+    """A case's name, from its info."""
+
+    info: CaseInfo
+
+    @property
+    def name(self) -> str:
+        return self.info.name
+
+
 @dataclass(frozen=True)
-class CaseEntry:
+class CaseEntry(_Named):
     """What the page shows of one case: its info, metrics, discussion paragraphs and figure
     files (a :class:`CaseResult` without its series: what a worker sends back of a case)."""
 
@@ -68,13 +78,9 @@ class CaseEntry:
     discussion: tuple[str, ...]
     figures: tuple[Path, ...] = ()
 
-    @property
-    def name(self) -> str:
-        return self.info.name
-
 
 @dataclass(frozen=True)
-class CaseResult:
+class CaseResult(_Named):
     """One analysed case: its info, series, metrics, discussion paragraphs and figure files."""
 
     info: CaseInfo
@@ -82,10 +88,6 @@ class CaseResult:
     metrics: Metrics
     discussion: tuple[str, ...]
     figures: tuple[Path, ...] = ()
-
-    @property
-    def name(self) -> str:
-        return self.info.name
 
     def entry(self) -> CaseEntry:
         """The case as the page shows it (no series)."""

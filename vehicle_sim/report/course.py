@@ -196,7 +196,15 @@ def case_entry(done: tuple[CaseResult, float]) -> tuple[CaseEntry, float]:
 
 def group_summary(group: str, done: Sequence[tuple[CaseResult, float]], out: Path) -> Section:
     """Group ``group``'s summary (:func:`vehicle_sim.report.page.summary_section`) from its
-    cases' :func:`case_result`: a task as soon as they are done, beside the later cases."""
+    cases' :func:`case_result`: a task as soon as they are done, beside the later cases.
+
+    Args:
+        group: The report group.
+        done: Its cases' (result, wall time), in the page's order.
+        out: The report's output directory.
+
+    Returns:
+        The section without its cases."""
     return page.summary_section(group, [result for result, _ in done], out)
 
 

@@ -51,17 +51,13 @@ _QUIET_WORKER = {
     'distributed.admin.tick.interval': '1s',
     'distributed.admin.system-monitor.interval': '5s',
 }
-"""What the embedded cluster's workers do besides the tasks, less often: no statistical
-profiler (a thread walking the task's stack every 10 ms), the event loop's health check every
-1 s (20 ms) and the system monitor every 5 s (0.5 s). Each took the task thread's interpreter
-lock: beside a report's case the worker's other threads used 17-21 % more CPU, 6 % without
-them (benchmarks/: docs/BENCHMARKS.md, the report)."""
+"""The workers' own threads, quieter: no statistical profiler (every 10 ms), the loop's check
+every 1 s (20 ms), the system monitor every 5 s (0.5 s): beside a report's case they used
+17-21 % more CPU than the task, 6 % so (docs/BENCHMARKS.md)."""
 
 START_METHOD = 'forkserver'
-"""How the embedded cluster's nannies start their workers (``distributed.worker.
-multiprocessing-method``): forked from one server process that imported ``distributed`` and
-the caller's ``preload`` modules once, where a spawned worker imports them all again (and
-re-runs the main module)."""
+"""How the embedded cluster's workers start: forked from one server that imported Dask and
+the ``preload`` modules once (a spawned worker imports them all again, and the main module)."""
 
 
 @contextlib.contextmanager
@@ -278,6 +274,14 @@ def ordered_mapper(
     :func:`ordered_results` on :func:`dask_client` (``workers`` processes or ``scheduler``;
     ``preload`` the modules the workers will import), closed when the context ends.
 
+    Args:
+        workers: The embedded cluster's worker processes (1: none, this process).
+        scheduler: A running scheduler's address instead.
+        preload: Modules the workers will need.
+
+    Yields:
+        The map.
+
     Raises:
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
     if scheduler is None and workers <= 1:
@@ -292,8 +296,15 @@ class Tasks(Protocol):
     in place of a value): :func:`task_graph`'s, on Dask or in this process."""
 
     def submit(self, work: Callable[..., Any], *args: Any, priority: int = 0) -> Any:
-        """A handle of ``work(*args)`` (the handles among ``args`` replaced by their results;
-        among ready tasks, the higher ``priority`` runs first)."""
+        """A handle of ``work(*args)`` (the handles among ``args`` replaced by their results).
+
+        Args:
+            work: A module-level function.
+            args: Its arguments: values, handles or lists of handles.
+            priority: Among ready tasks, the higher runs first.
+
+        Returns:
+            The task's handle."""
 
     def result(self, handle: Any) -> Any:
         """The task's result (its exception, or that of a task it needs, raised here)."""
@@ -367,6 +378,14 @@ def task_graph(
     :func:`dask_client` (``workers`` processes or ``scheduler``); the tasks not done are
     cancelled and the client closed when the context ends (``preload``: the modules the
     workers will import, :func:`dask_client`).
+
+    Args:
+        workers: The embedded cluster's worker processes (1: none, this process).
+        scheduler: A running scheduler's address instead.
+        preload: Modules the workers will need.
+
+    Yields:
+        The tasks.
 
     Raises:
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
