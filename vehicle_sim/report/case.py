@@ -58,8 +58,8 @@ class CaseInfo:
         return group_of(self.name)
 
 
-class _Named:
-    """A case's name, from its info."""
+class NamedCase:
+    """What has a case's info: its name from it (the base of CaseEntry and CaseResult)."""
 
     info: CaseInfo
 
@@ -69,7 +69,7 @@ class _Named:
 
 
 @dataclass(frozen=True)
-class CaseEntry(_Named):
+class CaseEntry(NamedCase):
     """What the page shows of one case: its info, metrics, discussion paragraphs and figure
     files (a :class:`CaseResult` without its series: what a worker sends back of a case)."""
 
@@ -80,7 +80,7 @@ class CaseEntry(_Named):
 
 
 @dataclass(frozen=True)
-class CaseResult(_Named):
+class CaseResult(NamedCase):
     """One analysed case: its info, series, metrics, discussion paragraphs and figure files."""
 
     info: CaseInfo
