@@ -13,7 +13,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any, TextIO
+from typing import Any, Protocol, TextIO
 
 from ..errors import ParameterError, VehicleSimError
 from .engines import Block, ResultRow, lost_rows, run_block
@@ -46,39 +46,100 @@ def check_address(address: str) -> None:
         raise ParameterError(f'--scheduler {address!r}: {err}; give tcp://HOST:PORT') from err
 
 
+_QUIET_WORKER = {
+    'distributed.worker.profile.enabled': False,
+    'distributed.admin.tick.interval': '1s',
+    'distributed.admin.system-monitor.interval': '5s',
+}
+"""The workers' own threads, quieter: no statistical profiler (every 10 ms), the loop's check
+every 1 s (20 ms), the system monitor every 5 s (0.5 s): beside a report's case they used
+17-21 % more CPU than the task, 6 % so (docs/BENCHMARKS.md)."""
+
+START_METHOD = 'forkserver'
+"""How the embedded cluster's workers start: forked from one server that imported Dask and
+the ``preload`` modules once (a spawned worker imports them all again, and the main module)."""
+
+
 @contextlib.contextmanager
-def dask_client(*, workers: int | None = None, scheduler: str | None = None) -> Iterator[Any]:
+def _worker_start(method: str, preload: Sequence[str]) -> Iterator[None]:
+    """Dask's settings for the embedded cluster's workers while the context lasts (the nanny
+    reads them again when it restarts a worker); a fork server started for them is stopped at
+    the end, as its workers are."""
+    import dask
+
+    settings = {
+        'distributed.nanny.pre-spawn-environ': _BLAS_ENVIRON,
+        'distributed.worker.multiprocessing-method': method,
+        **_QUIET_WORKER,
+    }
+    if method == 'forkserver':
+        import multiprocessing
+
+        from distributed import utils
+
+        # distributed's own preload would import every optional package of it here first
+        utils._forkserver_preload_set = True
+        multiprocessing.get_context('forkserver').set_forkserver_preload(['distributed', *preload])
+    try:
+        with dask.config.set(settings):
+            yield
+    finally:
+        if method == 'forkserver':
+            from multiprocessing import forkserver
+
+            forkserver._forkserver._stop()  # type: ignore[attr-defined]
+
+
+@contextlib.contextmanager
+def dask_client(
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    preload: Sequence[str] = (),
+    method: str | None = None,
+) -> Iterator[Any]:
     """A Dask client: of ``scheduler`` (``tcp://HOST:PORT``) or of an embedded cluster of
-    ``workers`` processes (None: one per core).
+    ``workers`` processes (None: one per core), started by ``method`` with the modules
+    ``preload`` imported (forkserver: once, before the workers fork).
+
+    Args:
+        workers: The embedded cluster's worker processes (None: one per core).
+        scheduler: A running scheduler's address instead.
+        preload: Modules the workers will need (the fork server imports them).
+        method: 'forkserver', 'spawn' or 'fork' (multiprocessing's start methods; None:
+            :data:`START_METHOD`).
+
+    Yields:
+        The client.
 
     Raises:
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
-    import dask
     from dask.distributed import Client, LocalCluster
 
-    cluster = None
-    try:
-        if scheduler is not None:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
-        else:
-            with dask.config.set({'distributed.nanny.pre-spawn-environ': _BLAS_ENVIRON}):
+    with contextlib.ExitStack() as stack:
+        cluster = None
+        try:
+            if scheduler is not None:
+                client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+            else:
+                stack.enter_context(_worker_start(method or START_METHOD, preload))
                 cluster = LocalCluster(
                     n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                     processes=True, host='127.0.0.1', scheduler_port=0, dashboard_address=':0',
-                    silence_logs=logging.ERROR,
+                    silence_logs=logging.CRITICAL,
                 )  # fmt: skip
-            client = Client(cluster)
-    except (OSError, TimeoutError, RuntimeError) as err:  # RuntimeError: a worker did not start
-        if cluster is not None:
-            cluster.close()
-        raise ClusterError(_connect_failed(scheduler, err)) from err
-    try:
-        yield client
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-            _stop_resource_tracker()
+                client = Client(cluster)
+        except (OSError, TimeoutError, RuntimeError) as err:  # RuntimeError: no worker started
+            if cluster is not None:
+                cluster.close()
+            raise ClusterError(_connect_failed(scheduler, err)) from err
+        try:
+            yield client
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+                _stop_resource_tracker()
 
 
 def _connect_failed(scheduler: str | None, err: Exception) -> str:
@@ -206,15 +267,134 @@ def _here(work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[Any]:
 
 
 @contextlib.contextmanager
-def ordered_mapper(*, workers: int, scheduler: str | None = None) -> Iterator[OrderedMap]:
+def ordered_mapper(
+    *, workers: int, scheduler: str | None = None, preload: Sequence[str] = ()
+) -> Iterator[OrderedMap]:
     """An :data:`OrderedMap`: in this process for one worker and no ``scheduler``, else
-    :func:`ordered_results` on :func:`dask_client` (``workers`` processes or ``scheduler``),
-    closed when the context ends.
+    :func:`ordered_results` on :func:`dask_client` (``workers`` processes or ``scheduler``;
+    ``preload`` the modules the workers will import), closed when the context ends.
+
+    Args:
+        workers: The embedded cluster's worker processes (1: none, this process).
+        scheduler: A running scheduler's address instead.
+        preload: Modules the workers will need.
+
+    Yields:
+        The map.
 
     Raises:
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
     if scheduler is None and workers <= 1:
         yield _here
         return
-    with dask_client(workers=workers, scheduler=scheduler) as client:
+    with dask_client(workers=workers, scheduler=scheduler, preload=preload) as client:
         yield functools.partial(ordered_results, client)
+
+
+class Tasks(Protocol):
+    """Tasks that may take other tasks' results as arguments (a handle, or a list of handles,
+    in place of a value): :func:`task_graph`'s, on Dask or in this process."""
+
+    def submit(self, work: Callable[..., Any], *args: Any, priority: int = 0) -> Any:
+        """A handle of ``work(*args)`` (the handles among ``args`` replaced by their results).
+
+        Args:
+            work: A module-level function.
+            args: Its arguments: values, handles or lists of handles.
+            priority: Among ready tasks, the higher runs first.
+
+        Returns:
+            The task's handle."""
+
+    def result(self, handle: Any) -> Any:
+        """The task's result (its exception, or that of a task it needs, raised here)."""
+
+
+class _Deferred:
+    """A task of this process: run when its result is first asked for, kept after."""
+
+    def __init__(self, work: Callable[..., Any], args: tuple[Any, ...]) -> None:
+        self.work, self.args = work, args
+        self.ran, self.value, self.error = False, None, None  # type: Any, Any, BaseException | None
+
+    def get(self) -> Any:
+        """The result (computed on the first call), or the task's exception raised again."""
+        if not self.ran:
+            try:
+                self.value = self.work(*(_resolved(a) for a in self.args))
+            except Exception as err:
+                self.error = err
+            self.ran, self.args = True, ()
+        if self.error is not None:
+            raise self.error
+        return self.value
+
+
+def _resolved(arg: Any) -> Any:
+    if isinstance(arg, _Deferred):
+        return arg.get()
+    if isinstance(arg, list):
+        return [_resolved(a) for a in arg]
+    return arg
+
+
+class _HereTasks:
+    """:class:`Tasks` in this process, each run when its result (or a later task's) is asked
+    for: in the order a sequential program would run them."""
+
+    def submit(self, work: Callable[..., Any], *args: Any, priority: int = 0) -> _Deferred:
+        return _Deferred(work, args)
+
+    def result(self, handle: _Deferred) -> Any:
+        return handle.get()
+
+
+class _DaskTasks:
+    """:class:`Tasks` on a Dask client; results stay on the workers until asked for (a task
+    needing another's result gets it there, worker to worker)."""
+
+    def __init__(self, client: Any) -> None:
+        self.client, self.futures = client, []  # type: Any, list[Any]
+
+    def submit(self, work: Callable[..., Any], *args: Any, priority: int = 0) -> Any:
+        future = self.client.submit(work, *args, pure=False, priority=priority)
+        self.futures.append(future)
+        return future
+
+    def result(self, handle: Any) -> Any:
+        from distributed import KilledWorker
+
+        try:
+            return handle.result()
+        except KilledWorker as err:
+            raise ClusterError(f'{handle.key}: the worker running it died: {err}') from err
+
+
+@contextlib.contextmanager
+def task_graph(
+    *, workers: int, scheduler: str | None = None, preload: Sequence[str] = ()
+) -> Iterator[Tasks]:
+    """:class:`Tasks`: in this process for one worker and no ``scheduler``, else on
+    :func:`dask_client` (``workers`` processes or ``scheduler``); the tasks not done are
+    cancelled and the client closed when the context ends (``preload``: the modules the
+    workers will import, :func:`dask_client`).
+
+    Args:
+        workers: The embedded cluster's worker processes (1: none, this process).
+        scheduler: A running scheduler's address instead.
+        preload: Modules the workers will need.
+
+    Yields:
+        The tasks.
+
+    Raises:
+        ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
+    if scheduler is None and workers <= 1:
+        yield _HereTasks()
+        return
+    with dask_client(workers=workers, scheduler=scheduler, preload=preload) as client:
+        tasks = _DaskTasks(client)
+        try:
+            yield tasks
+        finally:
+            client.cancel(tasks.futures)
