@@ -7,8 +7,8 @@ workers, and an external scheduler with 2 worker processes this script starts on
 Usage: ./vsim python benchmarks/bench_sweep.py [--cases N] [--duration S] [--methods M,...]
 
 ``--methods``: the embedded cluster's worker start methods (default: the shipped one,
-``cluster.START_METHOD``; e.g. ``forkserver,spawn``), the 1- and 2-worker ways each, the
-workers preloading the in-process engine as ``sweep`` does.
+``cluster.START_METHOD``; e.g. ``forkserver,spawn``), the 1- and 2-worker ways each (a fork
+server preloads the in-process engine, as ``sweep`` does).
 
 Prints cases per second of each way: over the whole run (cluster start-up included) and from
 the first case done to the last (the steady rate), then 2 workers / 1 worker. Every way's

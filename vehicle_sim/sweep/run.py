@@ -121,12 +121,11 @@ def sweep(
 def _client_for(
     todo: list[Case], engine: str, *, workers: int | None, scheduler: str | None
 ) -> contextlib.AbstractContextManager[Any]:
-    """A :func:`cluster.dask_client` (spawned workers) when there are cases ``todo`` (of
-    ``engine``), else a context of None."""
+    """A :func:`cluster.dask_client` (its workers preloading ``engine``'s module) when there are
+    cases ``todo``, else a context of None."""
     if not todo:
         return contextlib.nullcontext(None)
-    # spawned: forked workers gave 2/1 workers 1.19x here, spawned 2.12x (docs/BENCHMARKS.md)
-    return cluster.dask_client(workers=workers, scheduler=scheduler, method='spawn')
+    return cluster.dask_client(workers=workers, scheduler=scheduler, preload=[ENGINES[engine]])
 
 
 def _make_folder(out: Path) -> None:
