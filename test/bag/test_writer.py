@@ -10,7 +10,7 @@ from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 
-from vehicle_sim.bag import metadata, schema
+from vehicle_sim.bag import mcap_writer, metadata, schema
 from vehicle_sim.bag.reader import BagReader
 from vehicle_sim.bag.writer import BagWriter
 from vehicle_sim.errors import BagError
@@ -244,29 +244,32 @@ def bag_bytes(path: Path) -> dict[str, bytes]:
     [{}, {'max_bag_size': 16_000, 'chunk_size': 4_000}, {'max_bag_duration_ns': 400_000_000}],
     ids=['whole', 'by size', 'by duration'],
 )
-@pytest.mark.parametrize('batch', [7, 64])
-def test_write_many_writes_the_bag_of_write_per_message(
-    tmp_path: Path, split: dict[str, int], batch: int
+@pytest.mark.parametrize('batch', [1, 7, 64])
+def test_write_many_writes_the_bag_of_add_message_per_message(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, split: dict[str, int], batch: int
 ) -> None:
-    """Batches of any size give the files (every split, chunk, index and metadata.yaml) that
-    :meth:`BagWriter.write` of each message in turn gives."""
+    """Batches of any size, through the bulk appender, give the files (every split, chunk,
+    index and metadata.yaml) that mcap's ``add_message`` of each message in turn gives."""
     steps = range(120)
     messages = [(n, k * DT_NS, sample_message(n, k)) for k in steps for n in SAMPLE_TOPICS]
 
-    def write(path: Path, size: int) -> dict[str, bytes]:
+    def write(path: Path) -> dict[str, bytes]:
         with BagWriter(path, name='b', flush_interval_s=1e6, **split) as writer:  # type: ignore[arg-type]
             for name, type_name in SAMPLE_TOPICS.items():
                 writer.add_topic(name, type_name)
-            for at in range(0, len(messages), size):
-                if size == 1:
-                    writer.write(*messages[at])
-                else:
-                    writer.write_many(messages[at : at + size])
+            for at in range(0, len(messages), batch):
+                writer.write_many(messages[at : at + batch])
         return bag_bytes(path)
 
-    batched = write(tmp_path / 'batched', batch)
-    assert write(tmp_path / 'one_by_one', 1) == batched
-    assert len(batched) > 2 or not split  # metadata.yaml and the split files
+    bulk = write(tmp_path / 'bulk')
+    plain = mcap_writer.MessageAppender.__init__
+
+    def per_message(self: mcap_writer.MessageAppender, writer: object, **_: object) -> None:
+        plain(self, writer, bulk=False)
+
+    monkeypatch.setattr(mcap_writer.MessageAppender, '__init__', per_message)
+    assert write(tmp_path / 'plain') == bulk
+    assert len(bulk) > 2 or not split  # metadata.yaml and the split files
 
 
 def test_write_many_stops_at_an_unknown_topic_with_what_came_before_written(

@@ -1,6 +1,5 @@
 """Problems after a finished run: a tyre's are reported, the recorder's are an error; the
-nodes and chassis parameters of a scenario with controllers; where the recorder runs, and
-which tyres stream to a piped one."""
+nodes and chassis parameters of a scenario with controllers."""
 
 from __future__ import annotations
 
@@ -11,10 +10,7 @@ import pytest
 import yaml
 
 from vehicle_sim.errors import LaunchError, ScenarioError, VehicleSimError
-from vehicle_sim.graph.process import TYRE_STREAM_PARAM, TYRE_STREAMS_KEY
 from vehicle_sim.launcher import Graph, command_line, environment, run
-from vehicle_sim.launcher import nodes as nodes_module
-from vehicle_sim.launcher.hosts import Split
 from vehicle_sim.launcher.run import GraphRun, SyncControl, scenario_nodes, teardown_problems
 from vehicle_sim.params import load_vehicle
 from vehicle_sim.scenario import Scenario, load_scenario
@@ -194,64 +190,3 @@ def test_a_run_gives_back_the_domain_it_reserved(
             run.run_graph('ex4_braking', on_start=_fail if ends != 'failed' else None)
     assert during == ([] if ends == 'refused before the start' else [True])
     assert environment._held == before
-
-
-# -- the tyres' streams to a piped recorder -----------------------------------------------------
-
-
-def _nodes(tmp_path: Path, **options: Any) -> dict[str, Any]:
-    run = {**RUN, 'bag': tmp_path / 'bag'}
-    built = scenario_nodes(load_scenario('ex4_braking'), load_vehicle('ex4_car'), tmp_path, **run,
-                           sync=SyncControl(), **options)  # fmt: skip
-    return {n.name: n for n in built}
-
-
-def _streams(chassis: Any) -> Any:
-    params = yaml.safe_load(Path(chassis.parameters['recorder_params']).read_text())
-    return params.get(TYRE_STREAMS_KEY)
-
-
-@pytest.mark.parametrize('wheels', [('front', 'rear'), ('rear',), ()])
-def test_the_tyres_here_stream_to_a_piped_recorder_under_the_names_it_is_given(
-    tmp_path: Path, wheels: tuple[str, ...]
-) -> None:
-    """Each streaming tyre runs recorder/tyre_stream.py with its stream's name; the recorder's
-    parameters file maps its wheel to the same name (the others keep DDS: the plain tyre)."""
-    nodes = _nodes(tmp_path, piped_recorder=True, streamed_wheels=wheels)
-    streams = _streams(nodes['chassis']) or {}
-    assert sorted(streams) == sorted(wheels)
-    for wheel in ('front', 'rear'):
-        tyre = nodes[f'{wheel}_tyre']
-        if wheel in wheels:
-            assert tyre.executable == 'tyre_streamed'
-            assert command_line(tyre)[2] == 'vehicle_sim.recorder.tyre_stream'
-            assert tyre.parameters[TYRE_STREAM_PARAM] == streams[wheel]
-        else:
-            assert tyre.executable == 'tyre' and TYRE_STREAM_PARAM not in tyre.parameters
-    assert len(set(streams.values())) == len(streams)  # one stream per tyre
-
-
-@pytest.mark.parametrize('place', ['hosted', 'process', 'piped over DDS'])
-def test_no_tyre_streams_unless_piped(
-    tmp_path: Path, place: str, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr(nodes_module, 'TYRE_STREAMS', place != 'piped over DDS')
-    nodes = _nodes(tmp_path, hosted_recorder=place == 'hosted', piped_recorder='piped' in place)
-    assert {nodes[f'{w}_tyre'].executable for w in ('front', 'rear')} == {'tyre'}
-    if place != 'process':
-        assert _streams(nodes['chassis']) is None
-
-
-def test_a_split_graph_streams_only_the_tyres_of_its_side(tmp_path: Path) -> None:
-    """--nodes chassis,player,recorder: the tyres run on another host and keep DDS."""
-    split = Split(('chassis', 'player', 'recorder'), 'mine')
-    scenario = load_scenario('ex4_braking')
-    here = run._side_nodes(
-        scenario, load_vehicle('ex4_car'), tmp_path, {}, split=split, bags=(tmp_path / 'b', None),
-        controller_processes=False, recorder='piped', rate=0.0, timeout=5.0, overwrite=False,
-        recording=None, sync=SyncControl(),
-    )  # fmt: skip
-    chassis = next(n for n in here if n.name == 'chassis')
-    assert chassis.executable == 'chassis_piped'
-    assert not any(n.name.endswith('_tyre') for n in here)
-    assert _streams(chassis) == {}

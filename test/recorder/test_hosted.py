@@ -3,10 +3,10 @@
 Unit tier: its thread (stopped twice, closes the bag on stop, a write failure said once as
 the text of an ``error:`` line) and the publishers that hand on what they publish. Graph
 tier: one short scenario run through the graph once per place of the recorder (hosted, piped:
-the chassis' own recorder process fed through a pipe and the tyres' streams, piped with the
-tyres over DDS, process); the hosted and both piped bags must each hold the topics of the
-process's (types, QoS, type hashes) and, per topic, its messages (log time and CDR bytes) in
-its order, every per-step topic one message per step from step 0.
+the chassis' own recorder process fed through a pipe, process); the hosted and the piped bag
+must each hold the topics of the process's (types, QoS, type hashes) and, per topic, its
+messages (log time and CDR bytes) in its order, every per-step topic one message per step
+from step 0.
 """
 
 from __future__ import annotations
@@ -25,8 +25,7 @@ from vehicle_sim.graph import topics
 from vehicle_sim.launcher import nodes
 from vehicle_sim.launcher.defaults import RECORDERS
 from vehicle_sim.launcher.run import run_graph
-from vehicle_sim.recorder.hosted import HostedRecorder
-from vehicle_sim.recorder.tee import tee
+from vehicle_sim.recorder.hosted import HostedRecorder, tee
 
 # -- the thread ---------------------------------------------------------------------------------
 
@@ -159,25 +158,18 @@ def bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     scenario = root / 'hosted_check.yaml'
     scenario.write_text(SCENARIO)
     made = {}
-    for mode in MODES:
+    for mode in RECORDERS:
         with pytest.MonkeyPatch.context() as mp:
             mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
             mp.setenv('ROS_DOMAIN_ID', str(fresh_domain_id()))
             mp.setattr(nodes, '_RUNS', itertools.count())  # one run id: it is in messages
-            mp.setattr(nodes, 'TYRE_STREAMS', mode != PIPED_OVER_DDS)
-            bag = root / mode.replace(' ', '_')
-            run = run_graph(str(scenario), bag=bag, recorder=mode.split()[0])
+            run = run_graph(str(scenario), bag=root / mode, recorder=mode)
         assert run.teardown == ()
-        params = run.log_dir / 'recorder.yaml' if run.log_dir else None
-        streamed = params is not None and params.exists() and 'tyre_streams' in params.read_text()
-        assert streamed is (mode == 'piped'), mode
-        made[mode] = bag
+        made[mode] = root / mode
     return made
 
 
-PIPED_OVER_DDS = 'piped tyres-over-DDS'  # the piped recorder reading the tyres' topics from DDS
-MODES = [*RECORDERS, PIPED_OVER_DDS]
-IN_THE_CHASSIS = [m for m in MODES if m != 'process']  # hosted, piped (both ways)
+IN_THE_CHASSIS = [m for m in RECORDERS if m != 'process']  # hosted, piped
 
 
 @pytest.mark.graph
@@ -204,7 +196,7 @@ def test_every_place_records_the_messages_of_a_recorder_process_in_its_order(
 
 @pytest.mark.graph
 @pytest.mark.slow
-@pytest.mark.parametrize('mode', MODES)
+@pytest.mark.parametrize('mode', RECORDERS)
 def test_every_per_step_topic_has_every_step(bags: dict[str, Path], mode: str) -> None:
     recorded = messages_by_topic(bags[mode])
     steps = round(DURATION_S * 1e9 / DT_NS) + 1

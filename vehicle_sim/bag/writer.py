@@ -119,6 +119,7 @@ class BagWriter(Closing):
         self._schema_ids: dict[str, int] = {}  # per MCAP file
         self._stream: IO[bytes] | None = None
         self._mcap: McapWriter | None = None
+        self._appender: mcap_writer.MessageAppender | None = None
         self._file: metadata.FileRecord | None = None
         self._file_end_ns = 0
         self._pending = 0
@@ -203,7 +204,8 @@ class BagWriter(Closing):
     def write_many(self, messages: Iterable[tuple[str, int, bytes]]) -> None:
         """Append serialized CDR messages ``(topic, log time = publish time [ns], data)`` in
         order: the bag is the one :meth:`write` of each in turn writes (same splits, chunks
-        and flushes; each message through mcap's ``Writer.add_message``).
+        and flushes), the message records added to the chunk a run at a time
+        (:class:`~vehicle_sim.bag.mcap_writer.MessageAppender`).
 
         Raises:
             BagError: A topic is unknown or the writer is closed (what came before it is
@@ -251,10 +253,8 @@ class BagWriter(Closing):
 
     def _add_run(self, run: tuple[list[int], list[int], list[bytes]]) -> None:
         """Add the messages gathered in ``run`` to the current chunk, and empty it."""
-        if run[1] and self._mcap is not None:
-            add = self._mcap.add_message
-            for channel_id, log_time, data in zip(*run, strict=True):
-                add(channel_id, log_time, data, log_time, 0)
+        if run[1] and self._appender is not None and self._mcap is not None:
+            self._appender.add(*run)
         for part in run:
             part.clear()
 
@@ -310,6 +310,7 @@ class BagWriter(Closing):
             compression=self._compression,
             enable_crcs=True,
         )
+        self._appender = mcap_writer.MessageAppender(self._mcap)
         self._mcap.start(profile=PROFILE, library=LIBRARY)
         for record_name, data in self._records.items():
             self._mcap.add_metadata(record_name, data)
@@ -345,7 +346,7 @@ class BagWriter(Closing):
 
     def _finish_file(self) -> None:
         mcap, stream = self._mcap, self._stream
-        self._mcap = None
+        self._mcap = self._appender = None
         self._stream = None
         if mcap is None or stream is None:
             return
@@ -367,7 +368,7 @@ class BagWriter(Closing):
         finalize or metadata.yaml attempted now would only fail again.
         """
         self._failed = True
-        self._mcap = None
+        self._mcap = self._appender = None
         stream, self._stream = self._stream, None
         if stream is not None:
             with contextlib.suppress(OSError):  # the buffered rest cannot be written either

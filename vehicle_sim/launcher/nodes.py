@@ -4,17 +4,14 @@ from __future__ import annotations
 
 import itertools
 import os
-import secrets
 import sys
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from ..graph.process import TYRE_STREAM_PARAM, TYRE_STREAMS_KEY
-from ..graph.topics import WHEELS
 from ..params import VehicleParams, param_specs
 
 NODE_MODULES = {
@@ -22,7 +19,6 @@ NODE_MODULES = {
     'chassis_recording': 'vehicle_sim.recorder.hosted',  # the chassis hosting the recorder
     'chassis_piped': 'vehicle_sim.recorder.piped',  # the chassis feeding its recorder process
     'tyre': 'vehicle_sim.nodes.tyre',
-    'tyre_streamed': 'vehicle_sim.recorder.tyre_stream',  # the tyre streaming to a piped recorder
     'player': 'scenario_player.player_node',
     'recorder': 'vehicle_sim.recorder.node',
     'controller': 'vehicle_sim.nodes.controller',  # a scenario's controller, named like its entry
@@ -55,8 +51,6 @@ def write_params_file(vehicle: VehicleParams, path: Path) -> Path:
 
 
 _RUNS = itertools.count()
-# The piped recorder takes the tyres' recorded topics through streams of their own (False: DDS)
-TYRE_STREAMS = True
 
 
 def graph_nodes(
@@ -70,7 +64,6 @@ def graph_nodes(
     controllers: Sequence[str] = (),
     hosted_recorder: bool = False,
     piped_recorder: bool = False,
-    streamed_wheels: Collection[str] = WHEELS,
 ) -> list[NodeSpec]:
     """The node list of one graph (the launch file mirrors this); every node gets ``run_id``
     (default: a fresh one, ``vsim-<pid>-<n>``). ``controllers``: the node names of the
@@ -87,21 +80,22 @@ def graph_nodes(
         hosted_recorder: Host the recorder in the chassis' process (its parameters in
             ``recorder.yaml`` beside ``vehicle_file``), not as a process of its own.
         piped_recorder: The chassis starts the recorder and feeds it through a pipe (as hosted).
-        streamed_wheels: With ``piped_recorder`` (and ``TYRE_STREAMS``), the tyres that stream
-            to it (:mod:`vehicle_sim.recorder.tyre_stream`), not DDS.
 
     Returns:
         The nodes, each with its parameters."""
     if run_id is None:
         run_id = f'vsim-{os.getpid()}-{next(_RUNS)}'
-    nodes, recording, streams = [], None, {}
+    nodes = []
+    recording = None
     if recorder is not None:
         recording = {'expect_per_step_topics': True, 'commands_from_chassis': True, **recorder}
         if not (hosted_recorder or piped_recorder):
             nodes.append(NodeSpec('recorder', 'recorder', recording))
-        elif piped_recorder and TYRE_STREAMS:
-            streams = recording[TYRE_STREAMS_KEY] = _stream_names(streamed_wheels)
-    nodes += _tyres(tyre_models or {}, streams)
+    for wheel in ('front', 'rear'):
+        tyre: dict[str, Any] = {'wheel': wheel}
+        if tyre_models and tyre_models.get(wheel):
+            tyre['model'] = tyre_models[wheel]
+        nodes.append(NodeSpec(f'{wheel}_tyre', 'tyre', tyre))
     if scenario is not None:
         nodes.append(NodeSpec('player', 'player', {'scenario': scenario}))
         # A controller reads no clock: without sim time the chassis' /clock has no reader there.
@@ -118,27 +112,6 @@ def graph_nodes(
         node.parameters.setdefault('use_sim_time', True)
         node.parameters.setdefault('__params_file', str(vehicle_file))
     return nodes
-
-
-def _stream_names(wheels: Collection[str]) -> dict[str, str]:
-    """A stream name (an abstract Unix socket's, unique on this host) per tyre of ``wheels``."""
-    token = secrets.token_hex(6)
-    return {w: f'vehicle_sim-{token}-{w}' for w in WHEELS if w in wheels}
-
-
-def _tyres(models: Mapping[str, str], streams: Mapping[str, str]) -> list[NodeSpec]:
-    """The two tyre nodes (a model of ``models`` overriding the vehicle's); a tyre of
-    ``streams`` hands its recorded topics to the piped recorder through its stream."""
-    tyres = []
-    for wheel in WHEELS:
-        tyre: dict[str, Any] = {'wheel': wheel}
-        if models.get(wheel):
-            tyre['model'] = models[wheel]
-        if wheel in streams:
-            tyre[TYRE_STREAM_PARAM] = streams[wheel]
-        executable = 'tyre_streamed' if wheel in streams else 'tyre'
-        tyres.append(NodeSpec(f'{wheel}_tyre', executable, tyre))
-    return tyres
 
 
 def _recording_chassis(

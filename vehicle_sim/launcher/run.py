@@ -14,7 +14,6 @@ from typing import Any
 
 from ..control.timing import DEFAULT_PERIOD
 from ..errors import ScenarioError
-from ..graph.topics import WHEELS
 from ..params import VehicleParams
 from ..scenario import Scenario, load_scenario
 from .defaults import DEFAULT_RECORDER
@@ -212,15 +211,13 @@ def _side_nodes(
     """The nodes this side starts: :func:`scenario_nodes` (``options`` its own), or with
     ``split`` this side's part of it (:func:`.hosts.split_graph`); ``bags``: the run's bag and
     the bag directory this run made; ``recorder``: where the recorder runs (``hosted`` and
-    ``piped`` need the chassis and the recorder here, else it is a process; the tyres here
-    stream to a piped recorder)."""
+    ``piped`` need the chassis and the recorder here, else it is a process)."""
     bag, new_bag = bags
     with_chassis = split is None or split.chassis_recorder
-    local = tuple(w for w in WHEELS if split is None or f'{w}_tyre' in split.here)
     nodes = scenario_nodes(
         scenario, vehicle, log_dir, bag=bag, controller_processes=controller_processes,
         hosted_recorder=recorder == 'hosted' and with_chassis,
-        piped_recorder=recorder == 'piped' and with_chassis, streamed_wheels=local,
+        piped_recorder=recorder == 'piped' and with_chassis,
         run_id=None if split is None else split.run_id, **options,
     )  # fmt: skip
     if split is None:
@@ -322,7 +319,6 @@ def scenario_nodes(
     controller_processes: bool = False,
     hosted_recorder: bool = False,
     piped_recorder: bool = False,
-    streamed_wheels: tuple[str, ...] = WHEELS,
     run_id: str | None = None,
 ) -> list[NodeSpec]:
     """The graph of a scenario run (the launch file's too): chassis, tyres, player, the
@@ -341,7 +337,6 @@ def scenario_nodes(
         controller_processes: A process per scenario controller.
         hosted_recorder: The recorder in the chassis' process.
         piped_recorder: The recorder a process the chassis feeds through a pipe.
-        streamed_wheels: With ``piped_recorder``, the tyres that stream to it (not DDS).
         run_id: The run's id (None: a fresh one).
 
     Returns:
@@ -367,7 +362,7 @@ def scenario_nodes(
         controllers = []
     return graph_nodes(params, chassis, scenario_file, recorder=recorder, run_id=run_id,
                        controllers=controllers, hosted_recorder=hosted_recorder,
-                       piped_recorder=piped_recorder, streamed_wheels=streamed_wheels)  # fmt: skip
+                       piped_recorder=piped_recorder)  # fmt: skip
 
 
 def teardown_problems(

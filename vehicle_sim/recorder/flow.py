@@ -15,7 +15,7 @@ can overflow.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 from rclpy.duration import Duration
 from rclpy.node import Node
@@ -44,10 +44,8 @@ class FlowControl:
         *,
         expect_per_step_topics: bool,
         run_id: str,
-        ready: Callable[[], bool] | None = None,
     ) -> None:
         self._node = node
-        self._also_ready = ready or _always
         self._tracked = [c for c in channels if c.kind is not None]
         # In a graph run the per-step topics must all be matched before the chassis may rely on
         # the progress: a topic discovered late would otherwise miss its first messages.
@@ -56,8 +54,7 @@ class FlowControl:
             if expect_per_step_topics
             else []
         )
-        # handed in (no subscription): their source is there; only DDS topics need a match
-        self._per_step = [c for c in channels if c.per_step and c.subscription is not None]
+        self._per_step = [c for c in channels if c.per_step]
         self._c_progress = messages.progress_codec(run_id)
         self._ready = False
         self._progress_ns: int | None = None
@@ -76,9 +73,7 @@ class FlowControl:
             for channel in self._tracked:
                 channel.has_publisher = self._node.count_publishers(channel.spec.name) > 0
         if not self._ready:
-            self._ready = self._also_ready() and all(
-                self._node.count_publishers(c.spec.name) > 0 for c in self._per_step
-            )
+            self._ready = all(self._node.count_publishers(c.spec.name) > 0 for c in self._per_step)
             if self._ready:
                 self._report(messages.RECORDER_READY)
         self.publish(force=now - self._last_progress_wall >= HEARTBEAT_S, idle=written == 0)
@@ -115,7 +110,3 @@ class FlowControl:
 
     def _report(self, value: float) -> None:
         self._progress_pub.publish(self._c_progress.encode((value,)))
-
-
-def _always() -> bool:
-    return True

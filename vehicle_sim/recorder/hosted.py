@@ -21,20 +21,18 @@ from __future__ import annotations
 import sys
 import threading
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
 
 from vehicle_sim.errors import BagError, ParameterError
 from vehicle_sim.graph import topics
-from vehicle_sim.graph.process import TYRE_STREAMS_KEY
 from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.lockstep import EXIT_FAILED, run_node
 from vehicle_sim.nodes.ros_params import declare
 from vehicle_sim.nodes.signals import signalled
 from vehicle_sim.recorder.node import Recorder
-from vehicle_sim.recorder.tee import tee
 from vehicle_sim.yaml_file import read_yaml
 
 PARAM = 'recorder_params'
@@ -51,16 +49,11 @@ JOIN_TIMEOUT_S = 30.0  # wall time the chassis waits for the recorder thread at 
 
 
 def recorder_parameters(path: str) -> list[Parameter]:
-    """The hosted recorder's parameters from the flat YAML mapping in file ``path`` (its
-    ``TYRE_STREAMS_KEY``, no parameter, left out: :mod:`.tyre_stream`)."""
+    """The hosted recorder's parameters from the flat YAML mapping in file ``path``."""
     values = read_yaml(Path(path), ParameterError, f'parameter {PARAM}: recorder parameters')
     if not isinstance(values, dict):
         raise ParameterError(f'parameter {PARAM} = {path!r}: not a mapping of parameters')
-    return [
-        Parameter(str(name), value=value)
-        for name, value in values.items()
-        if name != TYRE_STREAMS_KEY
-    ]
+    return [Parameter(str(name), value=value) for name, value in values.items()]
 
 
 class HostedRecorder:
@@ -122,6 +115,45 @@ class HostedRecorder:
             if not self._destroyed:
                 self._destroyed = True
                 self.node.destroy_node()
+
+
+class Tee:
+    """A publisher that also hands each message it publishes to ``put(topic, data)``."""
+
+    def __init__(self, publisher: Any, put: Any) -> None:
+        self._publisher, self._put = publisher, put
+        self._topic = publisher.topic_name
+
+    def publish(self, data: bytes) -> None:
+        """Publish the serialized ``data``, then hand it on."""
+        self._publisher.publish(data)
+        self._put(self._topic, data)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._publisher, name)
+
+
+class Sink(Protocol):
+    """What teed publishers hand their messages to (a :class:`~vehicle_sim.recorder.feed.Feed`,
+    a :class:`~vehicle_sim.recorder.pipe.FrameWriter`)."""
+
+    topics: frozenset[str]
+
+    def put(self, topic: str, data: bytes) -> None:
+        """Take one serialized message of ``topic`` (one of ``topics``)."""
+
+
+def tee(holders: list[Any], feed: Sink) -> list[str]:
+    """Make the publishers (attributes of ``holders``) of the fed topics hand their messages to
+    ``feed`` too; the topics teed."""
+    teed = []
+    for holder in holders:
+        for name, value in list(vars(holder).items()):
+            topic = getattr(value, 'topic_name', None)
+            if topic in feed.topics:
+                setattr(holder, name, Tee(value, feed.put))
+                teed.append(topic)
+    return teed
 
 
 class RecordingChassis(ChassisNode):

@@ -10,9 +10,8 @@ them. Every stamped type starts with its stamp, so the stamp is read with one
 
 Run: with ``run_id`` the recorder belongs to the run of that id. Lockstep messages of another
 run (tyre inputs, player batches) are not written (one warning per topic), nor anything before
-its run's step 0 (:mod:`.run_start`: another graph's). Once every selected per-step topic it
-subscribes has a publisher (and its ``ready`` holds: what is handed in is connected) it
-reports ``RECORDER_READY`` (the chassis does not step before); on the chassis'
+its run's step 0 (:mod:`.run_start`: another graph's). Once every selected per-step topic has a
+publisher it reports ``RECORDER_READY`` (the chassis does not step before); on the chassis'
 ``/vehicle/run_end`` it writes what is queued, finalizes the bag, reports ``RECORDER_CLOSED``
 and returns from :meth:`Recorder.run`.
 
@@ -77,8 +76,7 @@ class Recorder(Node):
     """The recorder node; call :meth:`spin_once` in a loop (or :meth:`run`), then close().
 
     Keyword arguments as :class:`rclpy.node.Node`'s; ``fed``: topics handed in through
-    ``feed`` (:class:`~vehicle_sim.recorder.feed.Feed`), not subscribed; ``ready``: what else
-    must hold before it reports ready (the tyres' streams connected).
+    ``feed`` (:class:`~vehicle_sim.recorder.feed.Feed`), not subscribed.
     """
 
     def __init__(
@@ -90,7 +88,6 @@ class Recorder(Node):
         namespace: str | None = None,
         use_global_arguments: bool = True,
         fed: Collection[str] = (),
-        ready: Callable[[], bool] | None = None,
     ) -> None:
         super().__init__(
             NODE_NAME,
@@ -128,9 +125,11 @@ class Recorder(Node):
             Float64MultiArray, graph.RUN_END, _ignore, GRAPH_QOS, raw=True
         )
         self.messages_written = 0
-        expect = self.config.expect_per_step_topics
         self._flow = FlowControl(
-            self, self._channels, expect_per_step_topics=expect, run_id=self.run_id, ready=ready
+            self,
+            self._channels,
+            expect_per_step_topics=self.config.expect_per_step_topics,
+            run_id=self.run_id,
         )
         self._wait_set = _rclpy.WaitSet(
             len(self._channels) + 2, 1, 0, 0, 0, 0, self.context.handle

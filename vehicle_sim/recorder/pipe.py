@@ -25,7 +25,6 @@ from vehicle_sim.errors import BagError
 
 HEADER = struct.Struct('<HI')  # topic index, payload length [bytes]
 NAMES_INDEX = 0xFFFF  # the first frame: the topic names
-FLUSH_EVERY = 10  # steps per write of a writer that frames every step (< the chassis' window)
 PIPE_BYTES = 1 << 20  # the pipe's buffer asked for (Linux F_SETPIPE_SZ; the default is 64 KiB)
 _F_SETPIPE_SZ = 1031  # fcntl.F_SETPIPE_SZ (Python >= 3.10 names it on Linux only)
 
@@ -41,10 +40,9 @@ def widen(fd: int, size: int = PIPE_BYTES) -> int:
 
 
 class FrameWriter:
-    """Frames messages of ``names`` (topics) into a buffer; :meth:`flush` writes it to ``fd``
-    (None: not yet known, :meth:`attach` gives it; until then what was put waits)."""
+    """Frames messages of ``names`` (topics) into a buffer; :meth:`flush` writes it to ``fd``."""
 
-    def __init__(self, fd: int | None, names: Sequence[str]) -> None:
+    def __init__(self, fd: int, names: Sequence[str]) -> None:
         self._fd: int | None = fd
         self._index = {name: i for i, name in enumerate(names)}
         self.topics = frozenset(names)
@@ -55,10 +53,6 @@ class FrameWriter:
     def put(self, topic: str, data: bytes) -> None:
         """Append one serialized message of ``topic`` (one of ``names``)."""
         self._parts += (HEADER.pack(self._index[topic], len(data)), data)
-
-    def attach(self, fd: int) -> None:
-        """Write to ``fd`` from the next :meth:`flush` on (the writer closes it)."""
-        self._fd = fd
 
     def flush(self) -> None:
         """Write what was put since the last flush, in one buffer (blocks while the pipe is

@@ -5,15 +5,11 @@ end of a status pipe (``--status FD``) and the recorder's parameters (``--params
 the hosted recorder's). It runs the same :class:`~vehicle_sim.recorder.node.Recorder` (same
 log times, gaps, run start, flow control, bag): the topics named by the pipe's first frame
 are handed in from the pipe (a reader thread cuts frames into the recorder's
-:class:`~vehicle_sim.recorder.feed.Feed`); so are the tyres' slips and wheel states when the
-parameters file lists the tyres' streams (:mod:`.tyre_stream`: a thread per stream connects
-to its tyre, and the recorder reports ready once every stream is connected); the others are
-read from DDS as by the recorder process (the tyres' topics without a stream, the end of the
-run).
+:class:`~vehicle_sim.recorder.feed.Feed`), the others are read from DDS as by the recorder
+process (the tyres' slips and wheel states, the end of the run).
 
 Stopping: at the end of the run as a recorder process; at the end of the pipe (the chassis
-stopped, or was killed) it writes what came, and what the tyres' streams bring until they end
-(``STREAM_GRACE_S`` at most), and finalizes the bag; SIGINT / SIGTERM (the
+stopped, or was killed) it writes what came and finalizes the bag; SIGINT / SIGTERM (the
 launcher signals the chassis' process group) stop it at the end of the pipe, or
 ``SIGNAL_GRACE_S`` after the signal at the latest. A failure is written to the status pipe as
 the text of one ``error:`` line (the chassis prints it) and the exit code is 1 (2: not
@@ -26,6 +22,7 @@ import argparse
 import contextlib
 import os
 import sys
+import threading
 import time
 from collections.abc import Sequence
 
@@ -37,19 +34,13 @@ from vehicle_sim.errors import BagError, VehicleSimError
 from vehicle_sim.nodes.lockstep import prepare_process
 from vehicle_sim.nodes.signals import ignore_shutdown_signals, signalled
 from vehicle_sim.recorder.exit import destroy
+from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.hosted import recorder_parameters
 from vehicle_sim.recorder.node import Recorder
 from vehicle_sim.recorder.pipe import FrameReader
-from vehicle_sim.recorder.pipe_source import READ_BYTES, PipeSource
-from vehicle_sim.recorder.tyre_stream import (
-    StreamSource,
-    stream_names,
-    stream_sources,
-    stream_topics,
-)
 
+READ_BYTES = 1 << 16  # bytes asked for per read of the pipe
 SIGNAL_GRACE_S = 10.0  # wall time after a signal to wait for the end of the pipe
-STREAM_GRACE_S = 5.0  # wall time after the end of the pipe to wait for the tyres' streams
 
 
 def read_names(fd: int, reader: FrameReader) -> tuple[str, tuple[tuple[str, bytes], ...]]:
@@ -67,25 +58,75 @@ def read_names(fd: int, reader: FrameReader) -> tuple[str, tuple[tuple[str, byte
     return '\n'.join(reader.names), tuple(got)
 
 
-class Stop:
-    """When the recording stops: at the end of the pipe once the tyres' ``streams`` ended too
-    (those connected; ``STREAM_GRACE_S`` after the pipe's end at the latest), or
-    ``SIGNAL_GRACE_S`` after a signal."""
+class PipeSource:
+    """Reads the pipe ``fd`` on a thread into ``feed`` (messages of topics the feed does not
+    record are dropped) until its end; ``ended`` is set then, ``error`` holds a failure."""
 
-    def __init__(self, source: PipeSource, streams: Sequence[StreamSource] = ()) -> None:
-        self._source, self._streams = source, streams
+    def __init__(self, fd: int, reader: FrameReader, feed: Feed) -> None:
+        self._fd, self._reader, self._feed = fd, reader, feed
+        self.ended = threading.Event()
+        self.error: BagError | None = None
+        self.messages = 0
+        self._closed = False
+        self._thread = threading.Thread(target=self._run, name='pipe', daemon=True)
+
+    def start(self, first: Sequence[tuple[str, bytes]] = ()) -> None:
+        """Hand in ``first`` (read with the names), then start reading."""
+        self._put(first)
+        self._thread.start()
+
+    def _put(self, got: Sequence[tuple[str, bytes]]) -> None:
+        if not self._closed:
+            self._feed.put_many(got)  # what one read brought, at once
+        self.messages += len(got)
+
+    def _run(self) -> None:
+        read, fd, feed = os.read, self._fd, self._reader.feed
+        try:
+            while chunk := read(fd, READ_BYTES):
+                self._put(feed(chunk))
+            self._reader.finish()
+        except BagError as err:
+            self.error = err
+        except OSError as err:
+            self.error = BagError(f'recorder pipe: cannot read: {err}')
+        except Exception:
+            if not self._closed:  # else the feed's node is gone: nothing to hand in
+                raise
+        finally:
+            self.ended.set()
+            self._wake()
+
+    def _wake(self) -> None:
+        """Wake the recorder's wait (once closed, its node may be gone: then nothing)."""
+        try:
+            self._feed.wake.trigger()
+        except Exception:
+            if not self._closed:
+                raise
+
+    def close(self) -> None:
+        """Hand in nothing more: the recorder node (the feed's wake-up) is being destroyed;
+        the thread reads on to the end of the pipe (the chassis then sees it gone)."""
+        self._closed = True
+
+    def join(self, timeout_s: float) -> None:
+        """Wait up to ``timeout_s`` for the reader thread."""
+        if self._thread.is_alive():
+            self._thread.join(timeout_s)
+
+
+class Stop:
+    """When the recording stops: at the end of the pipe, or ``SIGNAL_GRACE_S`` after a signal."""
+
+    def __init__(self, source: PipeSource) -> None:
+        self._source = source
         self._signal_at: float | None = None
-        self._ended_at: float | None = None
 
     def __call__(self) -> bool:
         """Whether to stop now."""
         if self._source.ended.is_set():
-            if all(s.ended.is_set() or not s.connected.is_set() for s in self._streams):
-                return True
-            now = time.monotonic()
-            if self._ended_at is None:
-                self._ended_at = now
-            return now - self._ended_at > STREAM_GRACE_S
+            return True
         if signalled():
             now = time.monotonic()
             if self._signal_at is None:
@@ -113,24 +154,19 @@ def _say(fd: int, text: str) -> None:
 
 
 def _record(args: argparse.Namespace) -> int:
-    """Record from the pipe (and the tyres' streams) until it ends; the exit code (0, 1:
-    failed, 2: not started)."""
+    """Record from the pipe until it ends; the exit code (0, 1: failed, 2: not started)."""
     reader = FrameReader()
     node: Recorder | None = None
-    sources: list[PipeSource] = []
+    source: PipeSource | None = None
     code = 0
     try:
         try:
             names, first = read_names(args.pipe, reader)
-            streams = stream_names(args.params)
-            fed = [*names.split('\n'), *(t for w in streams for t in stream_topics(w))]
-            connected: list[StreamSource] = []
             node = Recorder(
                 parameter_overrides=recorder_parameters(args.params),
                 namespace=args.namespace,
                 use_global_arguments=False,
-                fed=fed,
-                ready=lambda: all(s.connected.is_set() for s in connected),
+                fed=names.split('\n'),
             )
         except (VehicleSimError, BagError) as err:
             _say(args.status, f'recorder not started: {err}')
@@ -138,22 +174,17 @@ def _record(args: argparse.Namespace) -> int:
         # Warnings only: its log is the chassis' stderr, whose last line is the chassis' own
         node.get_logger().set_level(LoggingSeverity.WARN)
         source = PipeSource(args.pipe, reader, node.feed)
-        connected += stream_sources(streams, node.feed)
-        sources = [source, *connected]
         source.start(first)
-        node.run(Stop(source, connected))
-        # Only a source that ended tells a failure (a pipe ending inside a frame); at the end
-        # of the run the chassis' pipe is still open (it waits for the bag to be finalized: no
-        # join, which would cost its whole timeout), a stream still open is cut by close()
-        for each in sources:
-            if each.ended.is_set() and each.error is not None:
-                raise each.error
+        node.run(Stop(source))
+        source.join(1.0)
+        if source.error is not None:
+            raise source.error
     except BagError as err:
         _say(args.status, f'recorder: {err}')
         code = 1
     finally:
-        for each in sources:
-            each.close()
+        if source is not None:
+            source.close()
         code = destroy(node, code, lambda text: _say(args.status, text))
     return code
 

@@ -10,9 +10,8 @@ tyres' forces, the player's batches, the commands) it hands to a
 :class:`~vehicle_sim.recorder.pipe.FrameWriter`; every ``FLUSH_EVERY`` steps they go to the
 pipe in one ``os.write``. So no per-step topic the chassis publishes has a reader of the
 recorder's, and the recorder's Python work (cutting frames, writing the MCAP) runs in another
-process, on the other core, not on the chassis' GIL. The tyres' slips and wheel states come
-to it through the tyres' own streams (:mod:`.tyre_stream`; from DDS for a tyre without one),
-the end of the run from DDS. Flow control is the recorder's
+process, on the other core, not on the chassis' GIL. The rest (the tyres' slips and wheel
+states, the end of the run) the recorder reads from DDS. Flow control is the recorder's
 progress, as for a recorder process (the chassis runs at most its window ahead of it).
 
 Stopping: as a recorder process: the end of the run finalizes the bag; SIGINT / SIGTERM stop
@@ -38,9 +37,8 @@ from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.chassis_inputs import HelperFailed
 from vehicle_sim.nodes.lockstep import EXIT_BAD_PARAMS, EXIT_FAILED, run_node
 from vehicle_sim.nodes.ros_params import declare
-from vehicle_sim.recorder.hosted import FED, PARAM
-from vehicle_sim.recorder.pipe import FLUSH_EVERY, FrameWriter, widen
-from vehicle_sim.recorder.tee import tee
+from vehicle_sim.recorder.hosted import FED, PARAM, tee
+from vehicle_sim.recorder.pipe import FrameWriter, widen
 
 # What goes through the pipe: what the chassis publishes (as hosted) and what it receives.
 PIPED = (
@@ -50,6 +48,7 @@ PIPED = (
     *(topics.tyre_force(w) for w in topics.WHEELS),
     *topics.COMMAND_TOPICS,
 )
+FLUSH_EVERY = 10  # steps per write to the pipe (< the chassis' recorder window)
 EXIT_WAIT_S = 30.0  # wall time the chassis waits for its recorder process at exit
 CHILD = 'vehicle_sim.recorder.pipe_recorder'
 
