@@ -28,7 +28,7 @@ from ..errors import SimulationError
 from ..params import VehicleParams
 from ..runner import DivergedRun, SimResult, run
 from ..scenario import Scenario
-from . import batch_kernel
+from . import batch_kernel, fused
 from .brush import BrushTyre
 from .step import COLUMNS, VehicleModel, initial_state
 from .wheel import Axle
@@ -170,20 +170,9 @@ def _step(cases: list[_Case], out: NDArray[np.float64]) -> NDArray[np.bool_]:
 
 def _pack(index: int, scenario: Scenario, model: VehicleModel) -> _Case:
     """A case's constants, branches, start state and command changes for the kernel."""
-    p = model.chassis
-    cos_g, sin_g, weight, static_front = p.statics
-    chassis = [
-        scenario.dt, p.mass, p.izz, p.a, p.b, p.h, p.track * p.wheelbase, p.wheelbase,
-        weight * sin_g, weight * cos_g, p.g * sin_g, static_front, p.drag_coefficient, p.h_air,
-        p.drive_split_front, 1.0 - p.drive_split_front, p.brake_bias_front,
-        1.0 - p.brake_bias_front,
-    ]  # fmt: skip
-    flags = (
-        int(p.model == 'linear'),
-        int(p.holds_speed),
-        int(p.longitudinal_load_transfer),
-        int(p.lateral_load_transfer),
-    )
+    plan = fused.plan(model, scenario.dt)  # the scalar loop's constants, the same floats
+    chassis = [getattr(plan, name) for name in batch_kernel.CHASSIS]
+    linear, holds, transfer, lateral = (int(getattr(plan, name)) for name in batch_kernel.FLAGS)
     body = (scenario.initial_u, scenario.initial_v, scenario.initial_r)
     state = initial_state(model, *body, steering_angle=scenario.commands(0).steering_angle)
     changes, values = [], []
@@ -193,7 +182,7 @@ def _pack(index: int, scenario: Scenario, model: VehicleModel) -> _Case:
     return _Case(
         index,
         chassis + _tyre(model.front) + _tyre(model.rear),
-        flags,
+        (linear, holds, transfer, lateral),
         (*state.chassis, state.omega_front, state.omega_rear),
         changes,
         values,

@@ -29,20 +29,18 @@ from numba import njit, types
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
+from .fused import Plan
 from .wheel import LINEARISATION_CHECK
 
+#: A case's step branches (:data:`FLAGS` order, 0 or 1): the fused loop's Plan's.
+FLAGS = Plan._fields[1:5]  # linear, holds_speed, load_transfer, lateral
 #: Columns of a case's constants (:data:`PARAMS` order): the chassis of
-#: :class:`~vehicle_sim.physics.fused.Plan` and both tyres (front, then rear).
-CHASSIS = (
-    'dt', 'mass', 'izz', 'a', 'b', 'h', 'track_wheelbase', 'wheelbase', 'weight_sin',
-    'weight_cos', 'g_sin', 'static_front', 'drag', 'h_air', 'drive_front', 'drive_rear',
-    'brake_front', 'brake_rear',
-)  # fmt: skip
+#: :class:`~vehicle_sim.physics.fused.Plan` (its floats, dt first) and both tyres (front,
+#: then rear).
+CHASSIS = (Plan._fields[0], *Plan._fields[5:22])  # dt, mass, ... brake_rear
 TYRE = ('radius', 'v_eps', 'c_z', 'mu', 'two_cp', 'diameter', 'inertia', 'offset')
 PARAMS = CHASSIS + tuple(f'front_{n}' for n in TYRE) + tuple(f'rear_{n}' for n in TYRE)
 FRONT, REAR = len(CHASSIS), len(CHASSIS) + len(TYRE)  # first column of each tyre
-#: A case's step branches (:data:`FLAGS` order, 0 or 1): as the fused loop's Plan.
-FLAGS = ('linear', 'holds_speed', 'load_transfer', 'lateral')
 #: A case's state at step 0 (:data:`START` order).
 START = ('u', 'v', 'r', 'x', 'y', 'yaw', 'ax', 'ay', 'omega_front', 'omega_rear')
 _DBL_MIN = 2.2250738585072014e-308
