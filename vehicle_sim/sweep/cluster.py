@@ -249,17 +249,22 @@ def ordered_results(
 
     Raises:
         ClusterError: A worker died running an item."""
-    from distributed import KilledWorker
-
     futures = client.map(work, items, pure=False)
     try:
         for index, future in enumerate(futures):
-            try:
-                yield future.result()
-            except KilledWorker as err:
-                raise ClusterError(f'item {index}: the worker running it died: {err}') from err
+            yield _result(future, f'item {index}')
     finally:
         client.cancel(futures)
+
+
+def _result(future: Any, what: str) -> Any:
+    """``future``'s result (its task's error raised); ClusterError if its worker died."""
+    from distributed import KilledWorker
+
+    try:
+        return future.result()
+    except KilledWorker as err:
+        raise ClusterError(f'{what}: the worker running it died: {err}') from err
 
 
 def _here(work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[Any]:
@@ -362,12 +367,7 @@ class _DaskTasks:
         return future
 
     def result(self, handle: Any) -> Any:
-        from distributed import KilledWorker
-
-        try:
-            return handle.result()
-        except KilledWorker as err:
-            raise ClusterError(f'{handle.key}: the worker running it died: {err}') from err
+        return _result(handle, handle.key)
 
 
 @contextlib.contextmanager
