@@ -39,7 +39,6 @@ import argparse
 import contextlib
 import os
 import re
-import signal
 import statistics
 import subprocess
 import sys
@@ -52,7 +51,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / 'test'))  # test/netns.py, test/tapdelay.py
 
-from netns import Pair, Unavailable, namespace_pair  # noqa: E402
+from netns import Pair, Unavailable, namespace_pair, stop_session  # noqa: E402
 from tapdelay import DelayLine, median_us, round_trips, tap_pair  # noqa: E402
 
 SCENARIO = 'ex4_step_steer_small'
@@ -97,23 +96,11 @@ def run_split(pair: Pair, run_id: str) -> float:
             print(f"warning: run {run_id}: the tyres' side still ran {END_WAIT_S:.0f} s after "
                   "the chassis' side ended: stopped", flush=True)  # fmt: skip
         finally:
-            _stop(tyres)
+            stop_session(tyres)
         if rest.returncode != 0:
             out0.seek(0)
             raise RuntimeError(f'split run failed:\n{rest.stderr}\n{out0.read().decode()}')
     return _step_us(rest.stdout)
-
-
-def _stop(proc: subprocess.Popen[bytes]) -> None:
-    """Stop ``proc``'s session if it still runs: SIGINT, then SIGKILL after 30 s."""
-    if proc.poll() is not None:
-        return
-    os.killpg(proc.pid, signal.SIGINT)
-    try:
-        proc.wait(timeout=30)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
 
 
 def _step_us(stdout: str) -> float:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import itertools
 import os
+import signal
 import subprocess
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
@@ -119,3 +120,16 @@ def namespace_pair() -> Iterator[Pair]:
         for name, link, address in zip(pair_names, links, ADDRESSES, strict=True):
             configure(name, link, address)
         yield Pair(pair_names, links)
+
+
+def stop_session(proc: subprocess.Popen[bytes]) -> None:
+    """Stop ``proc`` (a session leader: ``start_new_session``) if it still runs: SIGINT to its
+    session, then SIGKILL after 30 s."""
+    if proc.poll() is not None:
+        return
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import signal
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -18,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from netns import Pair, Unavailable, namespace_pair
+from netns import Pair, Unavailable, namespace_pair, stop_session
 from nodes.graph_helpers import differences_to_runner, fresh_domain_id, ros_env
 
 from vehicle_sim.analysis import bag_io
@@ -60,18 +59,6 @@ def _run(
     )  # fmt: skip
 
 
-def _stop(proc: subprocess.Popen[bytes]) -> None:
-    """Stop ``proc`` if it still runs: SIGINT, then SIGKILL to its session."""
-    if proc.poll() is not None:
-        return
-    os.killpg(proc.pid, signal.SIGINT)
-    try:
-        proc.wait(timeout=30)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-
-
 def _finish(procs: list[subprocess.Popen[bytes]]) -> list[int]:
     """The exit codes of ``procs``; any still running after WAIT_S is stopped, so that
     nothing outlives the test."""
@@ -79,7 +66,7 @@ def _finish(procs: list[subprocess.Popen[bytes]]) -> list[int]:
         return [proc.wait(timeout=WAIT_S) for proc in procs]
     finally:
         for proc in procs:
-            _stop(proc)
+            stop_session(proc)
 
 
 def _text(log: Path, suffix: str) -> str:
@@ -127,7 +114,7 @@ def chassis_side(tmp_path: Path) -> Iterator[dict[str, str]]:
     try:
         yield env
     finally:
-        _stop(proc)
+        stop_session(proc)
 
 
 def _other_side(env: dict[str, str], tmp_path: Path, *extra: str) -> tuple[int, str]:
