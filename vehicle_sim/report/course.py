@@ -16,7 +16,7 @@ from vehicle_sim.errors import BagError, BagWriteError, ParameterError, Scenario
 from vehicle_sim.launcher.run import run_graph
 from vehicle_sim.manoeuvres import kinds
 from vehicle_sim.params import VehicleParams
-from vehicle_sim.report import constant_radius, drag, exercise, handling, page, pool
+from vehicle_sim.report import constant_radius, drag, exercise, handling, page
 from vehicle_sim.report.case import (
     DEFAULT_GROUPS,
     GROUPS,
@@ -300,7 +300,7 @@ def _workers(engine: str, jobs: int | None, scheduler: str | None, cases: int) -
                 'domain); allowed: --jobs 1, or --engine inprocess'
             )
         return 1
-    workers = pool.worker_count(jobs, cases)
+    workers = cluster.worker_count(jobs, cases)
     if scheduler is not None:
         cluster.check_address(scheduler)
     return workers
