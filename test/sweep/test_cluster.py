@@ -9,8 +9,8 @@ import os
 import sys
 
 import pytest
-from report.test_pool import _children
 
+from sweep.test_ordered_map import _children
 from vehicle_sim.errors import ScenarioError
 from vehicle_sim.sweep import cluster
 
