@@ -53,3 +53,14 @@ def test_the_last_report_and_the_sim_time_of_older_lines(tmp_path: Path) -> None
     _log(log, Progress(1.5, 2.0, 3.0))
     assert last_report(log) == Progress(1.5, 2.0, 3.0)
     assert last_progress(log) == 1.5
+
+
+def test_the_lines_name_the_command_that_runs(tmp_path: Path) -> None:
+    # drive runs the live session; its status lines said ``live:`` before
+    log, out = tmp_path / 'chassis.stdout', io.StringIO()
+    feedback = LiveFeedback(log, 1.0, out, period_s=1.0, label='drive')
+    _log(log, Progress(0.0, 0.0, 20.0))
+    feedback.update()
+    _log(log, Progress(0.0, 0.0, 20.0), Progress(1.0, 1.0, 20.0))
+    feedback.update()
+    assert out.getvalue().splitlines() == ['drive: sim 1.0 s, 1.00x real time, 72.0 km/h']

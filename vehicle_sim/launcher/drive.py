@@ -178,7 +178,9 @@ def run_drive(
                 messages.write(f'{line}\n')
 
         try:
-            done = run_live(**options, on_start=started, echo=messages, stop=teleop.exited)
+            done = run_live(
+                **options, on_start=started, echo=messages, stop=teleop.exited, label='drive'
+            )
         finally:
             messages.close_pipe()
             code = teleop.close()

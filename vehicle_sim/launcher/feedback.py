@@ -14,12 +14,19 @@ from .watch import last_report
 
 class LiveFeedback:
     """Reads the chassis' stdout log ``log`` (``progress`` lines) and writes ``live: ...`` status
-    lines to ``out`` (None: nowhere); ``rate`` is the asked pacing (0: as fast as possible)."""
+    lines to ``out`` (None: nowhere); ``rate`` is the asked pacing (0: as fast as possible),
+    ``label`` the command the lines name (``live``, ``drive``)."""
 
     def __init__(
-        self, log: Path, rate: float, out: TextIO | None, period_s: float = STATUS_PERIOD_S
+        self,
+        log: Path,
+        rate: float,
+        out: TextIO | None,
+        period_s: float = STATUS_PERIOD_S,
+        *,
+        label: str = 'live',
     ) -> None:
-        self.log, self.out = log, out
+        self.log, self.out, self.label = log, out, label
         self.meter = StatusMeter(rate, period_s)
         self.last: Progress | None = None
 
@@ -37,12 +44,12 @@ class LiveFeedback:
         return progress.sim_s
 
     def say(self, text: str) -> None:
-        """Write ``live: <text>`` to ``out``; an ``out`` that cannot be written (the terminal or
+        """Write ``<label>: <text>`` to ``out``; an ``out`` that cannot be written (the terminal or
         the reader gone) ends the lines."""
         if self.out is None:
             return
         try:
-            print(f'live: {text}', file=self.out, flush=True)
+            print(f'{self.label}: {text}', file=self.out, flush=True)
         except (OSError, ValueError):  # the reader gone (a pipe), or the stream closed
             self.out = None
 

@@ -186,6 +186,7 @@ def run_live(
     on_start: Callable[[Mapping[str, str]], None] | None = None,
     echo: TextIO | None = None,
     stop: Callable[[], bool] | None = None,
+    label: str = 'live',
 ) -> LiveRun:
     """Run the graph without a player from ``speed`` [m/s] for ``duration`` sim seconds (0:
     until SIGINT, SIGTERM or SIGHUP, which stop it cleanly); ``on_start`` gets the nodes'
@@ -201,6 +202,7 @@ def run_live(
         on_start: Called with the nodes' environment before they start.
         echo: Where the nodes' warnings and status lines go (None: stderr; :mod:`.feedback`).
         stop: Also stops the run cleanly when it returns True (polled every 0.1 s).
+        label: The command the status lines name (``live: ...``).
 
     Returns:
         The wall time, the bag, the log directory and the sim time reached.
@@ -227,7 +229,9 @@ def run_live(
         if on_start is not None:
             on_start(env)
         start = time.monotonic()
-        feedback = LiveFeedback(log_dir / 'chassis.stdout', graph.rate, echo or sys.stderr)
+        feedback = LiveFeedback(
+            log_dir / 'chassis.stdout', graph.rate, echo or sys.stderr, label=label
+        )
         with said_kept(local_bag, 'live', log_dir), unless_recorded(new_bag, 'live', log_dir):
             _run_until_stopped(nodes, env, log_dir, graph=graph, feedback=feedback, stop=stop)
     return LiveRun(time.monotonic() - start, local_bag, log_dir, feedback.finish(local_bag))

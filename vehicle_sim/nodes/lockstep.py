@@ -161,6 +161,11 @@ class RawInbox:
         self._house: Housekeeper | None = None
         self._stack = contextlib.ExitStack()
 
+    @property
+    def node(self) -> Node:
+        """The node the inbox serves."""
+        return self._node
+
     def subscribe(
         self,
         msg_type: type,
@@ -292,10 +297,18 @@ class RunEnd:
     """The chassis' announcement that this node's run is over (``/vehicle/run_end``).
 
     Subscribes on ``inbox``; a message of another run (``runs``) is ignored with its warning.
+    A chassis that leaves the graph without the announcement (stopped or killed on another
+    host, where no launcher stops this node with it) ends the wait too, as a failure: its
+    publisher of the announcement gone for ``LEFT_GRACE_S`` (checked every ``CHECK_S``), after
+    it was seen.
     """
+
+    CHECK_S = 0.5  # wall time [s] between looks at the chassis' publisher
+    LEFT_GRACE_S = 2.0  # wall time [s] the chassis may be gone (a launcher stops us first)
 
     def __init__(self, inbox: RawInbox, runs: messages.RunFilter) -> None:
         self.ended = False
+        self.chassis_seen = False
         self._inbox = inbox
         self._runs = runs
         self._codec = messages.end_codec(runs.run_id)
@@ -308,9 +321,29 @@ class RunEnd:
             self.ended = True
 
     def wait(self) -> None:
-        """Handle the inbox's messages until the run ends; then ignore shutdown signals."""
+        """Handle the inbox's messages until the run ends; then ignore shutdown signals.
+
+        Raises:
+            LockstepError: The chassis left before it announced the end."""
+        node = self._inbox.node
+        look = time.monotonic()
+        gone: float | None = None
         while not self.ended:
             self._inbox.poll(None)
+            now = time.monotonic()
+            if now < look or self.ended:
+                continue
+            look = now + self.CHECK_S
+            if node.count_publishers(topics.RUN_END):
+                self.chassis_seen, gone = True, None
+            elif self.chassis_seen:
+                gone = now if gone is None else gone
+                if now - gone >= self.LEFT_GRACE_S:
+                    run = f' of run {self._runs.run_id!r}' if self._runs.run_id else ''
+                    raise LockstepError(
+                        f'the chassis{run} left the graph without announcing the end of the '
+                        f'run (stopped or killed), gone {self.LEFT_GRACE_S:g} s'
+                    )
         ignore_shutdown_signals()
 
 

@@ -5,7 +5,8 @@ For every ``/vehicle/tyre_inputs`` message of step k it runs
 publishes the step-k force (the chassis waits for it), slip and joint state, and keeps
 omega_{k+1}. The wheel starts at zero longitudinal slip (omega_0 = vx_0 / r_e). Inputs of
 another run (``run_id``) are ignored with one warning; it exits 0 when its chassis announces
-the end of the run.
+the end of the run, 1 when the chassis left without announcing it
+(:class:`~vehicle_sim.nodes.lockstep.RunEnd`).
 
 Run: ``ros2 run vehicle_sim tyre --ros-args -p wheel:=front -p model:=brush``
 """
