@@ -339,6 +339,9 @@ def main() -> int:
         print(f'bench_netem needs network namespaces and a delay mechanism (root): {err}',
               file=sys.stderr)  # fmt: skip
         return 1
+    except KeyboardInterrupt:  # Ctrl-C: the namespaces and their runs are stopped on the way out
+        print('bench_netem: interrupted; nothing reported', file=sys.stderr)
+        return 130
     print(f'load average at the end: {_load()}')
     if base is not None:
         report_base(base)
