@@ -1,176 +1,225 @@
-"""What recording costs the graph: `run SCENARIO` without a bag, with the recorder as a process,
-hosted in the chassis' process, and as a process the chassis feeds through a pipe, alternating
-in one run (issue 21).
+"""What recording costs the graph, as a user gets it: `vehicle-sim run SCENARIO` without a bag
+and with one, the recorder in each place, alternating in one run (issue 21).
 
 ``./vsim python benchmarks/bench_recording.py [--runs 3] [--scenario ex4_step_steer_small]
-[--modes 'no bag,hosted,piped']`` runs the scenario through the graph (rate 0: as fast as
-possible) in rounds of one run per mode (``--no-bag``, ``--recorder process``, ``--recorder
-hosted``, ``--recorder piped``), so that the load of the shared machine falls on every mode
-alike, and prints per mode:
+[--modes 'no bag,piped'] [--baseline DIR] [--add-message] [--in-process]`` runs the command a
+user types, ``python -m vehicle_sim.cli.main run SCENARIO --quiet`` with ``--no-bag`` or
+``--bag DIR --recorder MODE`` (``process``, ``hosted``, ``piped``), as a subprocess of its own
+(rate 0: as fast as possible), in rounds of one run per mode, so that the load of the shared
+machine falls on every mode alike, and prints per mode:
 
-- the real-time factor of the stepping: sim time / the chassis' own stepping wall time (its
-  ``summary`` line: start-up and teardown excluded); the median, its ratio to the median
-  without a bag, and the median of the per-round ratios (each run against the same round's
-  run without a bag);
-- the CPU time of every node process per step [us] (user + system, from the launcher's
-  ``RUSAGE_CHILDREN``: start-up included; the piped recorder is the chassis' child, reaped by
-  it, so counted too), which a loaded machine moves less than wall time; and of the chassis
-  process alone (a hosted recorder included) and of a recorder process, sampled from /proc
-  every 50 ms (the last sample before each exits; start-up included). In lockstep the
-  chassis' CPU is on every step's critical path, a recorder process's is not.
+- the real-time factor of the stepping: sim time / the stepping wall time the command prints
+  (the chassis' own ``summary``: start-up and teardown excluded); its median, the median of
+  the per-round ratios to the same round's run without a bag;
+- the wall time outside the stepping (start-up and teardown: the command's wall time, as it
+  prints it, minus the stepping);
+- the CPU time per step [us] of each process of the run (user + system, start-up included):
+  the launcher, the chassis (a hosted recorder in it), both tyres, the player, a recorder
+  process (piped: the chassis' child), read from ``/proc/PID/stat`` every 0.1 s for the run's
+  own processes only (found through ``/proc/PID/task/TID/children``; the last value before a
+  process exits is kept, so each loses at most 0.1 s of its tail).
 
-``--baseline DIR`` adds a mode ``piped DIR``: piped with the nodes' code of another checkout
-(``PYTHONPATH=DIR`` for the node processes, e.g. ``/work/main``), for an A/B of a change in the
-same rounds. Each bag is checked complete (every per-step topic one message per step).
-Discovery stays on loopback, in ``ROS_DOMAIN_ID`` ``VEHICLE_SIM_BENCH_DOMAIN`` (default 170)
-so that parallel sessions do not hear each other.
+Extra modes for A/B in the same rounds: ``--baseline DIR`` adds ``piped DIR`` (piped with the
+code of another checkout, ``PYTHONPATH=DIR``, e.g. ``/work/main``: the tyres over DDS there);
+``--add-message`` adds ``piped add_message`` (the bag writer's
+:class:`~vehicle_sim.bag.mcap_writer.MessageAppender` on its fallback, mcap's ``add_message``
+per message, through a ``sitecustomize`` in a temporary directory); ``--in-process`` adds ``no
+bag in-process``, the way this script measured before 2026-12-25 (``run_graph`` in this
+process with a thread sampling the whole of ``/proc`` every 50 ms beside it). Each bag is
+checked complete (every per-step topic one message per step). Discovery stays on loopback;
+run i uses ``ROS_DOMAIN_ID`` FIRST + i % COUNT of ``VEHICLE_SIM_BENCH_DOMAINS`` (``FIRST:COUNT``,
+default ``170:10``), so that two runs in a row never share a domain and parallel sessions
+(given ranges of their own) never hear each other.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import os
-import resource
+import re
 import statistics
+import subprocess
+import sys
 import tempfile
 import threading
+import time
 from pathlib import Path
 from typing import NamedTuple
 
 MODES = ('no bag', 'process', 'hosted', 'piped')
+TICK = os.sysconf('SC_CLK_TCK')
+# The part of a run each process is, by the module it runs (python -m MODULE)
+PARTS = {
+    'vehicle_sim.cli.main': 'launcher',
+    'vehicle_sim.nodes.chassis': 'chassis',
+    'vehicle_sim.recorder.hosted': 'chassis',
+    'vehicle_sim.recorder.piped': 'chassis',
+    'vehicle_sim.nodes.tyre': 'tyres',
+    'vehicle_sim.recorder.tyre_stream': 'tyres',
+    'scenario_player.player_node': 'player',
+    'vehicle_sim.recorder.node': 'recorder',
+    'vehicle_sim.recorder.pipe_recorder': 'recorder',
+}
+SHOWN = ('launcher', 'chassis', 'tyres', 'player', 'recorder')
+SUMMARY = re.compile(r'([\d.]+) s sim in ([\d.]+) s wall \(([\d.]+) s stepping\)')
+# Makes MessageAppender fall back to mcap's add_message in every process that imports it.
+ADD_MESSAGE = """\
+import importlib.abc, importlib.util, sys
+class _Hook(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name != 'vehicle_sim.bag.mcap_writer':
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        run = spec.loader.exec_module
+        def exec_module(module):
+            run(module)
+            module.MessageAppender.__init__.__kwdefaults__['bulk'] = False
+        spec.loader.exec_module = exec_module
+        return spec
+sys.meta_path.insert(0, _Hook())
+"""
 
 
 class Sample(NamedTuple):
     rtf: float  # real-time factor of the stepping
-    cpu_us: float  # CPU of the node processes per step [us]
-    chassis_us: float  # CPU of the chassis process per step [us] (its hosted recorder in it)
-    recorder_us: float  # CPU of a recorder process per step [us] (piped or process; 0: none)
+    outside_s: float  # wall time of the command outside the stepping [s]
+    cpu_us: dict[str, float]  # CPU per step [us] of each part
 
 
-TICK = os.sysconf('SC_CLK_TCK')
-# The process of each part, by the module it runs (python -m MODULE)
-PARTS = {
-    'vehicle_sim.nodes.chassis': 'chassis',
-    'vehicle_sim.recorder.hosted': 'chassis',
-    'vehicle_sim.recorder.piped': 'chassis',
-    'vehicle_sim.recorder.node': 'recorder',
-    'vehicle_sim.recorder.pipe_recorder': 'recorder',
-}
+class FamilySampler(threading.Thread):
+    """Every ``period_s`` the CPU time [s] of process ``root`` and its descendants (through
+    ``/proc/PID/task/TID/children``), the last value seen per pid kept, with its part."""
 
-
-class CpuSampler(threading.Thread):
-    """Every 50 ms the CPU time [s] of every process below this one (children and theirs: a
-    piped recorder is the chassis' child), the last value seen per pid kept, with its part."""
-
-    def __init__(self) -> None:
+    def __init__(self, root: int, period_s: float = 0.1) -> None:
         super().__init__(daemon=True)
+        self.root, self.period_s = root, period_s
         self.cpu: dict[int, tuple[str, float]] = {}
         self.stop = threading.Event()
 
     def run(self) -> None:
-        while not self.stop.wait(0.05):
-            try:
-                self.sample()
-            except Exception as err:  # a sample lost, not the series
-                print(f'warning: CPU sample failed: {err!r}', flush=True)
+        while not self.stop.wait(self.period_s):
+            self.sample()
 
     def sample(self) -> None:
-        family = {os.getpid()}
-        stats = {}
-        for entry in Path('/proc').iterdir():
-            if entry.name.isdigit():
-                try:
-                    stat = (entry / 'stat').read_text()
-                    cmd = (entry / 'cmdline').read_bytes().split(b'\0')
-                    fields = stat[stat.rindex(')') + 2 :].split()
-                    stats[int(entry.name)] = (int(fields[1]), fields, cmd)
-                except (OSError, ValueError, IndexError):  # gone meanwhile
-                    continue
-        for _ in range(3):  # children, grandchildren
-            family |= {pid for pid, (ppid, _, _) in stats.items() if ppid in family}
-        for pid, (_, fields, cmd) in stats.items():
-            if pid in family and pid != os.getpid():
-                is_module = len(cmd) > 2 and cmd[1] == b'-m'
-                module = cmd[2].decode(errors='replace') if is_module else ''
-                cpu = (int(fields[11]) + int(fields[12])) / TICK
-                self.cpu[pid] = (PARTS.get(module, 'other'), cpu)
+        pending = [self.root]
+        while pending:
+            pid = pending.pop()
+            try:
+                stat = Path(f'/proc/{pid}/stat').read_text()
+                if pid not in self.cpu:
+                    cmd = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
+                    module = cmd[2].decode() if len(cmd) > 2 and cmd[1] == b'-m' else ''
+                    self.cpu[pid] = (PARTS.get(module, 'other'), 0.0)
+                fields = stat[stat.rindex(')') + 2 :].split()
+                self.cpu[pid] = (self.cpu[pid][0], (int(fields[11]) + int(fields[12])) / TICK)
+                for task in Path(f'/proc/{pid}/task').iterdir():
+                    pending += [int(c) for c in (task / 'children').read_text().split()]
+            except (OSError, ValueError, IndexError):  # gone meanwhile
+                continue
 
     def part(self, name: str) -> float:
         return sum(cpu for part, cpu in self.cpu.values() if part == name)
 
 
-def children_cpu_s() -> float:
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
+def _domains() -> list[int]:
+    first, _, count = os.environ.get('VEHICLE_SIM_BENCH_DOMAINS', '170:10').partition(':')
+    return [int(first) + i for i in range(int(count or 1))]
 
 
-def one_run(scenario: str, mode: str, tmp: Path) -> Sample:
-    """One graph run of ``scenario`` in ``mode`` (``piped DIR``: piped, the nodes run from
-    checkout DIR); its bag checked complete."""
-    mode, _, tree = mode.partition(' ')
-    with_tree = {'PYTHONPATH': tree} if tree else {}
-    saved = {name: os.environ.get(name) for name in with_tree}
-    os.environ.update(with_tree)
-    try:
-        return _one_run(scenario, mode, tmp)
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
+def command_run(
+    scenario: str, mode: str, tmp: Path, *, domain: int
+) -> tuple[Sample, Path | None, int]:
+    """One ``vehicle-sim run`` of ``scenario`` in ``mode`` as a subprocess: its sample, its
+    bag (None: none) and its step count."""
+    place, _, variant = ('no bag', '', '') if mode == 'no bag' else mode.partition(' ')
+    env = {
+        **os.environ,
+        'ROS_DOMAIN_ID': str(domain),
+        'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+    }
+    if variant == 'add_message':
+        (tmp / 'site').mkdir()
+        (tmp / 'site' / 'sitecustomize.py').write_text(ADD_MESSAGE)
+        env['PYTHONPATH'] = str(tmp / 'site')
+    elif variant:
+        env['PYTHONPATH'] = variant  # another checkout's code
+    bag = None if place == 'no bag' else tmp / 'bag'
+    where = ['--no-bag'] if bag is None else ['--bag', str(bag), '--recorder', place]
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'vehicle_sim.cli.main', 'run', scenario, '--quiet', *where],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+    sampler = FamilySampler(proc.pid)
+    sampler.start()
+    out, _ = proc.communicate()
+    sampler.stop.set()
+    sampler.join()
+    found = SUMMARY.search(out)
+    if proc.returncode or found is None:
+        raise SystemExit(f'{mode}: exit {proc.returncode}\n{out}')
+    sim, wall, stepping = (float(v) for v in found.groups())
+    steps = round(sim * 1000) + 1  # dt 1 ms (the shipped scenarios'); checked on the bag
+    cpu = {part: sampler.part(part) * 1e6 / steps for part in SHOWN}
+    return Sample(sim / stepping, wall - stepping, cpu), bag, steps
 
 
-def _one_run(scenario: str, mode: str, tmp: Path) -> Sample:
-    from vehicle_sim.bag.reader import BagReader
-    from vehicle_sim.graph.topics import PER_STEP_TOPICS
+def in_process_run(scenario: str, *, domain: int) -> tuple[Sample, None, int]:
+    """The measurement of before: ``run_graph`` without a bag in this process, a thread
+    reading all of /proc every 50 ms beside it (its CPU per part not kept)."""
     from vehicle_sim.launcher.run import run_graph
 
-    bag = None if mode == 'no bag' else tmp / 'bag'
-    cpu0 = children_cpu_s()
-    sampler = CpuSampler()
-    sampler.start()
+    os.environ.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    stop = threading.Event()
+
+    def scan_proc() -> None:
+        while not stop.wait(0.05):
+            for entry in Path('/proc').iterdir():
+                if entry.name.isdigit():
+                    try:
+                        (entry / 'stat').read_text()
+                        (entry / 'cmdline').read_bytes()
+                    except OSError:
+                        continue
+
+    thread = threading.Thread(target=scan_proc, daemon=True)
+    start = time.monotonic()
+    thread.start()
     try:
-        res = run_graph(scenario, bag=bag, recorder='process' if mode == 'no bag' else mode)
+        res = run_graph(scenario, bag=None, recorder='process')
     finally:
-        sampler.stop.set()
-        sampler.join()
-    cpu = children_cpu_s() - cpu0
-    for warning in res.teardown:
-        print(f'warning: {warning}')
-    if bag is not None:
-        counts = {t: s.message_count for t, s in BagReader(bag).scan().items()}
-        short = {t: counts.get(t, 0) for t in PER_STEP_TOPICS if counts.get(t, 0) != res.steps}
-        if short:
-            raise SystemExit(f'{mode}: incomplete bag {short} of {res.steps} steps')
-    per_step = 1e6 / res.steps
-    return Sample(
-        res.sim_s / res.loop_wall_s,
-        cpu * per_step,
-        sampler.part('chassis') * per_step,
-        sampler.part('recorder') * per_step,
-    )
+        stop.set()
+        thread.join()
+    wall = time.monotonic() - start
+    return Sample(res.sim_s / res.loop_wall_s, wall - res.loop_wall_s, {}), None, res.steps
+
+
+def check_bag(bag: Path, steps: int, mode: str) -> None:
+    from vehicle_sim.bag.reader import BagReader
+    from vehicle_sim.graph.topics import PER_STEP_TOPICS
+
+    counts = {t: s.message_count for t, s in BagReader(bag).scan().items()}
+    short = {t: counts.get(t, 0) for t in PER_STEP_TOPICS if counts.get(t, 0) != steps}
+    if short:
+        raise SystemExit(f'{mode}: incomplete bag {short} of {steps} steps')
 
 
 def report(scenario: str, runs: dict[str, list[Sample]]) -> None:
     """Print the medians and ratios of every mode."""
     base = runs.get('no bag', [])
-    base_rtf = statistics.median(s.rtf for s in base) if base else float('nan')
     print(f'{scenario}, rate 0, {len(next(iter(runs.values())))} alternating rounds')
     for mode, samples in runs.items():
         rtf = [s.rtf for s in samples]
-        med = statistics.median(rtf)
-        paired = [s.rtf / b.rtf for s, b in zip(samples, base, strict=False)] or [math.nan]
-        cpu = statistics.median(s.cpu_us for s in samples)
-        chassis = statistics.median(s.chassis_us for s in samples)
-        recorder = statistics.median(s.recorder_us for s in samples)
+        paired = [s.rtf / b.rtf for s, b in zip(samples, base, strict=False)] or [float('nan')]
+        outside = statistics.median(s.outside_s for s in samples)
+        cpu = {p: statistics.median(s.cpu_us.get(p, 0.0) for s in samples) for p in SHOWN}
+        parts = ', '.join(f'{p} {v:.0f}' for p, v in cpu.items())
         print(
-            f'{mode:>8}: real-time factor median {med:.3f} '
-            f'({", ".join(f"{v:.3f}" for v in rtf)}), / no bag {med / base_rtf:.3f}; '
-            f'per round / no bag median {statistics.median(paired):.3f} '
-            f'({", ".join(f"{p:.2f}" for p in paired)}); CPU of the nodes {cpu:.0f} us/step, '
-            f'of the chassis process {chassis:.0f}, of a recorder process {recorder:.0f}'
+            f'{mode:>18}: real-time factor median {statistics.median(rtf):.3f} '
+            f'({", ".join(f"{v:.3f}" for v in rtf)}); per round / no bag median '
+            f'{statistics.median(paired):.3f} ({", ".join(f"{p:.2f}" for p in paired)}); '
+            f'outside the stepping {outside:.2f} s; CPU us/step: {parts}, '
+            f'total {sum(cpu.values()):.0f}'
         )
 
 
@@ -180,24 +229,36 @@ def main() -> None:
     parser.add_argument('--scenario', default='ex4_step_steer_small')
     parser.add_argument('--modes', default=','.join(MODES), help=f'of {", ".join(MODES)}')
     parser.add_argument('--baseline', help='another checkout: adds the mode "piped DIR"')
+    parser.add_argument('--add-message', action='store_true', help='adds "piped add_message"')
+    parser.add_argument('--in-process', action='store_true', help='adds "no bag in-process"')
     args = parser.parse_args()
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ['ROS_DOMAIN_ID'] = os.environ.get('VEHICLE_SIM_BENCH_DOMAIN', '170')
     modes = args.modes.split(',')
     if args.baseline:
         modes.append(f'piped {Path(args.baseline).resolve()}')
+    if args.add_message:
+        modes.append('piped add_message')
+    if args.in_process:
+        modes.append('no bag in-process')
     if 'no bag' in modes:  # the baseline of each round first
         modes.insert(0, modes.pop(modes.index('no bag')))
+    domains, i = _domains(), 0
     runs: dict[str, list[Sample]] = {m: [] for m in modes}
     for round_ in range(args.runs):
         for mode in modes:
+            domain, i = domains[i % len(domains)], i + 1
             with tempfile.TemporaryDirectory() as tmp:
-                sample = one_run(args.scenario, mode, Path(tmp))
+                if mode == 'no bag in-process':
+                    sample, bag, steps = in_process_run(args.scenario, domain=domain)
+                else:
+                    sample, bag, steps = command_run(args.scenario, mode, Path(tmp), domain=domain)
+                if bag is not None:
+                    check_bag(bag, steps, mode)
             runs[mode].append(sample)
+            parts = ', '.join(f'{p} {v:.0f}' for p, v in sample.cpu_us.items())
             print(
-                f'round {round_ + 1}, {mode}: real-time factor {sample.rtf:.3f}, '
-                f'CPU {sample.cpu_us:.0f} us/step (chassis {sample.chassis_us:.0f}, '
-                f'recorder process {sample.recorder_us:.0f})',
+                f'round {round_ + 1}, {mode}: real-time factor {sample.rtf:.3f}, outside the '
+                f'stepping {sample.outside_s:.2f} s, CPU us/step {parts or "-"}; load average '
+                f'{os.getloadavg()[0]:.1f}',
                 flush=True,
             )
     report(args.scenario, runs)
