@@ -107,12 +107,12 @@ class FamilySampler(threading.Thread):
             pid = pending.pop()
             try:
                 stat = Path(f'/proc/{pid}/stat').read_text()
-                if pid not in self.cpu:
-                    cmd = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
-                    module = cmd[2].decode() if len(cmd) > 2 and cmd[1] == b'-m' else ''
-                    self.cpu[pid] = (PARTS.get(module, 'other'), 0.0)
+                # read every time: a child just forked has its parent's until it execs
+                cmd = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
+                module = cmd[2].decode() if len(cmd) > 2 and cmd[1] == b'-m' else ''
                 fields = stat[stat.rindex(')') + 2 :].split()
-                self.cpu[pid] = (self.cpu[pid][0], (int(fields[11]) + int(fields[12])) / TICK)
+                cpu = (int(fields[11]) + int(fields[12])) / TICK
+                self.cpu[pid] = (PARTS.get(module, 'other'), cpu)
                 for task in Path(f'/proc/{pid}/task').iterdir():
                     pending += [int(c) for c in (task / 'children').read_text().split()]
             except (OSError, ValueError, IndexError):  # gone meanwhile
