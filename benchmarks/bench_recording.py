@@ -17,7 +17,9 @@ machine falls on every mode alike, and prints per mode:
   the launcher, the chassis (a hosted recorder in it), both tyres, the player, a recorder
   process (piped: the chassis' child), read from ``/proc/PID/stat`` every 0.1 s for the run's
   own processes only (found through ``/proc/PID/task/TID/children``; the last value before a
-  process exits is kept, so each loses at most 0.1 s of its tail).
+  process exits is kept, so each loses at most 0.1 s of its tail); in brackets the same
+  between the chassis' progress lines at 10 % and 90 % of the run (read from its stdout), the
+  steady stepping without start-up and teardown.
 
 Extra modes for A/B in the same rounds: ``--baseline DIR`` adds ``piped DIR`` (piped with the
 code of another checkout, ``PYTHONPATH=DIR``, e.g. ``/work/main``: the tyres over DDS there);
@@ -61,6 +63,7 @@ PARTS = {
     'vehicle_sim.recorder.pipe_recorder': 'recorder',
 }
 SHOWN = ('launcher', 'chassis', 'tyres', 'player', 'recorder')
+MARKS = (0.1, 0.9)  # the part of the run the steady CPU is taken over
 SUMMARY = re.compile(r'([\d.]+) s sim in ([\d.]+) s wall \(([\d.]+) s stepping\)')
 # Makes MessageAppender fall back to mcap's add_message in every process that imports it.
 ADD_MESSAGE = """\
@@ -84,22 +87,45 @@ sys.meta_path.insert(0, _Hook())
 class Sample(NamedTuple):
     rtf: float  # real-time factor of the stepping
     outside_s: float  # wall time of the command outside the stepping [s]
-    cpu_us: dict[str, float]  # CPU per step [us] of each part
+    cpu_us: dict[str, float]  # CPU per step [us] of each part, start-up included
+    steady_us: dict[str, float]  # the same between the chassis' 10 % and 90 % progress lines
 
 
 class FamilySampler(threading.Thread):
     """Every ``period_s`` the CPU time [s] of process ``root`` and its descendants (through
-    ``/proc/PID/task/TID/children``), the last value seen per pid kept, with its part."""
+    ``/proc/PID/task/TID/children``), the last value seen per pid kept, with its part; and
+    ``marks``: the CPU of every part and the sim time [s] at the first samples past each of
+    ``MARKS`` of the chassis' progress (its ``progress`` lines, read from its stdout)."""
 
-    def __init__(self, root: int, period_s: float = 0.1) -> None:
+    def __init__(self, root: int, duration_s: float, period_s: float = 0.1) -> None:
         super().__init__(daemon=True)
-        self.root, self.period_s = root, period_s
+        self.root, self.period_s, self.duration_s = root, period_s, duration_s
         self.cpu: dict[int, tuple[str, float]] = {}
+        self.marks: list[tuple[float, dict[str, float]]] = []
         self.stop = threading.Event()
 
     def run(self) -> None:
         while not self.stop.wait(self.period_s):
             self.sample()
+            if len(self.marks) < len(MARKS):
+                sim = self.chassis_sim_s()
+                if sim >= MARKS[len(self.marks)] * self.duration_s:
+                    self.marks.append((sim, {p: self.part(p) for p in SHOWN}))
+
+    def chassis_sim_s(self) -> float:
+        """The sim time [s] of the chassis' last progress line (0: none yet)."""
+        for pid, (part, _) in self.cpu.items():
+            if part == 'chassis':
+                try:
+                    with open(f'/proc/{pid}/fd/1', 'rb') as out:
+                        out.seek(max(out.seek(0, 2) - 256, 0))
+                        lines = out.read().decode(errors='replace').splitlines()
+                except OSError:
+                    return 0.0
+                for line in reversed(lines):
+                    if line.startswith('progress '):
+                        return float(line.split()[1])
+        return 0.0
 
     def sample(self) -> None:
         pending = [self.root]
@@ -107,15 +133,16 @@ class FamilySampler(threading.Thread):
             pid = pending.pop()
             try:
                 stat = Path(f'/proc/{pid}/stat').read_text()
-                # read every time: a child just forked has its parent's until it execs
+                # read every time: a child just forked has its parent's until it execs (and a
+                # zombie none: then the part it had)
                 cmd = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
                 module = cmd[2].decode() if len(cmd) > 2 and cmd[1] == b'-m' else ''
+                part = PARTS.get(module, 'other') if cmd != [b''] else self.cpu[pid][0]
                 fields = stat[stat.rindex(')') + 2 :].split()
-                cpu = (int(fields[11]) + int(fields[12])) / TICK
-                self.cpu[pid] = (PARTS.get(module, 'other'), cpu)
+                self.cpu[pid] = (part, (int(fields[11]) + int(fields[12])) / TICK)
                 for task in Path(f'/proc/{pid}/task').iterdir():
                     pending += [int(c) for c in (task / 'children').read_text().split()]
-            except (OSError, ValueError, IndexError):  # gone meanwhile
+            except (OSError, ValueError, IndexError, KeyError):  # gone meanwhile
                 continue
 
     def part(self, name: str) -> float:
@@ -150,7 +177,7 @@ def command_run(
         [sys.executable, '-m', 'vehicle_sim.cli.main', 'run', scenario, '--quiet', *where],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip
-    sampler = FamilySampler(proc.pid)
+    sampler = FamilySampler(proc.pid, _duration(scenario))
     sampler.start()
     out, _ = proc.communicate()
     sampler.stop.set()
@@ -161,7 +188,17 @@ def command_run(
     sim, wall, stepping = (float(v) for v in found.groups())
     steps = round(sim * 1000) + 1  # dt 1 ms (the shipped scenarios'); checked on the bag
     cpu = {part: sampler.part(part) * 1e6 / steps for part in SHOWN}
-    return Sample(sim / stepping, wall - stepping, cpu), bag, steps
+    steady = {}
+    if len(sampler.marks) == len(MARKS):
+        (sim0, cpu0), (sim1, cpu1) = sampler.marks
+        steady = {p: (cpu1[p] - cpu0[p]) * 1e6 / ((sim1 - sim0) * 1000) for p in SHOWN}
+    return Sample(sim / stepping, wall - stepping, cpu, steady), bag, steps
+
+
+def _duration(scenario: str) -> float:
+    from vehicle_sim.scenario import load_scenario
+
+    return load_scenario(scenario).duration
 
 
 def in_process_run(scenario: str, *, domain: int) -> tuple[Sample, None, int]:
@@ -191,7 +228,7 @@ def in_process_run(scenario: str, *, domain: int) -> tuple[Sample, None, int]:
         stop.set()
         thread.join()
     wall = time.monotonic() - start
-    return Sample(res.sim_s / res.loop_wall_s, wall - res.loop_wall_s, {}), None, res.steps
+    return Sample(res.sim_s / res.loop_wall_s, wall - res.loop_wall_s, {}, {}), None, res.steps
 
 
 def check_bag(bag: Path, steps: int, mode: str) -> None:
@@ -213,13 +250,14 @@ def report(scenario: str, runs: dict[str, list[Sample]]) -> None:
         paired = [s.rtf / b.rtf for s, b in zip(samples, base, strict=False)] or [float('nan')]
         outside = statistics.median(s.outside_s for s in samples)
         cpu = {p: statistics.median(s.cpu_us.get(p, 0.0) for s in samples) for p in SHOWN}
-        parts = ', '.join(f'{p} {v:.0f}' for p, v in cpu.items())
+        steady = {p: statistics.median(s.steady_us.get(p, 0.0) for s in samples) for p in SHOWN}
+        parts = ', '.join(f'{p} {v:.0f} ({steady[p]:.0f})' for p, v in cpu.items())
         print(
             f'{mode:>18}: real-time factor median {statistics.median(rtf):.3f} '
             f'({", ".join(f"{v:.3f}" for v in rtf)}); per round / no bag median '
             f'{statistics.median(paired):.3f} ({", ".join(f"{p:.2f}" for p in paired)}); '
-            f'outside the stepping {outside:.2f} s; CPU us/step: {parts}, '
-            f'total {sum(cpu.values()):.0f}'
+            f'outside the stepping {outside:.2f} s; CPU us/step (steady): {parts}, '
+            f'total {sum(cpu.values()):.0f} ({sum(steady.values()):.0f})'
         )
 
 
@@ -254,10 +292,13 @@ def main() -> None:
                 if bag is not None:
                     check_bag(bag, steps, mode)
             runs[mode].append(sample)
-            parts = ', '.join(f'{p} {v:.0f}' for p, v in sample.cpu_us.items())
+            parts = ', '.join(
+                f'{p} {v:.0f} ({sample.steady_us.get(p, 0.0):.0f})'
+                for p, v in sample.cpu_us.items()
+            )
             print(
                 f'round {round_ + 1}, {mode}: real-time factor {sample.rtf:.3f}, outside the '
-                f'stepping {sample.outside_s:.2f} s, CPU us/step {parts or "-"}; load average '
+                f'stepping {sample.outside_s:.2f} s, CPU us/step (steady) {parts or "-"}; load '
                 f'{os.getloadavg()[0]:.1f}',
                 flush=True,
             )
