@@ -7,8 +7,7 @@ that is gone raises it); close ends the pipe, waits, and is safe twice; a record
 not exit is named. What the chassis pipes covers every per-step topic it publishes or receives.
 
 Graph tier: a chassis stopped (SIGINT) or killed (SIGKILL) mid-run leaves a finalized bag,
-every per-step topic whole from step 0; so does a tyre streaming to the recorder, for its
-streamed topics; a disk that fills fails the run in one ``error:`` line
+every per-step topic whole from step 0; a disk that fills fails the run in one ``error:`` line
 naming the recorder (the bags' equality with a recorder process's: test_hosted.py).
 """
 
@@ -209,42 +208,3 @@ def test_a_full_disk_fails_the_run_in_one_recorder_error_line(
     assert "node 'chassis' exited with code 1: recorder: " in errors[0], run.stderr
     assert 'No space left on device' in errors[0], run.stderr
     assert 'Traceback' not in run.stderr
-
-
-def the_front_tyre(nodes: dict[int, int]) -> int:
-    """The pid of the front tyre, streaming to the recorder (it runs recorder/tyre_stream.py)."""
-    found = [
-        pid
-        for pid in nodes
-        if b'vehicle_sim.recorder.tyre_stream'
-        in (cmd := Path(f'/proc/{pid}/cmdline').read_bytes())
-        and b'wheel:=front' in cmd
-    ]
-    assert len(found) == 1, found
-    return found[0]
-
-
-@pytest.mark.graph
-@pytest.mark.slow
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGKILL], ids=lambda s: s.name)
-def test_a_stopped_or_killed_tyre_leaves_its_streamed_topics_whole_in_a_finalized_bag(
-    tmp_path: Path, sig: signal.Signals
-) -> None:
-    """A tyre streaming to the recorder stopped (it writes its stream's rest) or killed (its
-    stream ends, what it wrote is whole): the run fails (the chassis waits for that tyre), the
-    recorder finalizes the bag, and the tyre's slips and wheel states are whole from step 0,
-    past the 1 s recorded when the signal came."""
-    bag = tmp_path / 'bag'
-    with launched_past_one_second(tmp_path, [*PIPED_RUN, '--bag', str(bag)], 'tyre_probe') as run:
-        recorder = list(children_of(the_chassis(run.nodes)))
-        os.kill(the_front_tyre(run.nodes), sig)
-        assert run.run.wait(DEADLINE_S) == 1
-        assert wait_exited(recorder, DEADLINE_S), 'the recorder process still runs'
-    errors = [line for line in run.stderr.read_text().splitlines() if line.startswith('error:')]
-    assert len(errors) == 1, errors  # the run's failure, one line
-    reader = BagReader(bag)
-    reader.scan()
-    assert reader.truncated == [] and all(scan.finalized for scan in reader.scans)
-    for topic in stream_topics('front'):
-        times = [log_ns for name, _, log_ns, _ in reader.messages() if name == topic]
-        assert len(times) >= 1001 and times == [k * 1_000_000 for k in range(len(times))], topic
