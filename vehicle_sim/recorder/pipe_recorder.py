@@ -176,8 +176,10 @@ def _record(args: argparse.Namespace) -> int:
         source = PipeSource(args.pipe, reader, node.feed)
         source.start(first)
         node.run(Stop(source))
-        source.join(1.0)
-        if source.error is not None:
+        # Only a pipe that ended tells a failure (it ended inside a frame); at the end of the
+        # run the chassis' pipe is still open (the chassis waits for the bag to be finalized):
+        # no join, which would cost its whole timeout
+        if source.ended.is_set() and source.error is not None:
             raise source.error
     except BagError as err:
         _say(args.status, f'recorder: {err}')
