@@ -89,6 +89,7 @@ class Sample(NamedTuple):
     outside_s: float  # wall time of the command outside the stepping [s]
     cpu_us: dict[str, float]  # CPU per step [us] of each part, start-up included
     steady_us: dict[str, float]  # the same between the chassis' 10 % and 90 % progress lines
+    threads_us: dict[str, float] = {}  # steady CPU per step [us] per ``part/thread``
 
 
 class FamilySampler(threading.Thread):
@@ -101,7 +102,10 @@ class FamilySampler(threading.Thread):
         super().__init__(daemon=True)
         self.root, self.period_s, self.duration_s = root, period_s, duration_s
         self.cpu: dict[int, tuple[str, float]] = {}
+        # per thread: (pid, tid) -> (part, thread's name, CPU [s])
+        self.threads: dict[tuple[int, int], tuple[str, str, float]] = {}
         self.marks: list[tuple[float, dict[str, float]]] = []
+        self.thread_marks: list[dict[str, float]] = []
         self.stop = threading.Event()
 
     def run(self) -> None:
@@ -111,6 +115,7 @@ class FamilySampler(threading.Thread):
                 sim = self.chassis_sim_s()
                 if sim >= MARKS[len(self.marks)] * self.duration_s:
                     self.marks.append((sim, {p: self.part(p) for p in SHOWN}))
+                    self.thread_marks.append(self.by_thread())
 
     def chassis_sim_s(self) -> float:
         """The sim time [s] of the chassis' last progress line (0: none yet)."""
@@ -142,8 +147,29 @@ class FamilySampler(threading.Thread):
                 self.cpu[pid] = (part, (int(fields[11]) + int(fields[12])) / TICK)
                 for task in Path(f'/proc/{pid}/task').iterdir():
                     pending += [int(c) for c in (task / 'children').read_text().split()]
+                    self.sample_thread(part, pid, task)
             except (OSError, ValueError, IndexError, KeyError):  # gone meanwhile
                 continue
+
+    def sample_thread(self, part: str, pid: int, task: Path) -> None:
+        """The CPU of one thread of ``pid``: its name ``main`` for the process's main thread,
+        else its ``comm`` (Fast DDS names its threads; Python's threads keep the process's)."""
+        try:
+            stat = (task / 'stat').read_text()
+        except OSError:
+            return
+        tid = int(task.name)
+        fields = stat[stat.rindex(')') + 2 :].split()
+        name = 'main' if tid == pid else stat[stat.index('(') + 1 : stat.rindex(')')]
+        name = re.sub(r'[.\d]+$', '', re.sub(r'\.\d+\.', '.', name))  # no ports, pids
+        self.threads[pid, tid] = (part, name, (int(fields[11]) + int(fields[12])) / TICK)
+
+    def by_thread(self) -> dict[str, float]:
+        """CPU [s] summed per ``part/thread name``."""
+        out: dict[str, float] = {}
+        for part, name, cpu in self.threads.values():
+            out[f'{part}/{name}'] = out.get(f'{part}/{name}', 0.0) + cpu
+        return out
 
     def part(self, name: str) -> float:
         return sum(cpu for part, cpu in self.cpu.values() if part == name)
@@ -188,11 +214,14 @@ def command_run(
     sim, wall, stepping = (float(v) for v in found.groups())
     steps = round(sim * 1000) + 1  # dt 1 ms (the shipped scenarios'); checked on the bag
     cpu = {part: sampler.part(part) * 1e6 / steps for part in SHOWN}
-    steady = {}
+    steady, threads = {}, {}
     if len(sampler.marks) == len(MARKS):
         (sim0, cpu0), (sim1, cpu1) = sampler.marks
-        steady = {p: (cpu1[p] - cpu0[p]) * 1e6 / ((sim1 - sim0) * 1000) for p in SHOWN}
-    return Sample(sim / stepping, wall - stepping, cpu, steady), bag, steps
+        per_step = 1e6 / ((sim1 - sim0) * 1000)
+        steady = {p: (cpu1[p] - cpu0[p]) * per_step for p in SHOWN}
+        th0, th1 = sampler.thread_marks
+        threads = {t: (v - th0.get(t, 0.0)) * per_step for t, v in th1.items()}
+    return Sample(sim / stepping, wall - stepping, cpu, steady, threads), bag, steps
 
 
 def _duration(scenario: str) -> float:
@@ -261,6 +290,19 @@ def report(scenario: str, runs: dict[str, list[Sample]]) -> None:
         )
 
 
+def report_threads(runs: dict[str, list[Sample]]) -> None:
+    """Print the steady CPU per step of every thread (name), median over rounds, per mode."""
+    names = sorted({t for samples in runs.values() for s in samples for t in s.threads_us})
+    print('steady CPU per step [us], median of rounds, per part/thread: ' + ' | '.join(runs))
+    for name in names:
+        values = [
+            statistics.median(s.threads_us.get(name, 0.0) for s in samples)
+            for samples in runs.values()
+        ]
+        if max(values) >= 1.0:
+            print(f'{name:>32}: ' + ' | '.join(f'{v:7.1f}' for v in values))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--runs', type=int, default=3, help='rounds (one run per mode each)')
@@ -303,6 +345,7 @@ def main() -> None:
                 flush=True,
             )
     report(args.scenario, runs)
+    report_threads(runs)
 
 
 if __name__ == '__main__':
