@@ -83,6 +83,36 @@ class _Hook(importlib.abc.MetaPathFinder):
 sys.meta_path.insert(0, _Hook())
 """
 
+# The recorder process's scheduling, set in it before rclpy starts (its DDS threads inherit it)
+RECORDER_SCHEDULING = """\
+import os
+if b'vehicle_sim.recorder.pipe_recorder' in open('/proc/self/cmdline', 'rb').read():
+    {}
+"""
+# An ablation (its bag is not checked): the recorder process writes no message to the MCAP
+NO_WRITE = """\
+import importlib.abc, importlib.util, sys
+class _Hook(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name != 'vehicle_sim.bag.writer':
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        run = spec.loader.exec_module
+        def exec_module(module):
+            run(module)
+            module.BagWriter.write_many = lambda self, messages: None
+        spec.loader.exec_module = exec_module
+        return spec
+if b'vehicle_sim.recorder.pipe_recorder' in open('/proc/self/cmdline', 'rb').read():
+    sys.meta_path.insert(0, _Hook())
+"""
+SCHEDULING = {
+    'idle': 'os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))',
+    'nice19': 'os.nice(19)',
+    'nice10': 'os.nice(10)',
+}
+
 
 class Sample(NamedTuple):
     rtf: float  # real-time factor of the stepping
@@ -191,9 +221,12 @@ def command_run(
         'ROS_DOMAIN_ID': str(domain),
         'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
     }
-    if variant == 'add_message':
+    site = {'add_message': ADD_MESSAGE, 'no-write': NO_WRITE}.get(variant)
+    if variant in SCHEDULING:
+        site = RECORDER_SCHEDULING.format(SCHEDULING[variant])
+    if site is not None:
         (tmp / 'site').mkdir()
-        (tmp / 'site' / 'sitecustomize.py').write_text(ADD_MESSAGE)
+        (tmp / 'site' / 'sitecustomize.py').write_text(site)
         env['PYTHONPATH'] = str(tmp / 'site')
     elif variant:
         env['PYTHONPATH'] = variant  # another checkout's code
@@ -307,7 +340,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--runs', type=int, default=3, help='rounds (one run per mode each)')
     parser.add_argument('--scenario', default='ex4_step_steer_small')
-    parser.add_argument('--modes', default=','.join(MODES), help=f'of {", ".join(MODES)}')
+    parser.add_argument(
+        '--modes',
+        default=','.join(MODES),
+        help=f'of {", ".join(MODES)}; "piped VARIANT": {", ".join(SCHEDULING)} (the recorder '
+        'process scheduled so), add_message, no-write (ablation), or a checkout DIR',
+    )
     parser.add_argument('--baseline', help='another checkout: adds the mode "piped DIR"')
     parser.add_argument('--add-message', action='store_true', help='adds "piped add_message"')
     parser.add_argument('--in-process', action='store_true', help='adds "no bag in-process"')
@@ -331,7 +369,7 @@ def main() -> None:
                     sample, bag, steps = in_process_run(args.scenario, domain=domain)
                 else:
                     sample, bag, steps = command_run(args.scenario, mode, Path(tmp), domain=domain)
-                if bag is not None:
+                if bag is not None and not mode.endswith('no-write'):
                     check_bag(bag, steps, mode)
             runs[mode].append(sample)
             parts = ', '.join(
