@@ -10,6 +10,7 @@ pipe at once, a signal only after its grace.
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Iterator
 
 import pytest
@@ -160,3 +161,28 @@ def test_a_closed_source_hands_in_nothing_and_reads_to_the_end_quietly(
     source.join(30.0)
     assert feed.put_ == [] and source.error is None
     assert source.messages == len(MESSAGES) * 20
+
+
+def test_the_recorder_runs_niced_and_so_do_the_threads_it_starts_after() -> None:
+    """lower_priority sets the calling thread's nice to RECORDER_NICE (never lower than it was),
+    and a thread started afterwards (as DDS's are) inherits it; other threads keep theirs."""
+    before = os.getpriority(os.PRIO_PROCESS, 0)
+    seen: dict[str, int] = {}
+
+    def started_after() -> None:
+        seen['child'] = os.getpriority(os.PRIO_PROCESS, 0)
+
+    def recorder_main() -> None:
+        pipe_recorder.lower_priority()
+        seen['main'] = os.getpriority(os.PRIO_PROCESS, 0)
+        child = threading.Thread(target=started_after)
+        child.start()
+        child.join()
+
+    thread = threading.Thread(target=recorder_main)
+    thread.start()
+    thread.join()
+    expected = max(pipe_recorder.RECORDER_NICE, before)
+    assert expected > 0
+    assert seen == {'main': expected, 'child': expected}
+    assert os.getpriority(os.PRIO_PROCESS, 0) == before  # this thread's own is unchanged

@@ -7,7 +7,7 @@ that is gone raises it); close ends the pipe, waits, and is safe twice; a record
 not exit is named. What the chassis pipes covers every per-step topic it publishes or receives.
 
 Graph tier: a chassis stopped (SIGINT) or killed (SIGKILL) mid-run leaves a finalized bag,
-every per-step topic whole from step 0; a disk that fills fails the run in one ``error:`` line
+every per-step topic whole from step 0 (the recorder process ran niced, every thread of it); a disk that fills fails the run in one ``error:`` line
 naming the recorder (the bags' equality with a recorder process's: test_hosted.py).
 """
 
@@ -36,6 +36,7 @@ from vehicle_sim.graph import topics
 from vehicle_sim.nodes.chassis_inputs import HelperFailed
 from vehicle_sim.recorder import piped
 from vehicle_sim.recorder.pipe import FrameReader
+from vehicle_sim.recorder.pipe_recorder import RECORDER_NICE
 from vehicle_sim.recorder.piped import PIPED, RecorderProcess
 
 # The stand-in: copies the pipe into the --params file, then says STATUS and exits with CODE.
@@ -154,6 +155,18 @@ def wait_exited(pids: list[int], timeout_s: float) -> bool:
             os.close(fd)
 
 
+def thread_nices(pid: int) -> list[int]:
+    """The nice value of every thread of process ``pid`` (field 19 of its stat)."""
+    nices = []
+    for task in Path(f'/proc/{pid}/task').iterdir():
+        try:
+            stat = (task / 'stat').read_text()
+        except FileNotFoundError:  # the thread ended meanwhile
+            continue
+        nices.append(int(stat[stat.rindex(')') + 2 :].split()[16]))
+    return nices
+
+
 def the_chassis(nodes: dict[int, int]) -> int:
     """The pid of the chassis among a run's node processes (it runs recorder/piped.py)."""
     found = [
@@ -179,6 +192,7 @@ def test_a_stopped_or_killed_chassis_leaves_a_finalized_bag_of_whole_steps(
         chassis = the_chassis(run.nodes)
         recorder = list(children_of(chassis))
         assert len(recorder) == 1, recorder
+        assert set(thread_nices(recorder[0])) == {RECORDER_NICE}  # every thread, DDS's too
         os.kill(chassis, sig)
         run.run.wait(DEADLINE_S)
         assert wait_exited(recorder, DEADLINE_S), 'the recorder process still runs'

@@ -41,6 +41,16 @@ from vehicle_sim.recorder.pipe import FrameReader
 
 READ_BYTES = 1 << 16  # bytes asked for per read of the pipe
 SIGNAL_GRACE_S = 10.0  # wall time after a signal to wait for the end of the pipe
+# The process's nice value: a lockstep thread that wakes on a core the recorder holds gets it
+# (the recorder is at most the chassis' window behind, so it never holds the run back)
+RECORDER_NICE = 19
+
+
+def lower_priority() -> None:
+    """Run the calling thread at nice ``RECORDER_NICE`` (Linux: per thread; the threads it
+    starts afterwards, such as DDS's, inherit it); nothing where that is refused."""
+    with contextlib.suppress(OSError, AttributeError):
+        os.setpriority(os.PRIO_PROCESS, 0, max(RECORDER_NICE, os.getpriority(os.PRIO_PROCESS, 0)))
 
 
 def read_names(fd: int, reader: FrameReader) -> tuple[str, tuple[tuple[str, bytes], ...]]:
@@ -195,6 +205,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Entry point (started by the chassis, not by hand): ``python -m
     vehicle_sim.recorder.pipe_recorder --pipe FD --params FILE [--status FD]``."""
     args = _parse(argv)
+    lower_priority()  # before rclpy starts DDS's threads
     if not prepare_process():
         sys.exit(2)
     rclpy.init(args=['pipe_recorder'], signal_handler_options=SignalHandlerOptions.NO)
