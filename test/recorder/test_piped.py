@@ -7,8 +7,9 @@ that is gone raises it); close ends the pipe, waits, and is safe twice; a record
 not exit is named. What the chassis pipes covers every per-step topic it publishes or receives.
 
 Graph tier: a chassis stopped (SIGINT) or killed (SIGKILL) mid-run leaves a finalized bag,
-every per-step topic whole from step 0 (the recorder process ran niced, every thread of it); a disk that fills fails the run in one ``error:`` line
-naming the recorder (the bags' equality with a recorder process's: test_hosted.py).
+every per-step topic whole from step 0 (the recorder process ran niced, every thread of it);
+a disk that fills fails the run in one ``error:`` line naming the recorder (the bags' equality
+with a recorder process's: test_hosted.py).
 """
 
 from __future__ import annotations
