@@ -10,7 +10,8 @@ pipe at once, a signal only after its grace.
 from __future__ import annotations
 
 import os
-import threading
+import subprocess
+import sys
 from collections.abc import Iterator
 
 import pytest
@@ -163,26 +164,30 @@ def test_a_closed_source_hands_in_nothing_and_reads_to_the_end_quietly(
     assert source.messages == len(MESSAGES) * 20
 
 
-def test_the_recorder_runs_niced_and_so_do_the_threads_it_starts_after() -> None:
-    """lower_priority sets the calling thread's nice to RECORDER_NICE (never lower than it was),
-    and a thread started afterwards (as DDS's are) inherits it; other threads keep theirs."""
-    before = os.getpriority(os.PRIO_PROCESS, 0)
-    seen: dict[str, int] = {}
+NICED = """
+import os, threading
+from vehicle_sim.recorder import pipe_recorder
+done = threading.Event()
+before = threading.Thread(target=done.wait)  # as numpy's threads, started by the imports
+before.start()
+pipe_recorder.lower_priority()
+after = threading.Thread(target=done.wait)  # as DDS's threads, started by rclpy
+after.start()
+nices = []
+for tid in os.listdir('/proc/self/task'):
+    stat = open(f'/proc/self/task/{tid}/stat').read()
+    nices.append(int(stat[stat.rindex(')') + 2 :].split()[16]))
+done.set()
+print(len(nices), sorted(set(nices)))
+"""
 
-    def started_after() -> None:
-        seen['child'] = os.getpriority(os.PRIO_PROCESS, 0)
 
-    def recorder_main() -> None:
-        pipe_recorder.lower_priority()
-        seen['main'] = os.getpriority(os.PRIO_PROCESS, 0)
-        child = threading.Thread(target=started_after)
-        child.start()
-        child.join()
-
-    thread = threading.Thread(target=recorder_main)
-    thread.start()
-    thread.join()
-    expected = max(pipe_recorder.RECORDER_NICE, before)
-    assert expected > 0
-    assert seen == {'main': expected, 'child': expected}
-    assert os.getpriority(os.PRIO_PROCESS, 0) == before  # this thread's own is unchanged
+def test_the_recorder_runs_niced_every_thread_before_and_after() -> None:
+    """lower_priority, in a process of its own, sets every thread's nice to RECORDER_NICE (those
+    running before by their ids; the ones started afterwards inherit it from the caller)."""
+    out = subprocess.run(
+        [sys.executable, '-c', NICED], capture_output=True, text=True, check=True, timeout=60
+    ).stdout.split(maxsplit=1)
+    assert pipe_recorder.RECORDER_NICE > 0
+    assert int(out[0]) >= 3  # the caller, one before, one after (and the imports' own)
+    assert out[1] == f'[{pipe_recorder.RECORDER_NICE}]\n'

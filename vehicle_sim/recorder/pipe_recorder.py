@@ -47,10 +47,14 @@ RECORDER_NICE = 19
 
 
 def lower_priority() -> None:
-    """Run the calling thread at nice ``RECORDER_NICE`` (Linux: per thread; the threads it
-    starts afterwards, such as DDS's, inherit it); nothing where that is refused."""
+    """Run every thread of this process at nice ``RECORDER_NICE`` at least (Linux: nice is
+    per thread; those its imports started, such as numpy's, by their ids, and the threads
+    started afterwards, such as DDS's, inherit it from the caller); nothing where refused."""
     with contextlib.suppress(OSError, AttributeError):
-        os.setpriority(os.PRIO_PROCESS, 0, max(RECORDER_NICE, os.getpriority(os.PRIO_PROCESS, 0)))
+        for tid in [0, *(int(t) for t in os.listdir('/proc/self/task'))]:
+            with contextlib.suppress(OSError):  # a thread that ended meanwhile
+                nice = max(RECORDER_NICE, os.getpriority(os.PRIO_PROCESS, tid))
+                os.setpriority(os.PRIO_PROCESS, tid, nice)
 
 
 def read_names(fd: int, reader: FrameReader) -> tuple[str, tuple[tuple[str, bytes], ...]]:
