@@ -19,10 +19,16 @@ machine falls on every mode alike, and prints per mode:
   own processes only (found through ``/proc/PID/task/TID/children``; the last value before a
   process exits is kept, so each loses at most 0.1 s of its tail); in brackets the same
   between the chassis' progress lines at 10 % and 90 % of the run (read from its stdout), the
-  steady stepping without start-up and teardown.
+  steady stepping without start-up and teardown; and at the end the same steady CPU per step
+  per thread (``/proc/PID/task/TID/stat``), summed per part and thread name: ``main`` a
+  process's main thread, ``python`` its other Python threads (the piped recorder's pipe
+  reader), ``dds.shm``, ``dds.ev``, ``dds.udp`` Fast DDS's receive and event threads.
 
 Extra modes for A/B in the same rounds: ``--baseline DIR`` adds ``piped DIR`` (piped with the
 code of another checkout, ``PYTHONPATH=DIR``, e.g. ``/work/main``: the tyres over DDS there);
+``--modes`` also takes ``piped idle``, ``piped nice19``, ``piped nice10`` (the recorder process
+scheduled so, set in it by a ``sitecustomize`` before rclpy starts its threads) and ``piped
+no-write`` (an ablation: the recorder writes no message to the MCAP; its bag is not checked);
 ``--add-message`` adds ``piped add_message`` (the bag writer's
 :class:`~vehicle_sim.bag.mcap_writer.MessageAppender` on its fallback, mcap's ``add_message``
 per message, through a ``sitecustomize`` in a temporary directory); ``--in-process`` adds ``no
@@ -221,6 +227,17 @@ def command_run(
         'ROS_DOMAIN_ID': str(domain),
         'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
     }
+    if variant.startswith('nack'):  # the graph's profile, writers' NACK suppression N ms
+        from vehicle_sim.graph.dds import PROFILE, PROFILE_VARIABLES
+
+        ns = int(variant[4:]) * 1_000_000
+        times = f'<nackSupressionDuration><sec>0</sec><nanosec>{ns}</nanosec>'
+        xml = PROFILE.read_text().replace(
+            '</heartbeatPeriod>', f'</heartbeatPeriod>{times}</nackSupressionDuration>'
+        )
+        (tmp / 'profile.xml').write_text(xml)
+        env.update({name: '' for name in PROFILE_VARIABLES})
+        env[PROFILE_VARIABLES[0]] = str(tmp / 'profile.xml')
     site = {'add_message': ADD_MESSAGE, 'no-write': NO_WRITE}.get(variant)
     if variant in SCHEDULING:
         site = RECORDER_SCHEDULING.format(SCHEDULING[variant])
