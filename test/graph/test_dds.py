@@ -30,6 +30,22 @@ def test_profile_sets_a_50_ms_writer_heartbeat() -> None:
     assert seconds == pytest.approx(0.05)
 
 
+def test_profile_sets_a_nack_suppression_under_the_heartbeat() -> None:
+    """10 ms: samples sent to a remote reader are handled in batches, not one event each; a
+    lost one is still repaired at the next heartbeat (50 ms: longer than the suppression)."""
+    writer = ET.parse(dds.PROFILE).getroot().find('p:data_writer', NS)
+    assert writer is not None
+
+    def seconds(name: str) -> float:
+        found = writer.find(f'p:times/p:{name}', NS)
+        assert found is not None, name
+        sec, nanosec = (found.findtext(f'p:{f}', namespaces=NS) for f in ('sec', 'nanosec'))
+        return int(sec or 'x') + 1e-9 * int(nanosec or 'x')
+
+    assert seconds('nackSupressionDuration') == pytest.approx(0.01)
+    assert seconds('nackSupressionDuration') < seconds('heartbeatPeriod')
+
+
 def test_profile_disables_heartbeat_piggyback() -> None:
     root = ET.parse(dds.PROFILE).getroot()
     flag = root.findtext('p:data_writer/p:qos/p:disable_heartbeat_piggyback', namespaces=NS)

@@ -14,6 +14,13 @@
   reader, about 10 % of a lockstep step and 20 % of one with the recorder. The 50 ms periodic
   heartbeat still drives acknowledgement and repair.
 
+  nackSupressionDuration: 10 ms (Fast DDS's default 0). With 0 every sample sent to a remote
+  reliable reader schedules an event on the writer's event thread at once (the sample turns
+  from underway to unacknowledged); at 10 ms they are handled in batches. A recorder's reader
+  of the tyres' 4 per-step topics cost the tyres' event threads +62 us a step with 0 and +8
+  with 10 ms (docs/BENCHMARKS.md, the per-thread account). A NACK for a sample sent less than
+  10 ms before is ignored; repair still follows the next heartbeat (50 ms), as before.
+
   Nothing else is changed: the QoS comes from the nodes (vehicle_sim.qos).
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -23,6 +30,10 @@
         <sec>0</sec>
         <nanosec>50000000</nanosec>
       </heartbeatPeriod>
+      <nackSupressionDuration>
+        <sec>0</sec>
+        <nanosec>10000000</nanosec>
+      </nackSupressionDuration>
     </times>
     <qos>
       <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
