@@ -63,7 +63,6 @@ PARTS = {
     'vehicle_sim.recorder.hosted': 'chassis',
     'vehicle_sim.recorder.piped': 'chassis',
     'vehicle_sim.nodes.tyre': 'tyres',
-    'vehicle_sim.recorder.tyre_stream': 'tyres',
     'scenario_player.player_node': 'player',
     'vehicle_sim.recorder.node': 'recorder',
     'vehicle_sim.recorder.pipe_recorder': 'recorder',
