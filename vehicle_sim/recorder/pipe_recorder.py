@@ -41,6 +41,20 @@ from vehicle_sim.recorder.pipe import FrameReader
 
 READ_BYTES = 1 << 16  # bytes asked for per read of the pipe
 SIGNAL_GRACE_S = 10.0  # wall time after a signal to wait for the end of the pipe
+# The process's nice value: a lockstep thread that wakes on a core the recorder holds gets it
+# (the recorder is at most the chassis' window behind, so it never holds the run back)
+RECORDER_NICE = 19
+
+
+def lower_priority() -> None:
+    """Run every thread of this process at nice ``RECORDER_NICE`` at least (Linux: nice is
+    per thread; those its imports started, such as numpy's, by their ids, and the threads
+    started afterwards, such as DDS's, inherit it from the caller); nothing where refused."""
+    with contextlib.suppress(OSError, AttributeError):
+        for tid in [0, *(int(t) for t in os.listdir('/proc/self/task'))]:
+            with contextlib.suppress(OSError):  # a thread that ended meanwhile
+                nice = max(RECORDER_NICE, os.getpriority(os.PRIO_PROCESS, tid))
+                os.setpriority(os.PRIO_PROCESS, tid, nice)
 
 
 def read_names(fd: int, reader: FrameReader) -> tuple[str, tuple[tuple[str, bytes], ...]]:
@@ -176,8 +190,10 @@ def _record(args: argparse.Namespace) -> int:
         source = PipeSource(args.pipe, reader, node.feed)
         source.start(first)
         node.run(Stop(source))
-        source.join(1.0)
-        if source.error is not None:
+        # Only a pipe that ended tells a failure (it ended inside a frame); at the end of the
+        # run the chassis' pipe is still open (the chassis waits for the bag to be finalized):
+        # no join, which would cost its whole timeout
+        if source.ended.is_set() and source.error is not None:
             raise source.error
     except BagError as err:
         _say(args.status, f'recorder: {err}')
@@ -193,6 +209,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Entry point (started by the chassis, not by hand): ``python -m
     vehicle_sim.recorder.pipe_recorder --pipe FD --params FILE [--status FD]``."""
     args = _parse(argv)
+    lower_priority()  # before rclpy starts DDS's threads
     if not prepare_process():
         sys.exit(2)
     rclpy.init(args=['pipe_recorder'], signal_handler_options=SignalHandlerOptions.NO)
