@@ -128,10 +128,10 @@ def edit_rows(monkeypatch: pytest.MonkeyPatch, edit: Callable[[Row], Row]) -> No
     fused_chunk = fused.run_chunk
 
     def chunk(*args: Any) -> object:
-        values: list[float] = []
-        state = fused_chunk(*args[:-1], values)
-        for i in range(0, len(values), len(COLUMNS)):
-            args[-1].extend(edit(tuple(values[i : i + len(COLUMNS)])))
+        state = fused_chunk(*args)
+        rows = args[-1]  # the rows the loop packed
+        for i, row in enumerate(rows.tolist()):
+            rows[i] = edit(tuple(row))
         return state
 
     def one(*args: Any) -> tuple[object, Row]:

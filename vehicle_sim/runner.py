@@ -31,8 +31,10 @@ from .physics.step import (
 )
 from .run_info import RunInfo
 
-# Rows converted from Python tuples to the preallocated array at a time: bounds the Python
-# objects alive (about 1 kB per row) to one chunk, whatever the run's length.
+# Rows stepped at a time: the fused loop's unit of the finiteness check (a chunk with a
+# non-finite row is stepped again by the reference loop from its first state); the reference
+# loop's rows, Python tuples (about 1 kB each), go into the preallocated array a chunk at a time,
+# which bounds the Python objects alive whatever the run's length.
 CHUNK_ROWS = 1000
 Rows = list[tuple[float, ...]]  # rows of COLUMNS
 Bad = list[tuple[str, float]]  # the non-finite (quantity, value) pairs of a row
@@ -159,19 +161,15 @@ def _fused_block(
     stop: int,
     data: np.ndarray,
 ) -> SimState | None:
-    """Steps start..stop-1 by the fused loop into ``data``; the state of step ``stop``, or None
-    when a row is not finite or a step raised (the reference loop then steps them again, to stop
-    at the first non-finite row as it always did)."""
-    values: list[float] = []
+    """Steps start..stop-1 by the fused loop into ``data``'s rows; the state of step ``stop``, or
+    None when a row is not finite or a step raised (the reference loop then steps them again
+    over the same rows, to stop at the first non-finite row as it always did)."""
+    block = data[start:stop]  # a view: the loop packs each row into it
     try:
-        nxt = fused.run_chunk(plan, state, commands, range(start, stop), values)
+        nxt = fused.run_chunk(plan, state, commands, range(start, stop), block)
     except (ArithmeticError, ValueError):
         return None
-    block = np.fromiter(values, np.float64, len(values)).reshape(stop - start, len(COLUMNS))
-    if not np.isfinite(block).all():
-        return None
-    data[start:stop] = block
-    return nxt
+    return nxt if np.isfinite(block).all() else None
 
 
 def _open_loop_rows(

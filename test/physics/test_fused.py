@@ -88,9 +88,9 @@ commands = st.builds(
 def fused_step(
     model: VehicleModel, state: SimState, cmd: Commands, k: int
 ) -> tuple[SimState, list[float]]:
-    values: list[float] = []
-    nxt = fused.run_chunk(fused.plan(model, DT), state, [cmd] * (k + 1), range(k, k + 1), values)
-    return nxt, values
+    row = np.full((1, len(COLUMNS)), np.nan)  # a column the loop left unwritten stays NaN
+    nxt = fused.run_chunk(fused.plan(model, DT), state, [cmd] * (k + 1), range(k, k + 1), row)
+    return nxt, row[0].tolist()
 
 
 @pytest.mark.parametrize('name', sorted(VEHICLES))

@@ -4,11 +4,11 @@ runner's fast path for open-loop runs.
 :func:`run_chunk` steps the whole vehicle as :func:`~vehicle_sim.physics.step.step` does, bit for
 bit: the same float operations on the same values in the same order, inlined, with the
 parameters read once into locals (a constant that the reference computes the same way every step,
-such as ``1.0 - drive_split_front``, is computed once: the same float). No object is created per
-step but the row's tuple; rows go into one flat list (row-major, the order of
-:data:`~vehicle_sim.physics.step.COLUMNS`: ``list.extend`` of a tuple copies pointers, where
-``array('d').extend`` converts item by item and costs about five times more; the runner turns
-the list into float64 at once with ``np.fromiter``).
+such as ``1.0 - drive_split_front``, is computed once: the same float). No object is kept per
+step: each row is packed (:data:`ROW`, one ``Struct.pack_into`` call) straight into the runner's
+float64 array, in the order of :data:`~vehicle_sim.physics.step.COLUMNS`, so its floats die at
+once and no conversion of Python floats follows (a flat list of the rows' floats, turned into
+float64 by ``np.fromiter`` afterwards, cost a third of the loop: docs/BENCHMARKS.md).
 
 Each axle is an :data:`AxleKernel`: the brush tyre on a one-tyre axle has an inlined kernel for
 its common case (loaded, rolling, adhesion region, small wheel-speed change); every other case,
@@ -24,14 +24,18 @@ at the first non-finite row as before.
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Callable, Sequence
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from .brush import BrushTyre
 from .chassis import ChassisState, Commands
-from .step import SimState, VehicleModel
+from .step import COLUMNS, SimState, VehicleModel
 from .tyre_types import new_tuple
 from .wheel import LINEARISATION_CHECK, Axle, AxleInput
+
+if TYPE_CHECKING:
+    from _typeshed import WriteableBuffer
 
 #: One axle's step: (vx, vsy [m/s] wheel frame, fz, dfz [N], drive, brake [N m], omega [rad/s])
 #: to (fx, fy [N] wheel frame, mz [N m], kappa [-], alpha [rad], omega at the next step [rad/s]),
@@ -40,6 +44,11 @@ AxleKernel = Callable[
     [float, float, float, float, float, float, float],
     tuple[float, float, float, float, float, float],
 ]
+
+#: A row of :data:`~vehicle_sim.physics.step.COLUMNS` as native float64s, the layout of a row
+#: of the runner's C-ordered float64 array (packing copies each float's 8 bytes: NaN and -0.0
+#: kept).
+ROW = struct.Struct(f'{len(COLUMNS)}d')
 
 
 class Plan(NamedTuple):
@@ -185,21 +194,23 @@ def brush_kernel(axle: Axle, dt: float) -> AxleKernel:
 
 
 def run_chunk(
-    pl: Plan, state: SimState, commands: Sequence[Commands], steps: range, out: list[float]
+    pl: Plan, state: SimState, commands: Sequence[Commands], steps: range, out: WriteableBuffer
 ) -> SimState:
-    """The ``steps`` from ``state``: rows appended to ``out``, the state after the last returned.
+    """The ``steps`` from ``state``: rows packed into ``out``, the state after the last returned.
 
     Args:
         pl: The vehicle's constants (:func:`plan`).
         state: The state before the first step (SI units, body frame).
         commands: Every step's commands, by step.
         steps: The steps, consecutive.
-        out: Each row's values go here, appended (row-major, not checked)."""
+        out: Row i (:data:`ROW`) is step ``steps[i]``'s: a C-ordered float64 array of
+            ``len(steps)`` rows of COLUMNS, or any writable buffer of that size."""
     (u, v, r, x, y, yaw, ax, ay), omega_f, omega_r = state
     dt, linear, holds, transfer_on, lateral, m, izz, a, b, h, track_l, wheelbase = pl[:12]
     weight_sin, weight_cos, g_sin, static_front, cd, h_air = pl[12:18]
     front, rear = pl.front, pl.rear
-    cos, sin, add = math.cos, math.sin, out.extend
+    cos, sin, pack, size = math.cos, math.sin, ROW.pack_into, ROW.size
+    offset = 0  # of row i: i * size [bytes]
     last: Commands | None = None
     fz1, fz2, dfz1, dfz2 = static_front, weight_cos - static_front, 0.0, 0.0
     for k in steps:
@@ -230,12 +241,11 @@ def run_chunk(
             u_dot = ax + v * r
         v_dot = ay - u * r
         r_dot = (a * fy1 - b * fyr + mzf + mzr) / izz
-        # fmt: off
-        add((
-            k * dt, u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r,
+        pack(
+            out, offset, k * dt, u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r,
             fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2,
-        ))
-        # fmt: on
+        )
+        offset += size
         cos_y, sin_y = cos(yaw), sin(yaw)
         x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
         y += dt * (u * sin_y + v * cos_y)
