@@ -17,6 +17,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from vehicle_sim.catalogue import scenario_names
 from vehicle_sim.params import AxleParams, VehicleParams, load_vehicle, preset_names
 from vehicle_sim.physics import fused
 from vehicle_sim.physics.chassis import ChassisParams, ChassisState, Commands
@@ -164,13 +165,19 @@ def test_other_axles_take_the_reference_step() -> None:
         assert fused.axle_kernel(model.front, DT).__qualname__.startswith('reference_kernel')
 
 
-@pytest.mark.parametrize(
-    'name', ['ex4_braking', 'ex4_fwd_3000', 'drag_rwd_wet', 'handling_v2_chirp_u20_lt']
-)
+# Past the 5 s brake and drive steps: lock-up and wheel spin, the brush kernel's other cases.
+LONGER_S = {'ex4_braking': 6.0, 'ex4_fwd_3000': 6.0, 'ex4_rwd_3000': 6.0}
+
+
+@pytest.mark.parametrize('name', scenario_names())
 def test_a_run_is_the_reference_loop(name: str) -> None:
-    """The runner's rows over 3 s (launch, braking, lock-up, two tyres) equal the reference
-    step's, one step at a time."""
-    scenario = dataclasses.replace(load_scenario(name), duration=3.0)
+    """Every shipped scenario's vehicle and commands: the runner's rows over the first 2 s (or
+    LONGER_S; launch, steps, chirps, two tyres, each chassis and tyre model) equal the reference
+    step's, one step at a time (what the graph's nodes compute), byte for byte. A closed-loop
+    scenario runs open loop here: its controllers would take the runner off the fused path."""
+    shipped = load_scenario(name)
+    duration = min(shipped.duration, LONGER_S.get(name, 2.0))
+    scenario = dataclasses.replace(shipped, duration=duration, controllers=())
     vehicle = scenario.load_vehicle()
     model = vehicle.build()
     cmds, dt = scenario.command_list(), scenario.dt

@@ -203,14 +203,12 @@ def run_chunk(
         state: The state before the first step (SI units, body frame).
         commands: Every step's commands, by step.
         steps: The steps, consecutive.
-        out: Row i (:data:`ROW`) is step ``steps[i]``'s: a C-ordered float64 array of
-            ``len(steps)`` rows of COLUMNS, or any writable buffer of that size."""
+        out: The rows, step ``steps[i]`` in row i (:data:`ROW`: a float64 array's rows)."""
     (u, v, r, x, y, yaw, ax, ay), omega_f, omega_r = state
     dt, linear, holds, transfer_on, lateral, m, izz, a, b, h, track_l, wheelbase = pl[:12]
     weight_sin, weight_cos, g_sin, static_front, cd, h_air = pl[12:18]
-    front, rear = pl.front, pl.rear
-    cos, sin, pack, size = math.cos, math.sin, ROW.pack_into, ROW.size
-    offset = 0  # of row i: i * size [bytes]
+    front, rear, cos, sin = pl.front, pl.rear, math.cos, math.sin
+    pack, size, offset = ROW.pack_into, ROW.size, 0  # (offset: of the row [bytes])
     last: Commands | None = None
     fz1, fz2, dfz1, dfz2 = static_front, weight_cos - static_front, 0.0, 0.0
     for k in steps:
@@ -244,7 +242,7 @@ def run_chunk(
         pack(
             out, offset, k * dt, u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r,
             fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2,
-        )
+        )  # fmt: skip
         offset += size
         cos_y, sin_y = cos(yaw), sin(yaw)
         x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
