@@ -35,7 +35,8 @@ from .tyre_types import new_tuple
 from .wheel import LINEARISATION_CHECK, Axle, AxleInput
 
 if TYPE_CHECKING:
-    from _typeshed import WriteableBuffer
+    import numpy as np
+    from numpy.typing import NDArray
 
 #: One axle's step: (vx, vsy [m/s] wheel frame, fz, dfz [N], drive, brake [N m], omega [rad/s])
 #: to (fx, fy [N] wheel frame, mz [N m], kappa [-], alpha [rad], omega at the next step [rad/s]),
@@ -194,7 +195,7 @@ def brush_kernel(axle: Axle, dt: float) -> AxleKernel:
 
 
 def run_chunk(
-    pl: Plan, state: SimState, commands: Sequence[Commands], steps: range, out: WriteableBuffer
+    pl: Plan, state: SimState, commands: Sequence[Commands], steps: range, out: NDArray[np.float64]
 ) -> SimState:
     """The ``steps`` from ``state``: rows packed into ``out``, the state after the last returned.
 
@@ -203,12 +204,12 @@ def run_chunk(
         state: The state before the first step (SI units, body frame).
         commands: Every step's commands, by step.
         steps: The steps, consecutive.
-        out: The rows, step ``steps[i]`` in row i (:data:`ROW`: a float64 array's rows)."""
+        out: The rows (C order), step ``steps[i]``'s in row i, packed as :data:`ROW`."""
     (u, v, r, x, y, yaw, ax, ay), omega_f, omega_r = state
     dt, linear, holds, transfer_on, lateral, m, izz, a, b, h, track_l, wheelbase = pl[:12]
     weight_sin, weight_cos, g_sin, static_front, cd, h_air = pl[12:18]
     front, rear, cos, sin = pl.front, pl.rear, math.cos, math.sin
-    pack, size, offset = ROW.pack_into, ROW.size, 0  # (offset: of the row [bytes])
+    pack, size, offset, buf = ROW.pack_into, ROW.size, 0, out.data  # (offset [bytes])
     last: Commands | None = None
     fz1, fz2, dfz1, dfz2 = static_front, weight_cos - static_front, 0.0, 0.0
     for k in steps:
@@ -240,7 +241,7 @@ def run_chunk(
         v_dot = ay - u * r
         r_dot = (a * fy1 - b * fyr + mzf + mzr) / izz
         pack(
-            out, offset, k * dt, u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r,
+            buf, offset, k * dt, u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r,
             fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2,
         )  # fmt: skip
         offset += size
