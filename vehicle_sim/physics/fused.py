@@ -8,7 +8,7 @@ such as ``1.0 - drive_split_front``, is computed once: the same float). No objec
 step: each row is packed (:data:`ROW`, one ``Struct.pack_into`` call) straight into the runner's
 float64 array, in the order of :data:`~vehicle_sim.physics.step.COLUMNS`, so its floats die at
 once and no conversion of Python floats follows (a flat list of the rows' floats, turned into
-float64 by ``np.fromiter`` afterwards, cost a third of the loop: docs/BENCHMARKS.md).
+float64 by ``np.fromiter`` afterwards, cost 38 % of the loop: docs/BENCHMARKS.md).
 
 Each axle is an :data:`AxleKernel`: the brush tyre on a one-tyre axle has an inlined kernel for
 its common case (loaded, rolling, adhesion region, small wheel-speed change); every other case,
