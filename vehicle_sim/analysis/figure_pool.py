@@ -79,9 +79,7 @@ def _receive(sock: socket.socket) -> Any:
     return pickle.loads(_read(sock, size))
 
 
-def _draw_share(
-    columns: dict[str, Any], source: str, out: str, share: list[str], pages: dict[str, Any]
-) -> tuple[Any, ...]:
+def _draw_share(columns: dict[str, Any], source: str, out: str, share: list[str]) -> tuple[Any, ...]:
     """The answer of one worker: ('ok', {name: path}, CPU [s] of this process so far) or
     ('error', message)."""
     from vehicle_sim.analysis import plots
@@ -91,7 +89,7 @@ def _draw_share(
     done: dict[str, str] = {}
     for name in share:
         try:
-            done[name] = str(plots.draw(runs, name, Path(out), page=pages.get(name)))
+            done[name] = str(plots.draw(runs, name, Path(out)))
         except OutputError as err:
             return ('error', str(err))
         except Exception as err:
@@ -99,19 +97,42 @@ def _draw_share(
     return ('ok', done, time.process_time())
 
 
-def _build_pages(plots: Any, sock: socket.socket, workers: int) -> dict[str, Any]:
-    """The pages (:func:`vehicle_sim.analysis.plots.build`) of a full run's figures, each
-    worker's next in turn, built until the series is there to be read on ``sock``: the data-free
-    part of drawing, done while the caller still reads (a page not built yet is built when it
-    is drawn)."""
+def _build_pages(plots: Any, sock: socket.socket, workers: int) -> None:
+    """This process' page of each layout a full run's figures use
+    (:func:`vehicle_sim.analysis.plots.reused_page`), each worker's next in turn, built and
+    laid out once until the series is there to be read on ``sock``: the data-free part of
+    drawing (the pages, the fonts found and loaded, their texts measured), done while the
+    caller still reads; the workers forked later start with it (a page not built yet is built
+    when it is first drawn; a page is cleared before it is drawn on)."""
+    from vehicle_sim.analysis import render
+
     shares = figure_specs.split(figure_specs.names([{'u', 'v', 'x', 'y'}]), workers)
     order = [share[i] for i in range(max(map(len, shares))) for share in shares if i < len(share)]
-    pages = {}
+    built = set()
     for name in order:
+        if plots.layout(name) in built:
+            continue
         if select.select([sock], [], [], 0.0)[0]:
             break
-        pages[name] = plots.build(name)
-    return pages
+        render.arrange(plots.reused_page(name))
+        built.add(plots.layout(name))
+
+
+def _lighter_matplotlib() -> None:
+    """Import matplotlib without building the docstrings of its artists' ``set`` methods.
+
+    Each Artist class documents its settable properties at import (``matplotlib.artist.kwdoc``
+    for every subclass and every ``%(Name:kwdoc)s`` substitution): about a quarter of the
+    import's CPU (measured), for docstrings a worker that draws and exits never reads. The
+    drawing does not call it, so the figures are the same bytes."""
+    import matplotlib.artist
+
+    matplotlib.artist.kwdoc = _no_kwdoc
+
+
+def _no_kwdoc(artist: object) -> str:
+    """The figure worker's ``matplotlib.artist.kwdoc``: no property table."""
+    return ''
 
 
 def _worker(socks: list[socket.socket]) -> None:
@@ -120,9 +141,10 @@ def _worker(socks: list[socket.socket]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     failed = ''
     try:
+        _lighter_matplotlib()
         from vehicle_sim.analysis import plots
 
-        pages = _build_pages(plots, socks[0], len(socks))
+        _build_pages(plots, socks[0], len(socks))
     except Exception as err:  # e.g. matplotlib missing: the caller's error line says so
         failed = f'cannot draw the figures: {err!r}'
     imported = time.process_time()
@@ -141,13 +163,13 @@ def _worker(socks: list[socket.socket]) -> None:
                 for j, other in enumerate(socks):  # the first's own: its end reads as its end
                     if j != k:
                         other.close()
-                _send(socks[k], _draw_share(columns, source, out, shares[k], pages))
+                _send(socks[k], _draw_share(columns, source, out, shares[k]))
             finally:
                 os._exit(0)
         children.append(pid)
         socks[k].close()
     try:
-        answer = _draw_share(columns, source, out, shares[0], pages)
+        answer = _draw_share(columns, source, out, shares[0])
         _send(socks[0], (*answer, imported) if answer[0] == 'ok' else answer)
     finally:
         for pid in children:

@@ -73,6 +73,46 @@ AXIS_LABELS = {SIDE_SLIP_FIGURE: ('t [s]', 'beta [rad]'), PATH_FIGURE: ('x [m]',
 PAGE_TICKS = 8
 
 
+def layout(name: str) -> tuple[int, bool]:
+    """The page layout of figure ``name``: (panels, equal aspect). Figures of one layout differ
+    only in their texts, so one page serves them all (:func:`reused_page`)."""
+    panels = len(SPECS[name].panels) if name in SPECS else 1
+    return panels, name == PATH_FIGURE
+
+
+def _texts(name: str) -> tuple[str, tuple[str, ...], str]:
+    """(title, y label of each panel, x label of the bottom panel) of figure ``name``."""
+    if name in TITLES:
+        xlabel, ylabel = AXIS_LABELS[name]
+        return TITLES[name], (ylabel,), xlabel
+    spec = SPECS[name]
+    return spec.title, tuple(panel.ylabel for panel in spec.panels), 't [s]'
+
+
+def _label(fig: Figure, name: str) -> Figure:
+    """``fig``, a page of ``name``'s layout, with ``name``'s title and axis labels."""
+    title, ylabels, xlabel = _texts(name)
+    fig.suptitle(title)
+    for ax, ylabel in zip(fig.axes, ylabels, strict=True):
+        ax.set_ylabel(ylabel)
+    fig.axes[-1].set_xlabel(xlabel)
+    return fig
+
+
+def _empty_page(panels: int, *, equal: bool) -> Figure:
+    """A page of ``panels`` axes (shared time axis) without texts or data: their grid, and
+    :data:`PAGE_TICKS` tick artists per axis."""
+    fig = _new_figure(panels, '')
+    axes = fig.subplots(panels, 1, sharex=True, squeeze=False)[:, 0]
+    for ax in axes:
+        if equal:
+            ax.set_aspect('equal', adjustable='datalim')
+        ax.grid(visible=True, alpha=0.3)
+        ax.xaxis.get_major_ticks(PAGE_TICKS)
+        ax.yaxis.get_major_ticks(PAGE_TICKS)
+    return fig
+
+
 def build(name: str) -> Figure:
     """The page of figure ``name`` without its data: title, axes, their labels and grid, and
     :data:`PAGE_TICKS` tick artists per axis. :func:`draw` fills it.
@@ -82,26 +122,8 @@ def build(name: str) -> Figure:
 
     Returns:
         The figure."""
-    if name in TITLES:
-        fig = _new_figure(1, TITLES[name])
-        ax = fig.subplots()
-        ax.set_xlabel(AXIS_LABELS[name][0])
-        ax.set_ylabel(AXIS_LABELS[name][1])
-        if name == PATH_FIGURE:
-            ax.set_aspect('equal', adjustable='datalim')
-        ax.grid(visible=True, alpha=0.3)
-    else:
-        spec = SPECS[name]
-        fig = _new_figure(len(spec.panels), spec.title)
-        axes = fig.subplots(len(spec.panels), 1, sharex=True, squeeze=False)[:, 0]
-        for ax, panel in zip(axes, spec.panels, strict=True):
-            ax.set_ylabel(panel.ylabel)
-            ax.grid(visible=True, alpha=0.3)
-        axes[-1].set_xlabel('t [s]')
-    for ax in fig.axes:
-        ax.xaxis.get_major_ticks(PAGE_TICKS)
-        ax.yaxis.get_major_ticks(PAGE_TICKS)
-    return fig
+    panels, equal = layout(name)
+    return _label(_empty_page(panels, equal=equal), name)
 
 
 def _time_lines(fig: Figure, runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec) -> None:
@@ -139,19 +161,22 @@ def _path_lines(fig: Figure, runs: Sequence[tuple[TimeSeries, str]]) -> None:
         ax.legend(loc='best', fontsize='small')
 
 
-_PAGES: dict[str, Figure] = {}
-"""This process' page of each figure name, drawn on again for the next run (cleared by
-:func:`vehicle_sim.analysis.render.clear`): a new Figure's axes and Tick artists cost about a
-third of a figure. One thread draws on them (the report's Dask workers have one each)."""
+_PAGES: dict[tuple[int, bool], Figure] = {}
+"""This process' page of each :func:`layout`, drawn on again for the next figure of that
+layout (cleared by :func:`vehicle_sim.analysis.render.clear`, then given the figure's texts):
+a new Figure's axes and Tick artists cost about a third of a figure. One thread draws on them
+(the report's Dask workers have one each)."""
 
 
 def reused_page(name: str) -> Figure:
-    """This process' page of figure ``name`` (:func:`build`, on first use), without data."""
-    fig = _PAGES.get(name)
+    """This process' page of figure ``name``'s layout (:func:`build`, on first use), without
+    data, with ``name``'s texts."""
+    fig = _PAGES.get(layout(name))
     if fig is None:
-        fig = _PAGES[name] = build(name)
+        fig = _PAGES[layout(name)] = build(name)
     else:
         render.clear(fig)
+        _label(fig, name)
     return fig
 
 
