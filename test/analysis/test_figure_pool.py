@@ -187,3 +187,34 @@ def test_analyse_imports_no_matplotlib_nor_scipy_signal_in_its_own_process(
     )
     assert done.stdout.splitlines()[-1] == '[]'
     assert len(list((tmp_path / 'run_analysis').glob('*.png'))) == len(figure_specs.FIGURES) + 2
+
+
+_LIGHT = """
+import sys
+from pathlib import Path
+from vehicle_sim.analysis import figure_pool
+figure_pool._lighter_matplotlib()
+from matplotlib.lines import Line2D
+from vehicle_sim.analysis import plots
+from vehicle_sim.analysis.timeseries import synthetic
+print('Properties:' in (Line2D.set.__doc__ or ''))
+plots.plot_all(synthetic(duration=3.0, steer=0.02), Path(sys.argv[1]))
+"""
+
+
+def test_the_workers_lighter_matplotlib_draws_the_same_bytes(
+    run: TimeSeries, tmp_path: Path
+) -> None:
+    """matplotlib imported as a figure worker imports it (no property tables in its artists'
+    docstrings, checked in a fresh process) draws every figure as the full import does."""
+    done = subprocess.run(
+        [sys.executable, '-c', _LIGHT, str(tmp_path / 'light')],
+        capture_output=True, text=True, check=True, env=dict(os.environ, MPLBACKEND='Agg'),
+    )  # fmt: skip
+    assert done.stdout.split() == ['False']  # the docstrings' tables were not built
+    from matplotlib.lines import Line2D
+
+    assert 'Properties:' in (Line2D.set.__doc__ or '')  # as they are in a full import
+    plots.plot_all(run, tmp_path / 'full')
+    assert _files(tmp_path / 'light') == _files(tmp_path / 'full')
+    assert len(_files(tmp_path / 'full')) == len(figure_specs.FIGURES) + 2

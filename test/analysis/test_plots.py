@@ -208,3 +208,27 @@ def test_a_reused_page_draws_the_bytes_of_a_new_one(tmp_path: Path) -> None:
         reused = plots.draw([(a, '')], name, tmp_path / 'reused')
         assert plots.reused_page(name) is page  # the same Figure, drawn on again
         assert reused.read_bytes() == new.read_bytes(), name
+
+
+def test_figures_of_one_layout_share_a_page_and_its_bytes_are_those_of_a_new_one(
+    tmp_path: Path,
+) -> None:
+    """Every figure drawn on this process' page of its layout (plots.reused_page) right after
+    each other figure of that layout was drawn on it, with another run (ten times the ranges,
+    a legend of runs), writes the bytes of the figure on a new page: the texts are its own."""
+    a = synthetic(duration=3.0)
+    b = TimeSeries({c: 2.0 * a.t if c == 't' else -10.0 * a[c] + 1.0 for c in a}, 'b')
+    names = plots.names([a])
+    layouts = {plots.layout(name) for name in names}
+    assert len(layouts) == 4  # one, two and three panels, and the path's equal axes
+    for folder in ('new', 'before', 'reused'):
+        (tmp_path / folder).mkdir()
+    for name in names:
+        new = plots.draw([(a, '')], name, tmp_path / 'new', page=plots.build(name))
+        others = [o for o in names if o != name and plots.layout(o) == plots.layout(name)]
+        for other in others:
+            plots.draw([(b, 'B'), (a, 'A')], other, tmp_path / 'before')
+        page = plots.reused_page(name)
+        assert all(plots.reused_page(o) is page for o in others)  # one page for the layout
+        reused = plots.draw([(a, '')], name, tmp_path / 'reused')
+        assert reused.read_bytes() == new.read_bytes(), name
