@@ -29,6 +29,7 @@ import socket
 import struct
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -79,7 +80,9 @@ def _receive(sock: socket.socket) -> Any:
     return pickle.loads(_read(sock, size))
 
 
-def _draw_share(columns: dict[str, Any], source: str, out: str, share: list[str]) -> tuple[Any, ...]:
+def _draw_share(
+    columns: dict[str, Any], source: str, out: str, share: list[str]
+) -> tuple[Any, ...]:
     """The answer of one worker: ('ok', {name: path}, CPU [s] of this process so far) or
     ('error', message)."""
     from vehicle_sim.analysis import plots
@@ -252,10 +255,25 @@ class FigurePool:
         Raises:
             OutputError: A figure cannot be drawn or written, or a worker ended without
                 answering."""
+        return self.start(ts, out_dir)()
+
+    def start(self, ts: TimeSeries, out_dir: str | Path) -> Callable[[], list[Path]]:
+        """Hand every figure of one run to the workers (:meth:`plot_all`) and return at once:
+        the caller works on while they draw, then calls what this returns, which waits for
+        them and returns the paths (or raises :meth:`plot_all`'s OutputError). Without
+        workers the figures are drawn here first.
+
+        Args:
+            ts: The run (resampled).
+            out_dir: The figures' directory (created if missing).
+
+        Returns:
+            What waits for the figures and returns their paths."""
         if not self.parallel or self._used:
             from vehicle_sim.analysis import plots
 
-            return plots.plot_all(ts, out_dir)
+            paths = plots.plot_all(ts, out_dir)
+            return lambda: paths
         self._used = True
         out = figure_specs.make_out_dir(out_dir)
         names = figure_specs.names([ts])
@@ -266,6 +284,10 @@ class FigurePool:
             _send(self._socks[0], (columns, ts.source, str(out), shares))
         except OSError as err:
             raise OutputError(f'{out}: the figure workers ended before drawing: {err}') from err
+        return lambda: self._answers(out, names, shares)
+
+    def _answers(self, out: Path, names: list[str], shares: list[list[str]]) -> list[Path]:
+        """Every worker's answer: the paths in ``names``' order, or the first error."""
         done: dict[str, str] = {}
         errors = []
         for sock, share in zip(self._socks, shares, strict=True):  # every answer, then errors

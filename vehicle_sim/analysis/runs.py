@@ -30,8 +30,22 @@ def warn_on_stderr(text: str) -> None:
 
 
 Warn = Callable[[str], None]
-# Draws every figure of a run into a folder and returns their paths (plots.plot_all's signature).
-Draw = Callable[[TimeSeries, Path], list[Path]]
+# Starts drawing every figure of a run into a folder and returns what waits for them and returns
+# their paths (FigurePool.start's signature): the metrics are computed while they are drawn.
+Draw = Callable[[TimeSeries, Path], Callable[[], list[Path]]]
+
+
+def draw_here(ts: TimeSeries, out_dir: Path) -> Callable[[], list[Path]]:
+    """Every figure of ``ts`` drawn into ``out_dir`` now, in this process
+    (:func:`vehicle_sim.analysis.plots.plot_all`): the :data:`Draw` that waits for nothing."""
+    from vehicle_sim.analysis import plots  # here: matplotlib only for the figures
+
+    paths = plots.plot_all(ts, out_dir)
+    return lambda: paths
+
+
+def _no_figures() -> list[Path]:
+    return []
 
 
 def is_csv(path: Path) -> bool:
@@ -150,8 +164,10 @@ def analyse(
         mu: Friction coefficient [-] (None: the recorded vehicle's, else none).
         warn: Called with each warning while loading.
         plot: Draw the figures (False: the numbers only, no figure and no ``out``).
-        draw: What draws them (None: :func:`vehicle_sim.analysis.plots.plot_all`, here;
-            ``analyse`` passes :meth:`vehicle_sim.analysis.figure_pool.FigurePool.plot_all`).
+        draw: What starts drawing them and returns what waits for their paths (None:
+            :func:`draw_here`, in this process, first; ``analyse`` passes
+            :meth:`vehicle_sim.analysis.figure_pool.FigurePool.start`: the CSV and the
+            metrics are made while the workers draw).
 
     Returns:
         The series, metrics, reference, figures and the run's recorded info."""
@@ -162,15 +178,16 @@ def analyse(
     run = recorded_run(path, warn)
     warn_constant_speed(path, loaded, run, warn)
     ts = loaded.resample()
-    if draw is None and plot:
-        from vehicle_sim.analysis import plots  # here: matplotlib only for the figures
-
-        draw = plots.plot_all
-    figures = draw(ts, out) if draw is not None and plot else []
-    if csv is not None:
-        ts.to_csv(csv)
-        if run is not None:
-            run.write_sidecar(csv)
-    ref = reference(run, wheelbase, mu)
-    result = metrics.compute(ts, wheelbase=ref.wheelbase, mu=ref.mu)
+    drawn = (draw or draw_here)(ts, out) if plot else _no_figures
+    try:
+        if csv is not None:
+            ts.to_csv(csv)
+            if run is not None:
+                run.write_sidecar(csv)
+        ref = reference(run, wheelbase, mu)
+        result = metrics.compute(ts, wheelbase=ref.wheelbase, mu=ref.mu)
+    except Exception:
+        drawn()  # a figure's error first, as when the figures were drawn before
+        raise
+    figures = drawn()
     return Analysis(ts, result, ref, figures, out, run)

@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from vehicle_sim.analysis.defaults import DEFAULT_WHEELBASE_M
 
 from .checks import output_path, positive
+
+if TYPE_CHECKING:
+    from vehicle_sim.analysis.timeseries import TimeSeries
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -63,13 +68,19 @@ def main(args: argparse.Namespace) -> int:
     with figure_pool.FigurePool(figure_pool.worker_count(args.jobs)) as pool:
         from vehicle_sim.analysis import runs
 
+        def draw(ts: TimeSeries, out: Path) -> Callable[[], list[Path]]:
+            wait = pool.start(ts, out)
+            from vehicle_sim.manoeuvres import kinds, summary  # noqa: F401 (while they draw)
+
+            return wait
+
         result = runs.analyse(
             args.bag,
             out=args.out,
             csv=args.csv,
             wheelbase=args.wheelbase,
             mu=args.mu,
-            draw=pool.plot_all,
+            draw=draw,
         )
     from vehicle_sim.manoeuvres import kinds, summary
 
