@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ from vehicle_sim.analysis import bag_io, plots, runs
 from vehicle_sim.analysis.reference import DEFAULT_WHEELBASE_M
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.bag import metadata
-from vehicle_sim.errors import BagError, OutputError
+from vehicle_sim.errors import AnalysisError, BagError, OutputError
 from vehicle_sim.scenario import load_scenario
 
 
@@ -118,3 +119,43 @@ def test_analyse_of_a_bag_parses_its_metadata_yaml_once(
     result = runs.analyse(tmp_path / 'bag', plot=False)
     assert result.run == run
     assert parsed == [str(tmp_path / 'bag' / metadata.METADATA_FILE)]
+
+
+def test_the_metrics_are_made_while_the_figures_are_drawn(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """draw hands the figures over; the metrics and the CSV come before the wait for them."""
+    csv = synthetic(duration=3.0).to_csv(tmp_path / 'run.csv')
+    order: list[str] = []
+    compute = runs.metrics.compute
+    monkeypatch.setattr(
+        runs.metrics, 'compute', lambda *a, **k: order.append('metrics') or compute(*a, **k)
+    )
+
+    def draw(ts: TimeSeries, out: Path) -> Callable[[], list[Path]]:
+        order.append('handed over')
+        return lambda: order.append('waited') or [out / 'x.png']
+
+    result = runs.analyse(csv, draw=draw, csv=tmp_path / 'out.csv')
+    assert order == ['handed over', 'metrics', 'waited']
+    assert result.figures == [result.out / 'x.png']
+    assert (tmp_path / 'out.csv').is_file()
+
+
+def test_a_figure_error_comes_before_a_metrics_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """As when the figures were drawn before the metrics: the figures' OutputError is raised."""
+    csv = synthetic(duration=3.0).to_csv(tmp_path / 'run.csv')
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise AnalysisError('no finite sample')
+
+    def failed() -> list[Path]:
+        raise OutputError('x.png: cannot write figure')
+
+    monkeypatch.setattr(runs.metrics, 'compute', broken)
+    with pytest.raises(OutputError, match='x.png'):
+        runs.analyse(csv, draw=lambda ts, out: failed)
+    with pytest.raises(AnalysisError, match='no finite sample'):  # figures fine: the metrics'
+        runs.analyse(csv, draw=lambda ts, out: lambda: [out / 'x.png'])
