@@ -113,12 +113,12 @@ def _build_pages(plots: Any, sock: socket.socket, workers: int) -> None:
     order = [share[i] for i in range(max(map(len, shares))) for share in shares if i < len(share)]
     built = set()
     for name in order:
-        if plots.layout(name) in built:
+        if figure_specs.layout(name) in built:
             continue
         if select.select([sock], [], [], 0.0)[0]:
             break
         render.arrange(plots.reused_page(name))
-        built.add(plots.layout(name))
+        built.add(figure_specs.layout(name))
 
 
 def _lighter_matplotlib() -> None:

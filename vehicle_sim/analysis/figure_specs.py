@@ -66,6 +66,30 @@ SIDE_SLIP_FIGURE = 'body_side_slip'
 SPECS = {spec.name: spec for spec in FIGURES}
 
 
+TITLES = {
+    SIDE_SLIP_FIGURE: 'Body side-slip angle beta = atan2(v, u)',
+    PATH_FIGURE: 'Path (odom frame)',
+}
+AXIS_LABELS = {SIDE_SLIP_FIGURE: ('t [s]', 'beta [rad]'), PATH_FIGURE: ('x [m]', 'y [m]')}
+
+
+def layout(name: str) -> tuple[int, bool]:
+    """The page layout of figure ``name``: (panels, equal aspect). Figures of one layout differ
+    only in their texts, so one page serves them all
+    (:func:`vehicle_sim.analysis.plots.reused_page`)."""
+    panels = len(SPECS[name].panels) if name in SPECS else 1
+    return panels, name == PATH_FIGURE
+
+
+def texts(name: str) -> tuple[str, tuple[str, ...], str]:
+    """(title, y label of each panel, x label of the bottom panel) of figure ``name``."""
+    if name in TITLES:
+        xlabel, ylabel = AXIS_LABELS[name]
+        return TITLES[name], (ylabel,), xlabel
+    spec = SPECS[name]
+    return spec.title, tuple(panel.ylabel for panel in spec.panels), 't [s]'
+
+
 def names(runs_columns: Sequence[Collection[str]]) -> list[str]:
     """The file stems of the figures of runs with these columns, in the order they are drawn
     and returned: every time figure, then the body side slip (with u and v in every run) and

@@ -23,8 +23,10 @@ from vehicle_sim.analysis.figure_specs import (
     SIDE_SLIP_FIGURE,
     SPECS,
     FigureSpec,
+    layout,
     make_out_dir,
     names,
+    texts,
 )
 from vehicle_sim.analysis.figure_specs import Panel as Panel  # re-exported
 from vehicle_sim.analysis.timeseries import TimeSeries
@@ -63,35 +65,14 @@ def save(fig: Figure, path: Path) -> Path:
     return render.write_png(fig, path)
 
 
-TITLES = {
-    SIDE_SLIP_FIGURE: 'Body side-slip angle beta = atan2(v, u)',
-    PATH_FIGURE: 'Path (odom frame)',
-}
-AXIS_LABELS = {SIDE_SLIP_FIGURE: ('t [s]', 'beta [rad]'), PATH_FIGURE: ('x [m]', 'y [m]')}
 # Tick artists made with a page (in the pool's first worker while the run is read, see
 # figure_pool): a 10 s axis draws 6 to 8; the draw makes more if it needs them.
 PAGE_TICKS = 8
 
 
-def layout(name: str) -> tuple[int, bool]:
-    """The page layout of figure ``name``: (panels, equal aspect). Figures of one layout differ
-    only in their texts, so one page serves them all (:func:`reused_page`)."""
-    panels = len(SPECS[name].panels) if name in SPECS else 1
-    return panels, name == PATH_FIGURE
-
-
-def _texts(name: str) -> tuple[str, tuple[str, ...], str]:
-    """(title, y label of each panel, x label of the bottom panel) of figure ``name``."""
-    if name in TITLES:
-        xlabel, ylabel = AXIS_LABELS[name]
-        return TITLES[name], (ylabel,), xlabel
-    spec = SPECS[name]
-    return spec.title, tuple(panel.ylabel for panel in spec.panels), 't [s]'
-
-
 def _label(fig: Figure, name: str) -> Figure:
     """``fig``, a page of ``name``'s layout, with ``name``'s title and axis labels."""
-    title, ylabels, xlabel = _texts(name)
+    title, ylabels, xlabel = texts(name)
     fig.suptitle(title)
     for ax, ylabel in zip(fig.axes, ylabels, strict=True):
         ax.set_ylabel(ylabel)
