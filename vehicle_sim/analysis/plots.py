@@ -23,8 +23,10 @@ from vehicle_sim.analysis.figure_specs import (
     SIDE_SLIP_FIGURE,
     SPECS,
     FigureSpec,
+    layout,
     make_out_dir,
     names,
+    texts,
 )
 from vehicle_sim.analysis.figure_specs import Panel as Panel  # re-exported
 from vehicle_sim.analysis.timeseries import TimeSeries
@@ -63,14 +65,33 @@ def save(fig: Figure, path: Path) -> Path:
     return render.write_png(fig, path)
 
 
-TITLES = {
-    SIDE_SLIP_FIGURE: 'Body side-slip angle beta = atan2(v, u)',
-    PATH_FIGURE: 'Path (odom frame)',
-}
-AXIS_LABELS = {SIDE_SLIP_FIGURE: ('t [s]', 'beta [rad]'), PATH_FIGURE: ('x [m]', 'y [m]')}
 # Tick artists made with a page (in the pool's first worker while the run is read, see
 # figure_pool): a 10 s axis draws 6 to 8; the draw makes more if it needs them.
 PAGE_TICKS = 8
+
+
+def _label(fig: Figure, name: str) -> Figure:
+    """``fig``, a page of ``name``'s layout, with ``name``'s title and axis labels."""
+    title, ylabels, xlabel = texts(name)
+    fig.suptitle(title)
+    for ax, ylabel in zip(fig.axes, ylabels, strict=True):
+        ax.set_ylabel(ylabel)
+    fig.axes[-1].set_xlabel(xlabel)
+    return fig
+
+
+def _empty_page(panels: int, *, equal: bool) -> Figure:
+    """A page of ``panels`` axes (shared time axis) without texts or data: their grid, and
+    :data:`PAGE_TICKS` tick artists per axis."""
+    fig = _new_figure(panels, '')
+    axes = fig.subplots(panels, 1, sharex=True, squeeze=False)[:, 0]
+    for ax in axes:
+        if equal:
+            ax.set_aspect('equal', adjustable='datalim')
+        ax.grid(visible=True, alpha=0.3)
+        ax.xaxis.get_major_ticks(PAGE_TICKS)
+        ax.yaxis.get_major_ticks(PAGE_TICKS)
+    return fig
 
 
 def build(name: str) -> Figure:
@@ -82,26 +103,8 @@ def build(name: str) -> Figure:
 
     Returns:
         The figure."""
-    if name in TITLES:
-        fig = _new_figure(1, TITLES[name])
-        ax = fig.subplots()
-        ax.set_xlabel(AXIS_LABELS[name][0])
-        ax.set_ylabel(AXIS_LABELS[name][1])
-        if name == PATH_FIGURE:
-            ax.set_aspect('equal', adjustable='datalim')
-        ax.grid(visible=True, alpha=0.3)
-    else:
-        spec = SPECS[name]
-        fig = _new_figure(len(spec.panels), spec.title)
-        axes = fig.subplots(len(spec.panels), 1, sharex=True, squeeze=False)[:, 0]
-        for ax, panel in zip(axes, spec.panels, strict=True):
-            ax.set_ylabel(panel.ylabel)
-            ax.grid(visible=True, alpha=0.3)
-        axes[-1].set_xlabel('t [s]')
-    for ax in fig.axes:
-        ax.xaxis.get_major_ticks(PAGE_TICKS)
-        ax.yaxis.get_major_ticks(PAGE_TICKS)
-    return fig
+    panels, equal = layout(name)
+    return _label(_empty_page(panels, equal=equal), name)
 
 
 def _time_lines(fig: Figure, runs: Sequence[tuple[TimeSeries, str]], spec: FigureSpec) -> None:
@@ -139,19 +142,22 @@ def _path_lines(fig: Figure, runs: Sequence[tuple[TimeSeries, str]]) -> None:
         ax.legend(loc='best', fontsize='small')
 
 
-_PAGES: dict[str, Figure] = {}
-"""This process' page of each figure name, drawn on again for the next run (cleared by
-:func:`vehicle_sim.analysis.render.clear`): a new Figure's axes and Tick artists cost about a
-third of a figure. One thread draws on them (the report's Dask workers have one each)."""
+_PAGES: dict[tuple[int, bool], Figure] = {}
+"""This process' page of each :func:`layout`, drawn on again for the next figure of that
+layout (cleared by :func:`vehicle_sim.analysis.render.clear`, then given the figure's texts):
+a new Figure's axes and Tick artists cost about a third of a figure. One thread draws on them
+(the report's Dask workers have one each)."""
 
 
 def reused_page(name: str) -> Figure:
-    """This process' page of figure ``name`` (:func:`build`, on first use), without data."""
-    fig = _PAGES.get(name)
+    """This process' page of figure ``name``'s layout (:func:`build`, on first use), without
+    data, with ``name``'s texts."""
+    fig = _PAGES.get(layout(name))
     if fig is None:
-        fig = _PAGES[name] = build(name)
+        fig = _PAGES[layout(name)] = build(name)
     else:
         render.clear(fig)
+        _label(fig, name)
     return fig
 
 
