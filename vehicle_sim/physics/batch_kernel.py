@@ -59,6 +59,11 @@ def _compiled(func: F) -> F:
     return cast(F, njit(cache=True, error_model='numpy')(func))
 
 
+def _inlined(func: F) -> F:
+    """``func`` as :func:`_compiled`, and inlined into its callers (numba's IR inlining)."""
+    return cast(F, njit(cache=True, error_model='numpy', inline='always')(func))
+
+
 @intrinsic
 def _fma_intrinsic(typingctx: object, x: object, y: object, z: object) -> tuple[object, object]:
     """x * y + z rounded once (LLVM's ``llvm.fma``: the instruction, or the C library's)."""
@@ -73,14 +78,14 @@ def _fma_intrinsic(typingctx: object, x: object, y: object, z: object) -> tuple[
 fma = cast(Callable[[float, float, float], float], _fma_intrinsic)  # x * y + z, rounded once
 
 
-@_compiled
+@_inlined
 def _square(x: float) -> tuple[float, float]:
     """x * x and its exact rounding error (CPython's ``dl_mul``: by fma)."""
     p = x * x
     return p, fma(x, x, -p)
 
 
-@_compiled
+@_inlined
 def _norm(x: float, y: float, scale: float) -> float:
     """CPython's ``vector_norm`` of (x, y) >= 0 before its last division by ``scale`` = 2**-e,
     e the exponent of max(x, y) (math.frexp's)."""
@@ -101,7 +106,23 @@ def _norm(x: float, y: float, scale: float) -> float:
     return h
 
 
-@_compiled
+@_inlined
+def _exponent(x: float) -> int:
+    """The biased exponent field of x >= 0 (frexp's exponent + 1022)."""
+    biased: int = np.float64(x).view(np.int64) >> 52
+    return biased
+
+
+@_inlined
+def _scaled(x: float, y: float, biased: int) -> float:
+    """:func:`_norm` of x, y >= 0 divided by its scale, for a biggest with its biased exponent
+    in (0, _NORMAL]: 2**-e and 2**e from the exponent field (/ 2**-e: * 2**e)."""
+    scale = np.int64((2045 - biased) << 52).view(np.float64)
+    unscale: float = np.int64((biased + 1) << 52).view(np.float64)
+    return _norm(x, y, scale) * unscale
+
+
+@_inlined
 def hypot(x: float, y: float) -> float:
     """``math.hypot(x, y)`` bit for bit (CPython's ``math_hypot`` of two numbers)."""
     x, y = abs(x), abs(y)
@@ -112,16 +133,15 @@ def hypot(x: float, y: float) -> float:
     biggest = y if y > x else x
     if biggest == 0.0:
         return 0.0
-    biased = np.float64(biggest).view(np.int64) >> 52  # frexp's exponent + 1022
-    if 0 < biased <= _NORMAL:  # 2**-e and 2**e from the exponent field (/ 2**-e: * 2**e)
-        scale = np.int64((2045 - biased) << 52).view(np.float64)
-        unscale: float = np.int64((biased + 1) << 52).view(np.float64)
-        return _norm(x, y, scale) * unscale
+    biased = _exponent(biggest)
+    if 0 < biased <= _NORMAL:
+        return _scaled(x, y, biased)
     # The rest as CPython: frexp's e < -1023 (below 2**-1024), where ldexp(1.0, -e) would
-    # overflow, scaled to normal numbers first; else 2**-e for e = -1023, -1022 (subnormal),
-    # 1023, 1024 (2**1022 and above)
+    # overflow, scaled to normal numbers first (CPython's hypot of them: its normal path);
+    # else 2**-e for e = -1023, -1022 (subnormal), 1023, 1024 (2**1022 and above)
     if biggest < 2.0**-1024:
-        return _DBL_MIN * hypot(x / _DBL_MIN, y / _DBL_MIN)
+        x, y = x / _DBL_MIN, y / _DBL_MIN
+        return _DBL_MIN * _scaled(x, y, _exponent(y if y > x else x))
     if biased == 0:
         scale = 2.0**1022 if biggest >= 2.0**-1023 else 2.0**1023
     else:
@@ -129,7 +149,7 @@ def hypot(x: float, y: float) -> float:
     return _norm(x, y, scale) / scale
 
 
-@_compiled
+@_inlined
 def evaluate(
     t: Floats, vx: float, vsy: float, fz: float, omega: float
 ) -> tuple[float, float, float, float, float, float]:
@@ -181,7 +201,7 @@ def evaluate(
     return g * sx, g * sy, mz, kappa, alpha, dfx_dvr * radius
 
 
-@_compiled
+@_inlined
 def wheel_step(
     t: Floats, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float
 ) -> float:
@@ -210,7 +230,7 @@ def wheel_step(
     return free - math.copysign(hold, free)
 
 
-@_compiled
+@_inlined
 def axle_step(
     t: Floats, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
     dt: float,
@@ -248,7 +268,7 @@ def axle_step(
     return fx, fy, mz, kappa, alpha, omega_next
 
 
-@_compiled
+@_inlined
 def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
     """What a command gives every step it holds (fused's ``_terms``): steer [rad], drive,
     brake, the axles' drive and brake torques [N m] (front, rear, front, rear), cos and sin of
@@ -258,7 +278,7 @@ def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
     return delta, drive, brake, drive * p[14], drive * p[15], brake * p[16], brake * p[17], c, s
 
 
-@_compiled
+@_inlined
 def _step(
     p: Floats, flags: tuple[bool, ...], tyres: tuple[Floats, Floats], cmd: Floats, st: Floats,
     k: int, rows: Array,
@@ -300,14 +320,14 @@ def _step(
     return u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2
 
 
-@_compiled
+@_inlined
 def _first(p: Floats, start: Array) -> Floats:
     """The state of :func:`_step` at step 0: ``start`` and the loads without transfer."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
     return u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, p[11], p[9] - p[11], 0.0, 0.0
 
 
-@_compiled
+@_inlined
 def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
     """Writes row k: t, then ``first`` and ``second`` (the order of COLUMNS)."""
     u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
@@ -363,7 +383,7 @@ def _finite(rows: Array) -> bool:
     return bad == 0
 
 
-@_compiled
+@_inlined
 def _constants(p: Array, f: Ints) -> tuple[Floats, tuple[Floats, Floats], tuple[bool, ...]]:
     """A case's constants as tuples: the chassis (:data:`CHASSIS`), the tyres (front, rear:
     :data:`TYRE`) and the branches (:data:`FLAGS`, as booleans)."""
