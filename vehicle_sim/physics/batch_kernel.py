@@ -47,6 +47,8 @@ _DBL_MIN = 2.2250738585072014e-308
 _NORMAL = 2044  # the largest biased exponent whose 2**-e and 2**e are normal
 _CHECK = LINEARISATION_CHECK
 _EXPONENT = 0x7FF0000000000000  # a float64's exponent bits: all set for inf and NaN
+#: Rows stepped between two finiteness checks of them: 64 rows, 14 KB, still in the L1 cache.
+CHECKED = 64
 Array = NDArray[np.float64]
 Ints = NDArray[np.int64]
 Floats = tuple[float, ...]  # a tuple of floats (numba's UniTuple): constants, a state, a row
@@ -359,24 +361,30 @@ def run_block(
         values: The commands from each change on.
         out: (cases, most rows, COLUMNS) the rows.
         finite: (cases,) out: whether each case's rows are finite."""
+    width = out.shape[2]
     for i in range(len(rows)):
         pc, tyres, fl = _constants(params[i], flags[i])
         st, case_rows = _first(pc, starts[i]), out[i]
+        bits = case_rows.reshape(-1).view(np.int64)
         change, last = offsets[i], offsets[i + 1]
         cmd = _terms(pc, fl, values[change])
-        for k in range(rows[i]):
-            if change < last and changes[change] == k:
-                cmd = _terms(pc, fl, values[change])
-                change += 1
-            st = _step(pc, fl, tyres, cmd, st, k, case_rows)
-        finite[i] = _finite(case_rows[: rows[i]])
+        finite[i] = True
+        for first in range(0, rows[i], CHECKED):
+            end = min(first + CHECKED, rows[i])
+            for k in range(first, end):
+                if change < last and changes[change] == k:
+                    cmd = _terms(pc, fl, values[change])
+                    change += 1
+                st = _step(pc, fl, tyres, cmd, st, k, case_rows)
+            if not _finite(bits[first * width : end * width]):
+                finite[i] = False  # the scalar runner steps it again: no need to go on
+                break
 
 
-@_compiled
-def _finite(rows: Array) -> bool:
-    """Whether every value of ``rows`` (C-contiguous) is finite: none has every exponent bit
+@_inlined
+def _finite(bits: Ints) -> bool:
+    """Whether every float64 of ``bits`` (their bits) is finite: none has every exponent bit
     set (counted on the integers, which the compiler vectorises)."""
-    bits = rows.reshape(-1).view(np.int64)
     bad = 0
     for b in bits:
         bad += (b & _EXPONENT) == _EXPONENT
