@@ -138,9 +138,17 @@ def hypot(x: float, y: float) -> float:
     biased = _exponent(biggest)
     if 0 < biased <= _NORMAL:
         return _scaled(x, y, biased)
-    # The rest as CPython: frexp's e < -1023 (below 2**-1024), where ldexp(1.0, -e) would
-    # overflow, scaled to normal numbers first (CPython's hypot of them: its normal path);
-    # else 2**-e for e = -1023, -1022 (subnormal), 1023, 1024 (2**1022 and above)
+    return _unusual(x, y, biggest, biased)
+
+
+@_compiled
+def _unusual(x: float, y: float, biggest: float, biased: int) -> float:
+    """:func:`hypot` of x, y >= 0 (finite, not both 0) whose biggest, its biased exponent
+    ``biased``, is outside the normal range of :func:`_scaled` (a call, not inlined: rare).
+
+    The rest as CPython: frexp's e < -1023 (below 2**-1024), where ldexp(1.0, -e) would
+    overflow, scaled to normal numbers first (CPython's hypot of them: its normal path); else
+    2**-e for e = -1023, -1022 (subnormal), 1023, 1024 (2**1022 and above)."""
     if biggest < 2.0**-1024:
         x, y = x / _DBL_MIN, y / _DBL_MIN
         return _DBL_MIN * _scaled(x, y, _exponent(y if y > x else x))
@@ -203,6 +211,13 @@ def evaluate(
     return g * sx, g * sy, mz, kappa, alpha, dfx_dvr * radius
 
 
+@_compiled
+def _end_force(t: Floats, vx: float, vsy: float, fz: float, omega: float) -> float:
+    """:func:`evaluate`'s fx [N] (a call, not inlined: only a bounded step needs it)."""
+    fx: float = evaluate(t, vx, vsy, fz, omega)[0]
+    return fx
+
+
 @_inlined
 def wheel_step(
     t: Floats, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float
@@ -259,7 +274,7 @@ def axle_step(
     change = dfx * (omega_next - omega)
     fx = fx0 + change
     if abs(change) > _CHECK * load:  # bounded between the start and the true end force
-        end = evaluate(t, vx, vsy, fz, omega_next)[0]
+        end = _end_force(t, vx, vsy, fz, omega_next)
         low = end if end < fx0 else fx0  # min(fx0, end)
         high = end if end > fx0 else fx0  # max(fx0, end)
         bounded = low if low > fx else fx  # max(fx, low)
