@@ -64,7 +64,8 @@ class Clock:
 def kernel_alone(scenarios: list, vehicles: list, block: int, repeats: int) -> float:
     """CPU seconds of ``run_block`` over one block's packed cases, best of ``repeats``."""
     models = [v.build() for v in vehicles[:block]]
-    cases = [batch._pack(i, sc, m) for i, (sc, m) in enumerate(zip(scenarios, models))]
+    picked = zip(scenarios[:block], models, strict=True)
+    cases = [batch._pack(i, sc, m) for i, (sc, m) in enumerate(picked)]
     offsets = np.cumsum([0] + [len(c.changes) for c in cases]).astype(np.int64)
     args = (
         np.array([c.params for c in cases]),
@@ -98,13 +99,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     case_steps = sum(sc.steps + 1 for sc in scenarios)
     consume(next(iter_batch(scenarios[:1], vehicles=vehicles[:1]))[1])  # load the kernel
     rows: list[tuple[float, dict[str, float], int]] = []
-    originals = (VehicleParams.build, batch._pack, batch._step, batch_kernel.run_block)
+    patched = ((VehicleParams, 'build'), (batch, '_pack'), (batch, '_step'),
+               (batch_kernel, 'run_block'))  # fmt: skip
+    originals = [getattr(owner, name) for owner, name in patched]
     for _ in range(args.rounds):
         clock = Clock()
-        VehicleParams.build = clock.wrap('build', originals[0])  # type: ignore[method-assign]
-        batch._pack = clock.wrap('pack', originals[1])
-        batch._step = clock.wrap('arrays', originals[2])
-        batch_kernel.run_block = clock.wrap('kernel', originals[3])
+        for (owner, name), part, func in zip(patched, PARTS, originals, strict=False):
+            setattr(owner, name, clock.wrap(part, func))
         timed_consume = clock.wrap('consume', consume)
         faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
         start = time.process_time()
@@ -112,7 +113,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             timed_consume(outcome)
         total = time.process_time() - start
         faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - faults
-        VehicleParams.build, batch._pack, batch._step, batch_kernel.run_block = originals  # type: ignore[method-assign]
+        for (owner, name), func in zip(patched, originals, strict=True):
+            setattr(owner, name, func)
         rows.append((total, clock.spent, faults))
     total, spent, faults = min(rows, key=lambda row: row[0])
     ns = 1e9 / case_steps
