@@ -11,7 +11,10 @@ every branch (off the ground, regularised slip near a standing wheel, full slidi
 Jacobian, the force bounded after a large wheel-speed change), which the fused loop's inlined
 brush kernel equals on its common path. ``math.cos``, ``math.sin``, ``math.atan2`` and
 ``math.sqrt`` are the C library's, as CPython's; ``math.hypot`` is CPython's own algorithm,
-ported in :func:`hypot` (numba's differs in the last bit).
+ported in :func:`~vehicle_sim.physics.batch_hypot.hypot` (numba's differs in the last bit).
+Every helper is inlined into :func:`run_block` (one loop body: no call, no argument passing and
+no reference count per step) but the rare paths (:func:`evaluate` again for a bounded step's
+end force, hypot outside the normal range), which stay calls to keep the compile time down.
 
 Compiled on first use and cached on disk (numba's ``cache=True``: beside this file, else in
 ``NUMBA_CACHE_DIR`` or the user's cache directory). Importing this module imports numba: only
@@ -21,14 +24,11 @@ Compiled on first use and cached on disk (numba's ``cache=True``: beside this fi
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import Any, TypeVar, cast
 
 import numpy as np
-from numba import njit, types
-from numba.extending import intrinsic
 from numpy.typing import NDArray
 
+from .batch_hypot import compiled, hypot, inlined
 from .fused import Plan
 from .wheel import LINEARISATION_CHECK
 
@@ -43,8 +43,6 @@ PARAMS = CHASSIS + tuple(f'front_{n}' for n in TYRE) + tuple(f'rear_{n}' for n i
 FRONT, REAR = len(CHASSIS), len(CHASSIS) + len(TYRE)  # first column of each tyre
 #: A case's state at step 0 (:data:`START` order).
 START = ('u', 'v', 'r', 'x', 'y', 'yaw', 'ax', 'ay', 'omega_front', 'omega_rear')
-_DBL_MIN = 2.2250738585072014e-308
-_NORMAL = 2044  # the largest biased exponent whose 2**-e and 2**e are normal
 _CHECK = LINEARISATION_CHECK
 _EXPONENT = 0x7FF0000000000000  # a float64's exponent bits: all set for inf and NaN
 #: Rows stepped between two finiteness checks of them: 64 rows, 14 KB, still in the L1 cache.
@@ -52,114 +50,9 @@ CHECKED = 64
 Array = NDArray[np.float64]
 Ints = NDArray[np.int64]
 Floats = tuple[float, ...]  # a tuple of floats (numba's UniTuple): constants, a state, a row
-F = TypeVar('F', bound=Callable[..., Any])
 
 
-def _compiled(func: F) -> F:
-    """``func`` compiled by numba: no fast-math (IEEE operations in the source's order), NumPy's
-    division semantics (a division by zero is inf or NaN, no check), cached on disk."""
-    return cast(F, njit(cache=True, error_model='numpy')(func))
-
-
-def _inlined(func: F) -> F:
-    """``func`` as :func:`_compiled`, and inlined into its callers (numba's IR inlining)."""
-    return cast(F, njit(cache=True, error_model='numpy', inline='always')(func))
-
-
-@intrinsic
-def _fma_intrinsic(typingctx: object, x: object, y: object, z: object) -> tuple[object, object]:
-    """x * y + z rounded once (LLVM's ``llvm.fma``: the instruction, or the C library's)."""
-    sig = types.float64(types.float64, types.float64, types.float64)
-
-    def codegen(context: object, builder: Any, signature: object, args: list[Any]) -> Any:
-        return builder.fma(*args)
-
-    return sig, codegen
-
-
-fma = cast(Callable[[float, float, float], float], _fma_intrinsic)  # x * y + z, rounded once
-
-
-@_inlined
-def _square(x: float) -> tuple[float, float]:
-    """x * x and its exact rounding error (CPython's ``dl_mul``: by fma)."""
-    p = x * x
-    return p, fma(x, x, -p)
-
-
-@_inlined
-def _norm(x: float, y: float, scale: float) -> float:
-    """CPython's ``vector_norm`` of (x, y) >= 0 before its last division by ``scale`` = 2**-e,
-    e the exponent of max(x, y) (math.frexp's)."""
-    csum, frac1, frac2 = 1.0, 0.0, 0.0
-    for term in (x, y):
-        pr_hi, pr_lo = _square(term * scale)
-        sm_hi = csum + pr_hi
-        frac2 += (csum - sm_hi) + pr_hi
-        csum = sm_hi
-        frac1 += pr_lo
-    h = math.sqrt(csum - 1.0 + (frac1 + frac2))
-    sq, err = _square(h)
-    sm_hi = csum - sq  # dl_fast_sum(csum, -h * h)
-    frac2 += (csum - sm_hi) - sq
-    frac1 -= err
-    rest = sm_hi - 1.0 + (frac1 + frac2)
-    h += rest / (2.0 * h)
-    return h
-
-
-@_inlined
-def _exponent(x: float) -> int:
-    """The biased exponent field of x >= 0 (frexp's exponent + 1022)."""
-    biased: int = np.float64(x).view(np.int64) >> 52
-    return biased
-
-
-@_inlined
-def _scaled(x: float, y: float, biased: int) -> float:
-    """:func:`_norm` of x, y >= 0 divided by its scale, for a biggest with its biased exponent
-    in (0, _NORMAL]: 2**-e and 2**e from the exponent field (/ 2**-e: * 2**e)."""
-    scale = np.int64((2045 - biased) << 52).view(np.float64)
-    unscale: float = np.int64((biased + 1) << 52).view(np.float64)
-    return _norm(x, y, scale) * unscale
-
-
-@_inlined
-def hypot(x: float, y: float) -> float:
-    """``math.hypot(x, y)`` bit for bit (CPython's ``math_hypot`` of two numbers)."""
-    x, y = abs(x), abs(y)
-    if math.isinf(x) or math.isinf(y):
-        return math.inf
-    if math.isnan(x) or math.isnan(y):
-        return math.nan
-    biggest = y if y > x else x
-    if biggest == 0.0:
-        return 0.0
-    biased = _exponent(biggest)
-    if 0 < biased <= _NORMAL:
-        return _scaled(x, y, biased)
-    return _unusual(x, y, biggest, biased)
-
-
-@_compiled
-def _unusual(x: float, y: float, biggest: float, biased: int) -> float:
-    """:func:`hypot` of x, y >= 0 (finite, not both 0) whose biggest, its biased exponent
-    ``biased``, is outside the normal range of :func:`_scaled` (a call, not inlined: rare).
-
-    The rest as CPython: frexp's e < -1023 (below 2**-1024), where ldexp(1.0, -e) would
-    overflow, scaled to normal numbers first (CPython's hypot of them: its normal path); else
-    2**-e for e = -1023, -1022 (subnormal), 1023, 1024 (2**1022 and above)."""
-    if biggest < 2.0**-1024:
-        x, y = x / _DBL_MIN, y / _DBL_MIN
-        return _DBL_MIN * _scaled(x, y, _exponent(y if y > x else x))
-    if biased == 0:
-        scale = 2.0**1022 if biggest >= 2.0**-1023 else 2.0**1023
-    else:
-        scale = 2.0**-1023 if biased == 2045 else 2.0**-1024
-    return _norm(x, y, scale) / scale
-
-
-@_inlined
+@inlined
 def evaluate(
     t: Floats, vx: float, vsy: float, fz: float, omega: float
 ) -> tuple[float, float, float, float, float, float]:
@@ -211,14 +104,14 @@ def evaluate(
     return g * sx, g * sy, mz, kappa, alpha, dfx_dvr * radius
 
 
-@_compiled
+@compiled
 def _end_force(t: Floats, vx: float, vsy: float, fz: float, omega: float) -> float:
     """:func:`evaluate`'s fx [N] (a call, not inlined: only a bounded step needs it)."""
     fx: float = evaluate(t, vx, vsy, fz, omega)[0]
     return fx
 
 
-@_inlined
+@inlined
 def wheel_step(
     t: Floats, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float
 ) -> float:
@@ -247,7 +140,7 @@ def wheel_step(
     return free - math.copysign(hold, free)
 
 
-@_inlined
+@inlined
 def axle_step(
     t: Floats, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
     dt: float,
@@ -285,7 +178,7 @@ def axle_step(
     return fx, fy, mz, kappa, alpha, omega_next
 
 
-@_inlined
+@inlined
 def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
     """What a command gives every step it holds (fused's ``_terms``): steer [rad], drive,
     brake, the axles' drive and brake torques [N m] (front, rear, front, rear), cos and sin of
@@ -295,7 +188,7 @@ def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
     return delta, drive, brake, drive * p[14], drive * p[15], brake * p[16], brake * p[17], c, s
 
 
-@_inlined
+@inlined
 def _step(
     p: Floats, flags: tuple[bool, ...], tyres: tuple[Floats, Floats], cmd: Floats, st: Floats,
     k: int, rows: Array,
@@ -337,14 +230,14 @@ def _step(
     return u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2
 
 
-@_inlined
+@inlined
 def _first(p: Floats, start: Array) -> Floats:
     """The state of :func:`_step` at step 0: ``start`` and the loads without transfer."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
     return u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, p[11], p[9] - p[11], 0.0, 0.0
 
 
-@_inlined
+@inlined
 def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
     """Writes row k: t, then ``first`` and ``second`` (the order of COLUMNS)."""
     u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
@@ -357,7 +250,7 @@ def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
     rows[k, 25], rows[k, 26], rows[k, 27] = brake, dfz1, dfz2
 
 
-@_compiled
+@compiled
 def run_block(
     params: Array, flags: Ints, starts: Array, rows: Ints, offsets: Ints, changes: Ints,
     values: Array, out: Array, finite: NDArray[np.bool_],
@@ -396,7 +289,7 @@ def run_block(
                 break
 
 
-@_inlined
+@inlined
 def _finite(bits: Ints) -> bool:
     """Whether every float64 of ``bits`` (their bits) is finite: none has every exponent bit
     set (counted on the integers, which the compiler vectorises)."""
@@ -406,7 +299,7 @@ def _finite(bits: Ints) -> bool:
     return bad == 0
 
 
-@_inlined
+@inlined
 def _constants(p: Array, f: Ints) -> tuple[Floats, tuple[Floats, Floats], tuple[bool, ...]]:
     """A case's constants as tuples: the chassis (:data:`CHASSIS`), the tyres (front, rear:
     :data:`TYRE`) and the branches (:data:`FLAGS`, as booleans)."""
