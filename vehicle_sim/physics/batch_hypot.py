@@ -6,7 +6,7 @@ The port of ``math_hypot`` and its ``vector_norm``: the terms scaled by a power 
 from the exponent bits (no ``frexp``/``ldexp`` call), their exact squares by one fused
 multiply-add (``llvm.fma``, as CPython's ``dl_mul``), the square root corrected once. The
 normal range is inlined into its callers; the rest (subnormal and huge terms) is a call.
-Also the kernel's two ways to compile a function (:func:`compiled`, :func:`inlined`).
+Also the kernel's two ways to compile a function (called, or inlined into its callers).
 """
 
 from __future__ import annotations
@@ -24,14 +24,14 @@ _NORMAL = 2044  # the largest biased exponent whose 2**-e and 2**e are normal
 F = TypeVar('F', bound=Callable[..., Any])
 
 
-def compiled(func: F) -> F:
+def _compiled(func: F) -> F:
     """``func`` compiled by numba: no fast-math (IEEE operations in the source's order), NumPy's
     division semantics (a division by zero is inf or NaN, no check), cached on disk."""
     return cast(F, njit(cache=True, error_model='numpy')(func))
 
 
-def inlined(func: F) -> F:
-    """``func`` as :func:`compiled`, and inlined into its callers (numba's IR inlining)."""
+def _inlined(func: F) -> F:
+    """``func`` as :func:`_compiled`, and inlined into its callers (numba's IR inlining)."""
     return cast(F, njit(cache=True, error_model='numpy', inline='always')(func))
 
 
@@ -49,14 +49,14 @@ def _fma_intrinsic(typingctx: object, x: object, y: object, z: object) -> tuple[
 fma = cast(Callable[[float, float, float], float], _fma_intrinsic)  # x * y + z, rounded once
 
 
-@inlined
+@_inlined
 def _square(x: float) -> tuple[float, float]:
     """x * x and its exact rounding error (CPython's ``dl_mul``: by fma)."""
     p = x * x
     return p, fma(x, x, -p)
 
 
-@inlined
+@_inlined
 def _norm(x: float, y: float, scale: float) -> float:
     """CPython's ``vector_norm`` of (x, y) >= 0 before its last division by ``scale`` = 2**-e,
     e the exponent of max(x, y) (math.frexp's)."""
@@ -77,14 +77,14 @@ def _norm(x: float, y: float, scale: float) -> float:
     return h
 
 
-@inlined
+@_inlined
 def _exponent(x: float) -> int:
     """The biased exponent field of x >= 0 (frexp's exponent + 1022)."""
     biased: int = np.float64(x).view(np.int64) >> 52
     return biased
 
 
-@inlined
+@_inlined
 def _scaled(x: float, y: float, biased: int) -> float:
     """:func:`_norm` of x, y >= 0 divided by its scale, for a biggest with its biased exponent
     in (0, _NORMAL]: 2**-e and 2**e from the exponent field (/ 2**-e: * 2**e)."""
@@ -93,7 +93,7 @@ def _scaled(x: float, y: float, biased: int) -> float:
     return _norm(x, y, scale) * unscale
 
 
-@inlined
+@_inlined
 def hypot(x: float, y: float) -> float:
     """``math.hypot(x, y)`` bit for bit (CPython's ``math_hypot`` of two numbers)."""
     x, y = abs(x), abs(y)
@@ -110,7 +110,7 @@ def hypot(x: float, y: float) -> float:
     return _unusual(x, y, biggest, biased)
 
 
-@compiled
+@_compiled
 def _unusual(x: float, y: float, biggest: float, biased: int) -> float:
     """:func:`hypot` of x, y >= 0 (finite, not both 0) whose biggest, its biased exponent
     ``biased``, is outside the normal range of :func:`_scaled` (a call, not inlined: rare).

@@ -28,7 +28,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .batch_hypot import compiled, hypot, inlined
+from .batch_hypot import _compiled, _inlined, hypot
 from .fused import Plan
 from .wheel import LINEARISATION_CHECK
 
@@ -52,7 +52,7 @@ Ints = NDArray[np.int64]
 Floats = tuple[float, ...]  # a tuple of floats (numba's UniTuple): constants, a state, a row
 
 
-@inlined
+@_inlined
 def evaluate(
     t: Floats, vx: float, vsy: float, fz: float, omega: float
 ) -> tuple[float, float, float, float, float, float]:
@@ -104,14 +104,14 @@ def evaluate(
     return g * sx, g * sy, mz, kappa, alpha, dfx_dvr * radius
 
 
-@compiled
+@_compiled
 def _end_force(t: Floats, vx: float, vsy: float, fz: float, omega: float) -> float:
     """:func:`evaluate`'s fx [N] (a call, not inlined: only a bounded step needs it)."""
     fx: float = evaluate(t, vx, vsy, fz, omega)[0]
     return fx
 
 
-@inlined
+@_inlined
 def wheel_step(
     t: Floats, omega: float, fx: float, dfx: float, drive: float, resist: float, dt: float
 ) -> float:
@@ -140,7 +140,7 @@ def wheel_step(
     return free - math.copysign(hold, free)
 
 
-@inlined
+@_inlined
 def axle_step(
     t: Floats, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
     dt: float,
@@ -178,7 +178,7 @@ def axle_step(
     return fx, fy, mz, kappa, alpha, omega_next
 
 
-@inlined
+@_inlined
 def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
     """What a command gives every step it holds (fused's ``_terms``): steer [rad], drive,
     brake, the axles' drive and brake torques [N m] (front, rear, front, rear), cos and sin of
@@ -188,7 +188,7 @@ def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
     return delta, drive, brake, drive * p[14], drive * p[15], brake * p[16], brake * p[17], c, s
 
 
-@inlined
+@_inlined
 def _step(
     p: Floats, flags: tuple[bool, ...], tyres: tuple[Floats, Floats], cmd: Floats, st: Floats,
     k: int, rows: Array,
@@ -230,14 +230,14 @@ def _step(
     return u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2
 
 
-@inlined
+@_inlined
 def _first(p: Floats, start: Array) -> Floats:
     """The state of :func:`_step` at step 0: ``start`` and the loads without transfer."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
     return u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, p[11], p[9] - p[11], 0.0, 0.0
 
 
-@inlined
+@_inlined
 def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
     """Writes row k: t, then ``first`` and ``second`` (the order of COLUMNS)."""
     u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
@@ -250,7 +250,7 @@ def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
     rows[k, 25], rows[k, 26], rows[k, 27] = brake, dfz1, dfz2
 
 
-@compiled
+@_compiled
 def run_block(
     params: Array, flags: Ints, starts: Array, rows: Ints, offsets: Ints, changes: Ints,
     values: Array, out: Array, finite: NDArray[np.bool_],
@@ -289,7 +289,7 @@ def run_block(
                 break
 
 
-@inlined
+@_inlined
 def _finite(bits: Ints) -> bool:
     """Whether every float64 of ``bits`` (their bits) is finite: none has every exponent bit
     set (counted on the integers, which the compiler vectorises)."""
@@ -299,7 +299,7 @@ def _finite(bits: Ints) -> bool:
     return bad == 0
 
 
-@inlined
+@_inlined
 def _constants(p: Array, f: Ints) -> tuple[Floats, tuple[Floats, Floats], tuple[bool, ...]]:
     """A case's constants as tuples: the chassis (:data:`CHASSIS`), the tyres (front, rear:
     :data:`TYRE`) and the branches (:data:`FLAGS`, as booleans)."""
