@@ -4,35 +4,44 @@ in this process), the batch engine (in this process, one core; skipped with a no
 ``vehicle_sim.physics.batch`` is not installed), an embedded ``LocalCluster`` of 1 and of 2
 workers, and an external scheduler with 2 worker processes this script starts on loopback.
 
-Usage: ./vsim python benchmarks/bench_sweep.py [--cases N] [--duration S] [--methods M,...]
+Usage: ./vsim python benchmarks/bench_sweep.py [--cases N] [--duration S] [--rounds R]
+[--methods M,...] [--base TREE]
 
+The cluster ways are the sweep as a user waits for it: ``vehicle-sim sweep SPEC --out DIR
+--workers N`` (or ``--scheduler ADDRESS``) as a fresh process, timed from its start to its
+exit (the interpreter, the imports, the cluster's start and close, the table and the summary
+page all in). ``--rounds``: the 1- and 2-worker ways that many times, alternating.
 ``--methods``: the embedded cluster's worker start methods (default: the shipped one,
-``cluster.START_METHOD``; e.g. ``forkserver,spawn``), the 1- and 2-worker ways each (a fork
-server preloads the in-process engine, as ``sweep`` does).
+``cluster.START_METHOD``; e.g. ``forkserver,spawn``). ``--base TREE``: the same ways of another
+source tree (``PYTHONPATH=TREE``, this venv), alternating with this tree's in each round.
 
-Prints cases per second of each way: over the whole run (cluster start-up included) and from
-the first case done to the last (the steady rate), then 2 workers / 1 worker. Every way's
-table must equal the sequential one (checked).
+Prints cases per second of each way: over the whole run and from the first block's rows to the
+last (the steady rate), then 2 workers / 1 worker per round. Every way's table must equal the
+sequential one (checked).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import signal
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from importlib.util import find_spec
 from pathlib import Path
-from typing import Any
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+import yaml
 
 from vehicle_sim.sweep import cluster, table
 from vehicle_sim.sweep.batch_engine import BATCH_MODULE
-from vehicle_sim.sweep.choices import ENGINES
 from vehicle_sim.sweep.engines import ResultRow, run_block
 from vehicle_sim.sweep.run import blocks_of
 from vehicle_sim.sweep.spec import SweepSpec, parse_spec
@@ -41,22 +50,20 @@ MASSES = [1100.0 + 50.0 * i for i in range(10)]
 FRICTIONS = [0.6 + 0.025 * i for i in range(20)]
 
 
-def _spec(cases: int, duration: float | None) -> SweepSpec:
-    grid: dict[str, list[float]] = {'chassis.mass': MASSES, 'front_tyre.brush.mu': FRICTIONS}
+def _grid(cases: int, duration: float | None) -> dict[str, list[float]]:
+    """The grid of about ``cases`` cases (frictions cut)."""
+    grid = {'chassis.mass': MASSES, 'front_tyre.brush.mu': FRICTIONS[: max(1, cases // 10)]}
     if duration is not None:
         grid['duration'] = [duration]
-    spec = parse_spec({'scenario': 'ex4_step_steer_small', 'grid': grid}, 'bench', Path('.'))
-    return spec if cases >= 200 else _first(spec, cases)
+    return grid
 
 
-def _first(spec: SweepSpec, cases: int) -> SweepSpec:
-    """The spec with the grid cut to about ``cases`` cases (frictions cut)."""
-    grid = list(spec.grid)
-    grid[1] = (grid[1][0], grid[1][1][: max(1, cases // len(MASSES))])
-    return SweepSpec(spec.base, tuple(grid), spec.samples, spec.source)
+def _spec(cases: int, duration: float | None) -> SweepSpec:
+    body = {'scenario': 'ex4_step_steer_small', 'grid': _grid(cases, duration)}
+    return parse_spec(body, 'bench', Path('.'))
 
 
-Timed = tuple[float, float, list[ResultRow]]  # whole [s], first to last [s], rows
+Timed = tuple[float, float, pa.Table]  # whole [s], first to last [s], the table
 
 
 def _here(spec: SweepSpec, engine: str) -> Timed:
@@ -67,23 +74,45 @@ def _here(spec: SweepSpec, engine: str) -> Timed:
         rows += run_block(block)
         first = first or time.perf_counter()
     end = time.perf_counter()
-    return end - start, end - (first or end), rows
+    return end - start, end - (first or end), table.to_table(rows, spec.keys)
 
 
-def _on_cluster(spec: SweepSpec, client_of: Callable[[], Any]) -> Timed:
-    start = time.perf_counter()
-    rows: list[ResultRow] = []
-    stamps: list[float] = []
+# The child: the CLI's main, with the time each block's rows came back written to a file.
+_CHILD = """
+import json, sys, time
+from vehicle_sim.sweep import cluster
+stamps, inner = [], cluster.map_blocks
+def timed(client, blocks, on_rows, *args, **kwargs):
+    def on(rows):
+        on_rows(rows)
+        stamps.append(time.time())
+    inner(client, blocks, on, *args, **kwargs)
+cluster.map_blocks = timed
+if sys.argv[2] != '-':
+    cluster.START_METHOD = sys.argv[2]
+from vehicle_sim.cli.main import main
+code = main(sys.argv[3:])
+open(sys.argv[1], 'w').write(json.dumps(stamps))
+sys.exit(code)
+"""
 
-    def add(new: list[ResultRow]) -> None:
-        rows.extend(new)
-        stamps.append(time.perf_counter())
 
-    with client_of() as client:
-        cluster.map_blocks(client, blocks_of(spec, 'inprocess', spec.cases(), range(0)), add)
-    # the steady rate over the cases after the first
-    steady = (stamps[-1] - stamps[0]) * len(rows) / max(1, len(rows) - 1)
-    return time.perf_counter() - start, steady, rows
+def _cli(spec_file: Path, out: Path, where: list[str], *, tree: Path | None, method: str) -> Timed:
+    """``vehicle-sim sweep`` of ``spec_file`` into ``out`` as a fresh process (``tree``: with
+    that source tree first on the path); its wall from start to exit."""
+    env = dict(os.environ)
+    if tree is not None:
+        env['PYTHONPATH'] = str(tree.resolve())
+    stamps_file = out.with_suffix('.stamps')
+    argv = [sys.executable, '-c', _CHILD, str(stamps_file), method, 'sweep', str(spec_file),
+            '--out', str(out), *where]  # fmt: skip
+    start = time.time()
+    subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    whole = time.time() - start
+    stamps = json.loads(stamps_file.read_text())
+    rows = pq.read_table(out / 'results.parquet')
+    steady = (stamps[-1] - stamps[0]) * rows.num_rows / max(1, rows.num_rows - 1)
+    return whole, steady, rows
 
 
 @contextmanager
@@ -111,44 +140,77 @@ def _external(folder: Path) -> Iterator[str]:
             proc.wait(timeout=60)
 
 
+def _cluster_ways(
+    spec_file: Path, tmp: Path, args: argparse.Namespace
+) -> dict[str, list[Timed]]:
+    """The embedded cluster's ways, each tree, method and worker count in turn, per round."""
+    trees: dict[str, Path | None] = {'': None}
+    if args.base is not None:
+        trees['base '] = args.base
+    results: dict[str, list[Timed]] = {}
+    for r in range(args.rounds):
+        for label, tree in trees.items():
+            for method in args.methods.split(','):
+                for workers in (1, 2):
+                    name = f'{label}LocalCluster, {workers} worker(s), {method}'
+                    out = tmp / f'{label.strip() or "this"}-{method}-{workers}-{r}'
+                    go = _cli(spec_file, out, ['--workers', str(workers)], tree=tree,
+                              method=method)  # fmt: skip
+                    results.setdefault(name, []).append(go)
+    return results
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--cases', type=int, default=200)
     parser.add_argument('--duration', type=float, default=None, help='[s] (default: 10)')
+    parser.add_argument('--rounds', type=int, default=1)
     parser.add_argument('--methods', default=cluster.START_METHOD)
+    parser.add_argument('--base', type=Path, default=None)
     args = parser.parse_args(argv)
     spec = _spec(args.cases, args.duration)
     n = len(spec.cases())
-    results: dict[str, Timed] = {'sequential scalar': _here(spec, 'inprocess')}
+    print(f'{n} cases; load average at the start: {_load()}', flush=True)
+    results: dict[str, list[Timed]] = {'sequential scalar': [_here(spec, 'inprocess')]}
     if find_spec(BATCH_MODULE) is not None:
-        results['batch engine (1 core)'] = _here(spec, 'batch')
+        results['batch engine (1 core)'] = [_here(spec, 'batch')]
     else:
-        print(f'batch engine: skipped, {BATCH_MODULE} is not installed (the hook: _here(spec, '
-              "'batch'))")  # fmt: skip
-    methods = args.methods.split(',')
-    for method in methods:
-        for workers in (1, 2):
-            results[f'LocalCluster, {workers} worker(s), {method}'] = _on_cluster(
-                spec, lambda w=workers, m=method: cluster.dask_client(
-                    workers=w, preload=[ENGINES['inprocess']], method=m)
-            )  # fmt: skip
-    with tempfile.TemporaryDirectory() as tmp, _external(Path(tmp)) as address:
-        results['external scheduler, 2 workers'] = _on_cluster(
-            spec, lambda: cluster.dask_client(scheduler=address)
-        )
-    reference = table.to_table(results['sequential scalar'][2], spec.keys)
-    print(f'{n} cases of {spec.base.source}')
-    print(f'{"way":34s} {"whole [cases/s]":>16s} {"steady [cases/s]":>17s}  same table')
-    for name, (whole, steady, rows) in results.items():
-        same = table.to_table(rows, spec.keys).equals(reference)
-        print(f'{name:34s} {n / whole:16.2f} {n / steady:17.2f}  {same}')
-    for method in methods:
-        one = results[f'LocalCluster, 1 worker(s), {method}']
-        two = results[f'LocalCluster, 2 worker(s), {method}']
-        print(f'2 workers / 1 worker, {method}: {one[0] / two[0]:.2f} whole, '
-              f'{one[1] / two[1]:.2f} steady')  # fmt: skip
-    print(f'load average at the end: {" ".join(f"{x:.1f}" for x in os.getloadavg())}')
+        print(f'batch engine: skipped, {BATCH_MODULE} is not installed')
+    with tempfile.TemporaryDirectory() as name:
+        tmp = Path(name)
+        spec_file = tmp / 'bench.yaml'
+        body = {'scenario': 'ex4_step_steer_small', 'grid': _grid(args.cases, args.duration)}
+        spec_file.write_text(yaml.safe_dump(body, sort_keys=False))
+        results.update(_cluster_ways(spec_file, tmp, args))
+        with _external(tmp) as address:
+            results['external scheduler, 2 workers'] = [
+                _cli(spec_file, tmp / 'ext', ['--scheduler', address], tree=None, method='-')
+            ]
+    _print(results, n)
     return 0
+
+
+def _print(results: dict[str, list[Timed]], n: int) -> None:
+    reference = results['sequential scalar'][0][2]
+    print(f'{"way":42s} {"whole [cases/s]":>22s} {"steady [cases/s]":>22s}  same table')
+    for name, goes in results.items():
+        same = all(t.equals(reference) for _, _, t in goes)
+        whole = ' '.join(f'{n / w:.2f}' for w, _, _ in goes)
+        steady = ' '.join(f'{n / s:.2f}' for _, s, _ in goes)
+        print(f'{name:42s} {whole:>22s} {steady:>22s}  {same}')
+    for name, goes in results.items():
+        if ', 1 worker(s), ' in name:
+            two = results[name.replace(', 1 worker(s), ', ', 2 worker(s), ')]
+            whole = [a[0] / b[0] for a, b in zip(goes, two, strict=True)]
+            steady = [a[1] / b[1] for a, b in zip(goes, two, strict=True)]
+            print(f'2 workers / 1 worker, {name.replace(", 1 worker(s)", "")}: whole '
+                  f'{" ".join(f"{x:.2f}" for x in whole)} (median {statistics.median(whole):.2f}),'
+                  f' steady {" ".join(f"{x:.2f}" for x in steady)}')  # fmt: skip
+    print(f'load average at the end: {_load()}')
+
+
+def _load() -> str:
+    return ' '.join(f'{x:.1f}' for x in os.getloadavg())
 
 
 if __name__ == '__main__':

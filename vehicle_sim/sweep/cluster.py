@@ -16,19 +16,13 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any, Protocol, TextIO
 
 from ..errors import ParameterError, VehicleSimError
+from . import worker_start
 from .engines import Block, ResultRow, lost_rows, run_block
 
 CONNECT_TIMEOUT_S = 10.0
 """How long a ``--scheduler`` address gets to answer [s] before the sweep gives up."""
 OrderedMap = Callable[[Callable[[Any], Any], Sequence[Any]], Iterator[Any]]
 """``mapped(work, items)``: ``work(item)`` of every item, yielded in the items' order."""
-
-
-_BLAS_ENVIRON = {'MALLOC_TRIM_THRESHOLD_': 65536}
-"""What the embedded cluster's nannies set in a worker's environment: Dask's default less its
-``OMP_NUM_THREADS``, ``MKL_NUM_THREADS``, ``OPENBLAS_NUM_THREADS`` = 1, so a worker's BLAS
-runs as this process's does (OpenBLAS on one thread or two sums in another order: the preview
-driver's runs differ in the 14th digit), and a case's numbers are those of a sequential run."""
 
 
 class ClusterError(VehicleSimError):
@@ -46,48 +40,10 @@ def check_address(address: str) -> None:
         raise ParameterError(f'--scheduler {address!r}: {err}; give tcp://HOST:PORT') from err
 
 
-_QUIET_WORKER = {
-    'distributed.worker.profile.enabled': False,
-    'distributed.admin.tick.interval': '1s',
-    'distributed.admin.system-monitor.interval': '5s',
-}
-"""The workers' own threads, quieter: no statistical profiler (every 10 ms), the loop's check
-every 1 s (20 ms), the system monitor every 5 s (0.5 s): beside a report's case they used
-17-21 % more CPU than the task, 6 % so (docs/BENCHMARKS.md)."""
-
 START_METHOD = 'forkserver'
 """How the embedded cluster's workers start: forked from one server that imported Dask and
-the ``preload`` modules once (a spawned worker imports them all again, and the main module)."""
-
-
-@contextlib.contextmanager
-def _worker_start(method: str, preload: Sequence[str]) -> Iterator[None]:
-    """Dask's settings for the embedded cluster's workers while the context lasts (the nanny
-    reads them again when it restarts a worker); a fork server started for them is stopped at
-    the end, as its workers are."""
-    import dask
-
-    settings = {
-        'distributed.nanny.pre-spawn-environ': _BLAS_ENVIRON,
-        'distributed.worker.multiprocessing-method': method,
-        **_QUIET_WORKER,
-    }
-    if method == 'forkserver':
-        import multiprocessing
-
-        from distributed import utils
-
-        # distributed's own preload would import every optional package of it here first
-        utils._forkserver_preload_set = True
-        multiprocessing.get_context('forkserver').set_forkserver_preload(['distributed', *preload])
-    try:
-        with dask.config.set(settings):
-            yield
-    finally:
-        if method == 'forkserver':
-            from multiprocessing import forkserver
-
-            forkserver._forkserver._stop()  # type: ignore[attr-defined]
+the ``preload`` modules once (a spawned worker imports them all again, and the main module):
+:mod:`.worker_start`."""
 
 
 @contextlib.contextmanager
@@ -114,15 +70,16 @@ def dask_client(
 
     Raises:
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
-    from dask.distributed import Client, LocalCluster
-
     with contextlib.ExitStack() as stack:
+        if scheduler is None:  # the fork server's imports beside this process's of Dask
+            stack.enter_context(worker_start.worker_start(method or START_METHOD, preload))
+        from dask.distributed import Client, LocalCluster
+
         cluster = None
         try:
             if scheduler is not None:
                 client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
             else:
-                stack.enter_context(_worker_start(method or START_METHOD, preload))
                 cluster = LocalCluster(
                     n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                     processes=True, host='127.0.0.1', scheduler_port=0, dashboard_address=':0',

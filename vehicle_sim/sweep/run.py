@@ -13,7 +13,7 @@ from typing import Any
 
 from ..errors import OutputError, ParameterError
 from ..graph.domain import LAUNCHER_DOMAINS
-from . import cluster, page, table
+from . import cluster, page, table, worker_start
 from .batch_engine import BATCH_MODULE
 from .choices import BLOCK_CASES, ENGINES, RESULTS_FILE, SUMMARY_FILE
 from .engines import OK, Block, ResultRow, run_block
@@ -95,12 +95,18 @@ def sweep(
     if scheduler is not None:
         cluster.check_address(scheduler)
     results = out / RESULTS_FILE
-    cases = spec.cases()
-    rows = table.done_rows(results, {c.case_id: c.key for c in cases})
-    todo = [c for c in cases if c.case_id not in rows]
-    kept = len(rows)
-    # Connect first: a cluster that cannot be had leaves ``out`` as it was.
-    with _client_for(todo, engine, workers=workers, scheduler=scheduler) as client:
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_early_workers(engine, scheduler))
+        cases = spec.cases()
+        rows = table.done_rows(results, {c.case_id: c.key for c in cases})
+        todo = [c for c in cases if c.case_id not in rows]
+        kept = len(rows)
+        if not todo:
+            stack.close()  # no cluster: no fork server
+        # Connect first: a cluster that cannot be had leaves ``out`` as it was.
+        client = stack.enter_context(
+            _client_for(todo, engine, workers=workers, scheduler=scheduler)
+        )
         _make_folder(out)
         bar = cluster.ProgressBar(len(cases))
         try:
@@ -116,6 +122,15 @@ def sweep(
     summary = page.write(out / SUMMARY_FILE, written, spec)
     failed = sum(r['status'] != OK for r in rows.values())
     return SweepResult(len(cases), len(todo), kept, failed, results, summary)
+
+
+def _early_workers(engine: str, scheduler: str | None) -> contextlib.AbstractContextManager[None]:
+    """The embedded cluster's fork server, started now (its imports beside this process's
+    reading of the cases and the done rows), when there will be one; stopped at the end of the
+    context unless a cluster took it over (:func:`cluster.dask_client` stops it as it ends)."""
+    if scheduler is not None or cluster.START_METHOD != 'forkserver':
+        return contextlib.nullcontext()
+    return worker_start.fork_server([ENGINES[engine]])
 
 
 def _client_for(
