@@ -140,9 +140,7 @@ def _external(folder: Path) -> Iterator[str]:
             proc.wait(timeout=60)
 
 
-def _cluster_ways(
-    spec_file: Path, tmp: Path, args: argparse.Namespace
-) -> dict[str, list[Timed]]:
+def _cluster_ways(spec_file: Path, tmp: Path, args: argparse.Namespace) -> dict[str, list[Timed]]:
     """The embedded cluster's ways, each tree, method and worker count in turn, per round."""
     trees: dict[str, Path | None] = {'': None}
     if args.base is not None:

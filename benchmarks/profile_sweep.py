@@ -29,8 +29,8 @@ from pathlib import Path
 from typing import Any
 
 import psutil
-
 from bench_sweep import _spec
+
 from vehicle_sim.sweep import cluster, page, run, table
 
 Marks = dict[str, float]

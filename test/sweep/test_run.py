@@ -3,10 +3,12 @@ workers started here on loopback (stopped after)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
 import sys
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,7 +18,8 @@ import pytest
 from dask.distributed import Client
 
 from sweep.conftest import write_spec
-from vehicle_sim.errors import ParameterError
+from sweep.test_ordered_map import _children
+from vehicle_sim.errors import OutputError, ParameterError
 from vehicle_sim.sweep import run, table
 from vehicle_sim.sweep.engines import FAILED, OK, run_block
 from vehicle_sim.sweep.spec import SweepSpec, load_spec
@@ -37,8 +40,12 @@ def _here(spec: SweepSpec) -> pa.Table:
 def test_the_table_is_the_same_on_one_and_two_workers(
     tmp_path: Path, mixed_spec: SweepSpec
 ) -> None:
+    before = _children()
     one = run.sweep(mixed_spec, tmp_path / 'one', workers=1)
     two = run.sweep(mixed_spec, tmp_path / 'two', workers=2)
+    assert _children() - before == set()  # workers, fork server: closed beside the page, ended
+    page = 'summary.html'
+    assert (tmp_path / 'one' / page).read_bytes() == (tmp_path / 'two' / page).read_bytes()
     assert (one.cases, one.ran, one.failed) == (two.cases, two.ran, two.failed) == (6, 6, 4)
     assert _table(tmp_path / 'one').equals(_table(tmp_path / 'two'))
     assert _table(tmp_path / 'one').equals(_here(mixed_spec))
@@ -112,3 +119,34 @@ def test_an_external_scheduler_gives_the_same_table(
     assert (done.ran, done.failed) == (6, 4)
     assert _table(tmp_path / 'ext').equals(_here(mixed_spec))
     assert os.path.exists(tmp_path / 'ext' / 'summary.html')
+
+
+def test_the_stack_closes_while_the_body_runs_and_the_end_waits_for_it() -> None:
+    body_ran, closed = threading.Event(), threading.Event()
+    seen: list[bool] = []
+
+    def close() -> None:  # the cluster's close: it sees the body begin (no deadlock: timeout)
+        seen.append(body_ran.wait(timeout=60))
+        closed.set()
+
+    stack = contextlib.ExitStack()
+    stack.callback(close)
+    with run._closed_beside(stack):
+        body_ran.set()
+    assert closed.is_set() and seen == [True]
+
+
+def test_an_error_of_the_close_is_raised_after_the_body() -> None:
+    def close() -> None:
+        raise OutputError('close failed')
+
+    done = []
+    stack = contextlib.ExitStack()
+    stack.callback(close)
+    with pytest.raises(OutputError, match='^close failed$'), run._closed_beside(stack):
+        done.append(True)
+    assert done == [True]
+    stack = contextlib.ExitStack()
+    stack.callback(close)
+    with pytest.raises(ParameterError, match='^the body$'), run._closed_beside(stack):
+        raise ParameterError('the body')  # the body's error wins

@@ -96,7 +96,7 @@ def dask_client(
             client.close()
             if cluster is not None:
                 cluster.close()
-                _stop_resource_tracker()
+                worker_start.stop_resource_tracker()
 
 
 def _connect_failed(scheduler: str | None, err: Exception) -> str:
@@ -108,17 +108,6 @@ def _connect_failed(scheduler: str | None, err: Exception) -> str:
         f'--scheduler {scheduler}: no Dask scheduler answered within {CONNECT_TIMEOUT_S:g} s '
         f'(the connect timeout): {err}'
     )
-
-
-def _stop_resource_tracker() -> None:
-    """Stop multiprocessing's resource tracker, which the cluster's spawned workers started in
-    this process and which would otherwise outlive the sweep until this process ends (it
-    starts again when something needs it)."""
-    from multiprocessing import resource_tracker
-
-    stop = getattr(resource_tracker._resource_tracker, '_stop', None)
-    if stop is not None:
-        stop()
 
 
 class ProgressBar:

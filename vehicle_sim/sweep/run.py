@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import contextlib
 import sys
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from importlib.util import find_spec
 from pathlib import Path
@@ -13,7 +14,7 @@ from typing import Any
 
 from ..errors import OutputError, ParameterError
 from ..graph.domain import LAUNCHER_DOMAINS
-from . import cluster, page, table, worker_start
+from . import cluster, worker_start
 from .batch_engine import BATCH_MODULE
 from .choices import BLOCK_CASES, ENGINES, RESULTS_FILE, SUMMARY_FILE
 from .engines import OK, Block, ResultRow, run_block
@@ -97,6 +98,8 @@ def sweep(
     results = out / RESULTS_FILE
     with contextlib.ExitStack() as stack:
         stack.enter_context(_early_workers(engine, scheduler))
+        from . import page, table  # Arrow and matplotlib: imported beside the fork server's
+
         cases = spec.cases()
         rows = table.done_rows(results, {c.case_id: c.key for c in cases})
         todo = [c for c in cases if c.case_id not in rows]
@@ -108,20 +111,38 @@ def sweep(
             _client_for(todo, engine, workers=workers, scheduler=scheduler)
         )
         _make_folder(out)
-        bar = cluster.ProgressBar(len(cases))
         try:
-            if client is not None:
-                print(
-                    f'sweep: {len(todo)} of {len(cases)} cases to run ({engine})', file=sys.stderr
-                )
-                blocks = blocks_of(spec, engine, todo, domains or LAUNCHER_DOMAINS)
-                _run(rows, bar, client, blocks, task)
+            blocks = blocks_of(spec, engine, todo, domains or LAUNCHER_DOMAINS)
+            _run(rows, len(cases), client, blocks, task)
         finally:
-            bar.done()
             written = table.write(results, rows.values(), spec.keys)
-    summary = page.write(out / SUMMARY_FILE, written, spec)
+        closing = stack.pop_all()
+    with _closed_beside(closing):  # the cluster's close (~0.2-1 s, mostly waiting) beside it
+        summary = page.write(out / SUMMARY_FILE, written, spec)
     failed = sum(r['status'] != OK for r in rows.values())
     return SweepResult(len(cases), len(todo), kept, failed, results, summary)
+
+
+@contextlib.contextmanager
+def _closed_beside(stack: contextlib.ExitStack) -> Iterator[None]:
+    """``stack`` closed in a thread while the context's body runs; the end of the context
+    waits for it, and raises its error (after the body's, if both failed)."""
+    errors: list[BaseException] = []
+
+    def close() -> None:
+        try:
+            stack.close()
+        except BaseException as err:  # raised in the caller's thread, below
+            errors.append(err)
+
+    thread = threading.Thread(target=close, name='sweep-close')
+    thread.start()
+    try:
+        yield
+    finally:
+        thread.join()
+    if errors:
+        raise errors[0]
 
 
 def _early_workers(engine: str, scheduler: str | None) -> contextlib.AbstractContextManager[None]:
@@ -155,6 +176,25 @@ def _make_folder(out: Path) -> None:
 
 
 def _run(
+    rows: dict[int, ResultRow],
+    total: int,
+    client: Any,
+    blocks: list[Block],
+    task: Callable[[Block], list[ResultRow]],
+) -> None:
+    """Run the blocks (if any) on ``client``'s cluster, each finished block's rows put into
+    ``rows``, with a progress bar of ``total`` cases."""
+    bar = cluster.ProgressBar(total)
+    try:
+        if blocks:
+            todo = sum(len(b.cases) for b in blocks)
+            print(f'sweep: {todo} of {total} cases to run ({blocks[0].engine})', file=sys.stderr)
+            _map(rows, bar, client, blocks, task)
+    finally:
+        bar.done()
+
+
+def _map(
     rows: dict[int, ResultRow],
     bar: cluster.ProgressBar,
     client: Any,

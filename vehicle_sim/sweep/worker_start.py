@@ -14,6 +14,7 @@ import contextlib
 import os
 import signal
 from collections.abc import Iterator, Sequence
+from typing import Any
 
 BLAS_ENVIRON = {'MALLOC_TRIM_THRESHOLD_': 65536}
 """What the embedded cluster's nannies set in a worker's environment: Dask's default less its
@@ -51,7 +52,7 @@ def stop_fork_server() -> None:
     """Kill the fork server, if one runs, and wait for it (its workers have ended)."""
     from multiprocessing import forkserver
 
-    server = forkserver._forkserver  # type: ignore[attr-defined]
+    server: Any = forkserver._forkserver
     with server._lock:
         if server._forkserver_pid is not None:
             with contextlib.suppress(ProcessLookupError):
@@ -59,15 +60,28 @@ def stop_fork_server() -> None:
             server._stop_unlocked()
 
 
+def stop_resource_tracker() -> None:
+    """Stop multiprocessing's resource tracker, which the fork server or the cluster's spawned
+    workers started in this process and which would otherwise outlive the sweep until this
+    process ends (it starts again when something needs it)."""
+    from multiprocessing import resource_tracker
+
+    stop = getattr(resource_tracker._resource_tracker, '_stop', None)
+    if stop is not None:
+        stop()
+
+
 @contextlib.contextmanager
 def fork_server(preload: Sequence[str]) -> Iterator[None]:
     """A fork server importing ``preload`` from now until the context ends (or an embedded
-    cluster inside it ends, which stops it too)."""
+    cluster inside it ends, which stops it too); the resource tracker it started is stopped
+    with it."""
     start_fork_server(preload)
     try:
         yield
     finally:
         stop_fork_server()
+        stop_resource_tracker()
 
 
 @contextlib.contextmanager

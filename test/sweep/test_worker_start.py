@@ -1,0 +1,45 @@
+"""The embedded cluster's fork server (vehicle_sim/sweep/worker_start.py): started before
+this process imports the preloaded modules, it imports them in its own process, and its
+forked children have them; stopping it leaves no process."""
+
+from __future__ import annotations
+
+import multiprocessing
+import sys
+from multiprocessing import forkserver
+
+import pytest
+
+from sweep.test_ordered_map import _children
+from vehicle_sim.sweep import worker_start
+
+PRELOADED = 'vehicle_sim.report.drag'  # imported by no module of this test
+
+
+def _exit_imported(name: str) -> None:
+    """Exit 0 if ``name`` was imported before this (forked) process began, else 3."""
+    sys.exit(0 if name in sys.modules else 3)
+
+
+def test_the_fork_server_imports_the_preload_and_ends_with_the_context() -> None:
+    if PRELOADED in sys.modules:
+        pytest.skip(f'{PRELOADED} was imported by an earlier test of this process')
+    before = _children()
+    with worker_start.fork_server([PRELOADED]):
+        server = forkserver._forkserver._forkserver_pid
+        assert server in _children() - before
+        child = multiprocessing.get_context('forkserver').Process(
+            target=_exit_imported, args=(PRELOADED,)
+        )
+        child.start()
+        child.join(timeout=60)
+        assert child.exitcode == 0  # the fork had it before its target ran
+        assert PRELOADED not in sys.modules  # imported there, not here
+    assert forkserver._forkserver._forkserver_pid is None
+    assert _children() - before == set()
+
+
+def test_stopping_no_fork_server_does_nothing() -> None:
+    worker_start.stop_fork_server()
+    worker_start.stop_fork_server()
+    assert forkserver._forkserver._forkserver_pid is None
