@@ -126,7 +126,7 @@ def sweep(
 @contextlib.contextmanager
 def _closed_beside(stack: contextlib.ExitStack) -> Iterator[None]:
     """``stack`` closed in a thread while the context's body runs; the end of the context
-    waits for it, and raises its error (after the body's, if both failed)."""
+    waits for it and raises its error, unless the body raised one (that one goes on)."""
     errors: list[BaseException] = []
 
     def close() -> None:
