@@ -70,48 +70,49 @@ PARTS = {
 SHOWN = ('launcher', 'chassis', 'tyres', 'player', 'recorder')
 MARKS = (0.1, 0.9)  # the part of the run the steady CPU is taken over
 SUMMARY = re.compile(r'([\d.]+) s sim in ([\d.]+) s wall \(([\d.]+) s stepping\)')
-# Makes MessageAppender fall back to mcap's add_message in every process that imports it.
-ADD_MESSAGE = """\
+# A module's patch in every process that imports it (``{module}``, ``{patch}``: a statement on
+# ``module``); ``{install}``: the line that installs the hook.
+HOOK = """\
 import importlib.abc, importlib.util, sys
 class _Hook(importlib.abc.MetaPathFinder):
     def find_spec(self, name, path, target=None):
-        if name != 'vehicle_sim.bag.mcap_writer':
+        if name != {module!r}:
             return None
         sys.meta_path.remove(self)
         spec = importlib.util.find_spec(name)
         run = spec.loader.exec_module
         def exec_module(module):
             run(module)
-            module.MessageAppender.__init__.__kwdefaults__['bulk'] = False
+            {patch}
         spec.loader.exec_module = exec_module
         return spec
-sys.meta_path.insert(0, _Hook())
+{install}
 """
+IN_RECORDER = (
+    "if b'vehicle_sim.recorder.pipe_recorder' in open('/proc/self/cmdline', 'rb').read():"
+)
+# Makes MessageAppender fall back to mcap's add_message in every process that imports it.
+ADD_MESSAGE = HOOK.format(
+    module='vehicle_sim.bag.mcap_writer',
+    patch="module.MessageAppender.__init__.__kwdefaults__['bulk'] = False",
+    install='sys.meta_path.insert(0, _Hook())',
+)
 
 # The recorder process's scheduling, set in it before rclpy starts (its DDS threads inherit it)
-RECORDER_SCHEDULING = """\
-import os
-if b'vehicle_sim.recorder.pipe_recorder' in open('/proc/self/cmdline', 'rb').read():
+RECORDER_SCHEDULING = (
+    'import os\n'
+    + IN_RECORDER
+    + """
     {}
 """
+)
 # An ablation (its bag is not checked): the recorder process writes no message to the MCAP
-NO_WRITE = """\
-import importlib.abc, importlib.util, sys
-class _Hook(importlib.abc.MetaPathFinder):
-    def find_spec(self, name, path, target=None):
-        if name != 'vehicle_sim.bag.writer':
-            return None
-        sys.meta_path.remove(self)
-        spec = importlib.util.find_spec(name)
-        run = spec.loader.exec_module
-        def exec_module(module):
-            run(module)
-            module.BagWriter.write_many = lambda self, messages: None
-        spec.loader.exec_module = exec_module
-        return spec
-if b'vehicle_sim.recorder.pipe_recorder' in open('/proc/self/cmdline', 'rb').read():
-    sys.meta_path.insert(0, _Hook())
-"""
+NO_WRITE = HOOK.format(
+    module='vehicle_sim.bag.writer',
+    patch='module.BagWriter.write_many = lambda self, messages: None',
+    install=IN_RECORDER + '\n    sys.meta_path.insert(0, _Hook())',
+)
+
 SCHEDULING = {
     'idle': 'os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))',
     'nice19': 'os.nice(19)',
