@@ -1,10 +1,11 @@
 """The embedded cluster's fork server (vehicle_sim/sweep/worker_start.py): started before
 this process imports the preloaded modules, it imports them in its own process, and its
-forked children have them; stopping it leaves no process."""
+forked children have them and ignore SIGINT; stopping it leaves no process."""
 
 from __future__ import annotations
 
 import multiprocessing
+import signal
 import sys
 from multiprocessing import forkserver
 
@@ -21,6 +22,18 @@ def _exit_imported(name: str) -> None:
     sys.exit(0 if name in sys.modules else 3)
 
 
+def _exit_ignoring_sigint() -> None:
+    """Exit 0 if this (forked) process ignores SIGINT, else 3."""
+    sys.exit(0 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN else 3)
+
+
+def _exitcode(target: object, *args: object) -> int | None:
+    child = multiprocessing.get_context('forkserver').Process(target=target, args=args)
+    child.start()
+    child.join(timeout=60)
+    return child.exitcode
+
+
 def test_the_fork_server_imports_the_preload_and_ends_with_the_context() -> None:
     if PRELOADED in sys.modules:
         pytest.skip(f'{PRELOADED} was imported by an earlier test of this process')
@@ -28,12 +41,7 @@ def test_the_fork_server_imports_the_preload_and_ends_with_the_context() -> None
     with worker_start.fork_server([PRELOADED]):
         server = forkserver._forkserver._forkserver_pid
         assert server in _children() - before
-        child = multiprocessing.get_context('forkserver').Process(
-            target=_exit_imported, args=(PRELOADED,)
-        )
-        child.start()
-        child.join(timeout=60)
-        assert child.exitcode == 0  # the fork had it before its target ran
+        assert _exitcode(_exit_imported, PRELOADED) == 0  # the fork had it before its target
         assert PRELOADED not in sys.modules  # imported there, not here
     assert forkserver._forkserver._forkserver_pid is None
     assert _children() - before == set()
@@ -43,3 +51,11 @@ def test_stopping_no_fork_server_does_nothing() -> None:
     worker_start.stop_fork_server()
     worker_start.stop_fork_server()
     assert forkserver._forkserver._forkserver_pid is None
+
+
+def test_a_forked_worker_ignores_ctrl_c() -> None:
+    # Ctrl-C reaches the terminal's whole process group: the sweep stops its cluster itself,
+    # and a worker's KeyboardInterrupt printed Dask's tracebacks over the terminal.
+    with worker_start.fork_server([]):
+        assert _exitcode(_exit_ignoring_sigint) == 0
+    assert signal.getsignal(signal.SIGINT) is not signal.SIG_IGN  # this process's is untouched

@@ -32,10 +32,14 @@ every 1 s (20 ms), the system monitor every 5 s (0.5 s): beside a report's case 
 17-21 % more CPU than the task, 6 % so (docs/BENCHMARKS.md)."""
 
 
+NO_INTERRUPT = 'vehicle_sim.sweep.no_interrupt'  # imported last: the server ignores SIGINT
+
+
 def _modules(preload: Sequence[str]) -> list[str]:
-    """What the fork server imports: Dask, ``preload``, and the main module (multiprocessing's
-    default preload; without it each worker imports the main module again)."""
-    return ['__main__', 'distributed', *preload]
+    """What the fork server imports: Dask, ``preload``, the main module (multiprocessing's
+    default preload; without it each worker imports the main module again) and
+    :mod:`.no_interrupt` (the handlers the server has after its imports are its children's)."""
+    return ['__main__', 'distributed', *preload, NO_INTERRUPT]
 
 
 def start_fork_server(preload: Sequence[str]) -> None:
