@@ -120,16 +120,20 @@ def test_ctrl_c_closes_the_cluster_and_keeps_the_rows_done(tmp_path: Path) -> No
     spec = write_spec(tmp_path, {'grid': grid})
     out = tmp_path / 'out'
     command = [sys.executable, '-m', 'vehicle_sim.cli.main', 'sweep', str(spec), '--out', str(out)]
-    proc = subprocess.Popen([*command, '--workers', '2'], stderr=subprocess.PIPE, text=True)
+    # a process group of its own, signalled whole, as a terminal's Ctrl-C signals its group
+    proc = subprocess.Popen(
+        [*command, '--workers', '2'], stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
     assert proc.stderr is not None
     for line in proc.stderr:  # the first progress line past 0: the workers run cases
         if line.startswith('sweep: ') and not line.startswith(('sweep: 0/', 'sweep: 40 of')):
             break
     children = tiers._descendants(proc.pid)
     assert len(children) >= 2  # the two workers (and their nannies)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     rest = proc.stderr.read()
     assert proc.wait(timeout=120) == 128 + signal.SIGINT, rest
+    assert 'Traceback' not in rest, rest  # the workers' KeyboardInterrupts printed theirs
     assert _wait_gone(children, 30.0) == []
     rows = pq.read_table(out / 'results.parquet').to_pylist()
     assert 0 < len(rows) < 40 and {r['status'] for r in rows} == {'ok'}
