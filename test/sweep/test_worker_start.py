@@ -5,7 +5,9 @@ forked children have them and ignore SIGINT; stopping it leaves no process."""
 from __future__ import annotations
 
 import multiprocessing
+import os
 import signal
+import subprocess
 import sys
 from multiprocessing import forkserver
 
@@ -22,9 +24,15 @@ def _exit_imported(name: str) -> None:
     sys.exit(0 if name in sys.modules else 3)
 
 
-def _exit_ignoring_sigint() -> None:
-    """Exit 0 if this (forked) process ignores SIGINT, else 3."""
-    sys.exit(0 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN else 3)
+def _interrupted_then_exec() -> None:
+    """SIGINT to this (forked) process, then exit with the code of a program it runs (0 if that
+    program has Python's own SIGINT handler); a KeyboardInterrupt fails the process."""
+    os.kill(os.getpid(), signal.SIGINT)
+    check = (
+        'import signal, sys; '
+        'sys.exit(signal.getsignal(signal.SIGINT) is not signal.default_int_handler)'
+    )
+    sys.exit(subprocess.run([sys.executable, '-c', check], check=False).returncode)
 
 
 def _exitcode(target: object, *args: object) -> int | None:
@@ -53,9 +61,10 @@ def test_stopping_no_fork_server_does_nothing() -> None:
     assert forkserver._forkserver._forkserver_pid is None
 
 
-def test_a_forked_worker_ignores_ctrl_c() -> None:
+def test_a_forked_worker_takes_ctrl_c_without_acting_and_what_it_runs_keeps_it() -> None:
     # Ctrl-C reaches the terminal's whole process group: the sweep stops its cluster itself,
-    # and a worker's KeyboardInterrupt printed Dask's tracebacks over the terminal.
+    # and a worker's KeyboardInterrupt printed Dask's tracebacks over the terminal. What a
+    # worker runs (the graph engine's ``vehicle-sim run``) still stops on SIGINT.
     with worker_start.fork_server([]):
-        assert _exitcode(_exit_ignoring_sigint) == 0
-    assert signal.getsignal(signal.SIGINT) is not signal.SIG_IGN  # this process's is untouched
+        assert _exitcode(_interrupted_then_exec) == 0
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # this process's
