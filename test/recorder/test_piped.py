@@ -223,3 +223,17 @@ def test_a_full_disk_fails_the_run_in_one_recorder_error_line(
     assert "node 'chassis' exited with code 1: recorder: " in errors[0], run.stderr
     assert 'No space left on device' in errors[0], run.stderr
     assert 'Traceback' not in run.stderr
+
+
+def test_the_chassis_error_line_waits_for_the_recorder_process(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # The recorder process logs to the stderr it shares with the chassis: a chassis refused
+    # before its first step printed its line before the recorder's late start-up line, and
+    # the launcher reported that line's "then on its stderr" (CI, under load).
+    chassis = object.__new__(piped.PipedChassis)  # no node: only the line's holding
+    assert chassis._fail('refused') == 1
+    assert capsys.readouterr().err == ''
+    chassis._say_held()
+    chassis._say_held()  # said once
+    assert capsys.readouterr().err == 'error: chassis: refused\n'

@@ -180,8 +180,7 @@ class ChassisNode(Node):
         try:
             return self._loop()
         except (ControllerError, SimulationError) as err:  # (a hosted law failing a tick)
-            print(f'error: chassis: {err}', file=sys.stderr, flush=True)
-            return EXIT_FAILED
+            return self._fail(str(err))
         except Exception:
             # Shutdown, or an rcl call that failed as the shutdown signal came (a publish)
             if not self.context.ok():
@@ -347,6 +346,10 @@ class ChassisNode(Node):
         message = f'{divergence_message(k, k * self.dt, bad)}; published {kept}'
         if not self.outputs.steps_acked(timeout):
             message += f' (not all acknowledged by their readers within {timeout:g} s)'
+        return self._fail(message)
+
+    def _fail(self, message: str) -> int:
+        """Print the chassis' ``error:`` line; the exit code of a failed run."""
         print(f'error: chassis: {message}', file=sys.stderr, flush=True)
         return EXIT_FAILED
 

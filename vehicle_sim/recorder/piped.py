@@ -127,6 +127,7 @@ class PipedChassis(ChassisNode):
     """The chassis node feeding its recorder process through a pipe (:class:`RecorderProcess`)."""
 
     recorder: RecorderProcess | None = None
+    _held: tuple[str, ...] = ()  # the chassis' error line, until the recorder process ended
 
     def _tap(self) -> Callable[[str, bytes], None] | None:
         """Start the recorder process; what the chassis receives goes to its pipe."""
@@ -165,6 +166,17 @@ class PipedChassis(ChassisNode):
             self.recorder.flush()
         return super()._diverged(k, bad)
 
+    def _fail(self, message: str) -> int:
+        """Hold the chassis' error line until the recorder process has ended (:meth:`run`):
+        its log lines go to the stderr they share, and the line must stay the last."""
+        self._held += (message,)
+        return EXIT_FAILED
+
+    def _say_held(self) -> None:
+        for message in self._held:
+            super()._fail(message)
+        self._held = ()
+
     def run(self) -> int:
         """Step the run (:meth:`ChassisNode.run`); 1 (2: it never started) if the recording
         failed, with its error line. The recorder has finalized its bag (or failed) before the
@@ -175,8 +187,10 @@ class PipedChassis(ChassisNode):
             code = EXIT_FAILED
         except BaseException:
             self._stop_recorder(failed=True)
+            self._say_held()
             raise
         problem = self._stop_recorder(failed=code != 0, say=False)
+        self._say_held()
         if problem:
             print(f'error: {problem}', file=sys.stderr, flush=True)
             not_started = problem.startswith('recorder not started')
