@@ -3,7 +3,9 @@
 Holds the car on the line y = 0 with a proportional steer on the lateral offset and the
 heading, and drives with a constant torque; the brake is left to the scenario (NaN). On every
 control tick (odometry stamped t_k with k % control_period == 0) it answers on
-/vehicle/cmd/sync with the stamp t_k and its node name; it exits on /vehicle/run_end.
+/vehicle/cmd/sync with the stamp t_k and its node name; it exits on /vehicle/run_end (and,
+with exit code 1, when the chassis has left the graph for 2 s without announcing the end:
+stopped on another host, or its announcement lost).
 
 Run it in the ROS_DOMAIN_ID the graph uses, with the graph's step and control period:
   python examples/minimal_controller.py --ros-args -r __node:=lateral -p control_period:=10
@@ -23,6 +25,8 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
+CHASSIS_GONE_S = 2.0  # [s] wall time without the chassis' subscription before giving up
+
 
 class MinimalController(Node):
     """Steer = -(k_y y + k_yaw yaw), clipped to max_steer; drive = a constant torque."""
@@ -41,6 +45,7 @@ class MinimalController(Node):
         # The chassis starts once it sees our odometry subscription: create it only when our
         # answers are sure to reach the chassis (our publisher matched its subscription).
         self.timer = self.create_timer(0.01, self.subscribe_when_matched)
+        self.gone_since: float | None = None  # monotonic time the chassis was last missed
 
     def subscribe_when_matched(self) -> None:
         """Timer: subscribe to the odometry once the chassis takes our answers."""
@@ -48,6 +53,21 @@ class MinimalController(Node):
             return
         self.timer.cancel()
         self.create_subscription(Odometry, '/vehicle/odometry', self.on_odometry, 10)
+        self.create_timer(0.25, self.watch_chassis)
+
+    def watch_chassis(self) -> None:
+        """Timer: exit 1 once the chassis (the reader of our answers) is gone for
+        CHASSIS_GONE_S without the end of the run: nothing else would end the spin."""
+        if self.answers.get_subscription_count():
+            self.gone_since = None
+        elif self.gone_since is None:
+            self.gone_since = time.monotonic()
+        elif time.monotonic() - self.gone_since >= CHASSIS_GONE_S:
+            self.get_logger().error(
+                f'the chassis left the graph {CHASSIS_GONE_S:g} s ago without announcing '
+                'the end of the run on /vehicle/run_end'
+            )
+            raise SystemExit(1)
 
     def on_odometry(self, msg: Odometry) -> None:
         """Answer a control tick: steer back to y = 0, drive on."""
@@ -78,14 +98,17 @@ def main() -> int:
     """Spin the controller until the run ends (or SIGINT)."""
     rclpy.init(args=sys.argv)
     node = MinimalController()
+    code = 0
     try:
         rclpy.spin(node)
-    except (SystemExit, KeyboardInterrupt, ExternalShutdownException):
+    except SystemExit as end:
+        code = int(end.code or 0)
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return code
 
 
 if __name__ == '__main__':

@@ -233,6 +233,31 @@ def test_a_controller_killed_mid_run_is_named(
     BagReader(tmp_path / 'bag').scan()  # finalized: readable without recovery
 
 
+@pytest.mark.graph
+def test_the_example_exits_1_when_the_chassis_leaves_without_the_end(
+    tmp_path: Path, domain: int, controllers: list[subprocess.Popen[bytes]]
+) -> None:
+    """A chassis gone without its /vehicle/run_end (stopped on another host, or the message
+    lost) ends the example too, with code 1 and a line saying why, instead of a spin for
+    ever."""
+    probe = Probe('chassis', domain)  # what the example looks for: a reader of its answers
+    probe.node.create_subscription(Vector3Stamped, topics.CMD_SYNC, lambda _: None, 10)
+    probe.node.create_publisher(Odometry, topics.ODOMETRY, 10)
+    proc = start_controller(domain, tmp_path / 'controller.log')
+    controllers.append(proc)
+    try:
+        probe.spin_until(
+            lambda: probe.node.count_subscribers(topics.ODOMETRY) > 0,
+            "the example's odometry subscription",
+            alive={'controller': proc},
+        )
+    finally:
+        probe.close()  # the chassis leaves without announcing the end
+    assert proc.wait(timeout=60.0) == 1
+    log = (tmp_path / 'controller.log').read_text()
+    assert 'the chassis left the graph 2 s ago without announcing the end of the run' in log
+
+
 TICKS_ONLY = 'ticks_only'
 
 
