@@ -1,7 +1,7 @@
 """The batch engine against the scalar runner: 1000 variants of the Exercise-4 car, 10 s each.
 
 Usage: ./vsim python benchmarks/bench_batch.py [--cases 1000] [--scalar 20] [--rounds 3]
-       [--duration 10] [--block-cases 64] [--no-compile-time]
+       [--duration 10] [--block-cases 8] [--no-compile-time] [--base TREE] [--runs 2]
 
 One core: one thread for NumPy's libraries and the process pinned to one CPU. The variants are
 ``ex4_step_steer_small`` with mass, both tyres' mu, entry speed and the steer step drawn at
@@ -13,12 +13,27 @@ rate| of the rows) and dropped. The batch engine: ``iter_batch`` over all cases,
 ``--block-cases`` whose rows array is reused (so the rounds measure stepping, not the first
 touch of gigabytes of fresh pages); the scalar runner: ``runner.run`` of a subset of the cases
 (``--scalar``, evenly spread), its time scaled to all cases (its time per case does not depend
-on the others). Each round runs the batch first, then the subset. Prints cases per second of
-each, the ratio per round (of the wall time, and of the CPU time this process got: on a loaded
-machine the second is the steadier) and their medians; then, unmeasured, whether the subset's
-batch rows equal the scalar rows bit for bit (and their largest per-signal deviation, max
-|a - b| / max(max |b|, 1e-9)), the kernel's compile time and cached load time (each in a fresh
-process: first use with an empty cache, then with that cache), and the load average.
+on the others).
+
+The two engines share the machine's state alike: a round is as many slices as scalar cases,
+each the batch engine's next share of the cases (pulled from the one ``iter_batch`` of the
+round) and then one scalar case, and each engine's wall and CPU times are summed over its
+slices. A machine whose speed drifts (other processes, clock changes) within a round thus
+slows both engines alike; timed one after the other (the whole batch, then the whole subset),
+a drift between the two parts went into the ratio (single rounds 17-28 on a quiet machine).
+
+Prints cases per second of each, the ratio per round (of the wall time, and of the CPU time
+this process got: on a loaded machine the second is the steadier) and their medians; then,
+unmeasured, whether the subset's batch rows equal the scalar rows bit for bit (and their
+largest per-signal deviation, max |a - b| / max(max |b|, 1e-9)), the kernel's compile time and
+cached load time (each in a fresh process: first use with an empty cache, then with that
+cache), and the load average.
+
+``--base TREE``: A/B against another source tree (e.g. ``/work/main``): this script, without
+its compile times, run ``--runs`` times for each tree in fresh processes, alternating (base,
+this tree, base, ...; the base with ``PYTHONPATH=TREE``, no bytecode written, its numba cache
+in a temporary folder, so nothing is written into that tree); then each run's median batch
+rate and ratio, and this tree's batch rate over the base's.
 """
 
 from __future__ import annotations
@@ -35,7 +50,9 @@ import subprocess  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
-from collections.abc import Sequence  # noqa: E402
+from collections.abc import Iterator, Sequence  # noqa: E402
+from itertools import islice  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -115,6 +132,42 @@ def check(scenarios: list[Scenario], vehicles: list[VehicleParams], subset: list
     return f'{equal} of {len(subset)} bit for bit, largest deviation {worst:.3g}'
 
 
+class Clock:
+    """Wall and CPU seconds summed over the slices an engine was timed in."""
+
+    def __init__(self) -> None:
+        self.wall = self.cpu = 0.0
+
+    def time(self, work: Iterator[object]) -> None:
+        """Runs ``work`` to its end, its times added."""
+        start, cpu_start = time.perf_counter(), time.process_time()
+        for _ in work:
+            pass
+        self.wall += time.perf_counter() - start
+        self.cpu += time.process_time() - cpu_start
+
+
+def one_round(
+    scenarios: list[Scenario], vehicles: list[VehicleParams], subset: list[int], block: int
+) -> tuple[Clock, Clock]:
+    """A round of alternating slices: the batch engine's next share of the cases, then one case
+    of the subset through the scalar runner; both engines' clocks.
+
+    Args:
+        scenarios: Every case.
+        vehicles: Their cars.
+        subset: The cases the scalar runner steps (one a slice).
+        block: The batch engine's cases a block."""
+    batch, scalar = Clock(), Clock()
+    outcomes = iter_batch(scenarios, vehicles=vehicles, block_cases=block)
+    for j, i in enumerate(subset):
+        share = len(scenarios) * (j + 1) // len(subset) - len(scenarios) * j // len(subset)
+        batch.time(consume(outcome) for _, outcome in islice(outcomes, share))
+        scalar.time(consume(run(scenarios[i], vehicles[i])) for _ in range(1))
+    batch.time(consume(outcome) for _, outcome in outcomes)  # (none left)
+    return batch, scalar
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--cases', type=int, default=1000)
@@ -123,7 +176,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--duration', type=float, default=10.0)
     parser.add_argument('--block-cases', type=int, default=BLOCK_CASES)
     parser.add_argument('--no-compile-time', action='store_true')
+    parser.add_argument('--base', type=Path, default=None)
+    parser.add_argument('--runs', type=int, default=2)
     args = parser.parse_args(argv)
+    if args.base is not None:
+        return ab(args)
     cpu = min(os.sched_getaffinity(0))
     os.sched_setaffinity(0, {cpu})
     scenarios, vehicles = variants(args.cases)
@@ -131,31 +188,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     subset = list(range(0, args.cases, max(1, args.cases // args.scalar)))[: args.scalar]
     print(
         f'{args.cases} variants of ex4_step_steer_small, {args.duration:g} s each, on CPU {cpu} '
-        f'(blocks of {args.block_cases}); load {os.getloadavg()[0]:.2f}'
+        f'(blocks of {args.block_cases}, {len(subset)} alternating slices a round); load '
+        f'{os.getloadavg()[0]:.2f}'
     )
     consume(next(iter_batch(scenarios[:1], vehicles=vehicles[:1]))[1])  # load the kernel
-    ratios, cpu_ratios = [], []
+    rates, ratios, cpu_ratios = [], [], []
     for round_ in range(args.rounds):
-        start, cpu_start = time.perf_counter(), time.process_time()
-        for _, outcome in iter_batch(scenarios, vehicles=vehicles, block_cases=args.block_cases):
-            consume(outcome)
-        batch_rate = args.cases / (time.perf_counter() - start)
-        batch_cpu = args.cases / (time.process_time() - cpu_start)
-        start, cpu_start = time.perf_counter(), time.process_time()
-        for i in subset:
-            consume(run(scenarios[i], vehicles[i]))
-        scalar_rate = len(subset) / (time.perf_counter() - start)
-        scalar_cpu = len(subset) / (time.process_time() - cpu_start)
-        ratios.append(batch_rate / scalar_rate)
-        cpu_ratios.append(batch_cpu / scalar_cpu)
+        batch, scalar = one_round(scenarios, vehicles, subset, args.block_cases)
+        rates.append(args.cases / batch.wall)
+        scalar_rate = len(subset) / scalar.wall
+        ratios.append(rates[-1] / scalar_rate)
+        cpu_ratios.append((args.cases / batch.cpu) / (len(subset) / scalar.cpu))
         print(
-            f'  round {round_ + 1}: batch {batch_rate:7.1f} cases/s, scalar '
+            f'  round {round_ + 1}: batch {rates[-1]:7.1f} cases/s, scalar '
             f'{scalar_rate:6.2f} cases/s ({len(subset)} cases, scaled): ratio {ratios[-1]:.1f} '
             f'(CPU time: {cpu_ratios[-1]:.1f})'
         )
     print(
         f'  median ratio {statistics.median(ratios):.1f} (target >= 20), of the CPU time '
-        f'{statistics.median(cpu_ratios):.1f}'
+        f'{statistics.median(cpu_ratios):.1f}; median batch {statistics.median(rates):.1f} '
+        'cases/s'
     )
     print(f'  the subset against the scalar runner: {check(scenarios, vehicles, subset)}')
     if not args.no_compile_time:
@@ -166,6 +218,33 @@ def main(argv: Sequence[str] | None = None) -> int:
             f'compiling (empty cache), {cached:.2f} s from the cache'
         )
     print(f'  load average {" ".join(f"{x:.2f}" for x in os.getloadavg())}')
+    return 0
+
+
+def ab(args: argparse.Namespace) -> int:
+    """``--base``: this script for the base tree and this one, alternating, in fresh processes."""
+    options = ('cases', 'scalar', 'rounds', 'duration', 'block_cases')
+    child = [sys.executable, __file__, '--no-compile-time']
+    for name in options:
+        child += [f'--{name.replace("_", "-")}', str(getattr(args, name))]
+    medians: dict[str, list[tuple[float, float]]] = {'base': [], 'this': []}
+    with tempfile.TemporaryDirectory() as cache:
+        base_env = {**os.environ, 'PYTHONPATH': str(args.base.resolve()),
+                    'PYTHONDONTWRITEBYTECODE': '1', 'NUMBA_CACHE_DIR': cache}  # fmt: skip
+        for run_ in range(args.runs):
+            for label, env in (('base', base_env), ('this', dict(os.environ))):
+                out = subprocess.run(child, env=env, check=True, capture_output=True, text=True)
+                print(f'{label} ({args.base if label == "base" else "this tree"}), run '
+                      f'{run_ + 1}:\n{out.stdout}', end='', flush=True)  # fmt: skip
+                line = next(x for x in out.stdout.splitlines() if 'median ratio' in x)
+                words = line.split()
+                medians[label].append((float(words[-2]), float(words[2])))
+    for label, got in medians.items():
+        print(f'{label}: median batch cases/s per run {", ".join(f"{b:.1f}" for b, _ in got)}; '
+              f'median ratio per run {", ".join(f"{r:.1f}" for _, r in got)}')  # fmt: skip
+    speedups = [t[0] / b[0] for b, t in zip(medians['base'], medians['this'], strict=True)]
+    print(f'this tree / base, batch rate, per pair: {", ".join(f"{x:.2f}" for x in speedups)}')
+    print(f'load average {" ".join(f"{x:.2f}" for x in os.getloadavg())}')
     return 0
 
 

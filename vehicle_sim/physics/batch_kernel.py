@@ -292,10 +292,11 @@ def run_block(
 @_inlined
 def _finite(bits: Ints) -> bool:
     """Whether every float64 of ``bits`` (their bits) is finite: none has every exponent bit
-    set (counted on the integers, which the compiler vectorises)."""
+    set (counted on the integers, which the compiler vectorises: read by index, a contiguous
+    load; ``for b in bits`` followed the array's stride, a gather, 8 times slower)."""
     bad = 0
-    for b in bits:
-        bad += (b & _EXPONENT) == _EXPONENT
+    for j in range(len(bits)):
+        bad += (bits[j] & _EXPONENT) == _EXPONENT
     return bad == 0
 
 
