@@ -191,11 +191,11 @@ def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
 @_inlined
 def _step(
     p: Floats, flags: tuple[bool, ...], tyres: tuple[Floats, Floats], cmd: Floats, st: Floats,
-    k: int, rows: Array,
-) -> Floats:  # fmt: skip
+    k: int,
+) -> tuple[Floats, Floats]:  # fmt: skip
     """Step k of :func:`~vehicle_sim.physics.fused.run_chunk` from the state ``st`` (u, v, r,
     x, y, yaw, ax, ay, omega front, rear, fz1, fz2, dfz1, dfz2) under the command terms
-    ``cmd`` (:func:`_terms`): its row into ``rows[k]``; the next state. ``p``: the chassis
+    ``cmd`` (:func:`_terms`): the next state and its row (the order of COLUMNS). ``p``: the chassis
     constants, ``flags`` the branches, ``tyres`` (front, rear) the tyres' (tuples, not
     arrays: an array view per step would cost a reference count)."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, fz1, fz2, dfz1, dfz2 = st
@@ -219,15 +219,14 @@ def _step(
     u_dot = 0.0 if flags[1] else ax + v * r
     ay = (fy1 + fyr) / m
     v_dot, r_dot = ay - u * r, (a * fy1 - b * fyr + mzf + mzr) / izz
-    first = (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r)
-    _row(rows, k, k * dt, first, (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake,
-                                   dfz1, dfz2))  # fmt: skip
+    row = (k * dt, u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r, fxf, fyf, fz1,
+           mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2)  # fmt: skip
     cos_y, sin_y = math.cos(yaw), math.sin(yaw)
     x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
     y += dt * (u * sin_y + v * cos_y)
     yaw += dt * r
     u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
-    return u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2
+    return (u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2), row
 
 
 @_inlined
@@ -235,19 +234,6 @@ def _first(p: Floats, start: Array) -> Floats:
     """The state of :func:`_step` at step 0: ``start`` and the loads without transfer."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
     return u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, p[11], p[9] - p[11], 0.0, 0.0
-
-
-@_inlined
-def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
-    """Writes row k: t, then ``first`` and ``second`` (the order of COLUMNS)."""
-    u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
-    fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2 = second
-    rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4] = t, u, v, r, ax
-    rows[k, 5], rows[k, 6], rows[k, 7], rows[k, 8], rows[k, 9] = ay, x, y, yaw, af
-    rows[k, 10], rows[k, 11], rows[k, 12], rows[k, 13], rows[k, 14] = ar, kf, kr, omega_f, omega_r
-    rows[k, 15], rows[k, 16], rows[k, 17], rows[k, 18], rows[k, 19] = fxf, fyf, fz1, mzf, fxr
-    rows[k, 20], rows[k, 21], rows[k, 22], rows[k, 23], rows[k, 24] = fyr, fz2, mzr, delta, drive
-    rows[k, 25], rows[k, 26], rows[k, 27] = brake, dfz1, dfz2
 
 
 @_compiled
@@ -283,7 +269,13 @@ def run_block(
                 if change < last and changes[change] == k:
                     cmd = _terms(pc, fl, values[change])
                     change += 1
-                st = _step(pc, fl, tyres, cmd, st, k, case_rows)
+                st, row = _step(pc, fl, tyres, cmd, st, k)
+                o = case_rows  # (written here: an array passed to an inlined function is a
+                # new reference, taken and dropped every step, two atomic operations)
+                (o[k, 0], o[k, 1], o[k, 2], o[k, 3], o[k, 4], o[k, 5], o[k, 6], o[k, 7], o[k, 8],
+                 o[k, 9], o[k, 10], o[k, 11], o[k, 12], o[k, 13], o[k, 14], o[k, 15], o[k, 16],
+                 o[k, 17], o[k, 18], o[k, 19], o[k, 20], o[k, 21], o[k, 22], o[k, 23], o[k, 24],
+                 o[k, 25], o[k, 26], o[k, 27]) = row  # fmt: skip
             if not _finite(bits[first * width : end * width]):
                 finite[i] = False  # the scalar runner steps it again: no need to go on
                 break
