@@ -56,7 +56,18 @@ Floats = tuple[float, ...]  # a tuple of floats (numba's UniTuple): constants, a
 def evaluate(
     t: Floats, vx: float, vsy: float, fz: float, omega: float
 ) -> tuple[float, float, float, float, float, float]:
-    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate`.
+    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate`: fx, fy [N], mz [N m], kappa [-],
+    alpha [rad], dfx/domega [N s/rad] (:func:`_forces` and the slip angle)."""
+    fx, fy, mz, kappa, dfx = _forces(t, vx, vsy, fz, omega)
+    return fx, fy, mz, kappa, math.atan2(-vsy, vx), dfx
+
+
+@_inlined
+def _forces(
+    t: Floats, vx: float, vsy: float, fz: float, omega: float
+) -> tuple[float, float, float, float, float]:
+    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate` but the slip angle (an ``atan2``
+    of the inputs, taken at the end of the step: see :func:`_step`).
 
     Args:
         t: The tyre's constants (:data:`TYRE` order).
@@ -66,16 +77,15 @@ def evaluate(
         omega: Wheel speed [rad/s].
 
     Returns:
-        fx, fy [N], mz [N m], kappa [-], alpha [rad], dfx/domega [N s/rad]."""
+        fx, fy [N], mz [N m], kappa [-], dfx/domega [N s/rad]."""
     radius, v_eps = t[0], t[1]
     vr = radius * omega
     vsx = vx - vr
-    alpha = math.atan2(-vsy, vx)
     abs_vx = abs(vx)
     kappa = -vsx / (v_eps if v_eps > abs_vx else abs_vx)  # max(abs(vx), v_eps)
     mu_fz = t[3] * fz
     if not mu_fz > 0.0:
-        return 0.0, 0.0, 0.0, kappa, alpha, 0.0
+        return 0.0, 0.0, 0.0, kappa, 0.0
     abs_vr = abs(vr)
     regularised = abs_vr < v_eps
     vr_n = v_eps if regularised else abs_vr
@@ -101,13 +111,13 @@ def evaluate(
         dsx, dsy = vx * inv, vsy * inv
     ds = (sx * dsx + sy * dsy) / s if s > 0.0 else 0.0
     dfx_dvr = g * dsx + sx * dg_ds * ds
-    return g * sx, g * sy, mz, kappa, alpha, dfx_dvr * radius
+    return g * sx, g * sy, mz, kappa, dfx_dvr * radius
 
 
 @_compiled
 def _end_force(t: Floats, vx: float, vsy: float, fz: float, omega: float) -> float:
     """:func:`evaluate`'s fx [N] (a call, not inlined: only a bounded step needs it)."""
-    fx: float = evaluate(t, vx, vsy, fz, omega)[0]
+    fx: float = _forces(t, vx, vsy, fz, omega)[0]
     return fx
 
 
@@ -160,7 +170,18 @@ def axle_step(
     Returns:
         fx (the step's force), fy [N], mz [N m], kappa [-], alpha [rad], omega dt later
         [rad/s]."""
-    fx0, fy, mz, kappa, alpha, dfx = evaluate(t, vx, vsy, fz, omega)
+    fx, fy, mz, kappa, omega_next = _axle(t, vx, vsy, fz, drive, brake, omega, dt)
+    return fx, fy, mz, kappa, math.atan2(-vsy, vx), omega_next
+
+
+@_inlined
+def _axle(
+    t: Floats, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
+    dt: float,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """:func:`axle_step` but the slip angle: fx, fy [N], mz [N m], kappa [-], omega dt later
+    [rad/s]."""
+    fx0, fy, mz, kappa, dfx = _forces(t, vx, vsy, fz, omega)
     load = fz if fz > 0.0 else 0.0
     resist = brake + load * t[7]
     omega_next = wheel_step(t, omega, fx0, dfx, drive, resist, dt)
@@ -175,7 +196,7 @@ def axle_step(
         if bounded != fx:
             fx = bounded
             omega_next = wheel_step(t, omega, fx, 0.0, drive, resist, dt)
-    return fx, fy, mz, kappa, alpha, omega_next
+    return fx, fy, mz, kappa, omega_next
 
 
 @_inlined
@@ -212,20 +233,27 @@ def _step(
     vy1 = v + a * r  # the front wheel's frame: the steer rotates it unless linear
     vx1 = u if linear else u * c + vy1 * s
     vsy1 = vy1 - u * delta if linear else -u * s + vy1 * c
-    fxf, fyf, mzf, kf, af, nf = axle_step(tyres[0], vx1, vsy1, fz1, d_front, b_front, omega_f, dt)
-    fxr, fyr, mzr, kr, ar, nr = axle_step(tyres[1], u, v - b * r, fz2, d_rear, b_rear, omega_r, dt)
+    vsy2 = v - b * r
+    fxf, fyf, mzf, kf, nf = _axle(tyres[0], vx1, vsy1, fz1, d_front, b_front, omega_f, dt)
+    fxr, fyr, mzr, kr, nr = _axle(tyres[1], u, vsy2, fz2, d_rear, b_rear, omega_r, dt)
     fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
     ax = -v * r if flags[1] else (fx1 + fxr - drag) / m - g_sin  # flags[1]: u held
     u_dot = 0.0 if flags[1] else ax + v * r
     ay = (fy1 + fyr) / m
     v_dot, r_dot = ay - u * r, (a * fy1 - b * fyr + mzf + mzr) / izz
-    row = (k * dt, u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r, fxf, fyf, fz1,
-           mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2)  # fmt: skip
-    cos_y, sin_y = math.cos(yaw), math.sin(yaw)
-    x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
-    y += dt * (u * sin_y + v * cos_y)
+    r_old = r
+    u_old, v_old, yaw_old = u, v, yaw
     yaw += dt * r
     u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
+    # The C library's calls last, after the next state: their inputs and outputs are off the
+    # chain of dependent operations from step to step, and every register live across a call
+    # is saved and reloaded (on that chain when the calls were in the middle of the step).
+    af, ar = math.atan2(-vsy1, vx1), math.atan2(-vsy2, u_old)
+    cos_y, sin_y = math.cos(yaw_old), math.sin(yaw_old)
+    row = (k * dt, u_old, v_old, r_old, ax, ay, x, y, yaw_old, af, ar, kf, kr, omega_f, omega_r,
+           fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2)  # fmt: skip
+    x += dt * (u_old * cos_y - v_old * sin_y)
+    y += dt * (u_old * sin_y + v_old * cos_y)
     return (u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2), row
 
 
