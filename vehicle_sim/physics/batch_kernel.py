@@ -13,8 +13,13 @@ brush kernel equals on its common path. ``math.cos``, ``math.sin``, ``math.atan2
 ``math.sqrt`` are the C library's, as CPython's; ``math.hypot`` is CPython's own algorithm,
 ported in :func:`~vehicle_sim.physics.batch_hypot.hypot` (numba's differs in the last bit).
 Every helper is inlined into :func:`run_block` (one loop body: no call, no argument passing and
-no reference count per step) but the rare paths (:func:`evaluate` again for a bounded step's
-end force, hypot outside the normal range), which stay calls to keep the compile time down.
+no reference count per step: the rows are written by :func:`run_block` itself, since an array
+handed to an inlined helper is a new reference) but the rare paths (:func:`_forces` again for
+a bounded step's end force, hypot outside the normal range), which stay calls to keep the
+compile time down. The step's C library calls (the slip angles' ``atan2``, the yaw's ``cos``
+and ``sin``) come last, after the next state: every register live across a call is saved and
+reloaded, which in the middle of the step lay on the chain of dependent operations from step
+to step.
 
 Compiled on first use and cached on disk (numba's ``cache=True``: beside this file, else in
 ``NUMBA_CACHE_DIR`` or the user's cache directory). Importing this module imports numba: only
@@ -56,18 +61,7 @@ Floats = tuple[float, ...]  # a tuple of floats (numba's UniTuple): constants, a
 def evaluate(
     t: Floats, vx: float, vsy: float, fz: float, omega: float
 ) -> tuple[float, float, float, float, float, float]:
-    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate`: fx, fy [N], mz [N m], kappa [-],
-    alpha [rad], dfx/domega [N s/rad] (:func:`_forces` and the slip angle)."""
-    fx, fy, mz, kappa, dfx = _forces(t, vx, vsy, fz, omega)
-    return fx, fy, mz, kappa, math.atan2(-vsy, vx), dfx
-
-
-@_inlined
-def _forces(
-    t: Floats, vx: float, vsy: float, fz: float, omega: float
-) -> tuple[float, float, float, float, float]:
-    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate` but the slip angle (an ``atan2``
-    of the inputs, taken at the end of the step: see :func:`_step`).
+    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate`: :func:`_forces` and the slip angle.
 
     Args:
         t: The tyre's constants (:data:`TYRE` order).
@@ -77,7 +71,17 @@ def _forces(
         omega: Wheel speed [rad/s].
 
     Returns:
-        fx, fy [N], mz [N m], kappa [-], dfx/domega [N s/rad]."""
+        fx, fy [N], mz [N m], kappa [-], alpha [rad], dfx/domega [N s/rad]."""
+    fx, fy, mz, kappa, dfx = _forces(t, vx, vsy, fz, omega)
+    return fx, fy, mz, kappa, math.atan2(-vsy, vx), dfx
+
+
+@_inlined
+def _forces(
+    t: Floats, vx: float, vsy: float, fz: float, omega: float
+) -> tuple[float, float, float, float, float]:
+    """:func:`evaluate` but the slip angle (an ``atan2`` of the inputs, taken at the end of
+    the step: see :func:`_step`): fx, fy [N], mz [N m], kappa [-], dfx/domega [N s/rad]."""
     radius, v_eps = t[0], t[1]
     vr = radius * omega
     vsx = vx - vr
