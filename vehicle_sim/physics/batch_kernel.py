@@ -13,8 +13,13 @@ brush kernel equals on its common path. ``math.cos``, ``math.sin``, ``math.atan2
 ``math.sqrt`` are the C library's, as CPython's; ``math.hypot`` is CPython's own algorithm,
 ported in :func:`~vehicle_sim.physics.batch_hypot.hypot` (numba's differs in the last bit).
 Every helper is inlined into :func:`run_block` (one loop body: no call, no argument passing and
-no reference count per step) but the rare paths (:func:`evaluate` again for a bounded step's
-end force, hypot outside the normal range), which stay calls to keep the compile time down.
+no reference count per step: the rows are written by :func:`run_block` itself, since an array
+handed to an inlined helper is a new reference) but the rare paths (:func:`_forces` again for
+a bounded step's end force, hypot outside the normal range), which stay calls to keep the
+compile time down. The step's C library calls (the slip angles' ``atan2``, the yaw's ``cos``
+and ``sin``) come last, after the next state: every register live across a call is saved and
+reloaded, which in the middle of the step lay on the chain of dependent operations from step
+to step.
 
 Compiled on first use and cached on disk (numba's ``cache=True``: beside this file, else in
 ``NUMBA_CACHE_DIR`` or the user's cache directory). Importing this module imports numba: only
@@ -56,7 +61,7 @@ Floats = tuple[float, ...]  # a tuple of floats (numba's UniTuple): constants, a
 def evaluate(
     t: Floats, vx: float, vsy: float, fz: float, omega: float
 ) -> tuple[float, float, float, float, float, float]:
-    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate`.
+    """:meth:`~vehicle_sim.physics.brush.BrushTyre.evaluate`: :func:`_forces` and the slip angle.
 
     Args:
         t: The tyre's constants (:data:`TYRE` order).
@@ -67,15 +72,24 @@ def evaluate(
 
     Returns:
         fx, fy [N], mz [N m], kappa [-], alpha [rad], dfx/domega [N s/rad]."""
+    fx, fy, mz, kappa, dfx = _forces(t, vx, vsy, fz, omega)
+    return fx, fy, mz, kappa, math.atan2(-vsy, vx), dfx
+
+
+@_inlined
+def _forces(
+    t: Floats, vx: float, vsy: float, fz: float, omega: float
+) -> tuple[float, float, float, float, float]:
+    """:func:`evaluate` but the slip angle (an ``atan2`` of the inputs, taken at the end of
+    the step: see :func:`_step`): fx, fy [N], mz [N m], kappa [-], dfx/domega [N s/rad]."""
     radius, v_eps = t[0], t[1]
     vr = radius * omega
     vsx = vx - vr
-    alpha = math.atan2(-vsy, vx)
     abs_vx = abs(vx)
     kappa = -vsx / (v_eps if v_eps > abs_vx else abs_vx)  # max(abs(vx), v_eps)
     mu_fz = t[3] * fz
     if not mu_fz > 0.0:
-        return 0.0, 0.0, 0.0, kappa, alpha, 0.0
+        return 0.0, 0.0, 0.0, kappa, 0.0
     abs_vr = abs(vr)
     regularised = abs_vr < v_eps
     vr_n = v_eps if regularised else abs_vr
@@ -101,13 +115,13 @@ def evaluate(
         dsx, dsy = vx * inv, vsy * inv
     ds = (sx * dsx + sy * dsy) / s if s > 0.0 else 0.0
     dfx_dvr = g * dsx + sx * dg_ds * ds
-    return g * sx, g * sy, mz, kappa, alpha, dfx_dvr * radius
+    return g * sx, g * sy, mz, kappa, dfx_dvr * radius
 
 
 @_compiled
 def _end_force(t: Floats, vx: float, vsy: float, fz: float, omega: float) -> float:
     """:func:`evaluate`'s fx [N] (a call, not inlined: only a bounded step needs it)."""
-    fx: float = evaluate(t, vx, vsy, fz, omega)[0]
+    fx: float = _forces(t, vx, vsy, fz, omega)[0]
     return fx
 
 
@@ -160,7 +174,18 @@ def axle_step(
     Returns:
         fx (the step's force), fy [N], mz [N m], kappa [-], alpha [rad], omega dt later
         [rad/s]."""
-    fx0, fy, mz, kappa, alpha, dfx = evaluate(t, vx, vsy, fz, omega)
+    fx, fy, mz, kappa, omega_next = _axle(t, vx, vsy, fz, drive, brake, omega, dt)
+    return fx, fy, mz, kappa, math.atan2(-vsy, vx), omega_next
+
+
+@_inlined
+def _axle(
+    t: Floats, vx: float, vsy: float, fz: float, drive: float, brake: float, omega: float,
+    dt: float,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """:func:`axle_step` but the slip angle: fx, fy [N], mz [N m], kappa [-], omega dt later
+    [rad/s]."""
+    fx0, fy, mz, kappa, dfx = _forces(t, vx, vsy, fz, omega)
     load = fz if fz > 0.0 else 0.0
     resist = brake + load * t[7]
     omega_next = wheel_step(t, omega, fx0, dfx, drive, resist, dt)
@@ -175,7 +200,7 @@ def axle_step(
         if bounded != fx:
             fx = bounded
             omega_next = wheel_step(t, omega, fx, 0.0, drive, resist, dt)
-    return fx, fy, mz, kappa, alpha, omega_next
+    return fx, fy, mz, kappa, omega_next
 
 
 @_inlined
@@ -191,11 +216,11 @@ def _terms(p: Floats, flags: tuple[bool, ...], cmd: Array) -> Floats:
 @_inlined
 def _step(
     p: Floats, flags: tuple[bool, ...], tyres: tuple[Floats, Floats], cmd: Floats, st: Floats,
-    k: int, rows: Array,
-) -> Floats:  # fmt: skip
+    k: int,
+) -> tuple[Floats, Floats]:  # fmt: skip
     """Step k of :func:`~vehicle_sim.physics.fused.run_chunk` from the state ``st`` (u, v, r,
     x, y, yaw, ax, ay, omega front, rear, fz1, fz2, dfz1, dfz2) under the command terms
-    ``cmd`` (:func:`_terms`): its row into ``rows[k]``; the next state. ``p``: the chassis
+    ``cmd`` (:func:`_terms`): the next state and its row (the order of COLUMNS). ``p``: the chassis
     constants, ``flags`` the branches, ``tyres`` (front, rear) the tyres' (tuples, not
     arrays: an array view per step would cost a reference count)."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, fz1, fz2, dfz1, dfz2 = st
@@ -212,22 +237,28 @@ def _step(
     vy1 = v + a * r  # the front wheel's frame: the steer rotates it unless linear
     vx1 = u if linear else u * c + vy1 * s
     vsy1 = vy1 - u * delta if linear else -u * s + vy1 * c
-    fxf, fyf, mzf, kf, af, nf = axle_step(tyres[0], vx1, vsy1, fz1, d_front, b_front, omega_f, dt)
-    fxr, fyr, mzr, kr, ar, nr = axle_step(tyres[1], u, v - b * r, fz2, d_rear, b_rear, omega_r, dt)
+    vsy2 = v - b * r
+    fxf, fyf, mzf, kf, nf = _axle(tyres[0], vx1, vsy1, fz1, d_front, b_front, omega_f, dt)
+    fxr, fyr, mzr, kr, nr = _axle(tyres[1], u, vsy2, fz2, d_rear, b_rear, omega_r, dt)
     fx1, fy1 = (fxf, fyf) if linear else (fxf * c - fyf * s, fxf * s + fyf * c)
     ax = -v * r if flags[1] else (fx1 + fxr - drag) / m - g_sin  # flags[1]: u held
     u_dot = 0.0 if flags[1] else ax + v * r
     ay = (fy1 + fyr) / m
     v_dot, r_dot = ay - u * r, (a * fy1 - b * fyr + mzf + mzr) / izz
-    first = (u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r)
-    _row(rows, k, k * dt, first, (fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake,
-                                   dfz1, dfz2))  # fmt: skip
-    cos_y, sin_y = math.cos(yaw), math.sin(yaw)
-    x += dt * (u * cos_y - v * sin_y)  # (the old u, v, r: they change below)
-    y += dt * (u * sin_y + v * cos_y)
+    r_old = r
+    u_old, v_old, yaw_old = u, v, yaw
     yaw += dt * r
     u, v, r = u + dt * u_dot, v + dt * v_dot, r + dt * r_dot
-    return u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2
+    # The C library's calls last, after the next state: their inputs and outputs are off the
+    # chain of dependent operations from step to step, and every register live across a call
+    # is saved and reloaded (on that chain when the calls were in the middle of the step).
+    af, ar = math.atan2(-vsy1, vx1), math.atan2(-vsy2, u_old)
+    cos_y, sin_y = math.cos(yaw_old), math.sin(yaw_old)
+    row = (k * dt, u_old, v_old, r_old, ax, ay, x, y, yaw_old, af, ar, kf, kr, omega_f, omega_r,
+           fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2)  # fmt: skip
+    x += dt * (u_old * cos_y - v_old * sin_y)
+    y += dt * (u_old * sin_y + v_old * cos_y)
+    return (u, v, r, x, y, yaw, ax, ay, nf, nr, fz1, fz2, dfz1, dfz2), row
 
 
 @_inlined
@@ -235,19 +266,6 @@ def _first(p: Floats, start: Array) -> Floats:
     """The state of :func:`_step` at step 0: ``start`` and the loads without transfer."""
     u, v, r, x, y, yaw, ax, ay, omega_f, omega_r = start
     return u, v, r, x, y, yaw, ax, ay, omega_f, omega_r, p[11], p[9] - p[11], 0.0, 0.0
-
-
-@_inlined
-def _row(rows: Array, k: int, t: float, first: Floats, second: Floats) -> None:
-    """Writes row k: t, then ``first`` and ``second`` (the order of COLUMNS)."""
-    u, v, r, ax, ay, x, y, yaw, af, ar, kf, kr, omega_f, omega_r = first
-    fxf, fyf, fz1, mzf, fxr, fyr, fz2, mzr, delta, drive, brake, dfz1, dfz2 = second
-    rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4] = t, u, v, r, ax
-    rows[k, 5], rows[k, 6], rows[k, 7], rows[k, 8], rows[k, 9] = ay, x, y, yaw, af
-    rows[k, 10], rows[k, 11], rows[k, 12], rows[k, 13], rows[k, 14] = ar, kf, kr, omega_f, omega_r
-    rows[k, 15], rows[k, 16], rows[k, 17], rows[k, 18], rows[k, 19] = fxf, fyf, fz1, mzf, fxr
-    rows[k, 20], rows[k, 21], rows[k, 22], rows[k, 23], rows[k, 24] = fyr, fz2, mzr, delta, drive
-    rows[k, 25], rows[k, 26], rows[k, 27] = brake, dfz1, dfz2
 
 
 @_compiled
@@ -283,7 +301,13 @@ def run_block(
                 if change < last and changes[change] == k:
                     cmd = _terms(pc, fl, values[change])
                     change += 1
-                st = _step(pc, fl, tyres, cmd, st, k, case_rows)
+                st, row = _step(pc, fl, tyres, cmd, st, k)
+                o = case_rows  # (written here: an array passed to an inlined function is a
+                # new reference, taken and dropped every step, two atomic operations)
+                (o[k, 0], o[k, 1], o[k, 2], o[k, 3], o[k, 4], o[k, 5], o[k, 6], o[k, 7], o[k, 8],
+                 o[k, 9], o[k, 10], o[k, 11], o[k, 12], o[k, 13], o[k, 14], o[k, 15], o[k, 16],
+                 o[k, 17], o[k, 18], o[k, 19], o[k, 20], o[k, 21], o[k, 22], o[k, 23], o[k, 24],
+                 o[k, 25], o[k, 26], o[k, 27]) = row  # fmt: skip
             if not _finite(bits[first * width : end * width]):
                 finite[i] = False  # the scalar runner steps it again: no need to go on
                 break
@@ -292,10 +316,11 @@ def run_block(
 @_inlined
 def _finite(bits: Ints) -> bool:
     """Whether every float64 of ``bits`` (their bits) is finite: none has every exponent bit
-    set (counted on the integers, which the compiler vectorises)."""
+    set (counted on the integers, which the compiler vectorises: read by index, a contiguous
+    load; ``for b in bits`` followed the array's stride, a gather, 8 times slower)."""
     bad = 0
-    for b in bits:
-        bad += (b & _EXPONENT) == _EXPONENT
+    for j in range(len(bits)):
+        bad += (bits[j] & _EXPONENT) == _EXPONENT
     return bad == 0
 
 
