@@ -7,7 +7,9 @@ on one file; forked workers inherit the wrappers. Logged: the interpreter's star
 imported, each fork, the analysis imported, the bag read, the resampling, the figures handed
 over; in each worker matplotlib imported and the pages built, and per figure the whole of it,
 ``render.arrange``, the Agg draw and the PNG encoding (``matplotlib.image.imsave``, Pillow's).
-The wrappers cost a little: read the parts, not the total, against ``bench_analysis.py``.
+Also each worker's ``os._exit``, the pool's
+wait for the answers and its close, ``main`` returned, and the end of the process (its parent's
+clock). The wrappers cost a little: read the parts, not the total, against ``bench_analysis.py``.
 
     ./vsim python benchmarks/timeline_analysis.py --bag BAG [--tree TREE] [--repeats N]
 """
@@ -76,6 +78,13 @@ def pool_init(self, workers):
     wrap(timeseries.TimeSeries, 'resample', 'resample')
     wrap(figure_pool.FigurePool, 'start', 'hand over')
 figure_pool.FigurePool.__init__ = pool_init
+wrap(figure_pool.FigurePool, '_answers', 'answers')
+wrap(figure_pool.FigurePool, 'close', 'close')
+leave = os._exit
+def logged_exit(code):
+    ev('exits')
+    leave(code)
+os._exit = logged_exit
 sys.argv[0] = 'vehicle-sim'
 code = cli.main()
 ev('main returned')
@@ -84,6 +93,7 @@ sys.exit(code)
 
 
 Event = tuple[int, float, float, str]  # pid, wall since the launch [s], its CPU [s], what
+ONCE = ('read', 'hand over', 'answers', 'close')  # the calls whose return is also a mark
 
 
 def _run(tree: Path, bag: Path, out: Path, log: Path) -> tuple[list[Event], float]:
@@ -111,6 +121,8 @@ def _spans(events: list[Event]) -> dict[str, list[float]]:
             open_[(pid, what[2:])] = cpu
         elif what.startswith('< '):
             parts[f'CPU {what[2:]}'].append(cpu - open_.pop((pid, what[2:])))
+            if what[2:] in ONCE:  # when it returned, too
+                parts[f'{role}: {what[2:]} returned (wall; CPU)'].extend((t, cpu))
         else:
             parts[f'{role}: {what} (wall; CPU)'].extend((t, cpu))
     return parts
@@ -131,6 +143,7 @@ def main() -> None:
             walls.append(wall)
             for key, values in _spans(events).items():
                 runs[key].append(values)
+            runs['main: process ended (wall; CPU)'].append([wall, float('nan')])
     load = ' '.join(f'{x:.1f}' for x in os.getloadavg())
     print(f'analyse of {args.bag} in {args.tree}: {args.repeats} runs, load average {load}')
     print(f'  whole command, wall [s]: {" ".join(f"{w:.2f}" for w in walls)}')

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import atexit
+import gc
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -12,6 +15,7 @@ from vehicle_sim.analysis.defaults import DEFAULT_WHEELBASE_M
 from .checks import output_path, positive
 
 if TYPE_CHECKING:
+    from vehicle_sim.analysis.runs import Analysis
     from vehicle_sim.analysis.timeseries import TimeSeries
 
 
@@ -62,6 +66,7 @@ def main(args: argparse.Namespace) -> int:
     """Analyse one run and print its metrics table; 0 on success."""
     positive(args.wheelbase, '--wheelbase', ' m')
     positive(args.mu, '--mu')
+    _lean_process()
     from vehicle_sim.analysis import figure_pool
 
     # First, before the heavy imports: its worker imports matplotlib while this one reads.
@@ -82,6 +87,24 @@ def main(args: argparse.Namespace) -> int:
             mu=args.mu,
             draw=draw,
         )
+        _print(args, result)  # before the workers are waited for: they have answered
+    return 0
+
+
+def _lean_process() -> None:
+    """Spare what a short command does not need, before NumPy is imported (by the figure
+    pool) and at this process's exit: OpenBLAS's thread pool (its threads spin a core for about
+    0.05 s of CPU after NumPy's import, measured, with the figure worker starting beside them;
+    the run's arrays are too small for threads), unless the user set it; and the collector's
+    passes over every object as Python exits (about 30 ms, measured): ``gc.freeze`` then, so
+    what is left is freed with the process (files and the pool are closed before)."""
+    os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+    atexit.unregister(gc.freeze)  # once, whatever the calls
+    atexit.register(gc.freeze)
+
+
+def _print(args: argparse.Namespace, result: Analysis) -> None:
+    """The run's line, notes, metrics and outputs on stdout."""
     from vehicle_sim.manoeuvres import kinds, summary
 
     ts = result.series
@@ -99,4 +122,3 @@ def main(args: argparse.Namespace) -> int:
     print(f'{len(result.figures)} figures in {result.out}')
     if args.csv is not None:
         print(f'resampled series in {args.csv}')
-    return 0
