@@ -120,7 +120,8 @@ def _spans(events: list[Event]) -> dict[str, list[float]]:
         if what.startswith('> '):
             open_[(pid, what[2:])] = cpu
         elif what.startswith('< '):
-            parts[f'CPU {what[2:]}'].append(cpu - open_.pop((pid, what[2:])))
+            who = f'{role}: ' if what.startswith('< figure') else ''  # which drew it
+            parts[f'CPU {who}{what[2:]}'].append(cpu - open_.pop((pid, what[2:])))
             if what[2:] in ONCE:  # when it returned, too
                 parts[f'{role}: {what[2:]} returned (wall; CPU)'].extend((t, cpu))
         else:

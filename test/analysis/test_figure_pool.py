@@ -197,7 +197,7 @@ figure_pool._lighter_matplotlib()
 from matplotlib.lines import Line2D
 from vehicle_sim.analysis import plots
 from vehicle_sim.analysis.timeseries import synthetic
-print('Properties:' in (Line2D.set.__doc__ or ''))
+print('Properties:' in (Line2D.set.__doc__ or ''), 'mpl_toolkits.mplot3d' in sys.modules)
 plots.plot_all(synthetic(duration=3.0, steer=0.02), Path(sys.argv[1]))
 """
 
@@ -206,12 +206,14 @@ def test_the_workers_lighter_matplotlib_draws_the_same_bytes(
     run: TimeSeries, tmp_path: Path
 ) -> None:
     """matplotlib imported as a figure worker imports it (no property tables in its artists'
-    docstrings, checked in a fresh process) draws every figure as the full import does."""
+    docstrings, no 3D axes, checked in a fresh process) draws every figure as the full import
+    does, and says nothing on stderr (the warning of the 3D axes not imported is silenced)."""
     done = subprocess.run(
         [sys.executable, '-c', _LIGHT, str(tmp_path / 'light')],
         capture_output=True, text=True, check=True, env=dict(os.environ, MPLBACKEND='Agg'),
     )  # fmt: skip
-    assert done.stdout.split() == ['False']  # the docstrings' tables were not built
+    assert done.stdout.split() == ['False', 'False']  # no docstrings' tables, no 3D axes
+    assert done.stderr == ''
     from matplotlib.lines import Line2D
 
     assert 'Properties:' in (Line2D.set.__doc__ or '')  # as they are in a full import

@@ -29,6 +29,7 @@ import socket
 import struct
 import sys
 import time
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
@@ -122,15 +123,32 @@ def _build_pages(plots: Any, sock: socket.socket, workers: int) -> None:
 
 
 def _lighter_matplotlib() -> None:
-    """Import matplotlib without building the docstrings of its artists' ``set`` methods.
+    """Import matplotlib without building the docstrings of its artists' ``set`` methods, and
+    without its 3D axes.
 
     Each Artist class documents its settable properties at import (``matplotlib.artist.kwdoc``
     for every subclass and every ``%(Name:kwdoc)s`` substitution): about a quarter of the
     import's CPU (measured), for docstrings a worker that draws and exits never reads. The
-    drawing does not call it, so the figures are the same bytes."""
+    drawing does not call it, so the figures are the same bytes. ``matplotlib.projections``
+    imports ``mpl_toolkits.mplot3d`` (another tenth of the import, measured) and registers its
+    Axes3D only if that import succeeds: here it does not (the figures are 2D), and the
+    warning it gives then is silenced."""
     import matplotlib.artist
 
     matplotlib.artist.kwdoc = _no_kwdoc
+    blocked = _MPLOT3D not in sys.modules
+    if blocked:
+        sys.modules[_MPLOT3D] = None  # type: ignore[assignment]  # its import: ImportError
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings('ignore', 'Unable to import Axes3D', UserWarning)
+            import matplotlib.projections  # noqa: F401
+    finally:
+        if blocked:
+            del sys.modules[_MPLOT3D]
+
+
+_MPLOT3D = 'mpl_toolkits.mplot3d'
 
 
 def _no_kwdoc(artist: object) -> str:
