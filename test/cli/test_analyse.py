@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -206,3 +209,34 @@ def test_an_old_bag_without_run_info_analyses_with_the_flags(
     out = capsys.readouterr().out
     assert 'note: the run records no vehicle: wheelbase L = 3 m (the default)' in out
     assert float(metric(out, 'yaw_rate_neutral')) == pytest.approx(speed * steer / 3.0, 1e-5)
+
+
+# analyse in a process of its own, as the console script runs it; an exit handler registered
+# before analyse's own runs after them (last in, first out) and says what they left
+_OWN_PROCESS = """
+import atexit, gc, os, sys
+from vehicle_sim.cli.main import main
+atexit.register(lambda: print('frozen at exit', gc.get_freeze_count() > 0))
+code = main(['analyse', sys.argv[1], '--out', sys.argv[2], '--jobs', '2'])
+print('OPENBLAS_NUM_THREADS', os.environ.get('OPENBLAS_NUM_THREADS'))
+sys.exit(code)
+"""
+
+
+@pytest.mark.parametrize(('given', 'used'), [(None, '1'), ('3', '3')])
+def test_analyse_spares_blas_threads_and_the_collector_at_exit(
+    run: TimeSeries, tmp_path: Path, given: str | None, used: str
+) -> None:
+    """One OpenBLAS thread unless the user set a number, and the objects frozen as Python
+    exits (no collection passes over them), in the command's own process."""
+    csv = run.to_csv(tmp_path / 'run.csv')
+    env = {k: v for k, v in os.environ.items() if k != 'OPENBLAS_NUM_THREADS'}
+    if given is not None:
+        env['OPENBLAS_NUM_THREADS'] = given
+    done = subprocess.run(
+        [sys.executable, '-c', _OWN_PROCESS, str(csv), str(tmp_path / 'o')],
+        capture_output=True, text=True, check=True, env=env, timeout=120,
+    )  # fmt: skip
+    lines = done.stdout.splitlines()
+    assert lines[-2:] == [f'OPENBLAS_NUM_THREADS {used}', 'frozen at exit True']
+    assert len(list((tmp_path / 'o').glob('*.png'))) == N_FIGURES
