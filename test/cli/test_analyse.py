@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import os
 import subprocess
@@ -11,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from vehicle_sim.analysis import bag_io, plots
+from vehicle_sim.analysis import bag_io, plots, runs
 from vehicle_sim.analysis.timeseries import TimeSeries, synthetic
 from vehicle_sim.cli import analyse
 from vehicle_sim.cli.main import main
@@ -240,3 +241,20 @@ def test_analyse_spares_blas_threads_and_the_collector_at_exit(
     lines = done.stdout.splitlines()
     assert lines[-2:] == [f'OPENBLAS_NUM_THREADS {used}', 'frozen at exit True']
     assert len(list((tmp_path / 'o').glob('*.png'))) == N_FIGURES
+
+
+def test_analyse_runs_without_the_collector_and_turns_it_back_on(
+    bag: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    seen = []
+    load = runs.load_run
+
+    def load_run(path: Path, warn: runs.Warn = runs.warn_on_stderr) -> TimeSeries:
+        seen.append(gc.isenabled())
+        return load(path, warn)
+
+    monkeypatch.setattr(runs, 'load_run', load_run)
+    assert gc.isenabled()
+    assert analyse.main(parse(str(bag), '--out', str(tmp_path / 'a'), '--jobs', '1')) == 0
+    assert seen == [False]
+    assert gc.isenabled()

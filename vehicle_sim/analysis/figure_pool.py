@@ -103,20 +103,24 @@ def _draw_share(
 
 def _build_pages(plots: Any, sock: socket.socket, workers: int) -> None:
     """This process' page of each layout a full run's figures use
-    (:func:`vehicle_sim.analysis.plots.reused_page`), each worker's next in turn, built and
-    laid out once until the series is there to be read on ``sock``: the data-free part of
-    drawing (the pages, the fonts found and loaded, their texts measured), done while the
-    caller still reads; the workers forked later start with it (a page not built yet is built
-    when it is first drawn; a page is cleared before it is drawn on)."""
+    (:func:`vehicle_sim.analysis.plots.reused_page`), built and laid out once: the data-free
+    part of drawing (the pages, the fonts found and loaded, their texts measured), which the
+    workers forked later start with. The pages of a layout every worker draws on are built
+    whatever happens (built here once, not in each worker: as much CPU spared as they take,
+    for no later finish); the others, each worker's next in turn, until the series is there to
+    be read on ``sock`` (a page not built yet is built when it is first drawn; a page is
+    cleared before it is drawn on)."""
     from vehicle_sim.analysis import render
 
     shares = figure_specs.split(figure_specs.names([{'u', 'v', 'x', 'y'}]), workers)
+    common = set.intersection(*({figure_specs.layout(n) for n in share} for share in shares))
     order = [share[i] for i in range(max(map(len, shares))) for share in shares if i < len(share)]
+    order.sort(key=lambda name: figure_specs.layout(name) not in common)  # stable: common first
     built = set()
     for name in order:
         if figure_specs.layout(name) in built:
             continue
-        if select.select([sock], [], [], 0.0)[0]:
+        if figure_specs.layout(name) not in common and select.select([sock], [], [], 0.0)[0]:
             break
         render.arrange(plots.reused_page(name))
         built.add(figure_specs.layout(name))

@@ -67,6 +67,18 @@ def main(args: argparse.Namespace) -> int:
     positive(args.wheelbase, '--wheelbase', ' m')
     positive(args.mu, '--mu')
     _lean_process()
+    collecting = gc.isenabled()
+    gc.disable()  # see _lean_process
+    try:
+        _analyse(args)
+    finally:
+        if collecting:
+            gc.enable()
+    return 0
+
+
+def _analyse(args: argparse.Namespace) -> None:
+    """What main does once the options are checked."""
     from vehicle_sim.analysis import figure_pool
 
     # First, before the heavy imports: its worker imports matplotlib while this one reads.
@@ -88,16 +100,17 @@ def main(args: argparse.Namespace) -> int:
             draw=draw,
         )
         _print(args, result)  # before the workers are waited for: they have answered
-    return 0
 
 
 def _lean_process() -> None:
-    """Spare what a short command does not need, before NumPy is imported (by the figure
-    pool) and at this process's exit: OpenBLAS's thread pool (its threads spin a core for about
-    0.05 s of CPU after NumPy's import, measured, with the figure worker starting beside them;
-    the run's arrays are too small for threads), unless the user set it; and the collector's
-    passes over every object as Python exits (about 30 ms, measured): ``gc.freeze`` then, so
-    what is left is freed with the process (files and the pool are closed before)."""
+    """Spare what a short command does not need (each measured): OpenBLAS's pool of threads,
+    unless the user sized it (they spin a core for about 0.05 s of CPU after NumPy's import,
+    beside the figure worker then starting; the run's arrays are too small for threads);
+    the cyclic garbage collector while main runs (its passes over the objects of the imports
+    and the read, about a sixth of this process's CPU, free nothing it needs: main turns it
+    off and back on); and its passes over every object as Python exits (about 30 ms):
+    ``gc.freeze`` then, so that what is left is freed with the process (its files and the
+    pool are closed before)."""
     os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
     atexit.unregister(gc.freeze)  # once, whatever the calls
     atexit.register(gc.freeze)
