@@ -50,6 +50,14 @@ clock = [(time.perf_counter(), time.process_time())]
 def mark():
     clock.append((time.perf_counter(), time.process_time()))
 from vehicle_sim.cli import main as _cli  # the CLI's own start-up imports
+try:  # the process as analyse runs in it (a tree without: as it is)
+    from vehicle_sim.cli.analyse import lean_process
+except ImportError:
+    pass
+else:
+    lean_process()
+    import gc
+    gc.disable()
 try:
     from vehicle_sim.analysis import figure_pool
     pool = figure_pool.FigurePool(figure_pool.worker_count(0))
