@@ -7,10 +7,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import RendererAgg
 from matplotlib.figure import Figure
 from matplotlib.image import imread
 
-from vehicle_sim.analysis import render
+from vehicle_sim.analysis import plots, render
+from vehicle_sim.analysis.timeseries import synthetic
 from vehicle_sim.errors import OutputError
 
 
@@ -119,3 +121,20 @@ def test_an_unwritable_path_is_an_output_error(tmp_path: Path) -> None:
     (tmp_path / 'file').write_text('')
     with pytest.raises(OutputError, match='file/f.png: cannot write figure'):
         render.write_png(_three_panels(), tmp_path / 'file' / 'f.png')
+
+
+def test_the_shared_renderer_draws_as_matplotlibs_own(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Every figure of a run drawn on render's renderer (a font's height metrics read once,
+    then given to Text) is the bytes of the figure drawn on matplotlib's RendererAgg."""
+    run = synthetic(duration=3.0, steer=0.02)
+    render._Renderer._heights.clear()
+    ours = plots.plot_all(run, tmp_path / 'ours')
+    assert render._Renderer._heights  # Text asked it for them
+    monkeypatch.setattr(render, '_Renderer', RendererAgg)
+    monkeypatch.setattr(render._SharedCanvas, '_shared', {})  # new renderers of that class
+    monkeypatch.setattr(plots, '_PAGES', {})
+    stock = plots.plot_all(run, tmp_path / 'stock')
+    assert len(ours) == len(plots.FIGURES) + 2
+    assert [p.read_bytes() for p in ours] == [p.read_bytes() for p in stock]

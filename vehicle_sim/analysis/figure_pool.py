@@ -146,7 +146,7 @@ def _lighter_matplotlib() -> None:
     try:
         with warnings.catch_warnings():
             warnings.filterwarnings('ignore', 'Unable to import Axes3D', UserWarning)
-            import matplotlib.projections  # noqa: F401
+            import matplotlib.projections
     finally:
         if blocked:
             del sys.modules[_MPLOT3D]

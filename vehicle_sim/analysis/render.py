@@ -13,6 +13,7 @@ sizes in display pixels at the figure's dpi unless they say otherwise.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, ClassVar
 
 import numpy as np
 from matplotlib import rcParams
@@ -22,7 +23,7 @@ from matplotlib.axis import Axis, XAxis
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.cbook import is_math_text
 from matplotlib.figure import Figure
-from matplotlib.font_manager import FontProperties
+from matplotlib.font_manager import FontProperties, fontManager, get_font
 from matplotlib.text import Text
 from numpy.typing import NDArray
 
@@ -33,6 +34,50 @@ _CACHED_METRICS = getattr(text_module, '_get_text_metrics_with_cache', None)
 PAD_PX = 6.0  # space between a decoration and the figure's edge or the next axes
 # zlib level of the PNG (Pillow's default 6 spends about twice the time for ~10 % smaller files).
 PNG_COMPRESS_LEVEL = 1
+
+
+# the vertical metrics of a font at a size, as Text._get_layout reads them from its sfnt tables
+_HEIGHT_TABLES = (
+    ('OS/2', 'sTypoLineGap', 'sTypoAscender', 'sTypoDescender'),
+    ('hhea', 'lineGap', 'ascent', 'descent'),
+)
+Heights = tuple[float, float, float] | tuple[None, None, None]
+
+
+class _Renderer(RendererAgg):
+    """RendererAgg that reads a font's height metrics once per font, size and dpi.
+
+    matplotlib's Text reads them from the font's OS/2 (or hhea) and head tables each time it
+    lays a text out (a tick label or title: twice per text per draw, and again for its
+    measure), unless the renderer gives them (``_get_font_height_metrics``, which matplotlib
+    asks for first); here they are computed as Text computes them, from the same tables, once:
+    the same numbers, so the same pixels. A twentieth of the drawing's CPU (measured)."""
+
+    _heights: ClassVar[dict[tuple[object, ...], Heights]] = {}
+
+    def _get_font_height_metrics(self, prop: FontProperties) -> Heights:
+        """(min ascent, min descent, line gap) [px] of ``prop``'s font at this dpi, as
+        Text._get_layout computes them; (None, None, None): the font has neither table."""
+        key = (tuple(prop.get_family()), prop.get_slant(), prop.get_variant(),
+               prop.get_weight(), prop.get_stretch(), prop.get_size(), prop.get_file(),
+               prop.get_math_fontfamily(), self.dpi)  # fmt: skip
+        heights = self._heights.get(key)
+        if heights is None:
+            heights = self._heights[key] = _font_heights(prop, self.dpi)
+        return heights
+
+
+def _font_heights(prop: FontProperties, dpi: float) -> Heights:
+    font: Any = get_font(fontManager._find_fonts_by_props(prop))  # as Text finds it
+    for table_name, linegap_key, ascent_key, descent_key in _HEIGHT_TABLES:
+        table = font.get_sfnt_table(table_name)
+        if table is None:
+            continue
+        fontsize = prop.get_size_in_points()
+        units_per_em = font.get_sfnt_table('head')['unitsPerEm']
+        scale = 1 / units_per_em * fontsize * dpi / 72  # Text's operations, in its order
+        return table[ascent_key] * scale, -table[descent_key] * scale, table[linegap_key] * scale
+    return None, None, None
 
 
 class _SharedCanvas(FigureCanvasAgg):
@@ -49,7 +94,7 @@ class _SharedCanvas(FigureCanvasAgg):
         key = (w, h, float(self.figure.dpi))
         renderer = self._shared.get(key)
         if renderer is None:
-            renderer = RendererAgg(w, h, self.figure.dpi)  # type: ignore[no-untyped-call]
+            renderer = _Renderer(w, h, self.figure.dpi)  # type: ignore[no-untyped-call]
             self._shared[key] = renderer
         self.renderer = renderer
         self._lastKey = key

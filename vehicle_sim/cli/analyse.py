@@ -66,9 +66,9 @@ def main(args: argparse.Namespace) -> int:
     """Analyse one run and print its metrics table; 0 on success."""
     positive(args.wheelbase, '--wheelbase', ' m')
     positive(args.mu, '--mu')
-    _lean_process()
+    lean_process()
     collecting = gc.isenabled()
-    gc.disable()  # see _lean_process
+    gc.disable()  # see lean_process
     try:
         _analyse(args)
     finally:
@@ -102,7 +102,7 @@ def _analyse(args: argparse.Namespace) -> None:
         _print(args, result)  # before the workers are waited for: they have answered
 
 
-def _lean_process() -> None:
+def lean_process() -> None:
     """Spare what a short command does not need (each measured): OpenBLAS's pool of threads,
     unless the user sized it (they spin a core for about 0.05 s of CPU after NumPy's import,
     beside the figure worker then starting; the run's arrays are too small for threads);
