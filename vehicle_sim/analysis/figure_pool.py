@@ -29,6 +29,7 @@ import socket
 import struct
 import sys
 import time
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
@@ -102,35 +103,56 @@ def _draw_share(
 
 def _build_pages(plots: Any, sock: socket.socket, workers: int) -> None:
     """This process' page of each layout a full run's figures use
-    (:func:`vehicle_sim.analysis.plots.reused_page`), each worker's next in turn, built and
-    laid out once until the series is there to be read on ``sock``: the data-free part of
-    drawing (the pages, the fonts found and loaded, their texts measured), done while the
-    caller still reads; the workers forked later start with it (a page not built yet is built
-    when it is first drawn; a page is cleared before it is drawn on)."""
+    (:func:`vehicle_sim.analysis.plots.reused_page`), built and laid out once: the data-free
+    part of drawing (the pages, the fonts found and loaded, their texts measured), which the
+    workers forked later start with. The pages of a layout every worker draws on are built
+    whatever happens (built here once, not in each worker: as much CPU spared as they take,
+    for no later finish); the others, each worker's next in turn, until the series is there to
+    be read on ``sock`` (a page not built yet is built when it is first drawn; a page is
+    cleared before it is drawn on)."""
     from vehicle_sim.analysis import render
 
     shares = figure_specs.split(figure_specs.names([{'u', 'v', 'x', 'y'}]), workers)
+    common = set.intersection(*({figure_specs.layout(n) for n in share} for share in shares))
     order = [share[i] for i in range(max(map(len, shares))) for share in shares if i < len(share)]
+    order.sort(key=lambda name: figure_specs.layout(name) not in common)  # stable: common first
     built = set()
     for name in order:
         if figure_specs.layout(name) in built:
             continue
-        if select.select([sock], [], [], 0.0)[0]:
+        if figure_specs.layout(name) not in common and select.select([sock], [], [], 0.0)[0]:
             break
         render.arrange(plots.reused_page(name))
         built.add(figure_specs.layout(name))
 
 
 def _lighter_matplotlib() -> None:
-    """Import matplotlib without building the docstrings of its artists' ``set`` methods.
+    """Import matplotlib without building the docstrings of its artists' ``set`` methods, and
+    without its 3D axes.
 
     Each Artist class documents its settable properties at import (``matplotlib.artist.kwdoc``
     for every subclass and every ``%(Name:kwdoc)s`` substitution): about a quarter of the
     import's CPU (measured), for docstrings a worker that draws and exits never reads. The
-    drawing does not call it, so the figures are the same bytes."""
+    drawing does not call it, so the figures are the same bytes. ``matplotlib.projections``
+    imports ``mpl_toolkits.mplot3d`` (another tenth of the import, measured) and registers its
+    Axes3D only if that import succeeds: here it does not (the figures are 2D), and the
+    warning it gives then is silenced."""
     import matplotlib.artist
 
     matplotlib.artist.kwdoc = _no_kwdoc
+    blocked = _MPLOT3D not in sys.modules
+    if blocked:
+        sys.modules[_MPLOT3D] = None  # type: ignore[assignment]  # its import: ImportError
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings('ignore', 'Unable to import Axes3D', UserWarning)
+            import matplotlib.projections
+    finally:
+        if blocked:
+            del sys.modules[_MPLOT3D]
+
+
+_MPLOT3D = 'mpl_toolkits.mplot3d'
 
 
 def _no_kwdoc(artist: object) -> str:

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import atexit
+import gc
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -12,6 +15,7 @@ from vehicle_sim.analysis.defaults import DEFAULT_WHEELBASE_M
 from .checks import output_path, positive
 
 if TYPE_CHECKING:
+    from vehicle_sim.analysis.runs import Analysis
     from vehicle_sim.analysis.timeseries import TimeSeries
 
 
@@ -62,6 +66,19 @@ def main(args: argparse.Namespace) -> int:
     """Analyse one run and print its metrics table; 0 on success."""
     positive(args.wheelbase, '--wheelbase', ' m')
     positive(args.mu, '--mu')
+    lean_process()
+    collecting = gc.isenabled()
+    gc.disable()  # see lean_process
+    try:
+        _analyse(args)
+    finally:
+        if collecting:
+            gc.enable()
+    return 0
+
+
+def _analyse(args: argparse.Namespace) -> None:
+    """What main does once the options are checked."""
     from vehicle_sim.analysis import figure_pool
 
     # First, before the heavy imports: its worker imports matplotlib while this one reads.
@@ -82,6 +99,25 @@ def main(args: argparse.Namespace) -> int:
             mu=args.mu,
             draw=draw,
         )
+        _print(args, result)  # before the workers are waited for: they have answered
+
+
+def lean_process() -> None:
+    """Spare what a short command does not need (each measured): OpenBLAS's pool of threads,
+    unless the user sized it (they spin a core for about 0.05 s of CPU after NumPy's import,
+    beside the figure worker then starting; the run's arrays are too small for threads);
+    the cyclic garbage collector while main runs (its passes over the objects of the imports
+    and the read, about a sixth of this process's CPU, free nothing it needs: main turns it
+    off and back on); and its passes over every object as Python exits (about 30 ms):
+    ``gc.freeze`` then, so that what is left is freed with the process (its files and the
+    pool are closed before)."""
+    os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+    atexit.unregister(gc.freeze)  # once, whatever the calls
+    atexit.register(gc.freeze)
+
+
+def _print(args: argparse.Namespace, result: Analysis) -> None:
+    """The run's line, notes, metrics and outputs on stdout."""
     from vehicle_sim.manoeuvres import kinds, summary
 
     ts = result.series
@@ -99,4 +135,3 @@ def main(args: argparse.Namespace) -> int:
     print(f'{len(result.figures)} figures in {result.out}')
     if args.csv is not None:
         print(f'resampled series in {args.csv}')
-    return 0
