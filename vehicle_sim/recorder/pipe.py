@@ -1,8 +1,8 @@
 """Messages through a pipe: the framing between a chassis and its recorder process (no ROS).
 
 The chassis that records through a pipe (:mod:`.piped`) hands every message it publishes or
-receives on a recorded topic to a :class:`FrameWriter`, which appends it to a buffer; once per
-``flush`` (every few steps) the buffer goes to the pipe in one ``os.write``. The recorder
+receives on a recorded topic to a :class:`FrameWriter`, which queues it; once per ``flush``
+(every few steps) the queue is framed and goes to the pipe in one ``os.write``. The recorder
 process (:mod:`.pipe_recorder`) reads the pipe in chunks of any size and a
 :class:`FrameReader` cuts them back into messages.
 
@@ -47,20 +47,33 @@ class FrameWriter:
         self._index = {name: i for i, name in enumerate(names)}
         self.topics = frozenset(names)
         table = '\n'.join(names).encode()
-        self._parts: list[bytes] = [HEADER.pack(NAMES_INDEX, len(table)), table]
+        self._head = HEADER.pack(NAMES_INDEX, len(table)) + table  # written with the first flush
+        # (topic, data) in the order put: framed at the flush, not per message (a put is on the
+        # chassis' critical path: the forces it receives, the /clock before the tyre inputs)
+        self._queued: list[tuple[str, bytes]] = []
         self.bytes_written = 0
 
     def put(self, topic: str, data: bytes) -> None:
-        """Append one serialized message of ``topic`` (one of ``names``)."""
-        self._parts += (HEADER.pack(self._index[topic], len(data)), data)
+        """Queue one serialized message of ``topic`` (one of ``names``; KeyError at the flush
+        otherwise)."""
+        self._queued.append((topic, data))
+
+    def _frames(self) -> bytes:
+        """What was put since the last flush, framed (the topic names first, once)."""
+        index, pack = self._index, HEADER.pack
+        queued, self._queued = self._queued, []
+        parts = [self._head] if self._head else []
+        self._head = b''
+        for topic, data in queued:
+            parts += (pack(index[topic], len(data)), data)
+        return b''.join(parts)
 
     def flush(self) -> None:
         """Write what was put since the last flush, in one buffer (blocks while the pipe is
         full); BrokenPipeError once the reader is gone."""
-        if not self._parts or self._fd is None:
+        if not (self._queued or self._head) or self._fd is None:
             return
-        view = memoryview(b''.join(self._parts))
-        self._parts = []
+        view = memoryview(self._frames())
         while view:  # a pipe takes a large buffer in parts only when a signal interrupts
             sent = os.write(self._fd, view)
             self.bytes_written += sent
@@ -76,7 +89,7 @@ class FrameWriter:
                 self.flush()
         finally:
             self._fd = None
-            self._parts = []
+            self._queued, self._head = [], b''
             os.close(fd)
 
 
