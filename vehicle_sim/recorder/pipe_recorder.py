@@ -33,6 +33,7 @@ from rclpy.signals import SignalHandlerOptions
 from vehicle_sim.errors import BagError, VehicleSimError
 from vehicle_sim.nodes.lockstep import prepare_process
 from vehicle_sim.nodes.signals import ignore_shutdown_signals, signalled
+from vehicle_sim.recorder.background import RECORDER_NICE
 from vehicle_sim.recorder.exit import destroy
 from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.hosted import recorder_parameters
@@ -41,15 +42,14 @@ from vehicle_sim.recorder.pipe import FrameReader
 
 READ_BYTES = 1 << 16  # bytes asked for per read of the pipe
 SIGNAL_GRACE_S = 10.0  # wall time after a signal to wait for the end of the pipe
-# The process's nice value: a lockstep thread that wakes on a core the recorder holds gets it
-# (the recorder is at most the chassis' window behind, so it never holds the run back)
-RECORDER_NICE = 19
 
 
 def lower_priority() -> None:
-    """Run every thread of this process at nice ``RECORDER_NICE`` at least (Linux: nice is
-    per thread; those its imports started, such as numpy's, by their ids, and the threads
-    started afterwards, such as DDS's, inherit it from the caller); nothing where refused."""
+    """Run every thread of this process at nice ``RECORDER_NICE`` at least (a lockstep thread
+    that wakes on a core the recorder holds gets it; its chassis also puts it in the background
+    while stepping: :mod:`.background`). Linux: nice is per thread; those its imports started,
+    such as numpy's, by their ids, and the threads started afterwards, such as DDS's, inherit
+    it from the caller; nothing where refused."""
     with contextlib.suppress(OSError, AttributeError):
         for tid in [0, *(int(t) for t in os.listdir('/proc/self/task'))]:
             with contextlib.suppress(OSError):  # a thread that ended meanwhile

@@ -12,7 +12,9 @@ pipe in one ``os.write``. So no per-step topic the chassis publishes has a reade
 recorder's, and the recorder's Python work (cutting frames, writing the MCAP) runs in another
 process, on the other core, not on the chassis' GIL. The rest (the tyres' slips and wheel
 states, the end of the run) the recorder reads from DDS. Flow control is the recorder's
-progress, as for a recorder process (the chassis runs at most its window ahead of it).
+progress, as for a recorder process (the chassis runs at most its window ahead of it); while
+the chassis steps, its recorder process runs in the background (``SCHED_IDLE``, back in the
+foreground when it lags and for good at the end: :mod:`.background`).
 
 Stopping: as a recorder process: the end of the run finalizes the bag; SIGINT / SIGTERM stop
 the chassis, which writes what it has and closes the pipe, and the recorder finalizes at the
@@ -37,6 +39,7 @@ from vehicle_sim.nodes.chassis import ChassisNode
 from vehicle_sim.nodes.chassis_inputs import HelperFailed
 from vehicle_sim.nodes.lockstep import EXIT_BAD_PARAMS, EXIT_FAILED, run_node
 from vehicle_sim.nodes.ros_params import declare
+from vehicle_sim.recorder.background import RECORDER_NICE, Background
 from vehicle_sim.recorder.hosted import FED, PARAM, tee
 from vehicle_sim.recorder.pipe import FrameWriter, widen
 
@@ -127,6 +130,7 @@ class PipedChassis(ChassisNode):
     """The chassis node feeding its recorder process through a pipe (:class:`RecorderProcess`)."""
 
     recorder: RecorderProcess | None = None
+    background: Background | None = None  # the recorder's scheduling, once started
     _held: tuple[str, ...] = ()  # the chassis' error line, until the recorder process ended
 
     def _tap(self) -> Callable[[str, bytes], None] | None:
@@ -147,23 +151,33 @@ class PipedChassis(ChassisNode):
         tee(holders, recorder.writer)
         self.inputs.wait = _failing_with(self.inputs.wait, recorder.problem)  # type: ignore[method-assign]
         recorder.flush()  # the topic names: the recorder process waits for them
+        self.background = Background(recorder.proc.pid, self.window, nice=RECORDER_NICE)
 
     def _follow_recorder(self, k: int) -> None:
-        """Every ``FLUSH_EVERY`` steps write the pipe, then follow the recorder's progress."""
-        if k % FLUSH_EVERY == 0 and self.recorder is not None:
-            self.recorder.flush()
+        """Every ``FLUSH_EVERY`` steps write the pipe; the recorder process in the background
+        or not as its lag says (:mod:`.background`); then follow its progress."""
+        if self.recorder is not None:
+            if k % FLUSH_EVERY == 0:
+                self.recorder.flush()
+            if self.background is not None:
+                self.background.follow(k, self.inputs.progress)
         super()._follow_recorder(k)
+
+    def _flush_last(self) -> None:
+        """The stepping is over: write the pipe, the recorder process back in the foreground."""
+        if self.recorder is not None:
+            self.recorder.flush()
+        if self.background is not None:
+            self.background.foreground()
 
     def _finish(self, last: int, wall0: float) -> int:
         """Write the pipe, then wait for the recorder and end the run."""
-        if self.recorder is not None:
-            self.recorder.flush()
+        self._flush_last()
         return super()._finish(last, wall0)
 
     def _diverged(self, k: int, bad: list[tuple[str, float]]) -> int:
         """Write what was published before step k to the pipe, then stop (the chassis')."""
-        if self.recorder is not None:
-            self.recorder.flush()
+        self._flush_last()
         return super()._diverged(k, bad)
 
     def _fail(self, message: str) -> int:
@@ -204,6 +218,8 @@ class PipedChassis(ChassisNode):
         recorder, self.recorder = self.recorder, None
         if recorder is None:
             return ''
+        if self.background is not None:  # finalizing the bag is never starved
+            self.background.foreground()
         if failed and self.config.report_progress and self._at is not None:
             self._report(*self._at, last=True)
         problem = recorder.close()
