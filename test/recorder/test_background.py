@@ -108,3 +108,36 @@ def test_no_window_no_background(child: int) -> None:
     background = Background(child, 0, nice=RECORDER_NICE)
     background.follow(0, -1)
     assert not background.usable and policies(child) == [OTHER] * 3
+
+
+LEAVING = f"""
+import os, sys, threading
+from vehicle_sim.recorder.background import leave_background
+os.nice({RECORDER_NICE})
+threading.Thread(target=threading.Event().wait, daemon=True).start()
+print('ready', flush=True)
+sys.stdin.readline()
+print(leave_background(), flush=True)
+sys.stdin.read()
+"""
+
+
+@pytest.mark.skipif(not can_restore(RECORDER_NICE), reason='may not raise SCHED_IDLE back here')
+def test_a_recorder_left_idle_by_its_chassis_leaves_the_background_itself() -> None:
+    """The recorder process at the end of its pipe (its chassis killed while it was idle)
+    puts every thread of itself back to SCHED_OTHER: finalizing is not starved."""
+    proc = subprocess.Popen(
+        [sys.executable, '-c', LEAVING], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+    )
+    assert proc.stdin is not None and proc.stdout is not None
+    try:
+        assert proc.stdout.readline() == 'ready\n'
+        assert set_idle(proc.pid, idle=True)
+        assert policies(proc.pid) == [IDLE] * 2
+        proc.stdin.write('\n')
+        proc.stdin.flush()
+        assert proc.stdout.readline() == 'True\n'
+        assert policies(proc.pid) == [OTHER] * 2
+    finally:
+        proc.stdin.close()
+        proc.wait(30)

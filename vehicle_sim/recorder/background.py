@@ -58,6 +58,17 @@ def set_idle(pid: int, *, idle: bool) -> bool:
     return done
 
 
+def leave_background() -> bool:
+    """This process back to ``SCHED_OTHER`` (every thread) if it is ``SCHED_IDLE``: the
+    recorder process at the end of its pipe or a signal, whose chassis may have died (killed)
+    before it could do that, so that finalizing the bag is never starved; whether it was
+    idle."""
+    if not hasattr(os, 'SCHED_IDLE') or os.sched_getscheduler(0) != os.SCHED_IDLE:
+        return False
+    set_idle(os.getpid(), idle=False)
+    return True
+
+
 class Background:
     """The recorder process ``pid`` in the background while a chassis steps ``window`` steps
     at most ahead of it; does nothing unless ``enabled`` (and :func:`can_restore`)."""

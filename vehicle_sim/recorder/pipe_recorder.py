@@ -33,7 +33,7 @@ from rclpy.signals import SignalHandlerOptions
 from vehicle_sim.errors import BagError, VehicleSimError
 from vehicle_sim.nodes.lockstep import prepare_process
 from vehicle_sim.nodes.signals import ignore_shutdown_signals, signalled
-from vehicle_sim.recorder.background import RECORDER_NICE
+from vehicle_sim.recorder.background import RECORDER_NICE, leave_background
 from vehicle_sim.recorder.exit import destroy
 from vehicle_sim.recorder.feed import Feed
 from vehicle_sim.recorder.hosted import recorder_parameters
@@ -190,6 +190,7 @@ def _record(args: argparse.Namespace) -> int:
         source = PipeSource(args.pipe, reader, node.feed)
         source.start(first)
         node.run(Stop(source))
+        leave_background()  # a chassis killed mid-run left it SCHED_IDLE: finalize unstarved
         # Only a pipe that ended tells a failure (it ended inside a frame); at the end of the
         # run the chassis' pipe is still open (the chassis waits for the bag to be finalized):
         # no join, which would cost its whole timeout
