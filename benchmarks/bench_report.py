@@ -10,7 +10,7 @@ an issue was filed against), in one process, run as ``python -c`` with ``PYTHONP
 TREE (this venv's packages), so old and new code are timed in one run. ``--before TREE`` the
 same with TREE's default workers (one per core: on its Dask cluster, if it has one).
 ``--methods`` the embedded cluster's worker start methods to time (default: the shipped one,
-``cluster.START_METHOD``; e.g. ``forkserver,spawn``), a Dask way each.
+``worker_start.START_METHOD``; e.g. ``forkserver,spawn``), a Dask way each.
 
 Prints per go the wall seconds and the CPU seconds (this process and its workers), then the
 medians and the ratio sequential / Dask. Each go writes into a fresh temporary directory,
@@ -31,7 +31,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from vehicle_sim.report import course
-from vehicle_sim.sweep import cluster
+from vehicle_sim.sweep import worker_start
 
 
 def _cpu_s() -> float:
@@ -46,7 +46,7 @@ def _files(root: Path) -> dict[str, bytes]:
 
 
 def _go(names: Sequence[str], jobs: int, out: Path, method: str) -> tuple[float, float]:
-    cluster.START_METHOD = method
+    worker_start.START_METHOD = method
     cpu, wall = _cpu_s(), time.perf_counter()
     course.run_report(names, 'inprocess', out, jobs=jobs, stamp='bench')
     return time.perf_counter() - wall, _cpu_s() - cpu
@@ -81,7 +81,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--cases', help='comma-separated case names (default: the default list)')
     parser.add_argument('--base', type=Path, help='another source tree, timed in one process')
     parser.add_argument('--before', type=Path, help='another tree, on its default workers')
-    parser.add_argument('--methods', default=cluster.START_METHOD)
+    parser.add_argument('--methods', default=worker_start.START_METHOD)
     args = parser.parse_args(argv)
     names, _ = course.select_cases(None, args.cases)
     # way -> (jobs, start method) here, or (0, tree) another tree's report

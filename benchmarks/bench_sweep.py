@@ -12,8 +12,9 @@ The cluster ways are the sweep as a user waits for it: ``vehicle-sim sweep SPEC 
 exit (the interpreter, the imports, the cluster's start and close, the table and the summary
 page all in). ``--rounds``: the 1- and 2-worker ways that many times, alternating.
 ``--methods``: the embedded cluster's worker start methods (default: the shipped one,
-``cluster.START_METHOD``; e.g. ``forkserver,spawn``). ``--base TREE``: the same ways of another
-source tree (``PYTHONPATH=TREE``, this venv), alternating with this tree's in each round.
+``worker_start.START_METHOD``; e.g. ``forkserver,spawn``). ``--base TREE``: the same ways of
+another source tree (``PYTHONPATH=TREE``, this venv), alternating with this tree's in each
+round.
 
 Prints cases per second of each way: over the whole run and from the first block's rows to the
 last (the steady rate), then 2 workers / 1 worker per round. Every way's table must equal the
@@ -40,7 +41,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import yaml
 
-from vehicle_sim.sweep import cluster, table
+from vehicle_sim.sweep import table, worker_start
 from vehicle_sim.sweep.batch_engine import BATCH_MODULE
 from vehicle_sim.sweep.engines import ResultRow, run_block
 from vehicle_sim.sweep.run import blocks_of
@@ -77,19 +78,39 @@ def _here(spec: SweepSpec, engine: str) -> Timed:
     return end - start, end - (first or end), table.to_table(rows, spec.keys)
 
 
-# The child: the CLI's main, with the time each block's rows came back written to a file.
+# The child: the CLI's main, with the time each block's rows came back written to a file;
+# ``cluster.map_blocks`` wrapped as the CLI imports the module (an import hook: the child
+# imports no more than the CLI does before its work starts).
 _CHILD = """
-import json, sys, time
-from vehicle_sim.sweep import cluster
-stamps, inner = [], cluster.map_blocks
-def timed(client, blocks, on_rows, *args, **kwargs):
-    def on(rows):
-        on_rows(rows)
-        stamps.append(time.time())
-    inner(client, blocks, on, *args, **kwargs)
-cluster.map_blocks = timed
+import importlib.util, json, sys, time
+stamps = []
+def patch(cluster):
+    inner = cluster.map_blocks
+    def timed(client, blocks, on_rows, *args, **kwargs):
+        def on(rows):
+            on_rows(rows)
+            stamps.append(time.time())
+        inner(client, blocks, on, *args, **kwargs)
+    cluster.map_blocks = timed
+    if sys.argv[2] != '-':
+        cluster.START_METHOD = sys.argv[2]  # older trees' place of it
+class Hook:
+    @staticmethod
+    def find_spec(name, path=None, target=None):
+        if name != 'vehicle_sim.sweep.cluster':
+            return None
+        sys.meta_path.remove(Hook)
+        spec = importlib.util.find_spec(name)
+        run = spec.loader.exec_module
+        def exec_module(module):
+            run(module)
+            patch(module)
+        spec.loader.exec_module = exec_module
+        return spec
+sys.meta_path.insert(0, Hook)
 if sys.argv[2] != '-':
-    cluster.START_METHOD = sys.argv[2]
+    from vehicle_sim.sweep import worker_start
+    worker_start.START_METHOD = sys.argv[2]
 from vehicle_sim.cli.main import main
 code = main(sys.argv[3:])
 open(sys.argv[1], 'w').write(json.dumps(stamps))
@@ -163,7 +184,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--cases', type=int, default=200)
     parser.add_argument('--duration', type=float, default=None, help='[s] (default: 10)')
     parser.add_argument('--rounds', type=int, default=1)
-    parser.add_argument('--methods', default=cluster.START_METHOD)
+    parser.add_argument('--methods', default=worker_start.START_METHOD)
     parser.add_argument('--base', type=Path, default=None)
     args = parser.parse_args(argv)
     spec = _spec(args.cases, args.duration)

@@ -3,7 +3,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from sweep.conftest import write_spec
-from vehicle_sim.sweep import page, table
+from vehicle_sim.sweep import figures, page, table
 from vehicle_sim.sweep.engines import FAILED, OK
 from vehicle_sim.sweep.spec import load_spec
 
@@ -18,11 +18,11 @@ def test_a_line_per_value_of_the_second_key_through_the_means() -> None:
         _row(3, 1.0, 1.0, 5.0), _row(4, 2.0, 1.0, float('nan')), _row(5, 2.0, 1.0, 99.0, FAILED),
         _row(6, 3.0, 1.0, None),
     ]  # fmt: skip
-    assert page.lines(rows, 'mass', 'y', 'mu') == {
+    assert figures.lines(rows, 'mass', 'y', 'mu') == {
         0.8: ([1.0, 2.0], [15.0, 30.0]),  # the mean of the two at mass 1
         1.0: ([1.0], [5.0]),  # NaN, null and the failed case left out
     }
-    assert page.lines(rows, 'mu', 'y', None) == {None: ([0.8, 1.0], [20.0, 5.0])}
+    assert figures.lines(rows, 'mu', 'y', None) == {None: ([0.8, 1.0], [20.0, 5.0])}
 
 
 def test_only_numbers_and_flags_are_plotted() -> None:

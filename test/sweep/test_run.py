@@ -9,8 +9,9 @@ import signal
 import subprocess
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -20,7 +21,7 @@ from dask.distributed import Client
 from sweep.conftest import write_spec
 from sweep.test_ordered_map import _children
 from vehicle_sim.errors import OutputError, ParameterError
-from vehicle_sim.sweep import run, table
+from vehicle_sim.sweep import cluster, page, run, table
 from vehicle_sim.sweep.engines import FAILED, OK, run_block
 from vehicle_sim.sweep.spec import SweepSpec, load_spec
 
@@ -52,6 +53,23 @@ def test_the_table_is_the_same_on_one_and_two_workers(
     rows = _table(tmp_path / 'one').to_pylist()
     assert [r['status'] for r in rows] == [OK, FAILED, OK, FAILED, FAILED, FAILED]
     assert (tmp_path / 'one' / 'summary.html').read_text().count('<img ') == 2
+
+
+def test_the_figures_are_tasks_on_the_workers_drawing_this_processs_page(
+    tmp_path: Path, mixed_spec: SweepSpec, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    mapped: list[tuple[Callable[[Any], Any], int]] = []
+    inner = cluster.ordered_results
+
+    def spy(client: Any, work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[Any]:
+        mapped.append((work, len(items)))
+        yield from inner(client, work, items)
+
+    monkeypatch.setattr(cluster, 'ordered_results', spy)
+    run.sweep(mixed_spec, tmp_path / 'two', workers=2)
+    assert mapped == [(page.draw, 2)]  # a task per swept key's figure
+    drawn_here = page.render(_table(tmp_path / 'two'), mixed_spec)
+    assert (tmp_path / 'two' / 'summary.html').read_text() == drawn_here
 
 
 def test_a_rerun_runs_only_the_cases_not_done(tmp_path: Path) -> None:

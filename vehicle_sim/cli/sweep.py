@@ -14,10 +14,12 @@ not done there. The sweep file: docs/guide/sweep.md.
 from __future__ import annotations
 
 import argparse
+import atexit
+import gc
 import sys
 from pathlib import Path
 
-from vehicle_sim.sweep.choices import DEFAULT_ENGINE, ENGINES
+from vehicle_sim.sweep.choices import DEFAULT_ENGINE, ENGINES, worker_modules
 
 from .checks import UsageError, output_path
 
@@ -78,13 +80,22 @@ def main(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise UsageError(f'--workers {args.workers}: must be >= 1')
     domains = domain_range(args.domains)
-    from vehicle_sim.sweep import run, spec
+    # The interpreter's exit collects none of what the sweep's imports left (NumPy, Arrow,
+    # Dask: 0.2-0.6 s of the collector at the exit, after every file is written and closed).
+    atexit.unregister(gc.freeze)
+    atexit.register(gc.freeze)
+    from vehicle_sim.sweep import worker_start
 
-    sweep = spec.load_spec(args.spec)
-    done = run.sweep(
-        sweep, Path(args.out), engine=args.engine, workers=args.workers,
-        scheduler=args.scheduler, domains=domains,
-    )  # fmt: skip
+    # The fork server's imports (Dask, the engine, matplotlib: about 1 CPU-s, what the
+    # workers' start waits for) begin now, beside this process's own and the sweep file's.
+    with worker_start.fork_server_for(args.scheduler, worker_modules(args.engine)):
+        from vehicle_sim.sweep import run, spec
+
+        sweep = spec.load_spec(args.spec)
+        done = run.sweep(
+            sweep, Path(args.out), engine=args.engine, workers=args.workers,
+            scheduler=args.scheduler, domains=domains,
+        )  # fmt: skip
     print(
         f'{done.cases} cases: {done.ran} run, {done.kept} kept from an earlier run, '
         f'{done.failed} failed'

@@ -40,12 +40,6 @@ def check_address(address: str) -> None:
         raise ParameterError(f'--scheduler {address!r}: {err}; give tcp://HOST:PORT') from err
 
 
-START_METHOD = 'forkserver'
-"""How the embedded cluster's workers start: forked from one server that imported Dask and
-the ``preload`` modules once (a spawned worker imports them all again, and the main module):
-:mod:`.worker_start`."""
-
-
 @contextlib.contextmanager
 def dask_client(
     *,
@@ -63,7 +57,7 @@ def dask_client(
         scheduler: A running scheduler's address instead.
         preload: Modules the workers will need (the fork server imports them).
         method: 'forkserver', 'spawn' or 'fork' (multiprocessing's start methods; None:
-            :data:`START_METHOD`).
+            :data:`.worker_start.START_METHOD`).
 
     Yields:
         The client.
@@ -72,7 +66,9 @@ def dask_client(
         ClusterError: The scheduler cannot be reached, or the cluster cannot start."""
     with contextlib.ExitStack() as stack:
         if scheduler is None:  # the fork server's imports beside this process's of Dask
-            stack.enter_context(worker_start.worker_start(method or START_METHOD, preload))
+            stack.enter_context(
+                worker_start.worker_start(method or worker_start.START_METHOD, preload)
+            )
         from dask.distributed import Client, LocalCluster
 
         cluster = None

@@ -1,62 +1,36 @@
 """``summary.html``: one figure per swept key with every numeric metric against it (one line per
 value of a second swept key, the mean over any others), the failed cases and the counts; the
-PNGs are embedded, so the page is one file."""
+PNGs are embedded, so the page is one file. The figures (:mod:`.figures`, matplotlib) are
+drawn by the ``mapped`` function given (the embedded cluster's workers: :func:`figures`), or
+here; this module does not import matplotlib.
+"""
 
 from __future__ import annotations
 
-import base64
 import html
-import io
-import math
-from collections import defaultdict
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Any
-
-import pyarrow as pa
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+from typing import TYPE_CHECKING, Any
 
 from ..errors import OutputError
 from .engines import OK
 from .spec import SweepSpec
 from .table import FIXED, STATUS
 
-COLUMNS_PER_ROW = 4
+if TYPE_CHECKING:
+    import pyarrow as pa
+
+    from .figures import FigureJob
+
 MAX_GROUPS = 8  # a second key with more values than this draws no lines of its own
-AXES_IN = (3.2, 2.4)  # one metric's axes [in]
+Mapped = Callable[[Callable[[Any], str], Sequence[Any]], Iterable[str]]
+"""``mapped(draw, jobs)``: ``draw(job)`` of every job, in the jobs' order (``map``: here)."""
 
 
 def numeric(values: Sequence[Any]) -> bool:
     """Whether a column is plotted: numbers or true/false, at least one of them."""
     present = [v for v in values if v is not None]
     return bool(present) and all(isinstance(v, (int, float)) for v in present)
-
-
-def lines(
-    rows: Sequence[Mapping[str, Any]], x: str, metric: str, group: str | None
-) -> dict[Any, tuple[list[float], list[float]]]:
-    """The ok rows' ``metric`` against ``x``, one (xs, ys) per value of ``group`` (None: one
-    line), ys the mean over the rows at one x (the other keys' values); NaN and null left out.
-
-    Args:
-        rows: The table's rows.
-        x: The swept key on the x axis.
-        metric: The metric.
-        group: The swept key whose values get a line each (None: one line).
-
-    Returns:
-        Group value: (xs sorted, ys)."""
-    sums: dict[Any, dict[float, list[float]]] = defaultdict(lambda: defaultdict(list))
-    for r in rows:
-        y = r.get(metric)
-        if r['status'] != OK or y is None or not math.isfinite(float(y)):
-            continue
-        sums[r[group] if group else None][float(r[x])].append(float(y))
-    return {
-        g: (sorted(points), [sum(points[k]) / len(points[k]) for k in sorted(points)])
-        for g, points in sorted(sums.items(), key=lambda item: str(item[0]))
-    }
 
 
 def _group_key(spec: SweepSpec, x: str) -> str | None:
@@ -67,41 +41,50 @@ def _group_key(spec: SweepSpec, x: str) -> str | None:
     return None
 
 
-def _figure(spec: SweepSpec, x: str, metrics: Sequence[str], rows: Sequence[Any]) -> str:
-    """One key's figure as a base64 PNG."""
-    group = _group_key(spec, x)
-    sampled = x in {k for k, _ in spec.samples}
-    ncols = min(COLUMNS_PER_ROW, len(metrics))
-    nrows = math.ceil(len(metrics) / ncols)
-    fig = Figure(figsize=(AXES_IN[0] * ncols, AXES_IN[1] * nrows), dpi=80)
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
-    for ax, metric in zip(axes, metrics, strict=False):
-        for g, (xs, ys) in lines(rows, x, metric, group).items():
-            label = f'{group} = {g}' if group else None
-            ax.plot(xs, ys, 'o' if sampled else 'o-', markersize=3, label=label)
-        ax.set_title(metric, fontsize=9)
-        ax.set_xlabel(x, fontsize=8)
-        ax.tick_params(labelsize=7)
-    for ax in axes[len(metrics) :]:
-        ax.set_visible(False)
-    if group:
-        axes[0].legend(fontsize=7)
-    fig.subplots_adjust(hspace=0.6, wspace=0.35, left=0.06, right=0.98, top=0.95, bottom=0.08)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format='png')
-    return base64.b64encode(buffer.getvalue()).decode('ascii')
-
-
-def render(table: pa.Table, spec: SweepSpec) -> str:
-    """The page's HTML for the results ``table`` of ``spec``."""
-    rows = table.to_pylist()
-    keys = spec.keys
-    metrics = [
+def _metrics(table: pa.Table, spec: SweepSpec) -> list[str]:
+    """The table's numeric metric columns, in its order."""
+    return [
         name
         for name in table.column_names
-        if name not in (*FIXED, *keys, *STATUS) and numeric(table.column(name).to_pylist())
+        if name not in (*FIXED, *spec.keys, *STATUS) and numeric(table.column(name).to_pylist())
     ]
+
+
+def jobs(table: pa.Table, spec: SweepSpec) -> list[FigureJob]:
+    """The page's figures: one per numeric swept key, in the sweep file's order (none without
+    a numeric metric)."""
+    from .figures import FigureJob
+
+    metrics = tuple(_metrics(table, spec))
+    rows = tuple(table.to_pylist())
+    sampled = {k for k, _ in spec.samples}
+    return [
+        FigureJob(x, metrics, _group_key(spec, x), x in sampled, rows)
+        for x in spec.keys
+        if metrics and numeric(table.column(x).to_pylist())
+    ]
+
+
+def draw(job: FigureJob) -> str:
+    """The job's figure as a base64 PNG (:func:`.figures.png`; a task a worker runs)."""
+    from .figures import png
+
+    return png(job)
+
+
+def figures(table: pa.Table, spec: SweepSpec, mapped: Mapped = map) -> list[tuple[str, str]]:
+    """The page's figures as (swept key, base64 PNG), each drawn by ``mapped`` (in order)."""
+    todo = jobs(table, spec)
+    return list(zip([job.x for job in todo], mapped(draw, todo), strict=True))
+
+
+def render(
+    table: pa.Table, spec: SweepSpec, drawn: Sequence[tuple[str, str]] | None = None
+) -> str:
+    """The page's HTML for the results ``table`` of ``spec``, its :func:`figures` ``drawn``
+    (None: drawn here)."""
+    rows = table.to_pylist()
+    keys = spec.keys
     failed = [r for r in rows if r['status'] != OK]
     parts = [
         '<!DOCTYPE html><html><head><meta charset="utf-8">',
@@ -119,23 +102,24 @@ def render(table: pa.Table, spec: SweepSpec) -> str:
             for r in failed
         ]
         parts.append('</table>')
-    plotted = [x for x in keys if metrics and numeric(table.column(x).to_pylist())]
-    for x in plotted:
+    for x, png in figures(table, spec) if drawn is None else drawn:
         parts.append(f'<h2>Against {html.escape(x)}</h2>')
-        png = _figure(spec, x, metrics, rows)
         alt = f'metrics against {html.escape(x)}'
         parts.append(f'<img alt="{alt}" src="data:image/png;base64,{png}">')
     parts.append('</body></html>')
     return '\n'.join(parts)
 
 
-def write(path: Path, table: pa.Table, spec: SweepSpec) -> Path:
+def write(
+    path: Path, table: pa.Table, spec: SweepSpec, drawn: Sequence[tuple[str, str]] | None = None
+) -> Path:
     """Write the page to ``path``.
 
     Args:
         path: The page's file.
         table: The results.
         spec: The sweep.
+        drawn: Its :func:`figures`, drawn already (None: drawn here).
 
     Returns:
         ``path``.
@@ -143,7 +127,7 @@ def write(path: Path, table: pa.Table, spec: SweepSpec) -> Path:
     Raises:
         OutputError: It cannot be written."""
     try:
-        path.write_text(render(table, spec), encoding='utf-8')
+        path.write_text(render(table, spec, drawn), encoding='utf-8')
     except OSError as err:
         raise OutputError(f'{path}: cannot write the summary page: {err}') from err
     return path

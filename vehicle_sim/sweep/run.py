@@ -4,6 +4,7 @@ summary page written; the library side of ``vehicle-sim sweep``."""
 from __future__ import annotations
 
 import contextlib
+import functools
 import sys
 import threading
 from collections.abc import Callable, Iterator
@@ -16,7 +17,7 @@ from ..errors import OutputError, ParameterError
 from ..graph.domain import LAUNCHER_DOMAINS
 from . import cluster, worker_start
 from .batch_engine import BATCH_MODULE
-from .choices import BLOCK_CASES, ENGINES, RESULTS_FILE, SUMMARY_FILE
+from .choices import BLOCK_CASES, ENGINES, RESULTS_FILE, SUMMARY_FILE, worker_modules
 from .engines import OK, Block, ResultRow, run_block
 from .spec import Case, SweepSpec
 
@@ -98,7 +99,7 @@ def sweep(
     results = out / RESULTS_FILE
     with contextlib.ExitStack() as stack:
         stack.enter_context(_early_workers(engine, scheduler))
-        from . import page, table  # Arrow and matplotlib: imported beside the fork server's
+        from . import page, table  # Arrow: imported beside the fork server's imports
 
         cases = spec.cases()
         rows = table.done_rows(results, {c.case_id: c.key for c in cases})
@@ -116,9 +117,10 @@ def sweep(
             _run(rows, len(cases), client, blocks, task)
         finally:
             written = table.write(results, rows.values(), spec.keys)
+        drawn = _figures(written, spec, client if scheduler is None else None)
         closing = stack.pop_all()
     with _closed_beside(closing):  # the cluster's close (~0.2-1 s, mostly waiting) beside it
-        summary = page.write(out / SUMMARY_FILE, written, spec)
+        summary = page.write(out / SUMMARY_FILE, written, spec, drawn)
     failed = sum(r['status'] != OK for r in rows.values())
     return SweepResult(len(cases), len(todo), kept, failed, results, summary)
 
@@ -145,13 +147,26 @@ def _closed_beside(stack: contextlib.ExitStack) -> Iterator[None]:
         raise errors[0]
 
 
+def _figures(written: Any, spec: SweepSpec, client: Any) -> list[tuple[str, str]] | None:
+    """The summary page's figures drawn as tasks on the embedded cluster of ``client``, one per
+    figure (split over its workers: about 0.9 CPU-s each), or None (drawn here, by
+    :func:`page.write`) without one. The workers are this machine's, with this process's
+    matplotlib: the PNGs are those this process draws. A worker lost: drawn here."""
+    from . import page
+
+    if client is None:
+        return None
+    try:
+        return page.figures(written, spec, functools.partial(cluster.ordered_results, client))
+    except cluster.ClusterError:
+        return None
+
+
 def _early_workers(engine: str, scheduler: str | None) -> contextlib.AbstractContextManager[None]:
     """The embedded cluster's fork server, started now (its imports beside this process's
     reading of the cases and the done rows), when there will be one; stopped at the end of the
     context unless a cluster took it over (:func:`cluster.dask_client` stops it as it ends)."""
-    if scheduler is not None or cluster.START_METHOD != 'forkserver':
-        return contextlib.nullcontext()
-    return worker_start.fork_server([ENGINES[engine]])
+    return worker_start.fork_server_for(scheduler, worker_modules(engine))
 
 
 def _client_for(
@@ -161,7 +176,9 @@ def _client_for(
     cases ``todo``, else a context of None."""
     if not todo:
         return contextlib.nullcontext(None)
-    return cluster.dask_client(workers=workers, scheduler=scheduler, preload=[ENGINES[engine]])
+    return cluster.dask_client(
+        workers=workers, scheduler=scheduler, preload=worker_modules(engine)
+    )
 
 
 def _make_folder(out: Path) -> None:

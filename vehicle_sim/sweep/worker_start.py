@@ -32,6 +32,10 @@ every 1 s (20 ms), the system monitor every 5 s (0.5 s): beside a report's case 
 17-21 % more CPU than the task, 6 % so (docs/BENCHMARKS.md)."""
 
 
+START_METHOD = 'forkserver'
+"""How the embedded cluster's workers start: forked from one server that imported Dask and
+the ``preload`` modules once (a spawned worker imports them all again, and the main module)."""
+
 NO_INTERRUPT = 'vehicle_sim.sweep.no_interrupt'  # imported last: the server ignores SIGINT
 
 
@@ -86,6 +90,16 @@ def fork_server(preload: Sequence[str]) -> Iterator[None]:
     finally:
         stop_fork_server()
         stop_resource_tracker()
+
+
+def fork_server_for(
+    scheduler: str | None, preload: Sequence[str]
+) -> contextlib.AbstractContextManager[None]:
+    """:func:`fork_server` of ``preload`` when an embedded cluster will fork its workers from
+    one (no ``scheduler``, :data:`START_METHOD` forkserver), else a context of nothing."""
+    if scheduler is not None or START_METHOD != 'forkserver':
+        return contextlib.nullcontext()
+    return fork_server(preload)
 
 
 @contextlib.contextmanager
