@@ -128,7 +128,9 @@ def _cli(spec_file: Path, out: Path, where: list[str], *, tree: Path | None, met
     argv = [sys.executable, '-c', _CHILD, str(stamps_file), method, 'sweep', str(spec_file),
             '--out', str(out), *where]  # fmt: skip
     start = time.time()
-    subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # cwd: not a source tree (``-c`` puts the current folder first on the path, before TREE)
+    null = subprocess.DEVNULL
+    subprocess.run(argv, env=env, check=True, cwd=out.parent, stdout=null, stderr=null)
     whole = time.time() - start
     stamps = json.loads(stamps_file.read_text())
     rows = pq.read_table(out / 'results.parquet')
