@@ -73,7 +73,16 @@ def draw(job: FigureJob) -> str:
 
 
 def figures(table: pa.Table, spec: SweepSpec, mapped: Mapped = map) -> list[tuple[str, str]]:
-    """The page's figures as (swept key, base64 PNG), each drawn by ``mapped`` (in order)."""
+    """The page's figures as (swept key, base64 PNG), each drawn by ``mapped``.
+
+    Args:
+        table: The results.
+        spec: The sweep.
+        mapped: ``mapped(draw, jobs)``: each job's PNG, in order (``map``: here; the embedded
+            cluster's :func:`.cluster.ordered_results`: on its workers).
+
+    Returns:
+        The figures in the page's order."""
     todo = jobs(table, spec)
     return list(zip([job.x for job in todo], mapped(draw, todo), strict=True))
 
@@ -81,8 +90,15 @@ def figures(table: pa.Table, spec: SweepSpec, mapped: Mapped = map) -> list[tupl
 def render(
     table: pa.Table, spec: SweepSpec, drawn: Sequence[tuple[str, str]] | None = None
 ) -> str:
-    """The page's HTML for the results ``table`` of ``spec``, its :func:`figures` ``drawn``
-    (None: drawn here)."""
+    """The page's HTML.
+
+    Args:
+        table: The results.
+        spec: The sweep.
+        drawn: Its :func:`figures`, drawn already (None: drawn here).
+
+    Returns:
+        The page."""
     rows = table.to_pylist()
     keys = spec.keys
     failed = [r for r in rows if r['status'] != OK]

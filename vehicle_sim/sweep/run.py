@@ -103,8 +103,7 @@ def sweep(
 
         cases = spec.cases()
         rows = table.done_rows(results, {c.case_id: c.key for c in cases})
-        todo = [c for c in cases if c.case_id not in rows]
-        kept = len(rows)
+        todo = [c for c in cases if c.case_id not in rows]  # the rest are kept
         if not todo:
             stack.close()  # no cluster: no fork server
         # Connect first: a cluster that cannot be had leaves ``out`` as it was.
@@ -122,7 +121,7 @@ def sweep(
     with _closed_beside(closing):  # the cluster's close (~0.2-1 s, mostly waiting) beside it
         summary = page.write(out / SUMMARY_FILE, written, spec, drawn)
     failed = sum(r['status'] != OK for r in rows.values())
-    return SweepResult(len(cases), len(todo), kept, failed, results, summary)
+    return SweepResult(len(cases), len(todo), len(cases) - len(todo), failed, results, summary)
 
 
 @contextlib.contextmanager
