@@ -34,6 +34,7 @@ from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
 from bench_batch import variants  # noqa: E402
+from profile_batch import packed_inputs  # noqa: E402
 
 from vehicle_sim.physics import batch  # noqa: E402
 from vehicle_sim.physics.step import COLUMNS  # noqa: E402
@@ -55,18 +56,7 @@ def block_args(block: int) -> tuple[tuple[Any, ...], int]:
     """``run_block``'s inputs for ``block`` of bench_batch's variants, 10 s each; case-steps."""
     scenarios, vehicles = variants(block)
     scenarios = [dataclasses.replace(sc, duration=10.0) for sc in scenarios]
-    picked = zip(scenarios, (v.build() for v in vehicles), strict=True)
-    cases = [batch._pack(i, sc, model) for i, (sc, model) in enumerate(picked)]
-    offsets = np.cumsum([0] + [len(c.changes) for c in cases]).astype(np.int64)
-    args = (
-        np.array([c.params for c in cases]),
-        np.array([c.flags for c in cases], dtype=np.int64),
-        np.array([c.start for c in cases]),
-        np.array([c.rows for c in cases], dtype=np.int64),
-        offsets,
-        np.array([k for c in cases for k in c.changes], dtype=np.int64),
-        np.array([v for c in cases for v in c.values]).reshape(-1, 3),
-    )
+    args, cases = packed_inputs(scenarios, [v.build() for v in vehicles])
     return args, sum(c.rows for c in cases)
 
 

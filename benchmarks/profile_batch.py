@@ -61,13 +61,13 @@ class Clock:
         return timed
 
 
-def kernel_alone(scenarios: list, vehicles: list, block: int, repeats: int) -> float:
-    """CPU seconds of ``run_block`` over one block's packed cases, best of ``repeats``."""
-    models = [v.build() for v in vehicles[:block]]
-    picked = zip(scenarios[:block], models, strict=True)
+def packed_inputs(scenarios: list, models: list) -> tuple[tuple[Any, ...], list[Any]]:
+    """``run_block``'s inputs for the cases (without the rows and flags it writes), and the
+    packed cases."""
+    picked = zip(scenarios, models, strict=True)
     cases = [batch._pack(i, sc, m) for i, (sc, m) in enumerate(picked)]
     offsets = np.cumsum([0] + [len(c.changes) for c in cases]).astype(np.int64)
-    args = (
+    inputs = (
         np.array([c.params for c in cases]),
         np.array([c.flags for c in cases], dtype=np.int64),
         np.array([c.start for c in cases]),
@@ -75,6 +75,15 @@ def kernel_alone(scenarios: list, vehicles: list, block: int, repeats: int) -> f
         offsets,
         np.array([k for c in cases for k in c.changes], dtype=np.int64),
         np.array([v for c in cases for v in c.values]).reshape(-1, 3),
+    )
+    return inputs, cases
+
+
+def kernel_alone(scenarios: list, vehicles: list, block: int, repeats: int) -> float:
+    """CPU seconds of ``run_block`` over one block's packed cases, best of ``repeats``."""
+    inputs, cases = packed_inputs(scenarios[:block], [v.build() for v in vehicles[:block]])
+    args = (
+        *inputs,
         np.empty((block, max(c.rows for c in cases), len(COLUMNS))),
         np.zeros(block, dtype=np.bool_),
     )
